@@ -1,0 +1,33 @@
+# perchpipe: the workflow reproducing A. M. Wickenheiser's dissertation on morphing-aircraft
+# perching. `snakemake -j2` builds every table and figure under results/; `snakemake -n` shows the
+# plan; `snakemake --report results/report.html` collects the figures into one HTML report.
+
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+# Types, ranges and defaults of every key; fails before any job runs, naming the key.
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+report: "workflow/report/workflow.rst"
+
+
+include: "workflow/rules/common.smk"
+
+
+check_config(config)
+
+
+include: "workflow/rules/wing_study.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        WING_STUDY_OUTPUTS,
+        WING_FIGURE_OUTPUTS,

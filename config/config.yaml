@@ -1,0 +1,27 @@
+# perchpipe: the default study (A. M. Wickenheiser's dissertation).
+#
+# Every key, its type, range and default is described in workflow/schemas/config.schema.yaml;
+# a key left out here takes the schema's default. After an edit, `snakemake -j2` reruns only the
+# jobs that depend on the changed value (`snakemake -n` shows which).
+#
+# Write floats with a digit after the point and a signed exponent: 1.0e+6, not 1e6 (YAML 1.1
+# reads 1e6 as a string).
+
+seed: 20260101             # seed of every random number generator (integer >= 0)
+
+# Chapter 1: gull-wing study with the modified Weissinger lifting line (Table 1.1, Figs 1.3-1.9)
+wing_study:
+  span_m: 2.0              # span b of the flat wing [m]
+  aspect_ratio: 10.0       # aspect ratio b^2/S of the flat wing [-]
+  alpha_deg: 3.0           # root angle of attack [deg]
+  rho_kgpm3: 1.225         # air density [kg/m^3]
+  speed_mps: 1.0           # free-stream speed U [m/s]
+  m: 101                   # terms of the Multhopp sine series [-]
+  M: 101                   # points of the spanwise trapezoid rule [-]
+  table_a: [0.0, 0.1, 0.2]           # gull parameter a of the rows of Table 1.1 [-]
+  sweep_a:                           # sweep of a: numpy.linspace(start, stop, num) [-]
+    start: 0.0
+    stop: 0.2
+    num: 21
+  distribution_a: [0.0, 0.1, 0.2]    # values of a plotted in Figs 1.3-1.8 [-]
+  twist_max_deg: 5.0       # largest twist theta_max for the c.p. shift of Fig. 1.9 [deg]

@@ -1,0 +1,21 @@
+# Default Snakemake profile, picked up automatically from the repo root (`snakemake -j2` or plain
+# `snakemake`). Command-line options override these.
+cores: 2
+rerun-incomplete: true
+printshellcmds: true
+keep-going: false
+# What makes Snakemake rerun a job whose outputs exist. We want exactly:
+#   (a) a second run to do nothing,
+#   (b) an edit of one config value to rerun only the jobs that use it (and their dependents),
+#   (c) `touch src/perchpipe/liftingline.py` (or a git checkout that leaves bytes alone) to
+#       rerun nothing, while a real edit of a module reruns the stages that run it.
+# Config slices and the perchpipe code hashes reach every rule as `params:` (see
+# workflow/rules/common.smk), so `params` gives (b) and the code half of (c); `input` reruns a
+# job whose set of input files changed; `software-env` reruns on a changed conda env (only with
+# --use-conda). `mtime` is listed because Snakemake 9 compares input and output times anyway
+# (refined by checksums: an input that is newer but byte-identical does not count), which
+# propagates reruns downstream; perchpipe's sources are not rule inputs, so it cannot break (c).
+# `code` is left OUT on purpose: for `script:` rules Snakemake 9 implements it as "the adapter
+# script is newer than the outputs", i.e. by mtime, so a `touch` or checkout of
+# workflow/scripts/*.py would rerun the stage; the adapters' content is in the code hash instead.
+rerun-triggers: [mtime, params, input, software-env]

@@ -1,0 +1,304 @@
+"""Artifact I/O: atomic Parquet files that carry their provenance, canonical config slices, code hashes.
+
+Every table perchpipe produces is a Parquet file whose Arrow schema metadata holds, under the key
+``b"perchpipe"``, a JSON object::
+
+    {"artifact": ..., "schema_version": ..., "perchpipe_version": ...,
+     "config": <the canonical config slice the artifact was computed from>, "extra": {...}}
+
+The files open with plain ``pandas.read_parquet``; :func:`read_parquet` also returns the metadata.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import math
+import numbers
+import os
+import tempfile
+from collections.abc import Iterable, Iterator, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from perchpipe import __version__
+
+__all__ = [
+    "METADATA_KEY",
+    "atomic_path",
+    "canonical",
+    "canonical_json",
+    "code_hash",
+    "read_parquet",
+    "write_parquet",
+]
+
+#: Key of the perchpipe provenance record in the Arrow schema metadata.
+METADATA_KEY = b"perchpipe"
+
+_REQUIRED_META = ("artifact", "schema_version", "perchpipe_version", "config", "extra")
+
+PathLike = str | os.PathLike[str]
+
+
+# --------------------------------------------------------------------------------------------
+# canonical config form
+# --------------------------------------------------------------------------------------------
+
+
+def canonical(obj: Any) -> Any:
+    """Return the canonical JSON-able form of a config slice.
+
+    * mappings become plain dicts with their keys sorted (recursively); keys must be strings;
+    * lists and tuples become lists;
+    * every real number except ``bool`` becomes a ``float`` (so ``1`` and ``1.0`` are equal,
+      and a value's type does not depend on how it was spelled in YAML); NaN and infinities are
+      rejected because JSON cannot hold them;
+    * ``str``, ``bool`` and ``None`` are kept.
+
+    Anything else raises ``TypeError``: a config slice is data, not objects.
+    """
+    return _canonical(obj, "config")
+
+
+def _canonical(obj: Any, where: str) -> Any:
+    if obj is None or isinstance(obj, (bool, str)):
+        return obj
+    if isinstance(obj, np.bool_):  # not a bool subclass: keep it a bool
+        return bool(obj)
+    if isinstance(obj, numbers.Real):
+        value = float(obj)
+        if not math.isfinite(value):
+            raise ValueError(f"{where}: non-finite number {obj!r} has no canonical JSON form")
+        return value
+    if isinstance(obj, Mapping):
+        out: dict[str, Any] = {}
+        for key in obj:
+            if not isinstance(key, str):
+                raise TypeError(f"{where}: mapping key {key!r} is not a string")
+            out[key] = _canonical(obj[key], f"{where}.{key}")
+        return {key: out[key] for key in sorted(out)}
+    if isinstance(obj, (list, tuple)):
+        return [_canonical(item, f"{where}[{i}]") for i, item in enumerate(obj)]
+    raise TypeError(f"{where}: value {obj!r} of type {type(obj).__name__} is not JSON config data")
+
+
+def canonical_json(obj: Any) -> str:
+    """Canonical JSON text of ``obj``: :func:`canonical` form, sorted keys, no whitespace."""
+    return json.dumps(canonical(obj), sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def _jsonable(obj: Any, where: str) -> Any:
+    """JSON-able form of free-form metadata (``extra``): like :func:`canonical` but keeps ints."""
+    if obj is None or isinstance(obj, (bool, str)):
+        return obj
+    if isinstance(obj, np.generic):  # numpy scalar
+        return _jsonable(obj.item(), where)
+    if isinstance(obj, numbers.Integral):
+        return int(obj)
+    if isinstance(obj, numbers.Real):
+        value = float(obj)
+        if not math.isfinite(value):
+            raise ValueError(f"{where}: non-finite number {obj!r} cannot be stored as JSON")
+        return value
+    if isinstance(obj, Mapping):
+        out = {}
+        for key in obj:
+            if not isinstance(key, str):
+                raise TypeError(f"{where}: mapping key {key!r} is not a string")
+            out[key] = _jsonable(obj[key], f"{where}.{key}")
+        return {key: out[key] for key in sorted(out)}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(item, f"{where}[{i}]") for i, item in enumerate(obj)]
+    raise TypeError(f"{where}: value {obj!r} of type {type(obj).__name__} is not JSON data")
+
+
+# --------------------------------------------------------------------------------------------
+# atomic writes
+# --------------------------------------------------------------------------------------------
+
+
+def _fsync_dir(directory: Path) -> None:
+    """Best-effort fsync of a directory so a rename inside it is durable."""
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+@contextlib.contextmanager
+def atomic_path(path: PathLike) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; on success move it onto ``path`` atomically.
+
+    The parent directory is created. The temporary file lives in the same directory (so the
+    final ``os.replace`` is an atomic rename on one file system), is hidden, and keeps the
+    target's suffix (so tools that look at the extension still work). On success the file is
+    fsynced, given the usual permissions (0666 minus the umask) and renamed onto ``path``; if the
+    body raises, the temporary file is removed and ``path`` is left untouched::
+
+        with atomic_path(out) as tmp:
+            fig.savefig(tmp, format="png")
+    """
+    target = Path(path)
+    directory = target.parent
+    directory.mkdir(parents=True, exist_ok=True)
+    fd, tmp_name = tempfile.mkstemp(
+        dir=directory, prefix=f".{target.name}.", suffix=f".tmp{target.suffix}"
+    )
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        yield tmp
+        if not tmp.exists():
+            raise FileNotFoundError(f"nothing was written to the temporary file for {target}")
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            tmp.unlink()
+        raise
+    _fsync_dir(directory)
+
+
+# --------------------------------------------------------------------------------------------
+# Parquet artifacts
+# --------------------------------------------------------------------------------------------
+
+
+def write_parquet(
+    df: pd.DataFrame,
+    path: PathLike,
+    *,
+    artifact: str,
+    config_slice: Mapping[str, Any],
+    schema_version: int = 1,
+    extra: Mapping[str, Any] | None = None,
+) -> None:
+    """Write ``df`` to ``path`` as Parquet, atomically, with the perchpipe provenance record.
+
+    ``config_slice`` is stored in :func:`canonical` form; ``extra`` (free-form JSON data, e.g.
+    solver statuses or reference values) as given. The parent directory is created.
+    """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    if not isinstance(df, pd.DataFrame):
+        raise TypeError(f"write_parquet({path}): expected a pandas DataFrame, got {type(df).__name__}")
+    if not isinstance(artifact, str) or not artifact:
+        raise ValueError(f"write_parquet({path}): artifact must be a non-empty string")
+    if isinstance(schema_version, bool) or not isinstance(schema_version, numbers.Integral):
+        raise TypeError(f"write_parquet({path}): schema_version must be an int")
+
+    record = {
+        "artifact": artifact,
+        "schema_version": int(schema_version),
+        "perchpipe_version": __version__,
+        "config": canonical(config_slice),
+        "extra": _jsonable(dict(extra or {}), "extra"),
+    }
+    table = pa.Table.from_pandas(df)
+    metadata = dict(table.schema.metadata or {})
+    metadata[METADATA_KEY] = json.dumps(record, sort_keys=True, allow_nan=False).encode("utf-8")
+    table = table.replace_schema_metadata(metadata)
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp)
+
+
+def read_parquet(path: PathLike) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Read a perchpipe Parquet artifact: return ``(frame, metadata)``.
+
+    Raises ``FileNotFoundError`` if ``path`` does not exist and ``ValueError`` (naming the file)
+    if it is not Parquet or carries no valid perchpipe provenance record.
+    """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no such file")
+    try:
+        table = pq.read_table(path)
+    except (pa.ArrowException, OSError) as exc:
+        raise ValueError(f"{path}: not a perchpipe artifact (not a readable Parquet file: {exc})") from exc
+    raw = (table.schema.metadata or {}).get(METADATA_KEY)
+    if raw is None:
+        raise ValueError(
+            f"{path}: not a perchpipe artifact (no {METADATA_KEY.decode()!r} key in the Parquet "
+            "schema metadata)"
+        )
+    try:
+        meta = json.loads(raw)
+    except ValueError as exc:
+        raise ValueError(f"{path}: corrupt perchpipe metadata (invalid JSON: {exc})") from exc
+    if not isinstance(meta, dict) or any(key not in meta for key in _REQUIRED_META):
+        raise ValueError(
+            f"{path}: corrupt perchpipe metadata (expected a JSON object with keys "
+            f"{', '.join(_REQUIRED_META)})"
+        )
+    return table.to_pandas(), meta
+
+
+# --------------------------------------------------------------------------------------------
+# code hashes
+# --------------------------------------------------------------------------------------------
+
+
+def _module_files(package_dir: Path, name: str) -> list[tuple[str, Path]]:
+    rel = Path(*name.split("."))
+    module = package_dir / rel.with_suffix(".py")
+    if module.is_file():
+        return [(name, module)]
+    package = package_dir / rel
+    if (package / "__init__.py").is_file():
+        return [
+            (f"{name}/{p.relative_to(package).as_posix()}", p)
+            for p in sorted(package.rglob("*.py"))
+            if "__pycache__" not in p.parts
+        ]
+    raise FileNotFoundError(
+        f"code_hash: perchpipe has no module {name!r} (looked for {module} and {package}/__init__.py)"
+    )
+
+
+def code_hash(module_names: Iterable[str], *, extra_files: Iterable[PathLike] = ()) -> str:
+    """Content hash (first 16 hex digits of a sha256) of perchpipe submodules' source files.
+
+    ``module_names`` are names relative to the package (``"io"``, ``"liftingline"``; a dotted name
+    or a subpackage hashes all its ``.py`` files). The files are found beside this module and read,
+    never imported; only their names and bytes count, so ``touch`` leaves the hash unchanged and a
+    real edit changes it. The order of the names does not matter. ``extra_files`` adds further
+    files (e.g. the workflow adapter script of a rule), keyed by their base name.
+    """
+    if isinstance(module_names, str):
+        raise TypeError("code_hash expects an iterable of module names, not a single string")
+    package_dir = Path(__file__).resolve().parent
+    entries: dict[str, Path] = {}
+    for name in module_names:
+        for key, file in _module_files(package_dir, name):
+            entries[f"perchpipe/{key}"] = file
+    for extra in extra_files:
+        file = Path(extra)
+        if not file.is_file():
+            raise FileNotFoundError(f"code_hash: no such file {file}")
+        entries[f"extra/{file.name}"] = file
+    digest = hashlib.sha256()
+    for key in sorted(entries):
+        content = entries[key].read_bytes()
+        digest.update(key.encode("utf-8") + b"\0")
+        digest.update(str(len(content)).encode("ascii") + b"\0")
+        digest.update(content)
+    return digest.hexdigest()[:16]

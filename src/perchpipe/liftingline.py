@@ -1,0 +1,307 @@
+"""Extended (modified Weissinger) lifting-line method (spec §1.2–§1.8).
+
+The wing's bound vortex lies on an arbitrary planar quarter-chord curve and
+sheds a flat semi-infinite wake; the Pistolesi–Weissinger condition is applied
+at the 3/4-chord points. The circulation is a Multhopp sine series of ``m``
+terms and the regular integrals use a trapezoid rule of ``M`` interior points.
+
+Usage::
+
+    from perchpipe import geometry, liftingline
+    wing = geometry.elliptic(span=2.0, aspect_ratio=10.0)
+    res = liftingline.solve(wing, np.radians([0.0, 3.0, 6.0]))
+    res.CL, res.CDi, res.e
+
+The influence matrix depends only on the planform, so :func:`build` assembles
+and LU-factors it once; :meth:`LiftingLineSystem.solve` then handles any batch
+of angles of attack and extra twist (incidence, flap-induced zero-lift shift)
+as right-hand-side columns of one triangular solve.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import lu_factor, lu_solve
+
+from perchpipe.geometry import Planform
+
+FloatArray = NDArray[np.float64]
+
+__all__ = [
+    "LiftingLineSystem",
+    "LiftingLineResult",
+    "ResolutionWarning",
+    "build",
+    "solve",
+    "multhopp_downwash_matrix",
+]
+
+#: Above this spanwise resolution (see :attr:`LiftingLineSystem.resolution`) the
+#: trapezoid rule no longer resolves the bound-vortex kernel and C_L falls
+#: short: measured on elliptic wings, 0.36 gives −0.13 %, 0.6 gives −3 %.
+MAX_RESOLUTION = 0.35
+
+
+class ResolutionWarning(RuntimeWarning):
+    """The Multhopp spacing is too coarse for the local chord (increase m and M)."""
+
+
+def multhopp_downwash_matrix(m: int) -> FloatArray:
+    """Multhopp's closed form T⁽¹⁾ of spec §1.6 eq. 24 (m × m).
+
+    T⁽¹⁾·G is the first (Glauert) term of eq. 11 at the control points; half of
+    it is the Munk downwash angle at the lifting line (eq. 29).
+    """
+    nu = np.arange(1, m + 1)
+    phi = nu * np.pi / (m + 1)
+    cos_phi, sin_phi = np.cos(phi), np.sin(phi)
+    diff = nu[:, None] - nu[None, :]
+    odd = (diff % 2) != 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        off = -(1.0 / (m + 1)) * sin_phi[None, :] / (cos_phi[None, :] - cos_phi[:, None]) ** 2
+    t1 = np.where(odd, off, 0.0)
+    t1[np.diag_indices(m)] = (m + 1) / (4.0 * sin_phi)
+    return t1
+
+
+@dataclass(frozen=True)
+class LiftingLineResult:
+    """Loads of one planform at a batch of ``n`` angles of attack.
+
+    Spanwise arrays are ``(n, m)`` (or ``(m,)`` for a scalar ``alpha_rad``),
+    at the Multhopp control points ``y`` ordered from the right tip to the
+    left tip. Section coefficients ``cl``/``cd`` are in the freestream (xz)
+    frame after the eq. 30 rotation, referred to the local chord.
+    Moments are about the planform origin (x = 0), nose-up positive.
+    """
+
+    alpha_rad: FloatArray
+    CL: FloatArray
+    CDi: FloatArray
+    CD: FloatArray
+    e: FloatArray
+    CM: FloatArray
+    x_cp: FloatArray
+    lift_N: FloatArray
+    drag_N: FloatArray
+    y: FloatArray
+    chord_m: FloatArray
+    x_qc_m: FloatArray
+    gamma: FloatArray
+    downwash_rad: FloatArray
+    alpha_eff_rad: FloatArray
+    cl: FloatArray
+    cd: FloatArray
+    lift_per_span_Npm: FloatArray
+    drag_per_span_Npm: FloatArray
+    x_cg: float
+    S: float
+    mac: float
+    span: float
+    aspect_ratio: float
+    rho_kgpm3: float
+    speed_mps: float
+
+
+@dataclass(frozen=True, eq=False)
+class LiftingLineSystem:
+    """The factored modified-Weissinger system of one planform (spec §1.6 eq. 25)."""
+
+    planform: Planform
+    m: int
+    M: int
+    phi: FloatArray
+    y: FloatArray
+    chord_m: FloatArray
+    x_qc_m: FloatArray
+    twist_rad: FloatArray
+    lift_slope: FloatArray
+    alpha_zero_lift_rad: FloatArray
+    matrix: FloatArray
+    lu: tuple[FloatArray, NDArray[np.int32]]
+    induced: FloatArray
+    span_weights_m: FloatArray
+    S: float
+    mac: float
+    x_cg: float
+    resolution: float
+
+    def rhs(self, alpha_rad: ArrayLike, extra_twist_rad: ArrayLike | None = None) -> FloatArray:
+        """Right-hand sides (m, n): eq. 26, with the real-airfoil correction eq. 27.
+
+        α_ν → (C_lα,ν/2π)(α + θ_ν + Δθ_ν − α_0L,ν); for ideal sections this is α + θ_ν.
+        ``extra_twist_rad`` (n, m) or (m,) adds incidence changes per case.
+        """
+        alpha = np.atleast_1d(np.asarray(alpha_rad, dtype=float))
+        local = alpha[None, :] + self.twist_rad[:, None] - self.alpha_zero_lift_rad[:, None]
+        if extra_twist_rad is not None:
+            extra = np.asarray(extra_twist_rad, dtype=float)
+            local = local + (extra[:, None] if extra.ndim == 1 else extra.T)
+        return (self.lift_slope / (2.0 * np.pi))[:, None] * local
+
+    def circulation(self, rhs: FloatArray) -> FloatArray:
+        """Nondimensional circulation G = Γ/(y0 U∞) at the control points, (m, n)."""
+        return lu_solve(self.lu, rhs, check_finite=False)
+
+    def solve(
+        self,
+        alpha_rad: ArrayLike,
+        *,
+        extra_twist_rad: ArrayLike | None = None,
+        rho_kgpm3: float = 1.225,
+        speed_mps: float = 1.0,
+    ) -> LiftingLineResult:
+        """Loads at every angle of attack in ``alpha_rad`` (one triangular solve for all)."""
+        scalar = np.ndim(alpha_rad) == 0
+        alpha = np.atleast_1d(np.asarray(alpha_rad, dtype=float))
+        y0 = self.planform.semispan
+        G = np.ascontiguousarray(self.circulation(self.rhs(alpha, extra_twist_rad)).T)  # (n, m)
+        eps = G @ self.induced.T  # Munk downwash, eq. 29
+        alpha_eff = alpha[:, None] + self.twist_rad[None, :] - eps
+        if extra_twist_rad is not None:
+            extra = np.asarray(extra_twist_rad, dtype=float)
+            alpha_eff = alpha_eff + (extra[None, :] if extra.ndim == 1 else extra)
+        # Kutta–Joukowski section lift in the local wind frame (spec §1.7), then eq. 30.
+        # Ideal sections carry no profile drag, so the rotation reduces to
+        # cl = cl_w cos ε, cd = cdi = cl_w sin ε.
+        cl_wind = G * (2.0 * y0 / self.chord_m)[None, :]
+        cl = cl_wind * np.cos(eps)
+        cdi = cl_wind * np.sin(eps)
+        cd = cdi
+        # Integrate in φ (dy = y0 sin φ dφ): exact for the sine series (spec §1.11).
+        w = self.span_weights_m * self.chord_m
+        S, mac = self.S, self.mac
+        CL = cl @ w / S
+        CD = cd @ w / S
+        CDi = cdi @ w / S
+        moment_arm = cl @ (w * self.x_qc_m)
+        CM = -moment_arm / (S * mac)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x_cp = np.where(CL != 0.0, moment_arm / (CL * S), np.nan)
+            e = np.where(CDi > 0.0, CL**2 / (np.pi * self.planform.aspect_ratio * CDi), np.nan)
+        q = 0.5 * rho_kgpm3 * speed_mps**2
+        gamma = G * y0  # Γ/U∞, m
+        arrays = dict(
+            alpha_rad=alpha, CL=CL, CDi=CDi, CD=CD, e=e, CM=CM, x_cp=x_cp,
+            lift_N=q * S * CL, drag_N=q * S * CD,
+            gamma=gamma, downwash_rad=eps, alpha_eff_rad=alpha_eff, cl=cl, cd=cd,
+            lift_per_span_Npm=q * cl * self.chord_m, drag_per_span_Npm=q * cd * self.chord_m,
+        )
+        if scalar:
+            arrays = {k: v[0] for k, v in arrays.items()}
+        return LiftingLineResult(
+            **arrays,
+            y=self.y, chord_m=self.chord_m, x_qc_m=self.x_qc_m,
+            x_cg=self.x_cg, S=S, mac=mac, span=self.planform.span,
+            aspect_ratio=self.planform.aspect_ratio, rho_kgpm3=rho_kgpm3, speed_mps=speed_mps,
+        )
+
+
+def build(planform: Planform, *, m: int = 101, M: int = 101) -> LiftingLineSystem:
+    """Assemble and LU-factor the modified-Weissinger matrix (spec §1.6 eqs. 23–25).
+
+    Kernels (eq. 13), with A = ξ(η) − ξ(η̄) + ½, B = y0/c(η), ξ = x̄/c(η)::
+
+        P = [A/√(A² + B²(η−η̄)²) − 1]/(η − η̄),   R = (A + ξ′(η̄)(η̄ − η))/(A² + B²(η−η̄)²)^{3/2}
+
+    with the coincident-point limits P = 0, R = 4 (needed when nodes coincide,
+    e.g. m = M). Trapezoid nodes include both tips for the P term.
+    """
+    if m < 3 or M < 3:
+        raise ValueError(f"need m >= 3 and M >= 3 (got m={m}, M={M})")
+    y0 = planform.semispan
+    k = np.arange(1, m + 1)
+    phi = k * np.pi / (m + 1)  # control points = Multhopp points (eq. 16)
+    eta = np.cos(phi)
+    y = y0 * eta
+    chord = planform.c(y)
+    x_ctrl = planform.x_qc(y)
+
+    phi_mu = np.arange(M + 2) * np.pi / (M + 1)  # trapezoid nodes incl. both tips (eq. 22)
+    eta_mu = np.cos(phi_mu)
+    eta_mu[0], eta_mu[-1] = 1.0, -1.0
+    y_mu = y0 * eta_mu
+    x_mu = planform.x_qc(y_mu)
+    slope_mu = planform.slope(y_mu)
+
+    # Interpolation functions f_n, h_n (eqs. 17–19) at the trapezoid nodes: (M+2, m).
+    sin_k_phin = np.sin(np.outer(k, phi))  # [k, n]
+    scale = 2.0 / (m + 1)
+    F = scale * np.sin(np.outer(phi_mu, k)) @ sin_k_phin
+    H = scale * np.cos(np.outer(phi_mu, k)) @ (k[:, None] * sin_k_phin)
+
+    B = y0 / chord  # (m,)
+    d_eta = eta[:, None] - eta_mu[None, :]  # (m, M+2)
+    A_k = (x_ctrl[:, None] - x_mu[None, :]) / chord[:, None] + 0.5
+    xi_prime = slope_mu[None, :] * B[:, None]  # ξ′(η̄) = (y0/c(η)) x̄′(ȳ)
+    rho2 = A_k**2 + (B[:, None] * d_eta) ** 2
+    coincident = np.abs(d_eta) < 1e-12
+    with np.errstate(divide="ignore", invalid="ignore"):
+        P = (A_k / np.sqrt(rho2) - 1.0) / d_eta
+        R = (A_k - xi_prime * d_eta) / rho2**1.5
+    P = np.where(coincident, 0.0, P)
+    R = np.where(coincident, 4.0, R)
+
+    trap = np.ones(M + 2)
+    trap[[0, -1]] = 0.5
+    t1 = multhopp_downwash_matrix(m)
+    inv = 1.0 / (4.0 * (M + 1))
+    matrix = t1 - inv * (P * trap) @ H + inv * (B**2)[:, None] * ((R * np.sin(phi_mu)) @ F)
+    if not np.all(np.isfinite(matrix)):
+        raise FloatingPointError(f"{planform.name}: influence matrix has non-finite entries")
+    # Local node spacing in η measured in semichords: the kernel R peaks over
+    # ~c/y0 in η, so spacing coarser than that under-integrates it.
+    resolution = float(np.max(B * np.sin(phi) * np.pi / (min(m, M) + 1)))
+    if resolution > MAX_RESOLUTION:
+        warnings.warn(
+            f"{planform.name}: spanwise resolution {resolution:.2f} > {MAX_RESOLUTION} "
+            f"(m={m}, M={M}, aspect ratio {planform.aspect_ratio:.3g}); C_L will be low — "
+            f"increase m and M to about {int(np.ceil((m + 1) * resolution / 0.25))}",
+            ResolutionWarning,
+            stacklevel=2,
+        )
+
+    return LiftingLineSystem(
+        planform=planform,
+        m=m,
+        M=M,
+        phi=phi,
+        y=y,
+        chord_m=chord,
+        x_qc_m=x_ctrl,
+        twist_rad=planform.theta(y),
+        lift_slope=planform.section_lift_slope(y),
+        alpha_zero_lift_rad=planform.section_alpha_zero_lift(y),
+        matrix=matrix,
+        lu=lu_factor(matrix, check_finite=False),
+        induced=0.5 * t1,
+        span_weights_m=(np.pi / (m + 1)) * y0 * np.sin(phi),
+        S=planform.area,
+        mac=planform.mean_aerodynamic_chord,
+        x_cg=planform.x_cg,
+        resolution=resolution,
+    )
+
+
+def solve(
+    planform: Planform,
+    alpha_rad: ArrayLike,
+    *,
+    m: int = 101,
+    M: int = 101,
+    extra_twist_rad: ArrayLike | None = None,
+    rho_kgpm3: float = 1.225,
+    speed_mps: float = 1.0,
+) -> LiftingLineResult:
+    """Build the system for ``planform`` and solve at ``alpha_rad`` (scalar or array).
+
+    Equivalent to ``build(planform, m=m, M=M).solve(alpha_rad, ...)``; keep the
+    system from :func:`build` to reuse its factorisation across calls.
+    """
+    return build(planform, m=m, M=M).solve(
+        alpha_rad, extra_twist_rad=extra_twist_rad, rho_kgpm3=rho_kgpm3, speed_mps=speed_mps
+    )

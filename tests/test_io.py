@@ -1,0 +1,288 @@
+"""Tests of perchpipe.io: Parquet artifacts with provenance, atomic writes, canonical config, code hash."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import perchpipe
+from perchpipe import io as pio
+
+
+def _frame() -> pd.DataFrame:
+    return pd.DataFrame(
+        {
+            "a": [0.0, 0.1, 0.2],
+            "L_N": [0.0645, 0.05, 0.04],
+            "label": ["x", "y", "z"],
+            "n": np.array([1, 2, 3], dtype=np.int64),
+        }
+    )
+
+
+# ---------------------------------------------------------------------------- round trip
+
+
+def test_round_trip_with_metadata(tmp_path: Path) -> None:
+    df = _frame()
+    out = tmp_path / "deep" / "dir" / "table.parquet"  # parent directories are created
+    cfg = {"span_m": 2, "table_a": [0, 0.1], "nested": {"z": 1, "a": True}}
+    pio.write_parquet(
+        df, out, artifact="wing_study/table_1_1", config_slice=cfg, schema_version=3,
+        extra={"status": "ok", "iterations": np.int64(7)},
+    )
+    back, meta = pio.read_parquet(out)
+    pd.testing.assert_frame_equal(back, df, check_dtype=False)
+    assert list(back.columns) == list(df.columns)
+    assert meta["artifact"] == "wing_study/table_1_1"
+    assert meta["schema_version"] == 3
+    assert meta["perchpipe_version"] == perchpipe.__version__
+    assert meta["config"] == pio.canonical(cfg)
+    assert meta["config"] == {"nested": {"a": True, "z": 1.0}, "span_m": 2.0, "table_a": [0.0, 0.1]}
+    assert meta["extra"] == {"iterations": 7, "status": "ok"}
+    # plain pandas opens it too
+    pd.testing.assert_frame_equal(pd.read_parquet(out), df, check_dtype=False)
+    # no temporary file left beside it
+    assert sorted(p.name for p in out.parent.iterdir()) == ["table.parquet"]
+
+
+def test_default_schema_version_and_extra(tmp_path: Path) -> None:
+    out = tmp_path / "t.parquet"
+    pio.write_parquet(_frame(), out, artifact="t", config_slice={})
+    _, meta = pio.read_parquet(out)
+    assert meta["schema_version"] == 1
+    assert meta["extra"] == {}
+    assert meta["config"] == {}
+
+
+def test_written_file_has_normal_permissions(tmp_path: Path) -> None:
+    out = tmp_path / "t.parquet"
+    pio.write_parquet(_frame(), out, artifact="t", config_slice={})
+    umask = os.umask(0)
+    os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~umask
+
+
+def test_read_rejects_foreign_parquet(tmp_path: Path) -> None:
+    out = tmp_path / "plain.parquet"
+    _frame().to_parquet(out)
+    with pytest.raises(ValueError, match="plain.parquet.*not a perchpipe artifact"):
+        pio.read_parquet(out)
+
+
+def test_read_rejects_non_parquet(tmp_path: Path) -> None:
+    out = tmp_path / "junk.parquet"
+    out.write_text("this is not parquet")
+    with pytest.raises(ValueError, match="junk.parquet"):
+        pio.read_parquet(out)
+
+
+def test_read_missing_file(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError, match="missing.parquet"):
+        pio.read_parquet(tmp_path / "missing.parquet")
+
+
+def test_write_rejects_bad_arguments(tmp_path: Path) -> None:
+    with pytest.raises(TypeError):
+        pio.write_parquet([1, 2], tmp_path / "x.parquet", artifact="x", config_slice={})  # type: ignore[arg-type]
+    with pytest.raises(ValueError):
+        pio.write_parquet(_frame(), tmp_path / "x.parquet", artifact="", config_slice={})
+    with pytest.raises(TypeError):
+        pio.write_parquet(_frame(), tmp_path / "x.parquet", artifact="x", config_slice={"f": object()})
+    assert not any(tmp_path.iterdir())
+
+
+# ---------------------------------------------------------------------------- atomicity
+
+
+def test_failed_write_leaves_old_file_and_no_temp(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import pyarrow.parquet as pq
+
+    out = tmp_path / "t.parquet"
+    pio.write_parquet(_frame(), out, artifact="old", config_slice={"v": 1})
+    before = out.read_bytes()
+
+    real_write_table = pq.write_table
+
+    def exploding_write_table(table, where, *args, **kwargs):
+        real_write_table(table.slice(0, 1), where, *args, **kwargs)  # something lands on disk...
+        raise RuntimeError("disk on fire")  # ...then the write fails mid-way
+
+    monkeypatch.setattr(pq, "write_table", exploding_write_table)
+    with pytest.raises(RuntimeError, match="disk on fire"):
+        pio.write_parquet(_frame(), out, artifact="new", config_slice={"v": 2})
+
+    assert out.read_bytes() == before
+    assert pio.read_parquet(out)[1]["artifact"] == "old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.parquet"]
+
+
+def test_failed_first_write_leaves_nothing(tmp_path: Path) -> None:
+    out = tmp_path / "sub" / "fig.png"
+    with pytest.raises(KeyError):
+        with pio.atomic_path(out) as tmp:
+            tmp.write_bytes(b"partial")
+            raise KeyError("boom")
+    assert not out.exists()
+    assert list(out.parent.iterdir()) == []
+
+
+def test_atomic_path_success(tmp_path: Path) -> None:
+    out = tmp_path / "fig.png"
+    out.write_bytes(b"old")
+    with pio.atomic_path(out) as tmp:
+        assert tmp.parent == out.parent
+        assert tmp.suffix == ".png"
+        assert tmp != out
+        assert out.read_bytes() == b"old"  # untouched until the body succeeds
+        tmp.write_bytes(b"new")
+    assert out.read_bytes() == b"new"
+    assert [p.name for p in tmp_path.iterdir()] == ["fig.png"]
+
+
+def test_atomic_path_with_matplotlib(tmp_path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1])
+    out = tmp_path / "figures" / "fig.png"
+    with pio.atomic_path(out) as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert [p.name for p in out.parent.iterdir()] == ["fig.png"]
+
+
+def test_atomic_path_body_that_writes_nothing_fails(tmp_path: Path) -> None:
+    out = tmp_path / "x.bin"
+    with pytest.raises(FileNotFoundError):
+        with pio.atomic_path(out) as tmp:
+            tmp.unlink()
+    assert not out.exists()
+
+
+# ---------------------------------------------------------------------------- canonical form
+
+
+def test_canonical_numbers_are_type_stable() -> None:
+    assert pio.canonical({"m": 1}) == pio.canonical({"m": 1.0})
+    assert pio.canonical_json({"m": 1}) == pio.canonical_json({"m": 1.0})
+    assert pio.canonical(np.int64(3)) == 3.0 and isinstance(pio.canonical(np.int64(3)), float)
+    assert pio.canonical(np.float32(0.5)) == 0.5
+    assert pio.canonical([1, 2.5, (3,)]) == [1.0, 2.5, [3.0]]
+
+
+def test_canonical_keeps_bools_strings_none() -> None:
+    assert pio.canonical(True) is True
+    assert pio.canonical(np.bool_(False)) is False
+    assert pio.canonical({"a": None, "b": "x"}) == {"a": None, "b": "x"}
+    assert pio.canonical_json({"t": True}) != pio.canonical_json({"t": 1})
+
+
+def test_canonical_sorts_keys_recursively() -> None:
+    a = {"b": {"y": 1, "x": [{"q": 2, "p": 1}]}, "a": 0}
+    b = {"a": 0.0, "b": {"x": [{"p": 1.0, "q": 2.0}], "y": 1.0}}
+    assert pio.canonical(a) == pio.canonical(b)
+    assert list(pio.canonical(a)) == ["a", "b"]
+    assert list(pio.canonical(a)["b"]) == ["x", "y"]
+    assert pio.canonical_json(a) == pio.canonical_json(b)
+    assert pio.canonical_json(a) == '{"a":0.0,"b":{"x":[{"p":1.0,"q":2.0}],"y":1.0}}'
+    # repr (what Snakemake stores for params) is stable too
+    assert repr(pio.canonical(a)) == repr(pio.canonical(b))
+
+
+def test_canonical_distinguishes_real_changes() -> None:
+    assert pio.canonical({"m": 21}) != pio.canonical({"m": 22})
+    assert pio.canonical([0.0, 0.1]) != pio.canonical([0.1, 0.0])
+
+
+def test_canonical_rejects_non_data() -> None:
+    with pytest.raises(TypeError, match="cfg|config"):
+        pio.canonical({"x": object()})
+    with pytest.raises(TypeError):
+        pio.canonical({1: "a"})
+    with pytest.raises(ValueError):
+        pio.canonical({"x": float("nan")})
+    json.loads(pio.canonical_json({"x": [1, {"y": None}]}))
+
+
+# ---------------------------------------------------------------------------- code hash
+
+
+@pytest.fixture()
+def fake_package(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A copy of perchpipe.io placed in a scratch package, so code_hash looks at scratch files."""
+    pkg = tmp_path / "perchpipe"
+    pkg.mkdir()
+    shutil.copy(pio.__file__, pkg / "io.py")
+    (pkg / "alpha.py").write_text("X = 1\n")
+    (pkg / "beta.py").write_text("Y = 2\n")
+    (pkg / "sub").mkdir()
+    (pkg / "sub" / "__init__.py").write_text("")
+    (pkg / "sub" / "k.py").write_text("K = 3\n")
+    monkeypatch.setattr(pio, "__file__", str(pkg / "io.py"))
+    return pkg
+
+
+def test_code_hash_format_and_order_independence(fake_package: Path) -> None:
+    h = pio.code_hash(["alpha", "beta"])
+    assert len(h) == 16 and int(h, 16) >= 0
+    assert pio.code_hash(["beta", "alpha"]) == h
+    assert pio.code_hash(iter(["alpha", "beta"])) == h
+    assert pio.code_hash(["alpha"]) != h
+
+
+def test_code_hash_changes_with_content(fake_package: Path) -> None:
+    h = pio.code_hash(["alpha", "beta"])
+    (fake_package / "beta.py").write_text("Y = 3\n")
+    assert pio.code_hash(["alpha", "beta"]) != h
+    (fake_package / "beta.py").write_text("Y = 2\n")
+    assert pio.code_hash(["alpha", "beta"]) == h
+
+
+def test_code_hash_ignores_touch(fake_package: Path) -> None:
+    h = pio.code_hash(["alpha", "beta"])
+    st = (fake_package / "alpha.py").stat()
+    os.utime(fake_package / "alpha.py", (st.st_atime + 1000, st.st_mtime + 1000))
+    assert pio.code_hash(["alpha", "beta"]) == h
+
+
+def test_code_hash_distinguishes_module_boundaries(fake_package: Path) -> None:
+    (fake_package / "gamma.py").write_text("X = 1\nY = 2\n")
+    (fake_package / "delta.py").write_text("")
+    assert pio.code_hash(["alpha", "beta"]) != pio.code_hash(["gamma", "delta"])
+
+
+def test_code_hash_subpackage_and_extra_files(fake_package: Path, tmp_path: Path) -> None:
+    h = pio.code_hash(["sub"])
+    (fake_package / "sub" / "k.py").write_text("K = 4\n")
+    assert pio.code_hash(["sub"]) != h
+    script = tmp_path / "adapter.py"
+    script.write_text("print('a')\n")
+    h1 = pio.code_hash(["alpha"], extra_files=[script])
+    assert h1 != pio.code_hash(["alpha"])
+    os.utime(script, (1, 1))
+    assert pio.code_hash(["alpha"], extra_files=[script]) == h1
+    script.write_text("print('b')\n")
+    assert pio.code_hash(["alpha"], extra_files=[script]) != h1
+
+
+def test_code_hash_missing_module(fake_package: Path) -> None:
+    with pytest.raises(FileNotFoundError, match="nosuchmodule"):
+        pio.code_hash(["nosuchmodule"])
+    with pytest.raises(TypeError):
+        pio.code_hash("alpha")
+
+
+def test_code_hash_of_real_package() -> None:
+    assert pio.code_hash(["io"]) == pio.code_hash(["io"])
+    assert len(pio.code_hash(["io"])) == 16

@@ -1,0 +1,277 @@
+"""End-to-end test of the Snakemake workflow on a tiny config.
+
+The workflow (Snakefile, workflow/, config/, profiles/ and src/) is copied into a scratch
+directory and run through the snakemake CLI of this interpreter. Checked:
+
+* every output is made and reads back with perchpipe.io.read_parquet, carrying its config slice;
+* a second run does nothing;
+* a change of one config value reruns exactly the jobs that use it (and their dependents);
+* touching the sources reruns nothing, a real edit reruns the stages that run that module;
+* a config value of the wrong type or out of range fails before any job runs, naming the key.
+
+What would run is read from ``snakemake --summary`` (a tab-separated table whose ``plan`` column
+says "update pending" for every output Snakemake would remake) and from the dry-run's message
+"Nothing to be done".
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from perchpipe.io import canonical, read_parquet
+
+pytestmark = pytest.mark.e2e
+
+REPO = Path(__file__).resolve().parents[1]
+COPIED = ("Snakefile", "workflow", "config", "profiles", "src")
+
+TINY_CONFIG = {
+    "seed": 20260101,
+    "wing_study": {
+        "span_m": 2.0,
+        "aspect_ratio": 10.0,
+        "alpha_deg": 3.0,
+        "rho_kgpm3": 1.225,
+        "speed_mps": 1.0,
+        "m": 21,
+        "M": 21,
+        "table_a": [0.0, 0.1],
+        "sweep_a": {"start": 0.0, "stop": 0.2, "num": 3},
+        "distribution_a": [0.0, 0.1],
+        "twist_max_deg": 5.0,
+    },
+}
+
+# The config keys each wing-study product depends on (restated here on purpose, as the contract).
+BASE_KEYS = ("span_m", "aspect_ratio", "alpha_deg", "rho_kgpm3", "speed_mps", "m", "M")
+PRODUCT_KEYS = {
+    "table_1_1": BASE_KEYS + ("table_a",),
+    "distributions": BASE_KEYS + ("distribution_a",),
+    "cp_shift": BASE_KEYS + ("sweep_a", "twist_max_deg"),
+    "sweep": BASE_KEYS + ("sweep_a",),
+    "planforms": ("span_m", "aspect_ratio", "distribution_a"),
+}
+FIGURES = (
+    "fig_1_3_planforms_constant_span",
+    "fig_1_4_circulation",
+    "fig_1_5_downwash",
+    "fig_1_6_lift",
+    "fig_1_7_drag",
+    "fig_1_8_planforms_constant_arc",
+    "fig_1_9_cp_cg",
+    "fig_1_table_1_1",
+)
+PARQUETS = {p: f"results/wing_study/{p}.parquet" for p in PRODUCT_KEYS}
+PNGS = {f: f"results/figures/{f}.png" for f in FIGURES}
+ALL_OUTPUTS = set(PARQUETS.values()) | set(PNGS.values())
+
+NOTHING_TO_DO = "Nothing to be done"
+TIMEOUT_S = 900
+
+
+# ---------------------------------------------------------------------------- helpers
+
+
+def _copy_workflow(dest: Path, config: dict) -> Path:
+    dest.mkdir(parents=True, exist_ok=True)
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info", ".snakemake", "results")
+    for name in COPIED:
+        src = REPO / name
+        if src.is_dir():
+            shutil.copytree(src, dest / name, ignore=ignore)
+        else:
+            shutil.copy2(src, dest / name)
+    _write_config(dest, config)
+    return dest
+
+
+def _write_config(workdir: Path, config: dict) -> None:
+    (workdir / "config" / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
+
+
+def smk(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess[str]:
+    """Run this interpreter's snakemake CLI in `workdir` (its profiles/default applies)."""
+    env = dict(os.environ, MPLBACKEND="Agg")
+    proc = subprocess.run(
+        [sys.executable, "-m", "snakemake", *args],
+        cwd=workdir, env=env, capture_output=True, text=True, timeout=TIMEOUT_S, stdin=subprocess.DEVNULL,
+    )
+    if check and proc.returncode != 0:
+        pytest.fail(
+            f"snakemake {' '.join(args)} exited {proc.returncode}\n"
+            f"--- stdout ---\n{proc.stdout}\n--- stderr ---\n{proc.stderr}"
+        )
+    return proc
+
+
+def pending(workdir: Path) -> set[str]:
+    """Outputs Snakemake would (re)make now, from the `plan` column of `snakemake --summary`."""
+    proc = smk(workdir, "--summary")
+    rows = [line.split("\t") for line in proc.stdout.splitlines() if "\t" in line]
+    assert rows and rows[0][0] == "output_file" and rows[0][-1] == "plan", proc.stdout
+    return {row[0] for row in rows[1:] if row[-1].strip() == "update pending"}
+
+
+def assert_nothing_to_do(workdir: Path) -> None:
+    proc = smk(workdir, "--dry-run")
+    out = proc.stdout + proc.stderr
+    assert NOTHING_TO_DO in out, out
+    assert pending(workdir) == set()
+
+
+def dry_run_jobs(workdir: Path) -> dict[str, int]:
+    """Job counts per rule from the dry-run's 'Job stats' table."""
+    out = smk(workdir, "--dry-run", "--quiet", "rules").stdout
+    counts: dict[str, int] = {}
+    in_table = False
+    for line in out.splitlines():
+        fields = line.split()
+        if fields[:2] == ["job", "count"]:
+            in_table = True
+            continue
+        if in_table:
+            if not fields:
+                break
+            if len(fields) == 2 and fields[1].isdigit() and fields[0] != "total":
+                counts[fields[0]] = int(fields[1])
+    return counts
+
+
+def _touch_later(paths: list[Path], seconds: float = 5.0) -> None:
+    t = time.time() + seconds
+    for path in paths:
+        os.utime(path, (t, t))
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A copy of the workflow on the tiny config, built once (`snakemake -j2`)."""
+    wd = _copy_workflow(tmp_path_factory.mktemp("e2e"), TINY_CONFIG)
+    smk(wd, "-j2")
+    return wd
+
+
+@pytest.fixture()
+def built(workdir: Path) -> Path:
+    """The workflow copy, brought up to date on the tiny config (a no-op when it already is)."""
+    _write_config(workdir, TINY_CONFIG)
+    smk(workdir, "-j2")
+    return workdir
+
+
+# ---------------------------------------------------------------------------- tests
+
+
+def test_outputs_exist_and_carry_their_config_slice(built: Path) -> None:
+    for product, rel in PARQUETS.items():
+        path = built / rel
+        assert path.is_file(), rel
+        df, meta = read_parquet(path)
+        assert len(df) > 0, rel
+        expected = canonical({k: TINY_CONFIG["wing_study"][k] for k in PRODUCT_KEYS[product]})
+        assert meta["config"] == expected, rel
+        assert meta["artifact"] and meta["perchpipe_version"]
+    for rel in PNGS.values():
+        path = built / rel
+        assert path.is_file(), rel
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", rel
+    for name in [*PARQUETS, *PNGS]:
+        stage = "wing_study" if name in PARQUETS else "figures"
+        assert (built / "results" / "logs" / stage / f"{name}.log").is_file(), name
+    # no temporary files of the atomic writes are left behind
+    leftovers = [p.name for p in (built / "results").rglob(".*") if p.is_file()]
+    assert leftovers == []
+
+
+def test_second_run_does_nothing(built: Path) -> None:
+    assert_nothing_to_do(built)
+    proc = smk(built, "-j2")
+    assert NOTHING_TO_DO in proc.stdout + proc.stderr
+
+
+def test_config_change_reruns_only_dependents(built: Path) -> None:
+    changed = {**TINY_CONFIG, "wing_study": {**TINY_CONFIG["wing_study"], "twist_max_deg": 4.0}}
+    _write_config(built, changed)
+    assert pending(built) == {PARQUETS["cp_shift"], PNGS["fig_1_9_cp_cg"]}
+    assert dry_run_jobs(built) == {"wing_study": 1, "figures_wing_study": 1, "all": 1}
+
+    before = {rel: (built / rel).stat().st_mtime_ns for rel in ALL_OUTPUTS}
+    smk(built, "-j2")
+    after = {rel: (built / rel).stat().st_mtime_ns for rel in ALL_OUTPUTS}
+    remade = {rel for rel in ALL_OUTPUTS if after[rel] != before[rel]}
+    assert remade == {PARQUETS["cp_shift"], PNGS["fig_1_9_cp_cg"]}
+    assert read_parquet(built / PARQUETS["cp_shift"])[1]["config"]["twist_max_deg"] == 4.0
+    assert_nothing_to_do(built)
+
+    # writing a number differently (4 instead of 4.0) is not a change: canonical form
+    respelled = {**TINY_CONFIG, "wing_study": {**TINY_CONFIG["wing_study"], "twist_max_deg": 4}}
+    _write_config(built, respelled)
+    assert pending(built) == set()
+
+
+def test_touch_reruns_nothing(built: Path) -> None:
+    sources = sorted((built / "src" / "perchpipe").glob("*.py"))
+    assert any(p.name == "liftingline.py" for p in sources)
+    scripts = sorted((built / "workflow").rglob("*.py")) + sorted((built / "workflow").rglob("*.smk"))
+    _touch_later(sources + scripts + [built / "Snakefile", built / "config" / "config.yaml"])
+    assert_nothing_to_do(built)
+
+
+def test_code_edit_reruns_the_stages_that_run_it(built: Path) -> None:
+    plots = built / "src" / "perchpipe" / "plots.py"
+    original = plots.read_bytes()
+    try:
+        plots.write_bytes(original + b"\n# an edit\n")
+        assert pending(built) == set(PNGS.values())
+    finally:
+        plots.write_bytes(original)
+    assert pending(built) == set()
+
+    lifting = built / "src" / "perchpipe" / "liftingline.py"
+    original = lifting.read_bytes()
+    try:
+        lifting.write_bytes(original + b"\n# an edit\n")
+        assert pending(built) == ALL_OUTPUTS  # every figure is drawn from a wing-study product
+    finally:
+        lifting.write_bytes(original)
+    assert pending(built) == set()
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "words"),
+    [
+        ("m", "abc", ["['wing_study']['m']", "is not of type 'integer'"]),
+        ("span_m", -1, ["['wing_study']['span_m']", "exclusiveMinimum"]),
+        ("spam_m", 2.0, ["spam_m", "Additional properties"]),
+    ],
+)
+def test_bad_config_fails_before_any_job(
+    tmp_path: Path, key: str, value: object, words: list[str]
+) -> None:
+    bad = {**TINY_CONFIG, "wing_study": {**TINY_CONFIG["wing_study"], key: value}}
+    wd = _copy_workflow(tmp_path / "bad", bad)
+    proc = smk(wd, "-j2", check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0, out
+    for word in words:
+        assert word in out, out
+    assert not (wd / "results").exists(), "a job ran despite the invalid config"
+
+
+def test_sweep_stop_below_start_fails_before_any_job(tmp_path: Path) -> None:
+    bad_sweep = {"start": 0.2, "stop": 0.1, "num": 3}
+    bad = {**TINY_CONFIG, "wing_study": {**TINY_CONFIG["wing_study"], "sweep_a": bad_sweep}}
+    wd = _copy_workflow(tmp_path / "bad", bad)
+    proc = smk(wd, "-j2", check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0, out
+    assert "sweep_a" in out, out
+    assert not (wd / "results").exists()
