@@ -33,6 +33,7 @@ FloatArray = NDArray[np.float64]
 
 __all__ = [
     "LiftingLineSystem",
+    "SectionTables",
     "LiftingLineResult",
     "ResolutionWarning",
     "build",
@@ -75,8 +76,11 @@ class LiftingLineResult:
     Spanwise arrays are ``(n, m)`` (or ``(m,)`` for a scalar ``alpha_rad``),
     at the Multhopp control points ``y`` ordered from the right tip to the
     left tip. Section coefficients ``cl``/``cd`` are in the freestream (xz)
-    frame after the eq. 30 rotation, referred to the local chord.
-    Moments are about the planform origin (x = 0), nose-up positive.
+    frame after the eq. 30 rotation, referred to the local chord; ``cm`` is the section
+    moment about the quarter chord (zero for the linear sections of :meth:`solve`).
+    Moments are about the planform origin (x = 0), nose-up positive. ``converged``,
+    ``iterations`` and ``in_polar_range`` report the nonlinear section iteration of
+    :meth:`LiftingLineSystem.solve_sections` (always true / 0 / true for linear sections).
     """
 
     alpha_rad: FloatArray
@@ -96,8 +100,12 @@ class LiftingLineResult:
     alpha_eff_rad: FloatArray
     cl: FloatArray
     cd: FloatArray
+    cm: FloatArray
     lift_per_span_Npm: FloatArray
     drag_per_span_Npm: FloatArray
+    converged: NDArray[np.bool_]
+    iterations: NDArray[np.int_]
+    in_polar_range: NDArray[np.bool_]
     x_cg: float
     S: float
     mac: float
@@ -147,6 +155,14 @@ class LiftingLineSystem:
         """Nondimensional circulation G = Γ/(y0 U∞) at the control points, (m, n)."""
         return lu_solve(self.lu, rhs, check_finite=False)
 
+    def geometric_incidence(self, alpha_rad: FloatArray, extra_twist_rad: ArrayLike | None) -> FloatArray:
+        """α + θ_ν (+ Δθ_ν) per case and station, (n, m)."""
+        local = alpha_rad[:, None] + self.twist_rad[None, :]
+        if extra_twist_rad is not None:
+            extra = np.asarray(extra_twist_rad, dtype=float)
+            local = local + (extra[None, :] if extra.ndim == 1 else extra)
+        return local
+
     def solve(
         self,
         alpha_rad: ArrayLike,
@@ -155,41 +171,125 @@ class LiftingLineSystem:
         rho_kgpm3: float = 1.225,
         speed_mps: float = 1.0,
     ) -> LiftingLineResult:
-        """Loads at every angle of attack in ``alpha_rad`` (one triangular solve for all)."""
+        """Loads at every angle of attack in ``alpha_rad`` (one triangular solve for all).
+
+        Sections are the planform's linear ones (ideal, or slope and zero-lift angle through
+        eq. 27); section lift is Kutta–Joukowski, c_l = 2Γ/(U c), without profile drag.
+        """
         scalar = np.ndim(alpha_rad) == 0
         alpha = np.atleast_1d(np.asarray(alpha_rad, dtype=float))
-        y0 = self.planform.semispan
         G = np.ascontiguousarray(self.circulation(self.rhs(alpha, extra_twist_rad)).T)  # (n, m)
         eps = G @ self.induced.T  # Munk downwash, eq. 29
-        alpha_eff = alpha[:, None] + self.twist_rad[None, :] - eps
-        if extra_twist_rad is not None:
-            extra = np.asarray(extra_twist_rad, dtype=float)
-            alpha_eff = alpha_eff + (extra[None, :] if extra.ndim == 1 else extra)
-        # Kutta–Joukowski section lift in the local wind frame (spec §1.7), then eq. 30.
-        # Ideal sections carry no profile drag, so the rotation reduces to
-        # cl = cl_w cos ε, cd = cdi = cl_w sin ε.
-        cl_wind = G * (2.0 * y0 / self.chord_m)[None, :]
-        cl = cl_wind * np.cos(eps)
-        cdi = cl_wind * np.sin(eps)
+        alpha_eff = self.geometric_incidence(alpha, extra_twist_rad) - eps
+        cl_wind = G * (2.0 * self.planform.semispan / self.chord_m)[None, :]
+        ones = np.ones(alpha.shape, dtype=bool)
+        return self._loads(
+            alpha, G, eps, alpha_eff, cl_wind, None, None, ones, np.zeros(alpha.shape, dtype=int),
+            ones, rho_kgpm3, speed_mps, scalar,
+        )
+
+    def solve_sections(
+        self,
+        alpha_rad: ArrayLike,
+        tables: "SectionTables",
+        variant: ArrayLike | None = None,
+        *,
+        extra_twist_rad: ArrayLike | None = None,
+        tol_rad: float = 1e-7,
+        max_iter: int = 100,
+        relax: float = 1.0,
+        min_slope_per_rad: float = 0.5,
+        rho_kgpm3: float = 1.225,
+        speed_mps: float = 1.0,
+    ) -> LiftingLineResult:
+        """Loads with tabulated (nonlinear) section polars: eq. 27 iterated (spec §1.6, §3.1).
+
+        Each iteration linearises every station's polar at its current effective angle,
+        c_l ≈ a (α − α_0L) with a the local slope (at least ``min_slope_per_rad``, so stalled
+        stations keep a well-posed right-hand side) and α_0L = α_eff − c_l/a, solves the
+        factored system for all cases at once, and updates α_eff = α + θ − ε. A case has
+        converged when no station's α_eff moves by more than ``tol_rad``; cases that do not
+        within ``max_iter`` are returned with ``converged = False``, never silently.
+        Section lift is Kutta–Joukowski from the converged Γ; profile drag and the quarter-chord
+        moment are the polar's c_d, c_m at the converged α_eff; all rotated by eq. 30.
+
+        ``variant`` (n,) selects, per case, the table variant (e.g. a flap deflection).
+        """
+        scalar = np.ndim(alpha_rad) == 0
+        alpha = np.atleast_1d(np.asarray(alpha_rad, dtype=float))
+        n = alpha.size
+        variant = np.zeros(n, dtype=int) if variant is None else np.broadcast_to(np.asarray(variant, dtype=int), (n,))
+        if tables.cl.shape[1] != self.m:
+            raise ValueError(f"section tables have {tables.cl.shape[1]} stations, the system has m = {self.m}")
+        geo = self.geometric_incidence(alpha, extra_twist_rad)
+        alpha_eff = geo.copy()
+        converged = np.zeros(n, dtype=bool)
+        iterations = np.zeros(n, dtype=int)
+        active = np.arange(n)
+        G = np.zeros((n, self.m))
+        for it in range(1, max_iter + 1):
+            a_eff = alpha_eff[active]
+            cl_p, slope = tables.lift_and_slope(a_eff, variant[active])
+            slope = np.maximum(slope, min_slope_per_rad)
+            rhs = (slope * (geo[active] - a_eff) + cl_p) / (2.0 * np.pi)  # eq. 27 with a, α_0L local
+            G_act = self.circulation(np.ascontiguousarray(rhs.T)).T
+            new = geo[active] - G_act @ self.induced.T
+            step = np.max(np.abs(new - a_eff), axis=1)
+            alpha_eff[active] = a_eff + relax * (new - a_eff)
+            G[active] = G_act
+            iterations[active] = it
+            done = step < tol_rad
+            converged[active[done]] = True
+            active = active[~done]
+            if active.size == 0:
+                break
+        eps = geo - alpha_eff
+        _, cd_w, cm_w = tables.evaluate(alpha_eff, variant)
+        # Section lift from the circulation (Kutta–Joukowski), not c_l(α_eff) from the polar:
+        # with Munk's ε the polar value is inconsistent with the Weissinger circulation (4.5 %
+        # high on the ideal elliptic AR 10 wing, 18 % on a rectangular AR 6 wing with
+        # a0 = 0.9·2π), whereas Γ is what the vortex-lattice check validates. Profile drag and
+        # the section moment come from the polar at α_eff.
+        cl_w = G * (2.0 * self.planform.semispan / self.chord_m)[None, :]
+        in_range = np.all((alpha_eff >= tables.alpha_rad[0]) & (alpha_eff <= tables.alpha_rad[-1]), axis=1)
+        return self._loads(
+            alpha, G, eps, alpha_eff, cl_w, cd_w, cm_w, converged, iterations, in_range,
+            rho_kgpm3, speed_mps, scalar,
+        )
+
+    def _loads(
+        self, alpha, G, eps, alpha_eff, cl_wind, cd_wind, cm, converged, iterations, in_range,
+        rho_kgpm3, speed_mps, scalar,
+    ) -> LiftingLineResult:
+        """Rotate section forces into the freestream frame (eq. 30) and integrate (eqs. 33–38)."""
+        cos_e, sin_e = np.cos(eps), np.sin(eps)
+        cl = cl_wind * cos_e
+        cdi = cl_wind * sin_e
         cd = cdi
+        if cd_wind is not None:
+            cl = cl - cd_wind * sin_e
+            cd = cdi + cd_wind * cos_e
         # Integrate in φ (dy = y0 sin φ dφ): exact for the sine series (spec §1.11).
         w = self.span_weights_m * self.chord_m
         S, mac = self.S, self.mac
         CL = cl @ w / S
         CD = cd @ w / S
         CDi = cdi @ w / S
-        moment_arm = cl @ (w * self.x_qc_m)
-        CM = -moment_arm / (S * mac)
+        lift_moment = cl @ (w * self.x_qc_m)
+        CM = -lift_moment / (S * mac)
+        if cm is not None:  # section moments about the quarter chord, eq. 37 plus c_m c² terms
+            CM = CM + cm @ (w * self.chord_m) / (S * mac)
         with np.errstate(divide="ignore", invalid="ignore"):
-            x_cp = np.where(CL != 0.0, moment_arm / (CL * S), np.nan)
+            x_cp = np.where(np.abs(CL) > 1e-9, -CM * mac / CL, np.nan)
             e = np.where(CDi > 0.0, CL**2 / (np.pi * self.planform.aspect_ratio * CDi), np.nan)
         q = 0.5 * rho_kgpm3 * speed_mps**2
-        gamma = G * y0  # Γ/U∞, m
         arrays = dict(
             alpha_rad=alpha, CL=CL, CDi=CDi, CD=CD, e=e, CM=CM, x_cp=x_cp,
             lift_N=q * S * CL, drag_N=q * S * CD,
-            gamma=gamma, downwash_rad=eps, alpha_eff_rad=alpha_eff, cl=cl, cd=cd,
+            gamma=G * self.planform.semispan, downwash_rad=eps, alpha_eff_rad=alpha_eff, cl=cl, cd=cd,
+            cm=np.zeros_like(cl) if cm is None else cm,
             lift_per_span_Npm=q * cl * self.chord_m, drag_per_span_Npm=q * cd * self.chord_m,
+            converged=converged, iterations=iterations, in_polar_range=in_range,
         )
         if scalar:
             arrays = {k: v[0] for k, v in arrays.items()}
@@ -199,6 +299,57 @@ class LiftingLineSystem:
             x_cg=self.x_cg, S=S, mac=mac, span=self.planform.span,
             aspect_ratio=self.planform.aspect_ratio, rho_kgpm3=rho_kgpm3, speed_mps=speed_mps,
         )
+
+
+@dataclass(frozen=True, eq=False)
+class SectionTables:
+    """Section polars at a system's stations, on a uniform α grid (for :meth:`solve_sections`).
+
+    ``cl``, ``cd``, ``cm`` are ``(k, m, na)``: k variants (e.g. flap settings), m stations,
+    na angles ``alpha_rad`` (uniform, increasing). Angles outside the grid are clamped to it;
+    :attr:`LiftingLineResult.in_polar_range` reports such cases.
+    """
+
+    alpha_rad: FloatArray
+    cl: FloatArray
+    cd: FloatArray
+    cm: FloatArray
+
+    def __post_init__(self) -> None:
+        a = np.asarray(self.alpha_rad, dtype=float)
+        if a.ndim != 1 or a.size < 2:
+            raise ValueError("SectionTables: alpha_rad must be a 1-D grid of at least 2 angles")
+        step = np.diff(a)
+        if np.any(step <= 0) or not np.allclose(step, step[0], rtol=1e-9, atol=0):
+            raise ValueError("SectionTables: alpha_rad must be uniform and increasing")
+        for name in ("cl", "cd", "cm"):
+            arr = np.asarray(getattr(self, name), dtype=float)
+            if arr.ndim != 3 or arr.shape[2] != a.size:
+                raise ValueError(f"SectionTables: {name} must be (variants, stations, {a.size}), got {arr.shape}")
+            if not np.all(np.isfinite(arr)):
+                raise ValueError(f"SectionTables: {name} has non-finite values")
+        object.__setattr__(self, "_slope", np.gradient(np.asarray(self.cl, dtype=float), a, axis=2))
+
+    def _index(self, alpha_rad: FloatArray) -> tuple[FloatArray, FloatArray]:
+        a0, da = self.alpha_rad[0], self.alpha_rad[1] - self.alpha_rad[0]
+        pos = np.clip((alpha_rad - a0) / da, 0.0, self.alpha_rad.size - 1.000001)
+        i = np.floor(pos).astype(int)
+        return i, pos - i
+
+    def _lerp(self, table: FloatArray, variant: FloatArray, i: FloatArray, f: FloatArray) -> FloatArray:
+        station = np.arange(table.shape[1])[None, :]
+        k = variant[:, None]
+        return table[k, station, i] * (1.0 - f) + table[k, station, i + 1] * f
+
+    def lift_and_slope(self, alpha_rad: FloatArray, variant: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """c_l and dc_l/dα (per rad) at ``alpha_rad`` (n, m) for each case's variant (n,)."""
+        i, f = self._index(alpha_rad)
+        return self._lerp(self.cl, variant, i, f), self._lerp(self._slope, variant, i, f)
+
+    def evaluate(self, alpha_rad: FloatArray, variant: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """c_l, c_d, c_m at ``alpha_rad`` (n, m)."""
+        i, f = self._index(alpha_rad)
+        return tuple(self._lerp(t, variant, i, f) for t in (self.cl, self.cd, self.cm))  # type: ignore[return-value]
 
 
 def build(planform: Planform, *, m: int = 101, M: int = 101) -> LiftingLineSystem:

@@ -1,0 +1,398 @@
+"""Aerodynamic database of the ARES-C over its morphing parameters (spec §2.2, Table 2.1).
+
+Two components, each a full regular grid computed with the real-section lifting line
+(:meth:`perchpipe.liftingline.LiftingLineSystem.solve_sections`):
+
+* **wing-body** over (α, i_w, δa), plus the downwash angle at the tail from the wing's
+  vortex system for each boom angle θ_b (the tail moves with the boom, so the table's
+  fourth axis is θ_b; the wing-body loads do not depend on it);
+* **tail** (the V-tail's pitch-plane forces) over (α_tail, δe).
+
+The grid is split into shards (:func:`run_shard`, one Snakemake job each) and gathered
+(:func:`gather`); :class:`AeroDatabase` is the lookup every later stage uses.
+
+Coefficient conventions: wing-body C_L, C_D, C_M on S and c̄ of the wing, C_M about the
+nose (x = 0), nose-up positive. Tail C_L (pitch plane, × cos²Γ), C_D and C_M about its
+quarter chord, on the tail's true area and its mean chord.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from numpy.typing import NDArray
+from scipy.interpolate import RegularGridInterpolator
+
+from perchpipe import aircraft as ac_mod
+from perchpipe import liftingline
+from perchpipe.io import read_parquet, write_parquet
+from perchpipe.polars import PolarTable
+
+FloatArray = NDArray[np.float64]
+log = logging.getLogger("perchpipe.aerotable")
+
+WINGBODY_AXES = ("alpha_deg", "incidence_deg", "flaperon_deg", "boom_deg")
+TAIL_AXES = ("alpha_tail_deg", "elevator_deg")
+COMPONENTS = ("wingbody", "tail")
+
+
+def grid_values(spec: Mapping[str, float]) -> FloatArray:
+    """Inclusive grid ``start, start + step, ..., stop`` (stop must be reached to 1e-9)."""
+    start, stop, step = float(spec["start"]), float(spec["stop"]), float(spec["step"])
+    n = int(round((stop - start) / step)) + 1
+    values = start + step * np.arange(n)
+    if n < 1 or abs(values[-1] - stop) > 1e-9 * max(1.0, abs(stop)):
+        raise ValueError(f"grid {dict(spec)}: (stop - start) must be a whole number of steps")
+    return values
+
+
+def parse_scatteritem(item: str) -> tuple[int, int]:
+    """``"2-of-4"`` -> (1, 4): zero-based shard index and shard count."""
+    try:
+        index, count = item.split("-of-")
+        i, n = int(index), int(count)
+    except ValueError as exc:
+        raise ValueError(f"scatter item {item!r} is not of the form 'K-of-N'") from exc
+    if not 1 <= i <= n:
+        raise ValueError(f"scatter item {item!r}: K must be in 1..N")
+    return i - 1, n
+
+
+def shard_slice(total: int, index: int, count: int) -> slice:
+    """Contiguous, balanced slice of ``range(total)`` for shard ``index`` of ``count``."""
+    bounds = np.linspace(0, total, count + 1).round().astype(int)
+    return slice(int(bounds[index]), int(bounds[index + 1]))
+
+
+# --- section tables --------------------------------------------------------------
+
+def reynolds_numbers(chord_m: FloatArray, cfg: Mapping[str, Any]) -> FloatArray:
+    return float(cfg["rho_kgpm3"]) * float(cfg["reference_speed_mps"]) * chord_m / float(cfg["viscosity_pas"])
+
+
+def section_tables(
+    system: liftingline.LiftingLineSystem,
+    polars: Mapping[str, PolarTable],
+    flap_deg: Sequence[float],
+    flapped: NDArray[np.bool_],
+    cfg: Mapping[str, Any],
+) -> liftingline.SectionTables:
+    """Lofted section polars at the system's stations, one variant per flap deflection.
+
+    Station ν mixes the airfoils of ``planform.airfoil_stations`` with linear lofting weights;
+    stations where ``flapped`` is true take the deflected polar, the others the undeflected one.
+    """
+    alpha_deg = grid_values(cfg["section_alpha_deg"])
+    names, weights = system.planform.airfoil_weights(system.y)
+    missing = [n for n in names if n not in polars]
+    if missing:
+        raise KeyError(f"no polar for airfoil(s) {missing}; have {sorted(polars)}")
+    reynolds = reynolds_numbers(system.chord_m, cfg)
+    shape = (len(flap_deg), system.m, alpha_deg.size)
+    out = {k: np.zeros(shape) for k in ("cl", "cd", "cm")}
+    clean = {n: polars[n].curves(0.0, reynolds, alpha_deg) for n in names}
+    for k, delta in enumerate(flap_deg):
+        for j, name in enumerate(names):
+            deflected = polars[name].curves(float(delta), reynolds, alpha_deg)
+            for c, key in enumerate(("cl", "cd", "cm")):
+                values = np.where(flapped[:, None], deflected[c], clean[name][c])
+                out[key][k] += weights[j][:, None] * values
+    return liftingline.SectionTables(np.radians(alpha_deg), out["cl"], out["cd"], out["cm"])
+
+
+# --- downwash at the tail ----------------------------------------------------------
+
+def _segment(p, a, b):
+    """Velocity at points p (P, 3) from unit segments a->b (H, 3): (P, H, 3)."""
+    r1 = p[:, None, :] - a[None, :, :]
+    r2 = p[:, None, :] - b[None, :, :]
+    cross = np.cross(r1, r2)
+    c2 = np.sum(cross**2, axis=-1)
+    n1, n2 = np.linalg.norm(r1, axis=-1), np.linalg.norm(r2, axis=-1)
+    r0 = b - a
+    dot = np.sum(r0[None] * (r1 / n1[..., None] - r2 / n2[..., None]), axis=-1)
+    return cross * (dot / (4.0 * np.pi * c2))[..., None]
+
+
+def _leg(p, a, d, core2):
+    """Velocity from unit semi-infinite filaments starting at a (H, 3) along unit d (3,)."""
+    r = p[:, None, :] - a[None, :, :]
+    cross = np.cross(d[None, None, :], r)
+    c2 = np.sum(cross**2, axis=-1) + core2
+    factor = (1.0 + r @ d / np.linalg.norm(r, axis=-1)) / (4.0 * np.pi * c2)
+    return cross * factor[..., None]
+
+
+def tail_downwash_matrix(
+    system: liftingline.LiftingLineSystem,
+    alpha_rad: FloatArray,
+    tail_x_m: FloatArray,
+    tail_z_m: FloatArray,
+    tail_half_span_m: float,
+    *,
+    n_panels: int = 120,
+    n_points: int = 9,
+    core_m: float = 0.05,
+) -> FloatArray:
+    """Rows W (len(alpha), len(tail_x), m) with downwash angle ε_t = W · G at the tail.
+
+    The wing's circulation (the Multhopp series through G) is laid on ``n_panels`` horseshoe
+    vortices along the quarter-chord line, with trailing legs along the freestream (so the
+    tail's height above the wake changes with α and with the boom). ε_t is the mean over
+    ``n_points`` points across the tail's projected span of −(v · n)/U∞, with n the upward
+    normal to the freestream; legs get a ``core_m`` vortex core so a tail inside the sheet
+    stays finite.
+    """
+    planform, m = system.planform, system.m
+    y0 = planform.semispan
+    phi_e = np.linspace(np.pi, 0.0, n_panels + 1)  # left tip -> right tip
+    y_e = y0 * np.cos(phi_e)
+    edges = np.stack([planform.x_qc(y_e), y_e, np.zeros_like(y_e)], axis=1)
+    phi_c = 0.5 * (phi_e[:-1] + phi_e[1:])
+    k = np.arange(1, m + 1)
+    # Γ/U at panel centres from G: y0 f_n(φ_c) (spec eq. 17).
+    interp = y0 * (2.0 / (m + 1)) * np.sin(np.outer(phi_c, k)) @ np.sin(np.outer(k, system.phi))
+    y_pts = np.linspace(-tail_half_span_m, tail_half_span_m, n_points)
+    W = np.empty((alpha_rad.size, tail_x_m.size, m))
+    for i, a in enumerate(alpha_rad):  # a handful of grid angles, not table rows
+        d = np.array([np.cos(a), 0.0, np.sin(a)])
+        normal = np.array([-np.sin(a), 0.0, np.cos(a)])
+        for j, (xt, zt) in enumerate(zip(tail_x_m, tail_z_m)):
+            p = np.stack([np.full(n_points, xt), y_pts, np.full(n_points, zt)], axis=1)
+            v = _segment(p, edges[:-1], edges[1:]) + _leg(p, edges[1:], d, core_m**2) - _leg(p, edges[:-1], d, core_m**2)
+            per_panel = -np.mean(v @ normal, axis=0)  # (H,) downwash per unit Γ/U
+            W[i, j] = per_panel @ interp
+    return W
+
+
+# --- table computation ---------------------------------------------------------------
+
+@dataclass(frozen=True)
+class ComponentSetup:
+    """What one component's shards need: its factored system and its section tables."""
+
+    system: liftingline.LiftingLineSystem
+    tables: liftingline.SectionTables
+    deflections_deg: FloatArray
+    wing: ac_mod.WingSpec | None
+    tail: ac_mod.TailSpec
+
+
+def setup(
+    component: str, wing: ac_mod.WingSpec | None, tail: ac_mod.TailSpec,
+    polars: Mapping[str, PolarTable], cfg: Mapping[str, Any],
+) -> ComponentSetup:
+    """Factor the component's lifting-line system and loft its section polars.
+
+    The wing-body needs the tail's geometry too (where its downwash is evaluated); the tail
+    needs only its own, so tail settings never touch the wing-body table.
+    """
+    m = int(cfg["m"])
+    if component == "wingbody":
+        if wing is None:
+            raise ValueError("the wing-body table needs the wing definition")
+        system = liftingline.build(ac_mod.wing_planform(wing), m=m, M=m)
+        flaps = grid_values(cfg["wingbody"]["flaperon_deg"])
+        flapped = ac_mod.flaperon_stations(wing, system.y)
+    elif component == "tail":
+        system = liftingline.build(ac_mod.tail_planform(tail), m=m, M=m)
+        flaps = grid_values(cfg["tail"]["elevator_deg"])
+        flapped = np.ones(system.m, dtype=bool)  # ruddervators span the tail
+    else:
+        raise ValueError(f"unknown aero component {component!r}; expected one of {COMPONENTS}")
+    return ComponentSetup(system, section_tables(system, polars, flaps, flapped, cfg), flaps, wing, tail)
+
+
+def _solver_options(cfg: Mapping[str, Any]) -> dict[str, Any]:
+    return {"tol_rad": float(cfg["tolerance_rad"]), "max_iter": int(cfg["max_iterations"])}
+
+
+def wingbody_cases(cfg: Mapping[str, Any]) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """All (α, i_w, δa) combinations, flattened in C order."""
+    g = cfg["wingbody"]
+    mesh = np.meshgrid(grid_values(g["alpha_deg"]), grid_values(g["incidence_deg"]), grid_values(g["flaperon_deg"]), indexing="ij")
+    return tuple(x.ravel() for x in mesh)  # type: ignore[return-value]
+
+
+def tail_cases(cfg: Mapping[str, Any]) -> tuple[FloatArray, FloatArray]:
+    g = cfg["tail"]
+    mesh = np.meshgrid(grid_values(g["alpha_deg"]), grid_values(g["elevator_deg"]), indexing="ij")
+    return tuple(x.ravel() for x in mesh)  # type: ignore[return-value]
+
+
+def compute_wingbody(s: ComponentSetup, cfg: Mapping[str, Any], rows: slice = slice(None)) -> pd.DataFrame:
+    """Wing-body loads for the (α, i_w, δa) cases in ``rows``, expanded over the boom angles."""
+    alpha, inc, flap = (x[rows] for x in wingbody_cases(cfg))
+    boom = grid_values(cfg["wingbody"]["boom_deg"])
+    variant = np.searchsorted(s.deflections_deg, flap)
+    twist = np.radians(inc)[:, None] * ac_mod.incidence_stations(s.wing, s.system.y)[None, :]
+    res = s.system.solve_sections(np.radians(alpha), s.tables, variant, extra_twist_rad=twist, **_solver_options(cfg))
+    # Downwash at the tail: one W per (grid α, boom); cases pick theirs by index.
+    alpha_grid = np.unique(alpha)
+    tx, tz = ac_mod.tail_position(s.tail, np.radians(boom))
+    half_span = 0.5 * s.tail.panel_span_m * np.cos(np.radians(s.tail.dihedral_deg))
+    W = tail_downwash_matrix(s.system, np.radians(alpha_grid), tx, tz, half_span)
+    ia = np.searchsorted(alpha_grid, alpha)
+    G = res.gamma / s.system.planform.semispan
+    eps_t = np.einsum("nbm,nm->nb", W[ia], G)  # (cases, booms)
+    n, nb = alpha.size, boom.size
+    frame = pd.DataFrame({
+        "alpha_deg": np.repeat(alpha, nb), "incidence_deg": np.repeat(inc, nb),
+        "flaperon_deg": np.repeat(flap, nb), "boom_deg": np.tile(boom, n),
+        "CL": np.repeat(res.CL, nb), "CD": np.repeat(res.CD, nb), "CDi": np.repeat(res.CDi, nb),
+        "CM_nose": np.repeat(res.CM, nb), "x_cp_m": np.repeat(res.x_cp, nb),
+        "downwash_tail_deg": np.degrees(eps_t).ravel(),
+        "converged": np.repeat(res.converged, nb), "iterations": np.repeat(res.iterations, nb),
+        "in_polar_range": np.repeat(res.in_polar_range, nb),
+    })
+    return frame
+
+
+def compute_tail(s: ComponentSetup, cfg: Mapping[str, Any], rows: slice = slice(None)) -> pd.DataFrame:
+    """Tail loads for the (α_tail, δe) cases in ``rows`` (pitch-plane lift × cos²Γ)."""
+    alpha, elev = (x[rows] for x in tail_cases(cfg))
+    variant = np.searchsorted(s.deflections_deg, elev)
+    res = s.system.solve_sections(np.radians(alpha), s.tables, variant, **_solver_options(cfg))
+    k = s.tail.pitch_factor
+    x_qc = float(s.system.planform.x_qc(0.0))
+    cm_c4 = res.CM + res.CL * x_qc / res.mac  # moment moved from the root LE to the quarter chord
+    return pd.DataFrame({
+        "alpha_tail_deg": alpha, "elevator_deg": elev,
+        "CL": k * res.CL, "CL_flat": res.CL, "CD": res.CD, "CDi": res.CDi, "CM_c4": k * cm_c4,
+        "converged": res.converged, "iterations": res.iterations, "in_polar_range": res.in_polar_range,
+    })
+
+
+# --- stage entry points -----------------------------------------------------------------
+
+def _load_polars(paths: Mapping[str, str]) -> dict[str, PolarTable]:
+    return {name: PolarTable.from_frame(read_parquet(path)[0], name) for name, path in paths.items()}
+
+
+def run_shard(
+    *, component: str, scatteritem: str, cfg: Mapping[str, Any], geometry: Mapping[str, Any],
+    polars: Mapping[str, str], output: str, log_path: str | None = None,
+) -> pd.DataFrame:
+    """Compute one shard of ``component`` ("wingbody" or "tail") and write it atomically.
+
+    ``geometry`` holds the aircraft's ``wing`` (wing-body only) and ``tail`` sections;
+    ``polars`` maps airfoil keys to polar artifacts.
+    """
+    if component not in COMPONENTS:
+        raise ValueError(f"unknown aero component {component!r}; expected one of {COMPONENTS}")
+    index, count = parse_scatteritem(scatteritem)
+    _configure_log(log_path)
+    wing = ac_mod.wing_from_mapping(geometry["wing"]) if component == "wingbody" else None
+    tail = ac_mod.tail_from_mapping(geometry["tail"])
+    s = setup(component, wing, tail, _load_polars(polars), cfg)
+    total = len(wingbody_cases(cfg)[0]) if component == "wingbody" else len(tail_cases(cfg)[0])
+    rows = shard_slice(total, index, count)
+    frame = (compute_wingbody if component == "wingbody" else compute_tail)(s, cfg, rows)
+    bad = int((~frame["converged"]).sum())
+    log.info("%s shard %d/%d: %d cases, %d not converged", component, index + 1, count, rows.stop - rows.start, bad)
+    write_parquet(frame, output, artifact=f"aero/{component}_shard", config_slice={"aero": cfg, "geometry": geometry},
+                  extra={"shard": index, "shards": count})
+    return frame
+
+
+def gather(*, component: str, inputs: Sequence[str], cfg: Mapping[str, Any], geometry: Mapping[str, Any], output: str) -> pd.DataFrame:
+    """Concatenate shards, check the grid is complete and unique, and write the table."""
+    frames = [read_parquet(p)[0] for p in inputs]
+    table = pd.concat(frames, ignore_index=True)
+    axes = list(WINGBODY_AXES if component == "wingbody" else TAIL_AXES)
+    table = table.sort_values(axes, kind="stable").reset_index(drop=True)
+    expected = int(np.prod([table[a].nunique() for a in axes]))
+    if table.duplicated(axes).any() or len(table) != expected:
+        raise ValueError(f"{component}: gathered {len(table)} rows, expected a complete grid of {expected} without duplicates")
+    not_converged = int((~table["converged"]).sum())
+    extra = {
+        "axes": axes, "rows": len(table), "not_converged": not_converged,
+        "coefficients": "wing-body: S, mac, C_M about the nose; tail: true tail area, C_M about its quarter chord",
+    }
+    write_parquet(table, output, artifact=f"aero/{component}", config_slice={"aero": cfg, "geometry": geometry}, extra=extra)
+    return table
+
+
+def _configure_log(path: str | None) -> None:
+    if path is None:
+        return
+    handler = logging.FileHandler(path, mode="w")
+    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
+    root = logging.getLogger("perchpipe")
+    root.addHandler(handler)
+    root.setLevel(logging.INFO)
+
+
+# --- lookup -------------------------------------------------------------------------------
+
+class GridFunction:
+    """A coefficient on a regular grid: linear or smooth interpolation, linear beyond the grid.
+
+    ``method`` is any :class:`scipy.interpolate.RegularGridInterpolator` method ("linear",
+    "cubic", "pchip", ...). Outside the grid the value is continued linearly from the nearest
+    grid point with the interpolant's gradient there, so attached-flow coefficients extend
+    linearly (spec §3.2) instead of being clamped or blowing up.
+    """
+
+    def __init__(self, axes: Sequence[FloatArray], values: FloatArray, method: str = "linear"):
+        self.axes = [np.asarray(a, dtype=float) for a in axes]
+        self.method = method
+        self._f = RegularGridInterpolator(self.axes, values, method=method, bounds_error=False, fill_value=None)
+        self._lo = np.array([a[0] for a in self.axes])
+        self._hi = np.array([a[-1] for a in self.axes])
+        self._h = np.array([1e-4 * (a[-1] - a[0]) if a.size > 1 else 1.0 for a in self.axes])
+        self._flat = np.array([a.size == 1 for a in self.axes])
+
+    def __call__(self, *coords: FloatArray) -> FloatArray:
+        pts = np.stack(np.broadcast_arrays(*[np.asarray(c, dtype=float) for c in coords]), axis=-1)
+        shape = pts.shape[:-1]
+        pts = pts.reshape(-1, len(self.axes))
+        inside = np.clip(pts, self._lo, self._hi)
+        value = self._f(inside)
+        outside = (pts != inside) & ~self._flat
+        if np.any(outside):
+            for d in np.nonzero(outside.any(axis=0))[0]:
+                rows = outside[:, d]
+                step = np.where(inside[rows, d] >= self._hi[d], -self._h[d], self._h[d])
+                probe = inside[rows].copy()
+                probe[:, d] += step
+                slope = (self._f(probe) - self._f(inside[rows])) / step
+                value[rows] += slope * (pts[rows, d] - inside[rows, d])
+        return value.reshape(shape)
+
+
+def _grid(table: pd.DataFrame, axes: Sequence[str], column: str) -> tuple[list[FloatArray], FloatArray]:
+    coords = [np.unique(table[a].to_numpy()) for a in axes]
+    values = table.sort_values(list(axes))[column].to_numpy().reshape([c.size for c in coords])
+    return coords, values
+
+
+@dataclass(frozen=True)
+class AeroDatabase:
+    """Lookup of the gathered tables (angles in degrees as in the tables)."""
+
+    wingbody: pd.DataFrame
+    tail: pd.DataFrame
+    meta: Mapping[str, Any]
+
+    @classmethod
+    def from_parquet(cls, wingbody_path: str, tail_path: str) -> "AeroDatabase":
+        wb, wb_meta = read_parquet(wingbody_path)
+        tl, tl_meta = read_parquet(tail_path)
+        return cls(wb, tl, {"wingbody": wb_meta, "tail": tl_meta})
+
+    def interpolants(self, method: str = "linear") -> dict[str, GridFunction]:
+        """GridFunctions of every coefficient: ``wb_CL(α, i_w, δa, θ_b)``, ``tail_CL(α_t, δe)``, ..."""
+        out = {}
+        for column in ("CL", "CD", "CM_nose", "downwash_tail_deg"):
+            axes, values = _grid(self.wingbody, WINGBODY_AXES, column)
+            out[f"wb_{column}"] = GridFunction(axes, values, method)
+        for column in ("CL", "CD", "CM_c4"):
+            axes, values = _grid(self.tail, TAIL_AXES, column)
+            out[f"tail_{column}"] = GridFunction(axes, values, method)
+        return out

@@ -1,0 +1,277 @@
+"""The ARES-C morphing aircraft: geometry, morphing kinematics and mass properties (spec §2.1).
+
+Every number lives in ``config/aircraft/ares_c.yaml``; this module turns it into
+lifting-line planforms (:func:`wing_planform`, :func:`tail_planform`), the tail
+position for a boom angle (:func:`tail_position`) and the boom-dependent mass
+properties (:func:`mass_properties`). Axes: x aft from the nose, z up, metres.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from numpy.typing import ArrayLike, NDArray
+
+from perchpipe.geometry import Planform
+
+FloatArray = NDArray[np.float64]
+
+
+class AircraftError(ValueError):
+    """An aircraft definition with a missing or unphysical value (the message names the key)."""
+
+
+@dataclass(frozen=True)
+class WingSpec:
+    span_m: float
+    center_body_semispan_m: float
+    center_body_chord_m: float
+    root_chord_m: float
+    tip_chord_m: float
+    quarter_chord_x_m: float
+    transition_m: float
+    flaperon_inner_y_m: float
+    flaperon_outer_y_m: float
+    airfoil_stations: tuple[tuple[float, str], ...]
+
+
+@dataclass(frozen=True)
+class TailSpec:
+    area_m2: float
+    panel_span_m: float
+    taper: float
+    dihedral_deg: float
+    airfoil: str
+    hinge_x_m: float
+    hinge_z_m: float
+    boom_length_m: float
+    efficiency: float
+
+    @property
+    def pitch_factor(self) -> float:
+        """cos²Γ: pitch-plane force of the V-tail relative to the flat tail of the same panels."""
+        return float(np.cos(np.radians(self.dihedral_deg)) ** 2)
+
+
+@dataclass(frozen=True)
+class MassSpec:
+    tail_mass_kg: float
+    boom_mass_kg: float
+    body_iy_kgm2: float
+    body_cg_z_m: float
+    static_margin: float
+
+
+@dataclass(frozen=True)
+class Aircraft:
+    name: str
+    mass_kg: float
+    gravity_mps2: float
+    wing: WingSpec
+    tail: TailSpec
+    mass: MassSpec
+    nominal: Mapping[str, float]
+    limits: Mapping[str, Any]
+
+    @property
+    def weight_N(self) -> float:
+        return self.mass_kg * self.gravity_mps2
+
+
+def _get(section: Mapping[str, Any], key: str, where: str, *, positive: bool = False) -> Any:
+    if key not in section:
+        raise AircraftError(f"{where}: missing key '{key}'")
+    value = section[key]
+    if positive and (not isinstance(value, (int, float)) or isinstance(value, bool) or value <= 0):
+        raise AircraftError(f"{where}.{key}: must be a positive number, got {value!r}")
+    return value
+
+
+def wing_from_mapping(w: Mapping[str, Any], where: str = "aircraft.wing") -> WingSpec:
+    """Validate the ``wing`` section of an aircraft definition."""
+    ww = where
+    flap = _get(w, "flaperon", ww)
+    stations = tuple(sorted((float(v), str(k)) for k, v in _get(w, "airfoils", ww).items()))
+    wing = WingSpec(
+        span_m=_get(w, "span_m", ww, positive=True),
+        center_body_semispan_m=_get(w, "center_body_semispan_m", ww, positive=True),
+        center_body_chord_m=_get(w, "center_body_chord_m", ww, positive=True),
+        root_chord_m=_get(w, "root_chord_m", ww, positive=True),
+        tip_chord_m=_get(w, "tip_chord_m", ww, positive=True),
+        quarter_chord_x_m=float(_get(w, "quarter_chord_x_m", ww)),
+        transition_m=_get(w, "transition_m", ww, positive=True),
+        flaperon_inner_y_m=float(_get(flap, "inner_y_m", f"{ww}.flaperon")),
+        flaperon_outer_y_m=float(_get(flap, "outer_y_m", f"{ww}.flaperon")),
+        airfoil_stations=stations,
+    )
+    semispan = 0.5 * wing.span_m
+    if not 0 < wing.center_body_semispan_m - wing.transition_m < semispan:
+        raise AircraftError(f"{ww}: centre body and transition must lie inside the semispan")
+    if not wing.center_body_semispan_m <= wing.flaperon_inner_y_m < wing.flaperon_outer_y_m <= semispan:
+        raise AircraftError(f"{ww}.flaperon: need centre body <= inner_y_m < outer_y_m <= semispan")
+    return wing
+
+
+def tail_from_mapping(t: Mapping[str, Any], where: str = "aircraft.tail") -> TailSpec:
+    """Validate the ``tail`` section of an aircraft definition."""
+    tw = where
+    tail = TailSpec(
+        area_m2=_get(t, "area_m2", tw, positive=True),
+        panel_span_m=_get(t, "panel_span_m", tw, positive=True),
+        taper=_get(t, "taper", tw, positive=True),
+        dihedral_deg=float(_get(t, "dihedral_deg", tw)),
+        airfoil=str(_get(t, "airfoil", tw)),
+        hinge_x_m=float(_get(t, "hinge_x_m", tw)),
+        hinge_z_m=float(_get(t, "hinge_z_m", tw)),
+        boom_length_m=_get(t, "boom_length_m", tw, positive=True),
+        efficiency=_get(t, "efficiency", tw, positive=True),
+    )
+    if not 0.0 <= tail.dihedral_deg < 90.0:
+        raise AircraftError(f"{tw}.dihedral_deg: must be in [0, 90), got {tail.dihedral_deg}")
+    return tail
+
+
+def aircraft_from_mapping(d: Mapping[str, Any], where: str = "aircraft") -> Aircraft:
+    """Validate an aircraft definition (the YAML's content) and build an :class:`Aircraft`."""
+    wing = wing_from_mapping(_get(d, "wing", where), f"{where}.wing")
+    tail = tail_from_mapping(_get(d, "tail", where), f"{where}.tail")
+    m, mw = _get(d, "mass", where), f"{where}.mass"
+    mass = MassSpec(
+        tail_mass_kg=float(_get(m, "tail_mass_kg", mw)),
+        boom_mass_kg=float(_get(m, "boom_mass_kg", mw)),
+        body_iy_kgm2=_get(m, "body_iy_kgm2", mw, positive=True),
+        body_cg_z_m=float(_get(m, "body_cg_z_m", mw)),
+        static_margin=float(_get(m, "static_margin", mw)),
+    )
+    total = _get(d, "mass_kg", where, positive=True)
+    if mass.tail_mass_kg + mass.boom_mass_kg >= total:
+        raise AircraftError(f"{mw}: tail and boom masses exceed the aircraft mass")
+    return Aircraft(
+        name=str(d.get("name", "aircraft")),
+        mass_kg=float(total),
+        gravity_mps2=float(d.get("gravity_mps2", 9.80665)),
+        wing=wing,
+        tail=tail,
+        mass=mass,
+        nominal=dict(_get(d, "nominal", where)),
+        limits=dict(_get(d, "limits", where)),
+    )
+
+
+def load_aircraft(path: str | Path) -> Aircraft:
+    """Read and validate an aircraft YAML file (e.g. ``config/aircraft/ares_c.yaml``)."""
+    with open(path, encoding="utf-8") as fh:
+        data = yaml.safe_load(fh)
+    if not isinstance(data, Mapping):
+        raise AircraftError(f"{path}: expected a mapping at the top level")
+    return aircraft_from_mapping(data, where=str(path))
+
+
+# --- geometry -----------------------------------------------------------------
+
+def wing_chord(wing: WingSpec, y: ArrayLike) -> FloatArray:
+    """Chord of the blended wing-body: body chord, a linear blend, then the tapered panel."""
+    eta = np.abs(np.asarray(y, dtype=float))
+    y_body, y_blend = wing.center_body_semispan_m - wing.transition_m, wing.center_body_semispan_m
+    semispan = 0.5 * wing.span_m
+    panel = wing.root_chord_m + (wing.tip_chord_m - wing.root_chord_m) * (eta - y_blend) / (semispan - y_blend)
+    blend = wing.center_body_chord_m + (wing.root_chord_m - wing.center_body_chord_m) * (eta - y_body) / wing.transition_m
+    return np.where(eta <= y_body, wing.center_body_chord_m, np.where(eta <= y_blend, blend, panel))
+
+
+def wing_planform(wing: WingSpec, name: str = "wing-body") -> Planform:
+    """Lifting-line planform of the wing-body (straight quarter-chord line, lofted airfoils)."""
+    x_qc = wing.quarter_chord_x_m
+    return Planform(
+        semispan=0.5 * wing.span_m,
+        quarter_chord_x=lambda y: np.full(np.shape(y), x_qc),
+        quarter_chord_slope=lambda y: np.zeros(np.shape(y)),
+        chord=lambda y: wing_chord(wing, y),
+        airfoil_stations=wing.airfoil_stations,
+        name=name,
+    )
+
+
+def incidence_stations(wing: WingSpec, y: ArrayLike) -> NDArray[np.bool_]:
+    """Stations on the outboard panels, which rotate with the wing incidence i_w."""
+    return np.abs(np.asarray(y, dtype=float)) >= wing.center_body_semispan_m
+
+
+def flaperon_stations(wing: WingSpec, y: ArrayLike) -> NDArray[np.bool_]:
+    """Stations carrying the symmetric flaperons."""
+    eta = np.abs(np.asarray(y, dtype=float))
+    return (eta >= wing.flaperon_inner_y_m) & (eta <= wing.flaperon_outer_y_m)
+
+
+def tail_planform(tail: TailSpec, name: str = "tail") -> Planform:
+    """The V-tail's two panels unfolded into a flat tail (its pitch forces scale by cos²Γ).
+
+    Origin at the tail's root leading edge; the quarter-chord line is straight.
+    """
+    semispan = 0.5 * tail.panel_span_m
+    root = 2.0 * tail.area_m2 / (tail.panel_span_m * (1.0 + tail.taper))
+    return Planform(
+        semispan=semispan,
+        quarter_chord_x=lambda y: np.full(np.shape(y), 0.25 * root),
+        quarter_chord_slope=lambda y: np.zeros(np.shape(y)),
+        chord=lambda y: root * (1.0 - (1.0 - tail.taper) * np.abs(np.asarray(y)) / semispan),
+        airfoil_stations=((0.0, tail.airfoil),),
+        name=name,
+    )
+
+
+def tail_position(tail: TailSpec, boom_rad: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """(x, z) of the tail quarter chord for boom angle θ_b (down positive), metres."""
+    b = np.asarray(boom_rad, dtype=float)
+    return tail.hinge_x_m + tail.boom_length_m * np.cos(b), tail.hinge_z_m - tail.boom_length_m * np.sin(b)
+
+
+# --- mass properties -----------------------------------------------------------
+
+@dataclass(frozen=True)
+class MassProperties:
+    """c.g. (x aft, z up) and pitch inertia about the c.g., with their boom-angle derivatives."""
+
+    x_cg_m: FloatArray
+    z_cg_m: FloatArray
+    Iy_kgm2: FloatArray
+    dIy_dboom_kgm2: FloatArray
+    dx_cg_dboom_m: FloatArray
+    dz_cg_dboom_m: FloatArray
+
+
+def mass_properties(aircraft: Aircraft, boom_rad: ArrayLike, body_cg_x_m: float) -> MassProperties:
+    """Mass properties for boom angle θ_b; the body (everything but boom and tail) is fixed.
+
+    Tail: point mass at the tail quarter chord; boom: uniform rod from the hinge. I_y about the
+    moving c.g. by the parallel-axis theorem; derivatives are analytic (for İ_y = dI/dθ_b θ̇_b).
+    """
+    b = np.asarray(boom_rad, dtype=float)
+    t, ms = aircraft.tail, aircraft.mass
+    m_body = aircraft.mass_kg - ms.tail_mass_kg - ms.boom_mass_kg
+    L = t.boom_length_m
+    ux, uz = np.cos(b), -np.sin(b)  # boom direction; d/db = (-sin b, -cos b)
+    dux, duz = -np.sin(b), -np.cos(b)
+    # Boom rod about its own centre: m L²/12 (constant).
+    pts = [
+        (m_body, body_cg_x_m + 0 * b, ms.body_cg_z_m + 0 * b, 0 * b, 0 * b),
+        (ms.boom_mass_kg, t.hinge_x_m + 0.5 * L * ux, t.hinge_z_m + 0.5 * L * uz, 0.5 * L * dux, 0.5 * L * duz),
+        (ms.tail_mass_kg, t.hinge_x_m + L * ux, t.hinge_z_m + L * uz, L * dux, L * duz),
+    ]
+    M = aircraft.mass_kg
+    x_cg = sum(m * x for m, x, _, _, _ in pts) / M
+    z_cg = sum(m * z for m, _, z, _, _ in pts) / M
+    dx_cg = sum(m * dx for m, _, _, dx, _ in pts) / M
+    dz_cg = sum(m * dz for m, _, _, _, dz in pts) / M
+    Iy = ms.body_iy_kgm2 + ms.boom_mass_kg * L**2 / 12.0 + sum(
+        m * ((x - x_cg) ** 2 + (z - z_cg) ** 2) for m, x, z, _, _ in pts
+    )
+    dIy = sum(
+        m * 2.0 * ((x - x_cg) * (dx - dx_cg) + (z - z_cg) * (dz - dz_cg)) for m, x, z, dx, dz in pts
+    )
+    return MassProperties(x_cg, z_cg, Iy, dIy, dx_cg, dz_cg)
