@@ -234,3 +234,59 @@ def test_planform_geometry_integrals():
     tapered = geometry.trapezoidal(2.0, 0.4, 0.5, 10.0)
     assert tapered.area == pytest.approx(2.0 * 0.4 * 0.75, rel=1e-12)
     assert tapered.mean_aerodynamic_chord == pytest.approx((2 / 3) * 0.4 * (1 + 0.5 + 0.25) / 1.5, rel=1e-10)
+
+
+# --- tabulated (nonlinear) sections ----------------------------------------------
+
+def _tables(system, cl_of_alpha, cd=0.01, cm=-0.05, variants=1):
+    alpha = np.radians(np.arange(-30.0, 30.01, 0.25))
+    cl = np.broadcast_to(cl_of_alpha(alpha), (variants, system.m, alpha.size)).copy()
+    full = lambda v: np.full((variants, system.m, alpha.size), v)  # noqa: E731
+    return liftingline.SectionTables(alpha, cl, full(cd), full(cm))
+
+
+def test_linear_polar_equals_ideal_solution_with_equivalent_rhs():
+    a0, alpha0l = 0.9 * 2 * np.pi, np.radians(-2.0)
+    wing = geometry.rectangular(2.0, 6.0, 20.0)
+    system = liftingline.build(wing)
+    alphas = np.radians([-4.0, 0.0, 5.0, 10.0])
+    res = system.solve_sections(alphas, _tables(system, lambda a: a0 * (a - alpha0l)))
+    assert res.converged.all() and res.iterations.max() <= 3
+    rhs = (a0 / (2 * np.pi)) * (alphas[None, :] - alpha0l)
+    ideal = system.circulation(np.broadcast_to(rhs, (system.m, alphas.size)).copy())
+    np.testing.assert_allclose(res.gamma, ideal.T * wing.semispan, rtol=1e-10, atol=1e-14)
+    linear = geometry.Planform(wing.semispan, wing.quarter_chord_x, wing.chord, quarter_chord_slope=wing.quarter_chord_slope,
+                               lift_slope=lambda y: np.full_like(y, a0), alpha_zero_lift=lambda y: np.full_like(y, alpha0l))
+    ref = liftingline.solve(linear, alphas)
+    # Profile drag 0.01 and c_m = -0.05 rotate into C_L by -c_d sin ε only.
+    np.testing.assert_allclose(res.CL, ref.CL, rtol=2e-3)
+    np.testing.assert_allclose(res.CD - res.CDi, 0.01 * np.cos(res.downwash_rad) @ (system.span_weights_m * system.chord_m) / system.S, rtol=1e-10)
+    assert np.allclose(res.CM - ref.CM, -0.05 * (system.span_weights_m * system.chord_m**2).sum() / (system.S * system.mac), rtol=1e-2)
+
+
+def test_stalling_polar_converges_to_a_fixed_point_and_reports_failure():
+    system = liftingline.build(geometry.rectangular(2.0, 6.0))
+    stall = lambda a: 1.3 * np.tanh(0.9 * 2 * np.pi * a / 1.3) - 2.0 * np.clip(a - np.radians(14), 0, None)  # noqa: E731
+    tables = _tables(system, stall)
+    alphas = np.radians(np.linspace(-4.0, 22.0, 14))
+    res = system.solve_sections(alphas, tables, tol_rad=1e-9)
+    assert res.converged.all()
+    # Fixed point: the circulation solves eq. 27 linearised at the returned α_eff.
+    cl, slope = tables.lift_and_slope(res.alpha_eff_rad, np.zeros(alphas.size, dtype=int))
+    slope = np.maximum(slope, 0.5)
+    geo = alphas[:, None] + system.twist_rad[None, :]
+    rhs = (slope * (geo - res.alpha_eff_rad) + cl) / (2 * np.pi)
+    np.testing.assert_allclose(system.matrix @ (res.gamma / system.planform.semispan).T, rhs.T, atol=1e-8)
+    assert np.all(np.diff(res.CL[:8]) > 0) and res.CL.max() < 1.3  # lift saturates with the section
+    rough = system.solve_sections(alphas, tables, max_iter=1)
+    assert not rough.converged[alphas > 0.0].any()
+
+
+def test_section_tables_validate_input():
+    alpha = np.radians([0.0, 1.0, 3.0])
+    with pytest.raises(ValueError, match="uniform"):
+        liftingline.SectionTables(alpha, np.zeros((1, 3, 3)), np.zeros((1, 3, 3)), np.zeros((1, 3, 3)))
+    system = liftingline.build(geometry.elliptic(2.0, 8.0), m=31, M=31)
+    tables = _tables(liftingline.build(geometry.elliptic(2.0, 8.0)), lambda a: 2 * np.pi * a)
+    with pytest.raises(ValueError, match="stations"):
+        system.solve_sections(0.05, tables)

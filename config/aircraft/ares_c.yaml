@@ -50,7 +50,7 @@ tail:                         # inverted V-tail, acting through its horizontal p
 mass:                         # [A] point-mass split; I_y about the c.g. ~ 0.37 kg m^2 at cruise
   tail_mass_kg: 0.20          # tail surfaces, servos: lumped at the tail quarter chord
   boom_mass_kg: 0.10          # uniform rod from hinge to tail
-  body_iy_kgm2: 0.10          # everything else about its own c.g.
+  body_iy_kgm2: 0.05          # everything else about its own c.g.
   body_cg_z_m: 0.0
   # x of the rest-of-aircraft c.g. is set by the trim stage so that the whole aircraft's c.g.
   # sits static_margin * mac ahead of the neutral point in the nominal configuration [A, spec §2.1].
