@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 from scipy.interpolate import RegularGridInterpolator
+from scipy.sparse.linalg import spsolve
 
 from perchpipe import aircraft as ac_mod
 from perchpipe import liftingline
@@ -306,9 +307,17 @@ def gather(*, component: str, inputs: Sequence[str], cfg: Mapping[str, Any], geo
     table = pd.concat(frames, ignore_index=True)
     axes = list(WINGBODY_AXES if component == "wingbody" else TAIL_AXES)
     table = table.sort_values(axes, kind="stable").reset_index(drop=True)
-    expected = int(np.prod([table[a].nunique() for a in axes]))
-    if table.duplicated(axes).any() or len(table) != expected:
-        raise ValueError(f"{component}: gathered {len(table)} rows, expected a complete grid of {expected} without duplicates")
+    if component == "wingbody":
+        grids = [grid_values(cfg["wingbody"][k]) for k in ("alpha_deg", "incidence_deg", "flaperon_deg", "boom_deg")]
+    else:
+        grids = [grid_values(cfg["tail"][k]) for k in ("alpha_deg", "elevator_deg")]
+    expected = np.stack(np.meshgrid(*grids, indexing="ij"), axis=-1).reshape(-1, len(axes))
+    got = table[axes].to_numpy(dtype=float)
+    if got.shape != expected.shape or not np.allclose(got, expected, rtol=0, atol=1e-9):
+        raise ValueError(
+            f"{component}: gathered {len(table)} rows from {len(inputs)} shards, expected the complete grid of "
+            f"{len(expected)} rows without duplicates (a shard is missing, stale or repeated)"
+        )
     not_converged = int((~table["converged"]).sum())
     extra = {
         "axes": axes, "rows": len(table), "not_converged": not_converged,
@@ -342,7 +351,13 @@ class GridFunction:
     def __init__(self, axes: Sequence[FloatArray], values: FloatArray, method: str = "linear"):
         self.axes = [np.asarray(a, dtype=float) for a in axes]
         self.method = method
-        self._f = RegularGridInterpolator(self.axes, values, method=method, bounds_error=False, fill_value=None)
+        # Spline methods solve for coefficients; the default iterative solver stops at ~1e-6,
+        # so grid values would not be reproduced exactly. A direct sparse solve does.
+        extra = {"solver": spsolve} if method in ("cubic", "quintic") else {}
+        too_short = [i for i, a in enumerate(self.axes) if 1 < a.size < {"cubic": 4, "quintic": 6, "pchip": 4}.get(method, 2)]
+        if too_short:
+            raise ValueError(f"method {method!r} needs more grid points on axes {too_short} (sizes {[a.size for a in self.axes]})")
+        self._f = RegularGridInterpolator(self.axes, values, method=method, bounds_error=False, fill_value=None, **extra)
         self._lo = np.array([a[0] for a in self.axes])
         self._hi = np.array([a[-1] for a in self.axes])
         self._h = np.array([1e-4 * (a[-1] - a[0]) if a.size > 1 else 1.0 for a in self.axes])

@@ -1,0 +1,222 @@
+"""Aero database: sharding, gathering, lookup, flaperon effect and neutral point (spec §2.2)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from perchpipe import aerotable, aircraft
+from perchpipe.io import read_parquet, write_parquet
+from perchpipe.polars import PolarTable
+
+ARES = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "aircraft" / "ares_c.yaml").read_text())
+A0 = 0.9 * 2 * np.pi
+TAU = 1 - (np.arccos(1 - 2 * 0.75) - np.sin(np.arccos(1 - 2 * 0.75))) / np.pi  # Glauert, hinge at 75 %
+
+CFG = {
+    "m": 41, "rho_kgpm3": 1.225, "reference_speed_mps": 10.0, "viscosity_pas": 1.81e-5,
+    "section_alpha_deg": {"start": -25.0, "stop": 30.0, "step": 0.25},
+    "tolerance_rad": 1e-8, "max_iterations": 100,
+    "wingbody": {"alpha_deg": {"start": -5.0, "stop": 15.0, "step": 5.0},
+                 "incidence_deg": {"start": -15.0, "stop": 0.0, "step": 5.0},
+                 "flaperon_deg": {"start": -10.0, "stop": 10.0, "step": 5.0},
+                 "boom_deg": {"start": -15.0, "stop": 45.0, "step": 20.0}},
+    "tail": {"alpha_deg": {"start": -20.0, "stop": 20.0, "step": 5.0},
+             "elevator_deg": {"start": -20.0, "stop": 20.0, "step": 10.0}},
+}
+
+
+def thin_airfoil_polar(name: str, alpha0l_deg: float, tau: float = TAU) -> PolarTable:
+    """Linear thin-airfoil section with a flap of effectiveness τ, saturating at |c_l| = 1.4."""
+    a, f, r = np.meshgrid(np.arange(-25.0, 30.01, 0.5), np.arange(-20.0, 20.01, 5.0), [1.0e5, 4.0e5], indexing="ij")
+    cl_lin = A0 * np.radians(a - alpha0l_deg + tau * f)
+    cl = 1.4 * np.tanh(cl_lin / 1.4)
+    frame = pd.DataFrame({"alpha_deg": a.ravel(), "flap_deg": f.ravel(), "Re": r.ravel(), "cl": cl.ravel(),
+                          "cd": (0.01 + 0.01 * cl**2).ravel(), "cm": (-0.02 - 0.004 * f).ravel()})
+    return PolarTable.from_frame(frame, name)
+
+
+@pytest.fixture(scope="module")
+def polar_files(tmp_path_factory):
+    root = tmp_path_factory.mktemp("polars")
+    paths = {}
+    for name, a0l in (("center_body", -1.0), ("wing_root", -3.0), ("wing_tip", -2.5), ("tail", 0.0)):
+        paths[name] = str(root / f"{name}.parquet")
+        write_parquet(thin_airfoil_polar(name, a0l).to_frame(), paths[name], artifact="polars", config_slice={})
+    return paths
+
+
+def geometry_slice(component):
+    return {"wing": ARES["wing"], "tail": ARES["tail"]} if component == "wingbody" else {"tail": ARES["tail"]}
+
+
+def polars_for(component, paths):
+    keys = ("center_body", "wing_root", "wing_tip") if component == "wingbody" else ("tail",)
+    return {k: paths[k] for k in keys}
+
+
+def build_table(component, shards, paths, out_dir):
+    files = []
+    for k in range(1, shards + 1):
+        out = out_dir / f"{component}_{k}-of-{shards}.parquet"
+        aerotable.run_shard(component=component, scatteritem=f"{k}-of-{shards}", cfg=CFG,
+                            geometry=geometry_slice(component), polars=polars_for(component, paths), output=str(out))
+        files.append(str(out))
+    final = out_dir / f"{component}.parquet"
+    return aerotable.gather(component=component, inputs=files, cfg=CFG, geometry=geometry_slice(component), output=str(final))
+
+
+@pytest.fixture(scope="module")
+def tables(polar_files, tmp_path_factory):
+    out = tmp_path_factory.mktemp("aero")
+    return {c: build_table(c, 3, polar_files, out) for c in aerotable.COMPONENTS}, out
+
+
+@pytest.mark.parametrize("component", aerotable.COMPONENTS)
+def test_sharded_tables_equal_single_process_for_any_shard_count(component, polar_files, tables, tmp_path):
+    sharded = tables[0][component]
+    single = build_table(component, 1, polar_files, tmp_path)
+    pd.testing.assert_frame_equal(sharded, single)
+    (tmp_path / "five").mkdir()
+    five = build_table(component, 5, polar_files, tmp_path / "five")
+    pd.testing.assert_frame_equal(sharded, five)
+    assert sharded["converged"].all()
+
+
+def test_killed_shard_leaves_no_partial_file_and_rerun_completes(polar_files, tmp_path, monkeypatch):
+    import pyarrow.parquet as pq
+
+    out = tmp_path / "tail_1-of-2.parquet"
+    real = pq.write_table
+
+    def dying_write(table, where, *args, **kwargs):
+        real(table.slice(0, 3), where, *args, **kwargs)  # something reached the disk...
+        raise KeyboardInterrupt("killed mid-write")  # ...then the job dies
+
+    monkeypatch.setattr(pq, "write_table", dying_write)
+    with pytest.raises(KeyboardInterrupt):
+        aerotable.run_shard(component="tail", scatteritem="1-of-2", cfg=CFG, geometry=geometry_slice("tail"),
+                            polars=polars_for("tail", polar_files), output=str(out))
+    assert list(tmp_path.iterdir()) == []
+    monkeypatch.setattr(pq, "write_table", real)
+    frame = aerotable.run_shard(component="tail", scatteritem="1-of-2", cfg=CFG, geometry=geometry_slice("tail"),
+                                polars=polars_for("tail", polar_files), output=str(out))
+    assert len(read_parquet(out)[0]) == len(frame) > 0
+
+
+def test_gather_rejects_missing_shard(tables):
+    _, out = tables
+    with pytest.raises(ValueError, match="complete grid"):
+        aerotable.gather(component="tail", inputs=[str(out / "tail_1-of-3.parquet"), str(out / "tail_3-of-3.parquet")],
+                         cfg=CFG, geometry=geometry_slice("tail"), output=str(out / "broken.parquet"))
+    assert not (out / "broken.parquet").exists()
+
+
+def test_scatteritem_parsing():
+    assert aerotable.parse_scatteritem("2-of-4") == (1, 4)
+    with pytest.raises(ValueError, match="K-of-N"):
+        aerotable.parse_scatteritem("two")
+    slices = [aerotable.shard_slice(10, i, 3) for i in range(3)]
+    assert sum(s.stop - s.start for s in slices) == 10 and slices[0].start == 0 and slices[-1].stop == 10
+
+
+def test_lookup_reproduces_grid_and_interpolates(tables, polar_files):
+    wb, tl = tables[0]["wingbody"], tables[0]["tail"]
+    db = aerotable.AeroDatabase(wb, tl, {})
+    for method in ("linear", "cubic"):
+        f = db.interpolants(method)
+        np.testing.assert_allclose(f["wb_CL"](wb.alpha_deg, wb.incidence_deg, wb.flaperon_deg, wb.boom_deg), wb.CL, atol=1e-12)
+        np.testing.assert_allclose(f["tail_CM_c4"](tl.alpha_tail_deg, tl.elevator_deg), tl.CM_c4, atol=1e-12)
+    # Between grid points: against a direct solve at α = 2.5°, i_w = -2.5°, δa = 2.5°.
+    geometry = geometry_slice("wingbody")
+    s = aerotable.setup("wingbody", aircraft.wing_from_mapping(geometry["wing"]), aircraft.tail_from_mapping(geometry["tail"]),
+                        {k: PolarTable.from_frame(read_parquet(p)[0], k) for k, p in polars_for("wingbody", polar_files).items()},
+                        {**CFG, "wingbody": {**CFG["wingbody"], "flaperon_deg": {"start": 2.5, "stop": 2.5, "step": 1.0}}})
+    twist = np.radians(-2.5) * aircraft.incidence_stations(s.wing, s.system.y)
+    direct = s.system.solve_sections(np.radians(2.5), s.tables, 0, extra_twist_rad=twist)
+    # Linear interpolation error bound h²|f''|/8 per axis, |f''|h² from the table's second differences.
+    def bound(column):
+        g = wb.set_index(list(aerotable.WINGBODY_AXES))[column]
+        def d2(axis, centres, at):
+            out = []
+            for c in centres:
+                pts = []
+                for step in (-5.0, 0.0, 5.0):
+                    key = list(at)
+                    key[axis] = c + step
+                    pts.append(g[tuple(key)])
+                out.append(abs(pts[0] - 2 * pts[1] + pts[2]))
+            return max(out)
+        # second differences over the cells around the point (α 0..5, i_w -5..0, δa 0..5)
+        total = (d2(0, (0.0, 5.0), (0.0, -5.0, 5.0, 5.0)) + d2(1, (-10.0, -5.0), (0.0, -5.0, 5.0, 5.0))
+                 + d2(2, (0.0, 5.0), (0.0, -5.0, 5.0, 5.0)))
+        return 1.5 * total / 8
+    linear, cubic = db.interpolants("linear"), db.interpolants("cubic")
+    for column, value in (("CL", direct.CL), ("CM_nose", direct.CM)):
+        err_linear = abs(linear[f"wb_{column}"](2.5, -2.5, 2.5, 5.0) - value)
+        err_cubic = abs(cubic[f"wb_{column}"](2.5, -2.5, 2.5, 5.0) - value)
+        assert err_linear <= bound(column)
+        assert err_cubic < 0.25 * err_linear
+
+
+def test_lookup_extends_linearly_beyond_the_table(tables):
+    db = aerotable.AeroDatabase(tables[0]["wingbody"], tables[0]["tail"], {})
+    for method in ("linear", "cubic"):
+        cl = db.interpolants(method)["wb_CL"]
+        edge = cl(15.0, 0.0, 0.0, 15.0)
+        slope = (edge - cl(15.0 - 1e-3, 0.0, 0.0, 15.0)) / 1e-3
+        for beyond in (16.0, 20.0, 30.0):
+            assert cl(beyond, 0.0, 0.0, 15.0) == pytest.approx(edge + slope * (beyond - 15.0), rel=1e-3)
+
+
+def test_flaperon_effect_matches_thin_airfoil_flap_theory(tables):
+    """ΔC_L/δa against C_Lα τ (S_flapped/S), the area-weighted thin-airfoil estimate."""
+    wb = tables[0]["wingbody"]
+    sel = wb[(wb.incidence_deg == 0.0) & (wb.boom_deg == -15.0) & (wb.alpha_deg == 0.0)].set_index("flaperon_deg")
+    dcl = (sel.CL[10.0] - sel.CL[-10.0]) / np.radians(20.0)
+    a = wb[(wb.incidence_deg == 0.0) & (wb.boom_deg == -15.0) & (wb.flaperon_deg == 0.0)].set_index("alpha_deg")
+    cla = (a.CL[5.0] - a.CL[-5.0]) / np.radians(10.0)
+    wing = aircraft.wing_from_mapping(ARES["wing"])
+    planform = aircraft.wing_planform(wing)
+    y = np.linspace(-1, 1, 200001)
+    flapped = np.trapezoid(aircraft.wing_chord(wing, y) * aircraft.flaperon_stations(wing, y), y)
+    estimate = cla * TAU * flapped / planform.area
+    assert dcl > 0.0
+    assert 0.7 < dcl / estimate < 1.3
+
+
+def test_neutral_point_agrees_with_tail_volume_estimate(tables):
+    """x_np from the database against the tail-volume formula (Etkin & Reid eq. 2.4.5).
+
+    Independent of the database: the wing-body a.c. (the straight quarter-chord line), the
+    tail arm, the tail volume and the far-field downwash gradient dε/dα = 2a/(πA). Taken from
+    the tables: the local lift slopes a (wing-body) and a_t (tail at its operating angle).
+    """
+    db = aerotable.AeroDatabase(tables[0]["wingbody"], tables[0]["tail"], {})
+    f = db.interpolants("linear")
+    wing, tail = aircraft.wing_from_mapping(ARES["wing"]), aircraft.tail_from_mapping(ARES["tail"])
+    wp, tp = aircraft.wing_planform(wing), aircraft.tail_planform(tail)
+    S, mac, St = wp.area, wp.mean_aerodynamic_chord, tail.area_m2
+    boom, theta_t = -15.0, -15.0
+    xt, _ = aircraft.tail_position(tail, np.radians(boom))
+    alpha = np.array([1.0, 3.0])
+    eps = f["wb_downwash_tail_deg"](alpha, 0.0, 0.0, boom)
+    at = alpha + theta_t - eps
+    k = tail.efficiency * St / S
+    CL = f["wb_CL"](alpha, 0.0, 0.0, boom) + k * f["tail_CL"](at, 0.0)
+    CM = f["wb_CM_nose"](alpha, 0.0, 0.0, boom) + k * (f["tail_CM_c4"](at, 0.0) * tp.mean_aerodynamic_chord / mac
+                                                       - f["tail_CL"](at, 0.0) * float(xt) / mac)
+    x_np = -np.diff(CM)[0] / np.diff(CL)[0] * mac
+    a_w = np.diff(f["wb_CL"](alpha, 0.0, 0.0, boom))[0] / np.radians(np.diff(alpha)[0])
+    at_mid = at.mean()
+    a_t = (f["tail_CL"](at_mid + 1.0, 0.0) - f["tail_CL"](at_mid - 1.0, 0.0)) / np.radians(2.0)
+    deps = 2 * a_w / (np.pi * wp.aspect_ratio)
+    ratio = k * a_t / a_w * (1 - deps)
+    x_ac = wing.quarter_chord_x_m  # straight quarter-chord line
+    estimate = (x_ac + ratio * float(xt)) / (1 + ratio)
+    assert x_np == pytest.approx(estimate, abs=0.06 * mac)
+    assert x_ac < x_np < float(xt)

@@ -1,0 +1,84 @@
+# Stage: aerodynamic database of the ARES-C (Chapter 2, Table 2.1, spec §3.3-3.4).
+#
+# rule aero_table_shard   results/aero/shards/{component}_{scatteritem}.parquet (scattergather)
+# rule aero_table_gather  results/aero/{component}.parquet, component in {wingbody, tail}
+# rule figures_aero       results/figures/fig_2_*.png: aircraft drawing, Figs 2.7 and 2.8
+
+AERO_COMPONENTS = ["wingbody", "tail"]
+AERO_OUTPUTS = expand("results/aero/{component}.parquet", component=AERO_COMPONENTS)
+AERO_FIGURES = {
+    "fig_2_2_aircraft": [],
+    "fig_2_7_tail_loads": ["tail"],
+    "fig_2_8_wingbody_loads": ["wingbody"],
+}
+AERO_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=list(AERO_FIGURES))
+
+CODE_HASH["aero_table_shard"] = code_hash(
+    ["io", "geometry", "liftingline", "polars", "aircraft", "aerotable"], "aero_table_shard.py"
+)
+CODE_HASH["aero_table_gather"] = code_hash(["io", "aerotable"], "aero_table_gather.py")
+CODE_HASH["figures_aero"] = code_hash(["io", "plots", "aircraft", "geometry"], "figures_aero.py")
+
+
+rule aero_table_shard:
+    input:
+        unpack(aero_polar_inputs),
+    output:
+        "results/aero/shards/{component}_{scatteritem}.parquet",
+    params:
+        cfg=aero_cfg,
+        geometry=aero_geometry,
+        code=CODE_HASH["aero_table_shard"],
+    log:
+        "results/logs/aero/{component}_{scatteritem}.log",
+    wildcard_constraints:
+        component="|".join(AERO_COMPONENTS),
+        scatteritem=r"\d+-of-\d+",
+    threads: 1
+    conda:
+        "../envs/perchpipe.yaml"
+    script:
+        "../scripts/aero_table_shard.py"
+
+
+rule aero_table_gather:
+    input:
+        aero_shards,
+    output:
+        "results/aero/{component}.parquet",
+    params:
+        cfg=aero_cfg,
+        geometry=aero_geometry,
+        code=CODE_HASH["aero_table_gather"],
+    log:
+        "results/logs/aero/{component}_gather.log",
+    wildcard_constraints:
+        component="|".join(AERO_COMPONENTS),
+    threads: 1
+    conda:
+        "../envs/perchpipe.yaml"
+    script:
+        "../scripts/aero_table_gather.py"
+
+
+rule figures_aero:
+    input:
+        unpack(aero_figure_inputs),
+    output:
+        report(
+            "results/figures/{fig}.png",
+            caption="../report/figures_aero.rst",
+            category="Aerodynamic database (Chapter 2)",
+        ),
+    params:
+        aircraft=aircraft_slice,
+        code=CODE_HASH["figures_aero"],
+    log:
+        "results/logs/figures/{fig}.log",
+    wildcard_constraints:
+        fig="|".join(AERO_FIGURES),
+    threads: 1
+    conda:
+        "../envs/perchpipe.yaml"
+    script:
+        "../scripts/figures_aero.py"
