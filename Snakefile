@@ -24,6 +24,7 @@ check_config(config)
 
 
 include: "workflow/rules/wing_study.smk"
+include: "workflow/rules/polars.smk"
 
 
 rule all:
@@ -31,3 +32,5 @@ rule all:
     input:
         WING_STUDY_OUTPUTS,
         WING_FIGURE_OUTPUTS,
+        POLAR_OUTPUTS,
+        POLAR_FIGURE_OUTPUTS,

@@ -25,3 +25,32 @@ wing_study:
     num: 21
   distribution_a: [0.0, 0.1, 0.2]    # values of a plotted in Figs 1.3-1.8 [-]
   twist_max_deg: 5.0       # largest twist theta_max for the c.p. shift of Fig. 1.9 [deg]
+
+# Chapter 2 §3: section airfoils of the ARES-C stand-in (spec §2.1, §3.2) and their polars, one
+# job per airfoil -> results/polars/<key>.parquet. source: neuralfoil (name = UIUC database name,
+# NACA 4-digit name or path to a .dat file) or file (path = XFOIL polar or CSV; see the README).
+airfoils:
+  center_body:             # blended centre body: reflexed flying-wing section (Hepperle MH 45, 9.85 %)
+    source: neuralfoil
+    name: mh45
+    hinge_x_over_c: 0.75   # flap hinge line [x/c]
+  wing_root:               # outboard wing panel, root (Selig-Donovan SD7062, 14 %)
+    source: neuralfoil
+    name: sd7062
+    hinge_x_over_c: 0.75   # flaperon hinge line [x/c]
+  wing_tip:                # outboard wing panel, tip (SD7037, 9.2 %)
+    source: neuralfoil
+    name: sd7037
+    hinge_x_over_c: 0.75   # flaperon hinge line [x/c]
+  tail:                    # inverted-V tail (NACA 0009); ruddervators ~75 % of the tail area
+    source: neuralfoil
+    name: naca0009
+    hinge_x_over_c: 0.25   # ruddervator hinge line [x/c]
+
+# Grid and settings of the NeuralFoil polars
+polar_grid:
+  alpha_deg: {start: -20.0, stop: 25.0, step: 0.5}   # angle of attack [deg]
+  flap_deg: [-20.0, -15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0, 20.0]   # flap, + trailing edge down [deg]
+  reynolds: [5.0e+4, 1.0e+5, 2.0e+5, 4.0e+5, 8.0e+5]  # chord Reynolds number [-]
+  model_size: large        # NeuralFoil network size
+  n_crit: 9.0              # e^N transition criterion [-]

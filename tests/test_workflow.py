@@ -48,6 +48,19 @@ TINY_CONFIG = {
         "distribution_a": [0.0, 0.1],
         "twist_max_deg": 5.0,
     },
+    "airfoils": {
+        "center_body": {"source": "neuralfoil", "name": "mh45", "hinge_x_over_c": 0.75},
+        "wing_root": {"source": "neuralfoil", "name": "sd7062", "hinge_x_over_c": 0.75},
+        "wing_tip": {"source": "neuralfoil", "name": "sd7037", "hinge_x_over_c": 0.75},
+        "tail": {"source": "neuralfoil", "name": "naca0009", "hinge_x_over_c": 0.25},
+    },
+    "polar_grid": {
+        "alpha_deg": {"start": -10.0, "stop": 20.0, "step": 2.0},
+        "flap_deg": [-10.0, 0.0, 10.0],
+        "reynolds": [1.0e5, 4.0e5],
+        "model_size": "large",
+        "n_crit": 9.0,
+    },
 }
 
 # The config keys each wing-study product depends on (restated here on purpose, as the contract).
@@ -71,7 +84,10 @@ FIGURES = (
 )
 PARQUETS = {p: f"results/wing_study/{p}.parquet" for p in PRODUCT_KEYS}
 PNGS = {f: f"results/figures/{f}.png" for f in FIGURES}
-ALL_OUTPUTS = set(PARQUETS.values()) | set(PNGS.values())
+POLARS = {a: f"results/polars/{a}.parquet" for a in TINY_CONFIG["airfoils"]}
+POLAR_FIG = "results/figures/fig_2_3_section_lift.png"
+WING_OUTPUTS = set(PARQUETS.values()) | set(PNGS.values())
+ALL_OUTPUTS = WING_OUTPUTS | set(POLARS.values()) | {POLAR_FIG}
 
 NOTHING_TO_DO = "Nothing to be done"
 TIMEOUT_S = 900
@@ -186,6 +202,16 @@ def test_outputs_exist_and_carry_their_config_slice(built: Path) -> None:
     for name in [*PARQUETS, *PNGS]:
         stage = "wing_study" if name in PARQUETS else "figures"
         assert (built / "results" / "logs" / stage / f"{name}.log").is_file(), name
+    for airfoil, rel in POLARS.items():
+        df, meta = read_parquet(built / rel)
+        assert len(df) == 3 * 2 * 16, rel  # flaps x Re x alpha of the tiny grid
+        expected = canonical(
+            {"airfoil": TINY_CONFIG["airfoils"][airfoil], "polar_grid": TINY_CONFIG["polar_grid"]}
+        )
+        assert meta["config"] == expected, rel
+        assert (built / "results" / "logs" / "airfoil_polars" / f"{airfoil}.log").is_file()
+    assert (built / POLAR_FIG).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (built / "results" / "logs" / "figures" / "fig_2_3_section_lift.log").is_file()
     # no temporary files of the atomic writes are left behind
     leftovers = [p.name for p in (built / "results").rglob(".*") if p.is_file()]
     assert leftovers == []
@@ -230,7 +256,7 @@ def test_code_edit_reruns_the_stages_that_run_it(built: Path) -> None:
     original = plots.read_bytes()
     try:
         plots.write_bytes(original + b"\n# an edit\n")
-        assert pending(built) == set(PNGS.values())
+        assert pending(built) == set(PNGS.values()) | {POLAR_FIG}
     finally:
         plots.write_bytes(original)
     assert pending(built) == set()
@@ -239,10 +265,33 @@ def test_code_edit_reruns_the_stages_that_run_it(built: Path) -> None:
     original = lifting.read_bytes()
     try:
         lifting.write_bytes(original + b"\n# an edit\n")
-        assert pending(built) == ALL_OUTPUTS  # every figure is drawn from a wing-study product
+        assert pending(built) == WING_OUTPUTS  # every wing figure is drawn from a wing-study product
     finally:
         lifting.write_bytes(original)
     assert pending(built) == set()
+
+    polars = built / "src" / "perchpipe" / "polars.py"
+    original = polars.read_bytes()
+    try:
+        polars.write_bytes(original + b"\n# an edit\n")
+        assert pending(built) == set(POLARS.values()) | {POLAR_FIG}
+    finally:
+        polars.write_bytes(original)
+    assert pending(built) == set()
+
+
+def test_tail_airfoil_edit_reruns_only_its_polar(built: Path) -> None:
+    airfoils = {**TINY_CONFIG["airfoils"], "tail": {**TINY_CONFIG["airfoils"]["tail"], "hinge_x_over_c": 0.3}}
+    _write_config(built, {**TINY_CONFIG, "airfoils": airfoils})
+    assert pending(built) == {POLARS["tail"], POLAR_FIG}
+    assert dry_run_jobs(built) == {"airfoil_polars": 1, "figures_polars": 1, "all": 1}
+
+    before = {rel: (built / rel).stat().st_mtime_ns for rel in ALL_OUTPUTS}
+    smk(built, "-j2")
+    after = {rel: (built / rel).stat().st_mtime_ns for rel in ALL_OUTPUTS}
+    assert {rel for rel in ALL_OUTPUTS if after[rel] != before[rel]} == {POLARS["tail"], POLAR_FIG}
+    assert read_parquet(built / POLARS["tail"])[1]["config"]["airfoil"]["hinge_x_over_c"] == 0.3
+    assert_nothing_to_do(built)
 
 
 @pytest.mark.parametrize(

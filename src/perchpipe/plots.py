@@ -125,3 +125,74 @@ def render_wing_figure(*, name: str, inputs: Mapping[str, str], output: str) -> 
         raise ValueError(f"unknown wing-study figure {name!r}; expected one of {sorted(WING_FIGURES)}")
     frames = {product: read_parquet(path)[0] for product, path in inputs.items()}
     _save(WING_FIGURES[name](frames), output)
+
+
+# -------------------------------------------------------------------- airfoil polars (Chapter 2)
+
+#: Reynolds number of the section curves of Fig. 2.3 (the table's nearest Re is drawn).
+SECTION_FIGURE_RE = 2.0e5
+
+
+def _section_slice(df: pd.DataFrame, reynolds: float = SECTION_FIGURE_RE) -> tuple[pd.DataFrame, float, float]:
+    """Rows of a long-form polar at the flap nearest 0° and the Re nearest ``reynolds`` (in log Re)."""
+    flaps = np.unique(df["flap_deg"].to_numpy(dtype=float))
+    flap = float(flaps[np.argmin(np.abs(flaps))])
+    res = np.unique(df["Re"].to_numpy(dtype=float))
+    finite = res[np.isfinite(res)]
+    re_pick = float(finite[np.argmin(np.abs(np.log(finite / reynolds)))]) if finite.size else float(res[0])
+    same_re = df["Re"].isna() if not finite.size else np.isclose(df["Re"], re_pick)
+    sub = df[np.isclose(df["flap_deg"], flap) & same_re].sort_values("alpha_deg")
+    return sub, flap, re_pick
+
+
+def section_lift_figure(polars: Mapping[str, pd.DataFrame]) -> plt.Figure:
+    """Fig. 2.3: section lift curves cl(α) and drag polars cd(cl) of the aircraft's airfoils.
+
+    ``polars`` maps a legend label (airfoil key) to its long-form polar
+    (``alpha_deg, flap_deg, Re, cl, cd, cm``); each is drawn at flap 0° (the nearest) and the
+    Re nearest 2e5. Points where NeuralFoil's confidence is below 0.5 are marked.
+    """
+    if not polars:
+        raise ValueError("section_lift_figure: no polars given")
+    fig, (ax_l, ax_d) = plt.subplots(1, 2, figsize=(11, 4.4))
+    res_used = []
+    for i, (label, df) in enumerate(polars.items()):
+        sub, flap, re_pick = _section_slice(df)
+        res_used.append(re_pick)
+        color = f"C{i}"
+        style = "--" if "tail" in label.lower() else "-"
+        text = f"{label} (Re {re_pick:.3g})" if np.isfinite(re_pick) else label
+        if flap != 0.0:
+            text += f", flap {flap:g}°"
+        ax_l.plot(sub["alpha_deg"], sub["cl"], style, color=color, label=text)
+        ax_d.plot(sub["cd"], sub["cl"], style, color=color, label=label)
+        if "confidence" in sub and sub["confidence"].notna().any():
+            low = sub[sub["confidence"] < 0.5]
+            ax_l.plot(low["alpha_deg"], low["cl"], "x", color=color, ms=4)
+            ax_d.plot(low["cd"], low["cl"], "x", color=color, ms=4)
+    ax_l.axhline(0.0, color="k", lw=0.5)
+    ax_l.axvline(0.0, color="k", lw=0.5)
+    ax_l.set_xlabel("Angle of attack α, deg")
+    ax_l.set_ylabel("Section lift coefficient $c_l$")
+    ax_l.set_title("Section lift curves, flap 0°")
+    ax_l.legend(fontsize=8)
+    ax_d.set_xlabel("Section drag coefficient $c_d$")
+    ax_d.set_ylabel("Section lift coefficient $c_l$")
+    ax_d.set_title("Drag polars (x: NeuralFoil confidence < 0.5)")
+    ax_d.set_xlim(0.0, min(0.1, float(np.nanmax([_section_slice(df)[0]["cd"].max() for df in polars.values()])) * 1.05))
+    ax_d.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def render_polar_figure(*, inputs: Mapping[str, str], output: str) -> None:
+    """Render Fig. 2.3 from the polar artifacts in ``inputs`` ({airfoil key: path}).
+
+    Legend labels are ``"<key>: <airfoil name>"`` from each artifact's metadata.
+    """
+    frames = {}
+    for key, path in inputs.items():
+        df, meta = read_parquet(path)
+        name = (meta.get("extra") or {}).get("name")
+        frames[f"{key}: {name}" if name and name != key else key] = df
+    _save(section_lift_figure(frames), output)

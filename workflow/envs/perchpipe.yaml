@@ -16,4 +16,6 @@ dependencies:
   - pyyaml
   - jsonschema
   - pip:
+      - neuralfoil
+      - aerosandbox
       - -e ../..

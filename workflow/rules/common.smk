@@ -72,3 +72,51 @@ def wing_figure_inputs(wildcards):
         product: f"results/wing_study/{product}.parquet"
         for product in WING_FIGURES[wildcards.fig]
     }
+
+
+# ---------------------------------------------------------------------------- airfoil polars
+
+
+def check_polar_config(cfg):
+    """Cross-field checks of airfoils/polar_grid (alpha grid, increasing lists, file paths)."""
+    import perchpipe.polars
+
+    grid = cfg["polar_grid"]
+    perchpipe.polars.alpha_grid(grid["alpha_deg"])  # raises ValueError naming the key
+    for key in ("flap_deg", "reynolds"):
+        values = grid[key]
+        if any(b <= a for a, b in zip(values, values[1:])):
+            raise ValueError(f"config polar_grid.{key}: must be strictly increasing, got {values}")
+
+
+def polar_cfg(wildcards):
+    """Config slice of one airfoil's polar job: its own entry, plus polar_grid for NeuralFoil."""
+    entry = config["airfoils"][wildcards.airfoil]
+    if entry["source"] == "neuralfoil":
+        cfg = {"airfoil": entry, "polar_grid": config["polar_grid"]}
+    else:  # a file polar uses neither the grid nor the hinge line
+        cfg = {"airfoil": {k: v for k, v in entry.items() if k != "hinge_x_over_c"}}
+    return perchpipe.io.canonical(cfg)
+
+
+def polar_inputs(wildcards):
+    """Files one airfoil's polar is read from (a polar file, a .dat coordinate file), if any."""
+    entry = config["airfoils"][wildcards.airfoil]
+    if entry["source"] == "file":
+        return [entry["path"]]
+    import perchpipe.polars
+
+    return [entry["name"]] if perchpipe.polars.is_coordinate_path(entry["name"]) else []
+
+
+def tool_versions(*dists):
+    """Installed versions of the distributions `dists` ({name: version}), for params."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = {}
+    for dist in dists:
+        try:
+            out[dist] = version(dist)
+        except PackageNotFoundError:
+            out[dist] = "missing"
+    return out

@@ -7,7 +7,8 @@
 # The `$schema` is draft 2020-12 because that is the validator snakemake.utils.validate always
 # uses (it warns on any other identifier); the keywords used here (type, minimum,
 # exclusiveMinimum as a number, maximum, default, required, additionalProperties, items,
-# minItems) mean the same in draft-07.
+# minItems, enum, const, if/then, allOf, propertyNames, minProperties, minLength) mean the same in
+# draft-07.
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: perchpipe configuration
 description: >-
@@ -143,6 +144,146 @@ properties:
       - sweep_a
       - distribution_a
       - twist_max_deg
+  airfoils:
+    description: >-
+      Section airfoils of the aircraft (spec §2.1, §3.2): airfoil key -> where its polar comes
+      from. One `airfoil_polars` job per key writes results/polars/<key>.parquet; each job sees
+      only its own entry (and, for NeuralFoil, polar_grid). Replacing this mapping in
+      config/config.yaml replaces all the defaults (list every airfoil you need). Defaults: the
+      ARES-C stand-in's centre body (MH 45, reflexed flying-wing section), wing root (SD7062),
+      wing tip (SD7037) and tail (NACA 0009, ruddervators hinged at 25 % chord).
+    type: object
+    minProperties: 1
+    propertyNames:
+      description: Airfoil keys become file names and wildcard values.
+      pattern: "^[A-Za-z][A-Za-z0-9_]*$"
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      properties:
+        source:
+          description: >-
+            neuralfoil: compute the polar with NeuralFoil from the coordinates `name`; file: read
+            the user polar file `path` (XFOIL polar output or CSV alpha_deg, cl, cd, cm[, flap_deg,
+            Re, confidence]).
+          type: string
+          enum: [neuralfoil, file]
+        name:
+          description: >-
+            Airfoil coordinates: a name from the UIUC airfoil database shipped with aerosandbox
+            (file name without .dat, e.g. sd7062; NACA 4-digit names like naca0009 are
+            generated), or a path (relative to the working directory) to a Selig or Lednicer
+            .dat file. Required for source neuralfoil; a label for source file.
+          type: string
+          minLength: 1
+        path:
+          description: >-
+            Polar file for source file (relative to the working directory), e.g.
+            resources/polars/my_airfoil.csv.
+          type: string
+          minLength: 1
+        reynolds:
+          description: >-
+            Reynolds number of a file polar that states none (a CSV without an Re column); left
+            out, such a polar is Reynolds-independent. Ignored for source neuralfoil.
+          type: number
+          exclusiveMinimum: 0
+        hinge_x_over_c:
+          description: >-
+            Hinge line of the trailing-edge flap (flaperon, ruddervator) as a fraction of chord;
+            the polar's flap deflections rotate the section aft of it. NeuralFoil only.
+          type: number
+          exclusiveMinimum: 0
+          exclusiveMaximum: 1
+          default: 0.75
+      required: [source]
+      allOf:
+        - if:
+            properties:
+              source:
+                const: neuralfoil
+          then:
+            required: [name]
+        - if:
+            properties:
+              source:
+                const: file
+          then:
+            required: [path]
+    default:
+      center_body: {source: neuralfoil, name: mh45, hinge_x_over_c: 0.75}
+      wing_root: {source: neuralfoil, name: sd7062, hinge_x_over_c: 0.75}
+      wing_tip: {source: neuralfoil, name: sd7037, hinge_x_over_c: 0.75}
+      tail: {source: neuralfoil, name: naca0009, hinge_x_over_c: 0.25}
+
+  polar_grid:
+    description: >-
+      Grid of the NeuralFoil polars (every airfoil with source neuralfoil): angle of attack, flap
+      deflection and Reynolds number, and the NeuralFoil settings.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      alpha_deg:
+        description: >-
+          Angles of attack start, start + step, ..., stop in degrees; stop - start must be a
+          whole multiple of step.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          start:
+            description: First angle of attack, in degrees.
+            type: number
+            minimum: -90
+            maximum: 90
+            default: -20.0
+          stop:
+            description: Last angle of attack, in degrees (greater than start).
+            type: number
+            minimum: -90
+            maximum: 90
+            default: 25.0
+          step:
+            description: Step of the angle of attack, in degrees.
+            type: number
+            exclusiveMinimum: 0
+            maximum: 10
+            default: 0.5
+        required: [start, stop, step]
+      flap_deg:
+        description: >-
+          Flap deflections in degrees, strictly increasing, positive trailing edge down.
+        type: array
+        minItems: 1
+        items:
+          type: number
+          minimum: -45
+          maximum: 45
+        default: [-20.0, -15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0, 20.0]
+      reynolds:
+        description: Chord Reynolds numbers, strictly increasing.
+        type: array
+        minItems: 1
+        items:
+          type: number
+          exclusiveMinimum: 0
+        default: [5.0e+4, 1.0e+5, 2.0e+5, 4.0e+5, 8.0e+5]
+      model_size:
+        description: >-
+          NeuralFoil network size (larger is more accurate and slower).
+        type: string
+        enum: [xxsmall, xsmall, small, medium, large, xlarge, xxlarge, xxxlarge]
+        default: large
+      n_crit:
+        description: e^N transition criterion (9 is a clean wind tunnel; free transition).
+        type: number
+        minimum: 0
+        maximum: 18
+        default: 9.0
+    required: [alpha_deg, flap_deg, reynolds, model_size, n_crit]
 required:
   - seed
   - wing_study
+  - airfoils
+  - polar_grid

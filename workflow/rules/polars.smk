@@ -1,0 +1,56 @@
+# Stage: airfoil polars (Chapter 2 §3, spec §3.2).
+#
+# rule airfoil_polars  results/polars/{airfoil}.parquet, one job per key of config["airfoils"]
+# rule figures_polars  results/figures/fig_2_3_section_lift.png (section lift and drag polars)
+
+check_polar_config(config)  # fails before any job runs
+
+AIRFOILS = list(config["airfoils"])
+POLAR_OUTPUTS = expand("results/polars/{airfoil}.parquet", airfoil=AIRFOILS)
+POLAR_FIGURES = ["fig_2_3_section_lift"]
+POLAR_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=POLAR_FIGURES)
+
+
+CODE_HASH["airfoil_polars"] = code_hash(["io", "polars"], "airfoil_polars.py")
+CODE_HASH["figures_polars"] = code_hash(["io", "plots"], "figures_polars.py")
+
+
+rule airfoil_polars:
+    input:
+        polar_inputs,
+    output:
+        "results/polars/{airfoil}.parquet",
+    params:
+        cfg=polar_cfg,
+        code=CODE_HASH["airfoil_polars"],
+        # a new NeuralFoil/AeroSandbox release can change the numbers: rerun on a version change
+        tools=tool_versions("neuralfoil", "aerosandbox"),
+    log:
+        "results/logs/airfoil_polars/{airfoil}.log",
+    wildcard_constraints:
+        airfoil="|".join(AIRFOILS),
+    threads: 1
+    conda:
+        "../envs/perchpipe.yaml"
+    script:
+        "../scripts/airfoil_polars.py"
+
+
+rule figures_polars:
+    input:
+        **{airfoil: f"results/polars/{airfoil}.parquet" for airfoil in AIRFOILS},
+    output:
+        report(
+            "results/figures/fig_2_3_section_lift.png",
+            caption="../report/figures_polars.rst",
+            category="Airfoil polars (Chapter 2)",
+        ),
+    params:
+        code=CODE_HASH["figures_polars"],
+    log:
+        "results/logs/figures/fig_2_3_section_lift.log",
+    threads: 1
+    conda:
+        "../envs/perchpipe.yaml"
+    script:
+        "../scripts/figures_polars.py"
