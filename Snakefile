@@ -17,6 +17,11 @@ validate(config, "workflow/schemas/config.schema.yaml")
 report: "workflow/report/workflow.rst"
 
 
+scattergather:
+    aero_wingbody=config["aero"]["wingbody"]["shards"],
+    aero_tail=config["aero"]["tail"]["shards"],
+
+
 include: "workflow/rules/common.smk"
 
 
@@ -25,6 +30,10 @@ check_config(config)
 
 include: "workflow/rules/wing_study.smk"
 include: "workflow/rules/polars.smk"
+include: "workflow/rules/aero.smk"
+
+
+check_aero_config(config)
 
 
 rule all:
@@ -34,3 +43,5 @@ rule all:
         WING_FIGURE_OUTPUTS,
         POLAR_OUTPUTS,
         POLAR_FIGURE_OUTPUTS,
+        AERO_OUTPUTS,
+        AERO_FIGURE_OUTPUTS,

@@ -54,3 +54,27 @@ polar_grid:
   reynolds: [5.0e+4, 1.0e+5, 2.0e+5, 4.0e+5, 8.0e+5]  # chord Reynolds number [-]
   model_size: large        # NeuralFoil network size
   n_crit: 9.0              # e^N transition criterion [-]
+
+# Chapter 2: the ARES-C aircraft (every dimension, mass and convention lives in this file)
+aircraft: config/aircraft/ares_c.yaml
+
+# Chapter 2: aerodynamic database (Table 2.1), lifting line with the polars above.
+# Wing-body grid x boom angles: 21 x 7 x 9 x 7 = 9261 rows; tail 41 x 17 = 697 rows.
+aero:
+  m: 101                     # Multhopp terms (and trapezoid points) of both lifting lines [-]
+  rho_kgpm3: 1.225           # air density for the section Reynolds numbers [kg/m^3]
+  reference_speed_mps: 10.0  # speed for the section Reynolds numbers (Re = rho V c / mu) [m/s]
+  viscosity_pas: 1.81e-5     # dynamic viscosity of air [Pa s]
+  section_alpha_deg: {start: -20.0, stop: 25.0, step: 0.25}  # resampled section polars [deg]
+  tolerance_rad: 1.0e-7      # convergence of the effective angles in the section iteration [rad]
+  max_iterations: 300        # cap of that iteration (non-converged cases are flagged) [-]
+  wingbody:
+    alpha_deg: {start: -5.0, stop: 15.0, step: 1.0}        # Table 2.1: -5 to 15 deg
+    incidence_deg: {start: -15.0, stop: 0.0, step: 2.5}    # Table 2.1: -15 to 0 deg
+    flaperon_deg: {start: -20.0, stop: 20.0, step: 5.0}    # Table 2.1: -20 to 20 deg
+    boom_deg: {start: -15.0, stop: 45.0, step: 10.0}       # Table 2.1: -15 to 45 deg (downwash at the tail)
+    shards: 4                # parallel jobs for the wing-body table [-]
+  tail:
+    alpha_deg: {start: -20.0, stop: 20.0, step: 1.0}       # tail angle of attack [deg]
+    elevator_deg: {start: -20.0, stop: 20.0, step: 2.5}    # Table 2.1: -20 to 20 deg
+    shards: 2                # parallel jobs for the tail table [-]

@@ -24,6 +24,7 @@ import time
 from pathlib import Path
 
 import pytest
+import pandas as pd
 import yaml
 
 from perchpipe.io import canonical, read_parquet
@@ -61,6 +62,23 @@ TINY_CONFIG = {
         "model_size": "large",
         "n_crit": 9.0,
     },
+    "aircraft": "config/aircraft/ares_c.yaml",
+    "aero": {
+        "m": 31,
+        "section_alpha_deg": {"start": -10.0, "stop": 20.0, "step": 0.5},
+        "wingbody": {
+            "alpha_deg": {"start": -5.0, "stop": 15.0, "step": 5.0},
+            "incidence_deg": {"start": -10.0, "stop": 0.0, "step": 5.0},
+            "flaperon_deg": {"start": -10.0, "stop": 10.0, "step": 10.0},
+            "boom_deg": {"start": -15.0, "stop": 45.0, "step": 30.0},
+            "shards": 2,
+        },
+        "tail": {
+            "alpha_deg": {"start": -10.0, "stop": 10.0, "step": 5.0},
+            "elevator_deg": {"start": -10.0, "stop": 10.0, "step": 10.0},
+            "shards": 2,
+        },
+    },
 }
 
 # The config keys each wing-study product depends on (restated here on purpose, as the contract).
@@ -87,7 +105,17 @@ PNGS = {f: f"results/figures/{f}.png" for f in FIGURES}
 POLARS = {a: f"results/polars/{a}.parquet" for a in TINY_CONFIG["airfoils"]}
 POLAR_FIG = "results/figures/fig_2_3_section_lift.png"
 WING_OUTPUTS = set(PARQUETS.values()) | set(PNGS.values())
-ALL_OUTPUTS = WING_OUTPUTS | set(POLARS.values()) | {POLAR_FIG}
+AERO_SHARDS = {c: {f"results/aero/shards/{c}_{k}-of-2.parquet" for k in (1, 2)} for c in ("wingbody", "tail")}
+AERO_TABLES = {c: f"results/aero/{c}.parquet" for c in ("wingbody", "tail")}
+AERO_FIGS = {
+    "wingbody": "results/figures/fig_2_8_wingbody_loads.png",
+    "tail": "results/figures/fig_2_7_tail_loads.png",
+    "aircraft": "results/figures/fig_2_2_aircraft.png",
+}
+AERO_WB = AERO_SHARDS["wingbody"] | {AERO_TABLES["wingbody"], AERO_FIGS["wingbody"]}
+AERO_TAIL = AERO_SHARDS["tail"] | {AERO_TABLES["tail"], AERO_FIGS["tail"]}
+AERO_OUTPUTS = AERO_WB | AERO_TAIL | {AERO_FIGS["aircraft"]}
+ALL_OUTPUTS = WING_OUTPUTS | set(POLARS.values()) | {POLAR_FIG} | AERO_OUTPUTS
 
 NOTHING_TO_DO = "Nothing to be done"
 TIMEOUT_S = 900
@@ -256,7 +284,7 @@ def test_code_edit_reruns_the_stages_that_run_it(built: Path) -> None:
     original = plots.read_bytes()
     try:
         plots.write_bytes(original + b"\n# an edit\n")
-        assert pending(built) == set(PNGS.values()) | {POLAR_FIG}
+        assert pending(built) == set(PNGS.values()) | {POLAR_FIG} | set(AERO_FIGS.values())
     finally:
         plots.write_bytes(original)
     assert pending(built) == set()
@@ -265,7 +293,8 @@ def test_code_edit_reruns_the_stages_that_run_it(built: Path) -> None:
     original = lifting.read_bytes()
     try:
         lifting.write_bytes(original + b"\n# an edit\n")
-        assert pending(built) == WING_OUTPUTS  # every wing figure is drawn from a wing-study product
+        # every wing figure is drawn from a wing-study product; the database uses the solver too
+        assert pending(built) == WING_OUTPUTS | AERO_WB | AERO_TAIL
     finally:
         lifting.write_bytes(original)
     assert pending(built) == set()
@@ -274,7 +303,7 @@ def test_code_edit_reruns_the_stages_that_run_it(built: Path) -> None:
     original = polars.read_bytes()
     try:
         polars.write_bytes(original + b"\n# an edit\n")
-        assert pending(built) == set(POLARS.values()) | {POLAR_FIG}
+        assert pending(built) == set(POLARS.values()) | {POLAR_FIG} | AERO_WB | AERO_TAIL
     finally:
         polars.write_bytes(original)
     assert pending(built) == set()
@@ -283,14 +312,42 @@ def test_code_edit_reruns_the_stages_that_run_it(built: Path) -> None:
 def test_tail_airfoil_edit_reruns_only_its_polar(built: Path) -> None:
     airfoils = {**TINY_CONFIG["airfoils"], "tail": {**TINY_CONFIG["airfoils"]["tail"], "hinge_x_over_c": 0.3}}
     _write_config(built, {**TINY_CONFIG, "airfoils": airfoils})
-    assert pending(built) == {POLARS["tail"], POLAR_FIG}
-    assert dry_run_jobs(built) == {"airfoil_polars": 1, "figures_polars": 1, "all": 1}
+    assert pending(built) == {POLARS["tail"], POLAR_FIG} | AERO_TAIL
+    assert dry_run_jobs(built) == {
+        "airfoil_polars": 1, "figures_polars": 1, "aero_table_shard": 2, "aero_table_gather": 1,
+        "figures_aero": 1, "all": 1,
+    }
 
     before = {rel: (built / rel).stat().st_mtime_ns for rel in ALL_OUTPUTS}
     smk(built, "-j2")
     after = {rel: (built / rel).stat().st_mtime_ns for rel in ALL_OUTPUTS}
-    assert {rel for rel in ALL_OUTPUTS if after[rel] != before[rel]} == {POLARS["tail"], POLAR_FIG}
+    assert {rel for rel in ALL_OUTPUTS if after[rel] != before[rel]} == {POLARS["tail"], POLAR_FIG} | AERO_TAIL
     assert read_parquet(built / POLARS["tail"])[1]["config"]["airfoil"]["hinge_x_over_c"] == 0.3
+    assert_nothing_to_do(built)
+
+
+def test_tail_table_setting_reruns_only_tail_jobs(built: Path) -> None:
+    """Editing the tail grid reruns the tail shards, their gather and Fig. 2.7: nothing else."""
+    _write_config(built, TINY_CONFIG)
+    smk(built, "-j2")
+    aero = {**TINY_CONFIG["aero"], "tail": {**TINY_CONFIG["aero"]["tail"], "elevator_deg": {"start": -10.0, "stop": 10.0, "step": 5.0}}}
+    _write_config(built, {**TINY_CONFIG, "aero": aero})
+    assert pending(built) == AERO_TAIL
+    smk(built, "-j2")
+    table, meta = read_parquet(built / AERO_TABLES["tail"])
+    assert sorted(table["elevator_deg"].unique()) == [-10.0, -5.0, 0.0, 5.0, 10.0]
+    assert meta["config"]["aero"]["tail"]["elevator_deg"]["step"] == 5.0
+    assert "shards" not in meta["config"]["aero"]["tail"]  # the split changes no number
+    wb, _ = read_parquet(built / AERO_TABLES["wingbody"])
+    assert len(wb) == 5 * 3 * 3 * 3 and wb["converged"].mean() > 0.9
+    # a different shard count rebuilds the split but gives the same table
+    more = {**aero, "tail": {**aero["tail"], "shards": 3}}
+    _write_config(built, {**TINY_CONFIG, "aero": more})
+    smk(built, "-j2")
+    again, _ = read_parquet(built / AERO_TABLES["tail"])
+    pd.testing.assert_frame_equal(table, again)
+    _write_config(built, TINY_CONFIG)
+    smk(built, "-j2")
     assert_nothing_to_do(built)
 
 

@@ -249,6 +249,7 @@ def compute_wingbody(s: ComponentSetup, cfg: Mapping[str, Any], rows: slice = sl
         "CM_nose": np.repeat(res.CM, nb), "x_cp_m": np.repeat(res.x_cp, nb),
         "downwash_tail_deg": np.degrees(eps_t).ravel(),
         "converged": np.repeat(res.converged, nb), "iterations": np.repeat(res.iterations, nb),
+        "residual_rad": np.repeat(res.residual_rad, nb),
         "in_polar_range": np.repeat(res.in_polar_range, nb),
     })
     return frame
@@ -265,7 +266,8 @@ def compute_tail(s: ComponentSetup, cfg: Mapping[str, Any], rows: slice = slice(
     return pd.DataFrame({
         "alpha_tail_deg": alpha, "elevator_deg": elev,
         "CL": k * res.CL, "CL_flat": res.CL, "CD": res.CD, "CDi": res.CDi, "CM_c4": k * cm_c4,
-        "converged": res.converged, "iterations": res.iterations, "in_polar_range": res.in_polar_range,
+        "converged": res.converged, "iterations": res.iterations, "residual_rad": res.residual_rad,
+        "in_polar_range": res.in_polar_range,
     })
 
 

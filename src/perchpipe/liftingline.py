@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import lu_factor, lu_solve
+from scipy.ndimage import uniform_filter1d
 
 from perchpipe.geometry import Planform
 
@@ -79,7 +80,8 @@ class LiftingLineResult:
     frame after the eq. 30 rotation, referred to the local chord; ``cm`` is the section
     moment about the quarter chord (zero for the linear sections of :meth:`solve`).
     Moments are about the planform origin (x = 0), nose-up positive. ``converged``,
-    ``iterations`` and ``in_polar_range`` report the nonlinear section iteration of
+    ``iterations``, ``residual_rad`` (last change of α_eff) and ``in_polar_range`` report the
+    nonlinear section iteration of
     :meth:`LiftingLineSystem.solve_sections` (always true / 0 / true for linear sections).
     """
 
@@ -105,6 +107,7 @@ class LiftingLineResult:
     drag_per_span_Npm: FloatArray
     converged: NDArray[np.bool_]
     iterations: NDArray[np.int_]
+    residual_rad: FloatArray
     in_polar_range: NDArray[np.bool_]
     x_cg: float
     S: float
@@ -227,6 +230,11 @@ class LiftingLineSystem:
         iterations = np.zeros(n, dtype=int)
         active = np.arange(n)
         G = np.zeros((n, self.m))
+        # Per-case under-relaxation, halved whenever a case's update grows: noisy polar slopes
+        # near stall otherwise make the fixed-point iteration cycle.
+        damping = np.full(n, float(relax))
+        residual = np.zeros(n)
+        last_step = np.full(n, np.inf)
         for it in range(1, max_iter + 1):
             a_eff = alpha_eff[active]
             cl_p, slope = tables.lift_and_slope(a_eff, variant[active])
@@ -235,9 +243,13 @@ class LiftingLineSystem:
             G_act = self.circulation(np.ascontiguousarray(rhs.T)).T
             new = geo[active] - G_act @ self.induced.T
             step = np.max(np.abs(new - a_eff), axis=1)
-            alpha_eff[active] = a_eff + relax * (new - a_eff)
+            grew = step > last_step[active]
+            damping[active[grew]] = np.maximum(0.5 * damping[active[grew]], 0.02)
+            last_step[active] = step
+            alpha_eff[active] = a_eff + damping[active, None] * (new - a_eff)
             G[active] = G_act
             iterations[active] = it
+            residual[active] = step
             done = step < tol_rad
             converged[active[done]] = True
             active = active[~done]
@@ -254,12 +266,12 @@ class LiftingLineSystem:
         in_range = np.all((alpha_eff >= tables.alpha_rad[0]) & (alpha_eff <= tables.alpha_rad[-1]), axis=1)
         return self._loads(
             alpha, G, eps, alpha_eff, cl_w, cd_w, cm_w, converged, iterations, in_range,
-            rho_kgpm3, speed_mps, scalar,
+            rho_kgpm3, speed_mps, scalar, residual,
         )
 
     def _loads(
         self, alpha, G, eps, alpha_eff, cl_wind, cd_wind, cm, converged, iterations, in_range,
-        rho_kgpm3, speed_mps, scalar,
+        rho_kgpm3, speed_mps, scalar, residual=None,
     ) -> LiftingLineResult:
         """Rotate section forces into the freestream frame (eq. 30) and integrate (eqs. 33–38)."""
         cos_e, sin_e = np.cos(eps), np.sin(eps)
@@ -290,6 +302,7 @@ class LiftingLineSystem:
             cm=np.zeros_like(cl) if cm is None else cm,
             lift_per_span_Npm=q * cl * self.chord_m, drag_per_span_Npm=q * cd * self.chord_m,
             converged=converged, iterations=iterations, in_polar_range=in_range,
+            residual_rad=np.zeros(alpha.shape) if residual is None else residual,
         )
         if scalar:
             arrays = {k: v[0] for k, v in arrays.items()}
@@ -328,7 +341,12 @@ class SectionTables:
                 raise ValueError(f"SectionTables: {name} must be (variants, stations, {a.size}), got {arr.shape}")
             if not np.all(np.isfinite(arr)):
                 raise ValueError(f"SectionTables: {name} has non-finite values")
-        object.__setattr__(self, "_slope", np.gradient(np.asarray(self.cl, dtype=float), a, axis=2))
+        # The local slope that linearises eq. 27 is taken from c_l averaged over ±1°: the raw
+        # gradient of tabulated (e.g. NeuralFoil) polars is noisy near stall and makes the
+        # fixed-point iteration cycle between table cells.
+        half = max(1, int(round(np.radians(1.0) / step[0])))
+        smooth = uniform_filter1d(np.asarray(self.cl, dtype=float), 2 * half + 1, axis=2, mode="nearest")
+        object.__setattr__(self, "_slope", np.gradient(smooth, a, axis=2))
 
     def _index(self, alpha_rad: FloatArray) -> tuple[FloatArray, FloatArray]:
         a0, da = self.alpha_rad[0], self.alpha_rad[1] - self.alpha_rad[0]

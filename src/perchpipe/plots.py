@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -196,3 +197,110 @@ def render_polar_figure(*, inputs: Mapping[str, str], output: str) -> None:
         name = (meta.get("extra") or {}).get("name")
         frames[f"{key}: {name}" if name and name != key else key] = df
     _save(section_lift_figure(frames), output)
+
+
+# --- Chapter 2: aircraft and aerodynamic database ---------------------------------------
+
+def aircraft_figure(aircraft_def: Mapping[str, Any], states: Mapping[str, Mapping[str, float]]) -> plt.Figure:
+    """Top and side views of the ARES-C in each morph state (boom, tail incidence, wing incidence)."""
+    from perchpipe import aircraft as ac_mod
+
+    ac = ac_mod.aircraft_from_mapping(aircraft_def)
+    wing, tail = ac.wing, ac.tail
+    fig, (top, side) = plt.subplots(2, 1, figsize=(8, 8), gridspec_kw={"height_ratios": [1.6, 1]})
+    y = np.linspace(-0.5 * wing.span_m, 0.5 * wing.span_m, 401)
+    c = ac_mod.wing_chord(wing, y)
+    x_le, x_te = wing.quarter_chord_x_m - 0.25 * c, wing.quarter_chord_x_m + 0.75 * c
+    top.plot(y, x_le, "k", y, x_te, "k")
+    top.plot([y[0], y[0]], [x_le[0], x_te[0]], "k", [y[-1], y[-1]], [x_le[-1], x_te[-1]], "k")
+    for sign in (-1, 1):
+        flap_y = sign * np.linspace(wing.flaperon_inner_y_m, wing.flaperon_outer_y_m, 50)
+        fc = ac_mod.wing_chord(wing, flap_y)
+        top.fill_between(flap_y, wing.quarter_chord_x_m + 0.5 * fc, wing.quarter_chord_x_m + 0.75 * fc, color="0.8")
+    tail_chord = tail.area_m2 / tail.panel_span_m
+    half = 0.5 * tail.panel_span_m * np.cos(np.radians(tail.dihedral_deg))
+    for i, (label, st) in enumerate(states.items()):
+        color = f"C{i}"
+        boom = np.radians(st["boom_deg"])
+        xt, zt = ac_mod.tail_position(tail, boom)
+        top.plot([0, 0], [tail.hinge_x_m, float(xt)], color=color, lw=2)
+        top.add_patch(plt.Rectangle((-half, float(xt) - 0.25 * tail_chord), 2 * half, tail_chord, fill=False, ec=color, label=label))
+        # Side view: body as a thick chord line, outboard wing chord rotated by i_w, boom, tail.
+        side.plot([0, wing.center_body_chord_m], [0, 0], color="k", lw=6, solid_capstyle="round", alpha=0.3)
+        inc = np.radians(st.get("incidence_deg", 0.0))
+        xc = wing.quarter_chord_x_m
+        side.plot([xc - 0.25 * wing.root_chord_m * np.cos(inc), xc + 0.75 * wing.root_chord_m * np.cos(inc)],
+                  [0.25 * wing.root_chord_m * np.sin(inc), -0.75 * wing.root_chord_m * np.sin(inc)], color=color, lw=1.5)
+        side.plot([tail.hinge_x_m, float(xt)], [tail.hinge_z_m, float(zt)], color=color, lw=2, label=label)
+        ti = np.radians(st.get("tail_incidence_deg", 0.0))
+        side.plot([float(xt) - 0.25 * tail_chord * np.cos(ti), float(xt) + 0.75 * tail_chord * np.cos(ti)],
+                  [float(zt) + 0.25 * tail_chord * np.sin(ti), float(zt) - 0.75 * tail_chord * np.sin(ti)], color=color, lw=3)
+    top.invert_yaxis()
+    top.set_aspect("equal")
+    top.set_xlabel("y, m")
+    top.set_ylabel("x (aft), m")
+    top.set_title(f"{ac.name}: top view (shaded: flaperons); tail drawn as its horizontal projection")
+    top.legend(fontsize=8)
+    side.set_aspect("equal")
+    side.set_xlabel("x (aft), m")
+    side.set_ylabel("z (up), m")
+    side.set_title("Side view: outboard wing chord, boom and tail in each morph state")
+    side.legend(fontsize=8)
+    return fig
+
+
+def tail_loads_figure(tail: pd.DataFrame) -> plt.Figure:
+    """Fig 2.7: tail C_L, C_D and C_M (about its quarter chord) against α_tail for several δe."""
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+    elevators = np.unique(tail["elevator_deg"])
+    for d in elevators[:: max(1, len(elevators) // 5)]:
+        g = tail[tail["elevator_deg"] == d].sort_values("alpha_tail_deg")
+        for ax, col in zip(axes, ("CL", "CD", "CM_c4")):
+            ax.plot(g["alpha_tail_deg"], g[col], label=f"δe = {d:g}°")
+    for ax, lab in zip(axes, ("$C_L$ (pitch plane, × cos²Γ)", "$C_D$", "$C_{M,c/4}$")):
+        ax.set_xlabel("Tail angle of attack, deg")
+        ax.set_ylabel(lab)
+    axes[0].legend(fontsize=8)
+    fig.suptitle("Tail loads (on the tail's area) against angle of attack and ruddervator")
+    fig.tight_layout()
+    return fig
+
+
+def wingbody_loads_figure(wb: pd.DataFrame) -> plt.Figure:
+    """Fig 2.8: wing-body C_L, C_D, C_M (about the nose) against α for several i_w; downwash at the tail."""
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
+    boom0 = float(np.unique(wb["boom_deg"])[0])
+    base = wb[(wb["flaperon_deg"] == 0.0) & (wb["boom_deg"] == boom0)] if (wb["flaperon_deg"] == 0.0).any() else wb[wb["boom_deg"] == boom0]
+    for inc in np.unique(base["incidence_deg"]):
+        g = base[base["incidence_deg"] == inc].sort_values("alpha_deg")
+        for ax, col in zip(axes.flat[:3], ("CL", "CD", "CM_nose")):
+            ax.plot(g["alpha_deg"], g[col], label=f"$i_w$ = {inc:g}°")
+    sub = wb[(wb["incidence_deg"] == 0.0) & (wb["flaperon_deg"] == 0.0)] if ((wb["incidence_deg"] == 0.0) & (wb["flaperon_deg"] == 0.0)).any() else wb
+    for boom in np.unique(sub["boom_deg"]):
+        g = sub[sub["boom_deg"] == boom].sort_values("alpha_deg")
+        axes[1, 1].plot(g["alpha_deg"], g["downwash_tail_deg"], label=f"θ_b = {boom:g}°")
+    for ax, lab in zip(axes.flat, ("$C_L$", "$C_D$", "$C_M$ about the nose", "Downwash at the tail, deg")):
+        ax.set_xlabel("Angle of attack α, deg")
+        ax.set_ylabel(lab)
+        ax.legend(fontsize=7)
+    fig.suptitle("Wing-body loads against α and wing incidence (δa = 0); downwash at the tail against boom angle")
+    fig.tight_layout()
+    return fig
+
+
+AERO_FIGURES: dict[str, Callable[..., plt.Figure]] = {
+    "fig_2_7_tail_loads": lambda d, ac: tail_loads_figure(d["tail"]),
+    "fig_2_8_wingbody_loads": lambda d, ac: wingbody_loads_figure(d["wingbody"]),
+    "fig_2_2_aircraft": lambda d, ac: aircraft_figure(ac, {
+        "cruise (θ_b −15°, θ_t −15°)": {"boom_deg": ac["nominal"]["boom_deg"], "tail_incidence_deg": ac["nominal"]["tail_incidence_deg"], "incidence_deg": 0.0},
+        "perch initiation (θ_b +45°, i_w −5°)": {"boom_deg": 45.0, "tail_incidence_deg": 0.0, "incidence_deg": -5.0},
+    }),
+}
+
+
+def render_aero_figure(*, name: str, inputs: Mapping[str, str], aircraft: Mapping[str, Any], output: str) -> None:
+    """Render Chapter 2 figure ``name`` from the aero artifacts (``inputs``) and the aircraft definition."""
+    if name not in AERO_FIGURES:
+        raise ValueError(f"unknown aero figure {name!r}; expected one of {sorted(AERO_FIGURES)}")
+    frames = {k: read_parquet(p)[0] for k, p in inputs.items()}
+    _save(AERO_FIGURES[name](frames, aircraft), output)

@@ -120,3 +120,72 @@ def tool_versions(*dists):
         except PackageNotFoundError:
             out[dist] = "missing"
     return out
+
+
+# ---------------------------------------------------------------------------- aero database
+
+import yaml as _yaml
+import perchpipe.aircraft
+
+with open(Path(workflow.basedir) / config["aircraft"], encoding="utf-8") as _fh:
+    AIRCRAFT = _yaml.safe_load(_fh)
+# Validate the aircraft before any job runs (the message names the file and key).
+perchpipe.aircraft.aircraft_from_mapping(AIRCRAFT, where=config["aircraft"])
+
+# Airfoil keys each aero component lofts (the wing's stations; the tail's one airfoil).
+AERO_AIRFOILS = {
+    "wingbody": sorted(AIRCRAFT["wing"]["airfoils"]),
+    "tail": [AIRCRAFT["tail"]["airfoil"]],
+}
+
+
+def check_aero_config(cfg):
+    """The database's airfoils must have polar jobs; grids must be whole numbers of steps."""
+    import perchpipe.aerotable
+
+    for component, names in AERO_AIRFOILS.items():
+        missing = [n for n in names if n not in cfg["airfoils"]]
+        if missing:
+            raise ValueError(f"aircraft {cfg['aircraft']}: airfoil(s) {missing} of the {component} have no entry in config airfoils")
+    for component, axes in (("wingbody", ("alpha_deg", "incidence_deg", "flaperon_deg", "boom_deg")),
+                            ("tail", ("alpha_deg", "elevator_deg"))):
+        for axis in axes:
+            try:
+                perchpipe.aerotable.grid_values(cfg["aero"][component][axis])
+            except ValueError as exc:
+                raise ValueError(f"config aero.{component}.{axis}: {exc}") from None
+    perchpipe.aerotable.grid_values(cfg["aero"]["section_alpha_deg"])
+
+
+def aero_cfg(wildcards):
+    """Config slice of one component's table: shared solver keys plus that component's grid
+    (the shard count is left out: it changes the job split, never a number)."""
+    aero = config["aero"]
+    shared = {k: v for k, v in aero.items() if k not in ("wingbody", "tail")}
+    grid = {k: v for k, v in aero[wildcards.component].items() if k != "shards"}
+    return perchpipe.io.canonical({**shared, wildcards.component: grid})
+
+
+def aero_geometry(wildcards):
+    """Aircraft sections a component's table depends on: the tail always, the wing for the wing-body."""
+    keys = ("wing", "tail") if wildcards.component == "wingbody" else ("tail",)
+    return perchpipe.io.canonical({k: AIRCRAFT[k] for k in keys})
+
+
+def aero_polar_inputs(wildcards):
+    """{airfoil key: polar artifact} of the airfoils a component lofts."""
+    return {name: f"results/polars/{name}.parquet" for name in AERO_AIRFOILS[wildcards.component]}
+
+
+def aero_shards(wildcards):
+    return getattr(gather, f"aero_{wildcards.component}")(
+        f"results/aero/shards/{wildcards.component}_{{scatteritem}}.parquet"
+    )
+
+
+def aero_figure_inputs(wildcards):
+    return {c: f"results/aero/{c}.parquet" for c in AERO_FIGURES[wildcards.fig]}
+
+
+def aircraft_slice(wildcards):
+    return perchpipe.io.canonical(AIRCRAFT)

@@ -282,8 +282,103 @@ properties:
         maximum: 18
         default: 9.0
     required: [alpha_deg, flap_deg, reynolds, model_size, n_crit]
+
+  aircraft:
+    description: >-
+      Path (relative to the repository) of the aircraft definition: geometry, mass properties,
+      airfoil stations, sign conventions and actuator limits (config/aircraft/ares_c.yaml).
+    type: string
+    minLength: 1
+    default: config/aircraft/ares_c.yaml
+
+  aero:
+    description: >-
+      Chapter 2: the aerodynamic database (Table 2.1), computed with the real-section lifting line
+      from the airfoil polars. Each axis is a grid {start, stop, step} in degrees; (stop - start)
+      must be a whole number of steps.
+    type: object
+    additionalProperties: false
+    default: {}
+    $defs: &grid
+      type: object
+      additionalProperties: false
+      required: [start, stop, step]
+      properties:
+        start: {type: number, description: "First grid value (degrees)"}
+        stop: {type: number, description: "Last grid value, inclusive (degrees)"}
+        step: {type: number, exclusiveMinimum: 0, description: "Grid step (degrees)"}
+    properties:
+      m:
+        description: Terms of the Multhopp series (and points of the trapezoid rule) of the wing and tail lifting lines.
+        type: integer
+        minimum: 11
+        maximum: 401
+        default: 101
+      rho_kgpm3:
+        description: Air density used for the section Reynolds numbers, in kg/m^3.
+        type: number
+        exclusiveMinimum: 0
+        default: 1.225
+      reference_speed_mps:
+        description: Flight speed used for the section Reynolds numbers Re = rho V c / mu, in m/s.
+        type: number
+        exclusiveMinimum: 0
+        default: 10.0
+      viscosity_pas:
+        description: Dynamic viscosity of air, in Pa s.
+        type: number
+        exclusiveMinimum: 0
+        default: 1.81e-5
+      section_alpha_deg:
+        <<: *grid
+        description: Grid on which the lofted section polars are resampled for the lifting line, in degrees.
+        default: {start: -20.0, stop: 25.0, step: 0.25}
+      tolerance_rad:
+        description: Convergence tolerance of the effective angles in the real-section iteration, in radians.
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.01
+        default: 1.0e-7
+      max_iterations:
+        description: Iteration cap of the real-section lifting line; cases that do not converge are flagged in the table.
+        type: integer
+        minimum: 1
+        maximum: 10000
+        default: 300
+      wingbody:
+        description: Wing-body grid over angle of attack, wing incidence, flaperon and (for the downwash at the tail) boom angle.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          alpha_deg: {<<: *grid, description: "Angle of attack grid (degrees)", default: {start: -5.0, stop: 15.0, step: 1.0}}
+          incidence_deg: {<<: *grid, description: "Outboard wing incidence grid (degrees)", default: {start: -15.0, stop: 0.0, step: 2.5}}
+          flaperon_deg: {<<: *grid, description: "Symmetric flaperon grid, trailing edge down positive (degrees)", default: {start: -20.0, stop: 20.0, step: 5.0}}
+          boom_deg: {<<: *grid, description: "Tail boom angle grid, boom down positive (degrees)", default: {start: -15.0, stop: 45.0, step: 10.0}}
+          shards:
+            description: Number of parallel jobs the wing-body table is split into (changes no number).
+            type: integer
+            minimum: 1
+            maximum: 256
+            default: 4
+      tail:
+        description: Tail grid over tail angle of attack and symmetric ruddervator.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          alpha_deg: {<<: *grid, description: "Tail angle of attack grid (degrees)", default: {start: -20.0, stop: 20.0, step: 1.0}}
+          elevator_deg: {<<: *grid, description: "Ruddervator grid, trailing edge down positive (degrees)", default: {start: -20.0, stop: 20.0, step: 2.5}}
+          shards:
+            description: Number of parallel jobs the tail table is split into (changes no number).
+            type: integer
+            minimum: 1
+            maximum: 256
+            default: 2
 required:
   - seed
   - wing_study
   - airfoils
   - polar_grid
+  - aircraft
+  - aero
