@@ -12,12 +12,17 @@ AeroSandbox's VortexLatticeMethod when installed.
 
 from __future__ import annotations
 
+import os
 import statistics
 import sys
 import time
 from pathlib import Path
 
-import numpy as np
+# One core means one BLAS thread too: set before numpy is imported.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import numpy as np  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
@@ -102,5 +107,61 @@ def bench_aerosandbox() -> None:
           f"ours {t_ours * 1e3:.2f} ms, CL {liftingline.solve(wing, ALPHA).CL:.4f}; ratio {t / t_ours:.0f}x")
 
 
+
+
+# --- aero database (issue 3) ----------------------------------------------------------
+
+def _aero_inputs():
+    import yaml
+
+    from perchpipe.io import read_parquet
+    from perchpipe.polars import PolarTable
+
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    aircraft_def = yaml.safe_load((ROOT / cfg["aircraft"]).read_text())
+    polar_dir = ROOT / "results" / "polars"
+    if not all((polar_dir / f"{k}.parquet").exists() for k in cfg["airfoils"]):
+        raise SystemExit("aero benchmark: run `snakemake -j2 results/polars` first (polars are an input)")
+    polars = {k: PolarTable.from_frame(read_parquet(polar_dir / f"{k}.parquet")[0], k) for k in cfg["airfoils"]}
+    return cfg, aircraft_def, polars
+
+
+def bench_aero() -> None:
+    from perchpipe import aerotable
+    from perchpipe import aircraft as ac
+
+    print("\n== aero database (default config, one process = one core) ==")
+    cfg, aircraft_def, polars = _aero_inputs()
+    aero = cfg["aero"]
+    wing, tail = ac.wing_from_mapping(aircraft_def["wing"]), ac.tail_from_mapping(aircraft_def["tail"])
+    totals = {}
+    for component, compute in (("wingbody", aerotable.compute_wingbody), ("tail", aerotable.compute_tail)):
+        t_setup = median_time(lambda: aerotable.setup(component, wing, tail, polars, aero), repeat=3)
+        s = aerotable.setup(component, wing, tail, polars, aero)
+        t_solve = median_time(lambda: compute(s, aero), repeat=3)
+        rows = len(compute(s, aero))
+        totals[component] = (t_setup + t_solve, rows)
+        print(f"{component:9s}: setup (factor + loft polars) {t_setup:6.2f} s, solve {t_solve:6.2f} s, "
+              f"{rows} rows, {1e6 * t_solve / rows:7.1f} µs/row")
+    t_all = sum(t for t, _ in totals.values())
+    rows_all = sum(r for _, r in totals.values())
+    print(f"default database: {rows_all} rows in {t_all:.2f} s on one core (target <= 30 s)")
+
+    print("growth (wing-body rows = α × i_w × δa × θ_b; α and i_w refined):")
+    s = aerotable.setup("wingbody", wing, tail, polars, aero)
+    for target in (1e3, 1e4, 1e5, 1e6):
+        grid = dict(aero["wingbody"])
+        n_alpha = max(2, int(round((target / (7 * 9 * 7)) ** 0.5 * 3)))
+        n_inc = max(2, int(round(target / (n_alpha * 9 * 7))))
+        grid["alpha_deg"] = {"start": -5.0, "stop": 15.0, "step": 20.0 / (n_alpha - 1)}
+        grid["incidence_deg"] = {"start": -15.0, "stop": 0.0, "step": 15.0 / (n_inc - 1)}
+        cfg_n = {**aero, "wingbody": grid}
+        t0 = time.perf_counter()
+        rows = len(aerotable.compute_wingbody(s, cfg_n))
+        dt = time.perf_counter() - t0
+        print(f"  {rows:8d} rows: {dt:7.2f} s ({1e6 * dt / rows:6.1f} µs/row); -j2 estimate {dt / 2:7.1f} s")
+
+
 if __name__ == "__main__":
     bench_lifting_line()
+    bench_aero()

@@ -220,3 +220,9 @@ def test_neutral_point_agrees_with_tail_volume_estimate(tables):
     estimate = (x_ac + ratio * float(xt)) / (1 + ratio)
     assert x_np == pytest.approx(estimate, abs=0.06 * mac)
     assert x_ac < x_np < float(xt)
+
+
+def test_chunked_solve_equals_single_batch(polar_files, tables, monkeypatch, tmp_path):
+    monkeypatch.setattr(aerotable, "CHUNK_CASES", 7)
+    chunked = build_table("wingbody", 1, polar_files, tmp_path)
+    pd.testing.assert_frame_equal(chunked, tables[0]["wingbody"])

@@ -60,7 +60,10 @@ nominal:                      # cruise configuration (Table 3.1 nominal)
   incidence_deg: 0.0
   flaperon_deg: 0.0
   boom_deg: -15.0
-  tail_incidence_deg: -15.0
+  # Table 3.1 gives -15 deg, in a convention the OCR loses [U]. Measured from the fuselage axis
+  # (our convention, spec §3.3) -15 deg stalls the tail in cruise (its lift slope falls to
+  # 0.6 /rad in results/aero/tail.parquet), so the cruise tail is aligned with the fuselage.
+  tail_incidence_deg: 0.0
   elevator_deg: 0.0
 
 limits:                       # Table 2.1 (database ranges) and Table 3.1 (actuators)

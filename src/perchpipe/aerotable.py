@@ -226,13 +226,36 @@ def tail_cases(cfg: Mapping[str, Any]) -> tuple[FloatArray, FloatArray]:
     return tuple(x.ravel() for x in mesh)  # type: ignore[return-value]
 
 
+#: Cases solved together: bounds the (cases × stations) work arrays to a few tens of MB.
+CHUNK_CASES = 4096
+
+
+def _solve_chunked(s: ComponentSetup, alpha_deg, variant, twist, cfg) -> liftingline.LiftingLineResult:
+    """solve_sections over chunks of cases, concatenated (memory stays flat for 10^6-row tables)."""
+    parts = []
+    for start in range(0, alpha_deg.size, CHUNK_CASES):
+        sl = slice(start, start + CHUNK_CASES)
+        parts.append(s.system.solve_sections(
+            np.radians(alpha_deg[sl]), s.tables, variant[sl],
+            extra_twist_rad=None if twist is None else twist[sl], **_solver_options(cfg),
+        ))
+    if len(parts) == 1:
+        return parts[0]
+    fields = {}
+    for name in liftingline.LiftingLineResult.__dataclass_fields__:
+        first = getattr(parts[0], name)
+        per_case = isinstance(first, np.ndarray) and first.shape[:1] == (min(CHUNK_CASES, alpha_deg.size),) and name not in ("y", "chord_m", "x_qc_m")
+        fields[name] = np.concatenate([getattr(p, name) for p in parts]) if per_case else first
+    return liftingline.LiftingLineResult(**fields)
+
+
 def compute_wingbody(s: ComponentSetup, cfg: Mapping[str, Any], rows: slice = slice(None)) -> pd.DataFrame:
     """Wing-body loads for the (α, i_w, δa) cases in ``rows``, expanded over the boom angles."""
     alpha, inc, flap = (x[rows] for x in wingbody_cases(cfg))
     boom = grid_values(cfg["wingbody"]["boom_deg"])
     variant = np.searchsorted(s.deflections_deg, flap)
-    twist = np.radians(inc)[:, None] * ac_mod.incidence_stations(s.wing, s.system.y)[None, :]
-    res = s.system.solve_sections(np.radians(alpha), s.tables, variant, extra_twist_rad=twist, **_solver_options(cfg))
+    outboard = ac_mod.incidence_stations(s.wing, s.system.y)
+    res = _solve_chunked(s, alpha, variant, np.radians(inc)[:, None] * outboard[None, :], cfg)
     # Downwash at the tail: one W per (grid α, boom); cases pick theirs by index.
     alpha_grid = np.unique(alpha)
     tx, tz = ac_mod.tail_position(s.tail, np.radians(boom))
@@ -259,7 +282,7 @@ def compute_tail(s: ComponentSetup, cfg: Mapping[str, Any], rows: slice = slice(
     """Tail loads for the (α_tail, δe) cases in ``rows`` (pitch-plane lift × cos²Γ)."""
     alpha, elev = (x[rows] for x in tail_cases(cfg))
     variant = np.searchsorted(s.deflections_deg, elev)
-    res = s.system.solve_sections(np.radians(alpha), s.tables, variant, **_solver_options(cfg))
+    res = _solve_chunked(s, alpha, variant, None, cfg)
     k = s.tail.pitch_factor
     x_qc = float(s.system.planform.x_qc(0.0))
     cm_c4 = res.CM + res.CL * x_qc / res.mac  # moment moved from the root LE to the quarter chord

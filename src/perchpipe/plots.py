@@ -292,7 +292,7 @@ AERO_FIGURES: dict[str, Callable[..., plt.Figure]] = {
     "fig_2_7_tail_loads": lambda d, ac: tail_loads_figure(d["tail"]),
     "fig_2_8_wingbody_loads": lambda d, ac: wingbody_loads_figure(d["wingbody"]),
     "fig_2_2_aircraft": lambda d, ac: aircraft_figure(ac, {
-        "cruise (θ_b −15°, θ_t −15°)": {"boom_deg": ac["nominal"]["boom_deg"], "tail_incidence_deg": ac["nominal"]["tail_incidence_deg"], "incidence_deg": 0.0},
+        "cruise (θ_b −15°, θ_t 0°)": {"boom_deg": ac["nominal"]["boom_deg"], "tail_incidence_deg": ac["nominal"]["tail_incidence_deg"], "incidence_deg": 0.0},
         "perch initiation (θ_b +45°, i_w −5°)": {"boom_deg": 45.0, "tail_incidence_deg": 0.0, "incidence_deg": -5.0},
     }),
 }
