@@ -31,7 +31,7 @@ from scipy.sparse.linalg import spsolve
 
 from perchpipe import aircraft as ac_mod
 from perchpipe import liftingline
-from perchpipe.io import read_parquet, write_parquet
+from perchpipe.io import configure_job_log, read_parquet, write_parquet
 from perchpipe.polars import PolarTable
 
 FloatArray = NDArray[np.float64]
@@ -312,7 +312,7 @@ def run_shard(
     if component not in COMPONENTS:
         raise ValueError(f"unknown aero component {component!r}; expected one of {COMPONENTS}")
     index, count = parse_scatteritem(scatteritem)
-    _configure_log(log_path)
+    configure_job_log(log_path)
     wing = ac_mod.wing_from_mapping(geometry["wing"]) if component == "wingbody" else None
     tail = ac_mod.tail_from_mapping(geometry["tail"])
     s = setup(component, wing, tail, _load_polars(polars), cfg)
@@ -351,18 +351,6 @@ def gather(*, component: str, inputs: Sequence[str], cfg: Mapping[str, Any], geo
     write_parquet(table, output, artifact=f"aero/{component}", config_slice={"aero": cfg, "geometry": geometry}, extra=extra)
     return table
 
-
-def _configure_log(path: str | None) -> None:
-    if path is None:
-        return
-    handler = logging.FileHandler(path, mode="w")
-    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
-    root = logging.getLogger("perchpipe")
-    root.addHandler(handler)
-    root.setLevel(logging.INFO)
-
-
-# --- lookup -------------------------------------------------------------------------------
 
 class GridFunction:
     """A coefficient on a regular grid: linear or smooth interpolation, linear beyond the grid.

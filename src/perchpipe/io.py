@@ -33,6 +33,7 @@ __all__ = [
     "canonical",
     "canonical_json",
     "code_hash",
+    "configure_job_log",
     "read_parquet",
     "write_parquet",
 ]
@@ -302,3 +303,18 @@ def code_hash(module_names: Iterable[str], *, extra_files: Iterable[PathLike] = 
         digest.update(str(len(content)).encode("ascii") + b"\0")
         digest.update(content)
     return digest.hexdigest()[:16]
+
+
+def configure_job_log(path: PathLike | None) -> None:
+    """Send perchpipe's log records (and Python warnings, e.g. solver warnings) to a job's log file."""
+    import logging
+
+    if path is None:
+        return
+    handler = logging.FileHandler(path, mode="w")
+    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
+    root = logging.getLogger("perchpipe")
+    root.addHandler(handler)
+    root.setLevel(logging.INFO)
+    logging.captureWarnings(True)
+    logging.getLogger("py.warnings").addHandler(handler)

@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from perchpipe.io import write_parquet
+from perchpipe.io import configure_job_log, write_parquet
 
 __all__ = [
     "COLUMNS",
@@ -854,7 +854,7 @@ def run(*, airfoil: str, cfg: Mapping[str, Any], output: str, log: str | None = 
     for ``source: neuralfoil``). Writes the long form (:data:`COLUMNS`) with the source and its
     settings in the metadata ``extra`` and logs a summary (cl_max, its alpha, lift slope, alpha_0L).
     """
-    _configure_log(log)
+    configure_job_log(log)
     logger = logging.getLogger("perchpipe.polars")
     try:
         table, settings = build_table(cfg["airfoil"], cfg.get("polar_grid"))
@@ -892,15 +892,3 @@ def run(*, airfoil: str, cfg: Mapping[str, Any], output: str, log: str | None = 
         logger.warning("the polar has one flap deflection (%g deg): flap deflections will not change it", table.flap_deg[0])
     logger.info("wrote %s: %d rows", output, len(df))
     return table
-
-
-def _configure_log(path: str | None) -> None:
-    if path is None:
-        return
-    handler = logging.FileHandler(path, mode="w")
-    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
-    root = logging.getLogger("perchpipe")
-    root.addHandler(handler)
-    root.setLevel(logging.INFO)
-    logging.captureWarnings(True)
-    logging.getLogger("py.warnings").addHandler(handler)

@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 
 from perchpipe import geometry, liftingline
-from perchpipe.io import write_parquet
+from perchpipe.io import configure_job_log, write_parquet
 
 FAMILIES = ("constant_span", "constant_arc_length")
 
@@ -180,7 +180,7 @@ def run(*, product: str, cfg: Mapping[str, Any], output: str, log: str | None = 
     """Compute one wing-study ``product`` from its config slice and write it to ``output``."""
     if product not in PRODUCTS:
         raise ValueError(f"unknown wing-study product {product!r}; expected one of {sorted(PRODUCTS)}")
-    _configure_log(log)
+    configure_job_log(log)
     df = PRODUCTS[product](cfg)
     extra: dict[str, Any] = {"units": "SI; angles in degrees where the column says _deg"}
     if product == "table_1_1":
@@ -192,15 +192,3 @@ def run(*, product: str, cfg: Mapping[str, Any], output: str, log: str | None = 
     write_parquet(df, output, artifact=f"wing_study/{product}", config_slice=cfg, extra=extra)
     logging.getLogger("perchpipe.wingstudy").info("wrote %s: %d rows", output, len(df))
     return df
-
-
-def _configure_log(path: str | None) -> None:
-    if path is None:
-        return
-    handler = logging.FileHandler(path, mode="w")
-    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
-    root = logging.getLogger("perchpipe")
-    root.addHandler(handler)
-    root.setLevel(logging.INFO)
-    logging.captureWarnings(True)
-    logging.getLogger("py.warnings").addHandler(handler)
