@@ -31,6 +31,7 @@ check_config(config)
 include: "workflow/rules/wing_study.smk"
 include: "workflow/rules/polars.smk"
 include: "workflow/rules/aero.smk"
+include: "workflow/rules/trim.smk"
 
 
 check_aero_config(config)
@@ -45,3 +46,4 @@ rule all:
         POLAR_FIGURE_OUTPUTS,
         AERO_OUTPUTS,
         AERO_FIGURE_OUTPUTS,
+        TRIM_OUTPUTS,

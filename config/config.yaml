@@ -78,3 +78,23 @@ aero:
     alpha_deg: {start: -20.0, stop: 20.0, step: 1.0}       # tail angle of attack [deg]
     elevator_deg: {start: -20.0, stop: 20.0, step: 2.5}    # Table 2.1: -20 to 20 deg
     shards: 2                # parallel jobs for the tail table [-]
+
+# Chapter 2: trim, stability and maneuvers (Figs 2.9-2.16)
+trim:
+  sweep:
+    alpha_deg: {start: -3.0, stop: 10.0, step: 0.5}   # Fig 2.9 range [deg]
+    flaperon_deg: [0.0, 5.0, 10.0]                     # symmetric flaperon settings [deg]
+  # Morphing schedules, each parameter linear from its first to its second value (Fig 2.11).
+  # Boom angles are "45 -> -15 deg" as read from the source (spec §2.6); with our boom-down-
+  # positive convention that swings the boom tip up by 60 deg (see README).
+  maneuvers:
+    perch_initiation:
+      alpha_deg: [0.0, 5.0]
+      incidence_deg: [0.0, -5.0]
+      boom_deg: [45.0, -15.0]
+      tail_incidence_deg: [0.0, 0.0]
+    pitch_up:
+      alpha_deg: [0.0, 5.0]
+      boom_deg: [45.0, 45.0]
+      tail_incidence_deg: [0.0, 0.0]
+  maneuver_steps: 41        # trim points along each schedule [-]

@@ -375,6 +375,57 @@ properties:
             minimum: 1
             maximum: 256
             default: 2
+  trim:
+    description: >-
+      Chapter 2 trim (spec §2.4): a sweep over angle of attack and flaperon in the nominal morph
+      state (Fig. 2.9), and trim along morphing schedules (Figs 2.11-2.12).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      sweep:
+        description: Trim sweep in the nominal configuration.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          alpha_deg:
+            <<: *grid
+            description: "Fuselage angle of attack grid of the sweep (degrees)"
+            default: {start: -3.0, stop: 10.0, step: 0.5}
+          flaperon_deg:
+            description: Symmetric flaperon settings of the sweep, in degrees.
+            type: array
+            minItems: 1
+            items: {type: number, minimum: -20, maximum: 20}
+            default: [0.0, 5.0, 10.0]
+      maneuvers:
+        description: >-
+          Morphing schedules by name. Each gives alpha_deg [start, end] and optionally
+          flaperon_deg, incidence_deg, boom_deg, tail_incidence_deg as [start, end] (default: the
+          aircraft's nominal value); parameters vary linearly along the schedule.
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [alpha_deg]
+          properties:
+            alpha_deg: &pair {type: array, minItems: 2, maxItems: 2, items: {type: number, minimum: -90, maximum: 90}, description: "[start, end] in degrees"}
+            flaperon_deg: *pair
+            incidence_deg: *pair
+            boom_deg: *pair
+            tail_incidence_deg: *pair
+        default:
+          perch_initiation: {alpha_deg: [0.0, 5.0], incidence_deg: [0.0, -5.0], boom_deg: [45.0, -15.0], tail_incidence_deg: [0.0, 0.0]}
+          pitch_up: {alpha_deg: [0.0, 5.0], boom_deg: [45.0, 45.0], tail_incidence_deg: [0.0, 0.0]}
+      maneuver_steps:
+        description: Number of trim points along each schedule.
+        type: integer
+        minimum: 2
+        maximum: 1001
+        default: 41
 required:
   - seed
   - wing_study
@@ -382,3 +433,4 @@ required:
   - polar_grid
   - aircraft
   - aero
+  - trim

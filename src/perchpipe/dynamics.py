@@ -1,0 +1,234 @@
+"""Longitudinal flight mechanics of the ARES-C (spec §2.3): aerodynamic loads and the 3-DOF EOM.
+
+Loads come from the aero database (:class:`perchpipe.aerotable.AeroDatabase`): the wing-body at
+(α, i_w, δa) with the downwash it sheds at the tail's position (θ_b), and the tail at its own
+angle of attack
+
+    α_t = α + θ_t − ε(t − l_t/V) + q l_t/V,    ε(t − l_t/V) ≈ ε(α) − (dε/dα) α̇ l_t/V,
+
+so the tail supplies the pitch-rate and downwash-lag (α̇) damping of the Datcom tail-volume
+relations physically. The wing-body adds the Datcom wing terms (spec §2.5): ΔC_Lq = (½ + 2 x_w/c̄)
+C_Lα,w and a 10 % increment of the tail's C_mq. Forces are moved to the boom-dependent c.g. with
+M_y = r_z f_x − r_x f_z in body axes (x forward, z down).
+
+States of :func:`body_rhs`: [u, w, q, θ, x, h] (body velocities m/s, pitch rate rad/s, pitch rad,
+north and altitude m). The EOM (spec eqs. 5–10) include the morphing inertia term −İ_y q/I_y.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from perchpipe import aircraft as ac_mod
+from perchpipe.aerotable import AeroDatabase, GridFunction
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Controls:
+    """Control and morphing inputs (radians, newtons); rates feed the inertia term."""
+
+    elevator_rad: float = 0.0
+    flaperon_rad: float = 0.0
+    incidence_rad: float = 0.0
+    boom_rad: float = np.radians(-15.0)
+    tail_incidence_rad: float = 0.0
+    thrust_N: float = 0.0
+    boom_rate_radps: float = 0.0
+
+    def with_(self, **changes: float) -> "Controls":
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class Loads:
+    """Aerodynamic loads at one state (arrays broadcast over the inputs)."""
+
+    lift_N: FloatArray
+    drag_N: FloatArray
+    moment_cg_Nm: FloatArray
+    CL: FloatArray
+    CD: FloatArray
+    CM: FloatArray
+    alpha_tail_rad: FloatArray
+    downwash_rad: FloatArray
+    in_database: NDArray[np.bool_]
+
+
+@dataclass(frozen=True, eq=False)
+class AircraftModel:
+    """Everything the EOM need: aircraft, database interpolants, flow and c.g. placement."""
+
+    aircraft: ac_mod.Aircraft
+    f: Mapping[str, GridFunction]
+    bounds: Mapping[str, tuple[float, float]]
+    S: float
+    mac: float
+    tail_mac: float
+    wing_lift_slope: float
+    body_cg_x_m: float
+    rho_kgpm3: float
+
+    @classmethod
+    def build(
+        cls, aircraft: ac_mod.Aircraft, database: AeroDatabase, *, body_cg_x_m: float | None = None,
+        rho_kgpm3: float = 1.225, method: str = "linear",
+    ) -> "AircraftModel":
+        """Model with the body c.g. at ``body_cg_x_m``; ``None`` places it for the static margin."""
+        wing = ac_mod.wing_planform(aircraft.wing)
+        f = database.interpolants(method)
+        wb = database.wingbody
+        bounds = {"alpha": (float(wb.alpha_deg.min()), float(wb.alpha_deg.max())),
+                  "alpha_tail": (float(database.tail.alpha_tail_deg.min()), float(database.tail.alpha_tail_deg.max()))}
+        a = np.array([0.0, 4.0])
+        nominal = aircraft.nominal
+        cla = float(np.diff(f["wb_CL"](a, nominal["incidence_deg"], nominal["flaperon_deg"], nominal["boom_deg"]))[0] / np.radians(4.0))
+        model = cls(aircraft, f, bounds, wing.area, wing.mean_aerodynamic_chord,
+                    ac_mod.tail_planform(aircraft.tail).mean_aerodynamic_chord, cla, 0.0, rho_kgpm3)
+        if body_cg_x_m is None:
+            body_cg_x_m = place_body_cg(model)
+        return replace(model, body_cg_x_m=float(body_cg_x_m))
+
+    def mass(self, boom_rad: ArrayLike) -> ac_mod.MassProperties:
+        return ac_mod.mass_properties(self.aircraft, boom_rad, self.body_cg_x_m)
+
+
+def loads(
+    model: AircraftModel, V: ArrayLike, alpha: ArrayLike, q: ArrayLike, alpha_dot: ArrayLike, c: Controls,
+) -> Loads:
+    """Lift, drag (wind axes) and pitching moment about the c.g. (nose-up) at (V, α, q, α̇)."""
+    ac, f = model.aircraft, model.f
+    V, alpha, q, alpha_dot = (np.asarray(x, dtype=float) for x in (V, alpha, q, alpha_dot))
+    a_deg = np.degrees(alpha)
+    inc, flap, boom = np.degrees(c.incidence_rad), np.degrees(c.flaperon_rad), np.degrees(c.boom_rad)
+    CL_wb = f["wb_CL"](a_deg, inc, flap, boom)
+    CD_wb = f["wb_CD"](a_deg, inc, flap, boom)
+    CM_nose = f["wb_CM_nose"](a_deg, inc, flap, boom)
+    eps = np.radians(f["wb_downwash_tail_deg"](a_deg, inc, flap, boom))
+    deps = np.radians(f["wb_downwash_tail_deg"](a_deg + 0.5, inc, flap, boom) - f["wb_downwash_tail_deg"](a_deg - 0.5, inc, flap, boom)) / np.radians(1.0)
+
+    mp = model.mass(c.boom_rad)
+    x_t, z_t = ac_mod.tail_position(ac.tail, c.boom_rad)
+    arm = x_t - mp.x_cg_m  # tail aft of the c.g.
+    a_t = alpha + c.tail_incidence_rad - (eps - deps * alpha_dot * arm / V) + q * arm / V
+    at_deg = np.degrees(a_t)
+    de = np.degrees(c.elevator_rad)
+    CL_t, CD_t, CM_t = (f[k](at_deg, de) for k in ("tail_CL", "tail_CD", "tail_CM_c4"))
+
+    Q = 0.5 * model.rho_kgpm3 * V**2
+    S, mac = model.S, model.mac
+    k_t = ac.tail.efficiency * ac.tail.area_m2 / S
+    # Datcom wing-body rotary increments (spec §2.5): the tail's own follow from q l_t/V above.
+    q_hat = q * mac / (2.0 * V)
+    x_w = ac.wing.quarter_chord_x_m - mp.x_cg_m  # wing a.c. aft of the c.g.
+    dCL_q = (0.5 + 2.0 * x_w / mac) * model.wing_lift_slope * q_hat
+    dCM_q = 0.1 * (-2.0 * k_t * (arm / mac) ** 2 * _tail_slope(f, at_deg, de)) * q_hat
+    L_wb = Q * S * (CL_wb + dCL_q)
+    D_wb = Q * S * CD_wb
+    L_t, D_t = Q * S * k_t * CL_t, Q * S * k_t * CD_t
+    # Body-axis components (x forward, z down) of each surface's force in its own wind axes.
+    ca, sa = np.cos(alpha), np.sin(alpha)
+    at_flow = alpha - eps  # the tail's local flow direction
+    fx_wb, fz_wb = -D_wb * ca + L_wb * sa, -D_wb * sa - L_wb * ca
+    fx_t, fz_t = -D_t * np.cos(at_flow) + L_t * np.sin(at_flow), -D_t * np.sin(at_flow) - L_t * np.cos(at_flow)
+    # Moments about the c.g.: wing-body loads are referred to the nose (x = 0, z = 0).
+    r_nose = (mp.x_cg_m, mp.z_cg_m)  # (r_x forward, r_z down) of the nose from the c.g.
+    r_tail = (-(x_t - mp.x_cg_m), -(z_t - mp.z_cg_m))
+    M = (Q * S * mac * (CM_nose + dCM_q) + r_nose[1] * fx_wb - r_nose[0] * fz_wb
+         + Q * S * k_t * model.tail_mac * CM_t + r_tail[1] * fx_t - r_tail[0] * fz_t)
+    fx, fz = fx_wb + fx_t, fz_wb + fz_t
+    lift, drag = fx * sa - fz * ca, -fx * ca - fz * sa
+    lo, hi = model.bounds["alpha"]
+    tlo, thi = model.bounds["alpha_tail"]
+    inside = (a_deg >= lo) & (a_deg <= hi) & (at_deg >= tlo) & (at_deg <= thi)
+    return Loads(lift, drag, M, lift / (Q * S), drag / (Q * S), M / (Q * S * mac), a_t, eps, inside)
+
+
+def _tail_slope(f: Mapping[str, GridFunction], at_deg: FloatArray, de: float) -> FloatArray:
+    return (f["tail_CL"](at_deg + 0.5, de) - f["tail_CL"](at_deg - 0.5, de)) / np.radians(1.0)
+
+
+def place_body_cg(model: AircraftModel) -> float:
+    """Body c.g. x such that the aircraft's c.g. is ``static_margin`` c̄ ahead of the neutral point.
+
+    Neutral point in the nominal configuration at α = 2°: x_np = x_cg − (dC_M/dC_L) c̄, which
+    is independent of where the c.g. is put, so one evaluation with a trial c.g. suffices.
+    """
+    ac = model.aircraft
+    nom = ac.nominal
+    c = Controls(flaperon_rad=np.radians(nom["flaperon_deg"]), incidence_rad=np.radians(nom["incidence_deg"]),
+                 boom_rad=np.radians(nom["boom_deg"]), tail_incidence_rad=np.radians(nom["tail_incidence_deg"]),
+                 elevator_rad=np.radians(nom["elevator_deg"]))
+    trial = replace(model, body_cg_x_m=ac.wing.quarter_chord_x_m)
+    alpha = np.radians([1.5, 2.5])
+    ld = loads(trial, 10.0, alpha, 0.0, 0.0, c)
+    x_cg = float(trial.mass(c.boom_rad).x_cg_m)
+    x_np = x_cg - float(np.diff(ld.CM)[0] / np.diff(ld.CL)[0]) * model.mac
+    target = x_np - ac.mass.static_margin * model.mac
+    # x_cg is affine in the body c.g.: solve m_body x_b + (rest) = M x_target.
+    m_body = ac.mass_kg - ac.mass.tail_mass_kg - ac.mass.boom_mass_kg
+    other = x_cg * ac.mass_kg - m_body * trial.body_cg_x_m
+    return float((target * ac.mass_kg - other) / m_body)
+
+
+def neutral_point(model: AircraftModel, c: Controls, alpha_rad: float = np.radians(2.0)) -> float:
+    """Stick-fixed neutral point x_np (m aft of the nose) at α for the controls ``c``."""
+    alpha = np.array([alpha_rad - 0.0087, alpha_rad + 0.0087])
+    ld = loads(model, 10.0, alpha, 0.0, 0.0, c)
+    return float(model.mass(c.boom_rad).x_cg_m) - float(np.diff(ld.CM)[0] / np.diff(ld.CL)[0]) * model.mac
+
+
+def body_rhs(model: AircraftModel, state: ArrayLike, c: Controls) -> FloatArray:
+    """d/dt [u, w, q, θ, x, h] (spec eqs. 5–10, thrust along body x, no mass change).
+
+    α̇ appears on both sides through the downwash lag; the loads are affine in α̇ to first
+    order, so α̇ is solved from two evaluations (at α̇ = 0 and α̇ = 1 rad/s).
+    """
+    u, w, q, theta, _, _ = np.asarray(state, dtype=float)
+    ac = model.aircraft
+    m, g = ac.mass_kg, ac.gravity_mps2
+    V = np.hypot(u, w)
+    alpha = np.arctan2(w, u)
+    mp = model.mass(c.boom_rad)
+    Iy, dIy = float(mp.Iy_kgm2), float(mp.dIy_dboom_kgm2)
+
+    def accel(alpha_dot: float) -> tuple[float, float, float]:
+        ld = loads(model, V, alpha, q, alpha_dot, c)
+        ca, sa = np.cos(alpha), np.sin(alpha)
+        fx = c.thrust_N - float(ld.drag_N) * ca + float(ld.lift_N) * sa
+        fz = -float(ld.drag_N) * sa - float(ld.lift_N) * ca
+        u_dot = fx / m - w * q - g * np.sin(theta)
+        w_dot = fz / m + u * q + g * np.cos(theta)
+        q_dot = (float(ld.moment_cg_Nm) - dIy * c.boom_rate_radps * q) / Iy
+        return u_dot, w_dot, q_dot
+
+    def alpha_dot_of(ud: float, wd: float) -> float:
+        return (u * wd - w * ud) / V**2
+
+    a0 = accel(0.0)
+    a1 = accel(1.0)
+    r0 = alpha_dot_of(a0[0], a0[1])
+    r1 = alpha_dot_of(a1[0], a1[1])
+    alpha_dot = r0 / (1.0 - (r1 - r0))  # fixed point of α̇ = r(α̇), r affine
+    u_dot, w_dot, q_dot = accel(alpha_dot)
+    x_dot = u * np.cos(theta) + w * np.sin(theta)
+    h_dot = u * np.sin(theta) - w * np.cos(theta)
+    return np.array([u_dot, w_dot, q_dot, q, x_dot, h_dot])
+
+
+def stability_state(state: ArrayLike) -> FloatArray:
+    """[u, w, q, θ, ...] -> [V, α, q, θ]."""
+    u, w, q, theta = np.asarray(state, dtype=float)[:4]
+    return np.array([np.hypot(u, w), np.arctan2(w, u), q, theta])
+
+
+def body_state(V: float, alpha: float, q: float, theta: float, x: float = 0.0, h: float = 0.0) -> FloatArray:
+    return np.array([V * np.cos(alpha), V * np.sin(alpha), q, theta, x, h])
+
+
+ControlSchedule = Callable[[float], Controls]

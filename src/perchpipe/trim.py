@@ -1,0 +1,178 @@
+"""Trim of the ARES-C in straight flight (spec §2.4, eqs. 11–16): the triangular solve.
+
+With α, δa and the morphing parameters (i_w, θ_b, θ_t) given and γ = 0 (θ = α):
+
+1. eq. 14, C_M(α, δe) = 0 for the ruddervator δe (independent of V: q = 0, loads ∝ Q);
+2. eq. 15, −D sin α − L cos α + W cos θ = 0 for the speed V;
+3. eq. 16, T − D cos α + L sin α − W sin θ = 0 for the thrust T.
+
+Every point is solved at once (vectorised over a δe grid, then refined by secant steps); a
+point that cannot be trimmed keeps its row with a ``status`` saying why.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from numpy.typing import NDArray
+
+from perchpipe import aircraft as ac_mod
+from perchpipe.aerotable import AeroDatabase, grid_values
+from perchpipe.dynamics import AircraftModel, Controls, loads
+from perchpipe.io import configure_job_log, write_parquet
+
+FloatArray = NDArray[np.float64]
+
+TRIMMED, ELEVATOR_LIMIT, NO_LIFT = "trimmed", "elevator_limit", "no_lift"
+
+
+def trim_points(
+    model: AircraftModel,
+    alpha_rad: FloatArray,
+    flaperon_rad: FloatArray,
+    incidence_rad: FloatArray,
+    boom_rad: FloatArray,
+    tail_incidence_rad: FloatArray,
+    *,
+    gamma_rad: float = 0.0,
+    elevator_limits_rad: tuple[float, float] | None = None,
+    n_grid: int = 161,
+) -> pd.DataFrame:
+    """Trim every point (arrays of equal length); returns one row per point with its status."""
+    ac = model.aircraft
+    lim = elevator_limits_rad or tuple(np.radians(ac.limits["elevator_deg"]))
+    arrays = [np.atleast_1d(np.asarray(x, dtype=float)) for x in (alpha_rad, flaperon_rad, incidence_rad, boom_rad, tail_incidence_rad)]
+    alpha, flap, inc, boom, tinc = np.broadcast_arrays(*arrays)
+    n = alpha.size
+    grid = np.linspace(lim[0], lim[1], n_grid)
+
+    def cm(idx: NDArray[np.int_], de: FloatArray) -> FloatArray:
+        out = np.empty(de.shape)
+        # One model evaluation per point (the morph state is scalar in Controls), vectorised over δe.
+        for k, i in enumerate(idx):
+            c = Controls(elevator_rad=0.0, flaperon_rad=flap[i], incidence_rad=inc[i], boom_rad=boom[i], tail_incidence_rad=tinc[i])
+            out[k] = _cm_over_elevator(model, alpha[i], c, de[k])
+        return out
+
+    idx = np.arange(n)
+    table = cm(idx, np.broadcast_to(grid, (n, n_grid)))
+    sign = np.sign(table)
+    change = sign[:, :-1] * sign[:, 1:] <= 0
+    has_root = change.any(axis=1)
+    j = np.where(has_root, np.argmax(change, axis=1), 0)
+    lo, hi = grid[j], grid[np.minimum(j + 1, n_grid - 1)]
+    f_lo, f_hi = table[idx, j], table[idx, np.minimum(j + 1, n_grid - 1)]
+    de = np.where(f_hi != f_lo, lo - f_lo * (hi - lo) / (f_hi - f_lo), lo)
+    for _ in range(3):  # secant refinement inside the bracket
+        f_de = cm(idx, de[:, None])[:, 0]
+        use_lo = np.sign(f_de) == np.sign(f_lo)
+        lo, f_lo = np.where(use_lo, de, lo), np.where(use_lo, f_de, f_lo)
+        hi, f_hi = np.where(use_lo, hi, de), np.where(use_lo, f_hi, f_de)
+        de = np.where(f_hi != f_lo, lo - f_lo * (hi - lo) / (f_hi - f_lo), de)
+    # No root: the ruddervator saturates; keep the limit that gets closest and say so.
+    best = np.argmin(np.abs(table), axis=1)
+    de = np.where(has_root, de, grid[best])
+    cm_residual = cm(idx, de[:, None])[:, 0]
+
+    W, g = ac.weight_N, ac.gravity_mps2
+    theta = alpha + gamma_rad
+    rows = []
+    for i in range(n):
+        c = Controls(elevator_rad=de[i], flaperon_rad=flap[i], incidence_rad=inc[i], boom_rad=boom[i], tail_incidence_rad=tinc[i])
+        unit = loads(model, 1.0, alpha[i], 0.0, 0.0, c)  # coefficients; forces at V = 1 m/s
+        rows.append((float(unit.CL), float(unit.CD), float(unit.alpha_tail_rad), bool(unit.in_database)))
+    CL, CD, alpha_t, inside = (np.array(v) for v in zip(*rows))
+    normal = CL * np.cos(alpha) + CD * np.sin(alpha)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        V = np.where(normal > 0, np.sqrt(2.0 * W * np.cos(theta) / (model.rho_kgpm3 * model.S * normal)), np.nan)
+    Q = 0.5 * model.rho_kgpm3 * V**2
+    L, D = Q * model.S * CL, Q * model.S * CD
+    T = D * np.cos(alpha) - L * np.sin(alpha) + W * np.sin(theta)
+    status = np.where(~has_root, ELEVATOR_LIMIT, np.where(np.isfinite(V), TRIMMED, NO_LIFT))
+    return pd.DataFrame({
+        "alpha_deg": np.degrees(alpha), "flaperon_deg": np.degrees(flap), "incidence_deg": np.degrees(inc),
+        "boom_deg": np.degrees(boom), "tail_incidence_deg": np.degrees(tinc), "gamma_deg": np.degrees(gamma_rad) + 0 * alpha,
+        "elevator_deg": np.degrees(de), "V_mps": V, "thrust_N": T, "thrust_to_weight": T / W, "power_W": T * V,
+        "CL": CL, "CD": CD, "alpha_tail_deg": np.degrees(alpha_t), "cm_residual": cm_residual,
+        "x_cg_m": model.mass(boom).x_cg_m, "status": status, "in_database": inside,
+    })
+
+
+def _cm_over_elevator(model: AircraftModel, alpha: float, c: Controls, de: FloatArray) -> FloatArray:
+    """C_M about the c.g. for many δe at one (α, morph state), q = α̇ = 0."""
+    f = model.f
+    base = loads(model, 10.0, alpha, 0.0, 0.0, c)
+    at_deg = np.degrees(float(base.alpha_tail_rad))
+    de_deg = np.degrees(de)
+    ac = model.aircraft
+    # Only the tail depends on δe: add its change to the δe = 0 moment, through the same
+    # transfer as in dynamics.loads (lift and drag rotated by the tail's local flow).
+    k_t = ac.tail.efficiency * ac.tail.area_m2 / model.S
+    mp = model.mass(c.boom_rad)
+    x_t, z_t = ac_mod.tail_position(ac.tail, c.boom_rad)
+    flow = alpha - float(base.downwash_rad)
+
+    def tail_cm(d):
+        CL_t, CD_t, CM_t = (f[k](at_deg, d) for k in ("tail_CL", "tail_CD", "tail_CM_c4"))
+        fx = -CD_t * np.cos(flow) + CL_t * np.sin(flow)
+        fz = -CD_t * np.sin(flow) - CL_t * np.cos(flow)
+        rx, rz = -(float(x_t) - float(mp.x_cg_m)), -(float(z_t) - float(mp.z_cg_m))
+        return k_t * (CM_t * model.tail_mac / model.mac + (rz * fx - rx * fz) / model.mac)
+
+    return float(base.CM) - tail_cm(0.0) + tail_cm(de_deg)
+
+
+def sweep(model: AircraftModel, cfg: Mapping[str, Any]) -> pd.DataFrame:
+    """Fig 2.9: trim over α and flaperon in the nominal morph state."""
+    nom = model.aircraft.nominal
+    a, fl = np.meshgrid(grid_values(cfg["alpha_deg"]), np.asarray(cfg["flaperon_deg"], dtype=float), indexing="ij")
+    return trim_points(model, np.radians(a.ravel()), np.radians(fl.ravel()), np.radians(nom["incidence_deg"]),
+                       np.radians(nom["boom_deg"]), np.radians(nom["tail_incidence_deg"]))
+
+
+def maneuvers(model: AircraftModel, cfg: Mapping[str, Mapping[str, Sequence[float]]], n_steps: int) -> pd.DataFrame:
+    """Figs 2.11–2.12: trim along each morphing schedule, parameters linear in s ∈ [0, 1]."""
+    nom = model.aircraft.nominal
+    frames = []
+    s = np.linspace(0.0, 1.0, n_steps)
+    keys = ("alpha_deg", "flaperon_deg", "incidence_deg", "boom_deg", "tail_incidence_deg")
+    for name, sched in cfg.items():
+        values = {}
+        for key in keys:
+            start, stop = sched.get(key, [nom.get(key, 0.0)] * 2) if key != "alpha_deg" else sched[key]
+            values[key] = np.radians(start + (stop - start) * s)
+        frame = trim_points(model, *(values[k] for k in keys))
+        frame.insert(0, "maneuver", name)
+        frame.insert(1, "s", s)
+        frames.append(frame)
+    return pd.concat(frames, ignore_index=True)
+
+
+def optimum_alphas(sweep_frame: pd.DataFrame) -> dict[str, dict[str, float]]:
+    """α of minimum thrust and of minimum power for each flaperon setting (trimmed points only)."""
+    out = {}
+    ok = sweep_frame[sweep_frame["status"] == TRIMMED]
+    for flap, g in ok.groupby("flaperon_deg"):
+        out[f"{flap:g}"] = {
+            "alpha_min_thrust_deg": float(g.loc[g["thrust_N"].idxmin(), "alpha_deg"]),
+            "alpha_min_power_deg": float(g.loc[g["power_W"].idxmin(), "alpha_deg"]),
+            "min_thrust_to_weight": float(g["thrust_to_weight"].min()),
+        }
+    return out
+
+
+def run(*, cfg: Mapping[str, Any], aircraft: Mapping[str, Any], wingbody: str, tail: str,
+        outputs: Mapping[str, str], log: str | None = None) -> None:
+    """Entry point of rule trim_sweep: writes ``outputs['sweep']`` and ``outputs['maneuvers']``."""
+    configure_job_log(log)
+    model = AircraftModel.build(ac_mod.aircraft_from_mapping(aircraft), AeroDatabase.from_parquet(wingbody, tail))
+    sw = sweep(model, cfg["sweep"])
+    mv = maneuvers(model, cfg["maneuvers"], int(cfg["maneuver_steps"]))
+    extra = {"optimum": optimum_alphas(sw), "body_cg_x_m": model.body_cg_x_m,
+             "statuses": {k: int(v) for k, v in sw["status"].value_counts().items()}}
+    slice_ = {"trim": cfg, "aircraft": aircraft}
+    write_parquet(sw, outputs["sweep"], artifact="trim/sweep", config_slice=slice_, extra=extra)
+    write_parquet(mv, outputs["maneuvers"], artifact="trim/maneuvers", config_slice=slice_, extra={"body_cg_x_m": model.body_cg_x_m})

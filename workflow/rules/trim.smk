@@ -1,0 +1,26 @@
+# Stage: trim (Chapter 2, spec §2.4, Figs 2.9, 2.11, 2.12).
+#
+# rule trim_sweep  results/trim/{sweep,maneuvers}.parquet
+
+TRIM_OUTPUTS = ["results/trim/sweep.parquet", "results/trim/maneuvers.parquet"]
+CODE_HASH["trim_sweep"] = code_hash(["io", "aircraft", "aerotable", "dynamics", "trim", "geometry"], "trim_sweep.py")
+
+
+rule trim_sweep:
+    input:
+        wingbody="results/aero/wingbody.parquet",
+        tail="results/aero/tail.parquet",
+    output:
+        sweep="results/trim/sweep.parquet",
+        maneuvers="results/trim/maneuvers.parquet",
+    params:
+        cfg=lambda wildcards: perchpipe.io.canonical(config["trim"]),
+        aircraft=aircraft_slice,
+        code=CODE_HASH["trim_sweep"],
+    log:
+        "results/logs/trim/trim_sweep.log",
+    threads: 1
+    conda:
+        "../envs/perchpipe.yaml"
+    script:
+        "../scripts/trim_sweep.py"
