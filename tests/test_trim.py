@@ -1,0 +1,83 @@
+"""Trim (spec §2.4): the triangular solve checked against the equations of motion."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from perchpipe import dynamics, trim
+
+
+@pytest.fixture(scope="module")
+def model(synthetic_database):
+    database, aircraft = synthetic_database
+    return dynamics.AircraftModel.build(aircraft, database)
+
+
+def test_static_margin_is_placed(model):
+    c = dynamics.Controls(boom_rad=np.radians(model.aircraft.nominal["boom_deg"]))
+    x_np = dynamics.neutral_point(model, c)
+    x_cg = float(model.mass(c.boom_rad).x_cg_m)
+    assert (x_np - x_cg) / model.mac == pytest.approx(model.aircraft.mass.static_margin, abs=2e-3)
+
+
+def test_trimmed_points_are_equilibria_of_the_eom(model):
+    """Independent of the trim algebra: the full EOM at each trim point has zero accelerations."""
+    alpha = np.radians([1.0, 3.0, 6.0, 9.0])
+    frame = trim.trim_points(model, alpha, np.radians(5.0), 0.0, np.radians(-15.0), 0.0)
+    assert (frame.status == trim.TRIMMED).all()
+    for _, row in frame.iterrows():
+        c = dynamics.Controls(elevator_rad=np.radians(row.elevator_deg), flaperon_rad=np.radians(5.0),
+                              boom_rad=np.radians(-15.0), thrust_N=row.thrust_N)
+        a = np.radians(row.alpha_deg)
+        rates = dynamics.body_rhs(model, dynamics.body_state(row.V_mps, a, 0.0, a), c)
+        assert np.max(np.abs(rates[:3])) < 1e-8
+        assert rates[5] == pytest.approx(0.0, abs=1e-9)  # level: h does not change
+
+
+def test_trim_depends_on_speed_only_through_the_triangular_order(model):
+    frame = trim.trim_points(model, np.radians([2.0, 4.0]), 0.0, 0.0, np.radians(-15.0), 0.0)
+    # eq. 15: W cos α = Q S (C_L cos α + C_D sin α); eq. 16: T = Q S (C_D cos α − C_L sin α) + W sin α
+    W, S = model.aircraft.weight_N, model.S
+    a = np.radians(frame.alpha_deg)
+    Q = 0.5 * model.rho_kgpm3 * frame.V_mps**2
+    np.testing.assert_allclose(Q * S * (frame.CL * np.cos(a) + frame.CD * np.sin(a)), W * np.cos(a), rtol=1e-12)
+    np.testing.assert_allclose(frame.thrust_N, Q * S * (frame.CD * np.cos(a) - frame.CL * np.sin(a)) + W * np.sin(a), rtol=1e-10)
+
+
+def test_untrimmable_points_are_recorded_with_a_status(model):
+    free = trim.trim_points(model, np.radians([2.0, 6.0]), 0.0, 0.0, np.radians(-15.0), 0.0)
+    assert (free.elevator_deg < 5.0).all()  # these need less than +5° of ruddervator...
+    frame = trim.trim_points(model, np.radians([2.0, 6.0]), 0.0, 0.0, np.radians(-15.0), 0.0,
+                             elevator_limits_rad=(np.radians(5.0), np.radians(10.0)))
+    assert list(frame.status) == [trim.ELEVATOR_LIMIT, trim.ELEVATOR_LIMIT]  # ...so a +5..10° range fails
+    assert len(frame) == 2 and np.all(np.abs(frame.cm_residual) > 1e-4)
+    assert np.allclose(frame.elevator_deg, 5.0)  # the limit that came closest is kept
+    low = trim.trim_points(model, np.radians([-4.5]), np.radians(-10.0), np.radians(-15.0), np.radians(-15.0), 0.0)
+    assert low.status[0] == trim.NO_LIFT and np.isnan(low.V_mps[0])
+
+
+def test_cruise_thrust_and_minimum_thrust_angle(model):
+    """Spec §2.6: T/W about 1/10 (ours is cleaner: 0.03-0.15 accepted) and minimum thrust near α = 3-4°."""
+    sweep = trim.sweep(model, {"alpha_deg": {"start": -2.0, "stop": 10.0, "step": 0.5}, "flaperon_deg": [0.0, 5.0]})
+    ok = sweep[sweep.status == trim.TRIMMED]
+    cruise = ok[(ok.alpha_deg >= 2) & (ok.alpha_deg <= 6)]
+    assert cruise.thrust_to_weight.between(0.03, 0.15).all()
+    best = trim.optimum_alphas(sweep)
+    for flap in ("0", "5"):
+        assert 1.0 <= best[flap]["alpha_min_thrust_deg"] <= 6.0
+        assert best[flap]["alpha_min_power_deg"] >= best[flap]["alpha_min_thrust_deg"]
+
+
+def test_pitch_up_needs_more_ruddervator_and_slows_more_than_perch_initiation(model):
+    schedules = {
+        "perch_initiation": {"alpha_deg": [0.0, 5.0], "incidence_deg": [0.0, -5.0], "boom_deg": [45.0, -15.0], "tail_incidence_deg": [0.0, 0.0]},
+        "pitch_up": {"alpha_deg": [0.0, 5.0], "boom_deg": [45.0, 45.0], "tail_incidence_deg": [0.0, 0.0]},
+    }
+    mv = trim.maneuvers(model, schedules, 11)
+    assert (mv.status == trim.TRIMMED).all()
+    end = mv[mv.s == 1.0].set_index("maneuver")
+    start = mv[mv.s == 0.0].set_index("maneuver")
+    d_elev = (end.elevator_deg - start.elevator_deg).abs()
+    assert d_elev["pitch_up"] > 2 * d_elev["perch_initiation"]
+    assert end.V_mps["pitch_up"] < end.V_mps["perch_initiation"]
