@@ -39,6 +39,8 @@ log = logging.getLogger("perchpipe.aerotable")
 
 WINGBODY_AXES = ("alpha_deg", "incidence_deg", "flaperon_deg", "boom_deg")
 TAIL_AXES = ("alpha_tail_deg", "elevator_deg")
+WINGBODY_COLUMNS = ("CL", "CD", "CM_nose", "downwash_tail_deg")
+TAIL_COLUMNS = ("CL", "CD", "CM_c4")
 COMPONENTS = ("wingbody", "tail")
 
 
@@ -353,33 +355,65 @@ def gather(*, component: str, inputs: Sequence[str], cfg: Mapping[str, Any], geo
 
 
 class GridFunction:
-    """A coefficient on a regular grid: linear or smooth interpolation, linear beyond the grid.
+    """Coefficients on a regular grid: linear or smooth interpolation, linear beyond the grid.
 
-    ``method`` is any :class:`scipy.interpolate.RegularGridInterpolator` method ("linear",
-    "cubic", "pchip", ...). Outside the grid the value is continued linearly from the nearest
-    grid point with the interpolant's gradient there, so attached-flow coefficients extend
-    linearly (spec §3.2) instead of being clamped or blowing up.
+    ``values`` has the grid's shape, optionally with a trailing axis of several coefficients
+    evaluated together (then the result has that trailing axis too). ``method`` "linear" is a
+    direct multilinear interpolation (fast for the few-point queries of an ODE right-hand side);
+    any other :class:`scipy.interpolate.RegularGridInterpolator` method ("cubic", "pchip", ...)
+    goes through scipy. Outside the grid the value is continued linearly from the nearest grid
+    point with the interpolant's gradient there, so attached-flow coefficients extend linearly
+    (spec §3.2) instead of being clamped or blowing up.
     """
 
     def __init__(self, axes: Sequence[FloatArray], values: FloatArray, method: str = "linear"):
         self.axes = [np.asarray(a, dtype=float) for a in axes]
         self.method = method
+        self.values = np.asarray(values, dtype=float)
+        self._multi = self.values.ndim == len(self.axes) + 1
+        self._lo = np.array([a[0] for a in self.axes])
+        self._hi = np.array([a[-1] for a in self.axes])
+        self._h = np.array([1e-4 * (a[-1] - a[0]) if a.size > 1 else 1.0 for a in self.axes])
+        self._flat = np.array([a.size == 1 for a in self.axes])
+        if method == "linear":
+            self._f = None
+            live = [d for d in range(len(self.axes)) if not self._flat[d]]
+            grid = np.array(np.meshgrid(*[[0, 1]] * len(live), indexing="ij")).reshape(len(live), -1).T
+            self._corners = np.zeros((grid.shape[0], len(self.axes)), dtype=int)
+            self._corners[:, live] = grid
+            return
         # Spline methods solve for coefficients; the default iterative solver stops at ~1e-6,
         # so grid values would not be reproduced exactly. A direct sparse solve does.
         extra = {"solver": spsolve} if method in ("cubic", "quintic") else {}
         too_short = [i for i, a in enumerate(self.axes) if 1 < a.size < {"cubic": 4, "quintic": 6, "pchip": 4}.get(method, 2)]
         if too_short:
             raise ValueError(f"method {method!r} needs more grid points on axes {too_short} (sizes {[a.size for a in self.axes]})")
-        self._f = RegularGridInterpolator(self.axes, values, method=method, bounds_error=False, fill_value=None, **extra)
-        self._lo = np.array([a[0] for a in self.axes])
-        self._hi = np.array([a[-1] for a in self.axes])
-        self._h = np.array([1e-4 * (a[-1] - a[0]) if a.size > 1 else 1.0 for a in self.axes])
-        self._flat = np.array([a.size == 1 for a in self.axes])
+        self._f = RegularGridInterpolator(self.axes, self.values, method=method, bounds_error=False, fill_value=None, **extra)
+
+    def _multilinear(self, pts: FloatArray) -> FloatArray:
+        """Multilinear interpolation; beyond the grid the edge cell's weights leave [0, 1],
+        which is exactly the linear continuation."""
+        n_pts, n_dim = pts.shape
+        index = np.zeros((n_pts, n_dim), dtype=int)
+        frac = np.zeros((n_pts, n_dim))
+        for d, a in enumerate(self.axes):
+            if a.size > 1:
+                i = np.clip(np.searchsorted(a, pts[:, d], side="right") - 1, 0, a.size - 2)
+                index[:, d] = i
+                frac[:, d] = (pts[:, d] - a[i]) / (a[i + 1] - a[i])
+        corners = self._corners  # (C, d) 0/1 offsets over the non-flat axes
+        idx = index[None, :, :] + corners[:, None, :]
+        weight = np.prod(np.where(corners[:, None, :] == 1, frac[None], 1.0 - frac[None]), axis=2)
+        v = self.values[tuple(idx[..., d] for d in range(n_dim))]  # (C, P[, k])
+        return np.einsum("cp,cp...->p...", weight, v)
 
     def __call__(self, *coords: FloatArray) -> FloatArray:
         pts = np.stack(np.broadcast_arrays(*[np.asarray(c, dtype=float) for c in coords]), axis=-1)
         shape = pts.shape[:-1]
         pts = pts.reshape(-1, len(self.axes))
+        tail_shape = self.values.shape[-1:] if self._multi else ()
+        if self._f is None:
+            return self._multilinear(pts).reshape(shape + tail_shape)
         inside = np.clip(pts, self._lo, self._hi)
         value = self._f(inside)
         outside = (pts != inside) & ~self._flat
@@ -389,9 +423,10 @@ class GridFunction:
                 step = np.where(inside[rows, d] >= self._hi[d], -self._h[d], self._h[d])
                 probe = inside[rows].copy()
                 probe[:, d] += step
-                slope = (self._f(probe) - self._f(inside[rows])) / step
-                value[rows] += slope * (pts[rows, d] - inside[rows, d])
-        return value.reshape(shape)
+                slope = (self._f(probe) - self._f(inside[rows])) / (step[:, None] if self._multi else step)
+                delta = pts[rows, d] - inside[rows, d]
+                value[rows] += slope * (delta[:, None] if self._multi else delta)
+        return value.reshape(shape + tail_shape)
 
 
 def _grid(table: pd.DataFrame, axes: Sequence[str], column: str) -> tuple[list[FloatArray], FloatArray]:
@@ -415,12 +450,20 @@ class AeroDatabase:
         return cls(wb, tl, {"wingbody": wb_meta, "tail": tl_meta})
 
     def interpolants(self, method: str = "linear") -> dict[str, GridFunction]:
-        """GridFunctions of every coefficient: ``wb_CL(α, i_w, δa, θ_b)``, ``tail_CL(α_t, δe)``, ..."""
+        """GridFunctions of every coefficient: ``wb_CL(α, i_w, δa, θ_b)``, ``tail_CL(α_t, δe)``, ...
+
+        ``wb_all`` and ``tail_all`` return all of a component's coefficients at once, in the
+        order of :data:`WINGBODY_COLUMNS` / :data:`TAIL_COLUMNS`.
+        """
         out = {}
-        for column in ("CL", "CD", "CM_nose", "downwash_tail_deg"):
-            axes, values = _grid(self.wingbody, WINGBODY_AXES, column)
-            out[f"wb_{column}"] = GridFunction(axes, values, method)
-        for column in ("CL", "CD", "CM_c4"):
-            axes, values = _grid(self.tail, TAIL_AXES, column)
-            out[f"tail_{column}"] = GridFunction(axes, values, method)
+        for prefix, table, axes_names, columns in (
+            ("wb", self.wingbody, WINGBODY_AXES, WINGBODY_COLUMNS),
+            ("tail", self.tail, TAIL_AXES, TAIL_COLUMNS),
+        ):
+            stacked = [_grid(table, axes_names, column) for column in columns]
+            axes = stacked[0][0]
+            for column, (_, values) in zip(columns, stacked):
+                out[f"{prefix}_{column}"] = GridFunction(axes, values, method)
+            # all coefficients of a component in one call (trailing axis in the order above)
+            out[f"{prefix}_all"] = GridFunction(axes, np.stack([v for _, v in stacked], axis=-1), method)
         return out

@@ -106,11 +106,11 @@ def loads(
     V, alpha, q, alpha_dot = (np.asarray(x, dtype=float) for x in (V, alpha, q, alpha_dot))
     a_deg = np.degrees(alpha)
     inc, flap, boom = np.degrees(c.incidence_rad), np.degrees(c.flaperon_rad), np.degrees(c.boom_rad)
-    CL_wb = f["wb_CL"](a_deg, inc, flap, boom)
-    CD_wb = f["wb_CD"](a_deg, inc, flap, boom)
-    CM_nose = f["wb_CM_nose"](a_deg, inc, flap, boom)
-    eps = np.radians(f["wb_downwash_tail_deg"](a_deg, inc, flap, boom))
-    deps = np.radians(f["wb_downwash_tail_deg"](a_deg + 0.5, inc, flap, boom) - f["wb_downwash_tail_deg"](a_deg - 0.5, inc, flap, boom)) / np.radians(1.0)
+    # One table query for the point and its ±0.5° neighbours (for dε/dα).
+    wb = f["wb_all"](np.stack([a_deg, a_deg + 0.5, a_deg - 0.5]), inc, flap, boom)
+    CL_wb, CD_wb, CM_nose = wb[0, ..., 0], wb[0, ..., 1], wb[0, ..., 2]
+    eps = np.radians(wb[0, ..., 3])
+    deps = (wb[1, ..., 3] - wb[2, ..., 3])  # per degree = per radian for an angle ratio
 
     mp = model.mass(c.boom_rad)
     x_t, z_t = ac_mod.tail_position(ac.tail, c.boom_rad)
@@ -118,7 +118,9 @@ def loads(
     a_t = alpha + c.tail_incidence_rad - (eps - deps * alpha_dot * arm / V) + q * arm / V
     at_deg = np.degrees(a_t)
     de = np.degrees(c.elevator_rad)
-    CL_t, CD_t, CM_t = (f[k](at_deg, de) for k in ("tail_CL", "tail_CD", "tail_CM_c4"))
+    tl = f["tail_all"](np.stack([at_deg, at_deg + 0.5, at_deg - 0.5]), de)
+    CL_t, CD_t, CM_t = tl[0, ..., 0], tl[0, ..., 1], tl[0, ..., 2]
+    tail_slope = (tl[1, ..., 0] - tl[2, ..., 0]) / np.radians(1.0)
 
     Q = 0.5 * model.rho_kgpm3 * V**2
     S, mac = model.S, model.mac
@@ -127,7 +129,7 @@ def loads(
     q_hat = q * mac / (2.0 * V)
     x_w = ac.wing.quarter_chord_x_m - mp.x_cg_m  # wing a.c. aft of the c.g.
     dCL_q = (0.5 + 2.0 * x_w / mac) * model.wing_lift_slope * q_hat
-    dCM_q = 0.1 * (-2.0 * k_t * (arm / mac) ** 2 * _tail_slope(f, at_deg, de)) * q_hat
+    dCM_q = 0.1 * (-2.0 * k_t * (arm / mac) ** 2 * tail_slope) * q_hat
     L_wb = Q * S * (CL_wb + dCL_q)
     D_wb = Q * S * CD_wb
     L_t, D_t = Q * S * k_t * CL_t, Q * S * k_t * CD_t
@@ -147,10 +149,6 @@ def loads(
     tlo, thi = model.bounds["alpha_tail"]
     inside = (a_deg >= lo) & (a_deg <= hi) & (at_deg >= tlo) & (at_deg <= thi)
     return Loads(lift, drag, M, lift / (Q * S), drag / (Q * S), M / (Q * S * mac), a_t, eps, inside)
-
-
-def _tail_slope(f: Mapping[str, GridFunction], at_deg: FloatArray, de: float) -> FloatArray:
-    return (f["tail_CL"](at_deg + 0.5, de) - f["tail_CL"](at_deg - 0.5, de)) / np.radians(1.0)
 
 
 def place_body_cg(model: AircraftModel) -> float:
@@ -187,7 +185,8 @@ def body_rhs(model: AircraftModel, state: ArrayLike, c: Controls) -> FloatArray:
     """d/dt [u, w, q, θ, x, h] (spec eqs. 5–10, thrust along body x, no mass change).
 
     α̇ appears on both sides through the downwash lag; the loads are affine in α̇ to first
-    order, so α̇ is solved from two evaluations (at α̇ = 0 and α̇ = 1 rad/s).
+    order, so α̇ is solved from two probes (α̇ = 0 and 0.1 rad/s) and the loads are then
+    evaluated at the solved α̇.
     """
     u, w, q, theta, _, _ = np.asarray(state, dtype=float)
     ac = model.aircraft
@@ -197,25 +196,23 @@ def body_rhs(model: AircraftModel, state: ArrayLike, c: Controls) -> FloatArray:
     mp = model.mass(c.boom_rad)
     Iy, dIy = float(mp.Iy_kgm2), float(mp.dIy_dboom_kgm2)
 
-    def accel(alpha_dot: float) -> tuple[float, float, float]:
+    def accel(alpha_dot: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         ld = loads(model, V, alpha, q, alpha_dot, c)
         ca, sa = np.cos(alpha), np.sin(alpha)
-        fx = c.thrust_N - float(ld.drag_N) * ca + float(ld.lift_N) * sa
-        fz = -float(ld.drag_N) * sa - float(ld.lift_N) * ca
+        fx = c.thrust_N - ld.drag_N * ca + ld.lift_N * sa
+        fz = -ld.drag_N * sa - ld.lift_N * ca
         u_dot = fx / m - w * q - g * np.sin(theta)
         w_dot = fz / m + u * q + g * np.cos(theta)
-        q_dot = (float(ld.moment_cg_Nm) - dIy * c.boom_rate_radps * q) / Iy
+        q_dot = (ld.moment_cg_Nm - dIy * c.boom_rate_radps * q) / Iy
         return u_dot, w_dot, q_dot
 
-    def alpha_dot_of(ud: float, wd: float) -> float:
-        return (u * wd - w * ud) / V**2
-
-    a0 = accel(0.0)
-    a1 = accel(1.0)
-    r0 = alpha_dot_of(a0[0], a0[1])
-    r1 = alpha_dot_of(a1[0], a1[1])
-    alpha_dot = r0 / (1.0 - (r1 - r0))  # fixed point of α̇ = r(α̇), r affine
-    u_dot, w_dot, q_dot = accel(alpha_dot)
+    # α̇ = r(α̇) with r affine to first order: two probes (α̇ = 0 and 0.1 rad/s, small enough
+    # to keep the tail in its local linear range) in one vectorised call.
+    probe = 0.1
+    ud, wd, _ = accel(np.array([0.0, probe]))
+    r0, r1 = (u * wd - w * ud) / V**2
+    alpha_dot = r0 / (1.0 - (r1 - r0) / probe)
+    u_dot, w_dot, q_dot = (float(x) for x in accel(np.float64(alpha_dot)))
     x_dot = u * np.cos(theta) + w * np.sin(theta)
     h_dot = u * np.sin(theta) - w * np.cos(theta)
     return np.array([u_dot, w_dot, q_dot, q, x_dot, h_dot])
