@@ -32,9 +32,12 @@ include: "workflow/rules/wing_study.smk"
 include: "workflow/rules/polars.smk"
 include: "workflow/rules/aero.smk"
 include: "workflow/rules/trim.smk"
+include: "workflow/rules/stability.smk"
+include: "workflow/rules/simulate.smk"
 
 
 check_aero_config(config)
+check_simulation_config(config)
 
 
 rule all:
@@ -47,3 +50,8 @@ rule all:
         AERO_OUTPUTS,
         AERO_FIGURE_OUTPUTS,
         TRIM_OUTPUTS,
+        STABILITY_OUTPUTS,
+        STABILITY_FIGURE_OUTPUTS,
+        TRIM_FIGURE_OUTPUTS,
+        SIMULATION_OUTPUTS,
+        SIMULATION_FIGURE_OUTPUTS,

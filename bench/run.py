@@ -162,6 +162,100 @@ def bench_aero() -> None:
         print(f"  {rows:8d} rows: {dt:7.2f} s ({1e6 * dt / rows:6.1f} µs/row); -j2 estimate {dt / 2:7.1f} s")
 
 
+# --- maneuver simulation (spec §2.3, §2.6) ---------------------------------------------
+
+def bench_simulation() -> None:
+    """One 40 s simulation of each maneuver (default config): wall time, nfev, where time goes.
+
+    Needs results/aero/*.parquet and results/trim/maneuvers.parquet (`snakemake -j2`). The
+    baseline is one right-hand side: nfev × (one body_rhs) is the share of the integrator's
+    time the equations of motion take; the rest is solve_ivp's own work and the events.
+    """
+    import yaml
+
+    from perchpipe import aircraft as ac
+    from perchpipe import simulate
+    from perchpipe.aerotable import AeroDatabase
+    from perchpipe.dynamics import AircraftModel, body_rhs
+    from perchpipe.io import read_parquet
+
+    print("\n== maneuver simulation (default config, one core) ==")
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    sim = cfg["simulation"]
+    paths = [ROOT / "results" / "aero" / "wingbody.parquet", ROOT / "results" / "aero" / "tail.parquet",
+             ROOT / "results" / "trim" / "maneuvers.parquet"]
+    if not all(p.exists() for p in paths):
+        raise SystemExit("simulation benchmark: run `snakemake -j2 results/trim/maneuvers.parquet` first")
+    frame, meta = read_parquet(paths[2])
+    aircraft_def = yaml.safe_load((ROOT / cfg["aircraft"]).read_text())
+    model = AircraftModel.build(ac.aircraft_from_mapping(aircraft_def), AeroDatabase.from_parquet(*paths[:2]),
+                                body_cg_x_m=meta["extra"].get("body_cg_x_m"))
+    for name in frame["maneuver"].unique():
+        seq = frame[frame["maneuver"] == name]
+        sched = simulate.schedule_from_trim(seq, sim["t_start_s"], sim["t_end_s"], interpolation=sim.get("interpolation", "linear"))
+        x0 = simulate.trim_initial_state(seq)
+        y, c = x0.copy(), sched(0.5 * (sim["t_start_s"] + sim["t_end_s"]))
+        t_rhs = median_time(lambda: body_rhs(model, y, c), repeat=7, number=200)
+        for method in ("RK45", "DOP853"):
+            results = []
+
+            def one():
+                results.append(simulate.simulate(model, sched, x0, sim["t_final_s"], method=method, rtol=sim["rtol"],
+                                                 atol=sim["atol"], output_step_s=sim["output_step_s"]))
+
+            wall = median_time(one, repeat=3)
+            r = results[-1]
+            integ = statistics.median(x.integration_time_s for x in results)
+            print(f"{name:17s} {method:6s}: {wall:5.2f} s wall (target <= 5 s), {r.status}, nfev {r.nfev:5d}; "
+                  f"solve_ivp {integ:5.2f} s of which EOM {r.nfev * t_rhs:5.2f} s "
+                  f"({r.nfev * t_rhs / integ:4.0%}; body_rhs {1e3 * t_rhs:.2f} ms), recording {r.t_s.size} samples "
+                  f"{wall - integ:5.2f} s")
+
+
+# --- linear stability (spec §2.5, Eq. 17) ----------------------------------------------
+
+def bench_stability() -> None:
+    """Eq. 17 plant + eigenvalues at every trim point of both trim artifacts (default config).
+
+    Needs results/aero/*.parquet and results/trim/*.parquet (`snakemake -j2`). Baseline: the
+    same plants as numerical Jacobians of the nonlinear EOM (8 body_rhs calls per point), which
+    the stage also computes as a stored check.
+    """
+    import numpy as np
+    import yaml
+
+    from perchpipe import aircraft as ac
+    from perchpipe import stability
+    from perchpipe.aerotable import AeroDatabase
+    from perchpipe.dynamics import AircraftModel
+    from perchpipe.io import read_parquet
+
+    print("\n== linear stability (default config, one core) ==")
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    paths = [ROOT / "results" / "aero" / "wingbody.parquet", ROOT / "results" / "aero" / "tail.parquet",
+             ROOT / "results" / "trim" / "sweep.parquet", ROOT / "results" / "trim" / "maneuvers.parquet"]
+    if not all(p.exists() for p in paths):
+        raise SystemExit("stability benchmark: run `snakemake -j2 results/trim/sweep.parquet` first")
+    aircraft_def = yaml.safe_load((ROOT / cfg["aircraft"]).read_text())
+    model = AircraftModel.build(ac.aircraft_from_mapping(aircraft_def), AeroDatabase.from_parquet(*map(str, paths[:2])))
+    frame = stability.trim_frame(read_parquet(paths[2])[0], read_parquet(paths[3])[0])
+    rows = [r for r in frame.to_dict("records") if r["status"] == stability.TRIMMED]
+    st = cfg.get("stability", {})
+    kw = {"step_deg": st.get("fd_step_deg", stability.DEFAULT_STEP_DEG), "speed_step": st.get("fd_speed_step", stability.DEFAULT_SPEED_STEP)}
+    t_plain = median_time(lambda: stability.analyse(model, frame, check_eom=False, **kw), repeat=5)
+    t_full = median_time(lambda: stability.analyse(model, frame, check_eom=True, **kw), repeat=3)
+    t_plant = median_time(lambda: [stability.plant(model, r, **kw) for r in rows], repeat=5)
+    t_jac = median_time(lambda: [stability.eom_jacobian(model, r) for r in rows], repeat=3)
+    t_eig = median_time(lambda: [stability.modes(np.eye(4) * -1.0 + np.diag([0.5, 0.0, 0.0], 1)) for _ in rows], repeat=5)
+    n = len(frame)
+    print(f"{n} trim points ({len(rows)} trimmed): stage {t_plain:5.2f} s without the EOM check, {t_full:5.2f} s with it "
+          f"(target <= 5 s); per point {1e3 * t_plain / n:5.2f} ms")
+    print(f"Eq. 17 plants {1e3 * t_plant / len(rows):5.2f} ms/point vs EOM-Jacobian baseline {1e3 * t_jac / len(rows):5.2f} ms/point "
+          f"(ratio {t_jac / t_plant:4.1f}x); eigen-decomposition + labels {1e3 * t_eig / len(rows):5.3f} ms/point")
+
+
 if __name__ == "__main__":
     bench_lifting_line()
     bench_aero()
+    bench_simulation()
+    bench_stability()

@@ -98,3 +98,21 @@ trim:
       boom_deg: [45.0, 45.0]
       tail_incidence_deg: [0.0, 0.0]
   maneuver_steps: 41        # trim points along each schedule [-]
+
+# Chapter 2: linear longitudinal stability at every trim point (Eq. 17, Figs 2.10, 2.13)
+stability:
+  fd_step_deg: 0.01          # central-difference step in alpha and elevator (rates: the same tail angle) [deg]
+  fd_speed_step: 0.01        # central-difference step in speed, as a fraction of the trim speed [-]
+  figure_flaperon_deg: 5.0   # flaperon setting of the sweep drawn in Fig 2.10 (dissertation: 5 deg) [deg]
+
+# Chapter 2: 3-DOF simulation of each maneuver of trim.maneuvers (spec §2.3, §2.6; Figs 2.14-2.16):
+# its trim sequence is commanded open loop from t_start_s to t_end_s (constant before and after).
+simulation:
+  t_start_s: 10.0            # command starts [s]
+  t_end_s: 30.0              # command ends [s]
+  t_final_s: 40.0            # end of the simulation [s]
+  method: RK45               # solve_ivp method: RK45 or DOP853
+  rtol: 1.0e-8               # relative tolerance of the integrator [-]
+  atol: 1.0e-8               # absolute tolerance of the integrator [state units]
+  output_step_s: 0.05        # spacing of the recorded time histories [s]
+  interpolation: linear      # command between trim points: linear or pchip (in s)

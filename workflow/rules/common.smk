@@ -189,3 +189,18 @@ def aero_figure_inputs(wildcards):
 
 def aircraft_slice(wildcards):
     return perchpipe.io.canonical(AIRCRAFT)
+
+
+# ---------------------------------------------------------------------------- simulation
+
+
+def check_simulation_config(cfg):
+    """simulation: t_start_s < t_end_s <= t_final_s and an output step that fits the run."""
+    sim = cfg["simulation"]
+    if not sim["t_start_s"] < sim["t_end_s"] <= sim["t_final_s"]:
+        raise ValueError(
+            "config simulation: need t_start_s < t_end_s <= t_final_s, got "
+            f"{sim['t_start_s']}, {sim['t_end_s']}, {sim['t_final_s']}"
+        )
+    if sim["output_step_s"] > sim["t_final_s"]:
+        raise ValueError(f"config simulation.output_step_s ({sim['output_step_s']}) exceeds t_final_s ({sim['t_final_s']})")

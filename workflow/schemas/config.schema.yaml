@@ -426,6 +426,92 @@ properties:
         minimum: 2
         maximum: 1001
         default: 41
+  stability:
+    description: >-
+      Chapter 2 linear longitudinal stability (spec §2.5, Eq. 17): the plant and its eigenvalues at
+      every point of the trim sweep and of the morphing schedules (Figs 2.10, 2.13).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      fd_step_deg:
+        description: >-
+          Central-difference step of the stability derivatives in angle of attack and ruddervator,
+          in degrees; pitch rate and angle-of-attack rate are stepped so that the tail's angle of
+          attack moves by the same amount. The database is piecewise linear: a step well below its
+          grid spacing gives the local slope (at a grid node the mean of the two neighbours), so
+          the plant is the linearisation of the nonlinear equations of motion; larger steps
+          average the slopes over the grid.
+        type: number
+        exclusiveMinimum: 0
+        maximum: 5
+        default: 0.01
+      fd_speed_step:
+        description: Central-difference step in speed, as a fraction of the trim speed.
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.2
+        default: 0.01
+      figure_flaperon_deg:
+        description: Flaperon setting (degrees) of the trim sweep drawn in Fig. 2.10; must be one of trim.sweep.flaperon_deg.
+        type: number
+        minimum: -20
+        maximum: 20
+        default: 5.0
+  simulation:
+    description: >-
+      Chapter 2 maneuver simulation (spec §2.3, §2.6; Figs 2.14-2.16): each maneuver of
+      trim.maneuvers is commanded open loop as its quasi-static trim sequence, s = (t - t_start_s)
+      / (t_end_s - t_start_s) clipped to [0, 1], and the longitudinal equations of motion (with the
+      morphing inertia term) are integrated with scipy solve_ivp to t_final_s.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      t_start_s:
+        description: Time at which the command starts (trim before it), in seconds.
+        type: number
+        minimum: 0
+        default: 10.0
+      t_end_s:
+        description: Time at which the command ends (held constant after it), in seconds; above t_start_s.
+        type: number
+        exclusiveMinimum: 0
+        default: 30.0
+      t_final_s:
+        description: End of the simulation, in seconds; at least t_end_s.
+        type: number
+        exclusiveMinimum: 0
+        maximum: 3600
+        default: 40.0
+      method:
+        description: Adaptive Runge-Kutta method of scipy.integrate.solve_ivp.
+        type: string
+        enum: [RK45, DOP853]
+        default: RK45
+      rtol:
+        description: Relative tolerance of the integrator.
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.1
+        default: 1.0e-8
+      atol:
+        description: Absolute tolerance of the integrator (state units m/s, rad/s, rad, m).
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.1
+        default: 1.0e-8
+      output_step_s:
+        description: Spacing of the recorded time histories, in seconds.
+        type: number
+        exclusiveMinimum: 0
+        maximum: 10
+        default: 0.05
+      interpolation:
+        description: Interpolation of the command between trim points of the sequence (in s).
+        type: string
+        enum: [linear, pchip]
+        default: linear
 required:
   - seed
   - wing_study
@@ -434,3 +520,4 @@ required:
   - aircraft
   - aero
   - trim
+  - simulation

@@ -1,0 +1,90 @@
+# Stage: trim figures and the 3-DOF maneuver simulation (Chapter 2, spec §2.3, §2.6).
+#
+# rule figures_trim      results/figures/fig_2_{9,11,12}_*.png from results/trim/*.parquet
+# rule simulate          results/simulation/{case}.parquet, one job per maneuver of trim.maneuvers:
+#                        the trim sequence commanded open loop from t_start_s to t_end_s
+# rule figures_simulate  results/figures/fig_2_{14,15,16}_*.png: trajectories, V and γ, α and δe
+
+TRIM_FIGURES = {
+    "fig_2_9_trim_sweep": ["sweep"],
+    "fig_2_11_maneuver_schedules": ["maneuvers"],
+    "fig_2_12_maneuver_trim": ["maneuvers"],
+}
+TRIM_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=list(TRIM_FIGURES))
+
+SIMULATION_CASES = list(config["trim"]["maneuvers"])
+SIMULATION_OUTPUTS = expand("results/simulation/{case}.parquet", case=SIMULATION_CASES)
+SIMULATION_FIGURES = ["fig_2_14_position", "fig_2_15_velocity", "fig_2_16_alpha"]
+SIMULATION_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=SIMULATION_FIGURES)
+
+CODE_HASH["figures_trim"] = code_hash(["io", "plots"], "figures_simulate.py")
+CODE_HASH["simulate"] = code_hash(
+    ["io", "aircraft", "aerotable", "dynamics", "trim", "simulate", "geometry"], "simulate.py"
+)
+CODE_HASH["figures_simulate"] = code_hash(["io", "plots"], "figures_simulate.py")
+
+
+rule figures_trim:
+    input:
+        unpack(lambda wildcards: {k: f"results/trim/{k}.parquet" for k in TRIM_FIGURES[wildcards.fig]}),
+    output:
+        report(
+            "results/figures/{fig}.png",
+            caption="../report/figures_simulate.rst",
+            category="Trim and maneuvers (Chapter 2)",
+        ),
+    params:
+        code=CODE_HASH["figures_trim"],
+    log:
+        "results/logs/figures/{fig}.log",
+    wildcard_constraints:
+        fig="|".join(TRIM_FIGURES),
+    threads: 1
+    conda:
+        "../envs/perchpipe.yaml"
+    script:
+        "../scripts/figures_simulate.py"
+
+
+rule simulate:
+    input:
+        wingbody="results/aero/wingbody.parquet",
+        tail="results/aero/tail.parquet",
+        maneuvers="results/trim/maneuvers.parquet",
+    output:
+        "results/simulation/{case}.parquet",
+    params:
+        cfg=lambda wildcards: perchpipe.io.canonical(config["simulation"]),
+        aircraft=aircraft_slice,
+        code=CODE_HASH["simulate"],
+    log:
+        "results/logs/simulation/{case}.log",
+    wildcard_constraints:
+        case="|".join(SIMULATION_CASES),
+    threads: 1
+    conda:
+        "../envs/perchpipe.yaml"
+    script:
+        "../scripts/simulate.py"
+
+
+rule figures_simulate:
+    input:
+        **{case: f"results/simulation/{case}.parquet" for case in SIMULATION_CASES},
+    output:
+        report(
+            "results/figures/{fig}.png",
+            caption="../report/figures_simulate.rst",
+            category="Trim and maneuvers (Chapter 2)",
+        ),
+    params:
+        code=CODE_HASH["figures_simulate"],
+    log:
+        "results/logs/figures/{fig}.log",
+    wildcard_constraints:
+        fig="|".join(SIMULATION_FIGURES),
+    threads: 1
+    conda:
+        "../envs/perchpipe.yaml"
+    script:
+        "../scripts/figures_simulate.py"

@@ -1,0 +1,63 @@
+# Stage: linear longitudinal stability (Chapter 2, spec §2.5, Eq. 17; Figs 2.10 and 2.13).
+#
+# rule stability            results/stability/{eigenvalues,plants}.parquet: Eq. 17 plant and its
+#                           labelled eigenvalues at every point of both trim artifacts
+# rule figures_stability    results/figures/fig_2_10_eigenvalues_alpha.png (trim sweep over α) and
+#                           fig_2_13_eigenvalues_maneuvers.png (along the morphing schedules)
+
+STABILITY_OUTPUTS = ["results/stability/eigenvalues.parquet", "results/stability/plants.parquet"]
+STABILITY_FIGURES = {
+    "fig_2_10_eigenvalues_alpha": ["eigenvalues"],
+    "fig_2_13_eigenvalues_maneuvers": ["eigenvalues", "plants"],
+}
+STABILITY_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=list(STABILITY_FIGURES))
+
+CODE_HASH["stability"] = code_hash(
+    ["io", "aircraft", "aerotable", "dynamics", "trim", "stability", "geometry"], "stability.py"
+)
+CODE_HASH["figures_stability"] = code_hash(["io", "plots"], "figures_stability.py")
+
+
+rule stability:
+    input:
+        wingbody="results/aero/wingbody.parquet",
+        tail="results/aero/tail.parquet",
+        sweep="results/trim/sweep.parquet",
+        maneuvers="results/trim/maneuvers.parquet",
+    output:
+        eigenvalues="results/stability/eigenvalues.parquet",
+        plants="results/stability/plants.parquet",
+    params:
+        cfg=lambda wildcards: config_slice("fd_step_deg", "fd_speed_step", section="stability"),
+        aircraft=aircraft_slice,
+        code=CODE_HASH["stability"],
+    log:
+        "results/logs/stability/stability.log",
+    threads: 1
+    conda:
+        "../envs/perchpipe.yaml"
+    script:
+        "../scripts/stability.py"
+
+
+rule figures_stability:
+    input:
+        unpack(lambda wildcards: {k: f"results/stability/{k}.parquet" for k in STABILITY_FIGURES[wildcards.fig]}),
+    output:
+        report(
+            "results/figures/{fig}.png",
+            caption="../report/figures_stability.rst",
+            category="Stability (Chapter 2)",
+        ),
+    params:
+        cfg=lambda wildcards: config_slice("figure_flaperon_deg", section="stability"),
+        code=CODE_HASH["figures_stability"],
+    log:
+        "results/logs/figures/{fig}.log",
+    wildcard_constraints:
+        fig="|".join(STABILITY_FIGURES),
+    threads: 1
+    conda:
+        "../envs/perchpipe.yaml"
+    script:
+        "../scripts/figures_stability.py"

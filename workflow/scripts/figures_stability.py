@@ -1,0 +1,15 @@
+"""Adapter of rule figures_stability: Snakemake job -> perchpipe.plots.render_stability_figure."""
+
+from pathlib import Path
+
+from perchpipe.plots import render_stability_figure
+
+snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
+
+render_stability_figure(
+    name=snakemake.wildcards.fig,
+    inputs=dict(snakemake.input),
+    output=snakemake.output[0],
+    flaperon_deg=snakemake.params.cfg["figure_flaperon_deg"],
+)
+Path(snakemake.log[0]).touch(exist_ok=True)
