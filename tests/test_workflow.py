@@ -79,6 +79,11 @@ TINY_CONFIG = {
             "shards": 2,
         },
     },
+    "trim": {
+        "sweep": {"alpha_deg": {"start": -2.0, "stop": 10.0, "step": 2.0}, "flaperon_deg": [0.0, 5.0]},
+        "maneuver_steps": 6,
+    },
+    "simulation": {"t_start_s": 2.0, "t_end_s": 6.0, "t_final_s": 8.0, "rtol": 1.0e-6, "atol": 1.0e-6, "output_step_s": 0.1},
 }
 
 # The config keys each wing-study product depends on (restated here on purpose, as the contract).
@@ -115,7 +120,18 @@ AERO_FIGS = {
 AERO_WB = AERO_SHARDS["wingbody"] | {AERO_TABLES["wingbody"], AERO_FIGS["wingbody"]}
 AERO_TAIL = AERO_SHARDS["tail"] | {AERO_TABLES["tail"], AERO_FIGS["tail"]}
 AERO_OUTPUTS = AERO_WB | AERO_TAIL | {AERO_FIGS["aircraft"]}
-ALL_OUTPUTS = WING_OUTPUTS | set(POLARS.values()) | {POLAR_FIG} | AERO_OUTPUTS
+# Everything downstream of the aero tables (trim, stability, simulation and their figures).
+CH2_FIGS = {f"results/figures/{f}.png" for f in (
+    "fig_2_9_trim_sweep", "fig_2_11_maneuver_schedules", "fig_2_12_maneuver_trim",
+    "fig_2_10_eigenvalues_alpha", "fig_2_13_eigenvalues_maneuvers",
+    "fig_2_14_position", "fig_2_15_velocity", "fig_2_16_alpha",
+)}
+DOWNSTREAM = {
+    "results/trim/sweep.parquet", "results/trim/maneuvers.parquet",
+    "results/stability/eigenvalues.parquet", "results/stability/plants.parquet",
+    "results/simulation/perch_initiation.parquet", "results/simulation/pitch_up.parquet",
+} | CH2_FIGS
+ALL_OUTPUTS = WING_OUTPUTS | set(POLARS.values()) | {POLAR_FIG} | AERO_OUTPUTS | DOWNSTREAM
 
 NOTHING_TO_DO = "Nothing to be done"
 TIMEOUT_S = 900
@@ -284,7 +300,7 @@ def test_code_edit_reruns_the_stages_that_run_it(built: Path) -> None:
     original = plots.read_bytes()
     try:
         plots.write_bytes(original + b"\n# an edit\n")
-        assert pending(built) == set(PNGS.values()) | {POLAR_FIG} | set(AERO_FIGS.values())
+        assert pending(built) == set(PNGS.values()) | {POLAR_FIG} | set(AERO_FIGS.values()) | CH2_FIGS
     finally:
         plots.write_bytes(original)
     assert pending(built) == set()
@@ -294,7 +310,7 @@ def test_code_edit_reruns_the_stages_that_run_it(built: Path) -> None:
     try:
         lifting.write_bytes(original + b"\n# an edit\n")
         # every wing figure is drawn from a wing-study product; the database uses the solver too
-        assert pending(built) == WING_OUTPUTS | AERO_WB | AERO_TAIL
+        assert pending(built) == WING_OUTPUTS | AERO_WB | AERO_TAIL | DOWNSTREAM
     finally:
         lifting.write_bytes(original)
     assert pending(built) == set()
@@ -303,7 +319,7 @@ def test_code_edit_reruns_the_stages_that_run_it(built: Path) -> None:
     original = polars.read_bytes()
     try:
         polars.write_bytes(original + b"\n# an edit\n")
-        assert pending(built) == set(POLARS.values()) | {POLAR_FIG} | AERO_WB | AERO_TAIL
+        assert pending(built) == set(POLARS.values()) | {POLAR_FIG} | AERO_WB | AERO_TAIL | DOWNSTREAM
     finally:
         polars.write_bytes(original)
     assert pending(built) == set()
@@ -312,16 +328,17 @@ def test_code_edit_reruns_the_stages_that_run_it(built: Path) -> None:
 def test_tail_airfoil_edit_reruns_only_its_polar(built: Path) -> None:
     airfoils = {**TINY_CONFIG["airfoils"], "tail": {**TINY_CONFIG["airfoils"]["tail"], "hinge_x_over_c": 0.3}}
     _write_config(built, {**TINY_CONFIG, "airfoils": airfoils})
-    assert pending(built) == {POLARS["tail"], POLAR_FIG} | AERO_TAIL
+    assert pending(built) == {POLARS["tail"], POLAR_FIG} | AERO_TAIL | DOWNSTREAM
     assert dry_run_jobs(built) == {
         "airfoil_polars": 1, "figures_polars": 1, "aero_table_shard": 2, "aero_table_gather": 1,
-        "figures_aero": 1, "all": 1,
+        "figures_aero": 1, "trim_sweep": 1, "figures_trim": 3, "stability": 1, "figures_stability": 2,
+        "simulate": 2, "figures_simulate": 3, "all": 1,
     }
 
     before = {rel: (built / rel).stat().st_mtime_ns for rel in ALL_OUTPUTS}
     smk(built, "-j2")
     after = {rel: (built / rel).stat().st_mtime_ns for rel in ALL_OUTPUTS}
-    assert {rel for rel in ALL_OUTPUTS if after[rel] != before[rel]} == {POLARS["tail"], POLAR_FIG} | AERO_TAIL
+    assert {rel for rel in ALL_OUTPUTS if after[rel] != before[rel]} == {POLARS["tail"], POLAR_FIG} | AERO_TAIL | DOWNSTREAM
     assert read_parquet(built / POLARS["tail"])[1]["config"]["airfoil"]["hinge_x_over_c"] == 0.3
     assert_nothing_to_do(built)
 
@@ -332,7 +349,7 @@ def test_tail_table_setting_reruns_only_tail_jobs(built: Path) -> None:
     smk(built, "-j2")
     aero = {**TINY_CONFIG["aero"], "tail": {**TINY_CONFIG["aero"]["tail"], "elevator_deg": {"start": -10.0, "stop": 10.0, "step": 5.0}}}
     _write_config(built, {**TINY_CONFIG, "aero": aero})
-    assert pending(built) == AERO_TAIL
+    assert pending(built) == AERO_TAIL | DOWNSTREAM
     smk(built, "-j2")
     table, meta = read_parquet(built / AERO_TABLES["tail"])
     assert sorted(table["elevator_deg"].unique()) == [-10.0, -5.0, 0.0, 5.0, 10.0]
@@ -348,6 +365,21 @@ def test_tail_table_setting_reruns_only_tail_jobs(built: Path) -> None:
     pd.testing.assert_frame_equal(table, again)
     _write_config(built, TINY_CONFIG)
     smk(built, "-j2")
+    assert_nothing_to_do(built)
+
+
+def test_trim_and_simulation_settings_rerun_only_their_stages(built: Path) -> None:
+    _write_config(built, TINY_CONFIG)
+    smk(built, "-j2")
+    trim_cfg = {**TINY_CONFIG["trim"], "maneuver_steps": 7}
+    _write_config(built, {**TINY_CONFIG, "trim": trim_cfg})
+    assert pending(built) == DOWNSTREAM  # no polar, aero or wing-study job
+    sim = {**TINY_CONFIG["simulation"], "t_final_s": 9.0}
+    _write_config(built, {**TINY_CONFIG, "simulation": sim})
+    simulation = {"results/simulation/perch_initiation.parquet", "results/simulation/pitch_up.parquet"} | {
+        f"results/figures/{f}.png" for f in ("fig_2_14_position", "fig_2_15_velocity", "fig_2_16_alpha")}
+    assert pending(built) == simulation
+    _write_config(built, TINY_CONFIG)
     assert_nothing_to_do(built)
 
 
