@@ -254,8 +254,32 @@ def bench_stability() -> None:
           f"(ratio {t_jac / t_plant:4.1f}x); eigen-decomposition + labels {1e3 * t_eig / len(rows):5.3f} ms/point")
 
 
+# --- trim (spec §2.4) -------------------------------------------------------------------
+
+def bench_trim() -> None:
+    """Default trim sweep and maneuver trims: wall time (target <= 1 s for the sweep)."""
+    import yaml
+
+    from perchpipe import aircraft as ac
+    from perchpipe import trim
+    from perchpipe.aerotable import AeroDatabase
+    from perchpipe.dynamics import AircraftModel
+
+    print("\n== trim (default config, one core) ==")
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    aircraft_def = yaml.safe_load((ROOT / cfg["aircraft"]).read_text())
+    paths = [str(ROOT / "results" / "aero" / f"{c}.parquet") for c in ("wingbody", "tail")]
+    model = AircraftModel.build(ac.aircraft_from_mapping(aircraft_def), AeroDatabase.from_parquet(*paths))
+    t_sweep = median_time(lambda: trim.sweep(model, cfg["trim"]["sweep"]), repeat=5)
+    n_sweep = len(trim.sweep(model, cfg["trim"]["sweep"]))
+    t_man = median_time(lambda: trim.maneuvers(model, cfg["trim"]["maneuvers"], cfg["trim"]["maneuver_steps"]), repeat=5)
+    print(f"sweep: {n_sweep} points in {t_sweep:5.3f} s ({1e3 * t_sweep / n_sweep:4.2f} ms/point, target <= 1 s); "
+          f"maneuvers: {2 * cfg['trim']['maneuver_steps']} points in {t_man:5.3f} s")
+
+
 if __name__ == "__main__":
     bench_lifting_line()
     bench_aero()
+    bench_trim()
     bench_simulation()
     bench_stability()
