@@ -38,3 +38,12 @@ def synthetic_database(tmp_path_factory):
         aerotable.gather(component=component, inputs=[str(shard)], cfg=cfg, geometry=geometry_slice(component),
                          output=tables[component])
     return aerotable.AeroDatabase.from_parquet(tables["wingbody"], tables["tail"]), aircraft.aircraft_from_mapping(ARES)
+
+
+@pytest.fixture(scope="session")
+def model(synthetic_database):
+    """The ARES-C loads model on the synthetic database, c.g. placed for the static margin."""
+    from perchpipe import dynamics
+
+    database, aircraft = synthetic_database
+    return dynamics.AircraftModel.build(aircraft, database)

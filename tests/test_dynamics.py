@@ -13,12 +13,6 @@ from perchpipe import dynamics
 BOOM = np.radians(-15.0)
 
 
-@pytest.fixture(scope="module")
-def model(synthetic_database):
-    database, aircraft = synthetic_database
-    return dynamics.AircraftModel.build(aircraft, database)
-
-
 def test_moment_transfer_follows_the_cg(model):
     """Moving the c.g. aft by Δ adds Δ·(L cos α + D sin α) to the nose-up moment (q = 0)."""
     c = dynamics.Controls(boom_rad=BOOM)

@@ -24,12 +24,6 @@ T_START, T_END, T_FINAL = 10.0, 30.0, 40.0
 
 
 @pytest.fixture(scope="module")
-def model(synthetic_database):
-    database, aircraft = synthetic_database
-    return dynamics.AircraftModel.build(aircraft, database)
-
-
-@pytest.fixture(scope="module")
 def sequences(model):
     return trim.maneuvers(model, SCHEDULES, 21)
 

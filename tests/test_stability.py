@@ -23,12 +23,6 @@ G = 9.80665
 
 
 @pytest.fixture(scope="module")
-def model(synthetic_database):
-    database, aircraft = synthetic_database
-    return dynamics.AircraftModel.build(aircraft, database)
-
-
-@pytest.fixture(scope="module")
 def smooth_model(synthetic_database):
     """Cubic-spline lookup: the loads are smooth, so finite differences of any step agree."""
     database, aircraft = synthetic_database

@@ -8,12 +8,6 @@ import pytest
 from perchpipe import dynamics, trim
 
 
-@pytest.fixture(scope="module")
-def model(synthetic_database):
-    database, aircraft = synthetic_database
-    return dynamics.AircraftModel.build(aircraft, database)
-
-
 def test_static_margin_is_placed(model):
     c = dynamics.Controls(boom_rad=np.radians(model.aircraft.nominal["boom_deg"]))
     x_np = dynamics.neutral_point(model, c)
