@@ -82,3 +82,24 @@ def test_body_rhs_kinematics(model):
     state = dynamics.body_state(10.0, np.radians(5.0), 0.0, np.radians(5.0))
     rates = dynamics.body_rhs(model, state, c)
     assert rates[4] == pytest.approx(10.0, rel=1e-12) and abs(rates[5]) < 1e-12  # level flight path
+
+
+def test_separation_blend_limits(model):
+    """p = 1 everywhere is the attached model; p = 0 with i_w = 0 makes the wing-body a flat plate."""
+    c = dynamics.Controls(boom_rad=BOOM)
+    attached = dynamics.loads(model, 10.0, np.radians(8.0), 0.0, 0.0, c)
+    same = dynamics.loads(model, 10.0, np.radians(8.0), 0.0, 0.0, c, dynamics.Separation())
+    assert float(same.CL) == pytest.approx(float(attached.CL), rel=1e-12)
+    assert float(same.CM) == pytest.approx(float(attached.CM), rel=1e-12)
+    assert 0.3 < model.body_area_fraction < 0.5  # centre body 0.6 m x 0.5 m of 0.70 m²
+    # Wing-body alone at 60°, fully separated: lift and drag of the flat plate (eqs. 10-11).
+    alone = dataclasses.replace(model, aircraft=dataclasses.replace(
+        model.aircraft, tail=dataclasses.replace(model.aircraft.tail, efficiency=1e-12)))
+    a = np.radians(60.0)
+    sep = dynamics.loads(alone, 10.0, a, 0.0, 0.0, c, dynamics.Separation(0.0, 0.0, 0.0))
+    assert float(sep.CL) == pytest.approx(1.1 * np.sin(2 * a), rel=1e-6)
+    assert float(sep.CD) == pytest.approx(0.9 * (1 - np.cos(2 * a)), rel=1e-6)
+    # Mixed states sit between the limits (eq. 15 is linear in p).
+    half = dynamics.loads(alone, 10.0, a, 0.0, 0.0, c, dynamics.Separation(0.5, 0.5, 0.5))
+    full = dynamics.loads(alone, 10.0, a, 0.0, 0.0, c, dynamics.Separation(1.0, 1.0, 1.0))
+    assert float(half.CL) == pytest.approx(0.5 * (float(sep.CL) + float(full.CL)), rel=1e-9)

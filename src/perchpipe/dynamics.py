@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from perchpipe import aircraft as ac_mod
+from perchpipe import stall
 from perchpipe.aerotable import AeroDatabase, GridFunction
 
 FloatArray = NDArray[np.float64]
@@ -46,6 +47,21 @@ class Controls:
 
 
 @dataclass(frozen=True)
+class Separation:
+    """Goman–Khrabrov mixing states of the three surfaces (1 attached, 0 separated, spec §3.2).
+
+    Blended per surface with eq. 15: the centre body at α, the outboard wings at α + i_w, the
+    tail at its own α_t. The attached wing-body load is shared between centre body and wings
+    by planform area (the database holds them together); separated loads are flat plates.
+    """
+
+    p_body: ArrayLike = 1.0
+    p_wing: ArrayLike = 1.0
+    p_tail: ArrayLike = 1.0
+    model: stall.StallModel = stall.StallModel()
+
+
+@dataclass(frozen=True)
 class Loads:
     """Aerodynamic loads at one state (arrays broadcast over the inputs)."""
 
@@ -58,6 +74,7 @@ class Loads:
     alpha_tail_rad: FloatArray
     downwash_rad: FloatArray
     in_database: NDArray[np.bool_]
+    alpha_wing_rad: FloatArray | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,6 +90,7 @@ class AircraftModel:
     wing_lift_slope: float
     body_cg_x_m: float
     rho_kgpm3: float
+    body_area_fraction: float = 0.0
 
     @classmethod
     def build(
@@ -90,6 +108,9 @@ class AircraftModel:
         cla = float(np.diff(f["wb_CL"](a, nominal["incidence_deg"], nominal["flaperon_deg"], nominal["boom_deg"]))[0] / np.radians(4.0))
         model = cls(aircraft, f, bounds, wing.area, wing.mean_aerodynamic_chord,
                     ac_mod.tail_planform(aircraft.tail).mean_aerodynamic_chord, cla, 0.0, rho_kgpm3)
+        y = np.linspace(0.0, aircraft.wing.center_body_semispan_m, 2001)
+        body = 2.0 * np.trapezoid(ac_mod.wing_chord(aircraft.wing, y), y)
+        model = replace(model, body_area_fraction=float(body / wing.area))
         if body_cg_x_m is None:
             body_cg_x_m = place_body_cg(model)
         return replace(model, body_cg_x_m=float(body_cg_x_m))
@@ -100,8 +121,13 @@ class AircraftModel:
 
 def loads(
     model: AircraftModel, V: ArrayLike, alpha: ArrayLike, q: ArrayLike, alpha_dot: ArrayLike, c: Controls,
+    separation: Separation | None = None,
 ) -> Loads:
-    """Lift, drag (wind axes) and pitching moment about the c.g. (nose-up) at (V, α, q, α̇)."""
+    """Lift, drag (wind axes) and pitching moment about the c.g. (nose-up) at (V, α, q, α̇).
+
+    Without ``separation`` the flow is attached (the database, Chapter 2); with it, each
+    surface blends attached and flat-plate loads with its mixing state (Chapter 3, eq. 15).
+    """
     ac, f = model.aircraft, model.f
     V, alpha, q, alpha_dot = (np.asarray(x, dtype=float) for x in (V, alpha, q, alpha_dot))
     a_deg = np.degrees(alpha)
@@ -121,6 +147,10 @@ def loads(
     tl = f["tail_all"](np.stack([at_deg, at_deg + 0.5, at_deg - 0.5]), de)
     CL_t, CD_t, CM_t = tl[0, ..., 0], tl[0, ..., 1], tl[0, ..., 2]
     tail_slope = (tl[1, ..., 0] - tl[2, ..., 0]) / np.radians(1.0)
+    alpha_wing = alpha + c.incidence_rad
+    if separation is not None:
+        CL_wb, CD_wb, CM_nose, CL_t, CD_t, CM_t = _blend_separated(
+            model, alpha, alpha_wing, a_t, separation, CL_wb, CD_wb, CM_nose, CL_t, CD_t, CM_t)
 
     Q = 0.5 * model.rho_kgpm3 * V**2
     S, mac = model.S, model.mac
@@ -148,7 +178,35 @@ def loads(
     lo, hi = model.bounds["alpha"]
     tlo, thi = model.bounds["alpha_tail"]
     inside = (a_deg >= lo) & (a_deg <= hi) & (at_deg >= tlo) & (at_deg <= thi)
-    return Loads(lift, drag, M, lift / (Q * S), drag / (Q * S), M / (Q * S * mac), a_t, eps, inside)
+    return Loads(lift, drag, M, lift / (Q * S), drag / (Q * S), M / (Q * S * mac), a_t, eps, inside, alpha_wing)
+
+
+def _blend_separated(model, alpha, alpha_wing, alpha_tail, sep, CL_wb, CD_wb, CM_nose, CL_t, CD_t, CM_t):
+    """Eq. 15 per surface; separated loads are flat plates at each surface's own angle."""
+    ac = model.aircraft
+    fb = model.body_area_fraction
+    fw = 1.0 - fb
+    wing = ac.wing
+    c_body = wing.center_body_chord_m
+    c_wing = 0.5 * (wing.root_chord_m + wing.tip_chord_m)
+    x_c4 = wing.quarter_chord_x_m
+    ca, sa = np.cos(alpha), np.sin(alpha)
+
+    def plate(a, chord, fraction):
+        cl, cd, cm = stall.separated_coefficients(a, sep.model)
+        # moment about the nose on S c̄: section moment plus the quarter-chord force's arm
+        cm_nose = fraction * (cm * chord - x_c4 * (cl * ca + cd * sa)) / model.mac
+        return fraction * cl, fraction * cd, cm_nose
+
+    body, wings = plate(alpha, c_body, fb), plate(alpha_wing, c_wing, fw)
+    pb, pw, pt = (np.asarray(p, dtype=float) for p in (sep.p_body, sep.p_wing, sep.p_tail))
+    blended_wb = [
+        pb * fb * att + (1.0 - pb) * b + pw * fw * att + (1.0 - pw) * w
+        for att, b, w in zip((CL_wb, CD_wb, CM_nose), body, wings)
+    ]
+    cl_p, cd_p, cm_p = stall.separated_coefficients(alpha_tail, sep.model)
+    k = ac.tail.pitch_factor  # the V-tail's pitch-plane share, as for the attached table
+    return (*blended_wb, stall.blend(CL_t, k * cl_p, pt), stall.blend(CD_t, cd_p, pt), stall.blend(CM_t, k * cm_p, pt))
 
 
 def place_body_cg(model: AircraftModel) -> float:
