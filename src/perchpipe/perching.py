@@ -1,0 +1,126 @@
+"""Chapter 3 equations of motion: nondimensional longitudinal dynamics with dynamic stall.
+
+Spec §3.1 (eqs. 1–7) with the scalings l = 2m/(ρS), V in √(gl), t in √(l/g), T in mg, x and
+h in l, and spec §3.2: one Goman–Khrabrov mixing state per surface (centre body at α, wings
+at α + i_w, tail at α_t), blended loads from :func:`perchpipe.dynamics.loads`.
+
+State (:data:`STATE`): V, γ, q, θ, x, h, p_body, p_wing, p_tail (nondimensional; angles rad).
+Controls (:class:`PerchControls`): thrust T/W, wing incidence, boom, tail incidence, elevator,
+and the rates of the three morphing angles (they enter the surfaces' α̇ and the inertia term).
+
+    V̇ = T cos α − C_D V² − sin γ
+    γ̇ = T sin α / V + C_L V − cos γ / V
+    q̇ = κ C_M V² − (İ_y/I_y) q,        κ = m l c̄ / I_y(θ_b)
+    θ̇ = q,  ẋ = V cos γ,  ḣ = V sin γ,  α = θ − γ
+    ṗ_i = (p0(α_i − τ2 α̇_i) − p_i)/τ1,  τ_k = τ̂_k c_i/V   (eq. 13)
+
+The −(İ_y/I_y) q term is the morphing inertia term of Chapter 2 (spec §2.3 eq. 9), kept so the
+two chapters' models agree; spec §3.1 omits it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from perchpipe import stall
+from perchpipe.dynamics import AircraftModel, Controls, Loads, Separation, loads
+
+FloatArray = NDArray[np.float64]
+
+STATE = ("V", "gamma", "q", "theta", "x", "h", "p_body", "p_wing", "p_tail")
+
+
+@dataclass(frozen=True)
+class PerchControls:
+    """Controls in radians and T/W; rates in rad per nondimensional time unit √(l/g)."""
+
+    thrust_to_weight: float = 0.0
+    incidence_rad: float = 0.0
+    boom_rad: float = np.radians(-15.0)
+    tail_incidence_rad: float = 0.0
+    elevator_rad: float = 0.0
+    incidence_rate: float = 0.0
+    boom_rate: float = 0.0
+    tail_incidence_rate: float = 0.0
+
+
+@dataclass(frozen=True)
+class Scales:
+    """Reference quantities of the nondimensional system (spec §3.1)."""
+
+    length_m: float  # l = 2m/(ρS)
+    speed_mps: float  # √(g l)
+    time_s: float  # √(l/g)
+
+    @classmethod
+    def of(cls, model: AircraftModel) -> "Scales":
+        l = 2.0 * model.aircraft.mass_kg / (model.rho_kgpm3 * model.S)
+        g = model.aircraft.gravity_mps2
+        return cls(l, float(np.sqrt(g * l)), float(np.sqrt(l / g)))
+
+
+def _controls(c: PerchControls, weight_N: float) -> Controls:
+    return Controls(elevator_rad=c.elevator_rad, incidence_rad=c.incidence_rad, boom_rad=c.boom_rad,
+                    tail_incidence_rad=c.tail_incidence_rad, thrust_N=c.thrust_to_weight * weight_N)
+
+
+def surface_chords(model: AircraftModel) -> tuple[float, float, float]:
+    """Chords that set the mixing time constants: centre body, mean outboard wing, tail."""
+    w = model.aircraft.wing
+    return w.center_body_chord_m, 0.5 * (w.root_chord_m + w.tip_chord_m), model.tail_mac
+
+
+def perching_rhs(model: AircraftModel, stall_model: stall.StallModel, state: ArrayLike, c: PerchControls) -> FloatArray:
+    """d/dt of :data:`STATE` in nondimensional time (see the module docstring)."""
+    V, gamma, q, theta, _, _, pb, pw, pt = np.asarray(state, dtype=float)
+    sc = Scales.of(model)
+    alpha = theta - gamma
+    V_d, q_d = V * sc.speed_mps, q / sc.time_s
+    ctrl = _controls(c, model.aircraft.weight_N)
+    sep = Separation(pb, pw, pt, stall_model)
+
+    def gamma_dot(alpha_dot_d: FloatArray) -> tuple[FloatArray, Loads]:
+        ld = loads(model, V_d, alpha, q_d, alpha_dot_d, ctrl, sep)
+        return c.thrust_to_weight * np.sin(alpha) / V + ld.CL * V - np.cos(gamma) / V, ld
+
+    # α̇ = q − γ̇ and γ̇ depends on α̇ through the tail's downwash lag: affine to first order,
+    # solved from two probes in one vectorised call (as in dynamics.body_rhs).
+    probe = 0.1  # rad/s
+    gd, _ = gamma_dot(np.array([0.0, probe]))
+    slope = (gd[1] - gd[0]) / probe / sc.time_s  # d γ̇*/d α̇*, since α̇* = α̇ √(l/g)
+    alpha_dot = (q - gd[0]) / (1.0 + slope)  # nondimensional α̇ = q − γ̇(α̇)
+    gdot, ld = gamma_dot(np.float64(alpha_dot / sc.time_s))
+    CL, CD, CM = float(ld.CL), float(ld.CD), float(ld.CM)
+    T = c.thrust_to_weight
+    mp = model.mass(c.boom_rad)
+    Iy = float(mp.Iy_kgm2)
+    kappa = model.aircraft.mass_kg * sc.length_m * model.mac / Iy
+    Iy_dot_over_Iy = float(mp.dIy_dboom_kgm2) * c.boom_rate / Iy
+    # Goman–Khrabrov states, eq. 13, τ = τ̂ c/V in nondimensional time: τ̂ (c/l)/V.
+    chords = surface_chords(model)
+    angles = (alpha, alpha + c.incidence_rad, float(ld.alpha_tail_rad))
+    rates = (alpha_dot, alpha_dot + c.incidence_rate, alpha_dot + c.tail_incidence_rate)
+    p_dot = [
+        float(stall.mixing_rate(p, a, ad, V, chord / sc.length_m, stall_model))
+        for p, a, ad, chord in zip((pb, pw, pt), angles, rates, chords)
+    ]
+    return np.array([
+        T * np.cos(alpha) - CD * V**2 - np.sin(gamma),
+        float(gdot),
+        kappa * CM * V**2 - Iy_dot_over_Iy * q,
+        q,
+        V * np.cos(gamma),
+        V * np.sin(gamma),
+        *p_dot,
+    ])
+
+
+def steady_mixing_states(model: AircraftModel, stall_model: stall.StallModel, alpha_rad: float,
+                         c: PerchControls, V: float = 1.0) -> tuple[float, float, float]:
+    """p0 of each surface at α with no rates: the mixing states of a steady flight condition."""
+    ld = loads(model, V * Scales.of(model).speed_mps, alpha_rad, 0.0, 0.0, _controls(c, model.aircraft.weight_N))
+    angles = (alpha_rad, alpha_rad + c.incidence_rad, float(ld.alpha_tail_rad))
+    return tuple(float(stall.steady_mixing(a, stall_model)) for a in angles)  # type: ignore[return-value]

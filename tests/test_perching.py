@@ -1,0 +1,76 @@
+"""Chapter 3 nondimensional EOM with dynamic stall, against Chapter 2's dimensional EOM and closed forms."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from perchpipe import dynamics, perching, stall, trim
+
+STALL = stall.StallModel()
+BOOM = np.radians(-15.0)
+
+
+def test_attached_flow_agrees_with_the_dimensional_eom(model):
+    """Below 4° every p0 is exactly 1: the two formulations must give the same accelerations."""
+    sc = perching.Scales.of(model)
+    V, alpha, gamma, q = 12.0, np.radians(2.0), np.radians(-3.0), 0.05
+    theta = alpha + gamma
+    c = perching.PerchControls(thrust_to_weight=0.08, boom_rad=BOOM, elevator_rad=np.radians(-2.0))
+    nd = perching.perching_rhs(model, STALL, [V / sc.speed_mps, gamma, q * sc.time_s, theta, 0, 0, 1, 1, 1], c)
+    dim = dynamics.body_rhs(model, dynamics.body_state(V, alpha, q, theta), dynamics.Controls(
+        elevator_rad=c.elevator_rad, boom_rad=BOOM, thrust_N=0.08 * model.aircraft.weight_N))
+    u, w = V * np.cos(alpha), V * np.sin(alpha)
+    V_dot = (u * dim[0] + w * dim[1]) / V
+    alpha_dot = (u * dim[1] - w * dim[0]) / V**2
+    gamma_dot = dim[3] - alpha_dot
+    # Both solve α̇ from two probes of an (almost) affine dependence, in different variables:
+    # they agree to the tail's local nonlinearity, ~1e-7.
+    assert nd[0] * sc.speed_mps / sc.time_s == pytest.approx(V_dot, rel=2e-6)
+    assert nd[1] / sc.time_s == pytest.approx(gamma_dot, rel=2e-6)
+    assert nd[2] / sc.time_s**2 == pytest.approx(dim[2], rel=2e-6)
+    assert np.allclose(nd[6:], 0.0, atol=1e-12)
+
+
+def test_steady_glide_reproduces_the_glide_angle_and_mixing_states(model):
+    """Fixed controls, no thrust: the aircraft settles on γ = −atan(C_D/C_L) with p_i = p0(α_i)."""
+    tr = trim.trim_points(model, np.radians([6.0]), 0.0, 0.0, BOOM, 0.0).iloc[0]
+    c = perching.PerchControls(boom_rad=BOOM, elevator_rad=np.radians(tr.elevator_deg))
+    sc = perching.Scales.of(model)
+    a = np.radians(6.0)
+    p = perching.steady_mixing_states(model, STALL, a, c)
+    x0 = [tr.V_mps / sc.speed_mps, 0.0, 0.0, a, 0.0, 0.0, *p]
+    sol = solve_ivp(lambda t, x: perching.perching_rhs(model, STALL, x, c), (0, 400), x0, rtol=1e-9, atol=1e-11)
+    V, gamma, q, theta = sol.y[:4, -1]
+    alpha = theta - gamma
+    ld = dynamics.loads(model, V * sc.speed_mps, alpha, 0.0, 0.0, dynamics.Controls(elevator_rad=c.elevator_rad, boom_rad=BOOM),
+                        dynamics.Separation(*sol.y[6:, -1], STALL))
+    assert abs(q) < 1e-6
+    assert gamma == pytest.approx(-np.arctan(float(ld.CD / ld.CL)), abs=1e-5)
+    assert V**2 == pytest.approx(np.cos(gamma) / float(ld.CL), rel=1e-4)  # γ̇ = 0: C_L V² = cos γ
+    np.testing.assert_allclose(sol.y[6:, -1], perching.steady_mixing_states(model, STALL, alpha, c), atol=1e-6)
+
+
+def test_energy_bookkeeping_through_stall(model):
+    """d(V²/2 + h)/dt = T V cos α − C_D V³ along a pull-up into stall (nondimensional energy)."""
+    c = perching.PerchControls(thrust_to_weight=0.1, boom_rad=BOOM, elevator_rad=np.radians(-20.0))
+    x0 = [1.2, 0.0, 1.0, np.radians(4.0), 0, 0, 1.0, 1.0, 1.0]  # with a nose-up pitch rate
+    sol = solve_ivp(lambda t, x: perching.perching_rhs(model, STALL, x, c), (0, 3.0), x0, rtol=1e-10, atol=1e-12,
+                    dense_output=True)
+    t = np.linspace(0, 3.0, 3001)
+    X = sol.sol(t)
+    sc = perching.Scales.of(model)
+    alpha = X[3] - X[1]
+    assert alpha.max() > np.radians(20.0)  # the pull-up reaches separated flow
+    CD = np.empty_like(t)
+    for k in range(t.size):  # a closed-form check on a time grid, not a data table
+        ld = dynamics.loads(model, X[0, k] * sc.speed_mps, alpha[k], X[2, k] / sc.time_s, 0.0,
+                            dynamics.Controls(elevator_rad=c.elevator_rad, boom_rad=BOOM, thrust_N=0.1 * model.aircraft.weight_N),
+                            dynamics.Separation(*X[6:, k], STALL))
+        CD[k] = float(ld.CD)
+    power = 0.1 * X[0] * np.cos(alpha) - CD * X[0] ** 3
+    energy = 0.5 * X[0] ** 2 + X[5]
+    work = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(t))])
+    # α̇ enters C_D through the tail lag; evaluating with α̇ = 0 bounds the mismatch by that term.
+    assert np.max(np.abs(energy - energy[0] - work)) < 2e-3 * np.max(np.abs(energy - energy[0]))
