@@ -226,3 +226,19 @@ def test_chunked_solve_equals_single_batch(polar_files, tables, monkeypatch, tmp
     monkeypatch.setattr(aerotable, "CHUNK_CASES", 7)
     chunked = build_table("wingbody", 1, polar_files, tmp_path)
     pd.testing.assert_frame_equal(chunked, tables[0]["wingbody"])
+
+
+def test_casadi_interpolants_match_the_numpy_lookup(tables):
+    db = aerotable.AeroDatabase(tables[0]["wingbody"], tables[0]["tail"], {})
+    ca_f = aerotable.casadi_interpolants(db, "linear")
+    np_f = db.interpolants("linear")
+    for point in ((2.5, -2.5, 2.5, 5.0), (0.0, -10.0, 5.0, 25.0), (20.0, 0.0, 0.0, -15.0), (-8.0, -15.0, -10.0, 45.0)):
+        got = np.array(ca_f["wb"](point)).ravel()
+        np.testing.assert_allclose(got, np_f["wb_all"](*point), rtol=1e-10, atol=1e-12)
+    for point in ((3.3, 4.0), (25.0, -20.0)):
+        np.testing.assert_allclose(np.array(ca_f["tail"](point)).ravel(), np_f["tail_all"](*point), rtol=1e-10, atol=1e-12)
+    smooth = aerotable.casadi_interpolants(db, "bspline")["wb"]
+    wb = tables[0]["wingbody"]
+    row = wb.iloc[37]
+    grid_point = [row.alpha_deg, row.incidence_deg, row.flaperon_deg, row.boom_deg]
+    assert float(smooth(grid_point)[0]) == pytest.approx(row.CL, abs=1e-9)  # B-spline interpolates the grid

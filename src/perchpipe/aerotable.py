@@ -467,3 +467,36 @@ class AeroDatabase:
             # all coefficients of a component in one call (trailing axis in the order above)
             out[f"{prefix}_all"] = GridFunction(axes, np.stack([v for _, v in stacked], axis=-1), method)
         return out
+
+
+def casadi_interpolants(database: "AeroDatabase", method: str = "bspline") -> dict[str, Any]:
+    """CasADi Functions of the tables for direct collocation (exact derivatives).
+
+    ``wb(α, i_w, δa, θ_b) -> [C_L, C_D, C_M_nose, ε_deg]`` and ``tail(α_t, δe) -> [C_L, C_D, C_M_c4]``
+    (degrees, as the tables). ``method`` is CasADi's "bspline" (smooth, for IPOPT) or "linear".
+    Beyond the grid each input is clamped and the value continued linearly with the slope at
+    the boundary, as :class:`GridFunction` does (spec §3.2: attached coefficients extend
+    linearly; the blend weights them out in separated flow).
+    """
+    import casadi as ca
+
+    out: dict[str, Any] = {}
+    for name, table, axes_names, columns in (
+        ("wb", database.wingbody, WINGBODY_AXES, WINGBODY_COLUMNS),
+        ("tail", database.tail, TAIL_AXES, TAIL_COLUMNS),
+    ):
+        stacked = [_grid(table, axes_names, column) for column in columns]
+        axes = [np.asarray(a, dtype=float) for a in stacked[0][0]]
+        values = np.stack([v for _, v in stacked], axis=0)  # (outputs, n1, ..., nd)
+        # CasADi wants the output index fastest, then the grid axes in Fortran order.
+        flat = np.transpose(values, (0, *range(1, values.ndim))).ravel(order="F")
+        raw = ca.interpolant(f"{name}_raw", method, [list(a) for a in axes], flat)
+        z = ca.MX.sym("z", len(axes))
+        slope = ca.Function(f"{name}_slope", [z], [ca.jacobian(raw(z), z)])
+        x = ca.MX.sym("x", len(axes))
+        lo = ca.DM([a[0] for a in axes])
+        hi = ca.DM([a[-1] for a in axes])
+        inside = ca.fmin(ca.fmax(x, lo), hi)
+        value = raw(inside) + ca.mtimes(slope(inside), x - inside)
+        out[name] = ca.Function(name, [x], [value])
+    return out
