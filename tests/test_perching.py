@@ -74,3 +74,23 @@ def test_energy_bookkeeping_through_stall(model):
     work = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(t))])
     # α̇ enters C_D through the tail lag; evaluating with α̇ = 0 bounds the mismatch by that term.
     assert np.max(np.abs(energy - energy[0] - work)) < 2e-3 * np.max(np.abs(energy - energy[0]))
+
+
+@pytest.mark.parametrize("p0_form", ["atan", "smooth"])
+def test_symbolic_twin_equals_numpy_rhs(model, synthetic_database, p0_form):
+    """The CasADi expressions used by collocation give the same ẋ as the numpy EOM."""
+    from perchpipe import aerotable
+
+    database, _ = synthetic_database
+    stall_model = stall.StallModel(p0_form=p0_form)
+    f = perching.symbolic_rhs(model, stall_model, aerotable.casadi_interpolants(database, "linear"))
+    rng = np.random.default_rng(20260101)
+    for _ in range(12):
+        x = [rng.uniform(0.6, 1.6), rng.uniform(-0.5, 0.8), rng.uniform(-1, 1), rng.uniform(-0.3, 1.2),
+             0.3, -0.2, *rng.uniform(0, 1, 3)]
+        u = [rng.uniform(0, 0.3), rng.uniform(-0.5, 0.2), rng.uniform(-0.26, 1.2), rng.uniform(-0.5, 0.5),
+             rng.uniform(-0.3, 0.3), *rng.uniform(-0.3, 0.3, 3)]
+        c = perching.PerchControls(*u)
+        expected = perching.perching_rhs(model, stall_model, x, c)
+        got = np.array(f(x, u)).ravel()
+        np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-10)

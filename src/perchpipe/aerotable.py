@@ -391,8 +391,7 @@ class GridFunction:
         self._f = RegularGridInterpolator(self.axes, self.values, method=method, bounds_error=False, fill_value=None, **extra)
 
     def _multilinear(self, pts: FloatArray) -> FloatArray:
-        """Multilinear interpolation; beyond the grid the edge cell's weights leave [0, 1],
-        which is exactly the linear continuation."""
+        """Multilinear interpolation, continued linearly beyond the grid."""
         n_pts, n_dim = pts.shape
         index = np.zeros((n_pts, n_dim), dtype=int)
         frac = np.zeros((n_pts, n_dim))
@@ -403,9 +402,20 @@ class GridFunction:
                 frac[:, d] = (pts[:, d] - a[i]) / (a[i + 1] - a[i])
         corners = self._corners  # (C, d) 0/1 offsets over the non-flat axes
         idx = index[None, :, :] + corners[:, None, :]
-        weight = np.prod(np.where(corners[:, None, :] == 1, frac[None], 1.0 - frac[None]), axis=2)
         v = self.values[tuple(idx[..., d] for d in range(n_dim))]  # (C, P[, k])
-        return np.einsum("cp,cp...->p...", weight, v)
+        # Inside the edge cell (fractions clipped to [0, 1]), then the tangent continuation
+        # Σ_d ∂f/∂x_d Δx_d: linear in each direction and without the multilinear cross terms,
+        # the same continuation as the spline methods and the CasADi lookups.
+        clipped = np.clip(frac, 0.0, 1.0)
+        factors = np.where(corners[:, None, :] == 1, clipped[None], 1.0 - clipped[None])  # (C, P, d)
+        out = np.einsum("cp,cp...->p...", np.prod(factors, axis=2), v)
+        beyond = frac - clipped
+        for d in np.nonzero(np.any(beyond != 0.0, axis=0))[0]:
+            others = np.prod(np.delete(factors, d, axis=2), axis=2)  # (C, P)
+            dweight = np.where(corners[:, d] == 1, 1.0, -1.0)[:, None] * others
+            deriv = np.einsum("cp,cp...->p...", dweight, v)
+            out = out + deriv * (beyond[:, d][:, None] if self._multi else beyond[:, d])
+        return out
 
     def __call__(self, *coords: FloatArray) -> FloatArray:
         pts = np.stack(np.broadcast_arrays(*[np.asarray(c, dtype=float) for c in coords]), axis=-1)

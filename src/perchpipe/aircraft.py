@@ -245,18 +245,19 @@ class MassProperties:
     dz_cg_dboom_m: FloatArray
 
 
-def mass_properties(aircraft: Aircraft, boom_rad: ArrayLike, body_cg_x_m: float) -> MassProperties:
+def mass_properties(aircraft: Aircraft, boom_rad: ArrayLike, body_cg_x_m: float, xp: Any = np) -> MassProperties:
     """Mass properties for boom angle θ_b; the body (everything but boom and tail) is fixed.
 
     Tail: point mass at the tail quarter chord; boom: uniform rod from the hinge. I_y about the
     moving c.g. by the parallel-axis theorem; derivatives are analytic (for İ_y = dI/dθ_b θ̇_b).
+    ``xp`` is numpy (arrays) or a backend with ``sin``/``cos`` such as ``perchpipe.stall.CASADI``.
     """
-    b = np.asarray(boom_rad, dtype=float)
+    b = np.asarray(boom_rad, dtype=float) if xp is np else boom_rad
     t, ms = aircraft.tail, aircraft.mass
     m_body = aircraft.mass_kg - ms.tail_mass_kg - ms.boom_mass_kg
     L = t.boom_length_m
-    ux, uz = np.cos(b), -np.sin(b)  # boom direction; d/db = (-sin b, -cos b)
-    dux, duz = -np.sin(b), -np.cos(b)
+    ux, uz = xp.cos(b), -xp.sin(b)  # boom direction; d/db = (-sin b, -cos b)
+    dux, duz = -xp.sin(b), -xp.cos(b)
     # Boom rod about its own centre: m L²/12 (constant).
     pts = [
         (m_body, body_cg_x_m + 0 * b, ms.body_cg_z_m + 0 * b, 0 * b, 0 * b),

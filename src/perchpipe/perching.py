@@ -124,3 +124,103 @@ def steady_mixing_states(model: AircraftModel, stall_model: stall.StallModel, al
     ld = loads(model, V * Scales.of(model).speed_mps, alpha_rad, 0.0, 0.0, _controls(c, model.aircraft.weight_N))
     angles = (alpha_rad, alpha_rad + c.incidence_rad, float(ld.alpha_tail_rad))
     return tuple(float(stall.steady_mixing(a, stall_model)) for a in angles)  # type: ignore[return-value]
+
+
+#: Order of the symbolic controls: T/W, i_w, θ_b, θ_t, δe (rad), then the three morphing rates.
+CONTROLS = ("thrust_to_weight", "incidence_rad", "boom_rad", "tail_incidence_rad", "elevator_rad",
+            "incidence_rate", "boom_rate", "tail_incidence_rate")
+
+
+def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolants: dict, flaperon_rad: float = 0.0):
+    """CasADi twin of :func:`perching_rhs`: a Function ``f(x[9], u[8]) -> ẋ[9]`` for collocation.
+
+    ``interpolants`` from :func:`perchpipe.aerotable.casadi_interpolants`. The expressions mirror
+    :func:`perchpipe.dynamics.loads` (with separation) and :func:`perching_rhs` term by term;
+    ``tests/test_perching.py`` checks the two agree at random states.
+    """
+    import casadi as ca
+
+    from perchpipe.aircraft import mass_properties
+
+    xp = stall.CASADI
+    ac = model.aircraft
+    sc = Scales.of(model)
+    x = ca.MX.sym("x", 9)
+    u = ca.MX.sym("u", 8)
+    V, gamma, q, theta = x[0], x[1], x[2], x[3]
+    pb, pw, pt = x[6], x[7], x[8]
+    T, inc, boom, tinc, elev, inc_rate, _boom_rate, tinc_rate = (u[i] for i in range(8))
+    alpha = theta - gamma
+    V_d, q_d = V * sc.speed_mps, q / sc.time_s
+    deg = 180.0 / np.pi
+    a_deg = alpha * deg
+    flap_deg = np.degrees(flaperon_rad)
+    wb = [interpolants["wb"](ca.vertcat(a, inc * deg, flap_deg, boom * deg)) for a in (a_deg, a_deg + 0.5, a_deg - 0.5)]
+    CL_att, CD_att, CM_att = wb[0][0], wb[0][1], wb[0][2]
+    eps = wb[0][3] / deg
+    deps = wb[1][3] - wb[2][3]
+    mp = mass_properties(ac, boom, model.body_cg_x_m, xp)
+    x_t = ac.tail.hinge_x_m + ac.tail.boom_length_m * ca.cos(boom)
+    z_t = ac.tail.hinge_z_m - ac.tail.boom_length_m * ca.sin(boom)
+    arm = x_t - mp.x_cg_m
+    S, mac = model.S, model.mac
+    k_t = ac.tail.efficiency * ac.tail.area_m2 / S
+    fb, fw = model.body_area_fraction, 1.0 - model.body_area_fraction
+    wing = ac.wing
+    c_body, c_wing, x_c4 = wing.center_body_chord_m, 0.5 * (wing.root_chord_m + wing.tip_chord_m), wing.quarter_chord_x_m
+    ca_, sa_ = ca.cos(alpha), ca.sin(alpha)
+
+    def plate(a, chord, fraction):
+        cl, cd, cm = stall.separated_coefficients(a, stall_model, xp)
+        return fraction * cl, fraction * cd, fraction * (cm * chord - x_c4 * (cl * ca_ + cd * sa_)) / mac
+
+    body, wings = plate(alpha, c_body, fb), plate(alpha + inc, c_wing, fw)
+    CL_wb, CD_wb, CM_nose = (pb * fb * att + (1 - pb) * b + pw * fw * att + (1 - pw) * w
+                             for att, b, w in zip((CL_att, CD_att, CM_att), body, wings))
+
+    def coefficients(alpha_dot_d):
+        a_t = alpha + tinc - (eps - deps * alpha_dot_d * arm / V_d) + q_d * arm / V_d
+        tl = [interpolants["tail"](ca.vertcat(a * deg + d, elev * deg)) for a, d in ((a_t, 0.0), (a_t, 0.5), (a_t, -0.5))]
+        tail_slope = (tl[1][0] - tl[2][0]) / np.radians(1.0)
+        cl_p, cd_p, cm_p = stall.separated_coefficients(a_t, stall_model, xp)
+        k = ac.tail.pitch_factor
+        CL_t = stall.blend(tl[0][0], k * cl_p, pt)
+        CD_t = stall.blend(tl[0][1], cd_p, pt)
+        CM_t = stall.blend(tl[0][2], k * cm_p, pt)
+        q_hat = q_d * mac / (2.0 * V_d)
+        x_w = wing.quarter_chord_x_m - mp.x_cg_m
+        dCL_q = (0.5 + 2.0 * x_w / mac) * model.wing_lift_slope * q_hat
+        dCM_q = 0.1 * (-2.0 * k_t * (arm / mac) ** 2 * tail_slope) * q_hat
+        cl_wb, cd_wb = CL_wb + dCL_q, CD_wb
+        flow = alpha - eps
+        fx_wb, fz_wb = -cd_wb * ca_ + cl_wb * sa_, -cd_wb * sa_ - cl_wb * ca_
+        fx_t = k_t * (-CD_t * ca.cos(flow) + CL_t * ca.sin(flow))
+        fz_t = k_t * (-CD_t * ca.sin(flow) - CL_t * ca.cos(flow))
+        rx_t, rz_t = -(x_t - mp.x_cg_m), -(z_t - mp.z_cg_m)
+        cm = (CM_nose + dCM_q + (mp.z_cg_m * fx_wb - mp.x_cg_m * fz_wb) / mac
+              + k_t * model.tail_mac / mac * CM_t + (rz_t * fx_t - rx_t * fz_t) / mac)
+        fx, fz = fx_wb + fx_t, fz_wb + fz_t
+        return fx * sa_ - fz * ca_, -fx * ca_ - fz * sa_, cm, a_t
+
+    def gamma_dot(alpha_dot_d):
+        cl, _, _, _ = coefficients(alpha_dot_d)
+        return T * ca.sin(alpha) / V + cl * V - ca.cos(gamma) / V
+
+    probe = 0.1
+    g0, g1 = gamma_dot(0.0), gamma_dot(probe)
+    slope = (g1 - g0) / probe / sc.time_s
+    alpha_dot = (q - g0) / (1.0 + slope)
+    CL, CD, CM, a_t = coefficients(alpha_dot / sc.time_s)
+    kappa = ac.mass_kg * sc.length_m * mac / mp.Iy_kgm2
+    chords = surface_chords(model)
+    angles = (alpha, alpha + inc, a_t)
+    rates = (alpha_dot, alpha_dot + inc_rate, alpha_dot + tinc_rate)
+    p_dot = [stall.mixing_rate(p, a, ad, V, chord / sc.length_m, stall_model, xp)
+             for p, a, ad, chord in zip((pb, pw, pt), angles, rates, chords)]
+    xdot = ca.vertcat(
+        T * ca.cos(alpha) - CD * V**2 - ca.sin(gamma),
+        T * ca.sin(alpha) / V + CL * V - ca.cos(gamma) / V,
+        kappa * CM * V**2 - mp.dIy_dboom_kgm2 * _boom_rate / mp.Iy_kgm2 * q,
+        q, V * ca.cos(gamma), V * ca.sin(gamma), *p_dot,
+    )
+    return ca.Function("perching_rhs", [x, u], [xdot], ["x", "u"], ["xdot"])
