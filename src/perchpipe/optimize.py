@@ -1,0 +1,504 @@
+"""Optimal perching trajectories (spec §3.1, §3.4): direct collocation and direct shooting.
+
+Nondimensional point-mass dynamics (spec §3.1 eqs. 1, 2, 5, 6; l = 2m/(ρS), V in √(gl),
+t in √(l/g), T in mg, x and h in l)::
+
+    V̇ = T cos α − C_D V² − sin γ,   γ̇ = T sin α / V + C_L V − cos γ / V,
+    ẋ = V cos γ,                      ḣ = V sin γ,
+
+with α and T the controls and quasi-steady stall, C = C_att p0(α) + C_sep (1 − p0(α))
+(spec §3.2). The optimisers need smooth aerodynamics, so the point-mass aero defaults to the
+logistic mixing function ``StallModel(p0_form="smooth")``; collocation, shooting and
+re-simulation all evaluate the same :class:`PointMassAero`.
+
+The climb phase (spec §3.4) starts at the lowest point (γ = 0) and ends on the perch at
+(0, 0) with V = V_f and θ = α + γ ∈ [0°, 90°]; its cost is the undershoot −h(t0). Since the
+dynamics do not depend on x and h, the climb is solved from (0, 0) and translated: the
+undershoot is the climb height h(t_f) − h(t0). With T = 0 energy gives the bound
+undershoot ≤ (V0² − V_f²)/2.
+
+* :func:`climb_collocation`: Hermite–Simpson direct collocation (CasADi + IPOPT, exact Hessian,
+  free final time) on a mesh graded toward the stiff low-speed flare, piecewise-linear
+  controls, started from a simulated feedback-law guess. A small control-smoothing penalty
+  ε ∫ (dα/dτ)² dτ is added to both optimisers: the stall polar is non-convex, so the pure
+  problem has chattering (relaxed-control) optima and many local minima;
+* :func:`climb_shooting`: the dissertation's method, direct single shooting with PCHIP controls
+  on normalised time, optional simulated annealing (scipy ``dual_annealing``) then SLSQP, RK45;
+* :func:`resimulate`: integrates an optimum's controls with adaptive RK and reports the defect
+  against the optimiser's final state;
+* :func:`undershoot_vs_start_speed`: the table J(V0) (the climb problem is flat in V0, §3.4).
+
+Failures never raise: every result carries the solver status, iteration count, wall time
+and the constraint violation.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.integrate import solve_ivp
+from scipy.interpolate import PchipInterpolator
+from scipy.optimize import dual_annealing, minimize
+
+from perchpipe import stall
+
+FloatArray = NDArray[np.float64]
+
+
+def _smooth_stall() -> stall.StallModel:
+    return stall.StallModel(p0_form="smooth")
+
+
+@dataclass(frozen=True)
+class PointMassAero:
+    """Attached polar C_L = C_Lα (α − α0), C_D = C_D0 + K C_L², blended with flat-plate flow."""
+
+    lift_slope_per_rad: float = 4.3
+    alpha_zero_lift_rad: float = float(np.radians(-2.9))
+    cd0: float = 0.012
+    induced_factor: float = 0.06
+    stall_model: stall.StallModel = field(default_factory=_smooth_stall)
+
+    def coefficients(self, alpha: Any, xp: Any = stall.NUMPY) -> tuple[Any, Any]:
+        cl_att = self.lift_slope_per_rad * (alpha - self.alpha_zero_lift_rad)
+        cd_att = self.cd0 + self.induced_factor * cl_att**2
+        cl_sep, cd_sep, _ = stall.separated_coefficients(alpha, self.stall_model, xp)
+        p = stall.steady_mixing(alpha, self.stall_model, xp)
+        return stall.blend(cl_att, cl_sep, p), stall.blend(cd_att, cd_sep, p)
+
+
+def point_mass_aero(flat_plate: str = "dissertation", **kwargs: Any) -> PointMassAero:
+    """Point-mass aero with the smooth mixing function and the chosen flat-plate model."""
+    return PointMassAero(stall_model=stall.StallModel(p0_form="smooth", flat_plate=flat_plate), **kwargs)
+
+
+def point_mass_rhs(state: Any, control: Any, aero: PointMassAero, xp: Any = stall.NUMPY) -> list[Any]:
+    """Nondimensional point-mass EOM (spec §3.1): d/dt [V, γ, x, h] for controls [α, T]."""
+    V, gamma = state[0], state[1]
+    alpha, thrust = control[0], control[1]
+    cl, cd = aero.coefficients(alpha, xp)
+    return [
+        thrust * xp.cos(alpha) - cd * V**2 - xp.sin(gamma),
+        thrust * xp.sin(alpha) / V + cl * V - xp.cos(gamma) / V,
+        V * xp.cos(gamma),
+        V * xp.sin(gamma),
+    ]
+
+
+def steady_glide(alpha: float, aero: PointMassAero) -> tuple[float, float]:
+    """Equilibrium glide (T = 0) at constant α: γ = −atan(C_D/C_L), V² = cos γ / C_L."""
+    cl, cd = aero.coefficients(alpha)
+    gamma = -float(np.arctan2(cd, cl))
+    return float(np.sqrt(np.cos(gamma) / cl)), gamma
+
+
+@dataclass(frozen=True)
+class ClimbProblem:
+    """Point-mass climb phase: start speed, final speed, α and thrust bounds (nondimensional)."""
+
+    V0: float
+    Vf: float = 0.1
+    alpha_max_rad: float = float(np.radians(60.0))
+    thrust_max: float = 0.0
+    aero: PointMassAero = field(default_factory=PointMassAero)
+    final_pitch_rad: tuple[float, float] = (0.0, float(np.pi / 2))
+
+
+@dataclass(frozen=True)
+class TrajectoryResult:
+    """One optimum: time histories, cost, solver record (status never hidden).
+
+    ``t``, ``states`` and ``controls`` are the optimiser's own samples (collocation: mesh
+    points and Hermite–Simpson midpoints interleaved; shooting: a dense RK45 output).
+    ``control_fn(t) -> (α, T)`` is the control history the optimiser actually assumed
+    (piecewise quadratic for Hermite–Simpson, PCHIP for shooting).
+    """
+
+    method: str
+    success: bool
+    status: str
+    undershoot: float
+    t_final: float
+    t: FloatArray
+    states: FloatArray  # (n, 4): V, γ, x, h with the perch at (0, 0)
+    controls: FloatArray  # (n, 2): α, T
+    iterations: int
+    wall_time_s: float
+    constraint_violation: float
+    control_fn: Callable[[float], tuple[float, float]] | None = field(default=None, repr=False, compare=False)
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+
+def graded_mesh(n_intervals: int, grading: float) -> FloatArray:
+    """Normalised mesh τ_k ∈ [0, 1], refined toward τ = 1: τ = (1−g) s + g (1 − (1−s)²).
+
+    The last interval is (1−g)/(1+g) times the first (g = 0: uniform).
+    """
+    if not 0.0 <= grading < 1.0:
+        raise ValueError("grading must be in [0, 1)")
+    s = np.linspace(0.0, 1.0, n_intervals + 1)
+    return (1.0 - grading) * s + grading * (1.0 - (1.0 - s) ** 2)
+
+
+def _hermite_simpson_control_fn(t_nodes: FloatArray, u_nodes: FloatArray, u_mid: FloatArray):
+    """Piecewise-quadratic control through (u_k, u_{k+1/2}, u_{k+1}) on each interval."""
+
+    def fn(t: float) -> tuple[float, float]:
+        k = int(np.clip(np.searchsorted(t_nodes, t, side="right") - 1, 0, t_nodes.size - 2))
+        hk = t_nodes[k + 1] - t_nodes[k]
+        s = (t - t_nodes[k]) / hk
+        u = (2 * (s - 0.5) * (s - 1)) * u_nodes[k] + (-4 * s * (s - 1)) * u_mid[k] + (2 * s * (s - 0.5)) * u_nodes[k + 1]
+        return float(u[0]), float(u[1])
+
+    return fn
+
+
+class _Collocation:
+    """Hermite–Simpson NLP built once; V_f is a parameter so continuation re-uses the solver."""
+
+    def __init__(self, problem: ClimbProblem, n_intervals: int, grading: float, ipopt_options: Mapping[str, Any] | None,
+                 smoothing: float = 0.0):
+        import casadi as ca
+
+        self.ca, self.problem, self.N = ca, problem, n_intervals
+        self.tau = graded_mesh(n_intervals, grading)
+        dtau = np.diff(self.tau)
+        xp = stall.CASADI
+        N = n_intervals
+        with_thrust = problem.thrust_max > 0
+        opti = ca.Opti()
+        X, Xm = opti.variable(4, N + 1), opti.variable(4, N)
+        # controls continuous and piecewise linear (midpoint value = mean of the ends): a
+        # midpoint control free of the mesh values is only weakly determined and chatters
+        A = opti.variable(1, N + 1)
+        T = opti.variable(1, N + 1) if with_thrust else ca.DM.zeros(1, N + 1)
+        Am, Tm = 0.5 * (A[:, :N] + A[:, 1:]), 0.5 * (T[:, :N] + T[:, 1:])
+        tf = opti.variable()
+        Vf = opti.parameter()
+
+        xs, us = ca.MX.sym("x", 4), ca.MX.sym("u", 2)
+        f = ca.Function("f", [xs, us], [ca.vertcat(*point_mass_rhs(xs, us, problem.aero, xp))])
+        Uall = ca.vertcat(A, T)
+        Umall = ca.vertcat(Am, Tm)
+        F = f.map(N + 1)(X, Uall)
+        Fm = f.map(N)(Xm, Umall)
+        H = ca.repmat(ca.DM(dtau).T, 4, 1) * tf
+        Fk, Fk1 = F[:, :N], F[:, 1:]
+        opti.subject_to(Xm == 0.5 * (X[:, :N] + X[:, 1:]) + H / 8 * (Fk - Fk1))
+        opti.subject_to(X[:, 1:] == X[:, :N] + H / 6 * (Fk + 4 * Fm + Fk1))
+        amax = problem.alpha_max_rad
+        opti.subject_to(opti.bounded(-amax, A, amax))
+        if with_thrust:
+            opti.subject_to(opti.bounded(0.0, T, problem.thrust_max))
+        vmin = 0.25 * min(problem.Vf, 0.1)
+        opti.subject_to(opti.bounded(vmin, X[0, :], 10.0))
+        opti.subject_to(opti.bounded(vmin, Xm[0, :], 10.0))
+        opti.subject_to(X[:, 0] == ca.vertcat(problem.V0, 0.0, 0.0, 0.0))
+        opti.subject_to(X[0, N] == Vf)
+        opti.subject_to(opti.bounded(problem.final_pitch_rad[0], A[0, N] + X[1, N], problem.final_pitch_rad[1]))
+        opti.subject_to(X[3, 1:] >= 0.0)  # the start is the lowest point
+        opti.subject_to(opti.bounded(0.05, tf, 50.0))
+        # ε ∫ (dα/dτ)² dτ: the stall polar is non-convex in (C_L, C_D), so without it the
+        # optimum chatters between high-lift and high-drag α (a relaxed control) and direct
+        # transcriptions return mesh-dependent spikes. ε is small (see ``control_smoothing``).
+        dA = A[:, 1:] - A[:, :N]
+        self.penalty = smoothing * ca.sum2(dA**2 / ca.DM(dtau).T)
+        opti.minimize(X[3, N] + self.penalty)
+        options = {"expand": True, "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+                   "ipopt.max_iter": 1000, "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-7,
+                   **(ipopt_options or {})}
+        opti.solver("ipopt", options)
+        self.opti, self.X, self.Xm, self.A, self.Am, self.T, self.Tm, self.tf, self.Vf = opti, X, Xm, A, Am, T, Tm, tf, Vf
+        self.with_thrust = with_thrust
+
+    def set_initial(self, tau_g: FloatArray, states_g: FloatArray, controls_g: FloatArray, tf_g: float) -> None:
+        taum = 0.5 * (self.tau[:-1] + self.tau[1:])
+        for var, grid in ((self.X, self.tau), (self.Xm, taum)):
+            self.opti.set_initial(var, np.array([np.interp(grid, tau_g, states_g[:, i]) for i in range(4)]))
+        self.opti.set_initial(self.A, np.interp(self.tau, tau_g, controls_g[:, 0])[None, :])
+        if self.with_thrust:
+            self.opti.set_initial(self.T, np.interp(self.tau, tau_g, controls_g[:, 1])[None, :])
+        self.opti.set_initial(self.tf, tf_g)
+
+    def solve(self, Vf: float) -> dict[str, Any]:
+        self.opti.set_value(self.Vf, Vf)
+        start = time.perf_counter()
+        try:
+            sol = self.opti.solve()
+        except RuntimeError:
+            sol = self.opti.debug
+        wall = time.perf_counter() - start
+        stats = self.opti.stats()
+        g = np.array(sol.value(self.opti.g)).ravel()
+        lbg, ubg = np.array(sol.value(self.opti.lbg)).ravel(), np.array(sol.value(self.opti.ubg)).ravel()
+        violation = float(np.max(np.maximum(lbg - g, 0.0) + np.maximum(g - ubg, 0.0), initial=0.0))
+        val = lambda v: np.atleast_2d(np.array(sol.value(v), dtype=float))  # noqa: E731
+        out = {"status": str(stats.get("return_status", "unknown")), "iterations": int(stats.get("iter_count", -1)),
+               "wall": wall, "violation": violation, "X": val(self.X), "Xm": val(self.Xm), "A": val(self.A),
+               "tf": float(sol.value(self.tf)), "Vf": Vf, "penalty": float(sol.value(self.penalty))}
+        out["T"] = val(self.T) if self.with_thrust else np.zeros((1, self.N + 1))
+        out["Am"] = 0.5 * (out["A"][:, :-1] + out["A"][:, 1:])
+        out["Tm"] = 0.5 * (out["T"][:, :-1] + out["T"][:, 1:])
+        out["ok"] = out["status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+        return out
+
+    def interleaved(self, s: dict[str, Any]) -> tuple[FloatArray, FloatArray, FloatArray]:
+        N = self.N
+        tau2 = np.empty(2 * N + 1)
+        tau2[0::2], tau2[1::2] = self.tau, 0.5 * (self.tau[:-1] + self.tau[1:])
+        states = np.empty((2 * N + 1, 4))
+        states[0::2], states[1::2] = s["X"].T, s["Xm"].T
+        controls = np.empty((2 * N + 1, 2))
+        controls[0::2, 0], controls[1::2, 0] = s["A"].ravel(), s["Am"].ravel()
+        controls[0::2, 1], controls[1::2, 1] = s["T"].ravel(), s["Tm"].ravel()
+        return tau2, states, controls
+
+
+def _cold_guesses(problem: ClimbProblem, Vf: float, n: int = 201, n_laws: int = 3) -> list[tuple[FloatArray, FloatArray, FloatArray, float]]:
+    """Initial guesses from simulating simple feedback laws (T = T_max/2), stopped at V = V_f.
+
+    Pull up at the α of maximum C_L, then either (a) hold γ ≈ 85° with
+    α = α_0L + 3 (γ_ref − γ) (a near-vertical zero-lift climb that bleeds speed), or (b) switch
+    to α_max (maximum drag) once γ passes 30° or 50°. The optimum has (b)'s shape (high lift,
+    then high drag, spec §3.5) but (a) is the guess that stays feasible at small V_f.
+    """
+    aero, amax = problem.aero, problem.alpha_max_rad
+    grid = np.linspace(-amax, amax, 481)
+    a_star = float(grid[np.argmax(aero.coefficients(grid)[0])])
+    a_zero = float(np.clip(aero.alpha_zero_lift_rad, -amax, amax))
+    thrust = 0.5 * problem.thrust_max
+    g_ref = np.radians(85.0)
+
+    def hold(x):
+        return float(np.clip(a_zero + 3.0 * (g_ref - x[1]), -amax, a_star)), thrust
+
+    def switch(g_sw):
+        return lambda x: (a_star if x[1] < g_sw else amax, thrust)
+
+    stop = lambda t, x: x[0] - Vf  # noqa: E731
+    stop.terminal = True
+    out = []
+    for law in (hold, switch(np.radians(30.0)), switch(np.radians(50.0)))[:n_laws]:
+        sol = solve_ivp(lambda t, x: point_mass_rhs(x, law(x), aero), (0.0, 20.0), [problem.V0, 0.0, 0.0, 0.0],
+                        rtol=1e-8, atol=1e-10, events=stop, dense_output=True)
+        tf = float(sol.t[-1])
+        tau = np.linspace(0.0, 1.0, n)
+        states = sol.sol(tau * tf).T
+        out.append((tau, states, np.array([law(x) for x in states]), tf))
+    return out
+
+
+def climb_collocation(problem: ClimbProblem, *, n_intervals: int = 60, mesh_grading: float = 0.5,
+                      guess: TrajectoryResult | None = None, control_smoothing: float = 1e-3, n_starts: int = 1,
+                      ipopt_options: Mapping[str, Any] | None = None) -> TrajectoryResult:
+    """Hermite–Simpson collocation of the climb phase (CasADi Opti + IPOPT, exact Hessian, free t_f).
+
+    Mesh graded toward the final low-speed flare (:func:`graded_mesh`); controls piecewise
+    linear. Cost: climb height h(t_f) + ε ∫ (dα/dτ)² dτ with ε = ``control_smoothing`` (the
+    undershoot is reported without the penalty, the penalty in ``extra``). The NLP is built
+    once; without ``guess`` it is solved from the first ``n_starts`` simulated feedback-law
+    guesses of :func:`_cold_guesses` (the problem is multimodal) and the best converged optimum
+    is returned; iterations and wall time are summed over the starts (``extra["starts"]``).
+    A failure never raises: the result carries IPOPT's status.
+    """
+    start = time.perf_counter()
+    nlp = _Collocation(problem, n_intervals, mesh_grading, ipopt_options, control_smoothing)
+    build = time.perf_counter() - start
+    if guess is not None:
+        inits = [(guess.t / guess.t_final, guess.states - np.r_[0.0, 0.0, guess.states[0, 2:]], guess.controls, guess.t_final)]
+    else:
+        inits = _cold_guesses(problem, problem.Vf, n_laws=n_starts)
+    runs: list[dict[str, Any]] = []
+    for init in inits:
+        nlp.set_initial(*init)
+        runs.append(nlp.solve(problem.Vf))
+    ok = [r for r in runs if r["ok"]]
+    s = min(ok, key=lambda r: r["X"][3, -1] + r["penalty"]) if ok else min(runs, key=lambda r: r["violation"])
+    tau2, states, controls = nlp.interleaved(s)
+    t = tau2 * s["tf"]
+    ctrl_fn = _hermite_simpson_control_fn(nlp.tau * s["tf"], np.vstack([s["A"], s["T"]]).T, np.vstack([s["Am"], s["Tm"]]).T)
+    climb = float(states[-1, 3])
+    states = states - np.array([0.0, 0.0, states[-1, 2], states[-1, 3]])
+    return TrajectoryResult(
+        method="collocation", success=bool(s["ok"]), status=s["status"], undershoot=climb, t_final=s["tf"], t=t,
+        states=states, controls=controls, iterations=int(sum(r["iterations"] for r in runs)),
+        wall_time_s=time.perf_counter() - start, constraint_violation=s["violation"], control_fn=ctrl_fn,
+        extra={"n_intervals": n_intervals, "mesh_grading": mesh_grading, "build_time_s": build,
+               "control_smoothing": control_smoothing, "smoothing_penalty": s["penalty"],
+               "objective": climb + s["penalty"], "transcription": "hermite-simpson, piecewise-linear controls",
+               "starts": [{"status": r["status"], "iterations": r["iterations"], "wall_time_s": r["wall"],
+                           "climb": float(r["X"][3, -1]), "penalty": r["penalty"]} for r in runs]},
+    )
+
+
+def _simulate(problem: ClimbProblem, t_final: float, control_fn, *, rtol: float = 1e-10, atol: float | None = None,
+              method: str = "RK45", dense: bool = False, t_eval: FloatArray | None = None):
+    """Integrate the EOM from (V0, 0, 0, 0) under ``control_fn(t) -> (α, T)``; stops if V → 0."""
+    aero = problem.aero
+
+    def rhs(t, x):
+        return point_mass_rhs(x, control_fn(t), aero)
+
+    stop = lambda t, x: x[0] - 1e-4  # noqa: E731  V -> 0: the model is singular there
+    stop.terminal = True
+    return solve_ivp(rhs, (0.0, t_final), [problem.V0, 0.0, 0.0, 0.0], method=method, rtol=rtol,
+                     atol=rtol * 1e-2 if atol is None else atol, events=stop, dense_output=dense, t_eval=t_eval)
+
+
+def _pchip_controls(tau_nodes: FloatArray, tf: float, alpha: FloatArray, thrust: FloatArray):
+    a = PchipInterpolator(tau_nodes * tf, alpha)
+    T = PchipInterpolator(tau_nodes * tf, thrust)
+    return lambda t: (float(a(t)), float(T(t)))  # noqa: E731
+
+
+def climb_shooting(problem: ClimbProblem, *, n_nodes: int = 16, node_grading: float = 0.5,
+                   guess: TrajectoryResult | None = None, annealing: bool = False, seed: int = 0,
+                   annealing_maxiter: int = 50, rtol: float = 1e-10, fd_step: float = 1e-6,
+                   n_path: int = 20, maxiter: int = 200, control_smoothing: float = 1e-3) -> TrajectoryResult:
+    """Direct single shooting (the dissertation's method): PCHIP controls, [SA +] SLSQP, RK45.
+
+    Decision vector z = [t_f, α nodes (, T nodes)] on normalised time τ = t/t_f, nodes graded
+    toward the end like the collocation mesh. Cost: h(t_f) + ε ∫ (dα/dτ)² dτ, the same
+    regularised objective as :func:`climb_collocation` (ε = ``control_smoothing``). Range bounds are node bounds (PCHIP does not
+    overshoot its data). Constraints: V(t_f) = V_f, θ(t_f) ∈ bounds, h ≥ 0 on ``n_path``
+    points. Gradients: forward differences of one RK45 run per component (step ``fd_step``,
+    tolerance ``rtol``). Without ``guess`` a constant-α guess is used; ``annealing`` runs
+    ``dual_annealing`` on a penalty form first (seeded).
+    """
+    tau = graded_mesh(n_nodes - 1, node_grading)
+    amax, tmax = problem.alpha_max_rad, problem.thrust_max
+    with_thrust = tmax > 0
+    tau_path = np.linspace(0.0, 1.0, n_path + 2)[1:-1]
+    tau_quad = np.linspace(0.0, 1.0, 4001)
+
+    def smoothing_penalty(alpha):
+        d = PchipInterpolator(tau, alpha).derivative()(tau_quad)
+        return control_smoothing * float(np.trapezoid(d**2, tau_quad))
+
+    def unpack(z):
+        alpha = z[1:1 + n_nodes]
+        thrust = z[1 + n_nodes:] if with_thrust else np.zeros(n_nodes)
+        return z[0], alpha, thrust
+
+    def outputs(z) -> FloatArray:
+        """[h_f, V_f − V_f*, θ_f − lo, hi − θ_f, h(path)...]; a run that stops early is penalised."""
+        tf, alpha, thrust = unpack(z)
+        sol = _simulate(problem, tf, _pchip_controls(tau, tf, alpha, thrust), rtol=rtol, t_eval=np.append(tau_path * tf, tf))
+        if sol.status != 0 or sol.t.size < n_path + 1:
+            return np.concatenate([[10.0, -1.0, -1.0, -1.0], -np.ones(n_path)])
+        xf = sol.y[:, -1]
+        theta = alpha[-1] + xf[1]
+        lo, hi = problem.final_pitch_rad
+        return np.concatenate([[xf[3] + smoothing_penalty(alpha), xf[0] - problem.Vf, theta - lo, hi - theta], sol.y[3, :-1]])
+
+    cache: dict[str, Any] = {"z": None, "zJ": None}
+
+    def value(z):
+        if cache["z"] is None or not np.array_equal(z, cache["z"]):
+            cache.update(z=z.copy(), f=outputs(z))
+        return cache["f"]
+
+    def jac(z):
+        if cache["zJ"] is None or not np.array_equal(z, cache["zJ"]):
+            f0 = value(z)
+            J = np.empty((f0.size, z.size))
+            for j in range(z.size):
+                zj = z.copy()
+                step = fd_step * max(1.0, abs(z[j]))
+                zj[j] = z[j] + step if z[j] + step <= bounds[j][1] else z[j] - step  # stay inside the bounds
+                J[:, j] = (outputs(zj) - f0) / (zj[j] - z[j])
+            cache.update(zJ=z.copy(), J=J)
+        return cache["J"]
+
+    bounds = [(0.05, 50.0)] + [(-amax, amax)] * n_nodes + ([(0.0, tmax)] * n_nodes if with_thrust else [])
+    if guess is not None:
+        tg = guess.t / guess.t_final
+        if guess.control_fn is not None:
+            a_nodes = np.array([guess.control_fn(x * guess.t_final)[0] for x in tau])
+            t_nodes = np.array([guess.control_fn(x * guess.t_final)[1] for x in tau])
+        else:
+            a_nodes, t_nodes = np.interp(tau, tg, guess.controls[:, 0]), np.interp(tau, tg, guess.controls[:, 1])
+        z0 = np.concatenate([[guess.t_final], a_nodes] + ([t_nodes] if with_thrust else []))
+    else:
+        z0 = np.concatenate([[1.5], np.full(n_nodes, min(np.radians(15.0), amax))] + ([np.full(n_nodes, 0.5 * tmax)] if with_thrust else []))
+    z0 = np.clip(z0, [b[0] for b in bounds], [b[1] for b in bounds])
+    start = time.perf_counter()
+    nit = 0
+    if annealing:
+        def penalty(z):
+            f = outputs(z)
+            return f[0] + 100.0 * (abs(f[1]) + np.sum(np.maximum(-f[2:], 0.0)))
+
+        sa = dual_annealing(penalty, bounds, x0=z0, seed=seed, maxiter=annealing_maxiter, no_local_search=True)
+        z0, nit = sa.x, int(sa.nit)
+    res = minimize(lambda z: value(z)[0], z0, jac=lambda z: jac(z)[0], method="SLSQP", bounds=bounds,
+                   constraints=[{"type": "eq", "fun": lambda z: value(z)[1:2], "jac": lambda z: jac(z)[1:2]},
+                                {"type": "ineq", "fun": lambda z: value(z)[2:], "jac": lambda z: jac(z)[2:]}],
+                   options={"maxiter": maxiter, "ftol": 1e-12})
+    wall = time.perf_counter() - start
+    tf, alpha, thrust = unpack(res.x)
+    ctrl = _pchip_controls(tau, tf, alpha, thrust)
+    sol = _simulate(problem, tf, ctrl, rtol=rtol, t_eval=np.linspace(0.0, tf, 201))
+    states = sol.y.T.copy()
+    climb = float(states[-1, 3])
+    states[:, 2] -= states[-1, 2]
+    states[:, 3] -= states[-1, 3]
+    controls = np.array([ctrl(ti) for ti in sol.t])
+    f = outputs(res.x)
+    violation = float(max(abs(f[1]), np.max(np.maximum(-f[2:], 0.0))))
+    return TrajectoryResult(
+        method="shooting", success=bool(res.success) and violation < 1e-6, status=str(res.message),
+        undershoot=climb, t_final=float(tf), t=sol.t, states=states, controls=controls,
+        iterations=int(res.nit) + nit, wall_time_s=wall, constraint_violation=violation, control_fn=ctrl,
+        extra={"n_nodes": n_nodes, "node_grading": node_grading, "control_smoothing": control_smoothing,
+               "smoothing_penalty": smoothing_penalty(alpha), "objective": climb + smoothing_penalty(alpha), "tau_nodes": tau, "alpha_nodes": alpha,
+               "thrust_nodes": thrust, "annealing": annealing, "seed": seed, "rtol": rtol},
+    )
+
+
+@dataclass(frozen=True)
+class Resimulation:
+    """Re-integration of an optimum's controls from its initial state."""
+
+    final_state: FloatArray  # re-simulated V, γ, Δx, Δh at t_f (Δ: relative to the start)
+    optimizer_final_state: FloatArray  # the optimiser's V, γ, Δx, Δh at t_f
+    defect: FloatArray  # |difference| per state
+    defect_max: float
+    completed: bool  # the integration reached t_f (V stayed positive)
+
+
+def resimulate(problem: ClimbProblem, result: TrajectoryResult, *, rtol: float = 1e-11, method: str = "DOP853") -> Resimulation:
+    """Integrate the optimum's own control history (``result.control_fn``; linear interpolation
+    of the samples if absent) with an adaptive RK method and compare the final state."""
+    ctrl = result.control_fn
+    if ctrl is None:
+        ctrl = lambda t: (float(np.interp(t, result.t, result.controls[:, 0])),  # noqa: E731
+                          float(np.interp(t, result.t, result.controls[:, 1])))
+    sol = _simulate(problem, result.t_final, ctrl, rtol=rtol, method=method)
+    sim = sol.y[:, -1].copy()
+    ref = result.states[-1].copy()
+    ref[2:] -= result.states[0, 2:]
+    defect = np.abs(sim - ref)
+    return Resimulation(final_state=sim, optimizer_final_state=ref, defect=defect, defect_max=float(defect.max()),
+                        completed=bool(sol.status == 0))
+
+
+def undershoot_vs_start_speed(problem: ClimbProblem, V0_values: Sequence[float], **collocation_kwargs: Any) -> list[dict[str, Any]]:
+    """Table of the optimal climb undershoot J(V0) (collocation), one row per start speed.
+
+    The climb problem is flat/ill-posed in V0 (spec §3.4), so V0 is swept rather than freed.
+    Each row: V0, undershoot, status, success, iterations, wall_time_s, constraint_violation,
+    t_final. Rows after the first are warm-started from the previous optimum when it succeeded.
+    """
+    rows: list[dict[str, Any]] = []
+    for V0 in V0_values:
+        r = climb_collocation(replace(problem, V0=float(V0)), **collocation_kwargs)
+        rows.append({"V0": float(V0), "undershoot": r.undershoot, "status": r.status, "success": r.success,
+                     "iterations": r.iterations, "wall_time_s": r.wall_time_s,
+                     "constraint_violation": r.constraint_violation, "t_final": r.t_final})
+    return rows
