@@ -549,47 +549,46 @@ def simulation_position_figure(runs: Mapping[str, tuple[pd.DataFrame, Mapping[st
     return fig
 
 
-def simulation_velocity_figure(runs: Mapping[str, tuple[pd.DataFrame, Mapping[str, Any]]]) -> plt.Figure:
-    """Fig 2.15: airspeed and flight-path angle against time."""
+def _time_history_figure(
+    runs: Mapping[str, tuple[pd.DataFrame, Mapping[str, Any]]], columns: tuple[str, str], ylabels: tuple[str, str],
+    title: str, label: Callable[[str, Mapping[str, Any]], str], mark_outside: tuple[bool, bool],
+) -> plt.Figure:
+    """Two stacked time histories of every run, with the command window shaded."""
     fig, axes = plt.subplots(2, 1, figsize=(10, 6.5), sharex=True)
     for i, (name, (df, meta)) in enumerate(runs.items()):
-        axes[0].plot(df["t_s"], df["V_mps"], color=f"C{i}", label=_run_label(name, meta))
-        axes[1].plot(df["t_s"], df["gamma_deg"], color=f"C{i}")
-        _outside(axes[0], df, "t_s", "V_mps")
-        _outside(axes[1], df, "t_s", "gamma_deg")
-    for ax in axes:
+        for k, (ax, col) in enumerate(zip(axes, columns)):
+            ax.plot(df["t_s"], df[col], color=f"C{i}", label=label(name, meta) if k == 0 else None)
+            if mark_outside[k]:
+                _outside(ax, df, "t_s", col)
+    for ax, ylabel in zip(axes, ylabels):
         if runs:
             _window(ax, next(iter(runs.values()))[1])
-    axes[0].set_ylabel("Airspeed V, m/s")
-    axes[1].set_ylabel("Flight-path angle γ, deg")
+        ax.set_ylabel(ylabel)
     axes[1].set_xlabel("Time t, s (shaded: command window)")
     axes[0].legend(fontsize=8)
-    axes[0].set_title("Speed and flight-path angle during the maneuvers")
+    axes[0].set_title(title)
     fig.tight_layout()
     return fig
+
+
+def simulation_velocity_figure(runs: Mapping[str, tuple[pd.DataFrame, Mapping[str, Any]]]) -> plt.Figure:
+    """Fig 2.15: airspeed and flight-path angle against time."""
+    return _time_history_figure(runs, ("V_mps", "gamma_deg"), ("Airspeed V, m/s", "Flight-path angle γ, deg"),
+                                "Speed and flight-path angle during the maneuvers", _run_label, (True, True))
+
+
+def _alpha_label(name: str, meta: Mapping[str, Any]) -> str:
+    label = _run_label(name, meta)
+    extra = meta.get("extra", {})
+    if extra.get("peak_alpha_deg") is not None:
+        label += f" (peak α {extra['peak_alpha_deg']:.2f}° at {extra['t_peak_alpha_s']:.1f} s, final {extra['final_alpha_deg']:.2f}°)"
+    return label
 
 
 def simulation_alpha_figure(runs: Mapping[str, tuple[pd.DataFrame, Mapping[str, Any]]]) -> plt.Figure:
     """Fig 2.16: angle of attack against time, with the commanded ruddervator."""
-    fig, axes = plt.subplots(2, 1, figsize=(10, 6.5), sharex=True)
-    for i, (name, (df, meta)) in enumerate(runs.items()):
-        label = _run_label(name, meta)
-        extra = meta.get("extra", {})
-        if extra.get("peak_alpha_deg") is not None:
-            label += f" (peak α {extra['peak_alpha_deg']:.2f}° at {extra['t_peak_alpha_s']:.1f} s, final {extra['final_alpha_deg']:.2f}°)"
-        axes[0].plot(df["t_s"], df["alpha_deg"], color=f"C{i}", label=label)
-        axes[1].plot(df["t_s"], df["elevator_deg"], color=f"C{i}")
-        _outside(axes[0], df, "t_s", "alpha_deg")
-    for ax in axes:
-        if runs:
-            _window(ax, next(iter(runs.values()))[1])
-    axes[0].set_ylabel("Angle of attack α, deg")
-    axes[1].set_ylabel("Commanded ruddervator δe, deg")
-    axes[1].set_xlabel("Time t, s (shaded: command window)")
-    axes[0].legend(fontsize=8)
-    axes[0].set_title("Angle of attack and the open-loop ruddervator command")
-    fig.tight_layout()
-    return fig
+    return _time_history_figure(runs, ("alpha_deg", "elevator_deg"), ("Angle of attack α, deg", "Commanded ruddervator δe, deg"),
+                                "Angle of attack and the open-loop ruddervator command", _alpha_label, (True, False))
 
 
 TRIM_FIGURES: dict[str, Callable[[Mapping[str, tuple[pd.DataFrame, Mapping[str, Any]]]], plt.Figure]] = {
