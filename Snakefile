@@ -34,6 +34,7 @@ include: "workflow/rules/aero.smk"
 include: "workflow/rules/trim.smk"
 include: "workflow/rules/stability.smk"
 include: "workflow/rules/simulate.smk"
+include: "workflow/rules/trajectory.smk"
 
 
 check_aero_config(config)
@@ -55,3 +56,6 @@ rule all:
         TRIM_FIGURE_OUTPUTS,
         SIMULATION_OUTPUTS,
         SIMULATION_FIGURE_OUTPUTS,
+        TRAJECTORY_OUTPUTS,
+        "results/trajectories/summary.parquet",
+        TRAJECTORY_FIGURE_OUTPUTS,

@@ -116,3 +116,28 @@ simulation:
   atol: 1.0e-8               # absolute tolerance of the integrator [state units]
   output_step_s: 0.05        # spacing of the recorded time histories [s]
   interpolation: linear      # command between trim points: linear or pchip (in s)
+
+# Chapter 3: perching trajectory optimisation (spec §3; Figs 3.3, 3.8-3.23), one job per case.
+# Nondimensional units: lengths in l = 2m/(rho S), speeds in sqrt(g l), time in sqrt(l/g).
+# Cases are sweeps about the baseline: point mass over alpha_max, T/W and final speed; the
+# conventional and morphing aircraft over the c.g. (at the baseline T/W) and over T/W (neutral c.g.).
+trajectories:
+  baseline: {thrust_to_weight: 0.1, alpha_max_deg: 60.0, final_speed: 0.1}
+  point_mass:
+    start_speed: 2.0                       # V0 of the point-mass climb (J(V0) is flat, spec §3.4) [sqrt(g l)]
+    alpha_max_deg: [20.0, 30.0, 45.0, 60.0]
+    thrust_to_weight: [0.0, 0.05, 0.1, 0.25, 0.5]
+    final_speed: [0.1, 0.3]
+  aircraft:
+    configurations: [conventional, morphing]
+    cg: [stable, neutral, unstable]
+    cg_static_margin: {stable: 0.1, neutral: 0.0, unstable: -0.05}   # c.g. ahead of the neutral point [mac]
+    thrust_to_weight: [0.05, 0.1, 0.25]
+  V0_bounds: [0.3, 3.0]      # speed at the bottom of the dive (closes the flat valley in V0) [sqrt(g l)]
+  n_intervals: {point_mass: 60, climb: 40, dive: 25}   # Hermite-Simpson intervals per phase [-]
+  control_smoothing: 1.0e-3  # epsilon of the control-smoothing penalty (see README) [-]
+  stall:
+    flat_plate: dissertation # dissertation (1.1 sin 2a, 0.9(1 - cos 2a)) or classic (sin 2a, 2 sin^2 a)
+    p0_form: smooth          # smooth logistic p0 for the optimiser (atan: eq. 14 as read)
+    tau1_chords: 4.0         # Goman-Khrabrov tau1 = tau1_chords c/V [-]
+    tau2_chords: 1.5         # Goman-Khrabrov tau2 = tau2_chords c/V [-]

@@ -479,17 +479,55 @@ class AeroDatabase:
         return out
 
 
-def casadi_interpolants(database: "AeroDatabase", method: str = "bspline") -> dict[str, Any]:
+#: Extra nodes beyond each end of an axis, in steps of that end's spacing, for the B-spline
+#: lookups: the table is continued linearly there, so the spline is (nearly) the linear
+#: continuation of :class:`GridFunction` out to ±``_PAD_REACH`` steps without clamping.
+_PAD_STEPS = (2.0, 8.0, 32.0, 128.0)
+
+
+def _pad_linearly(axes: Sequence[FloatArray], values: FloatArray) -> tuple[list[FloatArray], FloatArray]:
+    """Continue ``values`` (outputs first, then one axis per entry of ``axes``) linearly beyond
+    every axis with the slope of its end interval, at the offsets :data:`_PAD_STEPS`."""
+    out_axes = []
+    for k, a in enumerate(axes):
+        ax = 1 + k
+        if a.size < 2:
+            out_axes.append(a)
+            continue
+        lo_step, hi_step = a[1] - a[0], a[-1] - a[-2]
+        first, second = np.take(values, [0], axis=ax), np.take(values, [1], axis=ax)
+        last, before = np.take(values, [-1], axis=ax), np.take(values, [-2], axis=ax)
+        below = [first - (first * 0 + (second - first)) * n for n in _PAD_STEPS[::-1]]
+        above = [last + (last - before) * n for n in _PAD_STEPS]
+        values = np.concatenate([*below, values, *above], axis=ax)
+        out_axes.append(np.concatenate([a[0] - lo_step * np.array(_PAD_STEPS[::-1]), a, a[-1] + hi_step * np.array(_PAD_STEPS)]))
+    return out_axes, values
+
+
+def casadi_interpolants(database: "AeroDatabase", method: str = "bspline",
+                        fixed: Mapping[str, float] | None = None) -> dict[str, Any]:
     """CasADi Functions of the tables for direct collocation (exact derivatives).
 
     ``wb(α, i_w, δa, θ_b) -> [C_L, C_D, C_M_nose, ε_deg]`` and ``tail(α_t, δe) -> [C_L, C_D, C_M_c4]``
     (degrees, as the tables). ``method`` is CasADi's "bspline" (smooth, for IPOPT) or "linear".
-    Beyond the grid each input is clamped and the value continued linearly with the slope at
-    the boundary, as :class:`GridFunction` does (spec §3.2: attached coefficients extend
-    linearly; the blend weights them out in separated flow).
+    Beyond the grid the value is continued linearly with the slope at the boundary, as
+    :class:`GridFunction` does (spec §3.2: attached coefficients extend linearly; the blend
+    weights them out in separated flow): exactly for "linear"; for "bspline" by fitting the
+    spline to the table padded with linearly continued nodes (:func:`_pad_linearly`, 128 steps
+    beyond each end), so the spline needs no clamping or slope terms inside that reach.
+
+    ``fixed`` maps axis names (e.g. ``{"flaperon_deg": 0.0}``) to values that an optimisation
+    holds constant; the table is sliced there first (the values must be grid nodes) and the
+    Function ignores those inputs. A d-dimensional cubic B-spline costs 4^d basis products per
+    evaluation, and its Hessian far more, so a conventional aircraft's 1-D wing-body slice is
+    much cheaper to optimise over than the full 4-D table.
     """
     import casadi as ca
 
+    fixed = dict(fixed or {})
+    unknown = set(fixed) - set(WINGBODY_AXES) - set(TAIL_AXES)
+    if unknown:
+        raise ValueError(f"fixed: unknown table axes {sorted(unknown)}")
     out: dict[str, Any] = {}
     for name, table, axes_names, columns in (
         ("wb", database.wingbody, WINGBODY_AXES, WINGBODY_COLUMNS),
@@ -498,15 +536,37 @@ def casadi_interpolants(database: "AeroDatabase", method: str = "bspline") -> di
         stacked = [_grid(table, axes_names, column) for column in columns]
         axes = [np.asarray(a, dtype=float) for a in stacked[0][0]]
         values = np.stack([v for _, v in stacked], axis=0)  # (outputs, n1, ..., nd)
+        free = []
+        index: list[Any] = [slice(None)]
+        for k, axis_name in enumerate(axes_names):
+            if axis_name in fixed:
+                hits = np.flatnonzero(np.isclose(axes[k], fixed[axis_name], atol=1e-9))
+                if hits.size != 1:
+                    raise ValueError(f"fixed {axis_name}={fixed[axis_name]} is not a node of the {name} grid {axes[k].tolist()}")
+                index.append(int(hits[0]))
+            else:
+                index.append(slice(None))
+                free.append(k)
+        values = values[tuple(index)]
+        sub_axes = [axes[k] for k in free]
+        if method == "bspline":
+            sub_axes, values = _pad_linearly(sub_axes, values)
+            lookup = ca.interpolant(f"{name}_bspline", method, [list(a) for a in sub_axes], values.ravel(order="F"))
+            x = ca.MX.sym("x", len(axes))
+            # beyond the padding the lookup is held constant (a B-spline outside its knots is not defined)
+            xs = ca.fmin(ca.fmax(ca.vertcat(*[x[k] for k in free]), ca.DM([a[0] for a in sub_axes])),
+                         ca.DM([a[-1] for a in sub_axes]))
+            out[name] = ca.Function(name, [x], [lookup(xs)])
+            continue
         # CasADi wants the output index fastest, then the grid axes in Fortran order.
-        flat = np.transpose(values, (0, *range(1, values.ndim))).ravel(order="F")
-        raw = ca.interpolant(f"{name}_raw", method, [list(a) for a in axes], flat)
-        z = ca.MX.sym("z", len(axes))
+        raw = ca.interpolant(f"{name}_raw", method, [list(a) for a in sub_axes], values.ravel(order="F"))
+        z = ca.MX.sym("z", len(sub_axes))
         slope = ca.Function(f"{name}_slope", [z], [ca.jacobian(raw(z), z)])
         x = ca.MX.sym("x", len(axes))
-        lo = ca.DM([a[0] for a in axes])
-        hi = ca.DM([a[-1] for a in axes])
-        inside = ca.fmin(ca.fmax(x, lo), hi)
-        value = raw(inside) + ca.mtimes(slope(inside), x - inside)
+        xs = ca.vertcat(*[x[k] for k in free])
+        lo = ca.DM([a[0] for a in sub_axes])
+        hi = ca.DM([a[-1] for a in sub_axes])
+        inside = ca.fmin(ca.fmax(xs, lo), hi)
+        value = raw(inside) + ca.mtimes(slope(inside), xs - inside)
         out[name] = ca.Function(name, [x], [value])
     return out

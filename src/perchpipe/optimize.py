@@ -502,3 +502,96 @@ def undershoot_vs_start_speed(problem: ClimbProblem, V0_values: Sequence[float],
                      "iterations": r.iterations, "wall_time_s": r.wall_time_s,
                      "constraint_violation": r.constraint_violation, "t_final": r.t_final})
     return rows
+
+
+def fit_point_mass_aero(alpha_rad: Any, CL: Any, CD: Any, stall_model: stall.StallModel | None = None) -> PointMassAero:
+    """The point-mass polar fitted to trimmed aircraft data (least squares):
+    C_L = C_Lα (α − α0) and C_D = C_D0 + K C_L², so the point mass flies the aircraft's polar."""
+    alpha, CL, CD = (np.asarray(v, dtype=float) for v in (alpha_rad, CL, CD))
+    slope, intercept = np.polyfit(alpha, CL, 1)
+    K, cd0 = np.polyfit(CL**2, CD, 1)
+    return PointMassAero(lift_slope_per_rad=float(slope), alpha_zero_lift_rad=float(-intercept / slope),
+                         cd0=float(cd0), induced_factor=float(K), stall_model=stall_model or _smooth_stall())
+
+
+def point_mass_cruise(aero: PointMassAero, alpha_rad: float, thrust_max: float) -> tuple[float, float]:
+    """Level flight at α: V and T from V̇ = γ̇ = 0 with γ = 0 (T may exceed ``thrust_max``: the
+    cruise is trimmed by definition; a warning-free caller checks it)."""
+    cl, cd = aero.coefficients(alpha_rad)
+    # T cos α = C_D V²  and  T sin α + C_L V² = 1  ->  V² = 1 / (C_L + C_D tan α)
+    V2 = 1.0 / (cl + cd * np.tan(alpha_rad))
+    return float(np.sqrt(V2)), float(cd * V2 / np.cos(alpha_rad))
+
+
+def dive_collocation(problem: ClimbProblem, cruise_alpha_rad: float, *, n_intervals: int = 30,
+                     control_smoothing: float = 1e-3, ipopt_options: Mapping[str, Any] | None = None) -> TrajectoryResult:
+    """Point-mass dive phase (spec §3.4): from level cruise at ``cruise_alpha_rad`` to the climb's
+    start (V = problem.V0, γ = 0) with the least altitude change |h_f| (Fig. 3.13). Hermite–
+    Simpson on a uniform mesh, piecewise-linear α and T; states start at (0, 0)."""
+    import casadi as ca
+
+    start = time.perf_counter()
+    aero, N = problem.aero, n_intervals
+    Vc, Tc = point_mass_cruise(aero, cruise_alpha_rad, problem.thrust_max)
+    opti = ca.Opti()
+    X, Xm = opti.variable(4, N + 1), opti.variable(4, N)
+    A = opti.variable(1, N + 1)
+    T = opti.variable(1, N + 1) if problem.thrust_max > 0 else ca.DM.zeros(1, N + 1)
+    tf = opti.variable()
+    xs, us = ca.MX.sym("x", 4), ca.MX.sym("u", 2)
+    f = ca.Function("f", [xs, us], [ca.vertcat(*point_mass_rhs(xs, us, aero, stall.CASADI))])
+    U, Um = ca.vertcat(A, T), 0.5 * (ca.vertcat(A, T)[:, :N] + ca.vertcat(A, T)[:, 1:])
+    F, Fm = f.map(N + 1)(X, U), f.map(N)(Xm, Um)
+    h = tf / N
+    opti.subject_to(Xm == 0.5 * (X[:, :N] + X[:, 1:]) + h / 8 * (F[:, :N] - F[:, 1:]))
+    opti.subject_to(X[:, 1:] == X[:, :N] + h / 6 * (F[:, :N] + 4 * Fm + F[:, 1:]))
+    opti.subject_to(opti.bounded(-problem.alpha_max_rad, A, problem.alpha_max_rad))
+    if problem.thrust_max > 0:
+        opti.subject_to(opti.bounded(0.0, T, problem.thrust_max))
+    opti.subject_to(opti.bounded(0.05, X[0, :], 10.0))
+    opti.subject_to(X[:, 0] == ca.vertcat(Vc, 0.0, 0.0, 0.0))
+    opti.subject_to(X[0, N] == problem.V0)
+    opti.subject_to(X[1, N] == 0.0)
+    opti.subject_to(opti.bounded(0.05, tf, 50.0))
+    drop = opti.variable()
+    opti.subject_to(drop >= X[3, N])
+    opti.subject_to(drop >= -X[3, N])
+    penalty = control_smoothing * ca.sumsqr(A[:, 1:] - A[:, :N]) * N
+    opti.minimize(drop + penalty)
+    opti.solver("ipopt", {"expand": True, "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+                          "ipopt.max_iter": 2000, "ipopt.tol": 1e-9, **(ipopt_options or {})})
+    tau = np.linspace(0.0, 1.0, N + 1)
+    tf_g = 3.0
+    V_g = Vc + (problem.V0 - Vc) * tau
+    opti.set_initial(X, np.vstack([V_g, -0.3 * np.sin(np.pi * tau), 0.5 * (Vc + problem.V0) * tf_g * tau,
+                                   -0.5 * max(problem.V0**2 - Vc**2, 0.0) * tau]))
+    opti.set_initial(Xm, np.vstack([0.5 * (V_g[:-1] + V_g[1:]), -0.3 * np.sin(np.pi * (tau[:-1] + 0.5 / N)),
+                                    np.zeros(N), np.zeros(N)]))
+    opti.set_initial(A, np.full((1, N + 1), cruise_alpha_rad))
+    if problem.thrust_max > 0:
+        opti.set_initial(T, np.full((1, N + 1), min(Tc, problem.thrust_max)))
+    opti.set_initial(tf, tf_g)
+    try:
+        sol = opti.solve()
+    except RuntimeError:
+        sol = opti.debug
+    stats = opti.stats()
+    status = str(stats.get("return_status", "unknown"))
+    g = np.array(sol.value(opti.g)).ravel()
+    lbg, ubg = np.array(sol.value(opti.lbg)).ravel(), np.array(sol.value(opti.ubg)).ravel()
+    violation = float(np.max(np.maximum(lbg - g, 0.0) + np.maximum(g - ubg, 0.0), initial=0.0))
+    Xv, Xmv = np.array(sol.value(X)), np.array(sol.value(Xm))
+    Av = np.atleast_2d(np.array(sol.value(A), dtype=float))
+    Tv = np.atleast_2d(np.array(sol.value(T), dtype=float)) if problem.thrust_max > 0 else np.zeros((1, N + 1))
+    states = np.empty((2 * N + 1, 4))
+    states[0::2], states[1::2] = Xv.T, Xmv.T
+    controls = np.empty((2 * N + 1, 2))
+    controls[0::2, 0], controls[1::2, 0] = Av.ravel(), 0.5 * (Av[0, :-1] + Av[0, 1:])
+    controls[0::2, 1], controls[1::2, 1] = Tv.ravel(), 0.5 * (Tv[0, :-1] + Tv[0, 1:])
+    tfv = float(sol.value(tf))
+    return TrajectoryResult(
+        method="collocation", success=status in ("Solve_Succeeded", "Solved_To_Acceptable_Level"), status=status,
+        undershoot=float(abs(Xv[3, -1])), t_final=tfv, t=np.linspace(0.0, tfv, 2 * N + 1), states=states,
+        controls=controls, iterations=int(stats.get("iter_count", -1)), wall_time_s=time.perf_counter() - start,
+        constraint_violation=violation,
+        extra={"phase": "dive", "cruise_speed": Vc, "cruise_thrust": Tc, "n_intervals": N})

@@ -131,8 +131,12 @@ CONTROLS = ("thrust_to_weight", "incidence_rad", "boom_rad", "tail_incidence_rad
             "incidence_rate", "boom_rate", "tail_incidence_rate")
 
 
-def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolants: dict, flaperon_rad: float = 0.0):
+def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolants: dict, flaperon_rad: float = 0.0,
+                 with_coefficients: bool = False):
     """CasADi twin of :func:`perching_rhs`: a Function ``f(x[9], u[8]) -> ẋ[9]`` for collocation.
+
+    ``with_coefficients`` adds a second output ``[C_L, C_D, C_M, α_tail]`` (the blended loads at
+    the state, e.g. for the elevator authority of Fig. 3.23).
 
     ``interpolants`` from :func:`perchpipe.aerotable.casadi_interpolants`. The expressions mirror
     :func:`perchpipe.dynamics.loads` (with separation) and :func:`perching_rhs` term by term;
@@ -223,4 +227,6 @@ def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolan
         kappa * CM * V**2 - mp.dIy_dboom_kgm2 * _boom_rate / mp.Iy_kgm2 * q,
         q, V * ca.cos(gamma), V * ca.sin(gamma), *p_dot,
     )
+    if with_coefficients:
+        return ca.Function("perching_rhs", [x, u], [xdot, ca.vertcat(CL, CD, CM, a_t)], ["x", "u"], ["xdot", "coefficients"])
     return ca.Function("perching_rhs", [x, u], [xdot], ["x", "u"], ["xdot"])

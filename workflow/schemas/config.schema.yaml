@@ -512,6 +512,64 @@ properties:
         type: string
         enum: [linear, pchip]
         default: linear
+  trajectories:
+    description: >-
+      Chapter 3 perching trajectory optimisation (spec §3): each case is solved by Hermite-Simpson
+      direct collocation with CasADi + IPOPT; nondimensional units (l = 2m/(rho S)).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      baseline:
+        description: The values the sweeps hold fixed.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          thrust_to_weight: {description: "Maximum T/W of the baseline [-].", type: number, minimum: 0, maximum: 2, default: 0.1}
+          alpha_max_deg: {description: "Largest |alpha| along the trajectory [deg].", type: number, exclusiveMinimum: 0, maximum: 90, default: 60.0}
+          final_speed: {description: "Speed on the perch [sqrt(g l)].", type: number, minimum: 0, maximum: 2, default: 0.1}
+      point_mass:
+        description: Point-mass climb (alpha and thrust are the controls) and dive.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          start_speed: {description: "V0 of the climb [sqrt(g l)].", type: number, exclusiveMinimum: 0, maximum: 5, default: 2.0}
+          alpha_max_deg: {description: "alpha_max sweep at the baseline T/W [deg].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 90}, default: [20.0, 30.0, 45.0, 60.0]}
+          thrust_to_weight: {description: "T/W sweep at the baseline alpha_max [-].", type: array, items: {type: number, minimum: 0, maximum: 2}, default: [0.0, 0.05, 0.1, 0.25, 0.5]}
+          final_speed: {description: "Final-speed sweep [sqrt(g l)].", type: array, items: {type: number, minimum: 0, maximum: 2}, default: [0.1, 0.3]}
+      aircraft:
+        description: Conventional (elevator) and morphing (wing incidence, boom, tail incidence; elevator 0) aircraft.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          configurations: {description: "Aircraft configurations to study.", type: array, items: {type: string, enum: [conventional, morphing]}, default: [conventional, morphing]}
+          cg: {description: "c.g. positions of the c.g. sweep (keys of cg_static_margin).", type: array, items: {type: string}, default: [stable, neutral, unstable]}
+          cg_static_margin: {description: "Static margin of each named c.g. (positive: ahead of the neutral point) [mac].", type: object, additionalProperties: {type: number, minimum: -0.5, maximum: 0.5}, default: {stable: 0.1, neutral: 0.0, unstable: -0.05}}
+          thrust_to_weight: {description: "T/W sweep at the neutral c.g. [-].", type: array, items: {type: number, minimum: 0, maximum: 2}, default: [0.05, 0.1, 0.25]}
+      V0_bounds: {description: "Bounds of the speed at the bottom of the dive [sqrt(g l)].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 10}, minItems: 2, maxItems: 2, default: [0.3, 3.0]}
+      n_intervals:
+        description: Hermite-Simpson intervals of each phase.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          point_mass: {type: integer, minimum: 5, maximum: 1000, default: 60}
+          climb: {type: integer, minimum: 5, maximum: 1000, default: 40}
+          dive: {type: integer, minimum: 5, maximum: 1000, default: 25}
+      control_smoothing: {description: "epsilon of the control-smoothing penalty [-].", type: number, minimum: 0, maximum: 1, default: 1.0e-3}
+      stall:
+        description: Post-stall and dynamic-stall model (spec §3.2).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          flat_plate: {type: string, enum: [dissertation, classic], default: dissertation}
+          p0_form: {type: string, enum: [atan, continuous, smooth], default: smooth}
+          tau1_chords: {type: number, exclusiveMinimum: 0, maximum: 100, default: 4.0}
+          tau2_chords: {type: number, minimum: 0, maximum: 100, default: 1.5}
 required:
   - seed
   - wing_study
@@ -521,3 +579,4 @@ required:
   - aero
   - trim
   - simulation
+  - trajectories

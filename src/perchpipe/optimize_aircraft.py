@@ -1,0 +1,529 @@
+"""Optimal perching of the full aircraft (spec §3.1–3.4): conventional and morphing, climb and dive.
+
+The state is the nondimensional Chapter 3 state of :mod:`perchpipe.perching` (V, γ, q, θ, x, h,
+p_body, p_wing, p_tail) extended by the *actuator angles* that the configuration moves; their
+rates are the controls, so the range and rate limits of Table 3.1 (spec §3.3) are simple bounds:
+
+* ``conventional``: the elevator δe (±20°, ±40°/s); wing incidence, boom and tail incidence
+  held at the cruise configuration;
+* ``morphing``: wing incidence i_w, boom θ_b and tail incidence θ_t (±20°/s each); δe held
+  at 0 (spec §3.3, "the morphing runs hold δe = 0").
+
+Thrust T/W ∈ [0, T_max/W] is a control without a rate limit. The two phases of spec §3.4:
+
+* :func:`climb` — from the lowest point (γ = 0, V0 within bounds, every other state and the
+  configuration free) to the perch, V(t_f) = V_f and θ(t_f) ∈ [0°, 90°]; cost the
+  undershoot −h(t0) (solved from h = 0 and translated so the perch is the origin);
+* :func:`dive` — from the cruise trim (:func:`cruise_trim`, the maximum-endurance α) to the
+  climb's initial state (V, γ = 0, q, θ, p's and configuration), minimising the altitude it
+  takes, |h_f| (Fig. 3.13's vertical distance).
+
+Transcription: Hermite–Simpson direct collocation (CasADi + IPOPT, exact derivatives through
+the B-spline tables of :func:`perchpipe.aerotable.casadi_interpolants`, free final time) on a
+mesh graded toward the low-speed end, controls piecewise linear, with the small
+control-smoothing penalty ε Σ (ΔU/Δτ)² Δτ of the point-mass optimiser (the stall polar gives
+chattering optima without it). The climb's speed bounds close the flat valley in V0 (spec §3.4).
+Every result carries IPOPT's status, iterations, wall time and constraint violation; a failed
+solve is returned, never raised. :func:`resimulate` integrates the collocated controls with an
+adaptive RK method (numpy EOM) and reports the defect.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.integrate import solve_ivp
+from scipy.optimize import root
+
+from perchpipe import stall
+from perchpipe.dynamics import AircraftModel
+from perchpipe.optimize import graded_mesh
+from perchpipe.perching import CONTROLS, STATE, PerchControls, Scales, perching_rhs, steady_mixing_states
+
+FloatArray = NDArray[np.float64]
+
+CONFIGURATIONS = ("conventional", "morphing")
+#: actuator angles that each configuration moves (names of :class:`PerchControls` fields)
+ACTUATORS = {"conventional": ("elevator_rad",), "morphing": ("incidence_rad", "boom_rad", "tail_incidence_rad")}
+_LIMIT_KEYS = {"elevator_rad": "elevator", "incidence_rad": "incidence", "boom_rad": "boom",
+               "tail_incidence_rad": "tail_incidence"}
+_RATE_OF = {"incidence_rad": "incidence_rate", "boom_rad": "boom_rate", "tail_incidence_rad": "tail_incidence_rate"}
+
+
+@dataclass(frozen=True)
+class AircraftProblem:
+    """One perching problem of the full aircraft (nondimensional, angles in rad).
+
+    ``ranges`` and ``rates`` hold the actuator range (rad) and rate limit (rad per √(l/g)) of
+    every actuator the configuration moves; ``fixed`` the angles of those it does not.
+    """
+
+    configuration: str
+    thrust_max: float
+    fixed: PerchControls
+    ranges: Mapping[str, tuple[float, float]]
+    rates: Mapping[str, float]
+    Vf: float = 0.1
+    V0_bounds: tuple[float, float] = (0.5, 2.5)
+    alpha_max_rad: float = float(np.radians(90.0))
+    final_pitch_rad: tuple[float, float] = (0.0, float(np.pi / 2))
+    stall_model: stall.StallModel = field(default_factory=lambda: stall.StallModel(p0_form="smooth"))
+
+    def __post_init__(self) -> None:
+        if self.configuration not in CONFIGURATIONS:
+            raise ValueError(f"configuration must be one of {CONFIGURATIONS}, got {self.configuration!r}")
+        if not 0.0 < self.V0_bounds[0] <= self.V0_bounds[1]:
+            raise ValueError(f"V0_bounds must satisfy 0 < lower <= upper, got {self.V0_bounds}")
+        if self.thrust_max < 0 or self.Vf < 0 or self.alpha_max_rad <= 0:
+            raise ValueError("thrust_max and Vf must be >= 0 and alpha_max_rad > 0")
+        for name in self.actuators:
+            lo, hi = self.ranges[name]
+            if not lo < hi or self.rates[name] <= 0:
+                raise ValueError(f"actuator {name}: need lower < upper range and a positive rate limit")
+
+    @property
+    def actuators(self) -> tuple[str, ...]:
+        return ACTUATORS[self.configuration]
+
+    @classmethod
+    def from_aircraft(cls, model: AircraftModel, configuration: str, thrust_max: float, **kwargs: Any) -> "AircraftProblem":
+        """Ranges and rate limits from the aircraft file (Table 3.1), the fixed angles from its
+        cruise (nominal) configuration, δe = 0 for the morphing aircraft."""
+        ac = model.aircraft
+        sc = Scales.of(model)
+        nom, lim = ac.nominal, ac.limits
+        fixed = PerchControls(incidence_rad=np.radians(nom["incidence_deg"]), boom_rad=np.radians(nom["boom_deg"]),
+                              tail_incidence_rad=np.radians(nom["tail_incidence_deg"]),
+                              elevator_rad=np.radians(nom["elevator_deg"]) if configuration == "conventional" else 0.0)
+        ranges = {n: tuple(np.radians(lim[f"{k}_deg"])) for n, k in _LIMIT_KEYS.items()}
+        rates = {n: float(np.radians(lim["rate_dps"][k]) * sc.time_s) for n, k in _LIMIT_KEYS.items()}
+        return cls(configuration=configuration, thrust_max=float(thrust_max), fixed=fixed, ranges=ranges, rates=rates,
+                   **kwargs)
+
+
+def interpolants_for(database: Any, problem: AircraftProblem, method: str = "bspline") -> dict[str, Any]:
+    """CasADi table lookups sliced at the angles the configuration holds fixed (flaperon 0; for
+    the conventional aircraft also i_w and θ_b): fewer spline dimensions, a much cheaper Hessian."""
+    from perchpipe.aerotable import casadi_interpolants
+
+    fixed = {"flaperon_deg": 0.0}
+    if "incidence_rad" not in problem.actuators:
+        fixed["incidence_deg"] = float(np.degrees(problem.fixed.incidence_rad))
+    if "boom_rad" not in problem.actuators:
+        fixed["boom_deg"] = float(np.degrees(problem.fixed.boom_rad))
+    return casadi_interpolants(database, method, {k: round(v, 9) for k, v in fixed.items()})
+
+
+@dataclass(frozen=True)
+class CruiseState:
+    """Straight, level, trimmed flight: the dive's initial state (nondimensional)."""
+
+    alpha_rad: float
+    V: float
+    thrust_to_weight: float
+    controls: PerchControls
+    state: FloatArray  # the 9 flight states
+    residual: float
+    converged: bool
+
+
+def cruise_trim(model: AircraftModel, problem: AircraftProblem, alpha_rad: float) -> CruiseState:
+    """Level trim at α with the full Chapter 3 model (mixing states at p0): solve V, T and the
+    trimming actuator (δe for the conventional aircraft, θ_t for the morphing one, whose δe is
+    0) from V̇ = γ̇ = q̇ = 0 at γ = 0, θ = α, q = 0 (spec §2.4 in the variables of §3.1)."""
+    trim_name = "elevator_rad" if problem.configuration == "conventional" else "tail_incidence_rad"
+    base = problem.fixed
+
+    def controls(z) -> PerchControls:
+        return _replace(base, thrust_to_weight=float(z[1]), **{trim_name: float(z[2])})
+
+    def state(z) -> FloatArray:
+        c = controls(z)
+        p = steady_mixing_states(model, problem.stall_model, alpha_rad, c, float(z[0]))
+        return np.array([z[0], 0.0, 0.0, alpha_rad, 0.0, 0.0, *p])
+
+    def residual(z):
+        return perching_rhs(model, problem.stall_model, state(z), controls(z))[:3]
+
+    sol = root(residual, [1.2, 0.05, getattr(base, trim_name)], method="hybr", options={"xtol": 1e-12})
+    r = float(np.max(np.abs(residual(sol.x))))
+    return CruiseState(alpha_rad, float(sol.x[0]), float(sol.x[1]), controls(sol.x), state(sol.x), r,
+                       bool(sol.success and r < 1e-8))
+
+
+def _replace(c: PerchControls, **changes: float) -> PerchControls:
+    from dataclasses import replace
+
+    return replace(c, **changes)
+
+
+@dataclass(frozen=True)
+class AircraftTrajectory:
+    """One phase's optimum: mesh and midpoint samples interleaved (time in √(l/g))."""
+
+    phase: str
+    configuration: str
+    success: bool
+    status: str
+    cost: float  # climb: undershoot; dive: |altitude change|
+    t_final: float
+    t: FloatArray
+    states: FloatArray  # (n, 9 + n_actuators): STATE then the actuator angles
+    controls: FloatArray  # (n, 1 + n_actuators): T/W then the actuator rates
+    actuators: tuple[str, ...]
+    iterations: int
+    wall_time_s: float
+    constraint_violation: float
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def alpha(self) -> FloatArray:
+        return self.states[:, 3] - self.states[:, 1]
+
+    def perch_controls(self, k: int, fixed: PerchControls) -> PerchControls:
+        """The :class:`PerchControls` at sample ``k`` (fixed angles from ``fixed``)."""
+        values = {"thrust_to_weight": float(self.controls[k, 0])}
+        for j, name in enumerate(self.actuators):
+            values[name] = float(self.states[k, 9 + j])
+            if name in _RATE_OF:
+                values[_RATE_OF[name]] = float(self.controls[k, 1 + j])
+        return _replace(fixed, **values)
+
+
+def _full_controls(ca, problem: AircraftProblem, Z, W):
+    """The 8 rows of :data:`perchpipe.perching.CONTROLS` from states Z and controls W (columns)."""
+    n = Z.shape[1]
+    acts = problem.actuators
+    rows = []
+    for name in CONTROLS:
+        if name == "thrust_to_weight":
+            rows.append(W[0, :])
+        elif name in acts:
+            rows.append(Z[9 + acts.index(name), :])
+        elif name.endswith("_rate"):
+            angle = {v: k for k, v in _RATE_OF.items()}[name]
+            rows.append(W[1 + acts.index(angle), :] if angle in acts else ca.DM.zeros(1, n))
+        else:
+            rows.append(ca.DM.ones(1, n) * float(getattr(problem.fixed, name)))
+    return ca.vertcat(*rows)
+
+
+class _Segment:
+    """Hermite–Simpson variables and defect constraints of one phase on normalised time."""
+
+    def __init__(self, opti, ca, rhs, problem: AircraftProblem, n_intervals: int, grading: float, vmin: float,
+                 smoothing: float):
+        N, na = n_intervals, len(problem.actuators)
+        self.nx, self.nu, self.N = 9 + na, 1 + na, N
+        self.tau = graded_mesh(N, grading)
+        dtau = ca.DM(np.diff(self.tau)).T
+        Z, Zm, W = opti.variable(self.nx, N + 1), opti.variable(self.nx, N), opti.variable(self.nu, N + 1)
+        Wm = 0.5 * (W[:, :N] + W[:, 1:])
+        tf = opti.variable()
+
+        def dynamics(Zc, Wc):
+            xdot = rhs.map(Zc.shape[1])(Zc[:9, :], _full_controls(ca, problem, Zc, Wc))
+            return ca.vertcat(xdot, Wc[1:, :])
+
+        F, Fm = dynamics(Z, W), dynamics(Zm, Wm)
+        H = ca.repmat(dtau, self.nx, 1) * tf
+        opti.subject_to(Zm == 0.5 * (Z[:, :N] + Z[:, 1:]) + H / 8 * (F[:, :N] - F[:, 1:]))
+        opti.subject_to(Z[:, 1:] == Z[:, :N] + H / 6 * (F[:, :N] + 4 * Fm + F[:, 1:]))
+        for V in (Z, Zm):  # speed, mixing states, angle of attack, actuator ranges (Table 3.1)
+            opti.subject_to(opti.bounded(vmin, V[0, :], 5.0))
+            opti.subject_to(opti.bounded(0.0, V[6:9, :], 1.0))
+            opti.subject_to(opti.bounded(-problem.alpha_max_rad, V[3, :] - V[1, :], problem.alpha_max_rad))
+            for j, name in enumerate(problem.actuators):
+                opti.subject_to(_within(opti, V[9 + j, :], problem.ranges[name]))
+        opti.subject_to(opti.bounded(0.0, W[0, :], problem.thrust_max))
+        for j, name in enumerate(problem.actuators):
+            opti.subject_to(opti.bounded(-problem.rates[name], W[1 + j, :], problem.rates[name]))
+        opti.subject_to(opti.bounded(0.05, tf, 40.0))
+        # ε Σ (ΔW/Δτ)² Δτ on the normalised controls: the stall polar makes the pure problem's
+        # optima chatter (see perchpipe.optimize)
+        scale = ca.DM([1.0 / max(problem.thrust_max, 1e-3)] + [1.0 / problem.rates[n] for n in problem.actuators])
+        dW = ca.repmat(scale, 1, N) * (W[:, 1:] - W[:, :N])
+        self.penalty = smoothing * ca.sum2(ca.sum1(dW**2) / dtau)
+        self.Z, self.Zm, self.W, self.Wm, self.tf = Z, Zm, W, Wm, tf
+
+    def set_initial(self, opti, tau_g: FloatArray, states_g: FloatArray, controls_g: FloatArray, tf_g: float) -> None:
+        taum = 0.5 * (self.tau[:-1] + self.tau[1:])
+        for var, grid in ((self.Z, self.tau), (self.Zm, taum)):
+            opti.set_initial(var, np.array([np.interp(grid, tau_g, states_g[:, i]) for i in range(self.nx)]))
+        opti.set_initial(self.W, np.array([np.interp(self.tau, tau_g, controls_g[:, i]) for i in range(self.nu)]))
+        opti.set_initial(self.tf, tf_g)
+
+    def trajectory(self, sol, phase: str, problem: AircraftProblem, status: str, iterations: int, wall: float,
+                   violation: float, cost: float) -> AircraftTrajectory:
+        N = self.N
+        Z, Zm = np.array(sol.value(self.Z)), np.array(sol.value(self.Zm))
+        W = np.atleast_2d(np.array(sol.value(self.W)))
+        tau2 = np.empty(2 * N + 1)
+        tau2[0::2], tau2[1::2] = self.tau, 0.5 * (self.tau[:-1] + self.tau[1:])
+        states = np.empty((2 * N + 1, self.nx))
+        states[0::2], states[1::2] = Z.T, Zm.T
+        controls = np.empty((2 * N + 1, self.nu))
+        controls[0::2], controls[1::2] = W.T, 0.5 * (W[:, :-1] + W[:, 1:]).T
+        tf = float(sol.value(self.tf))
+        return AircraftTrajectory(
+            phase=phase, configuration=problem.configuration,
+            success=status in ("Solve_Succeeded", "Solved_To_Acceptable_Level"), status=status, cost=cost,
+            t_final=tf, t=tau2 * tf, states=states, controls=controls, actuators=problem.actuators,
+            iterations=iterations, wall_time_s=wall, constraint_violation=violation,
+            extra={"n_intervals": N, "smoothing_penalty": float(sol.value(self.penalty)),
+                   "transcription": "hermite-simpson, piecewise-linear controls"})
+
+
+@dataclass(frozen=True)
+class PerchResult:
+    """Both phases of one perching manoeuvre, the perch at (x, h) = (0, 0)."""
+
+    dive: AircraftTrajectory
+    climb: AircraftTrajectory
+    cruise: CruiseState
+
+    @property
+    def undershoot(self) -> float:
+        return self.climb.cost
+
+    @property
+    def dive_altitude(self) -> float:
+        return self.dive.cost
+
+    @property
+    def success(self) -> bool:
+        return self.climb.success and self.dive.success
+
+
+def _climb_guess(problem: AircraftProblem, cruise: CruiseState, n: int = 101) -> tuple[FloatArray, FloatArray, FloatArray, float]:
+    """A pull-up shape: speed bleeding to V_f while γ and θ rise to about 70°, attached flow,
+    actuators at their cruise values, full thrust. IPOPT only needs the topology."""
+    tau = np.linspace(0.0, 1.0, n)
+    V0 = float(np.clip(1.5 * cruise.V, *problem.V0_bounds))
+    gamma = 1.2 * np.sin(0.5 * np.pi * tau)
+    states = np.zeros((n, 9 + len(problem.actuators)))
+    states[:, 0] = V0 + (problem.Vf - V0) * tau
+    states[:, 1] = gamma
+    states[:, 2] = 0.5
+    states[:, 3] = gamma + 0.1
+    states[:, 4] = 0.3 * tau
+    states[:, 5] = 0.4 * tau**1.5
+    states[:, 6:9] = 1.0
+    for j, name in enumerate(problem.actuators):
+        states[:, 9 + j] = getattr(cruise.controls, name)
+    controls = np.zeros((n, 1 + len(problem.actuators)))
+    controls[:, 0] = problem.thrust_max
+    return tau, states, controls, 2.0
+
+
+def _dive_guess(problem: AircraftProblem, cruise: CruiseState, bottom: FloatArray, n: int = 41):
+    """Straight interpolation from cruise to the guessed bottom state, losing the altitude that
+    the speed gain costs in energy."""
+    x0 = np.concatenate([cruise.state, [getattr(cruise.controls, n) for n in problem.actuators]])
+    tau = np.linspace(0.0, 1.0, n)
+    tf = 3.0
+    states = x0[None, :] + (bottom - x0)[None, :] * tau[:, None]
+    states[:, 4] = 0.5 * (cruise.V + bottom[0]) * tf * tau
+    states[:, 5] = -0.5 * max(bottom[0] ** 2 - cruise.V**2, 0.0) * tau
+    controls = np.zeros((n, 1 + len(problem.actuators)))
+    controls[:, 0] = problem.thrust_max
+    return tau, states, controls, tf
+
+
+def _within(opti, expr, bounds: tuple[float, float]):
+    """lower <= expr <= upper (``opti.bounded`` takes the expression in the middle)."""
+    return opti.bounded(float(bounds[0]), expr, float(bounds[1]))
+
+
+def _solve(opti, segments, phases, problem, costs) -> list[AircraftTrajectory]:
+    start = time.perf_counter()
+    try:
+        sol = opti.solve()
+    except RuntimeError:
+        sol = opti.debug
+    wall = time.perf_counter() - start
+    stats = opti.stats()
+    g = np.array(sol.value(opti.g)).ravel()
+    lbg, ubg = np.array(sol.value(opti.lbg)).ravel(), np.array(sol.value(opti.ubg)).ravel()
+    violation = float(np.max(np.maximum(lbg - g, 0.0) + np.maximum(g - ubg, 0.0), initial=0.0))
+    status = str(stats.get("return_status", "unknown"))
+    iters = int(stats.get("iter_count", -1))
+    return [seg.trajectory(sol, ph, problem, status, iters, wall, violation, float(sol.value(c)))
+            for seg, ph, c in zip(segments, phases, costs)]
+
+
+def _opti_options(ipopt_options: Mapping[str, Any] | None) -> dict[str, Any]:
+    return {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.max_iter": 3000,
+            "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6, **(ipopt_options or {})}
+
+
+def guess_from(other: AircraftTrajectory, problem: AircraftProblem, cruise: CruiseState,
+               elevator_to_tail_incidence: float = 0.6) -> tuple[FloatArray, FloatArray, FloatArray, float]:
+    """An initial guess for ``problem`` from another configuration's optimum (e.g. the
+    conventional climb for the morphing one): flight states copied; an actuator the other
+    configuration did not move starts at its cruise value, except that the tail incidence
+    takes over the elevator's pitch command scaled by the flap effectiveness
+    ``elevator_to_tail_incidence`` (both rotate the tail's lift curve)."""
+    tau = other.t / other.t_final
+    n = tau.size
+    states = np.zeros((n, 9 + len(problem.actuators)))
+    states[:, :9] = other.states[:, :9]
+    for j, name in enumerate(problem.actuators):
+        if name in other.actuators:
+            states[:, 9 + j] = other.states[:, 9 + other.actuators.index(name)]
+        elif name == "tail_incidence_rad" and "elevator_rad" in other.actuators:
+            de = other.states[:, 9 + other.actuators.index("elevator_rad")]
+            states[:, 9 + j] = getattr(cruise.controls, name) + elevator_to_tail_incidence * (de - de[0])
+        else:
+            states[:, 9 + j] = getattr(cruise.controls, name)
+        states[:, 9 + j] = np.clip(states[:, 9 + j], *problem.ranges[name])
+    controls = np.zeros((n, 1 + len(problem.actuators)))
+    controls[:, 0] = np.clip(other.controls[:, 0], 0.0, problem.thrust_max)
+    for j, name in enumerate(problem.actuators):
+        rate = np.gradient(states[:, 9 + j], other.t)
+        controls[:, 1 + j] = np.clip(rate, -problem.rates[name], problem.rates[name])
+    return tau, states, controls, other.t_final
+
+
+def climb(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState, *,
+          n_intervals: int = 40, mesh_grading: float = 0.5, control_smoothing: float = 1e-3,
+          guess: tuple[FloatArray, FloatArray, FloatArray, float] | None = None,
+          ipopt_options: Mapping[str, Any] | None = None) -> AircraftTrajectory:
+    """Climb phase (spec §3.4): from the lowest point to the perch, minimum undershoot.
+
+    At the start γ = 0 and V0 ∈ ``problem.V0_bounds``; θ0, q0, the mixing states and the
+    configuration are free except that the start is a *settled pull-up*: α̇(t0) = 0 and
+    p_i(t0) = p0(α_i(t0)). Without that the optimiser starts from states no dive can deliver
+    (a pitch rate of 6, i.e. α̇ ≈ 6 per time unit, with the tail stalled, at the bottom), and
+    the dive phase is then infeasible. The result's states put the perch at (0, 0); ``cost``
+    is the undershoot (units of l).
+    """
+    import casadi as ca
+
+    from perchpipe.perching import symbolic_rhs
+
+    start = time.perf_counter()
+    rhs = symbolic_rhs(model, problem.stall_model, interpolants)
+    rhs_c = symbolic_rhs(model, problem.stall_model, interpolants, with_coefficients=True)
+    opti = ca.Opti()
+    cl = _Segment(opti, ca, rhs, problem, n_intervals, mesh_grading, 0.5 * min(problem.Vf, 0.1), control_smoothing)
+    Z, W = cl.Z, cl.W
+    opti.subject_to(Z[1, 0] == 0.0)
+    opti.subject_to(Z[4, 0] == 0.0)
+    opti.subject_to(Z[5, 0] == 0.0)
+    opti.subject_to(_within(opti, Z[0, 0], problem.V0_bounds))
+    opti.subject_to(Z[0, -1] == problem.Vf)
+    opti.subject_to(_within(opti, Z[3, -1], problem.final_pitch_rad))
+    opti.subject_to(Z[5, 1:] >= 0.0)  # the start is the lowest point
+    opti.subject_to(cl.Zm[5, :] >= 0.0)
+    u0 = _full_controls(ca, problem, Z[:, :1], W[:, :1])
+    xdot0, coeffs0 = rhs_c(Z[:9, 0], u0)
+    opti.subject_to(Z[2, 0] == xdot0[1])  # α̇ = q − γ̇ = 0
+    alpha0 = Z[3, 0] - Z[1, 0]
+    for i, angle in enumerate((alpha0, alpha0 + u0[1], coeffs0[3])):
+        opti.subject_to(Z[6 + i, 0] == stall.steady_mixing(angle, problem.stall_model, stall.CASADI))
+    opti.minimize(Z[5, -1] + cl.penalty)
+    opti.solver("ipopt", _opti_options(ipopt_options))
+    cl.set_initial(opti, *(guess if guess is not None else _climb_guess(problem, cruise)))
+    build = time.perf_counter() - start
+    (r,) = _solve(opti, [cl], ["climb"], problem, [Z[5, -1]])
+    states = r.states.copy()
+    states[:, 4:6] -= states[-1, 4:6]
+    return _with(r, states=states, wall_time_s=time.perf_counter() - start, extra={**r.extra, "build_time_s": build})
+
+
+def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState,
+         climb_result: AircraftTrajectory, *, n_intervals: int = 30, control_smoothing: float = 1e-3,
+         ipopt_options: Mapping[str, Any] | None = None) -> AircraftTrajectory:
+    """Dive phase (spec §3.4): from ``cruise`` to exactly the climb's initial state (V, γ = 0,
+    q, θ, mixing states, configuration, throttle), minimising the altitude change |h_f|.
+    The result's states end at the climb's start, whose (x, h) are those of ``climb_result``."""
+    import casadi as ca
+
+    from perchpipe.perching import symbolic_rhs
+
+    start = time.perf_counter()
+    rhs = symbolic_rhs(model, problem.stall_model, interpolants)
+    opti = ca.Opti()
+    dv = _Segment(opti, ca, rhs, problem, n_intervals, 0.0, 0.2, control_smoothing)
+    target = climb_result.states[0]
+    x0 = np.concatenate([cruise.state, [getattr(cruise.controls, n) for n in problem.actuators]])
+    opti.subject_to(dv.Z[:, 0] == x0)
+    keep = [i for i in range(dv.nx) if i not in (4, 5)]  # x and h are free at the junction
+    opti.subject_to(dv.Z[keep, -1] == target[keep])
+    opti.subject_to(dv.W[0, -1] == climb_result.controls[0, 0])  # throttle continuous
+    drop = opti.variable()
+    opti.subject_to(drop >= dv.Z[5, -1])
+    opti.subject_to(drop >= -dv.Z[5, -1])
+    opti.minimize(drop + dv.penalty)
+    opti.solver("ipopt", _opti_options(ipopt_options))
+    dv.set_initial(opti, *_dive_guess(problem, cruise, target))
+    (r,) = _solve(opti, [dv], ["dive"], problem, [drop])
+    states = r.states.copy()
+    states[:, 4:6] += target[4:6] - states[-1, 4:6]
+    return _with(r, states=states, wall_time_s=time.perf_counter() - start)
+
+
+def perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState, *,
+          n_dive: int = 30, n_climb: int = 40, **kwargs: Any) -> PerchResult:
+    """The two phases in the dissertation's order: the climb for minimum undershoot, then the
+    dive from cruise onto its start (skipped, with status ``"not_attempted"``, if the climb failed)."""
+    c = climb(model, problem, interpolants, cruise, n_intervals=n_climb, **kwargs)
+    if not c.success:
+        d = _with(c, phase="dive", success=False, status="not_attempted", cost=float("nan"), iterations=0,
+                  wall_time_s=0.0, t=c.t[:1] * 0, states=c.states[:1], controls=c.controls[:1])
+        return PerchResult(d, c, cruise)
+    d = dive(model, problem, interpolants, cruise, c, n_intervals=n_dive,
+             control_smoothing=kwargs.get("control_smoothing", 1e-3), ipopt_options=kwargs.get("ipopt_options"))
+    return PerchResult(d, c, cruise)
+
+
+def _with(r: AircraftTrajectory, **changes: Any) -> AircraftTrajectory:
+    from dataclasses import replace
+
+    return replace(r, **changes)
+
+
+@dataclass(frozen=True)
+class Resimulation:
+    """Adaptive-RK re-integration of a collocated optimum's controls from its initial state."""
+
+    final_state: FloatArray
+    optimizer_final_state: FloatArray
+    defect: FloatArray
+    defect_max: float  # over V, γ, q, θ, x, h (the mixing states are reported in ``defect``)
+    completed: bool
+
+
+def resimulate(model: AircraftModel, problem: AircraftProblem, result: AircraftTrajectory,
+               interpolants: Mapping[str, Any], *, rtol: float = 1e-9, method: str = "RK45") -> Resimulation:
+    """Integrate the EOM (the NLP's own tables, evaluated numerically) under the optimum's
+    controls with adaptive RK: the defect is the transcription error of the collocation.
+    Actuator angles are integrated from their piecewise-linear rates, as in the NLP."""
+    import casadi as ca
+
+    from perchpipe.perching import symbolic_rhs
+
+    f = symbolic_rhs(model, problem.stall_model, interpolants)
+    mesh = result.t[0::2]
+    W = result.controls[0::2]
+
+    def rhs(t, y):
+        w = np.array([np.interp(t, mesh, W[:, i]) for i in range(W.shape[1])])
+        u = _full_controls(ca, problem, ca.DM(y).reshape((-1, 1)), ca.DM(w).reshape((-1, 1)))
+        xdot = np.array(f(y[:9], u)).ravel()
+        return np.concatenate([xdot, w[1:]])
+
+    stop = lambda t, y: y[0] - 1e-3  # noqa: E731
+    stop.terminal = True
+    sol = solve_ivp(rhs, (0.0, result.t_final), result.states[0], method=method, rtol=rtol, atol=rtol * 1e-2,
+                    events=stop)
+    sim = sol.y[:, -1]
+    ref = result.states[-1]
+    defect = np.abs(sim - ref)
+    return Resimulation(sim, ref.copy(), defect, float(defect[:6].max()), bool(sol.status == 0))

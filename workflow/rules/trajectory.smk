@@ -1,0 +1,92 @@
+# Stage: perching trajectory optimisation (Chapter 3, spec §3).
+#
+# rule trajectory          results/trajectories/{case}.parquet, one job per case of
+#                          perchpipe.trajectory.cases(config["trajectories"]): dive + climb time
+#                          histories, solver record in the metadata (a failed case is written too)
+# rule trajectory_summary  results/trajectories/summary.parquet: one row per case
+# rule figures_trajectory  results/figures/fig_3_*.png
+
+import perchpipe.plots
+import perchpipe.trajectory
+
+TRAJECTORY_CASES = perchpipe.trajectory.cases(config["trajectories"])
+TRAJECTORY_OUTPUTS = expand("results/trajectories/{case}.parquet", case=list(TRAJECTORY_CASES))
+TRAJECTORY_FIGURES = perchpipe.plots.TRAJECTORY_FIGURES
+TRAJECTORY_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=TRAJECTORY_FIGURES)
+
+CODE_HASH["trajectory"] = code_hash(
+    ["io", "aircraft", "aerotable", "dynamics", "stall", "perching", "optimize", "optimize_aircraft", "trajectory",
+     "geometry"],
+    "trajectory.py",
+)
+CODE_HASH["figures_trajectory"] = code_hash(["io", "plots"], "figures_trajectory.py")
+
+
+rule trajectory:
+    input:
+        wingbody="results/aero/wingbody.parquet",
+        tail="results/aero/tail.parquet",
+        trim_sweep="results/trim/sweep.parquet",
+    output:
+        "results/trajectories/{case}.parquet",
+    params:
+        case=lambda wildcards: perchpipe.io.canonical(vars(TRAJECTORY_CASES[wildcards.case])),
+        cfg=lambda wildcards: perchpipe.io.canonical(config["trajectories"]),
+        aircraft=aircraft_slice,
+        code=CODE_HASH["trajectory"],
+    log:
+        "results/logs/trajectories/{case}.log",
+    wildcard_constraints:
+        case="|".join(TRAJECTORY_CASES),
+    resources:
+        runtime=30,
+        mem_mb=2000,
+    threads: 1
+    conda:
+        "../envs/perchpipe.yaml"
+    script:
+        "../scripts/trajectory.py"
+
+
+rule trajectory_summary:
+    input:
+        TRAJECTORY_OUTPUTS,
+    output:
+        report(
+            "results/trajectories/summary.parquet",
+            caption="../report/trajectories.rst",
+            category="Perching trajectories (Chapter 3)",
+        ),
+    params:
+        cfg=lambda wildcards: perchpipe.io.canonical(config["trajectories"]),
+        code=CODE_HASH["trajectory"],
+    log:
+        "results/logs/trajectories/summary.log",
+    threads: 1
+    conda:
+        "../envs/perchpipe.yaml"
+    script:
+        "../scripts/trajectory_summary.py"
+
+
+rule figures_trajectory:
+    input:
+        summary="results/trajectories/summary.parquet",
+        cases=TRAJECTORY_OUTPUTS,
+    output:
+        report(
+            "results/figures/{fig}.png",
+            caption="../report/figures_trajectory.rst",
+            category="Perching trajectories (Chapter 3)",
+        ),
+    params:
+        code=CODE_HASH["figures_trajectory"],
+    log:
+        "results/logs/figures/{fig}.log",
+    wildcard_constraints:
+        fig="|".join(TRAJECTORY_FIGURES),
+    threads: 1
+    conda:
+        "../envs/perchpipe.yaml"
+    script:
+        "../scripts/figures_trajectory.py"

@@ -1,0 +1,19 @@
+"""Adapter of rule trajectory: Snakemake job -> perchpipe.trajectory.run_case."""
+
+from pathlib import Path
+
+from perchpipe.trajectory import run_case
+
+snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
+
+run_case(
+    case=snakemake.params.case,
+    cfg=snakemake.params.cfg,
+    aircraft=snakemake.params.aircraft,
+    wingbody=snakemake.input.wingbody,
+    tail=snakemake.input.tail,
+    trim_sweep=snakemake.input.trim_sweep,
+    output=snakemake.output[0],
+    log=snakemake.log[0],
+)
+Path(snakemake.log[0]).touch(exist_ok=True)

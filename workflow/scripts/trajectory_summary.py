@@ -1,0 +1,12 @@
+"""Adapter of rule trajectory_summary: Snakemake job -> perchpipe.trajectory.summary."""
+
+from pathlib import Path
+
+from perchpipe.io import configure_job_log
+from perchpipe.trajectory import summary
+
+snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
+
+configure_job_log(snakemake.log[0])
+summary(inputs=list(snakemake.input), cfg=snakemake.params.cfg, output=snakemake.output[0])
+Path(snakemake.log[0]).touch(exist_ok=True)
