@@ -134,7 +134,7 @@ trajectories:
     cg_static_margin: {stable: 0.1, neutral: 0.0, unstable: -0.05}   # c.g. ahead of the neutral point [mac]
     thrust_to_weight: [0.05, 0.1, 0.25]
   V0_bounds: [0.3, 3.0]      # speed at the bottom of the dive (closes the flat valley in V0) [sqrt(g l)]
-  n_intervals: {point_mass: 60, climb: 40, dive: 25}   # Hermite-Simpson intervals per phase [-]
+  n_intervals: {point_mass: 60, climb: 40, dive: 40}   # Hermite-Simpson intervals per phase (the dive mesh is graded toward its pull-up) [-]
   control_smoothing: 1.0e-3  # epsilon of the control-smoothing penalty (see README) [-]
   stall:
     flat_plate: dissertation # dissertation (1.1 sin 2a, 0.9(1 - cos 2a)) or classic (sin 2a, 2 sin^2 a)

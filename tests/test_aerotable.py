@@ -237,8 +237,15 @@ def test_casadi_interpolants_match_the_numpy_lookup(tables):
         np.testing.assert_allclose(got, np_f["wb_all"](*point), rtol=1e-10, atol=1e-12)
     for point in ((3.3, 4.0), (25.0, -20.0)):
         np.testing.assert_allclose(np.array(ca_f["tail"](point)).ravel(), np_f["tail_all"](*point), rtol=1e-10, atol=1e-12)
-    smooth = aerotable.casadi_interpolants(db, "bspline")["wb"]
     wb = tables[0]["wingbody"]
     row = wb.iloc[37]
+    smooth = aerotable.casadi_interpolants(db, "bspline", {"flaperon_deg": row.flaperon_deg})["wb"]
     grid_point = [row.alpha_deg, row.incidence_deg, row.flaperon_deg, row.boom_deg]
-    assert float(smooth(grid_point)[0]) == pytest.approx(row.CL, abs=1e-9)  # B-spline interpolates the grid
+    # the padded B-spline still interpolates the grid, at every node of the slice
+    at_nodes = wb[wb.flaperon_deg == row.flaperon_deg]
+    got = np.array([float(smooth([r.alpha_deg, r.incidence_deg, r.flaperon_deg, r.boom_deg])[0]) for r in at_nodes.itertuples()])
+    np.testing.assert_allclose(got, at_nodes.CL, atol=1e-8)
+    assert float(smooth(grid_point)[0]) == pytest.approx(row.CL, abs=1e-9)
+    # and beyond the grid it continues linearly, like the numpy lookup
+    far = [wb.alpha_deg.max() + 30.0, row.incidence_deg, row.flaperon_deg, row.boom_deg]
+    assert float(smooth(far)[0]) == pytest.approx(float(np_f["wb_all"](*far)[0]), rel=1e-3, abs=1e-3)

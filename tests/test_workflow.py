@@ -84,6 +84,13 @@ TINY_CONFIG = {
         "maneuver_steps": 6,
     },
     "simulation": {"t_start_s": 2.0, "t_end_s": 6.0, "t_final_s": 8.0, "rtol": 1.0e-6, "atol": 1.0e-6, "output_step_s": 0.1},
+    # one point-mass and one conventional case on coarse meshes (a failed solve is a result too)
+    "trajectories": {
+        "baseline": {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.3},
+        "point_mass": {"start_speed": 2.0, "alpha_max_deg": [60.0], "thrust_to_weight": [0.1], "final_speed": [0.3]},
+        "aircraft": {"configurations": ["conventional"], "cg": ["neutral"], "thrust_to_weight": []},
+        "n_intervals": {"point_mass": 20, "climb": 12, "dive": 8},
+    },
 }
 
 # The config keys each wing-study product depends on (restated here on purpose, as the contract).
@@ -131,6 +138,10 @@ DOWNSTREAM = {
     "results/stability/eigenvalues.parquet", "results/stability/plants.parquet",
     "results/simulation/perch_initiation.parquet", "results/simulation/pitch_up.parquet",
 } | CH2_FIGS
+TRAJECTORY_CASES = ("point_mass_T0p1_a60_vf0p3", "conventional_T0p1_a60_vf0p3_neutral")
+DOWNSTREAM |= {f"results/trajectories/{c}.parquet" for c in TRAJECTORY_CASES} | {"results/trajectories/summary.parquet"}
+TRAJECTORY_FIGS = {f"results/figures/{f}.png" for f in __import__("perchpipe.plots").plots.TRAJECTORY_FIGURES}
+DOWNSTREAM |= TRAJECTORY_FIGS
 ALL_OUTPUTS = WING_OUTPUTS | set(POLARS.values()) | {POLAR_FIG} | AERO_OUTPUTS | DOWNSTREAM
 
 NOTHING_TO_DO = "Nothing to be done"
@@ -300,7 +311,7 @@ def test_code_edit_reruns_the_stages_that_run_it(built: Path) -> None:
     original = plots.read_bytes()
     try:
         plots.write_bytes(original + b"\n# an edit\n")
-        assert pending(built) == set(PNGS.values()) | {POLAR_FIG} | set(AERO_FIGS.values()) | CH2_FIGS
+        assert pending(built) == set(PNGS.values()) | {POLAR_FIG} | set(AERO_FIGS.values()) | CH2_FIGS | TRAJECTORY_FIGS
     finally:
         plots.write_bytes(original)
     assert pending(built) == set()
@@ -332,7 +343,8 @@ def test_tail_airfoil_edit_reruns_only_its_polar(built: Path) -> None:
     assert dry_run_jobs(built) == {
         "airfoil_polars": 1, "figures_polars": 1, "aero_table_shard": 2, "aero_table_gather": 1,
         "figures_aero": 1, "trim_sweep": 1, "figures_trim": 3, "stability": 1, "figures_stability": 2,
-        "simulate": 2, "figures_simulate": 3, "all": 1,
+        "simulate": 2, "figures_simulate": 3, "trajectory": 2, "trajectory_summary": 1, "figures_trajectory": 15,
+        "all": 1,
     }
 
     before = {rel: (built / rel).stat().st_mtime_ns for rel in ALL_OUTPUTS}

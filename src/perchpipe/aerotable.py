@@ -481,8 +481,10 @@ class AeroDatabase:
 
 #: Extra nodes beyond each end of an axis, in steps of that end's spacing, for the B-spline
 #: lookups: the table is continued linearly there, so the spline is (nearly) the linear
-#: continuation of :class:`GridFunction` out to ±``_PAD_REACH`` steps without clamping.
-_PAD_STEPS = (2.0, 8.0, 32.0, 128.0)
+#: continuation of :class:`GridFunction` out to 113 steps without clamping. The offsets grow
+#: by 1.5 per node: faster growth (2 or 4) leaves CasADi's tensor-product spline fit so
+#: ill-conditioned that in 3-D it no longer reproduces the table at its own nodes.
+_PAD_STEPS = tuple(float(np.sum(1.5 ** np.arange(k + 1))) for k in range(10))
 
 
 def _pad_linearly(axes: Sequence[FloatArray], values: FloatArray) -> tuple[list[FloatArray], FloatArray]:
@@ -513,8 +515,9 @@ def casadi_interpolants(database: "AeroDatabase", method: str = "bspline",
     Beyond the grid the value is continued linearly with the slope at the boundary, as
     :class:`GridFunction` does (spec §3.2: attached coefficients extend linearly; the blend
     weights them out in separated flow): exactly for "linear"; for "bspline" by fitting the
-    spline to the table padded with linearly continued nodes (:func:`_pad_linearly`, 128 steps
-    beyond each end), so the spline needs no clamping or slope terms inside that reach.
+    spline to the table padded with linearly continued nodes (:func:`_pad_linearly`, 113 steps
+    beyond each end), so the spline needs no clamping or slope terms inside that reach. A 4-D
+    B-spline of the padded wing-body table is slow to fit: slice it with ``fixed``.
 
     ``fixed`` maps axis names (e.g. ``{"flaperon_deg": 0.0}``) to values that an optimisation
     holds constant; the table is sliced there first (the values must be grid nodes) and the

@@ -321,17 +321,30 @@ def _climb_guess(problem: AircraftProblem, cruise: CruiseState, n: int = 101) ->
     return tau, states, controls, 2.0
 
 
-def _dive_guess(problem: AircraftProblem, cruise: CruiseState, bottom: FloatArray, n: int = 41):
-    """Straight interpolation from cruise to the guessed bottom state, losing the altitude that
-    the speed gain costs in energy."""
+def _dive_guess(problem: AircraftProblem, cruise: CruiseState, bottom: FloatArray, n: int = 81):
+    """A kinematically consistent dive: push over to a descent γ(τ) = γ_d sin(πτ) that trades
+    the altitude for the speed gain (energy), α blending from cruise to the bottom's, θ = α + γ
+    and q = θ̇; mixing states and actuators interpolated, full thrust."""
     x0 = np.concatenate([cruise.state, [getattr(cruise.controls, n) for n in problem.actuators]])
     tau = np.linspace(0.0, 1.0, n)
-    tf = 3.0
+    V = cruise.V + (bottom[0] - cruise.V) * tau
+    drop = 0.5 * max(bottom[0] ** 2 - cruise.V**2, 0.0) + 0.1
+    tf = 6.0
+    # ∫ V sin γ dt = −drop with γ = γ_d sin(πτ): mean of V sin(πτ) ≈ 2/π V̄
+    gamma_d = -float(np.arcsin(min(0.9, drop / (tf * 2.0 / np.pi * V.mean()))))
+    gamma = gamma_d * np.sin(np.pi * tau)
+    alpha = (cruise.alpha_rad + (bottom[3] - bottom[1] - cruise.alpha_rad) * tau)
+    theta = alpha + gamma
     states = x0[None, :] + (bottom - x0)[None, :] * tau[:, None]
-    states[:, 4] = 0.5 * (cruise.V + bottom[0]) * tf * tau
-    states[:, 5] = -0.5 * max(bottom[0] ** 2 - cruise.V**2, 0.0) * tau
+    states[:, 0], states[:, 1], states[:, 3] = V, gamma, theta
+    states[:, 2] = np.gradient(theta, tau * tf)
+    dt = np.diff(tau) * tf
+    states[1:, 4] = np.cumsum(0.5 * (V[1:] * np.cos(gamma[1:]) + V[:-1] * np.cos(gamma[:-1])) * dt)
+    states[1:, 5] = np.cumsum(0.5 * (V[1:] * np.sin(gamma[1:]) + V[:-1] * np.sin(gamma[:-1])) * dt)
     controls = np.zeros((n, 1 + len(problem.actuators)))
     controls[:, 0] = problem.thrust_max
+    for j in range(len(problem.actuators)):
+        controls[:, 1 + j] = np.gradient(states[:, 9 + j], tau * tf)
     return tau, states, controls, tf
 
 
@@ -439,38 +452,62 @@ def climb(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
 
 def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState,
          climb_result: AircraftTrajectory, *, n_intervals: int = 30, control_smoothing: float = 1e-3,
+         mixing_tolerance: float = 1e-3, soft_weight: float = 100.0, dive_grading: float = 0.8,
          ipopt_options: Mapping[str, Any] | None = None) -> AircraftTrajectory:
     """Dive phase (spec §3.4): from ``cruise`` to exactly the climb's initial state (V, γ = 0,
-    q, θ, mixing states, configuration, throttle), minimising the altitude change |h_f|.
-    The result's states end at the climb's start, whose (x, h) are those of ``climb_result``."""
+    q, θ, configuration, throttle), minimising the altitude change |h_f|.
+
+    The mesh is graded toward the pull-up at the end (``dive_grading``): a long level or
+    diving acceleration needs few intervals, the pull-up's pitch dynamics many; on a uniform
+    mesh IPOPT declares the junction infeasible. The mixing states are matched to within
+    ``mixing_tolerance``: the climb starts settled,
+    p_i = p0(α_i), and with i_w = 0 the centre body and the wings sit at the same angle but
+    relax with different time constants (chords), so they reach p0(α) together only
+    asymptotically; the exact equality is infeasible. The result's states end at the climb's
+    start, whose (x, h) are those of ``climb_result``."""
     import casadi as ca
 
     from perchpipe.perching import symbolic_rhs
 
     start = time.perf_counter()
     rhs = symbolic_rhs(model, problem.stall_model, interpolants)
-    opti = ca.Opti()
-    dv = _Segment(opti, ca, rhs, problem, n_intervals, 0.0, 0.2, control_smoothing)
     target = climb_result.states[0]
     x0 = np.concatenate([cruise.state, [getattr(cruise.controls, n) for n in problem.actuators]])
-    opti.subject_to(dv.Z[:, 0] == x0)
-    keep = [i for i in range(dv.nx) if i not in (4, 5)]  # x and h are free at the junction
-    opti.subject_to(dv.Z[keep, -1] == target[keep])
-    opti.subject_to(dv.W[0, -1] == climb_result.controls[0, 0])  # throttle continuous
-    drop = opti.variable()
-    opti.subject_to(drop >= dv.Z[5, -1])
-    opti.subject_to(drop >= -dv.Z[5, -1])
-    opti.minimize(drop + dv.penalty)
-    opti.solver("ipopt", _opti_options(ipopt_options))
-    dv.set_initial(opti, *_dive_guess(problem, cruise, target))
-    (r,) = _solve(opti, [dv], ["dive"], problem, [drop])
+    keep = [i for i in range(len(target)) if i not in (4, 5, 6, 7, 8)]  # x and h are free at the junction
+
+    def solve(soft: bool, guess):
+        opti = ca.Opti()
+        dv = _Segment(opti, ca, rhs, problem, n_intervals, dive_grading, 0.2, control_smoothing)
+        opti.subject_to(dv.Z[:, 0] == x0)
+        drop = opti.variable()
+        opti.subject_to(drop >= dv.Z[5, -1])
+        opti.subject_to(drop >= -dv.Z[5, -1])
+        if soft:  # the junction as a penalty: always feasible, a guess of the right shape
+            miss = ca.sumsqr(dv.Z[keep, -1] - target[keep]) + ca.sumsqr(dv.Z[6:9, -1] - target[6:9])
+            opti.minimize(drop + dv.penalty + soft_weight * miss)
+        else:
+            opti.subject_to(dv.Z[keep, -1] == target[keep])
+            opti.subject_to(opti.bounded(-mixing_tolerance, dv.Z[6:9, -1] - target[6:9], mixing_tolerance))
+            opti.subject_to(dv.W[0, -1] == climb_result.controls[0, 0])  # throttle continuous
+            opti.minimize(drop + dv.penalty)
+        opti.solver("ipopt", _opti_options(ipopt_options))
+        dv.set_initial(opti, *guess)
+        return _solve(opti, [dv], ["dive"], problem, [drop])[0]
+
+    # Two stages: from a straight-line guess IPOPT often declares the exact junction
+    # infeasible; the soft-junction optimum is a guess from which it converges.
+    first = solve(True, _dive_guess(problem, cruise, target))
+    r = solve(False, (first.t / first.t_final, first.states, first.controls, first.t_final))
     states = r.states.copy()
     states[:, 4:6] += target[4:6] - states[-1, 4:6]
-    return _with(r, states=states, wall_time_s=time.perf_counter() - start)
+    return _with(r, states=states, wall_time_s=time.perf_counter() - start,
+                 iterations=r.iterations + first.iterations,
+                 extra={**r.extra, "soft_stage": {"status": first.status, "iterations": first.iterations,
+                                               "junction_miss": (first.states[-1] - target).tolist()}})
 
 
 def perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState, *,
-          n_dive: int = 30, n_climb: int = 40, **kwargs: Any) -> PerchResult:
+          n_dive: int = 30, n_climb: int = 40, dive_max_iter: int = 300, **kwargs: Any) -> PerchResult:
     """The two phases in the dissertation's order: the climb for minimum undershoot, then the
     dive from cruise onto its start (skipped, with status ``"not_attempted"``, if the climb failed)."""
     c = climb(model, problem, interpolants, cruise, n_intervals=n_climb, **kwargs)
@@ -478,8 +515,10 @@ def perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
         d = _with(c, phase="dive", success=False, status="not_attempted", cost=float("nan"), iterations=0,
                   wall_time_s=0.0, t=c.t[:1] * 0, states=c.states[:1], controls=c.controls[:1])
         return PerchResult(d, c, cruise)
+    # the dive is the secondary objective: its iterations are capped (a failed dive is recorded)
     d = dive(model, problem, interpolants, cruise, c, n_intervals=n_dive,
-             control_smoothing=kwargs.get("control_smoothing", 1e-3), ipopt_options=kwargs.get("ipopt_options"))
+             control_smoothing=kwargs.get("control_smoothing", 1e-3),
+             ipopt_options={"ipopt.max_iter": dive_max_iter, **(kwargs.get("ipopt_options") or {})})
     return PerchResult(d, c, cruise)
 
 

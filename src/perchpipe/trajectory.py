@@ -236,8 +236,20 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
         cruise = optimize_aircraft.cruise_trim(model, problem, cruise_alpha)
         n = cfg["n_intervals"]
         logger.info("%s: cruise V=%.4f T/W=%.4f trimmed=%s", c.name, cruise.V, cruise.thrust_to_weight, cruise.converged)
+        guess = None
+        if c.kind == "morphing":
+            # the morphing NLP from a cold guess stalls in IPOPT's restoration; the conventional
+            # optimum of the same aircraft (coarse mesh) is a guess of the right topology
+            conv = replace(problem, configuration="conventional",
+                           fixed=replace(problem.fixed, elevator_rad=float(np.radians(ac.nominal["elevator_deg"]))))
+            conv_cruise = optimize_aircraft.cruise_trim(model, conv, cruise_alpha)
+            first = optimize_aircraft.climb(model, conv, optimize_aircraft.interpolants_for(db, conv), conv_cruise,
+                                            n_intervals=max(10, int(n["climb"]) // 2),
+                                            control_smoothing=float(cfg["control_smoothing"]))
+            logger.info("%s: conventional warm start %s (%.1f s)", c.name, first.status, first.wall_time_s)
+            guess = optimize_aircraft.guess_from(first, problem, cruise)
         res = optimize_aircraft.perch(model, problem, ip, cruise, n_dive=int(n["dive"]), n_climb=int(n["climb"]),
-                                      control_smoothing=float(cfg["control_smoothing"]))
+                                      control_smoothing=float(cfg["control_smoothing"]), guess=guess)
         resim = optimize_aircraft.resimulate(model, problem, res.climb, ip)
         authority = {ph: elevator_authority(model, problem, ip, r) for ph, r in (("dive", res.dive), ("climb", res.climb))
                      if r.status != "not_attempted"}
@@ -250,12 +262,14 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
             dive_altitude=res.dive_altitude, dive_time=res.dive.t_final, dive_wall_time_s=res.dive.wall_time_s,
             cruise_speed=cruise.V, cruise_thrust_to_weight=cruise.thrust_to_weight, cruise_trimmed=cruise.converged,
             static_margin=float(cfg["aircraft"]["cg_static_margin"][c.cg]), body_cg_x_m=model.body_cg_x_m)
+    # JSON has no NaN: a number that does not exist (e.g. the altitude of a dive not attempted) is null
+    record = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in record.items()}
     record["length_scale_m"] = sc.length_m
-    record["undershoot_m"] = record["undershoot"] * sc.length_m
+    record["undershoot_m"] = None if record["undershoot"] is None else record["undershoot"] * sc.length_m
     if not record["success"]:
         logger.warning("%s: climb not solved: %s", c.name, record["status"])
-    logger.info("%s: undershoot %.4f l (%.2f m), status %s, dive %s, %.1f s", c.name, record["undershoot"],
-                record["undershoot_m"], record["status"], record["dive_status"], record["wall_time_s"])
+    logger.info("%s: undershoot %s l, status %s, dive %s, %.1f s", c.name, record["undershoot"], record["status"],
+                record["dive_status"], record["wall_time_s"])
     write_parquet(frame, output, artifact="trajectories/case", config_slice={"trajectories": cfg, "case": case},
                   extra={"record": record, "units": UNITS})
     return record

@@ -558,7 +558,7 @@ properties:
         properties:
           point_mass: {type: integer, minimum: 5, maximum: 1000, default: 60}
           climb: {type: integer, minimum: 5, maximum: 1000, default: 40}
-          dive: {type: integer, minimum: 5, maximum: 1000, default: 25}
+          dive: {type: integer, minimum: 5, maximum: 1000, default: 40}
       control_smoothing: {description: "epsilon of the control-smoothing penalty [-].", type: number, minimum: 0, maximum: 1, default: 1.0e-3}
       stall:
         description: Post-stall and dynamic-stall model (spec §3.2).
