@@ -277,9 +277,67 @@ def bench_trim() -> None:
           f"maneuvers: {2 * cfg['trim']['maneuver_steps']} points in {t_man:5.3f} s")
 
 
+# --- trajectory optimisation (spec §3.4) ----------------------------------------------------
+
+def bench_trajectories() -> None:
+    """Per-class wall times of the default study (from results/trajectories/summary.parquet),
+    point-mass collocation against the dissertation's shooting in this process, and the cost
+    of one EOM Hessian per lookup variant (targets: point mass <= 5 s, morphing <= 60 s)."""
+    import casadi as ca
+    import pandas as pd
+    import yaml
+
+    from perchpipe import aircraft as ac
+    from perchpipe import optimize, optimize_aircraft, perching
+    from perchpipe.aerotable import AeroDatabase, casadi_interpolants
+    from perchpipe.dynamics import AircraftModel
+
+    print("\n== trajectory optimisation ==")
+    summary = ROOT / "results" / "trajectories" / "summary.parquet"
+    if summary.exists():
+        s = pd.read_parquet(summary)
+        for kind, g in s.groupby("kind"):
+            total = g["wall_time_s"] + g["dive_wall_time_s"].fillna(0.0)
+            print(f"{kind:13s} {len(g):2d} cases: climb median {g['wall_time_s'].median():6.1f} s, climb+dive median "
+                  f"{total.median():6.1f} s, max {total.max():6.1f} s; climbs solved {int(g['success'].sum())}/{len(g)}, "
+                  f"dives solved {int(g['dive_success'].sum())}/{len(g)}")
+    problem = optimize.ClimbProblem(V0=2.0, Vf=0.1, aero=optimize.point_mass_aero("classic"))
+    t_col = median_time(lambda: optimize.climb_collocation(problem), repeat=3)
+    col = optimize.climb_collocation(problem)
+    start = time.perf_counter()
+    sh = optimize.climb_shooting(problem, guess=col)
+    t_sh = time.perf_counter() - start
+    print(f"point-mass glider climb (classic plate): collocation {t_col:5.2f} s (J = {col.undershoot:.5f}), "
+          f"shooting {t_sh:5.1f} s (J = {sh.undershoot:.5f}, gap {100 * (sh.undershoot / col.undershoot - 1):+.2f} %, "
+          f"{t_sh / t_col:4.0f}x slower)")
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    paths = [str(ROOT / "results" / "aero" / f"{c}.parquet") for c in ("wingbody", "tail")]
+    if not all(Path(p).exists() for p in paths):
+        raise SystemExit("trajectory benchmark: run `snakemake -j2 results/aero/tail.parquet` first")
+    db = AeroDatabase.from_parquet(*paths)
+    model = AircraftModel.build(ac.aircraft_from_mapping(yaml.safe_load((ROOT / cfg["aircraft"]).read_text())), db)
+    conv = optimize_aircraft.AircraftProblem.from_aircraft(model, "conventional", 0.1)
+    x0 = np.array([1.0, 0.3, 0.2, 0.5, 0, 0, 0.9, 0.9, 0.9])
+    u0 = np.array([0.1, 0.0, np.radians(-15.0), 0.0, -0.1, 0, 0, 0])
+    variants = {
+        "linear 4-D, clamp + slope (baseline)": casadi_interpolants(db, "linear"),
+        "B-spline 3-D (flaperon fixed), padded": casadi_interpolants(db, "bspline", {"flaperon_deg": 0.0}),
+        "B-spline 1-D (conventional slice), padded": optimize_aircraft.interpolants_for(db, conv),
+    }
+    base = None
+    for label, ip in variants.items():
+        f = perching.symbolic_rhs(model, conv.stall_model, ip)
+        x, u, lam = ca.MX.sym("x", 9), ca.MX.sym("u", 8), ca.MX.sym("l", 9)
+        H = ca.Function("H", [x, u, lam], [ca.hessian(ca.dot(lam, f(x, u)), ca.vertcat(x, u))[0]])
+        t = median_time(lambda: H(x0, u0, np.ones(9)), repeat=5, number=50)
+        base = base or t
+        print(f"EOM Lagrangian Hessian, {label:42s} {1e3 * t:6.3f} ms/point ({base / t:4.1f}x vs baseline)")
+
+
 if __name__ == "__main__":
     bench_lifting_line()
     bench_aero()
     bench_trim()
     bench_simulation()
     bench_stability()
+    bench_trajectories()

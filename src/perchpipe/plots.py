@@ -793,7 +793,15 @@ def trajectory_xh_axes(ax: plt.Axes, cases: Sequence[TrajectoryCase], sweep: str
     for i, (row, frame) in enumerate(cases):
         part = _phases(frame, phases)
         style = _case_style(i, row, sweep)
-        ax.plot(part["x"], part["h"], **style)
+        dive_failed = "dive" in phases and "phase" in part and not bool(row.get("dive_success", True))
+        if dive_failed:  # an unconverged dive is IPOPT's last iterate, not a trajectory: dotted
+            dv = part[part["phase"] == "dive"]
+            ax.plot(dv["x"], dv["h"], color=style["color"], ls=":", lw=1.0, alpha=0.7,
+                    label=f"{style['label']}: dive not solved ({row.get('dive_status')})")
+            rest = part[part["phase"] != "dive"]
+            ax.plot(rest["x"], rest["h"], **style)
+        else:
+            ax.plot(part["x"], part["h"], **style)
         if len(phases) > 1 and "phase" in part:
             dive = part[part["phase"] == "dive"]
             if len(dive) and (part["phase"] == "climb").any():
