@@ -134,6 +134,39 @@ class TrajectoryResult:
     extra: Mapping[str, Any] = field(default_factory=dict)
 
 
+SOLVED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+
+@dataclass(frozen=True)
+class SolverRecord:
+    """What IPOPT did: status, iterations, wall time, largest constraint violation."""
+
+    status: str
+    iterations: int
+    wall_time_s: float
+    violation: float
+
+    @property
+    def ok(self) -> bool:
+        return self.status in SOLVED
+
+
+def solve_opti(opti: Any) -> tuple[Any, SolverRecord]:
+    """Solve a CasADi ``Opti`` without raising: a failed solve returns IPOPT's last iterate
+    (``opti.debug``) and its status, with the violation max(lbg − g, g − ubg, 0)."""
+    start = time.perf_counter()
+    try:
+        sol = opti.solve()
+    except RuntimeError:
+        sol = opti.debug
+    wall = time.perf_counter() - start
+    stats = opti.stats()
+    g = np.array(sol.value(opti.g)).ravel()
+    lbg, ubg = np.array(sol.value(opti.lbg)).ravel(), np.array(sol.value(opti.ubg)).ravel()
+    violation = float(np.max(np.maximum(lbg - g, 0.0) + np.maximum(g - ubg, 0.0), initial=0.0))
+    return sol, SolverRecord(str(stats.get("return_status", "unknown")), int(stats.get("iter_count", -1)), wall, violation)
+
+
 def graded_mesh(n_intervals: int, grading: float) -> FloatArray:
     """Normalised mesh τ_k ∈ [0, 1], refined toward τ = 1: τ = (1−g) s + g (1 − (1−s)²).
 
@@ -227,24 +260,15 @@ class _Collocation:
 
     def solve(self, Vf: float) -> dict[str, Any]:
         self.opti.set_value(self.Vf, Vf)
-        start = time.perf_counter()
-        try:
-            sol = self.opti.solve()
-        except RuntimeError:
-            sol = self.opti.debug
-        wall = time.perf_counter() - start
-        stats = self.opti.stats()
-        g = np.array(sol.value(self.opti.g)).ravel()
-        lbg, ubg = np.array(sol.value(self.opti.lbg)).ravel(), np.array(sol.value(self.opti.ubg)).ravel()
-        violation = float(np.max(np.maximum(lbg - g, 0.0) + np.maximum(g - ubg, 0.0), initial=0.0))
+        sol, rec = solve_opti(self.opti)
         val = lambda v: np.atleast_2d(np.array(sol.value(v), dtype=float))  # noqa: E731
-        out = {"status": str(stats.get("return_status", "unknown")), "iterations": int(stats.get("iter_count", -1)),
-               "wall": wall, "violation": violation, "X": val(self.X), "Xm": val(self.Xm), "A": val(self.A),
+        out = {"status": rec.status, "iterations": rec.iterations,
+               "wall": rec.wall_time_s, "violation": rec.violation, "X": val(self.X), "Xm": val(self.Xm), "A": val(self.A),
                "tf": float(sol.value(self.tf)), "Vf": Vf, "penalty": float(sol.value(self.penalty))}
         out["T"] = val(self.T) if self.with_thrust else np.zeros((1, self.N + 1))
         out["Am"] = 0.5 * (out["A"][:, :-1] + out["A"][:, 1:])
         out["Tm"] = 0.5 * (out["T"][:, :-1] + out["T"][:, 1:])
-        out["ok"] = out["status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+        out["ok"] = rec.ok
         return out
 
     def interleaved(self, s: dict[str, Any]) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -571,15 +595,7 @@ def dive_collocation(problem: ClimbProblem, cruise_alpha_rad: float, *, n_interv
     if problem.thrust_max > 0:
         opti.set_initial(T, np.full((1, N + 1), min(Tc, problem.thrust_max)))
     opti.set_initial(tf, tf_g)
-    try:
-        sol = opti.solve()
-    except RuntimeError:
-        sol = opti.debug
-    stats = opti.stats()
-    status = str(stats.get("return_status", "unknown"))
-    g = np.array(sol.value(opti.g)).ravel()
-    lbg, ubg = np.array(sol.value(opti.lbg)).ravel(), np.array(sol.value(opti.ubg)).ravel()
-    violation = float(np.max(np.maximum(lbg - g, 0.0) + np.maximum(g - ubg, 0.0), initial=0.0))
+    sol, rec = solve_opti(opti)
     Xv, Xmv = np.array(sol.value(X)), np.array(sol.value(Xm))
     Av = np.atleast_2d(np.array(sol.value(A), dtype=float))
     Tv = np.atleast_2d(np.array(sol.value(T), dtype=float)) if problem.thrust_max > 0 else np.zeros((1, N + 1))
@@ -590,8 +606,8 @@ def dive_collocation(problem: ClimbProblem, cruise_alpha_rad: float, *, n_interv
     controls[0::2, 1], controls[1::2, 1] = Tv.ravel(), 0.5 * (Tv[0, :-1] + Tv[0, 1:])
     tfv = float(sol.value(tf))
     return TrajectoryResult(
-        method="collocation", success=status in ("Solve_Succeeded", "Solved_To_Acceptable_Level"), status=status,
+        method="collocation", success=rec.ok, status=rec.status,
         undershoot=float(abs(Xv[3, -1])), t_final=tfv, t=np.linspace(0.0, tfv, 2 * N + 1), states=states,
-        controls=controls, iterations=int(stats.get("iter_count", -1)), wall_time_s=time.perf_counter() - start,
-        constraint_violation=violation,
+        controls=controls, iterations=rec.iterations, wall_time_s=time.perf_counter() - start,
+        constraint_violation=rec.violation,
         extra={"phase": "dive", "cruise_speed": Vc, "cruise_thrust": Tc, "n_intervals": N})

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -42,7 +42,7 @@ from scipy.optimize import root
 
 from perchpipe import stall
 from perchpipe.dynamics import AircraftModel
-from perchpipe.optimize import graded_mesh
+from perchpipe.optimize import SolverRecord, graded_mesh, solve_opti
 from perchpipe.perching import CONTROLS, STATE, PerchControls, Scales, perching_rhs, steady_mixing_states
 
 FloatArray = NDArray[np.float64]
@@ -140,7 +140,7 @@ def cruise_trim(model: AircraftModel, problem: AircraftProblem, alpha_rad: float
     base = problem.fixed
 
     def controls(z) -> PerchControls:
-        return _replace(base, thrust_to_weight=float(z[1]), **{trim_name: float(z[2])})
+        return replace(base, thrust_to_weight=float(z[1]), **{trim_name: float(z[2])})
 
     def state(z) -> FloatArray:
         c = controls(z)
@@ -154,12 +154,6 @@ def cruise_trim(model: AircraftModel, problem: AircraftProblem, alpha_rad: float
     r = float(np.max(np.abs(residual(sol.x))))
     return CruiseState(alpha_rad, float(sol.x[0]), float(sol.x[1]), controls(sol.x), state(sol.x), r,
                        bool(sol.success and r < 1e-8))
-
-
-def _replace(c: PerchControls, **changes: float) -> PerchControls:
-    from dataclasses import replace
-
-    return replace(c, **changes)
 
 
 @dataclass(frozen=True)
@@ -192,10 +186,10 @@ class AircraftTrajectory:
             values[name] = float(self.states[k, 9 + j])
             if name in _RATE_OF:
                 values[_RATE_OF[name]] = float(self.controls[k, 1 + j])
-        return _replace(fixed, **values)
+        return replace(fixed, **values)
 
 
-def _full_controls(ca, problem: AircraftProblem, Z, W):
+def full_controls(ca: Any, problem: AircraftProblem, Z: Any, W: Any) -> Any:
     """The 8 rows of :data:`perchpipe.perching.CONTROLS` from states Z and controls W (columns)."""
     n = Z.shape[1]
     acts = problem.actuators
@@ -227,7 +221,7 @@ class _Segment:
         tf = opti.variable()
 
         def dynamics(Zc, Wc):
-            xdot = rhs.map(Zc.shape[1])(Zc[:9, :], _full_controls(ca, problem, Zc, Wc))
+            xdot = rhs.map(Zc.shape[1])(Zc[:9, :], full_controls(ca, problem, Zc, Wc))
             return ca.vertcat(xdot, Wc[1:, :])
 
         F, Fm = dynamics(Z, W), dynamics(Zm, Wm)
@@ -258,8 +252,7 @@ class _Segment:
         opti.set_initial(self.W, np.array([np.interp(self.tau, tau_g, controls_g[:, i]) for i in range(self.nu)]))
         opti.set_initial(self.tf, tf_g)
 
-    def trajectory(self, sol, phase: str, problem: AircraftProblem, status: str, iterations: int, wall: float,
-                   violation: float, cost: float) -> AircraftTrajectory:
+    def trajectory(self, sol, phase: str, problem: AircraftProblem, rec: SolverRecord, cost: float) -> AircraftTrajectory:
         N = self.N
         Z, Zm = np.array(sol.value(self.Z)), np.array(sol.value(self.Zm))
         W = np.atleast_2d(np.array(sol.value(self.W)))
@@ -272,9 +265,9 @@ class _Segment:
         tf = float(sol.value(self.tf))
         return AircraftTrajectory(
             phase=phase, configuration=problem.configuration,
-            success=status in ("Solve_Succeeded", "Solved_To_Acceptable_Level"), status=status, cost=cost,
+            success=rec.ok, status=rec.status, cost=cost,
             t_final=tf, t=tau2 * tf, states=states, controls=controls, actuators=problem.actuators,
-            iterations=iterations, wall_time_s=wall, constraint_violation=violation,
+            iterations=rec.iterations, wall_time_s=rec.wall_time_s, constraint_violation=rec.violation,
             extra={"n_intervals": N, "smoothing_penalty": float(sol.value(self.penalty)),
                    "transcription": "hermite-simpson, piecewise-linear controls"})
 
@@ -354,20 +347,8 @@ def _within(opti, expr, bounds: tuple[float, float]):
 
 
 def _solve(opti, segments, phases, problem, costs) -> list[AircraftTrajectory]:
-    start = time.perf_counter()
-    try:
-        sol = opti.solve()
-    except RuntimeError:
-        sol = opti.debug
-    wall = time.perf_counter() - start
-    stats = opti.stats()
-    g = np.array(sol.value(opti.g)).ravel()
-    lbg, ubg = np.array(sol.value(opti.lbg)).ravel(), np.array(sol.value(opti.ubg)).ravel()
-    violation = float(np.max(np.maximum(lbg - g, 0.0) + np.maximum(g - ubg, 0.0), initial=0.0))
-    status = str(stats.get("return_status", "unknown"))
-    iters = int(stats.get("iter_count", -1))
-    return [seg.trajectory(sol, ph, problem, status, iters, wall, violation, float(sol.value(c)))
-            for seg, ph, c in zip(segments, phases, costs)]
+    sol, rec = solve_opti(opti)
+    return [seg.trajectory(sol, ph, problem, rec, float(sol.value(c))) for seg, ph, c in zip(segments, phases, costs)]
 
 
 def _opti_options(ipopt_options: Mapping[str, Any] | None) -> dict[str, Any]:
@@ -434,7 +415,7 @@ def climb(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
     opti.subject_to(_within(opti, Z[3, -1], problem.final_pitch_rad))
     opti.subject_to(Z[5, 1:] >= 0.0)  # the start is the lowest point
     opti.subject_to(cl.Zm[5, :] >= 0.0)
-    u0 = _full_controls(ca, problem, Z[:, :1], W[:, :1])
+    u0 = full_controls(ca, problem, Z[:, :1], W[:, :1])
     xdot0, coeffs0 = rhs_c(Z[:9, 0], u0)
     opti.subject_to(Z[2, 0] == xdot0[1])  # α̇ = q − γ̇ = 0
     alpha0 = Z[3, 0] - Z[1, 0]
@@ -447,7 +428,7 @@ def climb(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
     (r,) = _solve(opti, [cl], ["climb"], problem, [Z[5, -1]])
     states = r.states.copy()
     states[:, 4:6] -= states[-1, 4:6]
-    return _with(r, states=states, wall_time_s=time.perf_counter() - start, extra={**r.extra, "build_time_s": build})
+    return replace(r, states=states, wall_time_s=time.perf_counter() - start, extra={**r.extra, "build_time_s": build})
 
 
 def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState,
@@ -500,7 +481,7 @@ def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[s
     r = solve(False, (first.t / first.t_final, first.states, first.controls, first.t_final))
     states = r.states.copy()
     states[:, 4:6] += target[4:6] - states[-1, 4:6]
-    return _with(r, states=states, wall_time_s=time.perf_counter() - start,
+    return replace(r, states=states, wall_time_s=time.perf_counter() - start,
                  iterations=r.iterations + first.iterations,
                  extra={**r.extra, "soft_stage": {"status": first.status, "iterations": first.iterations,
                                                "junction_miss": (first.states[-1] - target).tolist()}})
@@ -512,7 +493,7 @@ def perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
     dive from cruise onto its start (skipped, with status ``"not_attempted"``, if the climb failed)."""
     c = climb(model, problem, interpolants, cruise, n_intervals=n_climb, **kwargs)
     if not c.success:
-        d = _with(c, phase="dive", success=False, status="not_attempted", cost=float("nan"), iterations=0,
+        d = replace(c, phase="dive", success=False, status="not_attempted", cost=float("nan"), iterations=0,
                   wall_time_s=0.0, t=c.t[:1] * 0, states=c.states[:1], controls=c.controls[:1])
         return PerchResult(d, c, cruise)
     # the dive is the secondary objective: its iterations are capped (a failed dive is recorded)
@@ -520,12 +501,6 @@ def perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
              control_smoothing=kwargs.get("control_smoothing", 1e-3),
              ipopt_options={"ipopt.max_iter": dive_max_iter, **(kwargs.get("ipopt_options") or {})})
     return PerchResult(d, c, cruise)
-
-
-def _with(r: AircraftTrajectory, **changes: Any) -> AircraftTrajectory:
-    from dataclasses import replace
-
-    return replace(r, **changes)
 
 
 @dataclass(frozen=True)
@@ -554,7 +529,7 @@ def resimulate(model: AircraftModel, problem: AircraftProblem, result: AircraftT
 
     def rhs(t, y):
         w = np.array([np.interp(t, mesh, W[:, i]) for i in range(W.shape[1])])
-        u = _full_controls(ca, problem, ca.DM(y).reshape((-1, 1)), ca.DM(w).reshape((-1, 1)))
+        u = full_controls(ca, problem, ca.DM(y).reshape((-1, 1)), ca.DM(w).reshape((-1, 1)))
         xdot = np.array(f(y[:9], u)).ravel()
         return np.concatenate([xdot, w[1:]])
 

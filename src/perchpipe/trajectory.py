@@ -177,7 +177,7 @@ def elevator_authority(model: AircraftModel, problem: optimize_aircraft.Aircraft
     f = symbolic_rhs(model, problem.stall_model, interpolants, with_coefficients=True)
     lo, hi = np.radians(model.aircraft.limits["elevator_deg"])
     n = r.states.shape[0]
-    u = np.array(optimize_aircraft._full_controls(ca, problem, ca.DM(r.states.T), ca.DM(r.controls.T)))
+    u = np.array(optimize_aircraft.full_controls(ca, problem, ca.DM(r.states.T), ca.DM(r.controls.T)))
     fm = f.map(n)
 
     def cm(elev):
