@@ -58,4 +58,5 @@ rule all:
         SIMULATION_FIGURE_OUTPUTS,
         TRAJECTORY_OUTPUTS,
         "results/trajectories/summary.parquet",
+        "results/trajectories/orderings.parquet",
         TRAJECTORY_FIGURE_OUTPUTS,

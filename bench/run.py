@@ -297,10 +297,12 @@ def bench_trajectories() -> None:
     if summary.exists():
         s = pd.read_parquet(summary)
         for kind, g in s.groupby("kind"):
-            total = g["wall_time_s"] + g["dive_wall_time_s"].fillna(0.0)
-            print(f"{kind:13s} {len(g):2d} cases: climb median {g['wall_time_s'].median():6.1f} s, climb+dive median "
-                  f"{total.median():6.1f} s, max {total.max():6.1f} s; climbs solved {int(g['success'].sum())}/{len(g)}, "
-                  f"dives solved {int(g['dive_success'].sum())}/{len(g)}")
+            job = g["case_wall_time_s"] if "case_wall_time_s" in g else g["wall_time_s"] + g["dive_wall_time_s"].fillna(0.0)
+            print(f"{kind:13s} {len(g):2d} cases: whole job median {job.median():6.1f} s, max {job.max():6.1f} s; "
+                  f"climbs solved {int(g['success'].sum())}/{len(g)}, dives solved {int(g['dive_success'].sum())}/{len(g)}")
+        if "case_wall_time_s" in s:
+            print(f"all cases: {s['case_wall_time_s'].sum() / 60:5.1f} min of CPU, i.e. >= "
+                  f"{s['case_wall_time_s'].sum() / 120:5.1f} min with -j2")
     problem = optimize.ClimbProblem(V0=2.0, Vf=0.1, aero=optimize.point_mass_aero("classic"))
     t_col = median_time(lambda: optimize.climb_collocation(problem), repeat=3)
     col = optimize.climb_collocation(problem)
@@ -332,6 +334,17 @@ def bench_trajectories() -> None:
         t = median_time(lambda: H(x0, u0, np.ones(9)), repeat=5, number=50)
         base = base or t
         print(f"EOM Lagrangian Hessian, {label:42s} {1e3 * t:6.3f} ms/point ({base / t:4.1f}x vs baseline)")
+        He = H.expand()  # what the NLPs use (optimize_aircraft: "expand": True)
+        te = median_time(lambda: He(x0, u0, np.ones(9)), repeat=5, number=50)
+        print(f"EOM Lagrangian Hessian, {label + ', SX-expanded':42s} {1e3 * te:6.3f} ms/point ({base / te:4.1f}x vs baseline)")
+    # one conventional climb (20 intervals) with the NLP graph as MX and SX-expanded, same guess
+    cruise = optimize_aircraft.cruise_trim(model, conv, np.radians(5.0))
+    ip = optimize_aircraft.interpolants_for(db, conv)
+    for expand in (False, True):
+        r = optimize_aircraft.climb(model, conv, ip, cruise, n_intervals=20, ipopt_options={"expand": expand})
+        per_it = (r.wall_time_s - r.extra["build_time_s"]) / max(r.iterations, 1)
+        print(f"conventional climb, 20 intervals, expand={expand!s:5s}: {r.wall_time_s:6.1f} s, {r.iterations} iterations, "
+              f"{1e3 * per_it:6.1f} ms/iteration, J = {r.cost:.4f} ({r.status})")
 
 
 if __name__ == "__main__":

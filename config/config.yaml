@@ -124,7 +124,8 @@ simulation:
 trajectories:
   baseline: {thrust_to_weight: 0.1, alpha_max_deg: 60.0, final_speed: 0.1}
   point_mass:
-    start_speed: 2.0                       # V0 of the point-mass climb (J(V0) is flat, spec §3.4) [sqrt(g l)]
+    start_speeds: [1.4, 2.2, 3.0]   # V0 scan of the point-mass climb; the best is kept (J(V0) is flat and multimodal, spec §3.4) [sqrt(g l)]
+    n_starts: 2                     # cold guesses per start speed, besides the nested warm starts [-]
     alpha_max_deg: [20.0, 30.0, 45.0, 60.0]
     thrust_to_weight: [0.0, 0.05, 0.1, 0.25, 0.5]
     final_speed: [0.1, 0.3]
@@ -133,9 +134,14 @@ trajectories:
     cg: [stable, neutral, unstable]
     cg_static_margin: {stable: 0.1, neutral: 0.0, unstable: -0.05}   # c.g. ahead of the neutral point [mac]
     thrust_to_weight: [0.05, 0.1, 0.25]
+    alpha_max_deg: [30.0, 45.0, 60.0]        # Fig. 3.3: full perches of the conventional aircraft [deg]
+    alpha_max_configurations: [conventional]
   V0_bounds: [0.3, 3.0]      # speed at the bottom of the dive (closes the flat valley in V0) [sqrt(g l)]
   n_intervals: {point_mass: 60, climb: 40, dive: 40}   # Hermite-Simpson intervals per phase (the dive mesh is graded toward its pull-up) [-]
   control_smoothing: 1.0e-3  # epsilon of the control-smoothing penalty (see README) [-]
+  method: joint              # aircraft: dive + climb as one NLP (sequential: the dissertation's climb, then dive)
+  dive_weight: 1.0e-2        # joint: cost = undershoot + dive_weight * dive altitude [-]
+  joint_max_iter: 1000       # joint: IPOPT iteration cap per joint NLP [-]
   stall:
     flat_plate: dissertation # dissertation (1.1 sin 2a, 0.9(1 - cos 2a)) or classic (sin 2a, 2 sin^2 a)
     p0_form: smooth          # smooth logistic p0 for the optimiser (atan: eq. 14 as read)

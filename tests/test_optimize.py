@@ -104,15 +104,119 @@ def test_undershoot_vs_start_speed_table():
         assert 0.0 < row["undershoot"] < 0.5 * row["V0"] ** 2
 
 
-@pytest.mark.skipif(not os.environ.get("PERCHPIPE_SLOW"), reason="shooting cross-check is slow (≈50–75 s per model); set PERCHPIPE_SLOW=1")
-@pytest.mark.parametrize("flat_plate", ["dissertation", "classic"])
+SHOOTING_CLASSIC_GAP = (
+    "open (issue 5): on the classic plate SLSQP stops at its iteration limit 0.33 % above the "
+    "collocation optimum (1.1054 vs 1.1017 l, 300 iterations, 450 s); with eps = 0 it instead "
+    "finds 5 % below a poorer collocation optimum: the climb is multimodal and flat")
+
+
+@pytest.mark.parametrize("flat_plate", [
+    "dissertation",
+    pytest.param("classic", marks=[
+        pytest.mark.xfail(reason=SHOOTING_CLASSIC_GAP, strict=False),
+        pytest.mark.skipif(not os.environ.get("PERCHPIPE_SLOW"), reason="slow (≈3 min); set PERCHPIPE_SLOW=1")]),
+])
 def test_shooting_agrees_with_collocation(flat_plate):
-    # Shooting is warm-started from the collocation optimum (31 PCHIP nodes sampled from it).
+    """The dissertation's method (direct shooting, PCHIP + SLSQP + RK45) warm-started from the
+    collocation optimum (31 nodes sampled from it) must stay on it: 0.1 % of the undershoot
+    (measured on the dissertation plate: 1.038230 vs 1.038192 l, 0.004 %)."""
     problem = opt.ClimbProblem(V0=V0, Vf=0.1, aero=opt.point_mass_aero(flat_plate))
     coll = opt.climb_collocation(problem)
     shoot = opt.climb_shooting(problem, guess=coll, n_nodes=31, rtol=1e-8, fd_step=1e-5, maxiter=100)
     assert shoot.constraint_violation < 1e-5
     assert opt.resimulate(problem, shoot).defect_max < 1e-4
-    # Measured: classic +0.08 %; dissertation −2.4 % (shooting finds a lower optimum that the
-    # 60-interval collocation does not resolve). The 0.1 % target is met for "classic" only.
-    assert shoot.undershoot == pytest.approx(coll.undershoot, rel=3e-2)
+    assert shoot.undershoot == pytest.approx(coll.undershoot, rel=1e-3)
+
+
+# --- robust V0 scan and nested warm starts (spec §3.4) -------------------------------------
+# Small meshes keep these fast; the default study uses 60 intervals and six start speeds.
+SCAN = dict(n_intervals=20, n_starts=3)
+SCAN_V0 = [1.6, 2.4]
+
+
+@pytest.fixture(scope="module")
+def nested_alpha():
+    base = opt.ClimbProblem(V0=V0, Vf=0.1, thrust_max=0.1, aero=opt.point_mass_aero())
+    return opt.climb_nested([replace(base, alpha_max_rad=np.radians(a)) for a in (30.0, 60.0)], SCAN_V0, **SCAN)
+
+
+def test_climb_best_table(nested_alpha):
+    scan = nested_alpha[0]
+    assert [row["V0"] for row in scan.rows] == SCAN_V0
+    for row in scan.rows:
+        assert tuple(row) == opt.SCAN_COLUMNS
+        assert row["success"], row["status"]
+        assert row["winner"].split(":")[0] in {"cold", "warm", "neighbour"}
+        assert row["n_candidates"] >= 3 and row["iterations"] > 0 and row["wall_time_s"] > 0
+        assert 0.0 < row["undershoot"] < row["objective"]
+    best = min(scan.rows, key=lambda r: r["undershoot"])
+    assert scan.best.undershoot == best["undershoot"]
+    assert scan.best.states[0, 0] == pytest.approx(best["V0"])
+    assert set(scan.optima) == set(SCAN_V0)
+    assert scan.best.extra["winner"] == best["winner"]
+
+
+def test_nested_scans_are_monotone_in_alpha_max(nested_alpha):
+    low, high = nested_alpha
+    # α_max 60° contains α_max 30°: at every V0 and overall the undershoot cannot increase
+    for r_lo, r_hi in zip(low.rows, high.rows):
+        assert r_hi["undershoot"] <= r_lo["undershoot"] + 1e-12
+    assert high.best.undershoot <= low.best.undershoot + 1e-12
+    assert high.best.success
+
+
+def test_nested_scans_are_monotone_in_thrust():
+    base = opt.ClimbProblem(V0=V0, Vf=0.1, aero=opt.point_mass_aero())
+    scans = opt.climb_nested([replace(base, thrust_max=tw) for tw in (0.0, 0.1, 0.25)], SCAN_V0, **SCAN)
+    J = [s.best.undershoot for s in scans]
+    assert all(s.best.success for s in scans)
+    assert J[0] >= J[1] >= J[2]
+    assert J[2] < J[0]  # thrust helps strictly here
+
+
+def test_warm_start_never_worse_than_nested_optimum(nested_alpha):
+    low = nested_alpha[0]
+    p60 = opt.ClimbProblem(V0=V0, Vf=0.1, thrust_max=0.1, aero=opt.point_mass_aero())
+    # one cold start only: the warm start (the α_max = 30° optimum) is what must carry the result
+    scan = opt.climb_best(p60, SCAN_V0, warm_starts=list(low.optima.values()), n_intervals=20, n_starts=1,
+                          neighbours=False)
+    for r_lo, r in zip(low.rows, scan.rows):
+        assert r["success"]
+        assert r["undershoot"] <= r_lo["undershoot"] + 1e-12
+
+
+def test_climb_best_is_deterministic(nested_alpha):
+    base = opt.ClimbProblem(V0=V0, Vf=0.1, thrust_max=0.1, alpha_max_rad=np.radians(30.0), aero=opt.point_mass_aero())
+    again = opt.climb_best(base, SCAN_V0, **SCAN)
+    assert [r["undershoot"] for r in again.rows] == [r["undershoot"] for r in nested_alpha[0].rows]
+
+
+def test_climb_best_rejects_bad_input(nested_alpha):
+    base = opt.ClimbProblem(V0=V0, Vf=0.1, aero=opt.point_mass_aero())
+    with pytest.raises(ValueError, match="matches no start speed"):
+        opt.climb_best(base, [2.0], warm_starts=[nested_alpha[0].best], n_intervals=10)
+    with pytest.raises(ValueError, match="must exceed the final speed"):
+        opt.climb_best(base, [0.05, 2.0], n_intervals=10)
+    with pytest.raises(ValueError, match="does not contain"):
+        opt.climb_nested([replace(base, alpha_max_rad=np.radians(60.0)), replace(base, alpha_max_rad=np.radians(30.0))],
+                         [2.0], n_intervals=10)
+
+
+def test_vary_start_speed_fig_3_8():
+    # spec §3.5, Fig. 3.8: the optimum's open-loop controls from V0 = f V*
+    problem = opt.ClimbProblem(V0=2.6, Vf=0.1, thrust_max=0.1, aero=opt.point_mass_aero())
+    r = opt.climb_best(problem, [2.6], n_intervals=60, neighbours=False).best  # the short optimum, t_f ≈ 1.5
+    assert r.success, r.status
+    runs = {run.factor: run for run in opt.vary_start_speed(problem, r, (0.9, 1.0, 1.1))}
+    star, fast, slow = runs[1.0], runs[1.1], runs[0.9]
+    for run in runs.values():
+        assert run.states[0] == pytest.approx([run.V0, 0.0, r.states[0, 2], r.states[0, 3]])
+        assert run.end == "V=0" or run.t[-1] > r.t_final  # V -> 0 or past t_f to the time cap
+    # V* retraces the optimum to the perch (0, 0) at V_f (collocation accuracy)
+    assert star.state_at_t_final[[2, 3]] == pytest.approx([0.0, 0.0], abs=2e-2)
+    assert star.state_at_t_final[0] == pytest.approx(problem.Vf, abs=2e-2)
+    # more speed: above the perch at t_f; less: below it, having stalled (least speed before t_f)
+    assert fast.state_at_t_final[3] > 0.05 and slow.state_at_t_final[3] < -0.05
+    assert slow.t[slow.i_min_speed] <= r.t_final + 1e-9
+    with pytest.raises(ValueError, match="positive"):
+        opt.vary_start_speed(problem, r, (0.0,))

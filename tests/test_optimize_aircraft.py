@@ -3,6 +3,8 @@ re-simulation, elevator authority, case validation. Runs on the synthetic databa
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -59,15 +61,31 @@ def test_conventional_climb_satisfies_its_constraints(conventional):
     assert np.all((c.controls[:, 0] >= -1e-8) & (c.controls[:, 0] <= 0.1 + 1e-8))
 
 
-@pytest.mark.xfail(reason="open (issue 5): on this coarse test mesh (15 dive intervals) IPOPT still declares the "
-                          "junction infeasible; the default 40 graded intervals solve it on the ARES-C database", strict=False)
-def test_dive_ends_exactly_on_the_climb_start(conventional):
-    _, _, cruise, result = conventional
+def test_joint_perch_starts_at_cruise_and_joins_the_phases(conventional):
+    problem, _, cruise, result = conventional
     d, c = result.dive, result.climb
-    assert d.success, d.status
+    assert result.method == "joint" and result.success, (d.status, c.status, result.joint_status)
+    assert c.constraint_violation < 1e-6
+    # the dive starts on the cruise trim (any x, h) and ends exactly on the climb's start
     np.testing.assert_allclose(d.states[0, :9], np.r_[cruise.state[:4], d.states[0, 4:6], cruise.state[6:]], atol=1e-8)
-    np.testing.assert_allclose(d.states[-1], c.states[0], atol=1e-7)  # including x, h after the shift
-    assert result.dive_altitude == pytest.approx(abs(d.states[-1, 5] - d.states[0, 5]), abs=1e-7)
+    np.testing.assert_allclose(d.states[-1], c.states[0], atol=1e-8)
+    assert c.states[0, 1] == pytest.approx(0.0, abs=1e-9)  # the junction is the lowest point, γ = 0
+    h = np.r_[d.states[:, 5], c.states[:, 5]]
+    assert h.min() >= c.states[0, 5] - 1e-8
+    assert result.undershoot == pytest.approx(-c.states[0, 5], abs=1e-10)
+    assert result.dive_altitude == pytest.approx(d.states[0, 5] - d.states[-1, 5], abs=1e-8)
+    assert result.climb_only is not None and result.climb_only.success
+
+
+def test_joint_perch_resimulates_from_cruise_to_the_perch(conventional, model):
+    """RK45 from the cruise state through the dive's controls, then the climb's, must arrive at
+    the perch: the joint optimum is a flyable manoeuvre, not just a pair of feasible phases."""
+    problem, ip, cruise, result = conventional
+    rd = oa.resimulate(model, problem, result.dive, ip)
+    assert rd.completed and rd.defect_max < 2e-2
+    climb_from_sim = replace(result.climb, states=np.vstack([rd.final_state, result.climb.states[1:]]))
+    rc = oa.resimulate(model, problem, climb_from_sim, ip)
+    assert rc.completed and rc.defect_max < 4e-2  # the two phases' transcription errors add
 
 
 def test_resimulation_reproduces_the_collocated_climb(conventional, model):
@@ -103,7 +121,7 @@ def test_elevator_authority_matches_the_numpy_loads(conventional, model):
 
 
 def test_contradictory_bounds_fail_naming_the_case():
-    cfg = {"V0_bounds": [2.0, 1.0], "point_mass": {"start_speed": 1.5}, "aircraft": {"cg_static_margin": {"neutral": 0.0}}}
+    cfg = {"V0_bounds": [2.0, 1.0], "point_mass": {"start_speeds": [1.5]}, "aircraft": {"cg_static_margin": {"neutral": 0.0}}}
     with pytest.raises(ValueError, match="trajectory case bad_case:.*V0_bounds"):
         trajectory.validate_case(trajectory.Case("bad_case", "point_mass", 0.1, 60.0, 0.1), cfg)
     cfg["V0_bounds"] = [0.5, 3.0]
@@ -112,3 +130,29 @@ def test_contradictory_bounds_fail_naming_the_case():
     with pytest.raises(ValueError, match="V0_bounds"):
         oa.AircraftProblem(configuration="morphing", thrust_max=0.1, fixed=perching.PerchControls(), ranges={}, rates={},
                            V0_bounds=(2.0, 1.0))
+
+
+def test_a_worse_solve_falls_back_to_the_nested_optimum_as_is(conventional, model, tmp_path):
+    """A case whose solves all end above its nested predecessor's optimum (a feasible point of
+    it) keeps that optimum, labelled as such: the T/W and α_max sweeps stay monotone."""
+    import logging
+
+    from perchpipe.io import write_parquet
+
+    problem, ip, cruise, result = conventional
+    sc = perching.Scales.of(model)
+    auth = {ph: trajectory.elevator_authority(model, problem, ip, r) for ph, r in (("dive", result.dive), ("climb", result.climb))}
+    path = tmp_path / "lower.parquet"
+    record = {"name": "lower", "kind": "conventional", "success": True, "dive_success": True,
+              "undershoot": result.undershoot, "dive_altitude": result.dive_altitude}
+    write_parquet(trajectory._frame_aircraft(result, sc, auth), str(path), artifact="trajectories/case",
+                  config_slice={}, extra={"record": record})
+    case = trajectory.Case("higher", "conventional", 0.2, 60.0, 0.1)
+    worse = replace(result, climb=replace(result.climb, cost=result.undershoot + 0.1))
+    best, start = trajectory._no_worse_than_nested(worse, "cold", case, problem, cruise, [str(path)], logging.getLogger())
+    assert start == f"as is from {path}"
+    assert best.success and best.undershoot == pytest.approx(result.undershoot)
+    assert best.climb.status.startswith("nested optimum, as is")
+    np.testing.assert_allclose(best.climb.states[:, :9], result.climb.states[:, :9], atol=1e-12)
+    better = replace(result, climb=replace(result.climb, cost=result.undershoot - 0.1))
+    assert trajectory._no_worse_than_nested(better, "cold", case, problem, cruise, [str(path)], logging.getLogger())[1] == "cold"

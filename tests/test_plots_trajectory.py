@@ -1,4 +1,4 @@
-"""Chapter 3 figures (Figs 3.9-3.23) from synthetic trajectory artifacts.
+"""Chapter 3 figures (Figs 3.8-3.23) from synthetic trajectory artifacts.
 
 The cases are those of :func:`perchpipe.trajectory.cases` for a small config; their time
 histories are made-up smooth dives and climbs that end at the perch (0, 0), written with
@@ -7,6 +7,7 @@ histories are made-up smooth dives and climbs that end at the perch (0, 0), writ
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import matplotlib.image as mpimg
@@ -14,12 +15,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from perchpipe import plots, trajectory
+from perchpipe import optimize, plots, trajectory
 from perchpipe.io import write_parquet
 
 CFG = {
     "baseline": {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.1},
-    "point_mass": {"start_speed": 2.0, "alpha_max_deg": [20.0, 45.0, 60.0], "thrust_to_weight": [0.0, 0.1, 0.25],
+    "point_mass": {"start_speeds": [1.8, 2.4], "alpha_max_deg": [20.0, 45.0, 60.0], "thrust_to_weight": [0.0, 0.1, 0.25],
                    "final_speed": [0.1, 0.3]},
     "aircraft": {"configurations": ["conventional", "morphing"], "cg": ["stable", "neutral", "unstable"],
                  "cg_static_margin": {"stable": 0.1, "neutral": 0.0, "unstable": -0.05},
@@ -29,12 +30,21 @@ CFG = {
 FAILED = {"point_mass_T0p25_a60_vf0p1", "conventional_T0p1_a60_vf0p1_unstable", "morphing_T0p05_a60_vf0p1_neutral"}
 SUMMARY_COLUMNS = trajectory.SUMMARY_COLUMNS
 EXPECTED_FIGURES = [
-    "fig_3_9_point_mass_alpha_max", "fig_3_10_point_mass_alpha_max_histories", "fig_3_11_point_mass_thrust",
+    "fig_3_3_conventional_alpha_max", "fig_3_8_point_mass_start_speed", "fig_3_9_point_mass_alpha_max", "fig_3_10_point_mass_alpha_max_histories", "fig_3_11_point_mass_thrust",
     "fig_3_12_point_mass_thrust_histories", "fig_3_13_point_mass_full", "fig_3_14_conventional_thrust",
     "fig_3_15_conventional_full", "fig_3_16_conventional_cg", "fig_3_17_conventional_cg_histories",
     "fig_3_18_morphing_cg", "fig_3_19_morphing_climb_histories", "fig_3_20_morphing_full",
     "fig_3_21_morphing_dive_histories", "fig_3_22_fixed_vs_morphing", "fig_3_23_elevator_authority",
 ]
+
+
+@functools.cache
+def start_speed_family() -> list[dict]:
+    """Fig. 3.8 metadata from a real (coarse) point-mass optimum: the open-loop re-runs."""
+    problem = optimize.ClimbProblem(V0=2.2, Vf=0.1, thrust_max=0.1, aero=optimize.point_mass_aero())
+    climb = optimize.climb_best(problem, [2.2], n_intervals=20, neighbours=False).best
+    assert climb.success, climb.status
+    return trajectory.start_speed_family(problem, climb)
 
 
 def case_frame(c: trajectory.Case, k: int) -> pd.DataFrame:
@@ -76,8 +86,9 @@ def write_study(root: Path, kinds: tuple[str, ...] = trajectory.KINDS) -> tuple[
                   "dive_wall_time_s": 0.5, "constraint_violation": 1e-9, "resimulation_defect": 1e-4}
         path = root / "trajectories" / f"{c.name}.parquet"
         write_parquet(case_frame(c, k), path, artifact="trajectories/case",
-                      config_slice={"trajectories": CFG, "case": c.__dict__}, extra={"record": record})
-        rows.append({key: record[key] for key in SUMMARY_COLUMNS})
+                      config_slice={"trajectories": CFG, "case": c.__dict__},
+                      extra={"record": record, **({"start_speed_family": start_speed_family()} if c.kind == "point_mass" else {})})
+        rows.append({key: record.get(key) for key in SUMMARY_COLUMNS})
         paths.append(str(path))
     summary = root / "trajectories" / "summary.parquet"
     write_parquet(pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS)), summary, artifact="trajectories/summary",
@@ -149,3 +160,29 @@ def test_empty_selection_still_writes_a_figure(tmp_path, fig):
     out = tmp_path / f"{fig}.png"
     plots.trajectory_figure(fig, summary=summary, cases=cases, output=str(out))
     assert out.is_file() and out.stat().st_size > 1_000
+
+
+def test_fig_3_8_family_and_figure(tmp_path):
+    family = start_speed_family()
+    assert [r["factor"] for r in family] == list(trajectory.FIG_3_8_FACTORS)
+    for r in family:
+        assert len(r["t"]) == len(r["x"]) == len(r["h"]) == len(r["V"])
+        assert r["V"][0] == pytest.approx(r["V0"])
+        assert r["end"] in {"V=0", "time cap"}
+    fig = plots.fig_3_8(family, "Fig. 3.8 test")
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any(label.startswith("V0 = V* =") for label in labels) and "perch" in labels
+    out = tmp_path / "fig_3_8.png"
+    plots._save(fig, out)
+    assert_png(out)
+
+
+def test_fig_3_8_needs_the_family_metadata(tmp_path):
+    summary, cases = write_study(tmp_path / "old")
+    base = next(p for p in cases if Path(p).stem == "point_mass_T0p1_a60_vf0p1")
+    frame, meta = __import__("perchpipe.io").io.read_parquet(base)
+    write_parquet(frame, base, artifact="trajectories/case", config_slice=meta["config"],
+                  extra={"record": meta["extra"]["record"]})
+    with pytest.raises(ValueError, match="no start_speed_family"):
+        plots.trajectory_figure("fig_3_8_point_mass_start_speed", summary=summary, cases=cases,
+                                output=str(tmp_path / "f.png"))

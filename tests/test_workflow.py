@@ -87,8 +87,8 @@ TINY_CONFIG = {
     # one point-mass and one conventional case on coarse meshes (a failed solve is a result too)
     "trajectories": {
         "baseline": {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.3},
-        "point_mass": {"start_speed": 2.0, "alpha_max_deg": [60.0], "thrust_to_weight": [0.1], "final_speed": [0.3]},
-        "aircraft": {"configurations": ["conventional"], "cg": ["neutral"], "thrust_to_weight": []},
+        "point_mass": {"start_speeds": [1.8, 2.4], "alpha_max_deg": [60.0], "thrust_to_weight": [0.1], "final_speed": [0.3]},
+        "aircraft": {"configurations": ["conventional"], "cg": ["neutral"], "thrust_to_weight": [0.25]},
         "n_intervals": {"point_mass": 20, "climb": 12, "dive": 8},
     },
 }
@@ -138,8 +138,10 @@ DOWNSTREAM = {
     "results/stability/eigenvalues.parquet", "results/stability/plants.parquet",
     "results/simulation/perch_initiation.parquet", "results/simulation/pitch_up.parquet",
 } | CH2_FIGS
-TRAJECTORY_CASES = ("point_mass_T0p1_a60_vf0p3", "conventional_T0p1_a60_vf0p3_neutral")
-DOWNSTREAM |= {f"results/trajectories/{c}.parquet" for c in TRAJECTORY_CASES} | {"results/trajectories/summary.parquet"}
+# the T/W 0.25 case is warm-started from the T/W 0.1 optimum (rule trajectory's nested input)
+TRAJECTORY_CASES = ("point_mass_T0p1_a60_vf0p3", "conventional_T0p1_a60_vf0p3_neutral", "conventional_T0p25_a60_vf0p3_neutral")
+DOWNSTREAM |= {f"results/trajectories/{c}.parquet" for c in TRAJECTORY_CASES} | {"results/trajectories/summary.parquet",
+                                                                                          "results/trajectories/orderings.parquet"}
 TRAJECTORY_FIGS = {f"results/figures/{f}.png" for f in __import__("perchpipe.plots").plots.TRAJECTORY_FIGURES}
 DOWNSTREAM |= TRAJECTORY_FIGS
 ALL_OUTPUTS = WING_OUTPUTS | set(POLARS.values()) | {POLAR_FIG} | AERO_OUTPUTS | DOWNSTREAM
@@ -343,7 +345,8 @@ def test_tail_airfoil_edit_reruns_only_its_polar(built: Path) -> None:
     assert dry_run_jobs(built) == {
         "airfoil_polars": 1, "figures_polars": 1, "aero_table_shard": 2, "aero_table_gather": 1,
         "figures_aero": 1, "trim_sweep": 1, "figures_trim": 3, "stability": 1, "figures_stability": 2,
-        "simulate": 2, "figures_simulate": 3, "trajectory": 2, "trajectory_summary": 1, "figures_trajectory": 15,
+        "simulate": 2, "figures_simulate": 3, "trajectory": len(TRAJECTORY_CASES), "trajectory_summary": 1,
+        "figures_trajectory": len(TRAJECTORY_FIGS),
         "all": 1,
     }
 

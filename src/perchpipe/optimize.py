@@ -26,7 +26,11 @@ undershoot ≤ (V0² − V_f²)/2.
   on normalised time, optional simulated annealing (scipy ``dual_annealing``) then SLSQP, RK45;
 * :func:`resimulate`: integrates an optimum's controls with adaptive RK and reports the defect
   against the optimiser's final state;
-* :func:`undershoot_vs_start_speed`: the table J(V0) (the climb problem is flat in V0, §3.4).
+* :func:`climb_best`: the robust study solver, a V0 scan (J(V0) is flat and multimodal, §3.4)
+  with cold, warm (nested-problem) and neighbouring-V0 starts; :func:`climb_nested` chains
+  nested problems so the undershoot is monotone in α_max and T/W by construction;
+  :func:`undershoot_vs_start_speed` its J(V0) table;
+* :func:`vary_start_speed`: Fig. 3.8, an optimum's open-loop controls flown from scaled V0.
 
 Failures never raise: every result carries the solver status, iteration count, wall time
 and the constraint violation.
@@ -37,7 +41,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -134,6 +138,10 @@ class TrajectoryResult:
     extra: Mapping[str, Any] = field(default_factory=dict)
 
 
+#: upper bound of a point-mass phase's duration (√(l/g)); an optimum that reaches it (a
+#: near-stall "hover") depends on this bound, and the study flags it (``t_final_at_bound``)
+T_FINAL_MAX = 50.0
+
 SOLVED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 
@@ -192,13 +200,15 @@ def _hermite_simpson_control_fn(t_nodes: FloatArray, u_nodes: FloatArray, u_mid:
 
 
 class _Collocation:
-    """Hermite–Simpson NLP built once; V_f is a parameter so continuation re-uses the solver."""
+    """Hermite–Simpson NLP built once; V0 and V_f are parameters so a V0 scan or a continuation
+    re-uses the solver (the NLP is otherwise that of ``problem``)."""
 
     def __init__(self, problem: ClimbProblem, n_intervals: int, grading: float, ipopt_options: Mapping[str, Any] | None,
                  smoothing: float = 0.0):
         import casadi as ca
 
         self.ca, self.problem, self.N = ca, problem, n_intervals
+        self.grading, self.smoothing = grading, smoothing
         self.tau = graded_mesh(n_intervals, grading)
         dtau = np.diff(self.tau)
         xp = stall.CASADI
@@ -212,7 +222,7 @@ class _Collocation:
         T = opti.variable(1, N + 1) if with_thrust else ca.DM.zeros(1, N + 1)
         Am, Tm = 0.5 * (A[:, :N] + A[:, 1:]), 0.5 * (T[:, :N] + T[:, 1:])
         tf = opti.variable()
-        Vf = opti.parameter()
+        Vf, V0 = opti.parameter(), opti.parameter()
 
         xs, us = ca.MX.sym("x", 4), ca.MX.sym("u", 2)
         f = ca.Function("f", [xs, us], [ca.vertcat(*point_mass_rhs(xs, us, problem.aero, xp))])
@@ -231,11 +241,11 @@ class _Collocation:
         vmin = 0.25 * min(problem.Vf, 0.1)
         opti.subject_to(opti.bounded(vmin, X[0, :], 10.0))
         opti.subject_to(opti.bounded(vmin, Xm[0, :], 10.0))
-        opti.subject_to(X[:, 0] == ca.vertcat(problem.V0, 0.0, 0.0, 0.0))
+        opti.subject_to(X[:, 0] == ca.vertcat(V0, 0.0, 0.0, 0.0))
         opti.subject_to(X[0, N] == Vf)
         opti.subject_to(opti.bounded(problem.final_pitch_rad[0], A[0, N] + X[1, N], problem.final_pitch_rad[1]))
         opti.subject_to(X[3, 1:] >= 0.0)  # the start is the lowest point
-        opti.subject_to(opti.bounded(0.05, tf, 50.0))
+        opti.subject_to(opti.bounded(0.05, tf, T_FINAL_MAX))
         # ε ∫ (dα/dτ)² dτ: the stall polar is non-convex in (C_L, C_D), so without it the
         # optimum chatters between high-lift and high-drag α (a relaxed control) and direct
         # transcriptions return mesh-dependent spikes. ε is small (see ``control_smoothing``).
@@ -247,6 +257,7 @@ class _Collocation:
                    **(ipopt_options or {})}
         opti.solver("ipopt", options)
         self.opti, self.X, self.Xm, self.A, self.Am, self.T, self.Tm, self.tf, self.Vf = opti, X, Xm, A, Am, T, Tm, tf, Vf
+        self.V0 = V0
         self.with_thrust = with_thrust
 
     def set_initial(self, tau_g: FloatArray, states_g: FloatArray, controls_g: FloatArray, tf_g: float) -> None:
@@ -258,8 +269,21 @@ class _Collocation:
             self.opti.set_initial(self.T, np.interp(self.tau, tau_g, controls_g[:, 1])[None, :])
         self.opti.set_initial(self.tf, tf_g)
 
-    def solve(self, Vf: float) -> dict[str, Any]:
+    def initial_point(self, Vf: float, V0: float) -> tuple[float, float]:
+        """(objective, constraint violation) of the current initial guess, without solving."""
+        opti = self.opti
+        opti.set_value(self.Vf, Vf)
+        opti.set_value(self.V0, V0)
+        at = opti.initial() + opti.value_parameters()
+        g = np.array(opti.value(opti.g, at), dtype=float).ravel()
+        lbg = np.array(opti.value(opti.lbg, at), dtype=float).ravel()
+        ubg = np.array(opti.value(opti.ubg, at), dtype=float).ravel()
+        violation = float(np.max(np.maximum(lbg - g, 0.0) + np.maximum(g - ubg, 0.0), initial=0.0))
+        return float(opti.value(opti.f, at)), violation
+
+    def solve(self, Vf: float, V0: float | None = None) -> dict[str, Any]:
         self.opti.set_value(self.Vf, Vf)
+        self.opti.set_value(self.V0, self.problem.V0 if V0 is None else V0)
         sol, rec = solve_opti(self.opti)
         val = lambda v: np.atleast_2d(np.array(sol.value(v), dtype=float))  # noqa: E731
         out = {"status": rec.status, "iterations": rec.iterations,
@@ -283,12 +307,14 @@ class _Collocation:
         return tau2, states, controls
 
 
-def _cold_guesses(problem: ClimbProblem, Vf: float, n: int = 201, n_laws: int = 3) -> list[tuple[FloatArray, FloatArray, FloatArray, float]]:
-    """Initial guesses from simulating simple feedback laws (T = T_max/2), stopped at V = V_f.
+def _cold_guesses(problem: ClimbProblem, Vf: float, n: int = 201,
+                  n_laws: int = 3) -> list[tuple[str, FloatArray, FloatArray, FloatArray, float]]:
+    """Initial guesses (label, τ, states, controls, t_f) from simulating simple feedback laws
+    (T = T_max/2), stopped at V = V_f.
 
     Pull up at the α of maximum C_L, then either (a) hold γ ≈ 85° with
     α = α_0L + 3 (γ_ref − γ) (a near-vertical zero-lift climb that bleeds speed), or (b) switch
-    to α_max (maximum drag) once γ passes 30° or 50°. The optimum has (b)'s shape (high lift,
+    to α_max (maximum drag) once γ first passes 30° or 50° (latched). The optimum has (b)'s shape (high lift,
     then high drag, spec §3.5) but (a) is the guess that stays feasible at small V_f.
     """
     aero, amax = problem.aero, problem.alpha_max_rad
@@ -301,20 +327,43 @@ def _cold_guesses(problem: ClimbProblem, Vf: float, n: int = 201, n_laws: int = 
     def hold(x):
         return float(np.clip(a_zero + 3.0 * (g_ref - x[1]), -amax, a_star)), thrust
 
-    def switch(g_sw):
-        return lambda x: (a_star if x[1] < g_sw else amax, thrust)
+    def high_lift(x):
+        return a_star, thrust
+
+    def high_drag(x):
+        return amax, thrust
 
     stop = lambda t, x: x[0] - Vf  # noqa: E731
     stop.terminal = True
-    out = []
-    for law in (hold, switch(np.radians(30.0)), switch(np.radians(50.0)))[:n_laws]:
-        sol = solve_ivp(lambda t, x: point_mass_rhs(x, law(x), aero), (0.0, 20.0), [problem.V0, 0.0, 0.0, 0.0],
-                        rtol=1e-8, atol=1e-10, events=stop, dense_output=True)
-        tf = float(sol.t[-1])
-        tau = np.linspace(0.0, 1.0, n)
-        states = sol.sol(tau * tf).T
-        out.append((tau, states, np.array([law(x) for x in states]), tf))
-    return out
+
+    def simulate(law, then=None, g_sw=0.0):
+        """``law`` until V = V_f, or (with ``then``) until γ first reaches ``g_sw``, then ``then``.
+        The switch is latched (an event and a second integration): a state-dependent switch
+        chatters where γ re-crosses g_sw and RK45 grinds through it."""
+        events = [stop]
+        if then is not None:
+            sw = lambda t, x: x[1] - g_sw  # noqa: E731
+            sw.terminal, sw.direction = True, 1.0
+            events.append(sw)
+        opts = {"rtol": 1e-8, "atol": 1e-10, "dense_output": True}
+        pieces = [(solve_ivp(lambda t, x: point_mass_rhs(x, law(x), aero), (0.0, 20.0), [problem.V0, 0.0, 0.0, 0.0],
+                             events=events, **opts), law)]
+        first = pieces[0][0]
+        if then is not None and first.t_events[1].size and first.t[-1] < 20.0:
+            pieces.append((solve_ivp(lambda t, x: point_mass_rhs(x, then(x), aero), (first.t[-1], 20.0), first.y[:, -1],
+                                     events=stop, **opts), then))
+        tf = float(pieces[-1][0].t[-1])
+        t = np.linspace(0.0, 1.0, n) * tf
+        k = (t > first.t[-1]).astype(int) if len(pieces) > 1 else np.zeros(n, dtype=int)
+        states = np.where(k[:, None] == 0, first.sol(np.minimum(t, first.t[-1])).T,
+                          pieces[-1][0].sol(np.maximum(t, pieces[-1][0].t[0])).T)
+        controls = np.array([pieces[ki][1](x) for ki, x in zip(k, states)])
+        return t / tf, states, controls, tf
+
+    laws = (("hold", lambda: simulate(hold)),
+            ("switch30", lambda: simulate(high_lift, high_drag, np.radians(30.0))),
+            ("switch50", lambda: simulate(high_lift, high_drag, np.radians(50.0))))
+    return [(label, *make()) for label, make in laws[:n_laws]]
 
 
 def climb_collocation(problem: ClimbProblem, *, n_intervals: int = 60, mesh_grading: float = 0.5,
@@ -333,16 +382,24 @@ def climb_collocation(problem: ClimbProblem, *, n_intervals: int = 60, mesh_grad
     start = time.perf_counter()
     nlp = _Collocation(problem, n_intervals, mesh_grading, ipopt_options, control_smoothing)
     build = time.perf_counter() - start
-    if guess is not None:
-        inits = [(guess.t / guess.t_final, guess.states - np.r_[0.0, 0.0, guess.states[0, 2:]], guess.controls, guess.t_final)]
-    else:
-        inits = _cold_guesses(problem, problem.Vf, n_laws=n_starts)
+    inits = [_init_from(guess)] if guess is not None else [g[1:] for g in _cold_guesses(problem, problem.Vf, n_laws=n_starts)]
     runs: list[dict[str, Any]] = []
     for init in inits:
         nlp.set_initial(*init)
         runs.append(nlp.solve(problem.Vf))
     ok = [r for r in runs if r["ok"]]
     s = min(ok, key=lambda r: r["X"][3, -1] + r["penalty"]) if ok else min(runs, key=lambda r: r["violation"])
+    return _collocation_result(nlp, s, runs, wall=time.perf_counter() - start, build=build)
+
+
+def _init_from(guess: TrajectoryResult) -> tuple[FloatArray, FloatArray, FloatArray, float]:
+    """A collocation initial guess (τ, states from (0, 0), controls, t_f) from an optimum."""
+    return guess.t / guess.t_final, guess.states - np.r_[0.0, 0.0, guess.states[0, 2:]], guess.controls, guess.t_final
+
+
+def _collocation_result(nlp: _Collocation, s: Mapping[str, Any], runs: Sequence[Mapping[str, Any]], *, wall: float,
+                        build: float, extra: Mapping[str, Any] | None = None) -> TrajectoryResult:
+    """The :class:`TrajectoryResult` of run ``s`` of ``nlp`` (iterations summed over ``runs``)."""
     tau2, states, controls = nlp.interleaved(s)
     t = tau2 * s["tf"]
     ctrl_fn = _hermite_simpson_control_fn(nlp.tau * s["tf"], np.vstack([s["A"], s["T"]]).T, np.vstack([s["Am"], s["Tm"]]).T)
@@ -351,12 +408,13 @@ def climb_collocation(problem: ClimbProblem, *, n_intervals: int = 60, mesh_grad
     return TrajectoryResult(
         method="collocation", success=bool(s["ok"]), status=s["status"], undershoot=climb, t_final=s["tf"], t=t,
         states=states, controls=controls, iterations=int(sum(r["iterations"] for r in runs)),
-        wall_time_s=time.perf_counter() - start, constraint_violation=s["violation"], control_fn=ctrl_fn,
-        extra={"n_intervals": n_intervals, "mesh_grading": mesh_grading, "build_time_s": build,
-               "control_smoothing": control_smoothing, "smoothing_penalty": s["penalty"],
+        wall_time_s=wall, constraint_violation=s["violation"], control_fn=ctrl_fn,
+        extra={"n_intervals": nlp.N, "mesh_grading": nlp.grading, "build_time_s": build,
+               "control_smoothing": nlp.smoothing, "smoothing_penalty": s["penalty"],
                "objective": climb + s["penalty"], "transcription": "hermite-simpson, piecewise-linear controls",
                "starts": [{"status": r["status"], "iterations": r["iterations"], "wall_time_s": r["wall"],
-                           "climb": float(r["X"][3, -1]), "penalty": r["penalty"]} for r in runs]},
+                           "climb": float(r["X"][3, -1]), "penalty": r["penalty"]} for r in runs],
+               **(extra or {})},
     )
 
 
@@ -439,7 +497,7 @@ def climb_shooting(problem: ClimbProblem, *, n_nodes: int = 16, node_grading: fl
             cache.update(zJ=z.copy(), J=J)
         return cache["J"]
 
-    bounds = [(0.05, 50.0)] + [(-amax, amax)] * n_nodes + ([(0.0, tmax)] * n_nodes if with_thrust else [])
+    bounds = [(0.05, T_FINAL_MAX)] + [(-amax, amax)] * n_nodes + ([(0.0, tmax)] * n_nodes if with_thrust else [])
     if guess is not None:
         tg = guess.t / guess.t_final
         if guess.control_fn is not None:
@@ -512,20 +570,245 @@ def resimulate(problem: ClimbProblem, result: TrajectoryResult, *, rtol: float =
                         completed=bool(sol.status == 0))
 
 
-def undershoot_vs_start_speed(problem: ClimbProblem, V0_values: Sequence[float], **collocation_kwargs: Any) -> list[dict[str, Any]]:
-    """Table of the optimal climb undershoot J(V0) (collocation), one row per start speed.
+#: Columns of the J(V0) table of :func:`climb_best` (one row per start speed).
+SCAN_COLUMNS = ("V0", "undershoot", "objective", "status", "success", "t_final", "iterations", "wall_time_s",
+                "constraint_violation", "winner", "n_candidates")
+#: Largest constraint violation of a warm start that is kept as a candidate without re-solving.
+FEASIBLE_TOL = 1e-7
 
-    The climb problem is flat/ill-posed in V0 (spec §3.4), so V0 is swept rather than freed.
-    Each row: V0, undershoot, status, success, iterations, wall_time_s, constraint_violation,
-    t_final. Rows after the first are warm-started from the previous optimum when it succeeded.
+
+class ClimbScan(NamedTuple):
+    """Result of :func:`climb_best`: the best optimum over the V0 scan, the J(V0) table and the
+    best successful optimum at each V0 (the warm starts of a more capable problem)."""
+
+    best: TrajectoryResult
+    rows: list[dict[str, Any]]
+    optima: dict[float, TrajectoryResult]
+
+
+def _problem_label(problem: ClimbProblem) -> str:
+    return f"alpha_max={np.degrees(problem.alpha_max_rad):g}deg,T/W={problem.thrust_max:g}"
+
+
+def _start_speed(result: TrajectoryResult) -> float:
+    return float(result.states[0, 0])
+
+
+def climb_best(problem: ClimbProblem, V0_values: Sequence[float], *,
+               warm_starts: Sequence[TrajectoryResult] = (), n_starts: int = 3, neighbours: bool = True,
+               n_intervals: int = 60, mesh_grading: float = 0.5, control_smoothing: float = 1e-3,
+               ipopt_options: Mapping[str, Any] | None = None) -> ClimbScan:
+    """Robust point-mass climb over a scan of start speeds (spec §3.4: J(V0) is flat and multimodal).
+
+    One Hermite–Simpson NLP (:func:`climb_collocation`'s transcription, V0 a parameter) is
+    built once and, at every V0 of ``V0_values``, solved from
+
+    * the first ``n_starts`` cold feedback-law guesses (labels ``cold:hold``, ``cold:switch30``,
+      ``cold:switch50``);
+    * every warm start whose start speed is that V0 (``warm:<its problem>``). A warm start is
+      typically the optimum of a *nested*, less capable problem (smaller α_max or T_max at the
+      same V0 and V_f, same mesh): a feasible point of this one. If it is feasible here
+      (violation ≤ :data:`FEASIBLE_TOL`) it is also kept as a candidate as it is
+      (``warm:<its problem>:as-is``), so the result is never worse than the nested optimum;
+    * with ``neighbours``, the optimum of the neighbouring V0 of the scan when that one is lower
+      (``neighbour:V0=…``; one forward then one backward sweep, so a better basin propagates).
+
+    At each V0 the successful candidate (IPOPT converged, or a feasible warm start) with the
+    least undershoot (eq. 9; the smoothing penalty only regularises) is kept. Returns the best
+    over the scan, the table (columns :data:`SCAN_COLUMNS`, in scan order) and the per-V0
+    optima. Deterministic: fixed guesses, fixed order. Never raises on a failed solve; if no V0
+    converges, ``best`` is the candidate of least constraint violation with its status.
     """
+    V0s = [float(v) for v in V0_values]
+    if not V0s:
+        raise ValueError("climb_best: V0_values is empty")
+    if len(set(V0s)) != len(V0s):
+        raise ValueError(f"climb_best: repeated start speeds in {V0s}")
+    if min(V0s) <= problem.Vf:
+        raise ValueError(f"climb_best: start speeds {V0s} must exceed the final speed {problem.Vf}")
+    warm_at: dict[float, list[TrajectoryResult]] = {V0: [] for V0 in V0s}
+    for w in warm_starts:
+        match = [V0 for V0 in V0s if np.isclose(_start_speed(w), V0, rtol=0.0, atol=1e-9)]
+        if not match:
+            raise ValueError(f"climb_best: warm start with V0 = {_start_speed(w):g} matches no start speed of {V0s}")
+        warm_at[match[0]].append(w)
+    start = time.perf_counter()
+    nlp = _Collocation(problem, n_intervals, mesh_grading, ipopt_options, control_smoothing)
+    build = time.perf_counter() - start
+    label = _problem_label(problem)
+    # per V0: every candidate as (winner label, run dict); a run dict is _Collocation.solve's
+    cands: dict[float, list[tuple[str, dict[str, Any]]]] = {V0: [] for V0 in V0s}
+    best_run: dict[float, tuple[str, dict[str, Any]] | None] = {}
+
+    def run(V0: float, name: str, init: tuple[FloatArray, FloatArray, FloatArray, float]) -> dict[str, Any]:
+        nlp.set_initial(*init)
+        r = nlp.solve(problem.Vf, V0)
+        cands[V0].append((name, r))
+        return r
+
+    def pick(V0: float) -> tuple[str, dict[str, Any]] | None:
+        ok = [c for c in cands[V0] if c[1]["ok"]]
+        return min(ok, key=lambda c: (c[1]["X"][3, -1], c[1]["penalty"])) if ok else None
+
+    for V0 in V0s:
+        p = replace(problem, V0=V0)
+        for name, *init in _cold_guesses(p, p.Vf, n_laws=n_starts):
+            run(V0, f"cold:{name}", tuple(init))
+        for w in warm_at[V0]:
+            wl = w.extra.get("problem", "?")
+            init = _init_from(w)
+            nlp.set_initial(*init)
+            objective, violation = nlp.initial_point(problem.Vf, V0)
+            in_bounds = (np.all(np.abs(w.controls[:, 0]) <= problem.alpha_max_rad + FEASIBLE_TOL)
+                         and np.all(w.controls[:, 1] <= problem.thrust_max + FEASIBLE_TOL))
+            same_mesh = (w.method == "collocation" and w.extra.get("n_intervals") == nlp.N
+                         and w.extra.get("mesh_grading") == nlp.grading and w.states.shape[0] == 2 * nlp.N + 1)
+            if w.success and same_mesh and in_bounds and violation <= FEASIBLE_TOL:  # feasible here: kept as it is
+                cands[V0].append((f"warm:{wl}:as-is", _run_from_result(w, nlp, objective, violation)))
+            run(V0, f"warm:{wl}", init)
+        best_run[V0] = pick(V0)
+    if neighbours and len(V0s) > 1:
+        order = sorted(V0s)
+        for sweep in (order, order[::-1]):
+            for prev, V0 in zip(sweep[:-1], sweep[1:]):
+                bp, b = best_run[prev], best_run[V0]
+                if bp is not None and (b is None or bp[1]["X"][3, -1] < b[1]["X"][3, -1]):
+                    g = _collocation_result(nlp, bp[1], [bp[1]], wall=0.0, build=0.0)
+                    run(V0, f"neighbour:V0={prev:g}", _init_from(g))
+                    best_run[V0] = pick(V0)
+    optima: dict[float, TrajectoryResult] = {}
     rows: list[dict[str, Any]] = []
-    for V0 in V0_values:
-        r = climb_collocation(replace(problem, V0=float(V0)), **collocation_kwargs)
-        rows.append({"V0": float(V0), "undershoot": r.undershoot, "status": r.status, "success": r.success,
-                     "iterations": r.iterations, "wall_time_s": r.wall_time_s,
-                     "constraint_violation": r.constraint_violation, "t_final": r.t_final})
-    return rows
+    for V0 in V0s:
+        c = best_run[V0] or min(cands[V0], key=lambda c: c[1]["violation"])
+        runs = [r for _, r in cands[V0]]
+        res = _collocation_result(nlp, c[1], runs, wall=float(sum(r["wall"] for r in runs)), build=build,
+                                  extra={"problem": label, "winner": c[0], "V0": V0})
+        res = replace(res, success=best_run[V0] is not None)
+        if res.success:
+            optima[V0] = res
+        rows.append({"V0": V0, "undershoot": res.undershoot, "objective": res.extra["objective"], "status": res.status,
+                     "success": res.success, "t_final": res.t_final, "iterations": res.iterations,
+                     "wall_time_s": res.wall_time_s, "constraint_violation": res.constraint_violation,
+                     "winner": c[0], "n_candidates": len(runs)})
+        cands[V0] = [(n, r) for n, r in cands[V0] if r is c[1]]  # free the losers
+    ok_rows = [r for r in rows if r["success"]]
+    if ok_rows:
+        best = optima[min(ok_rows, key=lambda r: r["undershoot"])["V0"]]
+    else:
+        V0 = min(rows, key=lambda r: r["constraint_violation"])["V0"]
+        c = min(cands[V0], key=lambda c: c[1]["violation"])
+        best = _collocation_result(nlp, c[1], [c[1]], wall=0.0, build=build, extra={"problem": label, "winner": c[0], "V0": V0})
+    best = replace(best, wall_time_s=time.perf_counter() - start,
+                   extra={**best.extra, "scan_wall_time_s": time.perf_counter() - start})
+    return ClimbScan(best, rows, optima)
+
+
+def _run_from_result(w: TrajectoryResult, nlp: _Collocation, objective: float, violation: float) -> dict[str, Any]:
+    """A feasible warm start on the same mesh as a run dict of ``nlp`` (no solve: its own values)."""
+    N = nlp.N
+    X, Xm = w.states[0::2].T.copy(), w.states[1::2].T.copy()
+    X[2:] -= w.states[0, 2:, None]
+    Xm[2:] -= w.states[0, 2:, None]
+    A, T = w.controls[0::2, 0][None, :], w.controls[0::2, 1][None, :]
+    return {"status": w.status, "iterations": 0, "wall": 0.0, "violation": violation, "X": X, "Xm": Xm,
+            "A": A, "T": T, "Am": 0.5 * (A[:, :-1] + A[:, 1:]), "Tm": 0.5 * (T[:, :-1] + T[:, 1:]),
+            "tf": w.t_final, "Vf": nlp.problem.Vf, "penalty": objective - float(X[3, N]), "ok": True}
+
+
+def climb_nested(problems: Sequence[ClimbProblem], V0_values: Sequence[float], **kwargs: Any) -> list[ClimbScan]:
+    """:func:`climb_best` on nested problems, least capable first, each fed the optima of the one before.
+
+    ``problems`` must share aero, V_f and final-pitch bounds, with α_max and T_max
+    non-decreasing (then every feasible trajectory of a problem is feasible for the next, spec
+    §3.4/§3.5: larger α_max or T/W cannot increase the undershoot). Each level is warm-started
+    from the previous level's per-V0 optima, kept as candidates when feasible, so the scan
+    optima are monotone (non-increasing undershoot) by construction. ``kwargs`` go to
+    :func:`climb_best` (``warm_starts`` only to the first level). Returns one scan per level.
+    """
+    problems = list(problems)
+    if not problems:
+        raise ValueError("climb_nested: no problems")
+    for a, b in zip(problems[:-1], problems[1:]):
+        same = (a.aero == b.aero and a.Vf == b.Vf and a.final_pitch_rad == b.final_pitch_rad)
+        if not same or b.alpha_max_rad < a.alpha_max_rad or b.thrust_max < a.thrust_max:
+            raise ValueError(f"climb_nested: {_problem_label(b)} does not contain {_problem_label(a)} "
+                             "(same aero, V_f and pitch bounds, α_max and T_max non-decreasing required)")
+    warm = list(kwargs.pop("warm_starts", ()))
+    scans: list[ClimbScan] = []
+    for p in problems:
+        scan = climb_best(p, V0_values, warm_starts=warm, **kwargs)
+        scans.append(scan)
+        warm = list(scan.optima.values())
+    return scans
+
+
+def undershoot_vs_start_speed(problem: ClimbProblem, V0_values: Sequence[float], **kwargs: Any) -> list[dict[str, Any]]:
+    """Table of the optimal climb undershoot J(V0) (spec §3.4: V0 is swept rather than freed):
+    the rows of :func:`climb_best` (columns :data:`SCAN_COLUMNS`)."""
+    return climb_best(problem, V0_values, **kwargs).rows
+
+
+@dataclass(frozen=True)
+class OpenLoopRun:
+    """One open-loop re-run of an optimum's controls from a scaled start speed (Fig. 3.8).
+
+    ``states`` (n, 4): V, γ, x, h in the optimum's frame (the perch at (0, 0), the same start
+    point); ``end`` is ``"V=0"`` (the speed fell to ``V_stop``) or ``"time cap"``;
+    ``state_at_t_final`` is the state at the optimum's t_f (NaN if the run ended before it);
+    ``i_min_speed`` the sample of least speed.
+    """
+
+    factor: float
+    V0: float
+    t: FloatArray
+    states: FloatArray
+    end: str
+    state_at_t_final: FloatArray
+    i_min_speed: int
+
+
+def vary_start_speed(problem: ClimbProblem, result: TrajectoryResult, factors: Sequence[float] = (0.9, 1.0, 1.1), *,
+                     t_cap_factor: float = 1.6, V_stop: float = 1e-3, rtol: float = 1e-10,
+                     n_samples: int = 400) -> list[OpenLoopRun]:
+    """Fig. 3.8 (spec §3.5): the optimum's open-loop control history α(t), T(t) flown from
+    V0 = factor · V* (V* the optimum's start speed), same start point, γ0 = 0.
+
+    Integrated with RK45 (``rtol``) until V falls to ``V_stop`` (terminal event) or
+    t = ``t_cap_factor`` · t_f; after t_f the final control is held. V* (factor 1) retraces the
+    optimum to the perch; V0 > V* arrives with energy to spare and overshoots (climbs past the
+    perch, loops); V0 < V* runs out of speed short of the perch, stalls and drops.
+    """
+    if result.t_final <= 0 or not np.all(np.isfinite(result.states[0])):
+        raise ValueError("vary_start_speed: the optimum has no valid start state or final time")
+    factors = [float(f) for f in factors]
+    if not factors or min(factors) <= 0:
+        raise ValueError(f"vary_start_speed: factors {factors} must be positive")
+    ctrl = result.control_fn
+    if ctrl is None:
+        ctrl = lambda t: (float(np.interp(t, result.t, result.controls[:, 0])),  # noqa: E731
+                          float(np.interp(t, result.t, result.controls[:, 1])))
+    tf = float(result.t_final)
+    u_final = ctrl(tf)
+    aero = problem.aero
+
+    def rhs(t, x):
+        return point_mass_rhs(x, ctrl(t) if t <= tf else u_final, aero)
+
+    stop = lambda t, x: x[0] - V_stop  # noqa: E731
+    stop.terminal, stop.direction = True, -1.0
+    x0, h0 = float(result.states[0, 2]), float(result.states[0, 3])
+    V_star = float(result.states[0, 0])
+    runs = []
+    for f in factors:
+        sol = solve_ivp(rhs, (0.0, t_cap_factor * tf), [f * V_star, 0.0, x0, h0], method="RK45", rtol=rtol,
+                        atol=rtol * 1e-2, events=stop, dense_output=True)
+        t_end = float(sol.t[-1])
+        t = np.union1d(np.linspace(0.0, t_end, n_samples), [min(tf, t_end)])
+        states = sol.sol(t).T
+        at_tf = sol.sol(tf) if t_end >= tf else np.full(4, np.nan)
+        runs.append(OpenLoopRun(factor=f, V0=f * V_star, t=t, states=states, end="V=0" if sol.status == 1 else "time cap",
+                                state_at_t_final=np.asarray(at_tf, dtype=float), i_min_speed=int(np.argmin(states[:, 0]))))
+    return runs
 
 
 def fit_point_mass_aero(alpha_rad: Any, CL: Any, CD: Any, stall_model: stall.StallModel | None = None) -> PointMassAero:

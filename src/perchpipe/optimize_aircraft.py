@@ -30,6 +30,7 @@ adaptive RK method (numpy EOM) and reports the defect.
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
@@ -46,6 +47,7 @@ from perchpipe.optimize import SolverRecord, graded_mesh, solve_opti
 from perchpipe.perching import CONTROLS, STATE, PerchControls, Scales, perching_rhs, steady_mixing_states
 
 FloatArray = NDArray[np.float64]
+_log = logging.getLogger(__name__)
 
 CONFIGURATIONS = ("conventional", "morphing")
 #: actuator angles that each configuration moves (names of :class:`PerchControls` fields)
@@ -279,6 +281,9 @@ class PerchResult:
     dive: AircraftTrajectory
     climb: AircraftTrajectory
     cruise: CruiseState
+    method: str = "joint"  # "joint" (one NLP, :func:`perch_joint`) or "sequential" (climb, then dive)
+    climb_only: AircraftTrajectory | None = None  # the climb solved alone (its start may be unreachable)
+    joint_status: str = "not_attempted"  # IPOPT's status of the joint NLP when it failed
 
     @property
     def undershoot(self) -> float:
@@ -352,7 +357,9 @@ def _solve(opti, segments, phases, problem, costs) -> list[AircraftTrajectory]:
 
 
 def _opti_options(ipopt_options: Mapping[str, Any] | None) -> dict[str, Any]:
-    return {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.max_iter": 3000,
+    # expand: the MX graph (B-spline lookups inside a mapped EOM) rewritten as one SX graph;
+    # IPOPT's iterations then cost 3-6x less (bench_trajectories measures it)
+    return {"expand": True, "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.max_iter": 3000,
             "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6, **(ipopt_options or {})}
 
 
@@ -434,7 +441,7 @@ def climb(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
 def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState,
          climb_result: AircraftTrajectory, *, n_intervals: int = 30, control_smoothing: float = 1e-3,
          mixing_tolerance: float = 1e-3, soft_weight: float = 100.0, dive_grading: float = 0.8,
-         ipopt_options: Mapping[str, Any] | None = None) -> AircraftTrajectory:
+         exact: bool = True, ipopt_options: Mapping[str, Any] | None = None) -> AircraftTrajectory:
     """Dive phase (spec §3.4): from ``cruise`` to exactly the climb's initial state (V, γ = 0,
     q, θ, configuration, throttle), minimising the altitude change |h_f|.
 
@@ -445,7 +452,9 @@ def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[s
     p_i = p0(α_i), and with i_w = 0 the centre body and the wings sit at the same angle but
     relax with different time constants (chords), so they reach p0(α) together only
     asymptotically; the exact equality is infeasible. The result's states end at the climb's
-    start, whose (x, h) are those of ``climb_result``."""
+    start, whose (x, h) are those of ``climb_result``. With ``exact=False`` only the soft
+    stage is solved (a guess for :func:`perch_joint`; it misses the junction by
+    ``extra["junction_miss"]`` and is never a success)."""
     import casadi as ca
 
     from perchpipe.perching import symbolic_rhs
@@ -478,6 +487,11 @@ def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[s
     # Two stages: from a straight-line guess IPOPT often declares the exact junction
     # infeasible; the soft-junction optimum is a guess from which it converges.
     first = solve(True, _dive_guess(problem, cruise, target))
+    if not exact:
+        states = first.states.copy()
+        states[:, 4:6] += target[4:6] - states[-1, 4:6]
+        return replace(first, states=states, success=False, wall_time_s=time.perf_counter() - start,
+                       extra={**first.extra, "stage": "soft", "junction_miss": (first.states[-1] - target).tolist()})
     r = solve(False, (first.t / first.t_final, first.states, first.controls, first.t_final))
     states = r.states.copy()
     states[:, 4:6] += target[4:6] - states[-1, 4:6]
@@ -488,19 +502,108 @@ def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[s
 
 
 def perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState, *,
-          n_dive: int = 30, n_climb: int = 40, dive_max_iter: int = 300, **kwargs: Any) -> PerchResult:
-    """The two phases in the dissertation's order: the climb for minimum undershoot, then the
-    dive from cruise onto its start (skipped, with status ``"not_attempted"``, if the climb failed)."""
+          n_dive: int = 30, n_climb: int = 40, dive_max_iter: int = 300, method: str = "joint",
+          dive_weight: float = 1e-2, joint_ipopt_options: Mapping[str, Any] | None = None,
+          **kwargs: Any) -> PerchResult:
+    """One perching manoeuvre from cruise to the perch (spec §3.4).
+
+    ``method="sequential"`` is the dissertation's order: the climb for minimum undershoot, then
+    the dive from cruise onto its start. The climb's optimal start is often not a state any
+    dive from cruise reaches (the exact dive NLP is then infeasible or stalls).
+    ``method="joint"`` (default) continues from there: the soft stage of :func:`dive` and the
+    climb are the guess for :func:`perch_joint`, which solves both phases as one NLP; if that
+    fails, the sequential exact dive is tried and returned instead. Either way the climb-only
+    optimum (a lower bound on the undershoot whose start may be unreachable) is kept in
+    ``PerchResult.climb_only``. A failed climb skips the dive (status ``"not_attempted"``).
+    """
+    if method not in ("joint", "sequential"):
+        raise ValueError(f"method must be 'joint' or 'sequential', got {method!r}")
     c = climb(model, problem, interpolants, cruise, n_intervals=n_climb, **kwargs)
+    _log.info("%s climb alone: %s, undershoot %.4f, %d iterations, %.1f s", problem.configuration, c.status, c.cost,
+              c.iterations, c.wall_time_s)
     if not c.success:
         d = replace(c, phase="dive", success=False, status="not_attempted", cost=float("nan"), iterations=0,
                   wall_time_s=0.0, t=c.t[:1] * 0, states=c.states[:1], controls=c.controls[:1])
-        return PerchResult(d, c, cruise)
+        return PerchResult(d, c, cruise, method="sequential", climb_only=c)
     # the dive is the secondary objective: its iterations are capped (a failed dive is recorded)
-    d = dive(model, problem, interpolants, cruise, c, n_intervals=n_dive,
-             control_smoothing=kwargs.get("control_smoothing", 1e-3),
-             ipopt_options={"ipopt.max_iter": dive_max_iter, **(kwargs.get("ipopt_options") or {})})
-    return PerchResult(d, c, cruise)
+    dive_kw = {"n_intervals": n_dive, "control_smoothing": kwargs.get("control_smoothing", 1e-3),
+               "ipopt_options": {"ipopt.max_iter": dive_max_iter, **(kwargs.get("ipopt_options") or {})}}
+    joint_status = "not_attempted"
+    if method == "joint":
+        soft = dive(model, problem, interpolants, cruise, c, exact=False, **dive_kw)
+        _log.info("%s soft dive: %s, %d iterations, %.1f s", problem.configuration, soft.status, soft.iterations,
+                  soft.wall_time_s)
+        j = perch_joint(model, problem, interpolants, cruise, PerchResult(soft, c, cruise), n_dive=n_dive,
+                        n_climb=n_climb, dive_weight=dive_weight,
+                        control_smoothing=kwargs.get("control_smoothing", 1e-3),
+                        ipopt_options={**(kwargs.get("ipopt_options") or {}), **(joint_ipopt_options or {})})
+        _log.info("%s joint: %s, undershoot %.4f, dive altitude %.4f, %d iterations, %.1f s", problem.configuration,
+                  j.climb.status, j.undershoot, j.dive_altitude, j.climb.iterations, j.climb.wall_time_s)
+        if j.success:
+            return replace(j, climb_only=c)
+        joint_status = j.climb.status
+    d = dive(model, problem, interpolants, cruise, c, **dive_kw)
+    _log.info("%s exact dive: %s, %d iterations, %.1f s", problem.configuration, d.status, d.iterations, d.wall_time_s)
+    return PerchResult(d, c, cruise, method="sequential", climb_only=c, joint_status=joint_status)
+
+
+def perch_joint(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState,
+                guess: PerchResult, *, n_dive: int = 40, n_climb: int = 40, dive_weight: float = 1e-2,
+                control_smoothing: float = 1e-3, mesh_grading: float = 0.5, dive_grading: float = 0.8,
+                ipopt_options: Mapping[str, Any] | None = None) -> PerchResult:
+    """Dive and climb as one NLP (spec §3.4: "solve both phases jointly"), from the cruise trim
+    to the perch, the phases joined at the lowest point (γ = 0, every state continuous).
+
+    Cost: undershoot + ``dive_weight`` · dive altitude, i.e. the dissertation's priority of the
+    undershoot over the distance to start, as a weighted sum instead of a sequence. Unlike
+    :func:`climb`, the start of the climb needs no settled-pull-up condition and no V0 guess:
+    it is whatever state the dive delivers, so the junction is feasible by construction and the
+    flat valley in V0 (spec §3.4) is closed by the dive's cost. The altitude stays above the
+    junction in both phases (the junction is the lowest point). ``guess`` is the sequential
+    solution (:func:`climb`, then the soft stage of :func:`dive`); this NLP is not solved
+    cold. Both returned phases put the perch at (0, 0); ``climb.cost`` is the undershoot,
+    ``dive.cost`` the altitude the dive takes.
+    """
+    import casadi as ca
+
+    from perchpipe.perching import symbolic_rhs
+
+    start = time.perf_counter()
+    rhs = symbolic_rhs(model, problem.stall_model, interpolants)
+    opti = ca.Opti()
+    dv = _Segment(opti, ca, rhs, problem, n_dive, dive_grading, 0.2, control_smoothing)
+    cl = _Segment(opti, ca, rhs, problem, n_climb, mesh_grading, 0.5 * min(problem.Vf, 0.1), control_smoothing)
+    x0 = np.concatenate([cruise.state, [getattr(cruise.controls, n) for n in problem.actuators]])
+    not_position = [i for i in range(cl.nx) if i not in (4, 5)]
+    opti.subject_to(dv.Z[not_position, 0] == x0[not_position])  # cruise trim, at any (x, h)
+    opti.subject_to(dv.Z[:, -1] == cl.Z[:, 0])
+    opti.subject_to(cl.Z[1, 0] == 0.0)
+    opti.subject_to(cl.Z[4, 0] == 0.0)
+    opti.subject_to(cl.Z[5, 0] == 0.0)
+    opti.subject_to(_within(opti, cl.Z[0, 0], problem.V0_bounds))
+    opti.subject_to(cl.Z[0, -1] == problem.Vf)
+    opti.subject_to(_within(opti, cl.Z[3, -1], problem.final_pitch_rad))
+    for h in (cl.Z[5, 1:], cl.Zm[5, :], dv.Z[5, :-1], dv.Zm[5, :]):
+        opti.subject_to(h >= 0.0)
+    undershoot, drop = cl.Z[5, -1], dv.Z[5, 0]
+    opti.minimize(undershoot + dive_weight * drop + cl.penalty + dv.penalty)
+    opti.solver("ipopt", _opti_options(ipopt_options))
+    origin = guess.climb.states[0, 4:6]  # the guess in the frame of its lowest point
+    for seg, r in ((dv, guess.dive), (cl, guess.climb)):
+        states = r.states.copy()
+        states[:, 4:6] -= origin
+        seg.set_initial(opti, r.t / r.t_final, states, r.controls, r.t_final)
+    build = time.perf_counter() - start
+    d, c = _solve(opti, [dv, cl], ["dive", "climb"], problem, [drop, undershoot])
+    perch_xy = c.states[-1, 4:6].copy()
+    wall = time.perf_counter() - start
+    out = []
+    for r in (d, c):
+        states = r.states.copy()
+        states[:, 4:6] -= perch_xy
+        out.append(replace(r, states=states, wall_time_s=wall,
+                           extra={**r.extra, "method": "joint", "build_time_s": build, "dive_weight": dive_weight}))
+    return PerchResult(out[0], out[1], cruise, method="joint")
 
 
 @dataclass(frozen=True)

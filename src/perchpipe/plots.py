@@ -697,7 +697,7 @@ class TrajectoryArtifacts:
 
         mask = s["kind"].isin(kinds)
         if sweep == "alpha_max":
-            mask &= near("thrust_to_weight") & near("final_speed")
+            mask &= near("thrust_to_weight") & near("final_speed") & ((s["kind"] == "point_mass") | (s["cg"] == "neutral"))
             order = s["alpha_max_deg"].astype(float)
         elif sweep == "thrust":
             mask &= near("alpha_max_deg") & near("final_speed") & ((s["kind"] == "point_mass") | (s["cg"] == "neutral"))
@@ -888,6 +888,52 @@ def elevator_authority_figure(cases: Sequence[TrajectoryCase], title: str) -> pl
     return fig
 
 
+def fig_3_8(family: Sequence[Mapping[str, Any]], title: str) -> plt.Figure:
+    """Fig. 3.8 (spec §3.5): climbs flown with the optimum's open-loop controls from scaled start speeds.
+
+    ``family`` is a point-mass case's ``start_speed_family`` metadata
+    (:func:`perchpipe.trajectory.start_speed_family`): per run the factor V0/V*, V0, how it
+    ended and the histories x, h, V. x–h with equal scales, the perch at the origin, a
+    triangle at each run's least speed; V* solid, the others dashed.
+    """
+    fig, ax = plt.subplots(figsize=(10, 5))
+    ax.set_xlabel("Distance, x/l")
+    ax.set_ylabel("Altitude, h/l")
+    ax.set_aspect("equal", adjustable="datalim")
+    if not family:
+        _no_cases(ax)
+    for i, run in enumerate(sorted(family, key=lambda r: float(r["factor"]))):
+        x, h, V = (np.asarray(run[k], dtype=float) for k in ("x", "h", "V"))
+        f = float(run["factor"])
+        ls = "-" if np.isclose(f, 1.0) else "--"
+        name = "V*" if np.isclose(f, 1.0) else f"{f:g} V*"
+        line, = ax.plot(x, h, ls=ls, lw=1.6, color=f"C{i}",
+                        label=f"V0 = {name} = {float(run['V0']):.3g} (ends: {run['end']})")
+        k = int(run["i_min_speed"])
+        ax.plot(x[k], h[k], "v", color=line.get_color(), ms=7)
+        ax.plot(x[0], h[0], "o", mfc="none", color=line.get_color(), ms=6)
+    ax.plot([0.0], [0.0], "k*", ms=11, ls="none", label="perch", zorder=6)
+    ax.plot([], [], "kv", ls="none", label="least speed")
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    return fig
+
+
+def _fig_3_8_from(d: TrajectoryArtifacts) -> plt.Figure:
+    """Fig. 3.8 from the baseline point-mass case (baseline T/W, α_max and V_f): its metadata's
+    ``start_speed_family``; an unsolved or absent case gives an empty figure with a note."""
+    cases = [(row, frame) for row, frame in d.select("point_mass", "cg") if row["success"]]
+    title = f"Fig. 3.8: point-mass climb with the optimal controls from varying V0 ({_baseline_text(d.baseline)})"
+    if not cases:
+        return fig_3_8([], title)
+    name = cases[0][0]["name"]
+    extra = read_parquet(d.paths[name])[1].get("extra", {})
+    if "start_speed_family" not in extra:
+        raise ValueError(f"Fig. 3.8: case file {d.paths[name]} has no start_speed_family metadata (written by an "
+                         "older perchpipe.trajectory; re-run rule trajectory)")
+    return fig_3_8(extra["start_speed_family"], title)
+
+
 _ALPHA_PANEL = ("alpha_rad", "Angle of attack α, deg", True)
 _MORPH_PANELS = (("incidence_rad", "Wing incidence $i_w$, deg", True), ("boom_rad", "Tail boom θ_b, deg", True),
                  ("tail_incidence_rad", "Tail incidence θ_t, deg", True))
@@ -900,6 +946,11 @@ def _baseline_text(b: Mapping[str, float]) -> str:
 
 #: Renderer of each Chapter 3 figure (the figure number is in each title).
 _TRAJECTORY_RENDERERS: dict[str, Callable[[TrajectoryArtifacts], plt.Figure]] = {
+    "fig_3_3_conventional_alpha_max": lambda d: trajectory_xh_figure(
+        d.select("conventional", "alpha_max"), "alpha_max",
+        f"Fig. 3.3: full perching trajectories of the conventional aircraft, several α_max "
+        f"(T/W_max = {d.baseline['thrust_to_weight']:g}, c.g. neutral; ○ bottom of the dive)", phases=_FULL, attitude=True),
+    "fig_3_8_point_mass_start_speed": _fig_3_8_from,
     "fig_3_9_point_mass_alpha_max": lambda d: trajectory_xh_figure(
         d.select("point_mass", "alpha_max"), "alpha_max",
         f"Fig. 3.9: point-mass climbs for several α_max (T/W_max = {d.baseline['thrust_to_weight']:g})"),
@@ -944,12 +995,12 @@ _TRAJECTORY_RENDERERS: dict[str, Callable[[TrajectoryArtifacts], plt.Figure]] = 
         "Fig. 3.23: pitching moment available from the elevator, conventional and morphing, c.g. neutral"),
 }
 
-#: Names of the Chapter 3 figures (results/figures/{name}.png), Figs 3.9-3.23.
+#: Names of the Chapter 3 figures (results/figures/{name}.png), Figs 3.3 and 3.8-3.23.
 TRAJECTORY_FIGURES: list[str] = list(_TRAJECTORY_RENDERERS)
 
 
 def trajectory_figure(fig: str, *, summary: str, cases: list[str], output: str) -> None:
-    """Render Chapter 3 figure ``fig`` (Figs 3.9-3.23, one of :data:`TRAJECTORY_FIGURES`) to ``output``.
+    """Render Chapter 3 figure ``fig`` (Figs 3.3, 3.8-3.23, one of :data:`TRAJECTORY_FIGURES`) to ``output``.
 
     ``summary`` is results/trajectories/summary.parquet, ``cases`` the case files
     (results/trajectories/{name}.parquet). A figure whose sweep has no case in the config is

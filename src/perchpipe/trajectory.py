@@ -5,7 +5,9 @@ aircraft, with its α_max, T_max/W, final speed and c.g. The study's cases come 
 ``trajectories`` config section (:func:`cases`): sweeps about a baseline, as in the
 dissertation's figures (spec §3.3, §3.5):
 
-* point mass: α_max at the baseline T/W, T/W at the baseline α_max, and the final speed;
+* point mass: α_max at the baseline T/W, T/W at the baseline α_max, and the final speed; each
+  solved over the start-speed scan ``point_mass.start_speeds`` (J(V0) is flat and multimodal,
+  spec §3.4), warm-started from its nested, less capable cases (:func:`nested_predecessors`);
 * conventional and morphing aircraft: c.g. {stable, neutral, unstable} at the baseline T/W,
   and T/W at the neutral c.g.
 
@@ -18,7 +20,8 @@ A failed or infeasible case is written with its status; it never stops the workf
 from __future__ import annotations
 
 import logging
-from collections.abc import Mapping
+import time
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, replace
 from typing import Any
 
@@ -74,6 +77,9 @@ def cases(cfg: Mapping[str, Any]) -> dict[str, Case]:
             add(kind, "cg", base["thrust_to_weight"], base["alpha_max_deg"], base["final_speed"], cg)
         for T in cfg["aircraft"]["thrust_to_weight"]:
             add(kind, "thrust", T, base["alpha_max_deg"], base["final_speed"])
+    for kind in cfg["aircraft"].get("alpha_max_configurations", []):
+        for amax in cfg["aircraft"].get("alpha_max_deg", []):
+            add(kind, "alpha_max", base["thrust_to_weight"], amax, base["final_speed"])
     for c in out.values():
         validate_case(c, cfg)
     return out
@@ -93,8 +99,18 @@ def validate_case(c: Case, cfg: Mapping[str, Any]) -> None:
         problems.append(f"final_speed {c.final_speed} must be >= 0 and below the largest start speed {hi}")
     if not 0 < lo <= hi:
         problems.append(f"V0_bounds {cfg['V0_bounds']} must satisfy 0 < lower <= upper")
-    if c.kind == "point_mass" and not lo <= cfg["point_mass"]["start_speed"] <= hi:
-        problems.append(f"point_mass.start_speed {cfg['point_mass']['start_speed']} is outside V0_bounds {cfg['V0_bounds']}")
+    if c.kind == "point_mass":
+        raw = cfg["point_mass"].get("start_speeds")
+        if raw is None:
+            problems.append("point_mass.start_speeds (the V0 scan, a list; it replaces start_speed) is missing")
+        speeds = [float(v) for v in (raw or [])]
+        outside = [v for v in speeds if not lo <= v <= hi]
+        if raw is not None and (not speeds or len(set(speeds)) != len(speeds)):
+            problems.append(f"point_mass.start_speeds {speeds} must be a non-empty list of distinct speeds")
+        if outside:
+            problems.append(f"point_mass.start_speeds {outside} are outside V0_bounds {cfg['V0_bounds']}")
+        if speeds and min(speeds) <= c.final_speed:
+            problems.append(f"point_mass.start_speeds {speeds} must exceed final_speed {c.final_speed}")
     if c.kind != "point_mass" and c.cg not in cfg["aircraft"]["cg_static_margin"]:
         problems.append(f"cg {c.cg!r} has no entry in aircraft.cg_static_margin")
     if problems:
@@ -190,9 +206,218 @@ def elevator_authority(model: AircraftModel, problem: optimize_aircraft.Aircraft
     return {"CM": nominal, "dCM_up": cm(lo) - nominal, "dCM_down": cm(hi) - nominal}
 
 
+#: δe → θ_t scaling when a conventional optimum seeds a morphing one (flap effectiveness)
+ELEVATOR_TO_TAIL_INCIDENCE = 0.6
+
+
+def perch_guess_from_frame(frame: pd.DataFrame, problem: optimize_aircraft.AircraftProblem,
+                           cruise: optimize_aircraft.CruiseState) -> optimize_aircraft.PerchResult | None:
+    """A warm start for :func:`optimize_aircraft.perch_joint` from another case's time histories
+    (its Parquet frame): e.g. the optimum at a lower T/W, which is a feasible point of a
+    problem with more thrust (nested feasible sets). Actuator rates are recovered by
+    differentiating the angles. None if the frame lacks a dive or a climb phase."""
+    phases = {}
+    for phase in ("dive", "climb"):
+        part = frame[frame["phase"] == phase]
+        if len(part) < 3:
+            return None
+        t = part["t"].to_numpy(dtype=float)
+        t = t - t[0]
+        angles = [part[name].to_numpy(dtype=float) for name in problem.actuators]
+        if problem.configuration == "morphing" and np.ptp(part["elevator_rad"].to_numpy(dtype=float)) > 0:
+            # a conventional optimum: the tail incidence takes over the elevator's pitch command,
+            # scaled by the flap effectiveness (as optimize_aircraft.guess_from)
+            de = frame["elevator_rad"].to_numpy(dtype=float)
+            j = problem.actuators.index("tail_incidence_rad")
+            angles[j] = np.clip(cruise.controls.tail_incidence_rad + ELEVATOR_TO_TAIL_INCIDENCE
+                                * (part["elevator_rad"].to_numpy(dtype=float) - de[0]),
+                                *problem.ranges["tail_incidence_rad"])
+        states = np.column_stack([part[c].to_numpy(dtype=float) for c in
+                                  ("V", "gamma_rad", "q", "theta_rad", "x", "h", "p_body", "p_wing", "p_tail")] + angles)
+        thrust = np.clip(part["thrust_to_weight"].to_numpy(dtype=float), 0.0, problem.thrust_max)
+        rates = [np.clip(np.gradient(a, t), -problem.rates[n], problem.rates[n]) for a, n in zip(angles, problem.actuators)]
+        phases[phase] = optimize_aircraft.AircraftTrajectory(
+            phase=phase, configuration=problem.configuration, success=True, status="guess", cost=float("nan"),
+            t_final=float(t[-1]), t=t, states=states, controls=np.column_stack([thrust] + rates),
+            actuators=problem.actuators, iterations=0, wall_time_s=0.0, constraint_violation=float("nan"))
+    return optimize_aircraft.PerchResult(phases["dive"], phases["climb"], cruise, method="guess")
+
+
+def better_perch(a: optimize_aircraft.PerchResult, b: optimize_aircraft.PerchResult, *,
+                 undershoot_tolerance: float = 1e-4) -> bool:
+    """Whether ``a`` beats ``b``: success first, then the undershoot (the dissertation's priority,
+    spec §3.4), then, within ``undershoot_tolerance`` (l), the dive altitude."""
+    if a.success != b.success:
+        return a.success
+    if abs(a.undershoot - b.undershoot) > undershoot_tolerance:
+        return a.undershoot < b.undershoot
+    return a.dive_altitude < b.dive_altitude
+
+
+def nested_predecessors(case: Case, all_cases: Mapping[str, Case]) -> list[str]:
+    """Cases whose optimum warm-starts ``case`` (rule trajectory's ``warm_starts`` inputs).
+
+    Nested ones, feasible points of ``case``: same model (point mass, or aircraft, configuration
+    and c.g.) and V_f, and
+    either the next lower T/W at the same α_max or the next lower α_max at the same T/W of the
+    study (the bound only widens), so the undershoot cannot rise with T/W or α_max through a
+    local optimum. For a morphing case also the conventional case of the same parameters,
+    mapped by :func:`perch_guess_from_frame` (a guess only: the configurations are not nested)."""
+    same = [c for c in all_cases.values() if c.kind == case.kind and c.cg == case.cg and c.final_speed == case.final_speed]
+    out = []
+    for key, other in (("thrust_to_weight", "alpha_max_deg"), ("alpha_max_deg", "thrust_to_weight")):
+        lower = [c for c in same if getattr(c, other) == getattr(case, other) and getattr(c, key) < getattr(case, key)]
+        if lower:
+            out.append(max(lower, key=lambda c: getattr(c, key)).name)
+    if case.kind == "morphing":  # not nested, but the conventional optimum is a guess of the right shape
+        twin = replace(case, kind="conventional")
+        out += [c.name for c in all_cases.values() if c.kind == "conventional" and
+                (c.cg, c.thrust_to_weight, c.alpha_max_deg, c.final_speed) ==
+                (twin.cg, twin.thrust_to_weight, twin.alpha_max_deg, twin.final_speed)]
+    return out
+
+
+def authority_both_fraction(t: np.ndarray, dCM_up: np.ndarray, dCM_down: np.ndarray, *,
+                            retained: float = 0.25) -> float:
+    """Fraction of the manoeuvre's time during which the elevator can still change C_M both
+    ways (Fig. 3.23's claim, spec §3.5): |ΔC_M| of each direction at least ``retained`` times
+    its value at the start (cruise). Time-weighted with the trapezoidal rule on ``t``."""
+    t, up, down = (np.asarray(v, dtype=float) for v in (t, dCM_up, dCM_down))
+    ref_up, ref_down = abs(up[0]), abs(down[0])
+    if t.size < 2 or ref_up == 0 or ref_down == 0:
+        return float("nan")
+    both = ((np.abs(up) >= retained * ref_up) & (np.abs(down) >= retained * ref_down)).astype(float)
+    return float(np.trapezoid(both, t) / (t[-1] - t[0]))
+
+
+#: Start-speed factors of Fig. 3.8 (V0 / V*, V* the optimum's start speed).
+FIG_3_8_FACTORS = (0.9, 1.0, 1.1)
+
+
+def start_speed_family(problem: optimize.ClimbProblem, climb: optimize.TrajectoryResult,
+                       factors: tuple[float, ...] = FIG_3_8_FACTORS) -> list[dict[str, Any]]:
+    """Fig. 3.8 data (spec §3.5): the climb optimum's open-loop controls flown from V0 = factor · V*
+    (:func:`perchpipe.optimize.vary_start_speed`), as JSON-ready records for the case metadata:
+    factor, V0, end, i_min_speed and the histories t, V, x, h (perch frame, nondimensional)."""
+    return [{"factor": r.factor, "V0": r.V0, "end": r.end, "i_min_speed": r.i_min_speed,
+             **{k: r.states[:, i].tolist() for i, k in ((0, "V"), (2, "x"), (3, "h"))}, "t": r.t.tolist()}
+            for r in optimize.vary_start_speed(problem, climb, factors)]
+
+
+def point_mass_problem(c: Case, aero: optimize.PointMassAero, V0: float) -> optimize.ClimbProblem:
+    """The point-mass climb problem of case ``c`` from start speed ``V0``."""
+    return optimize.ClimbProblem(V0=float(V0), Vf=c.final_speed, alpha_max_rad=float(np.radians(c.alpha_max_deg)),
+                                 thrust_max=c.thrust_to_weight, aero=aero)
+
+
+def climb_guess_from_frame(frame: pd.DataFrame, n_intervals: int, mesh_grading: float = 0.5) -> optimize.TrajectoryResult | None:
+    """A point-mass climb optimum read back from its case frame (the ``climb`` rows, which are
+    the collocation's own interleaved samples), as a warm start for
+    :func:`perchpipe.optimize.climb_best`; None if the frame holds no climb on that mesh."""
+    part = frame[frame["phase"] == "climb"] if "phase" in frame else frame
+    if len(part) != 2 * n_intervals + 1:
+        return None
+    t = part["t"].to_numpy(dtype=float)
+    t = t - t[0]
+    states = np.column_stack([part[c].to_numpy(dtype=float) for c in ("V", "gamma_rad", "x", "h")])
+    controls = np.column_stack([part[c].to_numpy(dtype=float) for c in ("alpha_rad", "thrust_to_weight")])
+    return optimize.TrajectoryResult(
+        method="collocation", success=True, status="guess", undershoot=float(-states[0, 3]), t_final=float(t[-1]),
+        t=t, states=states, controls=controls, iterations=0, wall_time_s=0.0, constraint_violation=0.0,
+        extra={"n_intervals": n_intervals, "mesh_grading": mesh_grading, "problem": "nested case"})
+
+
+def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
+                        problem: optimize_aircraft.AircraftProblem, ip: Mapping[str, Any],
+                        cruise: optimize_aircraft.CruiseState, db: AeroDatabase, cruise_alpha: float,
+                        warm_starts: Sequence[str] = (), logger: logging.Logger | None = None,
+                        ) -> tuple[optimize_aircraft.PerchResult, str]:
+    """The perch of an aircraft case and which start won.
+
+    With ``method: joint`` the joint NLP is first started from each of ``warm_starts`` (the
+    optima of :func:`nested_predecessors`); the cold path, :func:`optimize_aircraft.perch`
+    (the climb alone, the soft dive, then the joint NLP), runs unless a *nested* warm start
+    (same configuration) won; the conventional twin of a morphing case is only a guess, and
+    alone it tends to trap the morphing NLP in a conventional-like optimum (measured: 1.30 l
+    against 0.63 l from the cold path). The best result by :func:`better_perch` is returned. The joint NLP's
+    iterations are capped by ``joint_max_iter`` (a capped solve is a recorded failure).
+    """
+    log = logger or logging.getLogger(__name__)
+    n = cfg["n_intervals"]
+    joint = cfg.get("method", "joint") == "joint"
+    options = {"ipopt.max_iter": int(cfg.get("joint_max_iter", 1000))}
+    kw = {"n_dive": int(n["dive"]), "n_climb": int(n["climb"]), "dive_weight": float(cfg.get("dive_weight", 1e-2)),
+          "control_smoothing": float(cfg["control_smoothing"])}
+    best: optimize_aircraft.PerchResult | None = None
+    start, nested = "none", False
+    for path in warm_starts if joint else ():
+        frame, meta = read_parquet(path)
+        g = perch_guess_from_frame(frame, problem, cruise)
+        if g is None:
+            continue
+        w = optimize_aircraft.perch_joint(model, problem, ip, cruise, g, ipopt_options=options, **kw)
+        log.info("%s: joint from %s: %s, undershoot %.4f, %d iterations, %.1f s", c.name, path, w.climb.status,
+                 w.undershoot, w.climb.iterations, w.climb.wall_time_s)
+        if best is None or better_perch(w, best):
+            best, start = w, f"warm start from {path}"
+            nested = meta["extra"]["record"]["kind"] == c.kind
+    if best is not None and best.success and nested:
+        # a nested optimum's basin already bounds this case; the cold path rarely beats it
+        return _no_worse_than_nested(best, start, c, problem, cruise, warm_starts, log)
+    guess = None
+    if c.kind == "morphing":
+        # the morphing NLP from a cold guess stalls in IPOPT's restoration; the conventional
+        # optimum of the same aircraft (coarse mesh) is a guess of the right topology
+        conv = replace(problem, configuration="conventional",
+                       fixed=replace(problem.fixed, elevator_rad=float(np.radians(model.aircraft.nominal["elevator_deg"]))))
+        conv_cruise = optimize_aircraft.cruise_trim(model, conv, cruise_alpha)
+        first = optimize_aircraft.climb(model, conv, optimize_aircraft.interpolants_for(db, conv), conv_cruise,
+                                        n_intervals=max(10, int(n["climb"]) // 2),
+                                        control_smoothing=float(cfg["control_smoothing"]))
+        log.info("%s: conventional warm start %s (%.1f s)", c.name, first.status, first.wall_time_s)
+        guess = optimize_aircraft.guess_from(first, problem, cruise)
+    res = optimize_aircraft.perch(model, problem, ip, cruise, guess=guess, method=str(cfg.get("method", "joint")),
+                                  joint_ipopt_options=options, **kw)
+    if best is None or better_perch(res, best):
+        best, start = res, "cold"
+    return _no_worse_than_nested(best, start, c, problem, cruise, warm_starts, log)
+
+
+def _no_worse_than_nested(best: optimize_aircraft.PerchResult, start: str, c: Case,
+                          problem: optimize_aircraft.AircraftProblem, cruise: optimize_aircraft.CruiseState,
+                          warm_starts: Sequence[str], log: logging.Logger) -> tuple[optimize_aircraft.PerchResult, str]:
+    """If a nested predecessor's optimum beats every solve of this case, return it as it is.
+
+    It is a feasible point here (the same model, mesh and cruise; only a thrust or α bound
+    widened), so the case's optimum is at least that good: IPOPT started from it but wandered
+    off or hit its iteration cap. Its status says so (``nested optimum, as is``)."""
+    for path in warm_starts:
+        frame, meta = read_parquet(path)
+        rec = meta["extra"]["record"]
+        if rec["kind"] != c.kind or not rec.get("success") or not rec.get("dive_success") or rec.get("undershoot") is None:
+            continue
+        if best.success and rec["undershoot"] >= best.undershoot - 1e-6:
+            continue
+        g = perch_guess_from_frame(frame, problem, cruise)
+        if g is None:
+            continue
+        status = f"nested optimum, as is ({rec['name']})"
+        d = replace(g.dive, success=True, status=status, cost=float(rec["dive_altitude"]))
+        cl = replace(g.climb, success=True, status=status, cost=float(rec["undershoot"]))
+        log.info("%s: every solve ended above the nested optimum of %s (%.4f l): kept as is", c.name, rec["name"],
+                 rec["undershoot"])
+        best, start = optimize_aircraft.PerchResult(d, cl, cruise, method="joint"), f"as is from {path}"
+    return best, start
+
+
 def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mapping[str, Any], wingbody: str, tail: str,
-             trim_sweep: str, output: str, log: str | None = None) -> dict[str, Any]:
-    """Entry point of rule ``trajectory``: solve one case, write its time histories."""
+             trim_sweep: str, output: str, log: str | None = None, warm_starts: Sequence[str] = ()) -> dict[str, Any]:
+    """Entry point of rule ``trajectory``: solve one case, write its time histories.
+
+    Aircraft cases start from the sequential solution (:func:`optimize_aircraft.perch`) and,
+    given ``warm_starts`` (the outputs of :func:`nested_predecessors`), also from those optima;
+    the best successful joint optimum is kept and ``record["start"]`` says which won."""
+    started = time.perf_counter()
     configure_job_log(log)
     logger = logging.getLogger(__name__)
     c = Case(**case)
@@ -208,16 +433,22 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
         sc = Scales.of(model)
         ok = sweep[(sweep["status"] == "trimmed") & (sweep["flaperon_deg"] == 0.0)]
         aero = optimize.fit_point_mass_aero(np.radians(ok["alpha_deg"]), ok["CL"], ok["CD"], sm)
-        problem = optimize.ClimbProblem(V0=float(cfg["point_mass"]["start_speed"]), Vf=c.final_speed,
-                                        alpha_max_rad=float(np.radians(c.alpha_max_deg)), thrust_max=c.thrust_to_weight,
-                                        aero=aero)
-        n = cfg["n_intervals"]
-        logger.info("point-mass climb: %s", c.name)
-        climb = optimize.climb_collocation(problem, n_intervals=int(n["point_mass"]), n_starts=3,
-                                           control_smoothing=float(cfg["control_smoothing"]))
+        n_pm = int(cfg["n_intervals"]["point_mass"])
+        warm = [g for g in (climb_guess_from_frame(read_parquet(p)[0], n_pm) for p in warm_starts) if g is not None]
+        V0s = [float(v) for v in cfg["point_mass"]["start_speeds"]]
+        scan = optimize.climb_best(point_mass_problem(c, aero, V0s[0]), V0s, warm_starts=warm, n_intervals=n_pm,
+                                   n_starts=int(cfg["point_mass"].get("n_starts", 2)),
+                                   control_smoothing=float(cfg["control_smoothing"]))
+        climb = scan.best
+        logger.info("point-mass climb %s: J = %.6f at V0 = %g (%s, %s), %.1f s, %d nested warm starts", c.name,
+                    climb.undershoot, climb.states[0, 0], climb.extra.get("winner"), climb.status, climb.wall_time_s,
+                    len(warm))
+        problem = point_mass_problem(c, aero, float(climb.states[0, 0]))
         resim = optimize.resimulate(problem, climb)
+        n = cfg["n_intervals"]
         dive = optimize.dive_collocation(problem, cruise_alpha, n_intervals=int(n["dive"])) if climb.success else None
         frame = _frame_point_mass(dive, climb, sc)
+        family = start_speed_family(problem, climb) if climb.success else []
         record.update(
             status=climb.status, success=bool(climb.success), undershoot=climb.undershoot, start_speed=problem.V0,
             climb_time=climb.t_final, iterations=climb.iterations, wall_time_s=climb.wall_time_s,
@@ -225,7 +456,10 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
             dive_status=dive.status if dive else "not_attempted", dive_success=bool(dive and dive.success),
             dive_altitude=dive.undershoot if dive else float("nan"), dive_time=dive.t_final if dive else float("nan"),
             dive_wall_time_s=dive.wall_time_s if dive else 0.0,
-            point_mass_aero={k: v for k, v in asdict(aero).items() if k != "stall_model"})
+            point_mass_aero={k: v for k, v in asdict(aero).items() if k != "stall_model"},
+            point_mass_stall_model=asdict(sm), winner=climb.extra.get("winner"),
+            start_speed_scan=scan.rows, warm_starts=list(warm_starts),
+            t_final_at_bound=bool(climb.t_final > 0.99 * optimize.T_FINAL_MAX))
     else:
         model = model_for_cg(ac, db, float(cfg["aircraft"]["cg_static_margin"][c.cg]))
         sc = Scales.of(model)
@@ -236,57 +470,148 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
         cruise = optimize_aircraft.cruise_trim(model, problem, cruise_alpha)
         n = cfg["n_intervals"]
         logger.info("%s: cruise V=%.4f T/W=%.4f trimmed=%s", c.name, cruise.V, cruise.thrust_to_weight, cruise.converged)
-        guess = None
-        if c.kind == "morphing":
-            # the morphing NLP from a cold guess stalls in IPOPT's restoration; the conventional
-            # optimum of the same aircraft (coarse mesh) is a guess of the right topology
-            conv = replace(problem, configuration="conventional",
-                           fixed=replace(problem.fixed, elevator_rad=float(np.radians(ac.nominal["elevator_deg"]))))
-            conv_cruise = optimize_aircraft.cruise_trim(model, conv, cruise_alpha)
-            first = optimize_aircraft.climb(model, conv, optimize_aircraft.interpolants_for(db, conv), conv_cruise,
-                                            n_intervals=max(10, int(n["climb"]) // 2),
-                                            control_smoothing=float(cfg["control_smoothing"]))
-            logger.info("%s: conventional warm start %s (%.1f s)", c.name, first.status, first.wall_time_s)
-            guess = optimize_aircraft.guess_from(first, problem, cruise)
-        res = optimize_aircraft.perch(model, problem, ip, cruise, n_dive=int(n["dive"]), n_climb=int(n["climb"]),
-                                      control_smoothing=float(cfg["control_smoothing"]), guess=guess)
+        res, start = solve_aircraft_case(c, cfg, model, problem, ip, cruise, db, cruise_alpha, warm_starts, logger)
         resim = optimize_aircraft.resimulate(model, problem, res.climb, ip)
         authority = {ph: elevator_authority(model, problem, ip, r) for ph, r in (("dive", res.dive), ("climb", res.climb))
                      if r.status != "not_attempted"}
         frame = _frame_aircraft(res, sc, authority)
+        both = authority_both_fraction(frame["t"].to_numpy(), frame["dCM_up"].to_numpy(), frame["dCM_down"].to_numpy())
         record.update(
             status=res.climb.status, success=bool(res.climb.success), undershoot=res.undershoot,
             start_speed=float(res.climb.states[0, 0]), climb_time=res.climb.t_final, iterations=res.climb.iterations,
             wall_time_s=res.climb.wall_time_s, constraint_violation=res.climb.constraint_violation,
             resimulation_defect=resim.defect_max, dive_status=res.dive.status, dive_success=bool(res.dive.success),
             dive_altitude=res.dive_altitude, dive_time=res.dive.t_final, dive_wall_time_s=res.dive.wall_time_s,
+            method=res.method, joint_status=res.joint_status, start=start,
+            authority_both_fraction=both,
+            climb_only_undershoot=res.climb_only.cost if res.climb_only is not None else None,
             cruise_speed=cruise.V, cruise_thrust_to_weight=cruise.thrust_to_weight, cruise_trimmed=cruise.converged,
             static_margin=float(cfg["aircraft"]["cg_static_margin"][c.cg]), body_cg_x_m=model.body_cg_x_m)
     # JSON has no NaN: a number that does not exist (e.g. the altitude of a dive not attempted) is null
     record = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in record.items()}
+    record["case_wall_time_s"] = time.perf_counter() - started
     record["length_scale_m"] = sc.length_m
     record["undershoot_m"] = None if record["undershoot"] is None else record["undershoot"] * sc.length_m
     if not record["success"]:
         logger.warning("%s: climb not solved: %s", c.name, record["status"])
     logger.info("%s: undershoot %s l, status %s, dive %s, %.1f s", c.name, record["undershoot"], record["status"],
                 record["dive_status"], record["wall_time_s"])
+    extra: dict[str, Any] = {"record": record, "units": UNITS}
+    if c.kind == "point_mass":
+        extra["start_speed_family"] = family
     write_parquet(frame, output, artifact="trajectories/case", config_slice={"trajectories": cfg, "case": case},
-                  extra={"record": record, "units": UNITS})
+                  extra=extra)
     return record
 
 
 SUMMARY_COLUMNS = ("name", "kind", "group", "cg", "thrust_to_weight", "alpha_max_deg", "final_speed", "undershoot",
                    "undershoot_m", "dive_altitude", "start_speed", "climb_time", "dive_time", "status", "success",
                    "dive_status", "dive_success", "iterations", "wall_time_s", "dive_wall_time_s",
-                   "constraint_violation", "resimulation_defect")
+                   "constraint_violation", "resimulation_defect", "method", "climb_only_undershoot",
+                   "case_wall_time_s", "authority_both_fraction", "start")
 
 
-def summary(*, inputs: list[str], cfg: Mapping[str, Any], output: str) -> pd.DataFrame:
+def _usable(frame: pd.DataFrame) -> pd.DataFrame:
+    return frame[frame["success"].astype(bool) & frame["undershoot"].notna()]
+
+
+def _sequence(rows: pd.DataFrame, key: str) -> tuple[list[float], list[float]]:
+    rows = rows.sort_values(key)
+    return rows[key].astype(float).tolist(), rows["undershoot"].astype(float).tolist()
+
+
+def _fmt(values: list[float]) -> str:
+    return ", ".join(f"{v:.4g}" for v in values)
+
+
+def orderings(frame: pd.DataFrame, baseline: Mapping[str, float], *, tolerance: float = 1e-3) -> pd.DataFrame:
+    """The qualitative results of the dissertation (spec equations.md §3.5) checked on a study
+    summary (:func:`summary`'s frame): one row per claim with ``holds`` True/False, or None when
+    a case it needs is absent or failed, and the numbers behind it (``evidence``).
+
+    "Falls with" means non-increasing within ``tolerance`` (l). For T/W and α_max the
+    feasible sets are nested, so the *global* optimum cannot rise: a rise shows a local optimum.
+    """
+    ok = _usable(frame)
+    T0, a0, v0 = (float(baseline[k]) for k in ("thrust_to_weight", "alpha_max_deg", "final_speed"))
+    at = lambda df, **kw: df[np.logical_and.reduce([np.isclose(df[k].astype(float), v) for k, v in kw.items()])]  # noqa: E731
+    pm = ok[ok["kind"] == "point_mass"]
+    rows: list[dict[str, Any]] = []
+
+    def claim(name: str, text: str, holds: bool | None, evidence: str) -> None:
+        rows.append({"claim": name, "statement": text, "holds": holds, "evidence": evidence})
+
+    def falling(name: str, text: str, df: pd.DataFrame, key: str, label: str) -> None:
+        x, J = _sequence(df, key)
+        holds = bool(np.all(np.diff(J) <= tolerance)) if len(J) >= 2 else None
+        claim(name, text, holds, f"{label} {_fmt(x)}: undershoot {_fmt(J)} l")
+
+    falling("point_mass_thrust", "point mass: undershoot falls with T/W", at(pm, alpha_max_deg=a0, final_speed=v0),
+            "thrust_to_weight", "T/W")
+    falling("point_mass_alpha_max", "point mass: undershoot falls with alpha_max",
+            at(pm, thrust_to_weight=T0, final_speed=v0), "alpha_max_deg", "alpha_max")
+    falling("point_mass_final_speed", "point mass: a larger allowed final speed gives less undershoot",
+            at(pm, thrust_to_weight=T0, alpha_max_deg=a0), "final_speed", "V_f")
+    for kind in ("conventional", "morphing"):
+        ac = at(ok[(ok["kind"] == kind) & (ok["cg"] == "neutral")], alpha_max_deg=a0, final_speed=v0)
+        falling(f"{kind}_thrust", f"{kind}: undershoot falls with T/W (neutral c.g.)", ac, "thrust_to_weight", "T/W")
+    # point mass <= morphing <= conventional at equal T/W (neutral c.g.)
+    base = at(ok, alpha_max_deg=a0, final_speed=v0)
+    held, parts = [], []
+    order = ("point_mass", "morphing", "conventional")
+    for T in sorted(set(base["thrust_to_weight"].astype(float))):
+        J = {k: at(base[(base["kind"] == k) & ((base["kind"] == "point_mass") | (base["cg"] == "neutral"))],
+                   thrust_to_weight=T)["undershoot"] for k in order}
+        if all(len(v) for v in J.values()):
+            j = [float(J[k].iloc[0]) for k in order]
+            held.append(j[0] <= j[1] + tolerance and j[1] <= j[2] + tolerance)
+            parts.append(f"T/W {T:g}: {_fmt(j)} l")
+    claim("point_mass_morphing_conventional", "point mass <= morphing <= conventional at equal T/W",
+          bool(all(held)) if held else None, "; ".join(parts) or "no T/W with all three kinds")
+    cg = {}
+    for kind in ("conventional", "morphing"):
+        d = at(ok[ok["kind"] == kind], thrust_to_weight=T0, alpha_max_deg=a0, final_speed=v0)
+        cg[kind] = {str(r.cg): float(r.undershoot) for r in d.itertuples()}
+    c = cg["conventional"]
+    have = {"stable", "neutral", "unstable"} <= set(c)
+    claim("conventional_cg_order", "conventional: unstable < neutral < stable c.g.",
+          (c["unstable"] < c["neutral"] < c["stable"]) if have else None,
+          ", ".join(f"{k} {v:.4g}" for k, v in sorted(c.items())) + " l")
+    claim("conventional_unstable_below_stable", "conventional: an unstable c.g. gives less undershoot than a stable one",
+          (c["unstable"] < c["stable"]) if {"stable", "unstable"} <= set(c) else None,
+          ", ".join(f"{k} {v:.4g}" for k, v in sorted(c.items())) + " l")
+    spread = {k: (max(v.values()) - min(v.values())) if len(v) >= 2 else None for k, v in cg.items()}
+    claim("morphing_cg_insensitive", "morphing: the undershoot is less sensitive to the c.g. than the conventional's",
+          (spread["morphing"] < spread["conventional"]) if None not in spread.values() else None,
+          "spread over c.g.: " + ", ".join(f"{k} {'n/a' if v is None else f'{v:.4g}'}" for k, v in spread.items()) + " l")
+    dives = ok[(ok["thrust_to_weight"].astype(float) >= 0.25 - 1e-9) & ok["dive_success"].astype(bool)]
+    claim("no_dive_at_high_thrust", "T/W >= 0.25: the dive needs no altitude (< 0.05 l)",
+          bool((dives["dive_altitude"].astype(float) < 0.05).all()) if len(dives) else None,
+          ", ".join(f"{r.name} {float(r.dive_altitude):.3g}" for r in dives.itertuples()) or "no solved dive at T/W >= 0.25")
+    if "authority_both_fraction" in ok:
+        a = {k: at(ok[(ok["kind"] == k) & (ok["cg"] == "neutral")], thrust_to_weight=T0, alpha_max_deg=a0,
+                   final_speed=v0)["authority_both_fraction"].dropna() for k in ("conventional", "morphing")}
+        have = all(len(v) for v in a.values())
+        claim("morphing_keeps_authority", "morphing keeps elevator authority both ways over more of the manoeuvre",
+              bool(a["morphing"].iloc[0] > a["conventional"].iloc[0]) if have else None,
+              (f"fraction of the manoeuvre with both: conventional {a['conventional'].iloc[0]:.3f}, "
+               f"morphing {a['morphing'].iloc[0]:.3f}") if have else "cases missing")
+    return pd.DataFrame(rows, columns=["claim", "statement", "holds", "evidence"])
+
+
+def summary(*, inputs: list[str], cfg: Mapping[str, Any], output: str,
+            orderings_output: str | None = None) -> pd.DataFrame:
     """Entry point of rule ``trajectory_summary``: one row per case (undershoot and dive altitude
-    in l, times in √(l/g), status and solver record)."""
+    in l, times in √(l/g), status and solver record); with ``orderings_output`` also the
+    dissertation's qualitative claims checked on it (:func:`orderings`)."""
     rows = [read_parquet(p)[1]["extra"]["record"] for p in inputs]
     frame = pd.DataFrame([{k: r.get(k) for k in SUMMARY_COLUMNS} for r in rows])
     write_parquet(frame, output, artifact="trajectories/summary", config_slice={"trajectories": cfg},
                   extra={"units": {"undershoot": "l", "dive_altitude": "l", "start_speed": "sqrt(g l)",
-                                   "climb_time": "sqrt(l/g)", "dive_time": "sqrt(l/g)", "undershoot_m": "m"}})
+                                   "climb_time": "sqrt(l/g)", "dive_time": "sqrt(l/g)", "undershoot_m": "m",
+                                   "climb_only_undershoot": "l", "authority_both_fraction": "-"}})
+    if orderings_output is not None:
+        claims = orderings(frame, cfg["baseline"])
+        write_parquet(claims, orderings_output, artifact="trajectories/orderings", config_slice={"trajectories": cfg},
+                      extra={"source": "spec equations.md §3.5 (the dissertation's qualitative results)"})
     return frame

@@ -3,7 +3,8 @@
 # rule trajectory          results/trajectories/{case}.parquet, one job per case of
 #                          perchpipe.trajectory.cases(config["trajectories"]): dive + climb time
 #                          histories, solver record in the metadata (a failed case is written too)
-# rule trajectory_summary  results/trajectories/summary.parquet: one row per case
+# rule trajectory_summary  results/trajectories/summary.parquet: one row per case;
+#                          results/trajectories/orderings.parquet: the dissertation's claims checked
 # rule figures_trajectory  results/figures/fig_3_*.png
 
 import perchpipe.plots
@@ -22,11 +23,23 @@ CODE_HASH["trajectory"] = code_hash(
 CODE_HASH["figures_trajectory"] = code_hash(["io", "plots"], "figures_trajectory.py")
 
 
+def trajectory_inputs(wildcards):
+    """The tables and trim sweep; for an aircraft case also its nested predecessors' optima
+    (the same case at the next lower T/W or α_max) as warm starts."""
+    inputs = {
+        "wingbody": "results/aero/wingbody.parquet",
+        "tail": "results/aero/tail.parquet",
+        "trim_sweep": "results/trim/sweep.parquet",
+    }
+    previous = perchpipe.trajectory.nested_predecessors(TRAJECTORY_CASES[wildcards.case], TRAJECTORY_CASES)
+    if previous:
+        inputs["warm_starts"] = [f"results/trajectories/{name}.parquet" for name in previous]
+    return inputs
+
+
 rule trajectory:
     input:
-        wingbody="results/aero/wingbody.parquet",
-        tail="results/aero/tail.parquet",
-        trim_sweep="results/trim/sweep.parquet",
+        unpack(trajectory_inputs),
     output:
         "results/trajectories/{case}.parquet",
     params:
@@ -52,9 +65,14 @@ rule trajectory_summary:
     input:
         TRAJECTORY_OUTPUTS,
     output:
-        report(
+        summary=report(
             "results/trajectories/summary.parquet",
             caption="../report/trajectories.rst",
+            category="Perching trajectories (Chapter 3)",
+        ),
+        orderings=report(
+            "results/trajectories/orderings.parquet",
+            caption="../report/orderings.rst",
             category="Perching trajectories (Chapter 3)",
         ),
     params:

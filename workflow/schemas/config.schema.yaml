@@ -535,7 +535,8 @@ properties:
         additionalProperties: false
         default: {}
         properties:
-          start_speed: {description: "V0 of the climb [sqrt(g l)].", type: number, exclusiveMinimum: 0, maximum: 5, default: 2.0}
+          start_speeds: {description: "V0 scan of the climb; each V0 is solved and the best kept (J(V0) is flat and multimodal, spec §3.4) [sqrt(g l)].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 5}, minItems: 1, uniqueItems: true, default: [1.4, 2.2, 3.0]}
+          n_starts: {description: "Cold feedback-law guesses tried at each start speed (besides the nested warm starts) [-].", type: integer, minimum: 1, maximum: 3, default: 2}
           alpha_max_deg: {description: "alpha_max sweep at the baseline T/W [deg].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 90}, default: [20.0, 30.0, 45.0, 60.0]}
           thrust_to_weight: {description: "T/W sweep at the baseline alpha_max [-].", type: array, items: {type: number, minimum: 0, maximum: 2}, default: [0.0, 0.05, 0.1, 0.25, 0.5]}
           final_speed: {description: "Final-speed sweep [sqrt(g l)].", type: array, items: {type: number, minimum: 0, maximum: 2}, default: [0.1, 0.3]}
@@ -549,6 +550,8 @@ properties:
           cg: {description: "c.g. positions of the c.g. sweep (keys of cg_static_margin).", type: array, items: {type: string}, default: [stable, neutral, unstable]}
           cg_static_margin: {description: "Static margin of each named c.g. (positive: ahead of the neutral point) [mac].", type: object, additionalProperties: {type: number, minimum: -0.5, maximum: 0.5}, default: {stable: 0.1, neutral: 0.0, unstable: -0.05}}
           thrust_to_weight: {description: "T/W sweep at the neutral c.g. [-].", type: array, items: {type: number, minimum: 0, maximum: 2}, default: [0.05, 0.1, 0.25]}
+          alpha_max_deg: {description: "alpha_max sweep at the baseline T/W and neutral c.g. (Fig. 3.3; empty: no sweep) [deg].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 90}, default: []}
+          alpha_max_configurations: {description: "Configurations swept over alpha_max_deg.", type: array, items: {type: string, enum: [conventional, morphing]}, default: [conventional]}
       V0_bounds: {description: "Bounds of the speed at the bottom of the dive [sqrt(g l)].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 10}, minItems: 2, maxItems: 2, default: [0.3, 3.0]}
       n_intervals:
         description: Hermite-Simpson intervals of each phase.
@@ -560,6 +563,12 @@ properties:
           climb: {type: integer, minimum: 5, maximum: 1000, default: 40}
           dive: {type: integer, minimum: 5, maximum: 1000, default: 40}
       control_smoothing: {description: "epsilon of the control-smoothing penalty [-].", type: number, minimum: 0, maximum: 1, default: 1.0e-3}
+      method:
+        description: "Aircraft cases: joint (dive and climb as one NLP, from the sequential solution) or sequential (the dissertation's climb, then the dive onto its start) (spec §3.4)."
+        enum: [joint, sequential]
+        default: joint
+      dive_weight: {description: "joint method: weight of the dive altitude against the undershoot in the cost [-].", type: number, minimum: 0, maximum: 1, default: 1.0e-2}
+      joint_max_iter: {description: "joint method: IPOPT iteration cap of each joint NLP (a capped solve is recorded as failed) [-].", type: integer, minimum: 10, maximum: 100000, default: 1000}
       stall:
         description: Post-stall and dynamic-stall model (spec §3.2).
         type: object

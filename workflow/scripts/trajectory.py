@@ -15,5 +15,6 @@ run_case(
     trim_sweep=snakemake.input.trim_sweep,
     output=snakemake.output[0],
     log=snakemake.log[0],
+    warm_starts=list(getattr(snakemake.input, "warm_starts", [])),
 )
 Path(snakemake.log[0]).touch(exist_ok=True)

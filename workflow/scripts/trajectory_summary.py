@@ -8,5 +8,6 @@ from perchpipe.trajectory import summary
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 
 configure_job_log(snakemake.log[0])
-summary(inputs=list(snakemake.input), cfg=snakemake.params.cfg, output=snakemake.output[0])
+summary(inputs=list(snakemake.input), cfg=snakemake.params.cfg, output=snakemake.output.summary,
+        orderings_output=snakemake.output.orderings)
 Path(snakemake.log[0]).touch(exist_ok=True)

@@ -1,0 +1,147 @@
+"""The trajectory study's bookkeeping (perchpipe.trajectory): the dissertation's orderings
+checked on a summary (spec equations.md §3.5) and the elevator-authority fraction (Fig. 3.23)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from perchpipe import trajectory
+
+BASELINE = {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.1}
+
+
+def _row(kind, J, T=0.1, a=60.0, vf=0.1, cg="neutral", success=True, dive=0.0, authority=None):
+    return {"name": f"{kind}_{T}_{a}_{vf}_{cg}", "kind": kind, "cg": cg, "thrust_to_weight": T, "alpha_max_deg": a,
+            "final_speed": vf, "undershoot": J, "success": success, "dive_success": True, "dive_altitude": dive,
+            "authority_both_fraction": authority}
+
+
+def _study(override=None):
+    rows = [
+        _row("point_mass", 1.2, T=0.0, dive=1.5), _row("point_mass", 1.0, T=0.1), _row("point_mass", 0.8, T=0.25),
+        _row("point_mass", 1.3, a=20.0), _row("point_mass", 0.9, vf=0.3),
+        _row("morphing", 1.1, authority=0.8), _row("morphing", 1.12, cg="stable"), _row("morphing", 1.08, cg="unstable"),
+        _row("morphing", 0.9, T=0.25),
+        _row("conventional", 1.4, authority=0.3), _row("conventional", 1.5, cg="stable"),
+        _row("conventional", 1.3, cg="unstable"), _row("conventional", 1.2, T=0.25, dive=0.01),
+    ]
+    frame = pd.DataFrame(rows)
+    for (name, column), value in (override or {}).items():
+        frame.loc[frame["name"] == name, column] = value
+    return frame
+
+
+def _holds(frame):
+    claims = trajectory.orderings(frame, BASELINE)
+    assert claims["claim"].is_unique
+    return dict(zip(claims["claim"], claims["holds"])), claims
+
+
+def test_orderings_hold_on_a_study_that_satisfies_them():
+    holds, claims = _holds(_study())
+    assert all(v is True for v in holds.values()), claims.to_string()
+    ev = claims.set_index("claim")["evidence"]
+    assert "T/W 0, 0.1, 0.25: undershoot 1.2, 1, 0.8 l" == ev["point_mass_thrust"]
+    assert "T/W 0.1: 1, 1.1, 1.4 l" in ev["point_mass_morphing_conventional"]
+
+
+@pytest.mark.parametrize(
+    ("name", "column", "value", "claim"),
+    [
+        ("point_mass_0.25_60.0_0.1_neutral", "undershoot", 1.05, "point_mass_thrust"),  # rises with T/W
+        ("point_mass_0.1_20.0_0.1_neutral", "undershoot", 0.95, "point_mass_alpha_max"),  # 20° beats 60°
+        ("morphing_0.1_60.0_0.1_neutral", "undershoot", 1.45, "point_mass_morphing_conventional"),
+        ("conventional_0.1_60.0_0.1_unstable", "undershoot", 1.6, "conventional_unstable_below_stable"),
+        ("conventional_0.1_60.0_0.1_neutral", "undershoot", 1.55, "conventional_cg_order"),
+        ("morphing_0.1_60.0_0.1_stable", "undershoot", 1.5, "morphing_cg_insensitive"),
+        ("conventional_0.25_60.0_0.1_neutral", "dive_altitude", 0.3, "no_dive_at_high_thrust"),
+        ("conventional_0.1_60.0_0.1_neutral", "authority_both_fraction", 0.9, "morphing_keeps_authority"),
+    ],
+)
+def test_each_claim_fails_when_its_numbers_contradict_it(name, column, value, claim):
+    holds, claims = _holds(_study({(name, column): value}))
+    assert holds[claim] is False, claims.to_string()
+
+
+def test_failed_cases_are_not_evidence():
+    frame = _study({("morphing_0.1_60.0_0.1_neutral", "success"): False})
+    holds, _ = _holds(frame)
+    # without the baseline morphing case, T/W 0.1 has no triple; T/W 0.25 still does
+    assert holds["point_mass_morphing_conventional"] is True
+    frame = _study({("conventional_0.1_60.0_0.1_stable", "success"): False})
+    holds, claims = _holds(frame)
+    assert holds["conventional_cg_order"] is None and holds["conventional_unstable_below_stable"] is None
+
+
+def test_authority_fraction_is_the_time_share_with_both_directions():
+    t = np.linspace(0.0, 10.0, 1001)
+    up = np.where(t < 4.0, 0.2, 0.01)  # up authority lost after 40 % of the time
+    down = np.full_like(t, -0.3)
+    assert trajectory.authority_both_fraction(t, up, down) == pytest.approx(0.4, abs=2e-3)
+    down = np.where(t > 9.0, 0.0, -0.3)  # and the down authority in the last 10 %
+    assert trajectory.authority_both_fraction(t, up, down) == pytest.approx(0.4, abs=2e-3)
+    assert trajectory.authority_both_fraction(t, np.full_like(t, 0.2), np.full_like(t, -0.3)) == pytest.approx(1.0)
+    assert np.isnan(trajectory.authority_both_fraction(t, np.zeros_like(t), down))  # no authority at cruise
+
+
+STUDY_CFG = {
+    "baseline": BASELINE,
+    "point_mass": {"start_speeds": [2.0], "alpha_max_deg": [30.0, 60.0], "thrust_to_weight": [0.0, 0.1, 0.25],
+                   "final_speed": [0.1]},
+    "aircraft": {"configurations": ["conventional", "morphing"], "cg": ["stable", "neutral"],
+                 "cg_static_margin": {"stable": 0.1, "neutral": 0.0}, "thrust_to_weight": [0.05, 0.1],
+                 "alpha_max_deg": [45.0, 60.0], "alpha_max_configurations": ["conventional"]},
+    "V0_bounds": [0.3, 3.0],
+}
+
+
+def test_nested_predecessors_chain_the_sweeps_without_cycles():
+    cs = trajectory.cases(STUDY_CFG)
+    pred = {name: trajectory.nested_predecessors(c, cs) for name, c in cs.items()}
+    # point mass: the baseline follows both sweeps; the sweep ends have one predecessor or none
+    assert pred["point_mass_T0p1_a60_vf0p1"] == ["point_mass_T0_a60_vf0p1", "point_mass_T0p1_a30_vf0p1"]
+    assert pred["point_mass_T0_a60_vf0p1"] == [] and pred["point_mass_T0p1_a30_vf0p1"] == []
+    assert pred["point_mass_T0p25_a60_vf0p1"] == ["point_mass_T0p1_a60_vf0p1"]
+    # conventional: the T/W and alpha_max chains at the neutral c.g.; another c.g. is not nested
+    assert pred["conventional_T0p1_a60_vf0p1_neutral"] == ["conventional_T0p05_a60_vf0p1_neutral",
+                                                           "conventional_T0p1_a45_vf0p1_neutral"]
+    assert pred["conventional_T0p1_a60_vf0p1_stable"] == []
+    # morphing: its T/W chain, then the conventional twin of the same parameters (a guess)
+    assert pred["morphing_T0p1_a60_vf0p1_neutral"] == ["morphing_T0p05_a60_vf0p1_neutral",
+                                                       "conventional_T0p1_a60_vf0p1_neutral"]
+    assert pred["morphing_T0p1_a60_vf0p1_stable"] == ["conventional_T0p1_a60_vf0p1_stable"]
+    # every predecessor is a case of the study and the graph is acyclic (Snakemake needs a DAG)
+    seen: dict[str, int] = {}
+
+    def depth(name, stack=()):
+        assert name not in stack, f"cycle through {name}"
+        if name not in seen:
+            seen[name] = 1 + max((depth(p, (*stack, name)) for p in pred[name]), default=0)
+        return seen[name]
+
+    for name in cs:
+        assert set(pred[name]) <= set(cs)
+        depth(name)
+
+
+def test_point_mass_optimum_round_trips_through_its_case_frame():
+    """A climb read back from its frame is accepted by climb_best as a feasible warm start on
+    the same mesh: the bigger problem's optimum can never be worse than it."""
+    from perchpipe import optimize
+    from perchpipe.perching import Scales
+
+    aero = optimize.point_mass_aero()
+    small = optimize.ClimbProblem(V0=2.0, Vf=0.1, alpha_max_rad=np.radians(30.0), aero=aero)
+    r = optimize.climb_collocation(small, n_intervals=20)
+    assert r.success
+    frame = trajectory._frame_point_mass(None, r, Scales(length_m=1.0, speed_mps=1.0, time_s=1.0))
+    g = trajectory.climb_guess_from_frame(frame, 20)
+    np.testing.assert_allclose(g.states, r.states, atol=1e-12)
+    np.testing.assert_allclose(g.controls, r.controls, atol=1e-12)
+    assert trajectory.climb_guess_from_frame(frame, 25) is None  # another mesh: not a warm start
+    big = optimize.ClimbProblem(V0=2.0, Vf=0.1, alpha_max_rad=np.radians(60.0), aero=aero)
+    scan = optimize.climb_best(big, [2.0], warm_starts=[g], n_starts=1, n_intervals=20)
+    assert scan.best.success
+    assert scan.best.undershoot <= r.undershoot + 1e-9
