@@ -318,7 +318,7 @@ def bench_trajectories() -> None:
         raise SystemExit("trajectory benchmark: run `snakemake -j2 results/aero/tail.parquet` first")
     db = AeroDatabase.from_parquet(*paths)
     model = AircraftModel.build(ac.aircraft_from_mapping(yaml.safe_load((ROOT / cfg["aircraft"]).read_text())), db)
-    conv = optimize_aircraft.AircraftProblem.from_aircraft(model, "conventional", 0.1)
+    conv = optimize_aircraft.AircraftProblem.from_aircraft(model, "conventional", 0.1, V0_bounds=(0.3, 3.0))
     x0 = np.array([1.0, 0.3, 0.2, 0.5, 0, 0, 0.9, 0.9, 0.9])
     u0 = np.array([0.1, 0.0, np.radians(-15.0), 0.0, -0.1, 0, 0, 0])
     variants = {
@@ -334,7 +334,11 @@ def bench_trajectories() -> None:
         t = median_time(lambda: H(x0, u0, np.ones(9)), repeat=5, number=50)
         base = base or t
         print(f"EOM Lagrangian Hessian, {label:42s} {1e3 * t:6.3f} ms/point ({base / t:4.1f}x vs baseline)")
-        He = H.expand()  # what the NLPs use (optimize_aircraft: "expand": True)
+        # what the NLPs do (optimize_aircraft: "expand": True): the EOM rewritten as SX, then
+        # differentiated in SX (an MX Hessian of a B-spline holds derivative nodes SX cannot take)
+        fe = f.expand()
+        xs, us, ls = ca.SX.sym("x", 9), ca.SX.sym("u", 8), ca.SX.sym("l", 9)
+        He = ca.Function("He", [xs, us, ls], [ca.hessian(ca.dot(ls, fe(xs, us)), ca.vertcat(xs, us))[0]])
         te = median_time(lambda: He(x0, u0, np.ones(9)), repeat=5, number=50)
         print(f"EOM Lagrangian Hessian, {label + ', SX-expanded':42s} {1e3 * te:6.3f} ms/point ({base / te:4.1f}x vs baseline)")
     # one conventional climb (20 intervals) with the NLP graph as MX and SX-expanded, same guess
