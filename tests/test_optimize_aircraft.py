@@ -137,7 +137,7 @@ def test_a_worse_solve_falls_back_to_the_nested_optimum_as_is(conventional, mode
     it) keeps that optimum, labelled as such: the T/W and α_max sweeps stay monotone."""
     import logging
 
-    from perchpipe.io import write_parquet
+    from perchpipe.io import read_parquet, write_parquet
 
     problem, ip, cruise, result = conventional
     sc = perching.Scales.of(model)
@@ -149,10 +149,11 @@ def test_a_worse_solve_falls_back_to_the_nested_optimum_as_is(conventional, mode
                   config_slice={}, extra={"record": record})
     case = trajectory.Case("higher", "conventional", 0.2, 60.0, 0.1)
     worse = replace(result, climb=replace(result.climb, cost=result.undershoot + 0.1))
-    best, start = trajectory._no_worse_than_nested(worse, "cold", case, problem, cruise, [str(path)], logging.getLogger())
+    loaded = [(str(path), *read_parquet(path))]
+    best, start = trajectory._no_worse_than_nested(worse, "cold", case, problem, cruise, loaded, logging.getLogger())
     assert start == f"as is from {path}"
     assert best.success and best.undershoot == pytest.approx(result.undershoot)
     assert best.climb.status.startswith("nested optimum, as is")
     np.testing.assert_allclose(best.climb.states[:, :9], result.climb.states[:, :9], atol=1e-12)
     better = replace(result, climb=replace(result.climb, cost=result.undershoot - 0.1))
-    assert trajectory._no_worse_than_nested(better, "cold", case, problem, cruise, [str(path)], logging.getLogger())[1] == "cold"
+    assert trajectory._no_worse_than_nested(better, "cold", case, problem, cruise, loaded, logging.getLogger())[1] == "cold"

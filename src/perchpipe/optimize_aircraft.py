@@ -363,8 +363,13 @@ def _opti_options(ipopt_options: Mapping[str, Any] | None) -> dict[str, Any]:
             "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6, **(ipopt_options or {})}
 
 
+#: δe → θ_t scaling when a conventional optimum seeds a morphing guess (flap effectiveness)
+ELEVATOR_TO_TAIL_INCIDENCE = 0.6
+
+
 def guess_from(other: AircraftTrajectory, problem: AircraftProblem, cruise: CruiseState,
-               elevator_to_tail_incidence: float = 0.6) -> tuple[FloatArray, FloatArray, FloatArray, float]:
+               elevator_to_tail_incidence: float = ELEVATOR_TO_TAIL_INCIDENCE,
+               ) -> tuple[FloatArray, FloatArray, FloatArray, float]:
     """An initial guess for ``problem`` from another configuration's optimum (e.g. the
     conventional climb for the morphing one): flight states copied; an actuator the other
     configuration did not move starts at its cruise value, except that the tail incidence

@@ -206,10 +206,6 @@ def elevator_authority(model: AircraftModel, problem: optimize_aircraft.Aircraft
     return {"CM": nominal, "dCM_up": cm(lo) - nominal, "dCM_down": cm(hi) - nominal}
 
 
-#: δe → θ_t scaling when a conventional optimum seeds a morphing one (flap effectiveness)
-ELEVATOR_TO_TAIL_INCIDENCE = 0.6
-
-
 def perch_guess_from_frame(frame: pd.DataFrame, problem: optimize_aircraft.AircraftProblem,
                            cruise: optimize_aircraft.CruiseState) -> optimize_aircraft.PerchResult | None:
     """A warm start for :func:`optimize_aircraft.perch_joint` from another case's time histories
@@ -229,7 +225,7 @@ def perch_guess_from_frame(frame: pd.DataFrame, problem: optimize_aircraft.Aircr
             # scaled by the flap effectiveness (as optimize_aircraft.guess_from)
             de = frame["elevator_rad"].to_numpy(dtype=float)
             j = problem.actuators.index("tail_incidence_rad")
-            angles[j] = np.clip(cruise.controls.tail_incidence_rad + ELEVATOR_TO_TAIL_INCIDENCE
+            angles[j] = np.clip(cruise.controls.tail_incidence_rad + optimize_aircraft.ELEVATOR_TO_TAIL_INCIDENCE
                                 * (part["elevator_rad"].to_numpy(dtype=float) - de[0]),
                                 *problem.ranges["tail_incidence_rad"])
         states = np.column_stack([part[c].to_numpy(dtype=float) for c in
@@ -350,8 +346,8 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
           "control_smoothing": float(cfg["control_smoothing"])}
     best: optimize_aircraft.PerchResult | None = None
     start, nested = "none", False
-    for path in warm_starts if joint else ():
-        frame, meta = read_parquet(path)
+    loaded = [(path, *read_parquet(path)) for path in warm_starts]
+    for path, frame, meta in loaded if joint else ():
         g = perch_guess_from_frame(frame, problem, cruise)
         if g is None:
             continue
@@ -363,7 +359,7 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
             nested = meta["extra"]["record"]["kind"] == c.kind
     if best is not None and best.success and nested:
         # a nested optimum's basin already bounds this case; the cold path rarely beats it
-        return _no_worse_than_nested(best, start, c, problem, cruise, warm_starts, log)
+        return _no_worse_than_nested(best, start, c, problem, cruise, loaded, log)
     guess = None
     if c.kind == "morphing":
         # the morphing NLP from a cold guess stalls in IPOPT's restoration; the conventional
@@ -380,19 +376,19 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
                                   joint_ipopt_options=options, **kw)
     if best is None or better_perch(res, best):
         best, start = res, "cold"
-    return _no_worse_than_nested(best, start, c, problem, cruise, warm_starts, log)
+    return _no_worse_than_nested(best, start, c, problem, cruise, loaded, log)
 
 
 def _no_worse_than_nested(best: optimize_aircraft.PerchResult, start: str, c: Case,
                           problem: optimize_aircraft.AircraftProblem, cruise: optimize_aircraft.CruiseState,
-                          warm_starts: Sequence[str], log: logging.Logger) -> tuple[optimize_aircraft.PerchResult, str]:
+                          warm_starts: Sequence[tuple[str, pd.DataFrame, Mapping[str, Any]]],
+                          log: logging.Logger) -> tuple[optimize_aircraft.PerchResult, str]:
     """If a nested predecessor's optimum beats every solve of this case, return it as it is.
 
     It is a feasible point here (the same model, mesh and cruise; only a thrust or α bound
     widened), so the case's optimum is at least that good: IPOPT started from it but wandered
     off or hit its iteration cap. Its status says so (``nested optimum, as is``)."""
-    for path in warm_starts:
-        frame, meta = read_parquet(path)
+    for path, frame, meta in warm_starts:  # (path, frame, metadata) of each predecessor
         rec = meta["extra"]["record"]
         if rec["kind"] != c.kind or not rec.get("success") or not rec.get("dive_success") or rec.get("undershoot") is None:
             continue
