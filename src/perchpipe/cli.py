@@ -1,0 +1,830 @@
+"""The ``perchpipe`` command: inspect artifacts, run one lifting-line analysis, report workflow status.
+
+Subcommands (``perchpipe -h``, ``perchpipe <command> -h``):
+
+* ``perchpipe show FILE.parquet [--rows N] [--json]``: schema, provenance record and first rows of
+  a perchpipe Parquet artifact (:func:`perchpipe.io.read_parquet`);
+* ``perchpipe wing --planform ... [--alpha-deg A ...] [--yaml FILE] [--polar POLAR.parquet]
+  [--output FILE.parquet|.csv]``: one extended lifting-line analysis of a planform
+  (:mod:`perchpipe.geometry`, :mod:`perchpipe.liftingline`), integrated loads per angle of attack
+  and, optionally, the spanwise distributions written to a file;
+* ``perchpipe status [--directory DIR]``: which workflow outputs are up to date, from
+  ``snakemake --summary``.
+
+All logic lives in the library; this module parses arguments, calls it and formats the answer.
+User mistakes (a missing or wrong file, bad YAML, an unknown key, a bad number) end in one line
+``perchpipe: error: ...`` on stderr and exit status 2; runtime failures exit with 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import base64
+import dataclasses
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import warnings
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, NoReturn
+
+from perchpipe import __version__
+
+if TYPE_CHECKING:  # heavy imports stay lazy at run time (fast -h and show)
+    import pandas as pd
+
+    from perchpipe.geometry import Planform
+    from perchpipe.liftingline import LiftingLineResult, LiftingLineSystem, SectionTables
+    from perchpipe.polars import PolarTable
+
+__all__ = ["main", "build_parser", "parse_summary", "SummaryRow", "UsageError", "CommandFailed"]
+
+PROG = "perchpipe"
+
+#: Exit statuses: a user mistake (bad arguments, wrong or missing file) and a runtime failure.
+EXIT_USAGE = 2
+EXIT_FAILURE = 1
+
+
+class UsageError(Exception):
+    """A user mistake: reported as one ``perchpipe: error:`` line, exit status 2."""
+
+
+class CommandFailed(Exception):
+    """A runtime failure (e.g. Snakemake failed): one ``perchpipe: error:`` line, exit status 1."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """ArgumentParser whose errors become :class:`UsageError` (one line, no usage block)."""
+
+    def error(self, message: str) -> NoReturn:
+        raise UsageError(f"{message} (see '{self.prog} -h')")
+
+
+def _one_line(text: str) -> str:
+    """Collapse a (possibly multi-line) message into one line."""
+    return " ".join(part.strip() for part in str(text).splitlines() if part.strip())
+
+
+# --------------------------------------------------------------------------------------------
+# value parsers (shared by the command line and --yaml files)
+# --------------------------------------------------------------------------------------------
+
+
+def _float(value: Any) -> float:
+    """A finite float from a number or its text (``"1e6"`` is accepted, unlike YAML 1.1)."""
+    if isinstance(value, bool):
+        raise ValueError(f"expected a number, got {value!r}")
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"expected a number, got {value!r}") from None
+    if not math.isfinite(number):
+        raise ValueError(f"expected a finite number, got {value!r}")
+    return number
+
+
+def _positive_float(value: Any) -> float:
+    number = _float(value)
+    if number <= 0.0:
+        raise ValueError(f"expected a positive number, got {value!r}")
+    return number
+
+
+def _stations(value: Any) -> int:
+    """Number of Multhopp stations / trapezoid points: an integer >= 3."""
+    if isinstance(value, bool):
+        raise ValueError(f"expected an integer >= 3, got {value!r}")
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"expected an integer >= 3, got {value!r}") from None
+    if not number.is_integer() or number < 3:
+        raise ValueError(f"expected an integer >= 3, got {value!r}")
+    return int(number)
+
+
+def _non_negative_int(value: Any) -> int:
+    text = str(value).strip()
+    if not re.fullmatch(r"[0-9]+", text):
+        raise ValueError(f"expected a non-negative integer, got {value!r}")
+    return int(text)
+
+
+def _alpha_list(value: Any) -> list[float]:
+    """One angle or a list of angles, in degrees."""
+    values = value if isinstance(value, (list, tuple)) else [value]
+    if not values:
+        raise ValueError("expected at least one angle")
+    return [_float(v) for v in values]
+
+
+def _argtype(func: Callable[[Any], Any], name: str) -> Callable[[str], Any]:
+    """Wrap a value parser for argparse (its ValueError message becomes the argparse error)."""
+
+    def parse(text: str) -> Any:
+        try:
+            return func(text)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    parse.__name__ = name
+    return parse
+
+
+# --------------------------------------------------------------------------------------------
+# perchpipe show
+# --------------------------------------------------------------------------------------------
+
+#: In text mode, lists in ``extra`` longer than this are cut, and so are strings longer than
+#: :data:`_MAX_STRING` and an ``extra`` block longer than :data:`_MAX_EXTRA_LINES` lines.
+_MAX_LIST_ITEMS = 3
+_MAX_STRING = 200
+_MAX_EXTRA_LINES = 60
+_CODE_HASH_RE = re.compile(r"^'([0-9a-f]{16})'$")
+
+
+def _yaml_dump(obj: Any) -> str:
+    """YAML text of metadata: block mappings, lists of scalars on one line."""
+    import yaml
+
+    class Dumper(yaml.SafeDumper):
+        pass
+
+    def represent_list(dumper: yaml.SafeDumper, data: list[Any]) -> Any:
+        flow = all(not isinstance(v, (dict, list)) for v in data)
+        return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+    Dumper.add_representer(list, represent_list)
+    return yaml.dump(obj, Dumper=Dumper, sort_keys=False, default_flow_style=False, width=100, allow_unicode=True)
+
+
+def _abbreviate(obj: Any) -> tuple[Any, bool]:
+    """Shorten long lists and strings of ``obj`` for display; return (shortened, anything cut)."""
+    if isinstance(obj, dict):
+        out, cut = {}, False
+        for key, value in obj.items():
+            out[key], c = _abbreviate(value)
+            cut = cut or c
+        return out, cut
+    if isinstance(obj, list):
+        items = [_abbreviate(v) for v in obj[:_MAX_LIST_ITEMS]]
+        cut = any(c for _, c in items) or len(obj) > _MAX_LIST_ITEMS
+        shown = [v for v, _ in items]
+        if len(obj) > _MAX_LIST_ITEMS:
+            shown.append(f"... {len(obj) - _MAX_LIST_ITEMS} more of {len(obj)}")
+        return shown, cut
+    if isinstance(obj, str) and len(obj) > _MAX_STRING:
+        return obj[:_MAX_STRING] + f"... ({len(obj)} characters)", True
+    return obj, False
+
+
+def _indent(text: str, prefix: str = "  ") -> str:
+    return "".join(prefix + line if line.strip() else line for line in text.splitlines(keepends=True))
+
+
+def _snakemake_code_hash(path: Path) -> dict[str, Any] | None:
+    """Code hash of the job that made ``path``, from Snakemake's job record (best effort).
+
+    perchpipe passes each rule a content hash of its code as ``params.code`` (16 hex digits);
+    Snakemake keeps the params of the job that wrote an output in
+    ``<workdir>/.snakemake/metadata/<urlsafe base64 of the path>``. Returns ``None`` when there
+    is no such record or it holds no single code hash.
+    """
+    resolved = path.resolve()
+    for workdir in resolved.parents:
+        metadata = workdir / ".snakemake" / "metadata"
+        if not metadata.is_dir():
+            continue
+        rel = os.path.relpath(resolved, workdir)
+        record = metadata / base64.urlsafe_b64encode(rel.encode()).decode()
+        try:
+            data = json.loads(record.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return None
+        params = data.get("params") or []
+        hashes = [m.group(1) for p in params if isinstance(p, str) and (m := _CODE_HASH_RE.match(p))]
+        if len(hashes) != 1:
+            return None
+        info: dict[str, Any] = {"code_hash": hashes[0], "rule": data.get("rule"), "record": str(record)}
+        try:
+            endtime = float(data.get("endtime"))
+            info["stale"] = resolved.stat().st_mtime > endtime + 2.0  # rewritten after the job
+        except (TypeError, ValueError, OSError):
+            info["stale"] = None
+        return info
+    return None
+
+
+def _code_hash(meta: Mapping[str, Any], path: Path) -> tuple[str | None, str]:
+    """(code hash, where it came from): the artifact's record, else Snakemake's job record."""
+    extra = meta.get("extra") if isinstance(meta.get("extra"), Mapping) else {}
+    for where, source in (("artifact metadata", meta), ("artifact metadata (extra)", extra)):
+        if isinstance(source.get("code_hash"), str):
+            return source["code_hash"], where
+    info = _snakemake_code_hash(path)
+    if info is None:
+        return None, "not recorded in the artifact (and no Snakemake job record found)"
+    where = f"Snakemake job record of rule {info['rule']} (params.code; the artifact does not store it)"
+    if info.get("stale"):
+        where += "; the file was modified after that job, so the record may not describe it"
+    return info["code_hash"], where
+
+
+def _read_artifact(path_text: str) -> tuple[Path, pd.DataFrame, dict[str, Any]]:
+    """Read a perchpipe artifact, turning the library's errors into :class:`UsageError`."""
+    from perchpipe.io import read_parquet
+
+    path = Path(path_text)
+    if path.is_dir():
+        raise UsageError(f"{path}: is a directory, not a Parquet file")
+    try:
+        frame, meta = read_parquet(path)
+    except (FileNotFoundError, ValueError) as exc:
+        raise UsageError(str(exc)) from None
+    except PermissionError as exc:
+        raise UsageError(f"{path}: {exc.strerror or exc}") from None
+    return path, frame, meta
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    """``perchpipe show``: print an artifact's schema, provenance record and first rows."""
+    path, frame, meta = _read_artifact(args.file)
+    code_hash, code_source = _code_hash(meta, path)
+    head = frame.head(args.rows)
+    if args.json:
+        doc = {
+            "file": str(path),
+            "rows": int(len(frame)),
+            "columns": [{"name": str(c), "dtype": str(t)} for c, t in frame.dtypes.items()],
+            "metadata": meta,
+            "code_hash": code_hash,
+            "code_hash_source": code_source,
+            "head": json.loads(head.to_json(orient="records", date_format="iso", default_handler=str)),
+        }
+        print(json.dumps(doc, indent=2, allow_nan=False))
+        return 0
+
+    width = shutil.get_terminal_size((120, 24)).columns
+    lines = [
+        f"{path}",
+        f"  artifact           {meta['artifact']} (schema version {meta['schema_version']})",
+        f"  perchpipe version  {meta['perchpipe_version']}"
+        + ("" if meta["perchpipe_version"] == __version__ else f" (installed: {__version__})"),
+        f"  code hash          {code_hash or '-'}  [{code_source}]",
+        f"  size               {len(frame)} rows x {frame.shape[1]} columns",
+        "",
+        "columns (units are in the names):",
+    ]
+    name_width = max((len(str(c)) for c in frame.columns), default=0)
+    lines += [f"  {str(c):<{name_width}}  {t}" for c, t in frame.dtypes.items()]
+    lines += ["", "config slice:"]
+    config = meta["config"]
+    lines.append(_indent(_yaml_dump(config)).rstrip("\n") if config else "  {} (empty)")
+    lines += ["", "extra:"]
+    extra = meta["extra"]
+    if extra:
+        short, cut = _abbreviate(extra)
+        text = _indent(_yaml_dump(short)).rstrip("\n").splitlines()
+        if len(text) > _MAX_EXTRA_LINES:
+            text, cut = text[:_MAX_EXTRA_LINES] + ["  ..."], True
+        lines += text
+        if cut:
+            lines.append(f"  (shortened; `{PROG} show --json {path}` prints everything)")
+    else:
+        lines.append("  {} (empty)")
+    lines.append("")
+    if args.rows:
+        lines.append(f"first {len(head)} of {len(frame)} rows:")
+        lines.append(head.to_string(line_width=width, max_colwidth=40) if len(head) else "  (no rows)")
+    print("\n".join(lines))
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
+# perchpipe wing
+# --------------------------------------------------------------------------------------------
+
+PLANFORMS = ("elliptic", "rectangular", "trapezoidal", "gull")
+GULL_FAMILIES = ("constant_span", "constant_arc_length")
+
+#: Geometry keys each planform takes (besides the solver keys, which all take).
+PLANFORM_KEYS: dict[str, tuple[str, ...]] = {
+    "elliptic": ("span_m", "aspect_ratio"),
+    "rectangular": ("span_m", "aspect_ratio", "sweep_deg"),
+    "trapezoidal": ("span_m", "aspect_ratio", "root_chord_m", "taper", "sweep_deg"),
+    "gull": ("span_m", "aspect_ratio", "gull_a", "family", "twist_deg"),
+}
+
+
+def _family(value: Any) -> str:
+    if value not in GULL_FAMILIES:
+        raise ValueError(f"expected one of {', '.join(GULL_FAMILIES)}, got {value!r}")
+    return str(value)
+
+
+def _planform_name(value: Any) -> str:
+    if value not in PLANFORMS:
+        raise ValueError(f"expected one of {', '.join(PLANFORMS)}, got {value!r}")
+    return str(value)
+
+
+def _path_text(value: Any) -> str:
+    if not isinstance(value, str) or not value:
+        raise ValueError(f"expected a file path, got {value!r}")
+    return value
+
+
+#: Every key of ``perchpipe wing`` (= the --yaml keys = the argparse dests): parser and default.
+#: A default of None means "not set" (M defaults to m, root_chord_m to the aspect ratio's).
+WING_KEYS: dict[str, tuple[Callable[[Any], Any], Any]] = {
+    "planform": (_planform_name, None),
+    "span_m": (_positive_float, 2.0),
+    "aspect_ratio": (_positive_float, 10.0),
+    "root_chord_m": (_positive_float, None),
+    "taper": (_positive_float, 1.0),
+    "sweep_deg": (_float, 0.0),
+    "gull_a": (_float, 0.0),
+    "family": (_family, "constant_span"),
+    "twist_deg": (_float, 0.0),
+    "alpha_deg": (_alpha_list, [3.0]),
+    "m": (_stations, 101),
+    "M": (_stations, None),
+    "rho_kgpm3": (_positive_float, 1.225),
+    "speed_mps": (_positive_float, 1.0),
+    "polar": (_path_text, None),
+    "flap_deg": (_float, 0.0),
+    "viscosity_pas": (_positive_float, 1.81e-5),
+}
+
+#: Keys that need --polar.
+_POLAR_KEYS = ("flap_deg", "viscosity_pas")
+
+#: Option spelling of each key, for messages.
+_OPTION = {key: "--" + key.replace("_", "-") for key in WING_KEYS}
+_OPTION.update(m="-m/--stations", M="-M/--trapezoid-points", gull_a="--gull-a")
+
+
+def _read_yaml(path_text: str) -> dict[str, Any]:
+    """The mapping of a ``--yaml`` file, its keys checked and values parsed."""
+    import yaml
+
+    path = Path(path_text)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise UsageError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise UsageError(f"{path}: cannot read: {exc}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark
+        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
+        raise UsageError(f"{where}: invalid YAML: {exc.problem or exc}") from None
+    except yaml.YAMLError as exc:
+        raise UsageError(f"{path}: invalid YAML: {exc}") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise UsageError(f"{path}: expected a mapping of wing keys, got a {type(data).__name__}")
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        if key not in WING_KEYS:
+            raise UsageError(f"{path}: unknown key {key!r}; known keys: {', '.join(WING_KEYS)}")
+        try:
+            out[key] = WING_KEYS[key][0](value)
+        except ValueError as exc:
+            raise UsageError(f"{path}: key {key!r}: {exc}") from None
+    return out
+
+
+def _wing_settings(args: argparse.Namespace) -> dict[str, Any]:
+    """Merge defaults < --yaml file < command-line flags; check the given keys against the planform."""
+    given = _read_yaml(args.yaml) if args.yaml else {}
+    for key in WING_KEYS:
+        value = getattr(args, key)
+        if value is not None:
+            given[key] = value
+    planform = given.get("planform")
+    if planform is None:
+        raise UsageError("no planform given: use --planform {" + ",".join(PLANFORMS) + "} or a 'planform' key in --yaml")
+    accepted = set(PLANFORM_KEYS[planform]) | {"planform", "alpha_deg", "m", "M", "rho_kgpm3", "speed_mps", "polar"}
+    if given.get("polar") is not None:
+        accepted |= set(_POLAR_KEYS)
+    for key in given:
+        if key not in accepted:
+            if key in _POLAR_KEYS:
+                raise UsageError(f"{_OPTION[key]} needs --polar (it sets the tabulated sections)")
+            raise UsageError(
+                f"{_OPTION[key]} does not apply to the {planform} planform (it takes "
+                f"{', '.join(_OPTION[k] for k in PLANFORM_KEYS[planform])})"
+            )
+    if planform == "trapezoidal" and "root_chord_m" in given and "aspect_ratio" in given:
+        raise UsageError("give the trapezoidal planform either --aspect-ratio or --root-chord-m, not both")
+    # Only the keys this planform and section model use (they become the output's config slice).
+    settings = {key: default for key, (_, default) in WING_KEYS.items() if key in accepted}
+    settings.update(given)
+    if planform == "trapezoidal":
+        settings.pop("aspect_ratio" if "root_chord_m" in given else "root_chord_m")
+    if settings["M"] is None:
+        settings["M"] = settings["m"]
+    return settings
+
+
+def _planform(settings: Mapping[str, Any]) -> Planform:
+    """Build the :class:`perchpipe.geometry.Planform` the settings describe."""
+    from perchpipe import geometry
+
+    kind = settings["planform"]
+    span, aspect_ratio = settings["span_m"], settings.get("aspect_ratio")
+    if kind == "elliptic":
+        return geometry.elliptic(span, aspect_ratio)
+    if kind == "rectangular":
+        return geometry.rectangular(span, aspect_ratio, settings["sweep_deg"])
+    if kind == "trapezoidal":
+        taper = settings["taper"]
+        root_chord = settings.get("root_chord_m")
+        if root_chord is None:  # S = b c_r (1 + λ)/2 and AR = b²/S
+            root_chord = 2.0 * span / (aspect_ratio * (1.0 + taper))
+        return geometry.trapezoidal(span, root_chord, taper, settings["sweep_deg"])
+    return geometry.gull(
+        settings["gull_a"], settings["family"], span=span, aspect_ratio=aspect_ratio,
+        twist_max_deg=settings["twist_deg"],
+    )
+
+
+def _read_polar(path_text: str) -> PolarTable:
+    """The :class:`perchpipe.polars.PolarTable` of a polar artifact (results/polars/<airfoil>.parquet)."""
+    from perchpipe.polars import PolarTable
+
+    path, frame, meta = _read_artifact(path_text)
+    try:
+        return PolarTable.from_frame(frame, name=path.stem, source=str(path))
+    except ValueError as exc:
+        raise UsageError(f"{path}: not a section polar (artifact {meta['artifact']!r}): {exc}") from None
+
+
+def _section_tables(
+    system: LiftingLineSystem, table: PolarTable, settings: Mapping[str, Any]
+) -> tuple[SectionTables, str]:
+    """Section tables of ``table`` at every station of ``system`` (via perchpipe.aerotable), and a description."""
+    import numpy as np
+
+    from perchpipe import aerotable
+
+    lo, hi, step = float(table.alpha_deg[0]), float(table.alpha_deg[-1]), 0.25
+    n = int(math.floor((hi - lo) / step + 1e-9))
+    cfg = {
+        "section_alpha_deg": {"start": lo, "stop": lo + n * step, "step": step},
+        "rho_kgpm3": settings["rho_kgpm3"], "reference_speed_mps": settings["speed_mps"],
+        "viscosity_pas": settings["viscosity_pas"],
+    }
+    flapped = np.full(system.m, settings["flap_deg"] != 0.0)
+    tables = aerotable.section_tables(system, {table.name: table}, [settings["flap_deg"]], flapped, cfg)
+    reynolds = aerotable.reynolds_numbers(system.chord_m, cfg)
+    re_lo, re_hi = float(np.min(reynolds)), float(np.max(reynolds))
+    described = f"polar {table.source} (flap {settings['flap_deg']:g} deg), section Re {re_lo:.3g}..{re_hi:.3g}"
+    if table.reynolds.size > 1 and (re_lo < table.reynolds[0] or re_hi > table.reynolds[-1]):
+        described += f" [polar covers Re {table.reynolds[0]:.3g}..{table.reynolds[-1]:.3g}; clamped outside]"
+    return tables, described
+
+
+def _distributions(
+    result: LiftingLineResult, system: LiftingLineSystem, alpha_deg: Sequence[float], speed: float
+) -> pd.DataFrame:
+    """Spanwise distributions, one block of m rows per angle of attack (units in the names)."""
+    import numpy as np
+    import pandas as pd
+
+    frames = []
+    for i, alpha in enumerate(alpha_deg):
+        frames.append(pd.DataFrame({
+            "alpha_deg": float(alpha), "y_m": result.y, "chord_m": result.chord_m, "x_qc_m": result.x_qc_m,
+            "twist_deg": np.degrees(system.twist_rad), "cl": result.cl[i], "cd": result.cd[i], "cm": result.cm[i],
+            "circulation_m2ps": result.gamma[i] * speed, "downwash_deg": np.degrees(result.downwash_rad[i]),
+            "alpha_eff_deg": np.degrees(result.alpha_eff_rad[i]),
+            "lift_per_span_Npm": result.lift_per_span_Npm[i], "drag_per_span_Npm": result.drag_per_span_Npm[i],
+        }))
+    return pd.concat(frames, ignore_index=True)
+
+
+def cmd_wing(args: argparse.Namespace) -> int:
+    """``perchpipe wing``: one lifting-line analysis; loads per angle of attack, optional spanwise file."""
+    import numpy as np
+    import pandas as pd
+
+    from perchpipe import geometry, liftingline
+    from perchpipe.io import atomic_path, write_parquet
+
+    settings = _wing_settings(args)
+    output = Path(args.output) if args.output else None
+    if output is not None and output.suffix.lower() not in (".parquet", ".csv"):
+        raise UsageError(f"--output {output}: the file name must end in .parquet or .csv")
+    alpha_deg = settings["alpha_deg"]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        polar = None if settings["polar"] is None else _read_polar(settings["polar"])
+        try:
+            planform = _planform(settings)
+            if polar is not None:  # every station takes the polar's airfoil
+                planform = dataclasses.replace(planform, airfoil_stations=((0.0, polar.name),))
+            system = liftingline.build(planform, m=settings["m"], M=settings["M"])
+        except geometry.PlanformError as exc:
+            raise UsageError(f"invalid planform: {exc}") from None
+        if polar is None:
+            sections = "thin-airfoil sections (lift slope 2*pi, zero-lift angle 0)"
+            result = system.solve(np.radians(alpha_deg), rho_kgpm3=settings["rho_kgpm3"], speed_mps=settings["speed_mps"])
+        else:
+            tables, sections = _section_tables(system, polar, settings)
+            result = system.solve_sections(
+                np.radians(alpha_deg), tables, max_iter=300,
+                rho_kgpm3=settings["rho_kgpm3"], speed_mps=settings["speed_mps"],
+            )
+    for message in dict.fromkeys(_one_line(str(w.message)) for w in caught):
+        print(f"{PROG}: warning: {message}", file=sys.stderr)
+
+    loads = pd.DataFrame({
+        "alpha_deg": alpha_deg, "CL": result.CL, "CDi": result.CDi, "e": result.e, "CM": result.CM,
+        "x_cp_m": result.x_cp, "lift_N": result.lift_N, "drag_N": result.drag_N,
+    })
+    if settings["polar"] is not None:
+        loads.insert(3, "CD", result.CD)
+        loads["converged"] = result.converged
+        loads["in_polar_range"] = result.in_polar_range
+    print(
+        f"{planform.name} wing: span {result.span:.6g} m, area {result.S:.6g} m2, aspect ratio "
+        f"{result.aspect_ratio:.6g}, mac {result.mac:.6g} m, x_cg {result.x_cg:.6g} m; m = {system.m}, M = {system.M}"
+    )
+    print(f"{sections}; rho {settings['rho_kgpm3']:g} kg/m3, U {settings['speed_mps']:g} m/s; CM about x = 0, nose-up positive")
+    print(loads.to_string(index=False, float_format=lambda v: f"{v + 0.0:.6g}"))  # + 0.0: no "-0"
+    if settings["polar"] is not None and not bool(np.all(result.converged)):
+        print(f"{PROG}: warning: the section iteration did not converge at some angles (converged = False)", file=sys.stderr)
+
+    if output is not None:
+        frame = _distributions(result, system, alpha_deg, settings["speed_mps"])
+        try:
+            if output.suffix.lower() == ".parquet":
+                write_parquet(
+                    frame, output, artifact="cli/wing_distributions", config_slice=settings,
+                    extra={"sections": sections, "loads": json.loads(loads.to_json(orient="records", double_precision=15)),
+                           "units": "SI; angles in degrees where the column says _deg"},
+                )
+            else:
+                with atomic_path(output) as tmp:
+                    frame.to_csv(tmp, index=False)
+        except OSError as exc:
+            raise CommandFailed(f"--output {output}: cannot write: {exc.strerror or exc}") from None
+        print(f"wrote {output}: {len(frame)} rows ({len(alpha_deg)} angle(s) x {system.m} stations)")
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
+# perchpipe status
+# --------------------------------------------------------------------------------------------
+
+#: Where Snakemake looks for the workflow when no --snakefile is given.
+SNAKEFILES = ("Snakefile", "snakefile", "workflow/Snakefile", "workflow/snakefile")
+
+
+@dataclasses.dataclass(frozen=True)
+class SummaryRow:
+    """One output of ``snakemake --summary``."""
+
+    output_file: str
+    rule: str
+    status: str
+    plan: str
+
+    @property
+    def up_to_date(self) -> bool:
+        return self.plan == "no update"
+
+    @property
+    def state(self) -> str:
+        """``up to date``, ``missing`` or ``pending``."""
+        if self.up_to_date:
+            return "up to date"
+        return "missing" if self.status == "missing" else "pending"
+
+
+def parse_summary(text: str) -> list[SummaryRow]:
+    """Rows of the tab-separated table printed by ``snakemake --summary``.
+
+    The header row starts with ``output_file`` and holds ``rule``, ``status`` and ``plan``
+    columns; raises ``ValueError`` if there is no such table.
+    """
+    lines = [line.split("\t") for line in text.splitlines() if "\t" in line]
+    header_at = next((i for i, row in enumerate(lines) if row and row[0] == "output_file"), None)
+    if header_at is None:
+        raise ValueError("no 'output_file' table in the snakemake --summary output")
+    header = [h.strip() for h in lines[header_at]]
+    try:
+        i_rule, i_status, i_plan = (header.index(k) for k in ("rule", "status", "plan"))
+    except ValueError:
+        raise ValueError(f"unexpected snakemake --summary columns: {header}") from None
+    rows = []
+    for row in lines[header_at + 1:]:
+        if len(row) < len(header):
+            continue
+        rows.append(SummaryRow(row[0], row[i_rule].strip(), row[i_status].strip(), row[i_plan].strip()))
+    return rows
+
+
+def _snakemake_error(stderr: str) -> str:
+    """The most telling line of a failed Snakemake run's stderr."""
+    lines = stderr.splitlines()
+    for index, line in enumerate(lines):  # e.g. "WorkflowError:" or "SyntaxError: ..." at line start
+        if re.match(r"[A-Za-z_.]*(Error|Exception)\b", line):
+            block = [line.strip()]
+            for more in lines[index + 1:]:  # the message runs to the next blank line
+                if not more.strip():
+                    break
+                block.append(more.strip())
+            text = " ".join(block)
+            return text if len(text) <= 300 else text[:297] + "..."
+    rest = [line.strip() for line in lines if line.strip()]
+    return rest[-1] if rest else "no message"
+
+
+def cmd_status(args: argparse.Namespace) -> int:
+    """``perchpipe status``: per rule, which outputs are up to date, from ``snakemake --summary``."""
+    directory = Path(args.directory).resolve()
+    if not directory.is_dir():
+        raise UsageError(f"{directory}: no such directory")
+    if not any((directory / name).is_file() for name in SNAKEFILES):
+        raise UsageError(f"{directory}: no Snakefile here (looked for {', '.join(SNAKEFILES)}); use --directory")
+    extra = list(args.snakemake_args or [])
+    if extra and extra[0] == "--":
+        extra = extra[1:]
+    command = [sys.executable, "-m", "snakemake", "--summary", *extra]
+    try:
+        proc = subprocess.run(command, cwd=directory, capture_output=True, text=True, stdin=subprocess.DEVNULL)
+    except OSError as exc:
+        raise CommandFailed(f"cannot run {sys.executable} -m snakemake: {exc}") from None
+    if proc.returncode != 0:
+        raise CommandFailed(f"snakemake --summary failed (exit {proc.returncode}): {_snakemake_error(proc.stderr)}")
+    try:
+        rows = parse_summary(proc.stdout)
+    except ValueError as exc:
+        raise CommandFailed(str(exc)) from None
+
+    by_rule: dict[str, list[SummaryRow]] = {}
+    for row in rows:
+        by_rule.setdefault(row.rule, []).append(row)
+    states = ("up to date", "pending", "missing")
+    for rule, outputs in by_rule.items():
+        counts = {s: sum(r.state == s for r in outputs) for s in states}
+        tally = ", ".join(f"{n} {s}" for s, n in counts.items() if n)
+        print(f"rule {rule} ({len(outputs)} output{'s' if len(outputs) != 1 else ''}: {tally})")
+        if args.brief:
+            continue
+        for row in outputs:
+            reason = "" if row.up_to_date or row.state == "missing" else f"  ({row.status})"
+            print(f"  {row.state:<10}  {row.output_file}{reason}")
+    pending = [r for r in rows if not r.up_to_date]
+    if not rows:
+        print("verdict: the workflow has no outputs")
+    elif not pending:
+        print(f"verdict: up to date ({len(rows)} outputs of {len(by_rule)} rules)")
+    else:
+        rules = sorted({r.rule for r in pending})
+        missing = sum(r.state == "missing" for r in pending)
+        print(
+            f"verdict: {len(pending)} of {len(rows)} outputs need a run{f' ({missing} missing)' if missing else ''} "
+            f"in rule{'s' if len(rules) != 1 else ''} {', '.join(rules)}; run `snakemake` to update"
+        )
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
+# parser and entry point
+# --------------------------------------------------------------------------------------------
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``perchpipe`` argument parser with its three subcommands."""
+    parser = _Parser(
+        prog=PROG,
+        description="perchpipe: inspect pipeline artifacts, run one lifting-line analysis, "
+        "and report which workflow stages are up to date.",
+        epilog=f"Run '{PROG} COMMAND -h' for the options of a command.",
+    )
+    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the Python traceback of an unexpected error")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    show = sub.add_parser(
+        "show", help="schema, provenance and first rows of a Parquet artifact",
+        description="Print a perchpipe Parquet artifact's columns and dtypes (units are in the names), "
+        "its provenance record (artifact kind, perchpipe version, code hash, the config slice that "
+        "produced it, extra records such as solver statuses) and its first rows.",
+    )
+    show.add_argument("file", metavar="FILE.parquet", help="a perchpipe artifact, e.g. results/wing_study/table_1_1.parquet")
+    show.add_argument("--rows", "-n", type=_argtype(_non_negative_int, "rows"), default=5, metavar="N",
+                      help="number of rows to print (default 5; 0 for none)")
+    show.add_argument("--json", action="store_true",
+                      help="print everything (full metadata, first N rows) as one JSON document")
+    show.set_defaults(func=cmd_show)
+
+    wing = sub.add_parser(
+        "wing", help="one lifting-line analysis of a planform (CL, CDi, e, CM per alpha)",
+        description="Solve the extended (modified Weissinger) lifting line of spec Chapter 1 for one planform "
+        "at one or several angles of attack and print the integrated loads. Without --polar the sections "
+        "are thin-airfoil ones (lift slope 2*pi, zero-lift angle 0), as in the library. Every option can "
+        "also be given as a key of a --yaml file: the long option name with '_' for '-' (span_m, "
+        "aspect_ratio, alpha_deg: a number or a list, ...), and m, M for -m, -M; options on the "
+        "command line override the file.",
+        epilog="Planform keys: elliptic: --span-m --aspect-ratio; rectangular: + --sweep-deg; "
+        "trapezoidal: --span-m, --aspect-ratio or --root-chord-m, --taper, --sweep-deg; "
+        "gull: --span-m --aspect-ratio --gull-a --family --twist-deg. "
+        "Example: perchpipe wing --planform gull --gull-a 0.1 --alpha-deg 3",
+    )
+    geo = wing.add_argument_group("planform")
+    geo.add_argument("--planform", type=_argtype(_planform_name, "planform"), metavar="{" + ",".join(PLANFORMS) + "}",
+                     help="planform family (required, here or in --yaml)")
+    geo.add_argument("--span-m", type=_argtype(_positive_float, "span"), help="projected span b, m (default 2)")
+    geo.add_argument("--aspect-ratio", type=_argtype(_positive_float, "aspect ratio"), help="aspect ratio b^2/S (default 10)")
+    geo.add_argument("--root-chord-m", type=_argtype(_positive_float, "root chord"),
+                     help="trapezoidal only: root chord, m (instead of --aspect-ratio)")
+    geo.add_argument("--taper", type=_argtype(_positive_float, "taper"), help="trapezoidal only: taper ratio c_tip/c_root (default 1)")
+    geo.add_argument("--sweep-deg", type=_argtype(_float, "sweep"),
+                     help="rectangular/trapezoidal: quarter-chord sweep, deg, aft positive (default 0)")
+    geo.add_argument("--gull-a", type=_argtype(_float, "gull a"), help="gull only: curvature parameter a (default 0: straight elliptic wing)")
+    geo.add_argument("--family", type=_argtype(_family, "family"), metavar="{" + ",".join(GULL_FAMILIES) + "}",
+                     help="gull only: keep the span or the arc length of the curve (default constant_span)")
+    geo.add_argument("--twist-deg", type=_argtype(_float, "twist"), help="gull only: maximum twist theta_max, deg (default 0)")
+    flow = wing.add_argument_group("flow and solver")
+    flow.add_argument("--alpha-deg", type=_argtype(_float, "angle"), nargs="+", metavar="ALPHA",
+                      help="angle(s) of attack, deg (default 3)")
+    flow.add_argument("-m", "--stations", dest="m", metavar="N", type=_argtype(_stations, "stations"),
+                      help="Multhopp stations m (default 101)")
+    flow.add_argument("-M", "--trapezoid-points", dest="M", metavar="N", type=_argtype(_stations, "points"),
+                      help="trapezoid-rule points M (default: m)")
+    flow.add_argument("--rho-kgpm3", type=_argtype(_positive_float, "density"), help="air density, kg/m^3 (default 1.225)")
+    flow.add_argument("--speed-mps", type=_argtype(_positive_float, "speed"),
+                      help="freestream speed, m/s (default 1; sets the forces and, with --polar, the Reynolds numbers)")
+    flow.add_argument("--polar", metavar="POLAR.parquet",
+                      help="section polar artifact (results/polars/<airfoil>.parquet) for every station; "
+                      "solves the nonlinear section iteration")
+    flow.add_argument("--flap-deg", type=_argtype(_float, "flap"), help="with --polar: flap deflection on every station, deg (default 0)")
+    flow.add_argument("--viscosity-pas", type=_argtype(_positive_float, "viscosity"),
+                      help="with --polar: dynamic viscosity for the Reynolds numbers, Pa s (default 1.81e-5)")
+    io_group = wing.add_argument_group("input and output")
+    io_group.add_argument("--yaml", metavar="FILE", help="YAML mapping with any of the keys above")
+    io_group.add_argument("--output", "-o", metavar="FILE.parquet|.csv",
+                          help="write the spanwise distributions (y_m, chord_m, cl, circulation_m2ps, downwash_deg, ...)")
+    wing.set_defaults(func=cmd_wing)
+
+    status = sub.add_parser(
+        "status", help="which workflow outputs are up to date (snakemake --summary)",
+        description="Run 'snakemake --summary' in the workflow directory and print, per rule, each output "
+        "and whether it is up to date, pending (Snakemake would remake it, with its reason) or missing; "
+        "then a one-line verdict. Arguments after '--' go to snakemake (e.g. -- --configfile my.yaml).",
+    )
+    status.add_argument("--directory", "-d", default=".", metavar="DIR", help="workflow directory (default: the current one)")
+    status.add_argument("--brief", action="store_true", help="only the per-rule counts and the verdict")
+    status.add_argument("snakemake_args", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
+    status.set_defaults(func=cmd_status)
+    return parser
+
+
+def _fail(message: str, status: int) -> int:
+    print(f"{PROG}: error: {_one_line(message)}", file=sys.stderr)
+    return status
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``perchpipe`` script; returns the exit status."""
+    parser = build_parser()
+    args: argparse.Namespace | None = None
+    try:
+        args = parser.parse_args(argv)
+        if args.command is None:
+            parser.print_help()
+            return EXIT_USAGE
+        return int(args.func(args))
+    except SystemExit as exc:  # -h, --version
+        return exc.code if isinstance(exc.code, int) else 0
+    except UsageError as exc:
+        return _fail(str(exc), EXIT_USAGE)
+    except CommandFailed as exc:
+        return _fail(str(exc), EXIT_FAILURE)
+    except KeyboardInterrupt:
+        return _fail("interrupted", 130)
+    except BrokenPipeError:  # e.g. `perchpipe show ... | head`
+        sys.stderr.close()
+        return EXIT_FAILURE
+    except Exception as exc:
+        if args is not None and args.debug:
+            raise
+        return _fail(f"unexpected {type(exc).__name__}: {exc} (rerun with --debug for the traceback)", EXIT_FAILURE)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,299 @@
+"""Tests of the ``perchpipe`` command line (perchpipe.cli): show, wing, status and its errors.
+
+Most tests call :func:`perchpipe.cli.main` in-process (fast, output through capsys); one runs the
+installed script in a subprocess. The lifting-line numbers are checked against closed forms
+(Prandtl's elliptic wing in its high-aspect-ratio limit, e = 1) and against the library itself.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import perchpipe
+from perchpipe import geometry, liftingline
+from perchpipe.cli import main, parse_summary
+from perchpipe.io import read_parquet, write_parquet
+
+CONFIG_SLICE = {"span_m": 2, "aspect_ratio": 10.0, "alpha_deg": [0, 3, 6], "solver": {"m": 101, "M": 101}}
+
+
+@pytest.fixture
+def artifact(tmp_path: Path) -> Path:
+    """A small perchpipe artifact with a long solver record in ``extra``."""
+    frame = pd.DataFrame({
+        "alpha_deg": [0.0, 3.0, 6.0],
+        "span_m": [2.0, 2.0, 2.0],
+        "CL": [0.0, 0.2642, 0.5284],
+        "label": ["a", "b", "c"],
+    })
+    path = tmp_path / "table.parquet"
+    records = [{"case": i, "status": "Solve_Succeeded", "iterations": 10 + i} for i in range(25)]
+    write_parquet(frame, path, artifact="test/wing_table", config_slice=CONFIG_SLICE,
+                  extra={"solver_records": records, "units": "SI"})
+    return path
+
+
+def run_main(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def loads_table(stdout: str) -> pd.DataFrame:
+    """The per-alpha table `perchpipe wing` prints (after its two header lines)."""
+    lines = stdout.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.split()[:2] == ["alpha_deg", "CL"])
+    rows = [line for line in lines[start:] if line.strip() and not line.startswith("wrote ")]
+    return pd.read_csv(io.StringIO("\n".join(rows)), sep=r"\s+")
+
+
+def assert_one_line_error(code: int, out: str, err: str) -> None:
+    assert code != 0
+    assert "Traceback" not in out + err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("perchpipe: error: "), err
+
+
+# ---------------------------------------------------------------------------- show
+
+
+def test_show_prints_schema_metadata_and_rows(capsys, artifact: Path) -> None:
+    code, out, err = run_main(capsys, "show", str(artifact), "--rows", "2")
+    assert code == 0, err
+    for column, dtype in (("alpha_deg", "float64"), ("span_m", "float64"), ("CL", "float64")):
+        assert any(line.split() == [column, dtype] for line in out.splitlines()), out
+    assert "test/wing_table" in out
+    assert f"perchpipe version  {perchpipe.__version__}" in out
+    # the config slice, in canonical form, as indented YAML
+    assert "config slice:" in out
+    assert "  span_m: 2.0" in out and "  alpha_deg: [0.0, 3.0, 6.0]" in out and "    m: 101.0" in out
+    # a long extra record is cut, with a pointer to --json
+    assert "... 22 more of 25" in out and "--json" in out
+    assert "first 2 of 3 rows:" in out and "0.2642" in out and "0.5284" not in out
+
+
+def test_show_json_is_complete(capsys, artifact: Path) -> None:
+    code, out, _ = run_main(capsys, "show", str(artifact), "--json", "--rows", "3")
+    assert code == 0
+    doc = json.loads(out)
+    assert [c["name"] for c in doc["columns"]] == ["alpha_deg", "span_m", "CL", "label"]
+    assert doc["rows"] == 3 and len(doc["head"]) == 3 and doc["head"][1]["CL"] == 0.2642
+    meta = doc["metadata"]
+    assert meta["artifact"] == "test/wing_table"
+    assert meta["perchpipe_version"] == perchpipe.__version__
+    assert meta["config"]["solver"] == {"M": 101.0, "m": 101.0}
+    assert len(meta["extra"]["solver_records"]) == 25  # nothing cut in JSON
+    assert doc["code_hash"] is None  # not stored, and no Snakemake record in tmp_path
+
+
+def test_show_code_hash_from_snakemake_record(capsys, artifact: Path) -> None:
+    """Without one in the artifact, the code hash comes from Snakemake's job record of the file."""
+    import base64
+
+    record = artifact.parent / ".snakemake" / "metadata" / base64.urlsafe_b64encode(artifact.name.encode()).decode()
+    record.parent.mkdir(parents=True)
+    record.write_text(json.dumps({"rule": "wing_study", "params": ["'0123456789abcdef'", "{'m': 101.0}"],
+                                  "endtime": time.time() + 60}))
+    code, out, _ = run_main(capsys, "show", str(artifact), "--rows", "0")
+    assert code == 0
+    assert "0123456789abcdef" in out and "rule wing_study" in out
+
+
+# ---------------------------------------------------------------------------- wing
+
+
+def test_wing_elliptic_matches_prandtl(capsys) -> None:
+    """CL = 2π α/(1 + 2/AR) and e = 1 for the elliptic wing with thin-airfoil sections.
+
+    The method is a 3/4-chord (Weissinger) lifting line, which lies below Prandtl's classical
+    result at moderate aspect ratio (−3.6 % at AR 10, README "Validation") and tends to it as
+    AR grows: at AR 400 (m = M = 1441 resolves the chord) the two agree to 1e-3.
+    """
+    ar = 400.0
+    alphas = [2.0, 5.0]
+    code, out, err = run_main(capsys, "wing", "--planform", "elliptic", "--aspect-ratio", "400",
+                              "--alpha-deg", *map(str, alphas), "-m", "1441")
+    assert code == 0, err
+    assert "warning" not in err  # resolved: no ResolutionWarning
+    table = loads_table(out)
+    prandtl = 2.0 * np.pi * np.radians(alphas) / (1.0 + 2.0 / ar)
+    np.testing.assert_allclose(table["CL"], prandtl, rtol=1e-3)
+    np.testing.assert_allclose(table["e"], 1.0, rtol=1e-3)
+
+
+def test_wing_output_agrees_with_library_and_writes_distributions(capsys, tmp_path: Path) -> None:
+    """AR 10: printed loads equal liftingline.solve's; the spanwise file reads back."""
+    out_file = tmp_path / "out" / "elliptic.parquet"
+    code, out, err = run_main(capsys, "wing", "--planform", "elliptic", "--alpha-deg", "0", "3",
+                              "--output", str(out_file))
+    assert code == 0, err
+    table = loads_table(out)
+    ref = liftingline.solve(geometry.elliptic(2.0, 10.0), np.radians([0.0, 3.0]))
+    np.testing.assert_allclose(table["CL"], ref.CL, rtol=1e-5, atol=1e-12)
+    np.testing.assert_allclose(table["CDi"].iloc[1], ref.CDi[1], rtol=1e-5)
+    np.testing.assert_allclose(table["e"].iloc[1], 1.0, rtol=2e-3)  # e = 1 within 0.2 % (README)
+    assert math.isnan(table["e"].iloc[0])  # no lift, no induced drag: e undefined
+
+    frame, meta = read_parquet(out_file)
+    assert {"alpha_deg", "y_m", "chord_m", "cl", "circulation_m2ps", "downwash_deg", "alpha_eff_deg",
+            "lift_per_span_Npm", "drag_per_span_Npm"} <= set(frame.columns)
+    assert len(frame) == 2 * 101
+    assert meta["config"]["planform"] == "elliptic" and meta["config"]["alpha_deg"] == [0.0, 3.0]
+    at3 = frame[frame["alpha_deg"] == 3.0]
+    np.testing.assert_allclose(at3["cl"], ref.cl[1])
+    np.testing.assert_allclose(at3["circulation_m2ps"], ref.gamma[1])  # U = 1 m/s
+    assert list(out_file.parent.iterdir()) == [out_file]  # atomic: no temporary file left
+
+
+def test_wing_yaml_with_cli_override_gull_table_1_1(capsys, tmp_path: Path) -> None:
+    """A --yaml file with a flag overriding it; a = 0 reproduces Table 1.1's lift 0.0645 N (1 %)."""
+    spec = tmp_path / "wing.yaml"
+    spec.write_text("planform: gull\ngull_a: 0.0\nalpha_deg: [1, 2]\nspan_m: 2.0\naspect_ratio: 10\n")
+    csv = tmp_path / "dist.csv"
+    code, out, err = run_main(capsys, "wing", "--yaml", str(spec), "--alpha-deg", "3", "-o", str(csv))
+    assert code == 0, err
+    table = loads_table(out)
+    assert table["alpha_deg"].tolist() == [3.0]
+    assert table["lift_N"].iloc[0] == pytest.approx(0.0645, rel=0.01)
+    back = pd.read_csv(csv)
+    assert len(back) == 101 and "downwash_deg" in back.columns
+
+
+def test_wing_polar_file(capsys, tmp_path: Path) -> None:
+    """--polar: a linear polar cl = 2π α reproduces the thin-airfoil solution."""
+    alpha = np.arange(-10.0, 10.5, 0.5)
+    polar = pd.DataFrame({"alpha_deg": alpha, "flap_deg": 0.0, "Re": np.nan, "cl": 2 * np.pi * np.radians(alpha),
+                          "cd": 0.01, "cm": 0.0, "confidence": np.nan})
+    path = tmp_path / "flat.parquet"
+    write_parquet(polar, path, artifact="polars/airfoil", config_slice={})
+    code, out, err = run_main(capsys, "wing", "--planform", "rectangular", "--aspect-ratio", "6",
+                              "--alpha-deg", "4", "--polar", str(path))
+    assert code == 0, err
+    table = loads_table(out)
+    ref = liftingline.solve(geometry.rectangular(2.0, 6.0), np.radians(4.0))
+    assert table["CDi"].iloc[0] == pytest.approx(ref.CDi, rel=1e-5)  # same circulation
+    assert table["CL"].iloc[0] == pytest.approx(ref.CL, rel=1e-3)  # less cd sin(eps) (eq. 30)
+    assert table["CD"].iloc[0] > table["CDi"].iloc[0]  # profile drag added
+    assert bool(table["converged"].iloc[0])
+
+
+# ---------------------------------------------------------------------------- status
+
+SNAKEFILE = """\
+rule all:
+    input: "b.txt", "c.txt"
+
+rule copy_a:
+    input: "a.txt"
+    output: "b.txt"
+    shell: "cp {input} {output}"
+
+rule make_c:
+    output: "c.txt"
+    shell: "echo c > {output}"
+"""
+
+
+def test_parse_summary() -> None:
+    text = ("Building DAG of jobs...\noutput_file\tdate\trule\tlog-file(s)\tstatus\tplan\n"
+            "b.txt\tMon\tcopy_a\t\tupdated input files\tupdate pending\nc.txt\t-\tmake_c\t\tmissing\tupdate pending\n")
+    rows = parse_summary(text)
+    assert [(r.output_file, r.rule, r.state) for r in rows] == [("b.txt", "copy_a", "pending"), ("c.txt", "make_c", "missing")]
+
+
+def test_status_pending_and_up_to_date(capsys, tmp_path: Path) -> None:
+    (tmp_path / "Snakefile").write_text(SNAKEFILE)
+    (tmp_path / "a.txt").write_text("a\n")
+    subprocess.run([sys.executable, "-m", "snakemake", "-c1", "--quiet"], cwd=tmp_path, check=True,
+                   capture_output=True, stdin=subprocess.DEVNULL)
+    code, out, err = run_main(capsys, "status", "--directory", str(tmp_path))
+    assert code == 0, err
+    assert "up to date  b.txt" in out and "up to date  c.txt" in out
+    assert out.strip().splitlines()[-1].startswith("verdict: up to date (2 outputs of 2 rules)")
+
+    (tmp_path / "a.txt").write_text("a, edited\n")
+    later = time.time() + 5
+    os.utime(tmp_path / "a.txt", (later, later))
+    code, out, err = run_main(capsys, "status", "-d", str(tmp_path))
+    assert code == 0, err
+    assert "rule copy_a (1 output: 1 pending)" in out
+    assert "pending     b.txt" in out
+    assert "rule make_c (1 output: 1 up to date)" in out
+    verdict = out.strip().splitlines()[-1]
+    assert verdict.startswith("verdict: 1 of 2 outputs need a run") and "copy_a" in verdict and "make_c" not in verdict
+
+
+def test_status_without_snakefile(capsys, tmp_path: Path) -> None:
+    code, out, err = run_main(capsys, "status", "--directory", str(tmp_path))
+    assert_one_line_error(code, out, err)
+    assert code == 2 and "no Snakefile" in err
+
+
+# ---------------------------------------------------------------------------- user mistakes
+
+
+@pytest.fixture
+def mistakes(tmp_path: Path) -> dict[str, list[str]]:
+    plain = tmp_path / "plain.parquet"
+    pd.DataFrame({"a": [1.0]}).to_parquet(plain)
+    text = tmp_path / "text.parquet"
+    text.write_text("not parquet\n")
+    bad_yaml = tmp_path / "bad.yaml"
+    bad_yaml.write_text("planform: elliptic\nspan_m: [1, 2\n")
+    unknown_key = tmp_path / "unknown.yaml"
+    unknown_key.write_text("planform: elliptic\nwingspan: 2.0\n")
+    return {
+        "missing file": ["show", str(tmp_path / "nope.parquet")],
+        "non-artifact parquet": ["show", str(plain)],
+        "text file named .parquet": ["show", str(text)],
+        "bad YAML": ["wing", "--yaml", str(bad_yaml)],
+        "unknown YAML key": ["wing", "--yaml", str(unknown_key)],
+        "unknown planform": ["wing", "--planform", "delta"],
+        "option of another planform": ["wing", "--planform", "elliptic", "--taper", "0.5"],
+        "bad number": ["wing", "--planform", "elliptic", "--span-m", "two"],
+        "non-polar --polar": ["wing", "--planform", "elliptic", "--polar", str(plain)],
+    }
+
+
+@pytest.mark.parametrize("case", [
+    "missing file", "non-artifact parquet", "text file named .parquet", "bad YAML", "unknown YAML key",
+    "unknown planform", "option of another planform", "bad number", "non-polar --polar",
+])
+def test_user_mistakes_give_one_line(capsys, mistakes: dict[str, list[str]], case: str) -> None:
+    code, out, err = run_main(capsys, *mistakes[case])
+    assert_one_line_error(code, out, err)
+    assert code == 2
+
+
+def test_version_and_help(capsys) -> None:
+    code, out, _ = run_main(capsys, "--version")
+    assert code == 0 and out.strip() == f"perchpipe {perchpipe.__version__}"
+    for command in ("show", "wing", "status"):
+        code, out, _ = run_main(capsys, command, "-h")
+        assert code == 0 and out.startswith(f"usage: perchpipe {command}")
+
+
+def test_installed_script(artifact: Path, tmp_path: Path) -> None:
+    """The console script runs: show succeeds, a mistake gives one line and status 2."""
+    script = shutil.which("perchpipe")
+    command = [script] if script else [sys.executable, "-m", "perchpipe.cli"]
+    ok = subprocess.run([*command, "show", str(artifact)], capture_output=True, text=True, stdin=subprocess.DEVNULL)
+    assert ok.returncode == 0, ok.stderr
+    assert "test/wing_table" in ok.stdout and "alpha_deg" in ok.stdout
+    bad = subprocess.run([*command, "show", str(tmp_path / "missing.parquet")], capture_output=True, text=True,
+                         stdin=subprocess.DEVNULL)
+    assert bad.returncode == 2 and bad.stdout == ""
+    assert bad.stderr.strip().startswith("perchpipe: error:") and len(bad.stderr.strip().splitlines()) == 1
