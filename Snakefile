@@ -35,6 +35,7 @@ include: "workflow/rules/trim.smk"
 include: "workflow/rules/stability.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/trajectory.smk"
+include: "workflow/rules/report.smk"
 
 
 check_aero_config(config)
@@ -60,3 +61,4 @@ rule all:
         "results/trajectories/summary.parquet",
         "results/trajectories/orderings.parquet",
         TRAJECTORY_FIGURE_OUTPUTS,
+        REPRODUCTION_OUTPUT,

@@ -307,7 +307,8 @@ def bench_trajectories() -> None:
     t_col = median_time(lambda: optimize.climb_collocation(problem), repeat=3)
     col = optimize.climb_collocation(problem)
     start = time.perf_counter()
-    sh = optimize.climb_shooting(problem, guess=col)
+    # the settings of tests/test_optimize.py::test_shooting_agrees_with_collocation
+    sh = optimize.climb_shooting(problem, guess=col, n_nodes=31, rtol=1e-10, fd_step=1e-6, maxiter=100)
     t_sh = time.perf_counter() - start
     print(f"point-mass glider climb (classic plate): collocation {t_col:5.2f} s (J = {col.undershoot:.5f}), "
           f"shooting {t_sh:5.1f} s (J = {sh.undershoot:.5f}, gap {100 * (sh.undershoot / col.undershoot - 1):+.2f} %, "

@@ -139,6 +139,7 @@ trajectories:
   V0_bounds: [0.3, 3.0]      # speed at the bottom of the dive (closes the flat valley in V0) [sqrt(g l)]
   n_intervals: {point_mass: 60, climb: 40, dive: 40}   # Hermite-Simpson intervals per phase (the dive mesh is graded toward its pull-up) [-]
   control_smoothing: 1.0e-3  # epsilon of the control-smoothing penalty (see README) [-]
+  mixing_transcription: exponential  # aircraft: mixing states integrated exactly per interval (L-stable), or hermite-simpson
   method: joint              # aircraft: dive + climb as one NLP (sequential: the dissertation's climb, then dive)
   dive_weight: 1.0e-2        # joint: cost = undershoot + dive_weight * dive altitude [-]
   joint_max_iter: 1000       # joint: IPOPT iteration cap per joint NLP [-]

@@ -286,3 +286,32 @@ def test_code_hash_missing_module(fake_package: Path) -> None:
 def test_code_hash_of_real_package() -> None:
     assert pio.code_hash(["io"]) == pio.code_hash(["io"])
     assert len(pio.code_hash(["io"])) == 16
+
+
+def test_progress_lines_carry_rate_and_eta() -> None:
+    """A fake clock: 10 cases in 5 s is 2 cases/s, so 30 more take 15 s; lines are throttled
+    to one per ``every_s`` but the last update always logs."""
+    import logging
+
+    from perchpipe.io import Progress
+
+    records: list[str] = []
+
+    class Collect(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            records.append(record.getMessage())
+
+    logger = logging.getLogger("perchpipe.test_progress")
+    logger.addHandler(Collect())
+    logger.setLevel(logging.INFO)
+    now = [0.0]
+    p = Progress(logger, "tail cases", 40, every_s=10.0, clock=lambda: now[0])
+    now[0] = 5.0
+    p.update(10)
+    assert records == ["tail cases: 10/40 cases (25 %), 2 cases/s, elapsed 5.0 s, ETA 15.0 s"]
+    now[0] = 6.0
+    p.update(2)  # within every_s of the last line: silent
+    assert len(records) == 1
+    now[0] = 200.0
+    p.update(28)
+    assert records[-1] == "tail cases: 40/40 cases (100 %), 0.2 cases/s, elapsed 3 min 20 s, ETA 0.0 s"

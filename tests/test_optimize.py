@@ -5,7 +5,6 @@ V0 = 1.5 is not used: with this aero (C_L,max ≈ 1.17) the aircraft cannot pull
 near-vertical climb from V0 = 1.5 and IPOPT finds no V_f below ≈ 0.35 (see the report).
 """
 
-import os
 from dataclasses import replace
 
 import numpy as np
@@ -104,25 +103,17 @@ def test_undershoot_vs_start_speed_table():
         assert 0.0 < row["undershoot"] < 0.5 * row["V0"] ** 2
 
 
-SHOOTING_CLASSIC_GAP = (
-    "open (issue 5): on the classic plate SLSQP stops at its iteration limit 0.33 % above the "
-    "collocation optimum (1.1054 vs 1.1017 l, 300 iterations, 450 s); with eps = 0 it instead "
-    "finds 5 % below a poorer collocation optimum: the climb is multimodal and flat")
-
-
-@pytest.mark.parametrize("flat_plate", [
-    "dissertation",
-    pytest.param("classic", marks=[
-        pytest.mark.xfail(reason=SHOOTING_CLASSIC_GAP, strict=False),
-        pytest.mark.skipif(not os.environ.get("PERCHPIPE_SLOW"), reason="slow (≈3 min); set PERCHPIPE_SLOW=1")]),
-])
-def test_shooting_agrees_with_collocation(flat_plate):
+@pytest.mark.parametrize(("flat_plate", "rtol", "fd_step"), [("dissertation", 1e-8, 1e-5), ("classic", 1e-10, 1e-6)])
+def test_shooting_agrees_with_collocation(flat_plate, rtol, fd_step):
     """The dissertation's method (direct shooting, PCHIP + SLSQP + RK45) warm-started from the
-    collocation optimum (31 nodes sampled from it) must stay on it: 0.1 % of the undershoot
-    (measured on the dissertation plate: 1.038230 vs 1.038192 l, 0.004 %)."""
+    collocation optimum (31 nodes sampled from it) must stay on it: 0.1 % of the undershoot.
+    On the classic plate the forward-difference gradients need RK45 at rtol 1e-10 with steps of
+    1e-6: at rtol 1e-8 and steps of 1e-5 their noise (rtol/step ~ 1e-3) stalled SLSQP 0.33 % above the
+    optimum. Measured: dissertation plate 1.038230 vs 1.038192 l (+0.004 %, the looser settings
+    halve its run time); classic 1.101608 vs 1.101721 l (−0.010 %)."""
     problem = opt.ClimbProblem(V0=V0, Vf=0.1, aero=opt.point_mass_aero(flat_plate))
     coll = opt.climb_collocation(problem)
-    shoot = opt.climb_shooting(problem, guess=coll, n_nodes=31, rtol=1e-8, fd_step=1e-5, maxiter=100)
+    shoot = opt.climb_shooting(problem, guess=coll, n_nodes=31, rtol=rtol, fd_step=fd_step, maxiter=100)
     assert shoot.constraint_violation < 1e-5
     assert opt.resimulate(problem, shoot).defect_max < 1e-4
     assert shoot.undershoot == pytest.approx(coll.undershoot, rel=1e-3)

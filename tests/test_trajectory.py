@@ -145,3 +145,25 @@ def test_point_mass_optimum_round_trips_through_its_case_frame():
     scan = optimize.climb_best(big, [2.0], warm_starts=[g], n_starts=1, n_intervals=20)
     assert scan.best.success
     assert scan.best.undershoot <= r.undershoot + 1e-9
+
+
+def test_case_settings_exclude_the_sweeps():
+    """A trajectory job's params are its case settings: adding a value to a sweep (a new case)
+    or a margin for another c.g. leaves every existing case's settings, and so its job, alone;
+    a solver setting changes all of them."""
+    import copy
+
+    base = {**copy.deepcopy(STUDY_CFG), "n_intervals": {"point_mass": 60, "climb": 40, "dive": 40}, "V0_bounds": [0.3, 3.0]}
+    cs = trajectory.cases(base)
+    before = {name: trajectory.case_settings(base, c) for name, c in cs.items()}
+    grown = copy.deepcopy(base)
+    grown["point_mass"]["thrust_to_weight"] = [*grown["point_mass"]["thrust_to_weight"], 0.75]
+    grown["aircraft"]["thrust_to_weight"] = [*grown["aircraft"]["thrust_to_weight"], 0.75]
+    grown["aircraft"]["cg_static_margin"] = {**grown["aircraft"]["cg_static_margin"], "far_aft": -0.2}
+    grown_cases = trajectory.cases(grown)
+    assert set(grown_cases) > set(cs)
+    for name, c in cs.items():
+        assert trajectory.case_settings(grown, c) == before[name], name
+    finer = copy.deepcopy(base)
+    finer["n_intervals"]["climb"] = 60
+    assert all(trajectory.case_settings(finer, c) != before[name] for name, c in cs.items())

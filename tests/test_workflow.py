@@ -32,7 +32,7 @@ from perchpipe.io import canonical, read_parquet
 pytestmark = pytest.mark.e2e
 
 REPO = Path(__file__).resolve().parents[1]
-COPIED = ("Snakefile", "workflow", "config", "profiles", "src")
+COPIED = ("Snakefile", "workflow", "config", "profiles", "src", "resources")
 
 TINY_CONFIG = {
     "seed": 20260101,
@@ -144,6 +144,9 @@ DOWNSTREAM |= {f"results/trajectories/{c}.parquet" for c in TRAJECTORY_CASES} | 
                                                                                           "results/trajectories/orderings.parquet"}
 TRAJECTORY_FIGS = {f"results/figures/{f}.png" for f in __import__("perchpipe.plots").plots.TRAJECTORY_FIGURES}
 DOWNSTREAM |= TRAJECTORY_FIGS
+# the reproduction report reads every stage's artifacts (not the figures)
+REPRODUCTION = "results/reproduction.md"
+DOWNSTREAM |= {REPRODUCTION}
 ALL_OUTPUTS = WING_OUTPUTS | set(POLARS.values()) | {POLAR_FIG} | AERO_OUTPUTS | DOWNSTREAM
 
 NOTHING_TO_DO = "Nothing to be done"
@@ -224,7 +227,7 @@ def _touch_later(paths: list[Path], seconds: float = 5.0) -> None:
         os.utime(path, (t, t))
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")  # session: tests/test_reproduction.py reuses the same build
 def workdir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A copy of the workflow on the tiny config, built once (`snakemake -j2`)."""
     wd = _copy_workflow(tmp_path_factory.mktemp("e2e"), TINY_CONFIG)
@@ -283,14 +286,14 @@ def test_second_run_does_nothing(built: Path) -> None:
 def test_config_change_reruns_only_dependents(built: Path) -> None:
     changed = {**TINY_CONFIG, "wing_study": {**TINY_CONFIG["wing_study"], "twist_max_deg": 4.0}}
     _write_config(built, changed)
-    assert pending(built) == {PARQUETS["cp_shift"], PNGS["fig_1_9_cp_cg"]}
-    assert dry_run_jobs(built) == {"wing_study": 1, "figures_wing_study": 1, "all": 1}
+    assert pending(built) == {PARQUETS["cp_shift"], PNGS["fig_1_9_cp_cg"], REPRODUCTION}
+    assert dry_run_jobs(built) == {"wing_study": 1, "figures_wing_study": 1, "reproduction": 1, "all": 1}
 
     before = {rel: (built / rel).stat().st_mtime_ns for rel in ALL_OUTPUTS}
     smk(built, "-j2")
     after = {rel: (built / rel).stat().st_mtime_ns for rel in ALL_OUTPUTS}
     remade = {rel for rel in ALL_OUTPUTS if after[rel] != before[rel]}
-    assert remade == {PARQUETS["cp_shift"], PNGS["fig_1_9_cp_cg"]}
+    assert remade == {PARQUETS["cp_shift"], PNGS["fig_1_9_cp_cg"], REPRODUCTION}
     assert read_parquet(built / PARQUETS["cp_shift"])[1]["config"]["twist_max_deg"] == 4.0
     assert_nothing_to_do(built)
 
@@ -346,7 +349,7 @@ def test_tail_airfoil_edit_reruns_only_its_polar(built: Path) -> None:
         "airfoil_polars": 1, "figures_polars": 1, "aero_table_shard": 2, "aero_table_gather": 1,
         "figures_aero": 1, "trim_sweep": 1, "figures_trim": 3, "stability": 1, "figures_stability": 2,
         "simulate": 2, "figures_simulate": 3, "trajectory": len(TRAJECTORY_CASES), "trajectory_summary": 1,
-        "figures_trajectory": len(TRAJECTORY_FIGS),
+        "figures_trajectory": len(TRAJECTORY_FIGS), "reproduction": 1,
         "all": 1,
     }
 
@@ -392,7 +395,7 @@ def test_trim_and_simulation_settings_rerun_only_their_stages(built: Path) -> No
     sim = {**TINY_CONFIG["simulation"], "t_final_s": 9.0}
     _write_config(built, {**TINY_CONFIG, "simulation": sim})
     simulation = {"results/simulation/perch_initiation.parquet", "results/simulation/pitch_up.parquet"} | {
-        f"results/figures/{f}.png" for f in ("fig_2_14_position", "fig_2_15_velocity", "fig_2_16_alpha")}
+        f"results/figures/{f}.png" for f in ("fig_2_14_position", "fig_2_15_velocity", "fig_2_16_alpha")} | {REPRODUCTION}
     assert pending(built) == simulation
     _write_config(built, TINY_CONFIG)
     assert_nothing_to_do(built)

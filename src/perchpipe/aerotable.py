@@ -31,7 +31,7 @@ from scipy.sparse.linalg import spsolve
 
 from perchpipe import aircraft as ac_mod
 from perchpipe import liftingline
-from perchpipe.io import configure_job_log, read_parquet, write_parquet
+from perchpipe.io import Progress, configure_job_log, read_parquet, write_parquet
 from perchpipe.polars import PolarTable
 
 FloatArray = NDArray[np.float64]
@@ -235,12 +235,14 @@ CHUNK_CASES = 4096
 def _solve_chunked(s: ComponentSetup, alpha_deg, variant, twist, cfg) -> liftingline.LiftingLineResult:
     """solve_sections over chunks of cases, concatenated (memory stays flat for 10^6-row tables)."""
     parts = []
+    progress = Progress(log, f"{'wing-body' if s.wing is not None else 'tail'} lifting-line cases", alpha_deg.size)
     for start in range(0, alpha_deg.size, CHUNK_CASES):
         sl = slice(start, start + CHUNK_CASES)
         parts.append(s.system.solve_sections(
             np.radians(alpha_deg[sl]), s.tables, variant[sl],
             extra_twist_rad=None if twist is None else twist[sl], **_solver_options(cfg),
         ))
+        progress.update(parts[-1].CL.shape[0])
     if len(parts) == 1:
         return parts[0]
     fields = {}
@@ -507,11 +509,13 @@ def _pad_linearly(axes: Sequence[FloatArray], values: FloatArray) -> tuple[list[
 
 
 def casadi_interpolants(database: "AeroDatabase", method: str = "bspline",
-                        fixed: Mapping[str, float] | None = None) -> dict[str, Any]:
+                        fixed: Mapping[str, float] | None = None,
+                        components: tuple[str, ...] = ("wb", "tail")) -> dict[str, Any]:
     """CasADi Functions of the tables for direct collocation (exact derivatives).
 
     ``wb(α, i_w, δa, θ_b) -> [C_L, C_D, C_M_nose, ε_deg]`` and ``tail(α_t, δe) -> [C_L, C_D, C_M_c4]``
-    (degrees, as the tables). ``method`` is CasADi's "bspline" (smooth, for IPOPT) or "linear".
+    (degrees, as the tables); ``components`` picks which of the two to build (fitting a 3-D
+    B-spline of the wing-body table takes ~25 s). ``method`` is CasADi's "bspline" (smooth, for IPOPT) or "linear".
     Beyond the grid the value is continued linearly with the slope at the boundary, as
     :class:`GridFunction` does (spec §3.2: attached coefficients extend linearly; the blend
     weights them out in separated flow): exactly for "linear"; for "bspline" by fitting the
@@ -536,6 +540,8 @@ def casadi_interpolants(database: "AeroDatabase", method: str = "bspline",
         ("wb", database.wingbody, WINGBODY_AXES, WINGBODY_COLUMNS),
         ("tail", database.tail, TAIL_AXES, TAIL_COLUMNS),
     ):
+        if name not in components:
+            continue
         stacked = [_grid(table, axes_names, column) for column in columns]
         axes = [np.asarray(a, dtype=float) for a in stacked[0][0]]
         values = np.stack([v for _, v in stacked], axis=0)  # (outputs, n1, ..., nd)

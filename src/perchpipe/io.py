@@ -318,3 +318,45 @@ def configure_job_log(path: PathLike | None) -> None:
     root.setLevel(logging.INFO)
     logging.captureWarnings(True)
     logging.getLogger("py.warnings").addHandler(handler)
+
+
+class Progress:
+    """Progress of a long job as log lines with a rate and an ETA (issue 6: the ``log:`` files).
+
+    ``update(n)`` counts work done; a line ``label: done/total unit (pct), rate unit/s,
+    elapsed, ETA`` is logged at the first update, then at most every ``every_s`` seconds, and
+    always at the last one. ``clock`` is injectable for tests."""
+
+    def __init__(self, logger: Any, label: str, total: int, *, unit: str = "cases", every_s: float = 10.0,
+                 clock: Any = None) -> None:
+        import time
+
+        self.logger, self.label, self.total, self.unit, self.every_s = logger, label, int(total), unit, float(every_s)
+        self.clock = clock or time.perf_counter
+        self.start = self.clock()
+        self.done = 0
+        self._last: float | None = None
+
+    def line(self) -> str:
+        elapsed = max(self.clock() - self.start, 1e-12)
+        rate = self.done / elapsed
+        pct = 100.0 * self.done / self.total if self.total else 100.0
+        eta = (self.total - self.done) / rate if rate > 0 else float("inf")
+        return (f"{self.label}: {self.done}/{self.total} {self.unit} ({pct:.0f} %), {rate:.3g} {self.unit}/s, "
+                f"elapsed {_duration(elapsed)}, ETA {_duration(eta)}")
+
+    def update(self, n: int = 1) -> None:
+        self.done += int(n)
+        now = self.clock()
+        if self._last is None or now - self._last >= self.every_s or self.done >= self.total:
+            self._last = now
+            self.logger.info(self.line())
+
+
+def _duration(seconds: float) -> str:
+    """``95.2`` → ``"1 min 35 s"``; infinite → ``"unknown"``."""
+    if not math.isfinite(seconds):
+        return "unknown"
+    minutes, s = divmod(int(round(seconds)), 60)
+    hours, minutes = divmod(minutes, 60)
+    return f"{hours} h {minutes} min" if hours else (f"{minutes} min {s} s" if minutes else f"{seconds:.1f} s")

@@ -108,17 +108,22 @@ class AircraftProblem:
                    **kwargs)
 
 
-def interpolants_for(database: Any, problem: AircraftProblem, method: str = "bspline") -> dict[str, Any]:
+def interpolants_for(database: Any, problem: AircraftProblem, method: str = "bspline", *,
+                     free_elevator: bool = False, components: tuple[str, ...] = ("wb", "tail")) -> dict[str, Any]:
     """CasADi table lookups sliced at the angles the configuration holds fixed (flaperon 0; for
-    the conventional aircraft also i_w and θ_b): fewer spline dimensions, a much cheaper Hessian."""
+    the conventional aircraft also i_w and θ_b; for the morphing aircraft δe): fewer spline
+    dimensions, a much cheaper Hessian. ``free_elevator`` keeps the tail's δe axis (the
+    elevator authority of Fig. 3.23 deflects δe away from the trajectory's)."""
     from perchpipe.aerotable import casadi_interpolants
 
     fixed = {"flaperon_deg": 0.0}
+    if "elevator_rad" not in problem.actuators and not free_elevator:
+        fixed["elevator_deg"] = float(np.degrees(problem.fixed.elevator_rad))
     if "incidence_rad" not in problem.actuators:
         fixed["incidence_deg"] = float(np.degrees(problem.fixed.incidence_rad))
     if "boom_rad" not in problem.actuators:
         fixed["boom_deg"] = float(np.degrees(problem.fixed.boom_rad))
-    return casadi_interpolants(database, method, {k: round(v, 9) for k, v in fixed.items()})
+    return casadi_interpolants(database, method, {k: round(v, 9) for k, v in fixed.items()}, components=components)
 
 
 @dataclass(frozen=True)
@@ -209,11 +214,68 @@ def full_controls(ca: Any, problem: AircraftProblem, Z: Any, W: Any) -> Any:
     return ca.vertcat(*rows)
 
 
+#: rows of the mixing states p_body, p_wing, p_tail in a segment's state matrix
+MIXING_ROWS = (6, 7, 8)
+#: transcription of the mixing states: "exponential" (:func:`_exponential_mixing_defects`) or
+#: "hermite-simpson" (as every other state)
+MIXING_TRANSCRIPTIONS = ("exponential", "hermite-simpson")
+
+
+def mixing_tau1_hat(model: AircraftModel, problem: AircraftProblem) -> FloatArray:
+    """τ̂1 c_i / l per surface (body, wing, tail): τ1_i = this / V in nondimensional time (eq. 13)."""
+    from perchpipe.perching import Scales, surface_chords
+
+    length = Scales.of(model).length_m
+    return np.array([problem.stall_model.tau1_chords * c / length for c in surface_chords(model)])
+
+
+def _tau1_hat(model: AircraftModel, problem: AircraftProblem, transcription: str) -> FloatArray | None:
+    if transcription not in MIXING_TRANSCRIPTIONS:
+        raise ValueError(f"mixing_transcription must be one of {MIXING_TRANSCRIPTIONS}, got {transcription!r}")
+    return mixing_tau1_hat(model, problem) if transcription == "exponential" else None
+
+
+def _exponential_mixing_defects(opti, ca, Z, Zm, F, Fm, h, tau1_hat) -> None:
+    """Defects of the mixing states that integrate eq. 13 exactly over each interval.
+
+    τ1 ṗ = p0(α − τ2 α̇) − p is linear in p with τ1 = τ̂1/V of order 0.1–0.2 √(l/g) (wing, tail),
+    while a dive's mesh steps are 6–30 τ1 long. Hermite–Simpson is A- but not L-stable (its
+    amplification tends to 1 as hλ → −∞), so there the mixing states ring, the bounds 0 ≤ p ≤ 1
+    become active at many nodes and IPOPT stalls in restoration (measured: with the bounds
+    removed the dive's p reached −0.12 and 1.12). Here p0 is the quadratic through its values at
+    the nodes and the midpoint (p0 = p + τ1 ṗ from the derivatives the transcription evaluates
+    anyway) and τ1 is taken at the interval's mean speed: :func:`exponential_mixing` is then the
+    exact solution, third order, L-stable (p → p0 as h/τ → ∞) and inside [0, 1] when p0 is.
+    """
+    N = Zm.shape[1]
+    rows = list(MIXING_ROWS)
+    p0 = Z[rows, :] + ca.mtimes(tau1_hat, 1.0 / Z[0, :]) * F[rows, :]
+    p0m = Zm[rows, :] + ca.mtimes(tau1_hat, 1.0 / Zm[0, :]) * Fm[rows, :]
+    tau = ca.mtimes(tau1_hat, 1.0 / (0.5 * (Z[0, :N] + Z[0, 1:])))
+    step = ca.repmat(h, len(rows), 1)
+    args = (Z[rows, :N], p0[:, :N], p0m, p0[:, 1:], tau, step)
+    opti.subject_to(Z[rows, 1:] == exponential_mixing(*args, step, exp=ca.exp))
+    opti.subject_to(Zm[rows, :] == exponential_mixing(*args, 0.5 * step, exp=ca.exp))
+
+
+def exponential_mixing(p_start: Any, p0_start: Any, p0_mid: Any, p0_end: Any, tau: Any, h: Any, s: Any, *,
+                       exp: Any = np.exp) -> Any:
+    """p(s), 0 ≤ s ≤ h, of τ ṗ = p0(t) − p with p(0) = ``p_start`` and p0 the quadratic through
+    ``p0_start``, ``p0_mid``, ``p0_end`` at t = 0, h/2, h: with p0 = a + b t + c t², the exact
+    solution is a + b (s − τ) + c (s² − 2τ s + 2τ²) + (p_start − a + τ b − 2τ² c) e^{−s/τ}
+    (numpy or CasADi arguments, ``exp`` to match)."""
+    a = p0_start
+    b = (4.0 * p0_mid - 3.0 * p0_start - p0_end) / h
+    c = 2.0 * (p0_start - 2.0 * p0_mid + p0_end) / h**2
+    particular0 = a - tau * b + 2.0 * tau**2 * c
+    return a + b * (s - tau) + c * (s**2 - 2.0 * tau * s + 2.0 * tau**2) + (p_start - particular0) * exp(-s / tau)
+
+
 class _Segment:
     """Hermite–Simpson variables and defect constraints of one phase on normalised time."""
 
     def __init__(self, opti, ca, rhs, problem: AircraftProblem, n_intervals: int, grading: float, vmin: float,
-                 smoothing: float):
+                 smoothing: float, tau1_hat: FloatArray | None = None):
         N, na = n_intervals, len(problem.actuators)
         self.nx, self.nu, self.N = 9 + na, 1 + na, N
         self.tau = graded_mesh(N, grading)
@@ -228,8 +290,11 @@ class _Segment:
 
         F, Fm = dynamics(Z, W), dynamics(Zm, Wm)
         H = ca.repmat(dtau, self.nx, 1) * tf
-        opti.subject_to(Zm == 0.5 * (Z[:, :N] + Z[:, 1:]) + H / 8 * (F[:, :N] - F[:, 1:]))
-        opti.subject_to(Z[:, 1:] == Z[:, :N] + H / 6 * (F[:, :N] + 4 * Fm + F[:, 1:]))
+        hs = list(range(self.nx)) if tau1_hat is None else [i for i in range(self.nx) if i not in MIXING_ROWS]
+        opti.subject_to(Zm[hs, :] == (0.5 * (Z[:, :N] + Z[:, 1:]) + H / 8 * (F[:, :N] - F[:, 1:]))[hs, :])
+        opti.subject_to(Z[hs, 1:] == (Z[:, :N] + H / 6 * (F[:, :N] + 4 * Fm + F[:, 1:]))[hs, :])
+        if tau1_hat is not None:
+            _exponential_mixing_defects(opti, ca, Z, Zm, F, Fm, tf * dtau, ca.DM(tau1_hat))
         for V in (Z, Zm):  # speed, mixing states, angle of attack, actuator ranges (Table 3.1)
             opti.subject_to(opti.bounded(vmin, V[0, :], 5.0))
             opti.subject_to(opti.bounded(0.0, V[6:9, :], 1.0))
@@ -399,7 +464,7 @@ def guess_from(other: AircraftTrajectory, problem: AircraftProblem, cruise: Crui
 def climb(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState, *,
           n_intervals: int = 40, mesh_grading: float = 0.5, control_smoothing: float = 1e-3,
           guess: tuple[FloatArray, FloatArray, FloatArray, float] | None = None,
-          ipopt_options: Mapping[str, Any] | None = None) -> AircraftTrajectory:
+          ipopt_options: Mapping[str, Any] | None = None, mixing_transcription: str = "exponential") -> AircraftTrajectory:
     """Climb phase (spec §3.4): from the lowest point to the perch, minimum undershoot.
 
     At the start γ = 0 and V0 ∈ ``problem.V0_bounds``; θ0, q0, the mixing states and the
@@ -417,7 +482,8 @@ def climb(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
     rhs = symbolic_rhs(model, problem.stall_model, interpolants)
     rhs_c = symbolic_rhs(model, problem.stall_model, interpolants, with_coefficients=True)
     opti = ca.Opti()
-    cl = _Segment(opti, ca, rhs, problem, n_intervals, mesh_grading, 0.5 * min(problem.Vf, 0.1), control_smoothing)
+    cl = _Segment(opti, ca, rhs, problem, n_intervals, mesh_grading, 0.5 * min(problem.Vf, 0.1), control_smoothing,
+                  _tau1_hat(model, problem, mixing_transcription))
     Z, W = cl.Z, cl.W
     opti.subject_to(Z[1, 0] == 0.0)
     opti.subject_to(Z[4, 0] == 0.0)
@@ -446,7 +512,8 @@ def climb(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
 def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState,
          climb_result: AircraftTrajectory, *, n_intervals: int = 30, control_smoothing: float = 1e-3,
          mixing_tolerance: float = 1e-3, soft_weight: float = 100.0, dive_grading: float = 0.8,
-         exact: bool = True, ipopt_options: Mapping[str, Any] | None = None) -> AircraftTrajectory:
+         exact: bool = True, ipopt_options: Mapping[str, Any] | None = None,
+         mixing_transcription: str = "exponential") -> AircraftTrajectory:
     """Dive phase (spec §3.4): from ``cruise`` to exactly the climb's initial state (V, γ = 0,
     q, θ, configuration, throttle), minimising the altitude change |h_f|.
 
@@ -472,7 +539,8 @@ def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[s
 
     def solve(soft: bool, guess):
         opti = ca.Opti()
-        dv = _Segment(opti, ca, rhs, problem, n_intervals, dive_grading, 0.2, control_smoothing)
+        dv = _Segment(opti, ca, rhs, problem, n_intervals, dive_grading, 0.2, control_smoothing,
+                      _tau1_hat(model, problem, mixing_transcription))
         opti.subject_to(dv.Z[:, 0] == x0)
         drop = opti.variable()
         opti.subject_to(drop >= dv.Z[5, -1])
@@ -532,6 +600,7 @@ def perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
         return PerchResult(d, c, cruise, method="sequential", climb_only=c)
     # the dive is the secondary objective: its iterations are capped (a failed dive is recorded)
     dive_kw = {"n_intervals": n_dive, "control_smoothing": kwargs.get("control_smoothing", 1e-3),
+               "mixing_transcription": kwargs.get("mixing_transcription", "exponential"),
                "ipopt_options": {"ipopt.max_iter": dive_max_iter, **(kwargs.get("ipopt_options") or {})}}
     joint_status = "not_attempted"
     if method == "joint":
@@ -541,6 +610,7 @@ def perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
         j = perch_joint(model, problem, interpolants, cruise, PerchResult(soft, c, cruise), n_dive=n_dive,
                         n_climb=n_climb, dive_weight=dive_weight,
                         control_smoothing=kwargs.get("control_smoothing", 1e-3),
+                        mixing_transcription=kwargs.get("mixing_transcription", "exponential"),
                         ipopt_options={**(kwargs.get("ipopt_options") or {}), **(joint_ipopt_options or {})})
         _log.info("%s joint: %s, undershoot %.4f, dive altitude %.4f, %d iterations, %.1f s", problem.configuration,
                   j.climb.status, j.undershoot, j.dive_altitude, j.climb.iterations, j.climb.wall_time_s)
@@ -555,7 +625,7 @@ def perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
 def perch_joint(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState,
                 guess: PerchResult, *, n_dive: int = 40, n_climb: int = 40, dive_weight: float = 1e-2,
                 control_smoothing: float = 1e-3, mesh_grading: float = 0.5, dive_grading: float = 0.8,
-                ipopt_options: Mapping[str, Any] | None = None) -> PerchResult:
+                ipopt_options: Mapping[str, Any] | None = None, mixing_transcription: str = "exponential") -> PerchResult:
     """Dive and climb as one NLP (spec §3.4: "solve both phases jointly"), from the cruise trim
     to the perch, the phases joined at the lowest point (γ = 0, every state continuous).
 
@@ -576,8 +646,9 @@ def perch_joint(model: AircraftModel, problem: AircraftProblem, interpolants: Ma
     start = time.perf_counter()
     rhs = symbolic_rhs(model, problem.stall_model, interpolants)
     opti = ca.Opti()
-    dv = _Segment(opti, ca, rhs, problem, n_dive, dive_grading, 0.2, control_smoothing)
-    cl = _Segment(opti, ca, rhs, problem, n_climb, mesh_grading, 0.5 * min(problem.Vf, 0.1), control_smoothing)
+    tau1_hat = _tau1_hat(model, problem, mixing_transcription)
+    dv = _Segment(opti, ca, rhs, problem, n_dive, dive_grading, 0.2, control_smoothing, tau1_hat)
+    cl = _Segment(opti, ca, rhs, problem, n_climb, mesh_grading, 0.5 * min(problem.Vf, 0.1), control_smoothing, tau1_hat)
     x0 = np.concatenate([cruise.state, [getattr(cruise.controls, n) for n in problem.actuators]])
     not_position = [i for i in range(cl.nx) if i not in (4, 5)]
     opti.subject_to(dv.Z[not_position, 0] == x0[not_position])  # cruise trim, at any (x, h)
@@ -649,3 +720,30 @@ def resimulate(model: AircraftModel, problem: AircraftProblem, result: AircraftT
     ref = result.states[-1]
     defect = np.abs(sim - ref)
     return Resimulation(sim, ref.copy(), defect, float(defect[:6].max()), bool(sol.status == 0))
+
+
+def local_defects(model: AircraftModel, problem: AircraftProblem, result: AircraftTrajectory,
+                  interpolants: Mapping[str, Any], *, rtol: float = 1e-9, method: str = "RK45") -> FloatArray:
+    """Per-interval transcription error: RK from each mesh node under the optimum's controls to
+    the next node, minus the collocated state there; shape (intervals, states).
+
+    Unlike :func:`resimulate` (open loop over the whole phase), an unstable open-loop mode
+    (a statically neutral aircraft, a long dive) cannot amplify it: it is the accuracy of the
+    transcription itself, the quantity a finer mesh reduces."""
+    import casadi as ca
+
+    from perchpipe.perching import symbolic_rhs
+
+    f = symbolic_rhs(model, problem.stall_model, interpolants)
+    mesh, nodes, W = result.t[0::2], result.states[0::2], result.controls[0::2]
+
+    def rhs(t, y):
+        w = np.array([np.interp(t, mesh, W[:, i]) for i in range(W.shape[1])])
+        u = full_controls(ca, problem, ca.DM(y).reshape((-1, 1)), ca.DM(w).reshape((-1, 1)))
+        return np.concatenate([np.array(f(y[:9], u)).ravel(), w[1:]])
+
+    out = np.empty((mesh.size - 1, nodes.shape[1]))
+    for k in range(mesh.size - 1):
+        sol = solve_ivp(rhs, (mesh[k], mesh[k + 1]), nodes[k], method=method, rtol=rtol, atol=rtol * 1e-2)
+        out[k] = np.abs(sol.y[:, -1] - nodes[k + 1])
+    return out

@@ -32,7 +32,7 @@ from perchpipe import aircraft as ac_mod
 from perchpipe import optimize, optimize_aircraft, stall
 from perchpipe.aerotable import AeroDatabase
 from perchpipe.dynamics import AircraftModel, place_body_cg
-from perchpipe.io import configure_job_log, read_parquet, write_parquet
+from perchpipe.io import Progress, configure_job_log, read_parquet, write_parquet
 from perchpipe.perching import Scales
 
 KINDS = ("point_mass", "conventional", "morphing")
@@ -82,6 +82,25 @@ def cases(cfg: Mapping[str, Any]) -> dict[str, Case]:
             add(kind, "alpha_max", base["thrust_to_weight"], amax, base["final_speed"])
     for c in out.values():
         validate_case(c, cfg)
+    return out
+
+
+#: the keys of ``trajectories`` that list the sweeps (which cases exist), not how one is solved
+SWEEP_KEYS = {"point_mass": ("alpha_max_deg", "thrust_to_weight", "final_speed"),
+              "aircraft": ("configurations", "cg", "thrust_to_weight", "alpha_max_deg", "alpha_max_configurations")}
+
+
+def case_settings(cfg: Mapping[str, Any], c: Case) -> dict[str, Any]:
+    """The slice of ``trajectories`` that one case's solve depends on (rule ``trajectory``'s
+    params): the solver settings, without the sweep lists, the baseline and the other kind's
+    section, and only this case's c.g. margin. Adding a case to a sweep then reruns that case
+    (and the cases it is a warm start of, through their inputs), not the whole study."""
+    out = {k: v for k, v in cfg.items() if k not in ("baseline", "point_mass", "aircraft")}
+    section = "point_mass" if c.kind == "point_mass" else "aircraft"
+    out[section] = {k: v for k, v in cfg[section].items() if k not in SWEEP_KEYS[section]}
+    if c.kind != "point_mass":
+        margins = cfg["aircraft"]["cg_static_margin"]
+        out["aircraft"]["cg_static_margin"] = {c.cg: margins[c.cg]} if c.cg in margins else {}
     return out
 
 
@@ -185,7 +204,8 @@ def elevator_authority(model: AircraftModel, problem: optimize_aircraft.Aircraft
                        r: optimize_aircraft.AircraftTrajectory) -> dict[str, np.ndarray]:
     """ΔC_M available from full up and full down elevator along a trajectory (Fig. 3.23): the
     pitching moment at each sample with δe at its limits minus the moment with the trajectory's
-    own δe, every other state and control unchanged."""
+    own δe, every other state and control unchanged. ``interpolants`` must keep the tail's δe
+    axis (``interpolants_for(..., free_elevator=True)``)."""
     import casadi as ca
 
     from perchpipe.perching import symbolic_rhs
@@ -335,7 +355,8 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     (the climb alone, the soft dive, then the joint NLP), runs unless a *nested* warm start
     (same configuration) won; the conventional twin of a morphing case is only a guess, and
     alone it tends to trap the morphing NLP in a conventional-like optimum (measured: 1.30 l
-    against 0.63 l from the cold path). The best result by :func:`better_perch` is returned. The joint NLP's
+    against 0.63 l from the cold path), and it is skipped once a nested start has solved. The
+    best result by :func:`better_perch` is returned. The joint NLP's
     iterations are capped by ``joint_max_iter`` (a capped solve is a recorded failure).
     """
     log = logger or logging.getLogger(__name__)
@@ -343,20 +364,31 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     joint = cfg.get("method", "joint") == "joint"
     options = {"ipopt.max_iter": int(cfg.get("joint_max_iter", 1000))}
     kw = {"n_dive": int(n["dive"]), "n_climb": int(n["climb"]), "dive_weight": float(cfg.get("dive_weight", 1e-2)),
-          "control_smoothing": float(cfg["control_smoothing"])}
+          "control_smoothing": float(cfg["control_smoothing"]),
+          "mixing_transcription": str(cfg.get("mixing_transcription", "exponential"))}
     best: optimize_aircraft.PerchResult | None = None
     start, nested = "none", False
     loaded = [(path, *read_parquet(path)) for path in warm_starts]
+    # nested predecessors (same kind) first: once one of them solves, the other starts (a
+    # morphing case's conventional twin, the cold path) are skipped
+    loaded.sort(key=lambda item: item[2]["extra"]["record"]["kind"] != c.kind)
+    progress = Progress(log, f"{c.name} starts", (len(loaded) if joint else 0) + 1, unit="starts (at most)",
+                        every_s=0.0)
     for path, frame, meta in loaded if joint else ():
+        same_kind = meta["extra"]["record"]["kind"] == c.kind
+        if not same_kind and best is not None and best.success and nested:
+            break
         g = perch_guess_from_frame(frame, problem, cruise)
         if g is None:
+            progress.update()
             continue
         w = optimize_aircraft.perch_joint(model, problem, ip, cruise, g, ipopt_options=options, **kw)
         log.info("%s: joint from %s: %s, undershoot %.4f, %d iterations, %.1f s", c.name, path, w.climb.status,
                  w.undershoot, w.climb.iterations, w.climb.wall_time_s)
+        progress.update()
         if best is None or better_perch(w, best):
             best, start = w, f"warm start from {path}"
-            nested = meta["extra"]["record"]["kind"] == c.kind
+            nested = same_kind
     if best is not None and best.success and nested:
         # a nested optimum's basin already bounds this case; the cold path rarely beats it
         return _no_worse_than_nested(best, start, c, problem, cruise, loaded, log)
@@ -369,11 +401,13 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
         conv_cruise = optimize_aircraft.cruise_trim(model, conv, cruise_alpha)
         first = optimize_aircraft.climb(model, conv, optimize_aircraft.interpolants_for(db, conv), conv_cruise,
                                         n_intervals=max(10, int(n["climb"]) // 2),
-                                        control_smoothing=float(cfg["control_smoothing"]))
+                                        control_smoothing=float(cfg["control_smoothing"]),
+                                        mixing_transcription=kw["mixing_transcription"])
         log.info("%s: conventional warm start %s (%.1f s)", c.name, first.status, first.wall_time_s)
         guess = optimize_aircraft.guess_from(first, problem, cruise)
     res = optimize_aircraft.perch(model, problem, ip, cruise, guess=guess, method=str(cfg.get("method", "joint")),
                                   joint_ipopt_options=options, **kw)
+    progress.update()
     if best is None or better_perch(res, best):
         best, start = res, "cold"
     return _no_worse_than_nested(best, start, c, problem, cruise, loaded, log)
@@ -468,7 +502,9 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
         logger.info("%s: cruise V=%.4f T/W=%.4f trimmed=%s", c.name, cruise.V, cruise.thrust_to_weight, cruise.converged)
         res, start = solve_aircraft_case(c, cfg, model, problem, ip, cruise, db, cruise_alpha, warm_starts, logger)
         resim = optimize_aircraft.resimulate(model, problem, res.climb, ip)
-        authority = {ph: elevator_authority(model, problem, ip, r) for ph, r in (("dive", res.dive), ("climb", res.climb))
+        # the wing-body spline is the NLP's (a refit costs ~25 s for the morphing aircraft)
+        ip_authority = {**ip, **optimize_aircraft.interpolants_for(db, problem, free_elevator=True, components=("tail",))}
+        authority = {ph: elevator_authority(model, problem, ip_authority, r) for ph, r in (("dive", res.dive), ("climb", res.climb))
                      if r.status != "not_attempted"}
         frame = _frame_aircraft(res, sc, authority)
         both = authority_both_fraction(frame["t"].to_numpy(), frame["dCM_up"].to_numpy(), frame["dCM_down"].to_numpy())
@@ -601,7 +637,7 @@ def summary(*, inputs: list[str], cfg: Mapping[str, Any], output: str,
     in l, times in √(l/g), status and solver record); with ``orderings_output`` also the
     dissertation's qualitative claims checked on it (:func:`orderings`)."""
     rows = [read_parquet(p)[1]["extra"]["record"] for p in inputs]
-    frame = pd.DataFrame([{k: r.get(k) for k in SUMMARY_COLUMNS} for r in rows])
+    frame = pd.DataFrame([{k: r.get(k) for k in SUMMARY_COLUMNS} for r in rows], columns=list(SUMMARY_COLUMNS))
     write_parquet(frame, output, artifact="trajectories/summary", config_slice={"trajectories": cfg},
                   extra={"units": {"undershoot": "l", "dive_altitude": "l", "start_speed": "sqrt(g l)",
                                    "climb_time": "sqrt(l/g)", "dive_time": "sqrt(l/g)", "undershoot_m": "m",

@@ -44,7 +44,11 @@ rule trajectory:
         "results/trajectories/{case}.parquet",
     params:
         case=lambda wildcards: perchpipe.io.canonical(vars(TRAJECTORY_CASES[wildcards.case])),
-        cfg=lambda wildcards: perchpipe.io.canonical(config["trajectories"]),
+        # only what this case's solve depends on: adding a case to a sweep reruns that case
+        # (and, through their warm-start inputs, its nested successors), not the study
+        cfg=lambda wildcards: perchpipe.io.canonical(
+            perchpipe.trajectory.case_settings(config["trajectories"], TRAJECTORY_CASES[wildcards.case])
+        ),
         aircraft=aircraft_slice,
         code=CODE_HASH["trajectory"],
     log:

@@ -563,6 +563,10 @@ properties:
           climb: {type: integer, minimum: 5, maximum: 1000, default: 40}
           dive: {type: integer, minimum: 5, maximum: 1000, default: 40}
       control_smoothing: {description: "epsilon of the control-smoothing penalty [-].", type: number, minimum: 0, maximum: 1, default: 1.0e-3}
+      mixing_transcription:
+        description: "Aircraft cases: defects of the Goman-Khrabrov mixing states. exponential integrates eq. 13 exactly over each interval (L-stable: the dive's steps are 6-30 tau1 long); hermite-simpson treats them as every other state (it rings on such steps)."
+        enum: [exponential, hermite-simpson]
+        default: exponential
       method:
         description: "Aircraft cases: joint (dive and climb as one NLP, from the sequential solution) or sequential (the dissertation's climb, then the dive onto its start) (spec §3.4)."
         enum: [joint, sequential]

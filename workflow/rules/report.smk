@@ -1,0 +1,35 @@
+# Stage: the reproduction report (every chapter; README "Reproduction report").
+#
+# rule reproduction  results/reproduction.md: each dissertation table and claim, the published
+#                    value, ours (from the Parquet artifacts only), the relative difference and a
+#                    verdict; published values the artifacts do not carry come from the shipped
+#                    reference tables resources/dissertation/{published,claims}.csv
+
+import perchpipe.reproduction
+
+# Every artifact the report reads (the simulations of the dissertation's maneuvers that the
+# config defines) and the reference tables: a change of any of them rebuilds the report.
+REPRODUCTION_INPUTS = perchpipe.reproduction.standard_inputs(maneuvers=SIMULATION_CASES)
+REPRODUCTION_OUTPUT = perchpipe.reproduction.OUTPUT
+
+CODE_HASH["reproduction"] = code_hash(["io", "reproduction"], "reproduction.py")
+
+
+rule reproduction:
+    input:
+        **REPRODUCTION_INPUTS,
+    output:
+        report(
+            REPRODUCTION_OUTPUT,
+            caption="../report/reproduction.rst",
+            category="Reproduction",
+        ),
+    params:
+        code=CODE_HASH["reproduction"],
+    log:
+        "results/logs/reproduction/reproduction.log",
+    threads: 1
+    conda:
+        "../envs/perchpipe.yaml"
+    script:
+        "../scripts/reproduction.py"

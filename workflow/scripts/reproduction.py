@@ -1,0 +1,14 @@
+"""Adapter of rule reproduction: Snakemake job -> perchpipe.reproduction.run (all logic lives there)."""
+
+from pathlib import Path
+
+from perchpipe.reproduction import run
+
+snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
+
+run(
+    inputs=dict(snakemake.input.items()),
+    output=snakemake.output[0],
+    log=snakemake.log[0],
+)
+Path(snakemake.log[0]).touch(exist_ok=True)  # the log exists even if run() logged nothing
