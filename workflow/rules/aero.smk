@@ -68,7 +68,8 @@ rule figures_aero:
         report(
             "results/figures/{fig}.png",
             caption="../report/figures_aero.rst",
-            category="Aerodynamic database (Chapter 2)",
+            category="Chapter 2: ARES-C aerodynamics, trim and stability",
+            subcategory="Aerodynamic database",
         ),
     params:
         aircraft=aircraft_slice,

@@ -43,7 +43,8 @@ rule figures_polars:
         report(
             "results/figures/fig_2_3_section_lift.png",
             caption="../report/figures_polars.rst",
-            category="Airfoil polars (Chapter 2)",
+            category="Chapter 2: ARES-C aerodynamics, trim and stability",
+            subcategory="Airfoil polars",
         ),
     params:
         code=CODE_HASH["figures_polars"],

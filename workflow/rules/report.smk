@@ -22,7 +22,7 @@ rule reproduction:
         report(
             REPRODUCTION_OUTPUT,
             caption="../report/reproduction.rst",
-            category="Reproduction",
+            category="Reproduction: dissertation against this run",
         ),
     params:
         code=CODE_HASH["reproduction"],

@@ -31,7 +31,8 @@ rule figures_trim:
         report(
             "results/figures/{fig}.png",
             caption="../report/figures_simulate.rst",
-            category="Trim and maneuvers (Chapter 2)",
+            category="Chapter 2: ARES-C aerodynamics, trim and stability",
+            subcategory="Trim and maneuvers",
         ),
     params:
         code=CODE_HASH["figures_trim"],
@@ -75,7 +76,8 @@ rule figures_simulate:
         report(
             "results/figures/{fig}.png",
             caption="../report/figures_simulate.rst",
-            category="Trim and maneuvers (Chapter 2)",
+            category="Chapter 2: ARES-C aerodynamics, trim and stability",
+            subcategory="Trim and maneuvers",
         ),
     params:
         code=CODE_HASH["figures_simulate"],

@@ -47,7 +47,8 @@ rule figures_stability:
         report(
             "results/figures/{fig}.png",
             caption="../report/figures_stability.rst",
-            category="Stability (Chapter 2)",
+            category="Chapter 2: ARES-C aerodynamics, trim and stability",
+            subcategory="Stability",
         ),
     params:
         cfg=lambda wildcards: config_slice("figure_flaperon_deg", section="stability"),

@@ -72,12 +72,12 @@ rule trajectory_summary:
         summary=report(
             "results/trajectories/summary.parquet",
             caption="../report/trajectories.rst",
-            category="Perching trajectories (Chapter 3)",
+            category="Chapter 3: perching trajectories",
         ),
         orderings=report(
             "results/trajectories/orderings.parquet",
             caption="../report/orderings.rst",
-            category="Perching trajectories (Chapter 3)",
+            category="Chapter 3: perching trajectories",
         ),
     params:
         cfg=lambda wildcards: perchpipe.io.canonical(config["trajectories"]),
@@ -99,7 +99,7 @@ rule figures_trajectory:
         report(
             "results/figures/{fig}.png",
             caption="../report/figures_trajectory.rst",
-            category="Perching trajectories (Chapter 3)",
+            category="Chapter 3: perching trajectories",
         ),
     params:
         code=CODE_HASH["figures_trajectory"],

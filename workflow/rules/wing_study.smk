@@ -58,7 +58,7 @@ rule figures_wing_study:
         report(
             "results/figures/{fig}.png",
             caption="../report/figures_wing_study.rst",
-            category="Wing study (Chapter 1)",
+            category="Chapter 1: gull-wing lifting-line study",
         ),
     params:
         code=CODE_HASH["figures_wing_study"],
