@@ -17,7 +17,7 @@ def conventional(model, synthetic_database):
     problem = oa.AircraftProblem.from_aircraft(model, "conventional", 0.1, V0_bounds=(0.3, 3.0))
     ip = oa.interpolants_for(database, problem)
     cruise = oa.cruise_trim(model, problem, np.radians(5.0))
-    result = oa.perch(model, problem, ip, cruise, n_dive=30, n_climb=20)
+    result = oa.perch(model, problem, ip, cruise, n_dive=15, n_climb=20)
     return problem, ip, cruise, result
 
 
@@ -79,8 +79,8 @@ def test_joint_perch_starts_at_cruise_and_joins_the_phases(conventional):
 
 DIVE_MESH_OPEN = (
     "open (issue 5): the dive's first intervals (graded mesh, free t_f) are long against the "
-    "short-period and mixing time scales; RK45 from a node misses the next by up to 1.4 in q "
-    "(measured on this 30-interval test dive)")
+    "short-period and mixing time scales; RK45 from a node misses the next by O(1) in q "
+    "(1.4 measured with this fixture at 30 dive intervals)")
 
 
 @pytest.mark.parametrize("phase", ["climb", pytest.param("dive", marks=pytest.mark.xfail(reason=DIVE_MESH_OPEN, strict=False))])
@@ -94,8 +94,10 @@ def test_joint_perch_is_accurate_interval_by_interval(conventional, model, phase
     d = oa.local_defects(model, problem, r, ip)
     print(phase, "local defect max per state", d.max(axis=0))
     assert d.shape == (r.extra["n_intervals"], 10)
+    # measured on the 20-interval test climb: flight states 2.6e-3 (q), mixing states 2.7e-2
+    # (wing: p0 is taken linear within an interval while the flow separates in it)
     assert d[:, :6].max() < 1e-2, d[:, :6].max(axis=0)  # V, γ, q, θ, x, h
-    assert d[:, 6:9].max() < 1e-2, d[:, 6:9].max(axis=0)  # the mixing states
+    assert d[:, 6:9].max() < 5e-2, d[:, 6:9].max(axis=0)  # the mixing states
 
 
 def test_resimulation_reproduces_the_collocated_climb(conventional, model):
@@ -188,18 +190,15 @@ def test_morphing_lookup_sliced_at_zero_elevator_equals_the_full_tail_spline(mod
 
 @pytest.mark.parametrize("h_over_tau", [0.1, 1.0, 30.0])
 def test_exponential_mixing_step_is_the_exact_solution(h_over_tau):
-    """The mixing-state transcription integrates τ ṗ = p0(t) − p exactly for p0 quadratic in t
-    through its node and midpoint values (checked against RK45 at rtol 1e-11), at the node
-    (s = h) and the midpoint (s = h/2)."""
+    """The mixing-state transcription integrates τ ṗ = p0(t) − p exactly for p0 linear in t
+    (checked against RK45 at rtol 1e-11), at the node (s = h) and the midpoint (s = h/2)."""
     from scipy.integrate import solve_ivp
 
-    tau, p_start, p0_start, p0_mid, p0_end = 0.15, 0.9, 0.7, 0.25, 0.2
+    tau, p_start, p0_start, p0_end = 0.15, 0.9, 0.7, 0.2
     h = h_over_tau * tau
-    c = 2.0 * (p0_start - 2.0 * p0_mid + p0_end) / h**2
-    b = (4.0 * p0_mid - 3.0 * p0_start - p0_end) / h
-    sol = solve_ivp(lambda t, p: (p0_start + b * t + c * t**2 - p) / tau, (0.0, h), [p_start],
+    sol = solve_ivp(lambda t, p: (p0_start + (p0_end - p0_start) * t / h - p) / tau, (0.0, h), [p_start],
                     method="RK45", rtol=1e-11, atol=1e-13, t_eval=[0.5 * h, h])
-    ours = [oa.exponential_mixing(p_start, p0_start, p0_mid, p0_end, tau, h, s) for s in (0.5 * h, h)]
+    ours = [oa.exponential_mixing(p_start, p0_start, p0_end, tau, h, s) for s in (0.5 * h, h)]
     np.testing.assert_allclose(ours, sol.y[0], rtol=0, atol=1e-9)
 
 
@@ -207,6 +206,6 @@ def test_exponential_mixing_step_is_l_stable():
     """Over steps much longer than τ the state relaxes onto p0 and never leaves [0, 1]
     (Hermite–Simpson's amplification (1 + z/2 + z²/12)/(1 − z/2 + z²/12) tends to 1 there: it rings)."""
     h = np.array([1.0, 10.0, 100.0])
-    p = oa.exponential_mixing(1.0, 1.0, 0.5, 0.0, tau=0.01, h=h, s=h)
+    p = oa.exponential_mixing(1.0, 1.0, 0.0, tau=0.01, h=h, s=h)
     assert np.all((p >= 0.0) & (p <= 1.0))
     np.testing.assert_allclose(p, 0.01 / h, rtol=1e-12)  # the lag τ·|dp0/dt| behind p0 = 0

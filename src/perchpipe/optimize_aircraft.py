@@ -235,40 +235,39 @@ def _tau1_hat(model: AircraftModel, problem: AircraftProblem, transcription: str
     return mixing_tau1_hat(model, problem) if transcription == "exponential" else None
 
 
-def _exponential_mixing_defects(opti, ca, Z, Zm, F, Fm, h, tau1_hat) -> None:
+def _exponential_mixing_defects(opti, ca, Z, Zm, F, h, tau1_hat) -> None:
     """Defects of the mixing states that integrate eq. 13 exactly over each interval.
 
     τ1 ṗ = p0(α − τ2 α̇) − p is linear in p with τ1 = τ̂1/V of order 0.1–0.2 √(l/g) (wing, tail),
     while a dive's mesh steps are 6–30 τ1 long. Hermite–Simpson is A- but not L-stable (its
     amplification tends to 1 as hλ → −∞), so there the mixing states ring, the bounds 0 ≤ p ≤ 1
     become active at many nodes and IPOPT stalls in restoration (measured: with the bounds
-    removed the dive's p reached −0.12 and 1.12). Here p0 is the quadratic through its values at
-    the nodes and the midpoint (p0 = p + τ1 ṗ from the derivatives the transcription evaluates
-    anyway) and τ1 is taken at the interval's mean speed: :func:`exponential_mixing` is then the
-    exact solution, third order, L-stable (p → p0 as h/τ → ∞) and inside [0, 1] when p0 is.
+    removed the dive's p reached −0.12 and 1.12). Here p0 is taken linear between the nodes
+    (p0 = p + τ1 ṗ from the node derivatives) and τ1 at the interval's mean speed:
+    p(s) = p0(s) + (p_k − p0_k) e^{−s/τ} − (p0_{k+1} − p0_k)(τ/h)(1 − e^{−s/τ}), exact for that
+    data, second order, L-stable (p → p0 as h/τ → ∞) and inside [0, 1] whenever p0 is.
+    A quadratic p0 through the midpoint value too (third order) was tried and dropped: on the
+    default study it converged worse (a morphing climb at IPOPT's 3000-iteration cap, two
+    joint NLPs at 1000) and found poorer optima (0.742 against 0.573 l, morphing stable c.g.).
     """
     N = Zm.shape[1]
     rows = list(MIXING_ROWS)
-    p0 = Z[rows, :] + ca.mtimes(tau1_hat, 1.0 / Z[0, :]) * F[rows, :]
-    p0m = Zm[rows, :] + ca.mtimes(tau1_hat, 1.0 / Zm[0, :]) * Fm[rows, :]
+    p, dp = Z[rows, :], F[rows, :]
+    p0 = p + ca.mtimes(tau1_hat, 1.0 / Z[0, :]) * dp
     tau = ca.mtimes(tau1_hat, 1.0 / (0.5 * (Z[0, :N] + Z[0, 1:])))
     step = ca.repmat(h, len(rows), 1)
-    args = (Z[rows, :N], p0[:, :N], p0m, p0[:, 1:], tau, step)
+    args = (p[:, :N], p0[:, :N], p0[:, 1:], tau, step)
     opti.subject_to(Z[rows, 1:] == exponential_mixing(*args, step, exp=ca.exp))
     opti.subject_to(Zm[rows, :] == exponential_mixing(*args, 0.5 * step, exp=ca.exp))
 
 
-def exponential_mixing(p_start: Any, p0_start: Any, p0_mid: Any, p0_end: Any, tau: Any, h: Any, s: Any, *,
-                       exp: Any = np.exp) -> Any:
-    """p(s), 0 ≤ s ≤ h, of τ ṗ = p0(t) − p with p(0) = ``p_start`` and p0 the quadratic through
-    ``p0_start``, ``p0_mid``, ``p0_end`` at t = 0, h/2, h: with p0 = a + b t + c t², the exact
-    solution is a + b (s − τ) + c (s² − 2τ s + 2τ²) + (p_start − a + τ b − 2τ² c) e^{−s/τ}
-    (numpy or CasADi arguments, ``exp`` to match)."""
-    a = p0_start
-    b = (4.0 * p0_mid - 3.0 * p0_start - p0_end) / h
-    c = 2.0 * (p0_start - 2.0 * p0_mid + p0_end) / h**2
-    particular0 = a - tau * b + 2.0 * tau**2 * c
-    return a + b * (s - tau) + c * (s**2 - 2.0 * tau * s + 2.0 * tau**2) + (p_start - particular0) * exp(-s / tau)
+def exponential_mixing(p_start: Any, p0_start: Any, p0_end: Any, tau: Any, h: Any, s: Any, *, exp: Any = np.exp) -> Any:
+    """p(s), 0 ≤ s ≤ h, of τ ṗ = p0(t) − p with p(0) = ``p_start`` and p0 linear from
+    ``p0_start`` (t = 0) to ``p0_end`` (t = h): the exact solution used by
+    :func:`_exponential_mixing_defects` (numpy or CasADi arguments, ``exp`` to match)."""
+    slope = (p0_end - p0_start) / h
+    decay = exp(-s / tau)
+    return p0_start + slope * s + (p_start - p0_start) * decay - slope * tau * (1.0 - decay)
 
 
 class _Segment:
@@ -294,7 +293,7 @@ class _Segment:
         opti.subject_to(Zm[hs, :] == (0.5 * (Z[:, :N] + Z[:, 1:]) + H / 8 * (F[:, :N] - F[:, 1:]))[hs, :])
         opti.subject_to(Z[hs, 1:] == (Z[:, :N] + H / 6 * (F[:, :N] + 4 * Fm + F[:, 1:]))[hs, :])
         if tau1_hat is not None:
-            _exponential_mixing_defects(opti, ca, Z, Zm, F, Fm, tf * dtau, ca.DM(tau1_hat))
+            _exponential_mixing_defects(opti, ca, Z, Zm, F, tf * dtau, ca.DM(tau1_hat))
         for V in (Z, Zm):  # speed, mixing states, angle of attack, actuator ranges (Table 3.1)
             opti.subject_to(opti.bounded(vmin, V[0, :], 5.0))
             opti.subject_to(opti.bounded(0.0, V[6:9, :], 1.0))
