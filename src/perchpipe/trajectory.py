@@ -506,6 +506,13 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
         ip_authority = {**ip, **optimize_aircraft.interpolants_for(db, problem, free_elevator=True, components=("tail",))}
         authority = {ph: elevator_authority(model, problem, ip_authority, r) for ph, r in (("dive", res.dive), ("climb", res.climb))
                      if r.status != "not_attempted"}
+        # per-interval RK45 defects of V, γ, q, θ, x, h: the accuracy of each phase's transcription
+        # (the open-loop resimulation above also measures the open loop's instability)
+        local = {ph: float(optimize_aircraft.local_defects(model, problem, r, ip)[:, :6].max())
+                 for ph, r in (("dive", res.dive), ("climb", res.climb)) if r.status != "not_attempted" and r.t.size > 2}
+        if local.get("dive", 0.0) > 1e-2:
+            logger.warning("%s: the dive mesh does not resolve the dive: per-interval defect %.3g (t_f %.3g)", c.name,
+                           local["dive"], res.dive.t_final)
         frame = _frame_aircraft(res, sc, authority)
         both = authority_both_fraction(frame["t"].to_numpy(), frame["dCM_up"].to_numpy(), frame["dCM_down"].to_numpy())
         record.update(
@@ -515,7 +522,7 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
             resimulation_defect=resim.defect_max, dive_status=res.dive.status, dive_success=bool(res.dive.success),
             dive_altitude=res.dive_altitude, dive_time=res.dive.t_final, dive_wall_time_s=res.dive.wall_time_s,
             method=res.method, joint_status=res.joint_status, start=start,
-            authority_both_fraction=both,
+            authority_both_fraction=both, climb_local_defect=local.get("climb"), dive_local_defect=local.get("dive"),
             climb_only_undershoot=res.climb_only.cost if res.climb_only is not None else None,
             cruise_speed=cruise.V, cruise_thrust_to_weight=cruise.thrust_to_weight, cruise_trimmed=cruise.converged,
             static_margin=float(cfg["aircraft"]["cg_static_margin"][c.cg]), body_cg_x_m=model.body_cg_x_m)
@@ -540,7 +547,7 @@ SUMMARY_COLUMNS = ("name", "kind", "group", "cg", "thrust_to_weight", "alpha_max
                    "undershoot_m", "dive_altitude", "start_speed", "climb_time", "dive_time", "status", "success",
                    "dive_status", "dive_success", "iterations", "wall_time_s", "dive_wall_time_s",
                    "constraint_violation", "resimulation_defect", "method", "climb_only_undershoot",
-                   "case_wall_time_s", "authority_both_fraction", "start")
+                   "case_wall_time_s", "authority_both_fraction", "start", "climb_local_defect", "dive_local_defect")
 
 
 def _usable(frame: pd.DataFrame) -> pd.DataFrame:
@@ -641,7 +648,9 @@ def summary(*, inputs: list[str], cfg: Mapping[str, Any], output: str,
     write_parquet(frame, output, artifact="trajectories/summary", config_slice={"trajectories": cfg},
                   extra={"units": {"undershoot": "l", "dive_altitude": "l", "start_speed": "sqrt(g l)",
                                    "climb_time": "sqrt(l/g)", "dive_time": "sqrt(l/g)", "undershoot_m": "m",
-                                   "climb_only_undershoot": "l", "authority_both_fraction": "-"}})
+                                   "climb_only_undershoot": "l", "authority_both_fraction": "-",
+                                   "climb_local_defect": "largest per-interval RK45 defect of V, gamma, q, theta, x, h (their units)",
+                                   "dive_local_defect": "as climb_local_defect, for the dive"}})
     if orderings_output is not None:
         claims = orderings(frame, cfg["baseline"])
         write_parquet(claims, orderings_output, artifact="trajectories/orderings", config_slice={"trajectories": cfg},
