@@ -68,7 +68,7 @@ set-resources:
     runtime: "30 * attempt"
     mem_mb: 4000
   # one trajectory case (workflow/rules/trajectory.smk, 21 on the default config): an IPOPT
-  # solve of minutes (the morphing cases 4-8 min on one core, see the README), and CasADi's SX
+  # solve of minutes (the morphing cases up to 6 min on one core, see the README), and CasADi's SX
   # graphs of the joint dive+climb NLP want memory. The rule itself asks for 30 min / 2 GB: a
   # slow node or a finer mesh would hit that limit.
   trajectory:
