@@ -692,25 +692,32 @@ class Resimulation:
     completed: bool
 
 
-def resimulate(model: AircraftModel, problem: AircraftProblem, result: AircraftTrajectory,
-               interpolants: Mapping[str, Any], *, rtol: float = 1e-9, method: str = "RK45") -> Resimulation:
-    """Integrate the EOM (the NLP's own tables, evaluated numerically) under the optimum's
-    controls with adaptive RK: the defect is the transcription error of the collocation.
-    Actuator angles are integrated from their piecewise-linear rates, as in the NLP."""
+def _controlled_rhs(model: AircraftModel, problem: AircraftProblem, result: AircraftTrajectory,
+                    interpolants: Mapping[str, Any]) -> Any:
+    """d/dt of a phase's state (flight states and actuator angles) under its optimum's
+    piecewise-linear controls, with the NLP's own tables evaluated numerically: the right-hand
+    side that :func:`resimulate` and :func:`local_defects` integrate."""
     import casadi as ca
 
     from perchpipe.perching import symbolic_rhs
 
     f = symbolic_rhs(model, problem.stall_model, interpolants)
-    mesh = result.t[0::2]
-    W = result.controls[0::2]
+    mesh, W = result.t[0::2], result.controls[0::2]
 
     def rhs(t, y):
         w = np.array([np.interp(t, mesh, W[:, i]) for i in range(W.shape[1])])
         u = full_controls(ca, problem, ca.DM(y).reshape((-1, 1)), ca.DM(w).reshape((-1, 1)))
-        xdot = np.array(f(y[:9], u)).ravel()
-        return np.concatenate([xdot, w[1:]])
+        return np.concatenate([np.array(f(y[:9], u)).ravel(), w[1:]])
 
+    return rhs
+
+
+def resimulate(model: AircraftModel, problem: AircraftProblem, result: AircraftTrajectory,
+               interpolants: Mapping[str, Any], *, rtol: float = 1e-9, method: str = "RK45") -> Resimulation:
+    """Integrate the EOM (the NLP's own tables, evaluated numerically) under the optimum's
+    controls with adaptive RK: the defect is the transcription error of the collocation.
+    Actuator angles are integrated from their piecewise-linear rates, as in the NLP."""
+    rhs = _controlled_rhs(model, problem, result, interpolants)
     stop = lambda t, y: y[0] - 1e-3  # noqa: E731
     stop.terminal = True
     sol = solve_ivp(rhs, (0.0, result.t_final), result.states[0], method=method, rtol=rtol, atol=rtol * 1e-2,
@@ -729,17 +736,8 @@ def local_defects(model: AircraftModel, problem: AircraftProblem, result: Aircra
     Unlike :func:`resimulate` (open loop over the whole phase), an unstable open-loop mode
     (a statically neutral aircraft, a long dive) cannot amplify it: it is the accuracy of the
     transcription itself, the quantity a finer mesh reduces."""
-    import casadi as ca
-
-    from perchpipe.perching import symbolic_rhs
-
-    f = symbolic_rhs(model, problem.stall_model, interpolants)
-    mesh, nodes, W = result.t[0::2], result.states[0::2], result.controls[0::2]
-
-    def rhs(t, y):
-        w = np.array([np.interp(t, mesh, W[:, i]) for i in range(W.shape[1])])
-        u = full_controls(ca, problem, ca.DM(y).reshape((-1, 1)), ca.DM(w).reshape((-1, 1)))
-        return np.concatenate([np.array(f(y[:9], u)).ravel(), w[1:]])
+    rhs = _controlled_rhs(model, problem, result, interpolants)
+    mesh, nodes = result.t[0::2], result.states[0::2]
 
     out = np.empty((mesh.size - 1, nodes.shape[1]))
     for k in range(mesh.size - 1):
