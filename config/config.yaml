@@ -143,6 +143,10 @@ trajectories:
   method: joint              # aircraft: dive + climb as one NLP (sequential: the dissertation's climb, then dive)
   dive_weight: 1.0e-2        # joint: cost = undershoot + dive_weight * dive altitude [-]
   joint_max_iter: 1000       # joint: IPOPT iteration cap per joint NLP [-]
+  dive_start: trim           # aircraft: the dive starts in level trim at any speed (the quasi-steady acceleration from cruise is unmodelled, spec 3.4), or in the cruise trim itself
+  dive_max_time: 4.0         # aircraft: longest dive [sqrt(l/g)]
+  dive_grading: 0.5          # aircraft: dive mesh refined toward the pull-up (0: uniform) [-]
+  mesh_refinement: {max_passes: 3, tolerance: [1.0e-2, 5.0e-2], max_intervals: 160}   # aircraft: split intervals whose RK45 defect exceeds the tolerance (flight states, mixing states), solve again
   stall:
     flat_plate: dissertation # dissertation (1.1 sin 2a, 0.9(1 - cos 2a)) or classic (sin 2a, 2 sin^2 a)
     p0_form: smooth          # smooth logistic p0 for the optimiser (atan: eq. 14 as read)

@@ -17,7 +17,8 @@ def conventional(model, synthetic_database):
     problem = oa.AircraftProblem.from_aircraft(model, "conventional", 0.1, V0_bounds=(0.3, 3.0))
     ip = oa.interpolants_for(database, problem)
     cruise = oa.cruise_trim(model, problem, np.radians(5.0))
-    result = oa.perch(model, problem, ip, cruise, n_dive=15, n_climb=20)
+    first = oa.perch(model, problem, ip, cruise, n_dive=15, n_climb=20)
+    result = oa.refine_perch(model, problem, ip, cruise, first, max_passes=4)
     return problem, ip, cruise, result
 
 
@@ -61,13 +62,27 @@ def test_conventional_climb_satisfies_its_constraints(conventional):
     assert np.all((c.controls[:, 0] >= -1e-8) & (c.controls[:, 0] <= 0.1 + 1e-8))
 
 
-def test_joint_perch_starts_at_cruise_and_joins_the_phases(conventional):
-    problem, _, cruise, result = conventional
+def test_joint_perch_starts_in_level_trim_and_joins_the_phases(conventional, model):
+    problem, ip, cruise, result = conventional
     d, c = result.dive, result.climb
     assert result.method == "joint" and result.success, (d.status, c.status, result.joint_status)
     assert c.constraint_violation < 1e-6
-    # the dive starts on the cruise trim (any x, h) and ends exactly on the climb's start
-    np.testing.assert_allclose(d.states[0, :9], np.r_[cruise.state[:4], d.states[0, 4:6], cruise.state[6:]], atol=1e-8)
+    # the dive starts in straight, level, trimmed flight (spec §3.4, dive_start="trim"): with
+    # the start's controls held, nothing but x changes; the numpy model agrees up to its
+    # linear tables (the NLP's are B-splines)
+    assert d.states[0, 1] == pytest.approx(0.0, abs=1e-9)
+    rate = oa._controlled_rhs(model, problem, d, ip)(0.0, d.states[0])
+    assert rate[4] == pytest.approx(d.states[0, 0], rel=1e-9)  # ẋ = V
+    np.testing.assert_allclose(np.delete(rate, 4), 0.0, atol=1e-7)
+    start = d.perch_controls(0, problem.fixed)
+    numpy_rate = perching.perching_rhs(model, problem.stall_model, d.states[0, :9], start)
+    # V̇, γ̇ within 5e-3; q̇ within 3e-2 (2.4e-2 measured: C_M of linear against B-spline tables)
+    np.testing.assert_allclose(numpy_rate[[0, 1, 3]], 0.0, atol=5e-3)
+    assert abs(numpy_rate[2]) < 3e-2
+    assert 0.0 <= d.controls[0, 0] <= problem.thrust_max + 1e-9
+    assert d.t_final <= 4.0 + 1e-9  # dive_max_time
+    # the quasi-steady acceleration from cruise is along the trim curve: cruise is trimmed too
+    assert cruise.converged
     np.testing.assert_allclose(d.states[-1], c.states[0], atol=1e-8)
     assert c.states[0, 1] == pytest.approx(0.0, abs=1e-9)  # the junction is the lowest point, γ = 0
     h = np.r_[d.states[:, 5], c.states[:, 5]]
@@ -77,27 +92,45 @@ def test_joint_perch_starts_at_cruise_and_joins_the_phases(conventional):
     assert result.climb_only is not None and result.climb_only.success
 
 
-DIVE_MESH_OPEN = (
-    "open (issue 5): the dive's first intervals (graded mesh, free t_f) are long against the "
-    "short-period and mixing time scales; RK45 from a node misses the next by O(1) in q "
-    "(1.4 measured with this fixture at 30 dive intervals)")
-
-
-@pytest.mark.parametrize("phase", ["climb", pytest.param("dive", marks=pytest.mark.xfail(reason=DIVE_MESH_OPEN, strict=False))])
+@pytest.mark.parametrize("phase", ["climb", "dive"])
 def test_joint_perch_is_accurate_interval_by_interval(conventional, model, phase):
     """RK45 from each mesh node under the optimum's controls lands on the next node: the joint
     optimum obeys the equations of motion, mixing states included. (Open-loop RK45 over the
-    whole dive is no such check: this aircraft is statically neutral and the dive long, so the
-    open loop diverges from any discretisation error.)"""
+    whole dive is no such check: this aircraft is statically neutral, so the open loop
+    diverges from any discretisation error.)"""
     problem, ip, cruise, result = conventional
     r = getattr(result, phase)
     d = oa.local_defects(model, problem, r, ip)
-    print(phase, "local defect max per state", d.max(axis=0))
+    print(phase, "local defect max per state", d.max(axis=0), r.extra["mesh_refinement"])
     assert d.shape == (r.extra["n_intervals"], 10)
-    # measured on the 20-interval test climb: flight states 2.6e-3 (q), mixing states 2.7e-2
-    # (wing: p0 is taken linear within an interval while the flow separates in it)
+    assert r.extra["mesh_refinement"]["met"]
     assert d[:, :6].max() < 1e-2, d[:, :6].max(axis=0)  # V, γ, q, θ, x, h
     assert d[:, 6:9].max() < 5e-2, d[:, 6:9].max(axis=0)  # the mixing states
+
+
+def test_mesh_refinement_splits_exactly_the_intervals_above_the_target():
+    tau = np.array([0.0, 0.25, 0.5, 1.0])
+    defects = np.zeros((3, 10))
+    defects[0, 2] = 0.6e-2  # q: above half the flight tolerance
+    defects[1, 7] = 2e-2  # a mixing state: below half its tolerance
+    defects[2, 9] = 1.0  # an actuator angle: not a checked state
+    assert oa.refine_mesh(tau, defects, (1e-2, 5e-2)) is None  # every interval within tolerance
+    defects[2, 5] = 1.5e-2  # h: above tolerance
+    np.testing.assert_allclose(oa.refine_mesh(tau, defects, (1e-2, 5e-2)), [0.0, 0.125, 0.25, 0.5, 0.75, 1.0])
+    np.testing.assert_allclose(oa.defect_ratio(defects, (1e-2, 5e-2)), [0.6, 0.4, 1.5])
+
+
+def test_mesh_refinement_records_each_mesh(conventional):
+    _, _, _, result = conventional
+    rec = result.climb.extra["mesh_refinement"]
+    assert rec is result.dive.extra["mesh_refinement"] or rec == result.dive.extra["mesh_refinement"]
+    meshes = rec["meshes"]
+    assert [m["pass"] for m in meshes] == list(range(len(meshes)))
+    assert all(b["n_dive"] >= a["n_dive"] and b["n_climb"] >= a["n_climb"] for a, b in zip(meshes, meshes[1:]))
+    last = meshes[-1]
+    assert (last["n_dive"], last["n_climb"]) == (result.dive.extra["n_intervals"], result.climb.extra["n_intervals"])
+    assert last["undershoot"] == pytest.approx(result.undershoot, abs=1e-12)
+    print([(m["n_dive"], m["n_climb"], m["dive_defect"], m["undershoot"]) for m in meshes])
 
 
 def test_resimulation_reproduces_the_collocated_climb(conventional, model):
@@ -209,3 +242,20 @@ def test_exponential_mixing_step_is_l_stable():
     p = oa.exponential_mixing(1.0, 1.0, 0.0, tau=0.01, h=h, s=h)
     assert np.all((p >= 0.0) & (p <= 1.0))
     np.testing.assert_allclose(p, 0.01 / h, rtol=1e-12)  # the lag τ·|dp0/dt| behind p0 = 0
+
+
+def test_mesh_refinement_reduces_the_defects_it_splits(conventional, model):
+    """Ten times tighter tolerances than the study's: the refined meshes have smaller
+    per-interval defects, and the undershoot barely moves (the climb was already resolved)."""
+    problem, ip, cruise, result = conventional
+    tight = oa.refine_perch(model, problem, ip, cruise, result, tolerance=(1e-3, 5e-3), max_passes=2)
+    meshes = tight.climb.extra["mesh_refinement"]["meshes"]
+    print([(m["n_dive"], m["n_climb"], m["dive_defect"], m["climb_defect"], m["undershoot"]) for m in meshes])
+    assert len(meshes) >= 2 and meshes[-1]["n_climb"] > meshes[0]["n_climb"]
+
+    def worst(m):
+        return max(m["climb_defect"]["flight"] / 1e-3, m["climb_defect"]["mixing"] / 5e-3,
+                   m["dive_defect"]["flight"] / 1e-3, m["dive_defect"]["mixing"] / 5e-3)
+
+    assert worst(meshes[-1]) < 0.5 * worst(meshes[0])
+    assert tight.undershoot == pytest.approx(result.undershoot, abs=5e-3)

@@ -273,11 +273,11 @@ def exponential_mixing(p_start: Any, p0_start: Any, p0_end: Any, tau: Any, h: An
 class _Segment:
     """Hermite–Simpson variables and defect constraints of one phase on normalised time."""
 
-    def __init__(self, opti, ca, rhs, problem: AircraftProblem, n_intervals: int, grading: float, vmin: float,
-                 smoothing: float, tau1_hat: FloatArray | None = None):
-        N, na = n_intervals, len(problem.actuators)
+    def __init__(self, opti, ca, rhs, problem: AircraftProblem, tau: FloatArray, vmin: float,
+                 smoothing: float, tau1_hat: FloatArray | None = None, tf_max: float = 40.0):
+        N, na = len(tau) - 1, len(problem.actuators)
         self.nx, self.nu, self.N = 9 + na, 1 + na, N
-        self.tau = graded_mesh(N, grading)
+        self.tau = np.asarray(tau, dtype=float)
         dtau = ca.DM(np.diff(self.tau)).T
         Z, Zm, W = opti.variable(self.nx, N + 1), opti.variable(self.nx, N), opti.variable(self.nu, N + 1)
         Wm = 0.5 * (W[:, :N] + W[:, 1:])
@@ -303,13 +303,21 @@ class _Segment:
         opti.subject_to(opti.bounded(0.0, W[0, :], problem.thrust_max))
         for j, name in enumerate(problem.actuators):
             opti.subject_to(opti.bounded(-problem.rates[name], W[1 + j, :], problem.rates[name]))
-        opti.subject_to(opti.bounded(0.05, tf, 40.0))
+        opti.subject_to(opti.bounded(0.05, tf, tf_max))
         # ε Σ (ΔW/Δτ)² Δτ on the normalised controls: the stall polar makes the pure problem's
         # optima chatter (see perchpipe.optimize)
         scale = ca.DM([1.0 / max(problem.thrust_max, 1e-3)] + [1.0 / problem.rates[n] for n in problem.actuators])
         dW = ca.repmat(scale, 1, N) * (W[:, 1:] - W[:, :N])
         self.penalty = smoothing * ca.sum2(ca.sum1(dW**2) / dtau)
-        self.Z, self.Zm, self.W, self.Wm, self.tf = Z, Zm, W, Wm, tf
+        self.Z, self.Zm, self.W, self.Wm, self.tf, self.F = Z, Zm, W, Wm, tf, F
+
+    def start_in_level_trim(self, opti) -> None:
+        """The first node is straight, level, trimmed flight at a free speed: γ = 0 and
+        V̇ = γ̇ = q̇ = θ̇ = 0, the mixing states settled (ṗ = 0) and the actuators at rest.
+        Which trim (speed, configuration, throttle ≤ T_max) is left to the optimiser."""
+        opti.subject_to(self.Z[1, 0] == 0.0)
+        rows = [i for i in range(self.nx) if i not in (4, 5)]  # all but x and h
+        opti.subject_to(self.F[rows, 0] == 0.0)
 
     def set_initial(self, opti, tau_g: FloatArray, states_g: FloatArray, controls_g: FloatArray, tf_g: float) -> None:
         taum = 0.5 * (self.tau[:-1] + self.tau[1:])
@@ -481,8 +489,8 @@ def climb(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
     rhs = symbolic_rhs(model, problem.stall_model, interpolants)
     rhs_c = symbolic_rhs(model, problem.stall_model, interpolants, with_coefficients=True)
     opti = ca.Opti()
-    cl = _Segment(opti, ca, rhs, problem, n_intervals, mesh_grading, 0.5 * min(problem.Vf, 0.1), control_smoothing,
-                  _tau1_hat(model, problem, mixing_transcription))
+    cl = _Segment(opti, ca, rhs, problem, graded_mesh(n_intervals, mesh_grading), 0.5 * min(problem.Vf, 0.1),
+                  control_smoothing, _tau1_hat(model, problem, mixing_transcription))
     Z, W = cl.Z, cl.W
     opti.subject_to(Z[1, 0] == 0.0)
     opti.subject_to(Z[4, 0] == 0.0)
@@ -510,9 +518,10 @@ def climb(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
 
 def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState,
          climb_result: AircraftTrajectory, *, n_intervals: int = 30, control_smoothing: float = 1e-3,
-         mixing_tolerance: float = 1e-3, soft_weight: float = 100.0, dive_grading: float = 0.8,
+         mixing_tolerance: float = 1e-3, soft_weight: float = 100.0, dive_grading: float = 0.5,
          exact: bool = True, ipopt_options: Mapping[str, Any] | None = None,
-         mixing_transcription: str = "exponential") -> AircraftTrajectory:
+         mixing_transcription: str = "exponential", dive_start: str = "trim",
+         dive_max_time: float = 4.0) -> AircraftTrajectory:
     """Dive phase (spec §3.4): from ``cruise`` to exactly the climb's initial state (V, γ = 0,
     q, θ, configuration, throttle), minimising the altitude change |h_f|.
 
@@ -533,14 +542,14 @@ def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[s
     start = time.perf_counter()
     rhs = symbolic_rhs(model, problem.stall_model, interpolants)
     target = climb_result.states[0]
-    x0 = np.concatenate([cruise.state, [getattr(cruise.controls, n) for n in problem.actuators]])
     keep = [i for i in range(len(target)) if i not in (4, 5, 6, 7, 8)]  # x and h are free at the junction
 
     def solve(soft: bool, guess):
         opti = ca.Opti()
-        dv = _Segment(opti, ca, rhs, problem, n_intervals, dive_grading, 0.2, control_smoothing,
-                      _tau1_hat(model, problem, mixing_transcription))
-        opti.subject_to(dv.Z[:, 0] == x0)
+        dv = _Segment(opti, ca, rhs, problem, graded_mesh(n_intervals, dive_grading), 0.2, control_smoothing,
+                      _tau1_hat(model, problem, mixing_transcription), dive_max_time)
+        _constrain_dive_start(opti, dv, cruise, problem, dive_start)
+        opti.subject_to(dv.Z[4:6, 0] == 0.0)
         drop = opti.variable()
         opti.subject_to(drop >= dv.Z[5, -1])
         opti.subject_to(drop >= -dv.Z[5, -1])
@@ -576,6 +585,7 @@ def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[s
 def perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState, *,
           n_dive: int = 30, n_climb: int = 40, dive_max_iter: int = 300, method: str = "joint",
           dive_weight: float = 1e-2, joint_ipopt_options: Mapping[str, Any] | None = None,
+          dive_start: str = "trim", dive_max_time: float = 4.0, dive_grading: float = 0.5,
           **kwargs: Any) -> PerchResult:
     """One perching manoeuvre from cruise to the perch (spec §3.4).
 
@@ -600,6 +610,7 @@ def perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
     # the dive is the secondary objective: its iterations are capped (a failed dive is recorded)
     dive_kw = {"n_intervals": n_dive, "control_smoothing": kwargs.get("control_smoothing", 1e-3),
                "mixing_transcription": kwargs.get("mixing_transcription", "exponential"),
+               "dive_start": dive_start, "dive_max_time": dive_max_time, "dive_grading": dive_grading,
                "ipopt_options": {"ipopt.max_iter": dive_max_iter, **(kwargs.get("ipopt_options") or {})}}
     joint_status = "not_attempted"
     if method == "joint":
@@ -610,6 +621,7 @@ def perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
                         n_climb=n_climb, dive_weight=dive_weight,
                         control_smoothing=kwargs.get("control_smoothing", 1e-3),
                         mixing_transcription=kwargs.get("mixing_transcription", "exponential"),
+                        dive_start=dive_start, dive_max_time=dive_max_time, dive_grading=dive_grading,
                         ipopt_options={**(kwargs.get("ipopt_options") or {}), **(joint_ipopt_options or {})})
         _log.info("%s joint: %s, undershoot %.4f, dive altitude %.4f, %d iterations, %.1f s", problem.configuration,
                   j.climb.status, j.undershoot, j.dive_altitude, j.climb.iterations, j.climb.wall_time_s)
@@ -623,8 +635,10 @@ def perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
 
 def perch_joint(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState,
                 guess: PerchResult, *, n_dive: int = 40, n_climb: int = 40, dive_weight: float = 1e-2,
-                control_smoothing: float = 1e-3, mesh_grading: float = 0.5, dive_grading: float = 0.8,
-                ipopt_options: Mapping[str, Any] | None = None, mixing_transcription: str = "exponential") -> PerchResult:
+                control_smoothing: float = 1e-3, mesh_grading: float = 0.5, dive_grading: float = 0.5,
+                ipopt_options: Mapping[str, Any] | None = None, mixing_transcription: str = "exponential",
+                dive_start: str = "trim", dive_max_time: float = 4.0, dive_mesh: FloatArray | None = None,
+                climb_mesh: FloatArray | None = None) -> PerchResult:
     """Dive and climb as one NLP (spec §3.4: "solve both phases jointly"), from the cruise trim
     to the perch, the phases joined at the lowest point (γ = 0, every state continuous).
 
@@ -636,7 +650,10 @@ def perch_joint(model: AircraftModel, problem: AircraftProblem, interpolants: Ma
     junction in both phases (the junction is the lowest point). ``guess`` is the sequential
     solution (:func:`climb`, then the soft stage of :func:`dive`); this NLP is not solved
     cold. Both returned phases put the perch at (0, 0); ``climb.cost`` is the undershoot,
-    ``dive.cost`` the altitude the dive takes.
+    ``dive.cost`` the altitude the dive takes. The dive starts as ``dive_start`` says (see
+    :func:`_constrain_dive_start`) and lasts at most ``dive_max_time``. ``dive_mesh`` and
+    ``climb_mesh`` (normalised, from 0 to 1) replace the graded meshes, e.g. after
+    :func:`refine_mesh`.
     """
     import casadi as ca
 
@@ -646,11 +663,11 @@ def perch_joint(model: AircraftModel, problem: AircraftProblem, interpolants: Ma
     rhs = symbolic_rhs(model, problem.stall_model, interpolants)
     opti = ca.Opti()
     tau1_hat = _tau1_hat(model, problem, mixing_transcription)
-    dv = _Segment(opti, ca, rhs, problem, n_dive, dive_grading, 0.2, control_smoothing, tau1_hat)
-    cl = _Segment(opti, ca, rhs, problem, n_climb, mesh_grading, 0.5 * min(problem.Vf, 0.1), control_smoothing, tau1_hat)
-    x0 = np.concatenate([cruise.state, [getattr(cruise.controls, n) for n in problem.actuators]])
-    not_position = [i for i in range(cl.nx) if i not in (4, 5)]
-    opti.subject_to(dv.Z[not_position, 0] == x0[not_position])  # cruise trim, at any (x, h)
+    dive_mesh = graded_mesh(n_dive, dive_grading) if dive_mesh is None else dive_mesh
+    climb_mesh = graded_mesh(n_climb, mesh_grading) if climb_mesh is None else climb_mesh
+    dv = _Segment(opti, ca, rhs, problem, dive_mesh, 0.2, control_smoothing, tau1_hat, dive_max_time)
+    cl = _Segment(opti, ca, rhs, problem, climb_mesh, 0.5 * min(problem.Vf, 0.1), control_smoothing, tau1_hat)
+    _constrain_dive_start(opti, dv, cruise, problem, dive_start)
     opti.subject_to(dv.Z[:, -1] == cl.Z[:, 0])
     opti.subject_to(cl.Z[1, 0] == 0.0)
     opti.subject_to(cl.Z[4, 0] == 0.0)
@@ -679,6 +696,27 @@ def perch_joint(model: AircraftModel, problem: AircraftProblem, interpolants: Ma
         out.append(replace(r, states=states, wall_time_s=wall,
                            extra={**r.extra, "method": "joint", "build_time_s": build, "dive_weight": dive_weight}))
     return PerchResult(out[0], out[1], cruise, method="joint")
+
+
+DIVE_STARTS = ("trim", "cruise")
+
+
+def _constrain_dive_start(opti, dv: _Segment, cruise: CruiseState, problem: AircraftProblem, dive_start: str) -> None:
+    """``"cruise"``: the dive starts in the cruise trim itself (spec §3.4, literally), at any
+    (x, h). ``"trim"``: in level trim at any speed (:meth:`_Segment.start_in_level_trim`),
+    i.e. after a quasi-steady acceleration along the trim curve from cruise, which costs no
+    altitude, only time (spec §3.4: "an unmodelled acceleration to the maximum trim speed
+    precedes the dive"). From cruise itself the optimum dive is that acceleration, 16-33
+    √(l/g) long, which no mesh the NLP can afford resolves: the optimiser then exploits the
+    transcription error (measured per-interval RK45 defects up to 7)."""
+    if dive_start == "trim":
+        dv.start_in_level_trim(opti)
+    elif dive_start == "cruise":
+        x0 = np.concatenate([cruise.state, [getattr(cruise.controls, n) for n in problem.actuators]])
+        not_position = [i for i in range(dv.nx) if i not in (4, 5)]
+        opti.subject_to(dv.Z[not_position, 0] == x0[not_position])
+    else:
+        raise ValueError(f"dive_start must be one of {DIVE_STARTS}, got {dive_start!r}")
 
 
 @dataclass(frozen=True)
@@ -744,3 +782,74 @@ def local_defects(model: AircraftModel, problem: AircraftProblem, result: Aircra
         sol = solve_ivp(rhs, (mesh[k], mesh[k + 1]), nodes[k], method=method, rtol=rtol, atol=rtol * 1e-2)
         out[k] = np.abs(sol.y[:, -1] - nodes[k + 1])
     return out
+
+
+def defect_ratio(defects: FloatArray, tolerance: tuple[float, float]) -> FloatArray:
+    """Per interval, the largest per-interval defect (:func:`local_defects`) over its tolerance:
+    ``tolerance`` is (flight states V, γ, q, θ, x, h; mixing states), absolute."""
+    return np.maximum(defects[:, :6].max(axis=1) / tolerance[0], defects[:, 6:9].max(axis=1) / tolerance[1])
+
+
+def refine_mesh(tau: FloatArray, defects: FloatArray, tolerance: tuple[float, float],
+                target: float = 0.5) -> FloatArray | None:
+    """The mesh with every interval above ``target`` × tolerance (:func:`defect_ratio`) split at
+    its midpoint; None if every interval is within the tolerance itself.
+
+    Halving a Hermite–Simpson step divides a smooth interval's local error by about 32 (fifth
+    order). The target below 1 leaves a margin: on the finer mesh the optimum moves a little,
+    and a sharp event (a surface separating) would otherwise land just above the tolerance in a
+    neighbouring interval, pass after pass."""
+    ratio = defect_ratio(defects, tolerance)
+    if ratio.max() <= 1.0:
+        return None
+    return np.sort(np.concatenate([tau, 0.5 * (tau[:-1] + tau[1:])[ratio > target]]))
+
+
+def _phase_defect(defects: FloatArray) -> dict[str, float]:
+    return {"flight": float(defects[:, :6].max()), "mixing": float(defects[:, 6:9].max())}
+
+
+def refine_perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any],
+                 cruise: CruiseState, result: PerchResult, *, tolerance: tuple[float, float] = (1e-2, 5e-2),
+                 max_passes: int = 2, max_intervals: int = 160, **joint_kwargs: Any) -> PerchResult:
+    """Mesh refinement of a joint optimum on its per-interval defects (Betts' scheme, simplified).
+
+    Each pass measures :func:`local_defects` of both phases, splits the intervals above
+    ``tolerance`` (:func:`refine_mesh`) and solves :func:`perch_joint` again on the finer meshes
+    from the previous optimum, up to ``max_passes`` times and ``max_intervals`` per phase. The
+    result carries ``extra["mesh_refinement"]`` in both phases: one entry per mesh (intervals,
+    defects, undershoot, IPOPT status) and whether the tolerance was met. A re-solve that fails
+    ends the refinement; the last successful optimum is returned, its record saying so."""
+    history: list[dict[str, Any]] = []
+    best, met, note = result, False, ""
+    for n_pass in range(max_passes + 1):
+        dd = local_defects(model, problem, best.dive, interpolants)
+        dc = local_defects(model, problem, best.climb, interpolants)
+        history.append({"pass": n_pass, "n_dive": int(dd.shape[0]), "n_climb": int(dc.shape[0]),
+                        "undershoot": best.undershoot, "dive_altitude": best.dive_altitude,
+                        "status": best.climb.status, "iterations": best.climb.iterations,
+                        "dive_defect": _phase_defect(dd), "climb_defect": _phase_defect(dc)})
+        meshes = [refine_mesh(r.t[0::2] / r.t_final, d, tolerance) for r, d in ((best.dive, dd), (best.climb, dc))]
+        if meshes[0] is None and meshes[1] is None:
+            met = True
+            break
+        if n_pass == max_passes:
+            note = f"tolerance not met after {max_passes} passes"
+            break
+        meshes = [m if m is not None else r.t[0::2] / r.t_final for m, r in zip(meshes, (best.dive, best.climb))]
+        if max(m.size - 1 for m in meshes) > max_intervals:
+            note = f"tolerance not met: the next mesh would exceed {max_intervals} intervals"
+            break
+        trial = perch_joint(model, problem, interpolants, cruise, best, dive_mesh=meshes[0], climb_mesh=meshes[1],
+                            **joint_kwargs)
+        _log.info("%s mesh refinement pass %d: %d + %d intervals, %s, undershoot %.4f, %d iterations, %.1f s",
+                  problem.configuration, n_pass + 1, meshes[0].size - 1, meshes[1].size - 1, trial.climb.status,
+                  trial.undershoot, trial.climb.iterations, trial.climb.wall_time_s)
+        if not trial.success:
+            note = f"refinement pass {n_pass + 1} failed ({trial.climb.status}); the previous mesh's optimum is kept"
+            break
+        best = trial
+    record = {"tolerance": list(tolerance), "met": met, "note": note, "meshes": history}
+    return replace(best, dive=replace(best.dive, extra={**best.dive.extra, "mesh_refinement": record}),
+                   climb=replace(best.climb, extra={**best.climb.extra, "mesh_refinement": record}),
+                   climb_only=result.climb_only, joint_status=result.joint_status)

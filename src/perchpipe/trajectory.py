@@ -343,12 +343,47 @@ def climb_guess_from_frame(frame: pd.DataFrame, n_intervals: int, mesh_grading: 
         extra={"n_intervals": n_intervals, "mesh_grading": mesh_grading, "problem": "nested case"})
 
 
+def _joint_settings(cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """Keyword arguments of :func:`optimize_aircraft.perch_joint` from the config."""
+    return {"dive_weight": float(cfg.get("dive_weight", 1e-2)), "control_smoothing": float(cfg["control_smoothing"]),
+            "mixing_transcription": str(cfg.get("mixing_transcription", "exponential")),
+            "dive_start": str(cfg.get("dive_start", "trim")), "dive_max_time": float(cfg.get("dive_max_time", 4.0)),
+            "dive_grading": float(cfg.get("dive_grading", 0.5))}
+
+
 def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
                         problem: optimize_aircraft.AircraftProblem, ip: Mapping[str, Any],
                         cruise: optimize_aircraft.CruiseState, db: AeroDatabase, cruise_alpha: float,
                         warm_starts: Sequence[str] = (), logger: logging.Logger | None = None,
                         ) -> tuple[optimize_aircraft.PerchResult, str]:
-    """The perch of an aircraft case and which start won.
+    """The perch of an aircraft case (:func:`best_start`), its meshes then refined until every
+    interval meets the per-interval tolerance (``mesh_refinement``,
+    :func:`optimize_aircraft.refine_perch`). A nested optimum kept as it is was refined in
+    its own case and is not solved again."""
+    log = logger or logging.getLogger(__name__)
+    best, start = best_start(c, cfg, model, problem, ip, cruise, db, cruise_alpha, warm_starts, log)
+    mr = cfg.get("mesh_refinement", {})
+    passes = int(mr.get("max_passes", 3))
+    if passes > 0 and best.success and best.method == "joint" and not start.startswith("as is"):
+        best = optimize_aircraft.refine_perch(
+            model, problem, ip, cruise, best, tolerance=tuple(mr.get("tolerance", (1e-2, 5e-2))), max_passes=passes,
+            max_intervals=int(mr.get("max_intervals", 160)),
+            ipopt_options={"ipopt.max_iter": int(cfg.get("joint_max_iter", 1000))}, **_joint_settings(cfg))
+        rec = best.climb.extra["mesh_refinement"]
+        last = rec["meshes"][-1]
+        log.info("%s: mesh refinement %s after %d passes (%d + %d intervals; dive defect %.3g / %.3g, climb %.3g / "
+                 "%.3g)%s", c.name, "met" if rec["met"] else "NOT met", last["pass"], last["n_dive"], last["n_climb"],
+                 last["dive_defect"]["flight"], last["dive_defect"]["mixing"], last["climb_defect"]["flight"],
+                 last["climb_defect"]["mixing"], f": {rec['note']}" if rec["note"] else "")
+    return best, start
+
+
+def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
+               problem: optimize_aircraft.AircraftProblem, ip: Mapping[str, Any],
+               cruise: optimize_aircraft.CruiseState, db: AeroDatabase, cruise_alpha: float,
+               warm_starts: Sequence[str] = (), logger: logging.Logger | None = None,
+               ) -> tuple[optimize_aircraft.PerchResult, str]:
+    """The perch of an aircraft case on the configured meshes, and which start won.
 
     With ``method: joint`` the joint NLP is first started from each of ``warm_starts`` (the
     optima of :func:`nested_predecessors`); the cold path, :func:`optimize_aircraft.perch`
@@ -363,9 +398,7 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     n = cfg["n_intervals"]
     joint = cfg.get("method", "joint") == "joint"
     options = {"ipopt.max_iter": int(cfg.get("joint_max_iter", 1000))}
-    kw = {"n_dive": int(n["dive"]), "n_climb": int(n["climb"]), "dive_weight": float(cfg.get("dive_weight", 1e-2)),
-          "control_smoothing": float(cfg["control_smoothing"]),
-          "mixing_transcription": str(cfg.get("mixing_transcription", "exponential"))}
+    kw = {"n_dive": int(n["dive"]), "n_climb": int(n["climb"]), **_joint_settings(cfg)}
     best: optimize_aircraft.PerchResult | None = None
     start, nested = "none", False
     loaded = [(path, *read_parquet(path)) for path in warm_starts]
@@ -508,11 +541,17 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
                      if r.status != "not_attempted"}
         # per-interval RK45 defects of V, γ, q, θ, x, h: the accuracy of each phase's transcription
         # (the open-loop resimulation above also measures the open loop's instability)
-        local = {ph: float(optimize_aircraft.local_defects(model, problem, r, ip)[:, :6].max())
-                 for ph, r in (("dive", res.dive), ("climb", res.climb)) if r.status != "not_attempted" and r.t.size > 2}
-        if local.get("dive", 0.0) > 1e-2:
-            logger.warning("%s: the dive mesh does not resolve the dive: per-interval defect %.3g (t_f %.3g)", c.name,
-                           local["dive"], res.dive.t_final)
+        defects = {ph: optimize_aircraft.local_defects(model, problem, r, ip)
+                   for ph, r in (("dive", res.dive), ("climb", res.climb)) if r.status != "not_attempted" and r.t.size > 2}
+        local = {ph: float(d[:, :6].max()) for ph, d in defects.items()}
+        local_mixing = {ph: float(d[:, 6:9].max()) for ph, d in defects.items()}
+        tolerance = tuple(cfg.get("mesh_refinement", {}).get("tolerance", (1e-2, 5e-2)))
+        for ph, d in defects.items():
+            if optimize_aircraft.defect_ratio(d, tolerance).max() > 1.0:
+                logger.warning("%s: the %s mesh does not resolve the %s: per-interval defect %.3g (flight), %.3g "
+                               "(mixing) against %s (t_f %.3g)", c.name, ph, ph, local[ph], local_mixing[ph],
+                               tolerance, getattr(res, ph).t_final)
+        refinement = res.climb.extra.get("mesh_refinement")
         frame = _frame_aircraft(res, sc, authority)
         both = authority_both_fraction(frame["t"].to_numpy(), frame["dCM_up"].to_numpy(), frame["dCM_down"].to_numpy())
         record.update(
@@ -523,6 +562,12 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
             dive_altitude=res.dive_altitude, dive_time=res.dive.t_final, dive_wall_time_s=res.dive.wall_time_s,
             method=res.method, joint_status=res.joint_status, start=start,
             authority_both_fraction=both, climb_local_defect=local.get("climb"), dive_local_defect=local.get("dive"),
+            climb_local_defect_mixing=local_mixing.get("climb"), dive_local_defect_mixing=local_mixing.get("dive"),
+            mesh_tolerance_met=None if refinement is None else bool(refinement["met"]),
+            mesh_passes=None if refinement is None else int(refinement["meshes"][-1]["pass"]),
+            mesh_refinement=refinement, dive_intervals=int((res.dive.t.size - 1) // 2),
+            climb_intervals=int((res.climb.t.size - 1) // 2),
+            dive_start_speed=float(res.dive.states[0, 0]), dive_start_thrust_to_weight=float(res.dive.controls[0, 0]),
             climb_only_undershoot=res.climb_only.cost if res.climb_only is not None else None,
             cruise_speed=cruise.V, cruise_thrust_to_weight=cruise.thrust_to_weight, cruise_trimmed=cruise.converged,
             static_margin=float(cfg["aircraft"]["cg_static_margin"][c.cg]), body_cg_x_m=model.body_cg_x_m)
@@ -547,7 +592,9 @@ SUMMARY_COLUMNS = ("name", "kind", "group", "cg", "thrust_to_weight", "alpha_max
                    "undershoot_m", "dive_altitude", "start_speed", "climb_time", "dive_time", "status", "success",
                    "dive_status", "dive_success", "iterations", "wall_time_s", "dive_wall_time_s",
                    "constraint_violation", "resimulation_defect", "method", "climb_only_undershoot",
-                   "case_wall_time_s", "authority_both_fraction", "start", "climb_local_defect", "dive_local_defect")
+                   "case_wall_time_s", "authority_both_fraction", "start", "climb_local_defect", "dive_local_defect",
+                   "climb_local_defect_mixing", "dive_local_defect_mixing", "mesh_tolerance_met", "mesh_passes",
+                   "dive_intervals", "climb_intervals", "dive_start_speed", "dive_start_thrust_to_weight")
 
 
 def _usable(frame: pd.DataFrame) -> pd.DataFrame:
@@ -650,7 +697,14 @@ def summary(*, inputs: list[str], cfg: Mapping[str, Any], output: str,
                                    "climb_time": "sqrt(l/g)", "dive_time": "sqrt(l/g)", "undershoot_m": "m",
                                    "climb_only_undershoot": "l", "authority_both_fraction": "-",
                                    "climb_local_defect": "largest per-interval RK45 defect of V, gamma, q, theta, x, h (their units)",
-                                   "dive_local_defect": "as climb_local_defect, for the dive"}})
+                                   "dive_local_defect": "as climb_local_defect, for the dive",
+                                   "climb_local_defect_mixing": "largest per-interval RK45 defect of the mixing states (-)",
+                                   "dive_local_defect_mixing": "as climb_local_defect_mixing, for the dive",
+                                   "mesh_tolerance_met": "every interval within trajectories.mesh_refinement.tolerance",
+                                   "mesh_passes": "mesh refinement passes (0: the configured meshes)",
+                                   "dive_intervals": "-", "climb_intervals": "-",
+                                   "dive_start_speed": "sqrt(g l): the level trim the dive starts from",
+                                   "dive_start_thrust_to_weight": "-"}})
     if orderings_output is not None:
         claims = orderings(frame, cfg["baseline"])
         write_parquet(claims, orderings_output, artifact="trajectories/orderings", config_slice={"trajectories": cfg},

@@ -573,6 +573,21 @@ properties:
         default: joint
       dive_weight: {description: "joint method: weight of the dive altitude against the undershoot in the cost [-].", type: number, minimum: 0, maximum: 1, default: 1.0e-2}
       joint_max_iter: {description: "joint method: IPOPT iteration cap of each joint NLP (a capped solve is recorded as failed) [-].", type: integer, minimum: 10, maximum: 100000, default: 1000}
+      dive_start:
+        description: "Aircraft cases: trim starts the dive in straight, level, trimmed flight at any speed the thrust allows, i.e. after a quasi-steady acceleration along the trim curve from cruise that costs time, not altitude (spec §3.4: an unmodelled acceleration precedes the dive); cruise starts it in the cruise trim itself (the optimum is then a long acceleration that the dive mesh does not resolve)."
+        enum: [trim, cruise]
+        default: trim
+      dive_max_time: {description: "Aircraft cases: upper bound of the dive's duration [sqrt(l/g)].", type: number, exclusiveMinimum: 0.1, maximum: 100, default: 4.0}
+      dive_grading: {description: "Aircraft cases: grading of the dive mesh toward the pull-up (last interval (1-g)/(1+g) of the first; 0: uniform) [-].", type: number, minimum: 0, exclusiveMaximum: 1, default: 0.5}
+      mesh_refinement:
+        description: "Aircraft cases: after the solve, RK45 runs from every mesh node to the next under the optimum's controls; intervals above half the tolerance are split and the joint NLP is solved again, until every interval is within it."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          max_passes: {description: "Refinement passes at most (0: none) [-].", type: integer, minimum: 0, maximum: 20, default: 3}
+          tolerance: {description: "Per-interval defect tolerance: flight states (V, gamma, q, theta, x, h; their nondimensional units), mixing states [-].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 1}, minItems: 2, maxItems: 2, default: [1.0e-2, 5.0e-2]}
+          max_intervals: {description: "Intervals per phase at most [-].", type: integer, minimum: 5, maximum: 2000, default: 160}
       stall:
         description: Post-stall and dynamic-stall model (spec §3.2).
         type: object
