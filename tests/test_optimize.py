@@ -211,3 +211,68 @@ def test_vary_start_speed_fig_3_8():
     assert slow.t[slow.i_min_speed] <= r.t_final + 1e-9
     with pytest.raises(ValueError, match="positive"):
         opt.vary_start_speed(problem, r, (0.0,))
+
+
+def _level_trim_thrust(aero, V):
+    """Closed form of level, unaccelerated flight at V: T cos α = C_D V², T sin α + C_L V² = 1."""
+    from scipy.optimize import brentq
+
+    def lift_excess(alpha):
+        cl, cd = aero.coefficients(alpha)
+        return cd * V**2 * np.tan(alpha) + cl * V**2 - 1.0
+
+    alpha = brentq(lift_excess, np.radians(-10.0), np.radians(12.0))  # attached flow
+    return alpha, aero.coefficients(alpha)[1] * V**2 / np.cos(alpha)
+
+
+def _energy_check(r):
+    """E = h + V²/2 changes by ∫ V (T cos α − C_D V²) dt (the EOM's energy identity), by
+    Simpson's rule on each interval's node, midpoint, node."""
+    V, gamma, x, h = r.states.T
+    alpha, thrust = r.controls.T
+    cd = opt.point_mass_aero().coefficients(alpha)[1]
+    power = V * (thrust * np.cos(alpha) - cd * V**2)
+    dt = np.diff(r.t[0::2])
+    work = float(np.sum(dt / 6 * (power[0:-1:2] + 4 * power[1::2] + power[2::2])))
+    return (h[-1] + 0.5 * V[-1] ** 2) - (h[0] + 0.5 * V[0] ** 2), work
+
+
+def test_point_mass_dive_from_trim_needs_no_altitude_where_it_can_trim_at_the_start_speed():
+    """Spec §3.4: "for T/W >= 0.25 the required dive altitude is 0, because the aircraft can
+    trim at the required speed". At V0 = 1.8 level flight needs T/W ≈ 0.08 (closed form)."""
+    aero = opt.point_mass_aero()
+    _, thrust = _level_trim_thrust(aero, 1.8)
+    assert thrust < 0.25
+    r = opt.dive_collocation(opt.ClimbProblem(V0=1.8, Vf=0.1, aero=aero, thrust_max=0.25), np.radians(6.0),
+                             n_intervals=20)
+    assert r.success, r.status
+    assert r.undershoot < 1e-6  # the dive altitude
+
+
+@pytest.mark.parametrize("thrust_max", [0.1, 0.05])
+def test_point_mass_dive_from_trim_starts_trimmed_and_keeps_the_energy_books(thrust_max):
+    """V0 = 3 is above the fastest level flight at T/W = 0.1: the dive starts in level trim no
+    faster than that (closed form) and trades altitude for the rest of the speed. T/W = 0.05 is
+    below the least thrust of level flight (0.054 at V = 1.5): the start holds up to the
+    cruise's thrust, as the cruise start does, and every later node at most 0.05."""
+    aero = opt.point_mass_aero()
+    from scipy.optimize import brentq
+
+    problem = opt.ClimbProblem(V0=3.0, Vf=0.1, aero=aero, thrust_max=thrust_max)
+    r = opt.dive_collocation(problem, np.radians(6.0), n_intervals=30)
+    assert r.success, r.status
+    V, gamma, x, h = r.states.T
+    assert gamma[0] == pytest.approx(0.0, abs=1e-9)
+    if thrust_max == 0.1:
+        assert V[0] <= brentq(lambda V: _level_trim_thrust(aero, V)[1] - 0.1, 1.8, 6.0) + 1e-6
+    else:
+        assert thrust_max < r.controls[0, 1] <= r.extra["cruise_thrust"] + 1e-7
+    assert np.all(r.controls[2:, 1] <= thrust_max + 1e-7)  # IPOPT bound tolerance
+    rate = opt.point_mass_rhs(r.states[0], r.controls[0], aero)
+    np.testing.assert_allclose(rate[:2], 0.0, atol=1e-9)  # V̇ = γ̇ = 0
+    assert V[-1] == pytest.approx(3.0, abs=1e-9) and gamma[-1] == pytest.approx(0.0, abs=1e-9)
+    assert r.t_final <= 4.0 + 1e-9
+    change, work = _energy_check(r)
+    assert change == pytest.approx(work, abs=1e-4)
+    # the altitude lost is at least the kinetic energy thrust did not supply
+    assert r.undershoot >= 0.5 * (3.0**2 - V[0] ** 2) - work - 1e-4

@@ -831,10 +831,19 @@ def point_mass_cruise(aero: PointMassAero, alpha_rad: float, thrust_max: float) 
 
 
 def dive_collocation(problem: ClimbProblem, cruise_alpha_rad: float, *, n_intervals: int = 30,
-                     control_smoothing: float = 1e-3, ipopt_options: Mapping[str, Any] | None = None) -> TrajectoryResult:
-    """Point-mass dive phase (spec §3.4): from level cruise at ``cruise_alpha_rad`` to the climb's
-    start (V = problem.V0, γ = 0) with the least altitude change |h_f| (Fig. 3.13). Hermite–
-    Simpson on a uniform mesh, piecewise-linear α and T; states start at (0, 0)."""
+                     control_smoothing: float = 1e-3, ipopt_options: Mapping[str, Any] | None = None,
+                     start: str = "trim", max_time: float = 4.0) -> TrajectoryResult:
+    """Point-mass dive phase (spec §3.4): to the climb's start (V = problem.V0, γ = 0) with the
+    least altitude change |h_f| (Fig. 3.13), in at most ``max_time``. ``start="cruise"``: from
+    level cruise at ``cruise_alpha_rad``; ``"trim"``: from level, unaccelerated flight at any
+    speed the thrust holds (V̇ = γ̇ = 0 at γ = 0), reached from cruise by a quasi-steady
+    acceleration the dissertation leaves unmodelled (as
+    :func:`perchpipe.optimize_aircraft.perch_joint`). Hermite–Simpson on a uniform mesh,
+    piecewise-linear α and T; states start at (0, 0)."""
+    if start not in ("trim", "cruise"):
+        raise ValueError(f"start must be 'trim' or 'cruise', got {start!r}")
+    if problem.thrust_max <= 0.0:
+        start = "cruise"  # a glider has no unaccelerated level flight: it starts from the cruise state
     import casadi as ca
 
     start = time.perf_counter()
@@ -854,12 +863,19 @@ def dive_collocation(problem: ClimbProblem, cruise_alpha_rad: float, *, n_interv
     opti.subject_to(X[:, 1:] == X[:, :N] + h / 6 * (F[:, :N] + 4 * Fm + F[:, 1:]))
     opti.subject_to(opti.bounded(-problem.alpha_max_rad, A, problem.alpha_max_rad))
     if problem.thrust_max > 0:
-        opti.subject_to(opti.bounded(0.0, T, problem.thrust_max))
+        # the start may hold the cruise's thrust where it exceeds T_max (the cruise is trimmed by
+        # definition; below the least thrust of level flight no trim exists otherwise)
+        opti.subject_to(opti.bounded(0.0, T[0, 1:], problem.thrust_max))
+        opti.subject_to(opti.bounded(0.0, T[0, 0], max(problem.thrust_max, Tc)))
     opti.subject_to(opti.bounded(0.05, X[0, :], 10.0))
-    opti.subject_to(X[:, 0] == ca.vertcat(Vc, 0.0, 0.0, 0.0))
+    if start == "cruise":
+        opti.subject_to(X[:, 0] == ca.vertcat(Vc, 0.0, 0.0, 0.0))
+    else:
+        opti.subject_to(X[1:, 0] == 0.0)
+        opti.subject_to(F[:2, 0] == 0.0)
     opti.subject_to(X[0, N] == problem.V0)
     opti.subject_to(X[1, N] == 0.0)
-    opti.subject_to(opti.bounded(0.05, tf, 50.0))
+    opti.subject_to(opti.bounded(0.05, tf, max_time))
     drop = opti.variable()
     opti.subject_to(drop >= X[3, N])
     opti.subject_to(drop >= -X[3, N])
@@ -868,7 +884,7 @@ def dive_collocation(problem: ClimbProblem, cruise_alpha_rad: float, *, n_interv
     opti.solver("ipopt", {"expand": True, "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
                           "ipopt.max_iter": 2000, "ipopt.tol": 1e-9, **(ipopt_options or {})})
     tau = np.linspace(0.0, 1.0, N + 1)
-    tf_g = 3.0
+    tf_g = min(3.0, 0.75 * max_time)
     V_g = Vc + (problem.V0 - Vc) * tau
     opti.set_initial(X, np.vstack([V_g, -0.3 * np.sin(np.pi * tau), 0.5 * (Vc + problem.V0) * tf_g * tau,
                                    -0.5 * max(problem.V0**2 - Vc**2, 0.0) * tau]))
@@ -893,4 +909,4 @@ def dive_collocation(problem: ClimbProblem, cruise_alpha_rad: float, *, n_interv
         undershoot=float(abs(Xv[3, -1])), t_final=tfv, t=np.linspace(0.0, tfv, 2 * N + 1), states=states,
         controls=controls, iterations=rec.iterations, wall_time_s=time.perf_counter() - start,
         constraint_violation=rec.violation,
-        extra={"phase": "dive", "cruise_speed": Vc, "cruise_thrust": Tc, "n_intervals": N})
+        extra={"phase": "dive", "cruise_speed": Vc, "cruise_thrust": Tc, "n_intervals": N, "start": start})

@@ -14,9 +14,12 @@ Thrust T/W ∈ [0, T_max/W] is a control without a rate limit. The two phases of
 * :func:`climb` — from the lowest point (γ = 0, V0 within bounds, every other state and the
   configuration free) to the perch, V(t_f) = V_f and θ(t_f) ∈ [0°, 90°]; cost the
   undershoot −h(t0) (solved from h = 0 and translated so the perch is the origin);
-* :func:`dive` — from the cruise trim (:func:`cruise_trim`, the maximum-endurance α) to the
-  climb's initial state (V, γ = 0, q, θ, p's and configuration), minimising the altitude it
-  takes, |h_f| (Fig. 3.13's vertical distance).
+* :func:`dive` — from level trim (by default at any speed, reached from the cruise trim of
+  :func:`cruise_trim` by a quasi-steady acceleration the dissertation leaves unmodelled; or
+  the cruise trim itself) to the climb's initial state (V, γ = 0, q, θ, p's and
+  configuration), minimising the altitude it takes, |h_f| (Fig. 3.13's vertical distance),
+  in at most ``dive_max_time``;
+* :func:`perch_joint` — both as one NLP, cost undershoot + ``dive_weight`` · dive altitude.
 
 Transcription: Hermite–Simpson direct collocation (CasADi + IPOPT, exact derivatives through
 the B-spline tables of :func:`perchpipe.aerotable.casadi_interpolants`, free final time) on a
@@ -25,7 +28,8 @@ control-smoothing penalty ε Σ (ΔU/Δτ)² Δτ of the point-mass optimiser (t
 chattering optima without it). The climb's speed bounds close the flat valley in V0 (spec §3.4).
 Every result carries IPOPT's status, iterations, wall time and constraint violation; a failed
 solve is returned, never raised. :func:`resimulate` integrates the collocated controls with an
-adaptive RK method (numpy EOM) and reports the defect.
+adaptive RK method and reports the defect; :func:`local_defects` does so interval by interval,
+and :func:`refine_perch` splits the intervals above tolerance and solves again.
 """
 
 from __future__ import annotations
@@ -235,20 +239,24 @@ def _tau1_hat(model: AircraftModel, problem: AircraftProblem, transcription: str
     return mixing_tau1_hat(model, problem) if transcription == "exponential" else None
 
 
-def _exponential_mixing_defects(opti, ca, Z, Zm, F, h, tau1_hat) -> None:
+def _exponential_mixing_defects(opti, ca, Z, Zm, F, h, tau1_hat, Fm=None) -> None:
     """Defects of the mixing states that integrate eq. 13 exactly over each interval.
 
     τ1 ṗ = p0(α − τ2 α̇) − p is linear in p with τ1 = τ̂1/V of order 0.1–0.2 √(l/g) (wing, tail),
     while a dive's mesh steps are 6–30 τ1 long. Hermite–Simpson is A- but not L-stable (its
     amplification tends to 1 as hλ → −∞), so there the mixing states ring, the bounds 0 ≤ p ≤ 1
     become active at many nodes and IPOPT stalls in restoration (measured: with the bounds
-    removed the dive's p reached −0.12 and 1.12). Here p0 is taken linear between the nodes
-    (p0 = p + τ1 ṗ from the node derivatives) and τ1 at the interval's mean speed:
-    p(s) = p0(s) + (p_k − p0_k) e^{−s/τ} − (p0_{k+1} − p0_k)(τ/h)(1 − e^{−s/τ}), exact for that
-    data, second order, L-stable (p → p0 as h/τ → ∞) and inside [0, 1] whenever p0 is.
-    A quadratic p0 through the midpoint value too (third order) was tried and dropped: on the
-    default study it converged worse (a morphing climb at IPOPT's 3000-iteration cap, two
-    joint NLPs at 1000) and found poorer optima (0.742 against 0.573 l, morphing stable c.g.).
+    removed the dive's p reached −0.12 and 1.12). Here p0 is taken piecewise linear through
+    the node and midpoint values (p0 = p + τ1 ṗ from the derivatives there, ``F`` and ``Fm``)
+    and τ1 at the interval's mean speed; each half step is then solved exactly,
+    p(s) = p0(s) + (p_k − p0_k) e^{−s/τ} − (p0_{k+1} − p0_k)(τ/h)(1 − e^{−s/τ}) (:func:`exponential_mixing`):
+    second order, L-stable (p → p0 as h/τ → ∞) and inside [0, 1] whenever p0 is. Through the
+    midpoint the defect sees a surface that separates or reattaches inside an interval, which
+    the optimiser otherwise hid there (conventional unstable c.g., per-interval RK45 defect
+    in q after three refinement passes: 0.084 with p0 linear from node to node, 0.021 with
+    it). ``Fm=None`` keeps the node-to-node form. A quadratic p0 through the same three values
+    was tried and dropped: on the default study it converged worse (a morphing climb at
+    IPOPT's 3000-iteration cap) and found poorer optima (0.742 against 0.573 l).
     """
     N = Zm.shape[1]
     rows = list(MIXING_ROWS)
@@ -256,9 +264,17 @@ def _exponential_mixing_defects(opti, ca, Z, Zm, F, h, tau1_hat) -> None:
     p0 = p + ca.mtimes(tau1_hat, 1.0 / Z[0, :]) * dp
     tau = ca.mtimes(tau1_hat, 1.0 / (0.5 * (Z[0, :N] + Z[0, 1:])))
     step = ca.repmat(h, len(rows), 1)
-    args = (p[:, :N], p0[:, :N], p0[:, 1:], tau, step)
-    opti.subject_to(Z[rows, 1:] == exponential_mixing(*args, step, exp=ca.exp))
-    opti.subject_to(Zm[rows, :] == exponential_mixing(*args, 0.5 * step, exp=ca.exp))
+    if Fm is None:
+        args = (p[:, :N], p0[:, :N], p0[:, 1:], tau, step)
+        opti.subject_to(Z[rows, 1:] == exponential_mixing(*args, step, exp=ca.exp))
+        opti.subject_to(Zm[rows, :] == exponential_mixing(*args, 0.5 * step, exp=ca.exp))
+        return
+    # composite: p0 piecewise linear through the midpoint's value as well (two exact half steps)
+    pm = Zm[rows, :]
+    p0m = pm + ca.mtimes(tau1_hat, 1.0 / Zm[0, :]) * Fm[rows, :]
+    half = 0.5 * step
+    opti.subject_to(pm == exponential_mixing(p[:, :N], p0[:, :N], p0m, tau, half, half, exp=ca.exp))
+    opti.subject_to(Z[rows, 1:] == exponential_mixing(pm, p0m, p0[:, 1:], tau, half, half, exp=ca.exp))
 
 
 def exponential_mixing(p_start: Any, p0_start: Any, p0_end: Any, tau: Any, h: Any, s: Any, *, exp: Any = np.exp) -> Any:
@@ -274,7 +290,8 @@ class _Segment:
     """Hermite–Simpson variables and defect constraints of one phase on normalised time."""
 
     def __init__(self, opti, ca, rhs, problem: AircraftProblem, tau: FloatArray, vmin: float,
-                 smoothing: float, tau1_hat: FloatArray | None = None, tf_max: float = 40.0):
+                 smoothing: float, tau1_hat: FloatArray | None = None, tf_max: float = 40.0,
+                 start_thrust_max: float | None = None):
         N, na = len(tau) - 1, len(problem.actuators)
         self.nx, self.nu, self.N = 9 + na, 1 + na, N
         self.tau = np.asarray(tau, dtype=float)
@@ -293,14 +310,17 @@ class _Segment:
         opti.subject_to(Zm[hs, :] == (0.5 * (Z[:, :N] + Z[:, 1:]) + H / 8 * (F[:, :N] - F[:, 1:]))[hs, :])
         opti.subject_to(Z[hs, 1:] == (Z[:, :N] + H / 6 * (F[:, :N] + 4 * Fm + F[:, 1:]))[hs, :])
         if tau1_hat is not None:
-            _exponential_mixing_defects(opti, ca, Z, Zm, F, tf * dtau, ca.DM(tau1_hat))
+            _exponential_mixing_defects(opti, ca, Z, Zm, F, tf * dtau, ca.DM(tau1_hat), Fm)
         for V in (Z, Zm):  # speed, mixing states, angle of attack, actuator ranges (Table 3.1)
             opti.subject_to(opti.bounded(vmin, V[0, :], 5.0))
             opti.subject_to(opti.bounded(0.0, V[6:9, :], 1.0))
             opti.subject_to(opti.bounded(-problem.alpha_max_rad, V[3, :] - V[1, :], problem.alpha_max_rad))
             for j, name in enumerate(problem.actuators):
                 opti.subject_to(_within(opti, V[9 + j, :], problem.ranges[name]))
-        opti.subject_to(opti.bounded(0.0, W[0, :], problem.thrust_max))
+        # the first node may hold more (start_thrust_max): the cruise is trimmed by definition,
+        # also where its thrust exceeds T_max (then every later node is limited to T_max)
+        opti.subject_to(opti.bounded(0.0, W[0, 1:], problem.thrust_max))
+        opti.subject_to(opti.bounded(0.0, W[0, 0], max(problem.thrust_max, start_thrust_max or 0.0)))
         for j, name in enumerate(problem.actuators):
             opti.subject_to(opti.bounded(-problem.rates[name], W[1 + j, :], problem.rates[name]))
         opti.subject_to(opti.bounded(0.05, tf, tf_max))
@@ -525,9 +545,9 @@ def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[s
     """Dive phase (spec §3.4): from ``cruise`` to exactly the climb's initial state (V, γ = 0,
     q, θ, configuration, throttle), minimising the altitude change |h_f|.
 
-    The mesh is graded toward the pull-up at the end (``dive_grading``): a long level or
-    diving acceleration needs few intervals, the pull-up's pitch dynamics many; on a uniform
-    mesh IPOPT declares the junction infeasible. The mixing states are matched to within
+    The mesh is graded toward the pull-up at the end (``dive_grading``): the pull-up's pitch
+    dynamics need the short steps. The start is ``dive_start`` (:func:`_constrain_dive_start`)
+    at (x, h) = (0, 0). The mixing states are matched to within
     ``mixing_tolerance``: the climb starts settled,
     p_i = p0(α_i), and with i_w = 0 the centre body and the wings sit at the same angle but
     relax with different time constants (chords), so they reach p0(α) together only
@@ -547,7 +567,7 @@ def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[s
     def solve(soft: bool, guess):
         opti = ca.Opti()
         dv = _Segment(opti, ca, rhs, problem, graded_mesh(n_intervals, dive_grading), 0.2, control_smoothing,
-                      _tau1_hat(model, problem, mixing_transcription), dive_max_time)
+                      _tau1_hat(model, problem, mixing_transcription), dive_max_time, cruise.thrust_to_weight)
         _constrain_dive_start(opti, dv, cruise, problem, dive_start)
         opti.subject_to(dv.Z[4:6, 0] == 0.0)
         drop = opti.variable()
@@ -665,7 +685,8 @@ def perch_joint(model: AircraftModel, problem: AircraftProblem, interpolants: Ma
     tau1_hat = _tau1_hat(model, problem, mixing_transcription)
     dive_mesh = graded_mesh(n_dive, dive_grading) if dive_mesh is None else dive_mesh
     climb_mesh = graded_mesh(n_climb, mesh_grading) if climb_mesh is None else climb_mesh
-    dv = _Segment(opti, ca, rhs, problem, dive_mesh, 0.2, control_smoothing, tau1_hat, dive_max_time)
+    dv = _Segment(opti, ca, rhs, problem, dive_mesh, 0.2, control_smoothing, tau1_hat, dive_max_time,
+                  cruise.thrust_to_weight)
     cl = _Segment(opti, ca, rhs, problem, climb_mesh, 0.5 * min(problem.Vf, 0.1), control_smoothing, tau1_hat)
     _constrain_dive_start(opti, dv, cruise, problem, dive_start)
     opti.subject_to(dv.Z[:, -1] == cl.Z[:, 0])
@@ -708,7 +729,10 @@ def _constrain_dive_start(opti, dv: _Segment, cruise: CruiseState, problem: Airc
     altitude, only time (spec §3.4: "an unmodelled acceleration to the maximum trim speed
     precedes the dive"). From cruise itself the optimum dive is that acceleration, 16-33
     √(l/g) long, which no mesh the NLP can afford resolves: the optimiser then exploits the
-    transcription error (measured per-interval RK45 defects up to 7)."""
+    transcription error (measured per-interval RK45 defects up to 7). Either start may hold
+    the cruise's thrust where it exceeds T_max (``dv`` is built with ``start_thrust_max``):
+    below the least thrust of level flight (T/W ≈ 0.057 for the ARES-C) no trim exists
+    otherwise."""
     if dive_start == "trim":
         dv.start_in_level_trim(opti)
     elif dive_start == "cruise":
@@ -811,17 +835,25 @@ def _phase_defect(defects: FloatArray) -> dict[str, float]:
 
 def refine_perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any],
                  cruise: CruiseState, result: PerchResult, *, tolerance: tuple[float, float] = (1e-2, 5e-2),
-                 max_passes: int = 2, max_intervals: int = 160, **joint_kwargs: Any) -> PerchResult:
+                 max_passes: int = 2, max_intervals: int = 160, basin_tolerance: float = 5e-3,
+                 **joint_kwargs: Any) -> PerchResult:
     """Mesh refinement of a joint optimum on its per-interval defects (Betts' scheme, simplified).
 
     Each pass measures :func:`local_defects` of both phases, splits the intervals above
     ``tolerance`` (:func:`refine_mesh`) and solves :func:`perch_joint` again on the finer meshes
     from the previous optimum, up to ``max_passes`` times and ``max_intervals`` per phase. The
     result carries ``extra["mesh_refinement"]`` in both phases: one entry per mesh (intervals,
-    defects, undershoot, IPOPT status) and whether the tolerance was met. A re-solve that fails
-    ends the refinement; the last successful optimum is returned, its record saying so."""
+    defects, undershoot, IPOPT status) and whether the tolerance was met. A re-solve that fails,
+    or lands in another local optimum (its cost undershoot + dive_weight · dive altitude above
+    the previous one's by more than ``basin_tolerance``), ends the refinement; the last
+    successful optimum is returned, its record saying so."""
     history: list[dict[str, Any]] = []
     best, met, note = result, False, ""
+    weight = float(joint_kwargs.get("dive_weight", 1e-2))
+
+    def cost(r: PerchResult) -> float:
+        return r.undershoot + weight * r.dive_altitude
+
     for n_pass in range(max_passes + 1):
         dd = local_defects(model, problem, best.dive, interpolants)
         dc = local_defects(model, problem, best.climb, interpolants)
@@ -847,6 +879,12 @@ def refine_perch(model: AircraftModel, problem: AircraftProblem, interpolants: M
                   trial.undershoot, trial.climb.iterations, trial.climb.wall_time_s)
         if not trial.success:
             note = f"refinement pass {n_pass + 1} failed ({trial.climb.status}); the previous mesh's optimum is kept"
+            break
+        if cost(trial) > cost(best) + basin_tolerance:
+            # a finer mesh only moves an optimum slightly; a jump up is another basin of this
+            # non-convex NLP, and the coarser optimum is the better answer
+            note = (f"refinement pass {n_pass + 1} fell into another optimum (cost {cost(trial):.4f} against "
+                    f"{cost(best):.4f}); the previous mesh's optimum is kept")
             break
         best = trial
     record = {"tolerance": list(tolerance), "met": met, "note": note, "meshes": history}

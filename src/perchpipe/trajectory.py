@@ -174,7 +174,9 @@ def _with_si(frame: pd.DataFrame, sc: Scales) -> pd.DataFrame:
 
 
 UNITS = {"t": "sqrt(l/g)", "V": "sqrt(g l)", "x": "l", "h": "l", "q": "rad per sqrt(l/g)",
-         "thrust_to_weight": "T/W", "p_body": "-", "p_wing": "-", "p_tail": "-", "dCM_up": "-", "dCM_down": "-"}
+         "thrust_to_weight": "T/W", "p_body": "-", "p_wing": "-", "p_tail": "-", "dCM_up": "-", "dCM_down": "-",
+         **{f"{a}_rate": "rad per sqrt(l/g) (the collocation's control)" for a in ("incidence", "boom", "tail_incidence",
+                                                                                   "elevator")}}
 
 
 def _frame_aircraft(res: optimize_aircraft.PerchResult, sc: Scales, authority: Mapping[str, np.ndarray]) -> pd.DataFrame:
@@ -191,8 +193,10 @@ def _frame_aircraft(res: optimize_aircraft.PerchResult, sc: Scales, authority: M
         for name in ("incidence_rad", "boom_rad", "tail_incidence_rad", "elevator_rad"):
             if name in r.actuators:
                 cols[name] = r.states[:, 9 + r.actuators.index(name)]
+                cols[name.replace("_rad", "_rate")] = r.controls[:, 1 + r.actuators.index(name)]
             else:
                 cols[name] = float(getattr(res.cruise.controls, name))
+                cols[name.replace("_rad", "_rate")] = 0.0
         for key in ("dCM_up", "dCM_down", "CM"):
             cols[key] = authority[phase][key]
         parts.append(pd.DataFrame(cols))
@@ -230,8 +234,10 @@ def perch_guess_from_frame(frame: pd.DataFrame, problem: optimize_aircraft.Aircr
                            cruise: optimize_aircraft.CruiseState) -> optimize_aircraft.PerchResult | None:
     """A warm start for :func:`optimize_aircraft.perch_joint` from another case's time histories
     (its Parquet frame): e.g. the optimum at a lower T/W, which is a feasible point of a
-    problem with more thrust (nested feasible sets). Actuator rates are recovered by
-    differentiating the angles. None if the frame lacks a dive or a climb phase."""
+    problem with more thrust (nested feasible sets). Actuator rates are the frame's
+    ``*_rate`` columns (differentiated angles for a frame without them, or where a conventional
+    optimum's elevator is mapped onto the tail incidence). None if the frame lacks a dive or a
+    climb phase."""
     phases = {}
     for phase in ("dive", "climb"):
         part = frame[frame["phase"] == phase]
@@ -240,7 +246,8 @@ def perch_guess_from_frame(frame: pd.DataFrame, problem: optimize_aircraft.Aircr
         t = part["t"].to_numpy(dtype=float)
         t = t - t[0]
         angles = [part[name].to_numpy(dtype=float) for name in problem.actuators]
-        if problem.configuration == "morphing" and np.ptp(part["elevator_rad"].to_numpy(dtype=float)) > 0:
+        from_conventional = problem.configuration == "morphing" and np.ptp(frame["elevator_rad"].to_numpy(dtype=float)) > 0
+        if from_conventional:
             # a conventional optimum: the tail incidence takes over the elevator's pitch command,
             # scaled by the flap effectiveness (as optimize_aircraft.guess_from)
             de = frame["elevator_rad"].to_numpy(dtype=float)
@@ -251,7 +258,13 @@ def perch_guess_from_frame(frame: pd.DataFrame, problem: optimize_aircraft.Aircr
         states = np.column_stack([part[c].to_numpy(dtype=float) for c in
                                   ("V", "gamma_rad", "q", "theta_rad", "x", "h", "p_body", "p_wing", "p_tail")] + angles)
         thrust = np.clip(part["thrust_to_weight"].to_numpy(dtype=float), 0.0, problem.thrust_max)
-        rates = [np.clip(np.gradient(a, t), -problem.rates[n], problem.rates[n]) for a, n in zip(angles, problem.actuators)]
+        if phase == "dive":  # the dive's start may hold the cruise's thrust (optimize_aircraft._Segment)
+            thrust[0] = np.clip(part["thrust_to_weight"].iloc[0], 0.0, max(problem.thrust_max, cruise.thrust_to_weight))
+        # the optimum's own rate controls where the frame has them (older frames: differentiated)
+        rates = [part[n.replace("_rad", "_rate")].to_numpy(dtype=float)
+                 if n.replace("_rad", "_rate") in part and not (from_conventional and n == "tail_incidence_rad")
+                 else np.gradient(a, t) for a, n in zip(angles, problem.actuators)]
+        rates = [np.clip(r, -problem.rates[n], problem.rates[n]) for r, n in zip(rates, problem.actuators)]
         phases[phase] = optimize_aircraft.AircraftTrajectory(
             phase=phase, configuration=problem.configuration, success=True, status="guess", cost=float("nan"),
             t_final=float(t[-1]), t=t, states=states, controls=np.column_stack([thrust] + rates),
@@ -509,7 +522,9 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
         problem = point_mass_problem(c, aero, float(climb.states[0, 0]))
         resim = optimize.resimulate(problem, climb)
         n = cfg["n_intervals"]
-        dive = optimize.dive_collocation(problem, cruise_alpha, n_intervals=int(n["dive"])) if climb.success else None
+        dive = optimize.dive_collocation(problem, cruise_alpha, n_intervals=int(n["dive"]),
+                                         start=str(cfg.get("dive_start", "trim")),
+                                         max_time=float(cfg.get("dive_max_time", 4.0))) if climb.success else None
         frame = _frame_point_mass(dive, climb, sc)
         family = start_speed_family(problem, climb) if climb.success else []
         record.update(
