@@ -136,6 +136,7 @@ trajectories:
     thrust_to_weight: [0.05, 0.1, 0.25]
     alpha_max_deg: [30.0, 45.0, 60.0]        # Fig. 3.3: full perches of the conventional aircraft [deg]
     alpha_max_configurations: [conventional]
+    actuators_within_database: true   # wing incidence and boom limited to the database's axes (Table 2.1), not Table 3.1's +-90 deg
   V0_bounds: [0.3, 3.0]      # speed at the bottom of the dive (closes the flat valley in V0) [sqrt(g l)]
   n_intervals: {point_mass: 60, climb: 40, dive: 40}   # Hermite-Simpson intervals per phase (the dive mesh is graded toward its pull-up) [-]
   control_smoothing: 1.0e-3  # epsilon of the control-smoothing penalty (see README) [-]

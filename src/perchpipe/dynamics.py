@@ -102,7 +102,9 @@ class AircraftModel:
         f = database.interpolants(method)
         wb = database.wingbody
         bounds = {"alpha": (float(wb.alpha_deg.min()), float(wb.alpha_deg.max())),
-                  "alpha_tail": (float(database.tail.alpha_tail_deg.min()), float(database.tail.alpha_tail_deg.max()))}
+                  "alpha_tail": (float(database.tail.alpha_tail_deg.min()), float(database.tail.alpha_tail_deg.max())),
+                  "incidence": (float(wb.incidence_deg.min()), float(wb.incidence_deg.max())),
+                  "boom": (float(wb.boom_deg.min()), float(wb.boom_deg.max()))}
         a = np.array([0.0, 4.0])
         nominal = aircraft.nominal
         cla = float(np.diff(f["wb_CL"](a, nominal["incidence_deg"], nominal["flaperon_deg"], nominal["boom_deg"]))[0] / np.radians(4.0))

@@ -97,9 +97,18 @@ class AircraftProblem:
         return ACTUATORS[self.configuration]
 
     @classmethod
-    def from_aircraft(cls, model: AircraftModel, configuration: str, thrust_max: float, **kwargs: Any) -> "AircraftProblem":
+    def from_aircraft(cls, model: AircraftModel, configuration: str, thrust_max: float, *,
+                      within_database: bool = True, **kwargs: Any) -> "AircraftProblem":
         """Ranges and rate limits from the aircraft file (Table 3.1), the fixed angles from its
-        cruise (nominal) configuration, δe = 0 for the morphing aircraft."""
+        cruise (nominal) configuration, δe = 0 for the morphing aircraft.
+
+        ``within_database`` (default) narrows the wing-incidence and boom ranges to the
+        aerodynamic database's (Table 2.1: i_w −15° to 0°, θ_b −15° to 45°), so that the NLP
+        never reads the tables outside their data. Table 3.1 allows ±90°; there the B-spline
+        continues the wing-body table linearly, and the body's attached share of it (f_b C_L of
+        the whole wing-body at that incidence) grows without bound: the morphing optima of
+        earlier versions sat at i_w = 60–85° and θ_b = 65–90°, with a level "trim" at
+        V = 5 √(g l) in which the numpy model (clamped tables) has q̇ = 28."""
         ac = model.aircraft
         sc = Scales.of(model)
         nom, lim = ac.nominal, ac.limits
@@ -107,6 +116,11 @@ class AircraftProblem:
                               tail_incidence_rad=np.radians(nom["tail_incidence_deg"]),
                               elevator_rad=np.radians(nom["elevator_deg"]) if configuration == "conventional" else 0.0)
         ranges = {n: tuple(np.radians(lim[f"{k}_deg"])) for n, k in _LIMIT_KEYS.items()}
+        for name in ("incidence_rad", "boom_rad"):
+            key = _LIMIT_KEYS[name]
+            if within_database and key in model.bounds:
+                lo, hi = np.radians(model.bounds[key])
+                ranges[name] = (max(ranges[name][0], float(lo)), min(ranges[name][1], float(hi)))
         rates = {n: float(np.radians(lim["rate_dps"][k]) * sc.time_s) for n, k in _LIMIT_KEYS.items()}
         return cls(configuration=configuration, thrust_max=float(thrust_max), fixed=fixed, ranges=ranges, rates=rates,
                    **kwargs)
@@ -254,7 +268,9 @@ def _exponential_mixing_defects(opti, ca, Z, Zm, F, h, tau1_hat, Fm=None) -> Non
     midpoint the defect sees a surface that separates or reattaches inside an interval, which
     the optimiser otherwise hid there (conventional unstable c.g., per-interval RK45 defect
     in q after three refinement passes: 0.084 with p0 linear from node to node, 0.021 with
-    it). ``Fm=None`` keeps the node-to-node form. A quadratic p0 through the same three values
+    it). ``Fm=None`` keeps the node-to-node form, which the climbs use: with the midpoint form
+    there, the morphing unstable-c.g. climb converged to 1.23 l instead of 0.54 l (both resolved
+    to 4e-3 per interval), so only the dives use it. A quadratic p0 through the same three values
     was tried and dropped: on the default study it converged worse (a morphing climb at
     IPOPT's 3000-iteration cap) and found poorer optima (0.742 against 0.573 l).
     """
@@ -291,7 +307,7 @@ class _Segment:
 
     def __init__(self, opti, ca, rhs, problem: AircraftProblem, tau: FloatArray, vmin: float,
                  smoothing: float, tau1_hat: FloatArray | None = None, tf_max: float = 40.0,
-                 start_thrust_max: float | None = None):
+                 start_thrust_max: float | None = None, mixing_midpoint: bool = False):
         N, na = len(tau) - 1, len(problem.actuators)
         self.nx, self.nu, self.N = 9 + na, 1 + na, N
         self.tau = np.asarray(tau, dtype=float)
@@ -310,7 +326,7 @@ class _Segment:
         opti.subject_to(Zm[hs, :] == (0.5 * (Z[:, :N] + Z[:, 1:]) + H / 8 * (F[:, :N] - F[:, 1:]))[hs, :])
         opti.subject_to(Z[hs, 1:] == (Z[:, :N] + H / 6 * (F[:, :N] + 4 * Fm + F[:, 1:]))[hs, :])
         if tau1_hat is not None:
-            _exponential_mixing_defects(opti, ca, Z, Zm, F, tf * dtau, ca.DM(tau1_hat), Fm)
+            _exponential_mixing_defects(opti, ca, Z, Zm, F, tf * dtau, ca.DM(tau1_hat), Fm if mixing_midpoint else None)
         for V in (Z, Zm):  # speed, mixing states, angle of attack, actuator ranges (Table 3.1)
             opti.subject_to(opti.bounded(vmin, V[0, :], 5.0))
             opti.subject_to(opti.bounded(0.0, V[6:9, :], 1.0))
@@ -567,7 +583,8 @@ def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[s
     def solve(soft: bool, guess):
         opti = ca.Opti()
         dv = _Segment(opti, ca, rhs, problem, graded_mesh(n_intervals, dive_grading), 0.2, control_smoothing,
-                      _tau1_hat(model, problem, mixing_transcription), dive_max_time, cruise.thrust_to_weight)
+                      _tau1_hat(model, problem, mixing_transcription), dive_max_time, cruise.thrust_to_weight,
+                      mixing_midpoint=True)
         _constrain_dive_start(opti, dv, cruise, problem, dive_start)
         opti.subject_to(dv.Z[4:6, 0] == 0.0)
         drop = opti.variable()
@@ -686,7 +703,7 @@ def perch_joint(model: AircraftModel, problem: AircraftProblem, interpolants: Ma
     dive_mesh = graded_mesh(n_dive, dive_grading) if dive_mesh is None else dive_mesh
     climb_mesh = graded_mesh(n_climb, mesh_grading) if climb_mesh is None else climb_mesh
     dv = _Segment(opti, ca, rhs, problem, dive_mesh, 0.2, control_smoothing, tau1_hat, dive_max_time,
-                  cruise.thrust_to_weight)
+                  cruise.thrust_to_weight, mixing_midpoint=True)
     cl = _Segment(opti, ca, rhs, problem, climb_mesh, 0.5 * min(problem.Vf, 0.1), control_smoothing, tau1_hat)
     _constrain_dive_start(opti, dv, cruise, problem, dive_start)
     opti.subject_to(dv.Z[:, -1] == cl.Z[:, 0])

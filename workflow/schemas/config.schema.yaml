@@ -552,6 +552,7 @@ properties:
           thrust_to_weight: {description: "T/W sweep at the neutral c.g. [-].", type: array, items: {type: number, minimum: 0, maximum: 2}, default: [0.05, 0.1, 0.25]}
           alpha_max_deg: {description: "alpha_max sweep at the baseline T/W and neutral c.g. (Fig. 3.3; empty: no sweep) [deg].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 90}, default: []}
           alpha_max_configurations: {description: "Configurations swept over alpha_max_deg.", type: array, items: {type: string, enum: [conventional, morphing]}, default: [conventional]}
+          actuators_within_database: {description: "Narrow the wing-incidence and boom ranges of Table 3.1 (+-90 deg) to the aerodynamic database's (aero.wingbody axes), so that the optimiser never reads the tables outside their data.", type: boolean, default: true}
       V0_bounds: {description: "Bounds of the speed at the bottom of the dive [sqrt(g l)].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 10}, minItems: 2, maxItems: 2, default: [0.3, 3.0]}
       n_intervals:
         description: Hermite-Simpson intervals of each phase.
