@@ -276,3 +276,18 @@ def test_point_mass_dive_from_trim_starts_trimmed_and_keeps_the_energy_books(thr
     assert change == pytest.approx(work, abs=1e-4)
     # the altitude lost is at least the kinetic energy thrust did not supply
     assert r.undershoot >= 0.5 * (3.0**2 - V[0] ** 2) - work - 1e-4
+
+
+@pytest.mark.parametrize("thrust_max, start", [(0.0, "trim"), (0.1, "cruise")])
+def test_point_mass_dive_from_cruise_starts_on_the_cruise_state(thrust_max, start):
+    """A glider has no level trim: it dives from the cruise state, as ``start="cruise"`` does."""
+    aero = opt.point_mass_aero()
+    alpha = np.radians(6.0)
+    r = opt.dive_collocation(opt.ClimbProblem(V0=3.0, Vf=0.1, aero=aero, thrust_max=thrust_max), alpha,
+                             n_intervals=30, start=start)
+    assert r.success, r.status
+    assert r.extra["start"] == "cruise"
+    V_cruise, _ = opt.point_mass_cruise(aero, alpha, thrust_max)
+    np.testing.assert_allclose(r.states[0], [V_cruise, 0.0, 0.0, 0.0], atol=1e-9)
+    change, work = _energy_check(r)
+    assert change == pytest.approx(work, abs=1e-4)

@@ -846,7 +846,7 @@ def dive_collocation(problem: ClimbProblem, cruise_alpha_rad: float, *, n_interv
         start = "cruise"  # a glider has no unaccelerated level flight: it starts from the cruise state
     import casadi as ca
 
-    start = time.perf_counter()
+    t_start = time.perf_counter()
     aero, N = problem.aero, n_intervals
     Vc, Tc = point_mass_cruise(aero, cruise_alpha_rad, problem.thrust_max)
     opti = ca.Opti()
@@ -907,6 +907,6 @@ def dive_collocation(problem: ClimbProblem, cruise_alpha_rad: float, *, n_interv
     return TrajectoryResult(
         method="collocation", success=rec.ok, status=rec.status,
         undershoot=float(abs(Xv[3, -1])), t_final=tfv, t=np.linspace(0.0, tfv, 2 * N + 1), states=states,
-        controls=controls, iterations=rec.iterations, wall_time_s=time.perf_counter() - start,
+        controls=controls, iterations=rec.iterations, wall_time_s=time.perf_counter() - t_start,
         constraint_violation=rec.violation,
         extra={"phase": "dive", "cruise_speed": Vc, "cruise_thrust": Tc, "n_intervals": N, "start": start})
