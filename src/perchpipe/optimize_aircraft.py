@@ -676,7 +676,7 @@ def perch_joint(model: AircraftModel, problem: AircraftProblem, interpolants: Ma
                 ipopt_options: Mapping[str, Any] | None = None, mixing_transcription: str = "exponential",
                 dive_start: str = "trim", dive_max_time: float = 4.0, dive_mesh: FloatArray | None = None,
                 climb_mesh: FloatArray | None = None) -> PerchResult:
-    """Dive and climb as one NLP (spec §3.4: "solve both phases jointly"), from the cruise trim
+    """Dive and climb as one NLP (spec §3.4: "solve both phases jointly"), from the dive's start
     to the perch, the phases joined at the lowest point (γ = 0, every state continuous).
 
     Cost: undershoot + ``dive_weight`` · dive altitude, i.e. the dissertation's priority of the
