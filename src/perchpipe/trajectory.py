@@ -239,6 +239,7 @@ def perch_guess_from_frame(frame: pd.DataFrame, problem: optimize_aircraft.Aircr
     optimum's elevator is mapped onto the tail incidence). None if the frame lacks a dive or a
     climb phase."""
     phases = {}
+    from_conventional = problem.configuration == "morphing" and np.ptp(frame["elevator_rad"].to_numpy(dtype=float)) > 0
     for phase in ("dive", "climb"):
         part = frame[frame["phase"] == phase]
         if len(part) < 3:
@@ -246,7 +247,6 @@ def perch_guess_from_frame(frame: pd.DataFrame, problem: optimize_aircraft.Aircr
         t = part["t"].to_numpy(dtype=float)
         t = t - t[0]
         angles = [part[name].to_numpy(dtype=float) for name in problem.actuators]
-        from_conventional = problem.configuration == "morphing" and np.ptp(frame["elevator_rad"].to_numpy(dtype=float)) > 0
         if from_conventional:
             # a conventional optimum: the tail incidence takes over the elevator's pitch command,
             # scaled by the flap effectiveness (as optimize_aircraft.guess_from)
@@ -364,6 +364,13 @@ def _joint_settings(cfg: Mapping[str, Any]) -> dict[str, Any]:
             "dive_grading": float(cfg.get("dive_grading", 0.5))}
 
 
+def _refinement_settings(cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """Keyword arguments of :func:`optimize_aircraft.refine_perch` from ``mesh_refinement``."""
+    mr = cfg.get("mesh_refinement", {})
+    return {"tolerance": tuple(float(t) for t in mr.get("tolerance", (1e-2, 5e-2))),
+            "max_passes": int(mr.get("max_passes", 3)), "max_intervals": int(mr.get("max_intervals", 160))}
+
+
 def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
                         problem: optimize_aircraft.AircraftProblem, ip: Mapping[str, Any],
                         cruise: optimize_aircraft.CruiseState, db: AeroDatabase, cruise_alpha: float,
@@ -375,12 +382,10 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     its own case and is not solved again."""
     log = logger or logging.getLogger(__name__)
     best, start = best_start(c, cfg, model, problem, ip, cruise, db, cruise_alpha, warm_starts, log)
-    mr = cfg.get("mesh_refinement", {})
-    passes = int(mr.get("max_passes", 3))
-    if passes > 0 and best.success and best.method == "joint" and not start.startswith("as is"):
+    refinement = _refinement_settings(cfg)
+    if refinement["max_passes"] > 0 and best.success and best.method == "joint" and not start.startswith("as is"):
         best = optimize_aircraft.refine_perch(
-            model, problem, ip, cruise, best, tolerance=tuple(mr.get("tolerance", (1e-2, 5e-2))), max_passes=passes,
-            max_intervals=int(mr.get("max_intervals", 160)),
+            model, problem, ip, cruise, best, **refinement,
             ipopt_options={"ipopt.max_iter": int(cfg.get("joint_max_iter", 1000))}, **_joint_settings(cfg))
         rec = best.climb.extra["mesh_refinement"]
         last = rec["meshes"][-1]
@@ -542,9 +547,9 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
         model = model_for_cg(ac, db, float(cfg["aircraft"]["cg_static_margin"][c.cg]))
         sc = Scales.of(model)
         problem = optimize_aircraft.AircraftProblem.from_aircraft(
-            model, c.kind, c.thrust_to_weight,
-            within_database=bool(cfg["aircraft"].get("actuators_within_database", True)), Vf=c.final_speed, V0_bounds=tuple(cfg["V0_bounds"]),
-            alpha_max_rad=float(np.radians(c.alpha_max_deg)), stall_model=sm)
+            model, c.kind, c.thrust_to_weight, within_database=bool(cfg["aircraft"].get("actuators_within_database", True)),
+            Vf=c.final_speed, V0_bounds=tuple(cfg["V0_bounds"]), alpha_max_rad=float(np.radians(c.alpha_max_deg)),
+            stall_model=sm)
         ip = optimize_aircraft.interpolants_for(db, problem)
         cruise = optimize_aircraft.cruise_trim(model, problem, cruise_alpha)
         n = cfg["n_intervals"]
@@ -557,17 +562,25 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
                      if r.status != "not_attempted"}
         # per-interval RK45 defects of V, γ, q, θ, x, h: the accuracy of each phase's transcription
         # (the open-loop resimulation above also measures the open loop's instability)
-        defects = {ph: optimize_aircraft.local_defects(model, problem, r, ip)
-                   for ph, r in (("dive", res.dive), ("climb", res.climb)) if r.status != "not_attempted" and r.t.size > 2}
-        local = {ph: float(d[:, :6].max()) for ph, d in defects.items()}
-        local_mixing = {ph: float(d[:, 6:9].max()) for ph, d in defects.items()}
-        tolerance = tuple(cfg.get("mesh_refinement", {}).get("tolerance", (1e-2, 5e-2)))
-        for ph, d in defects.items():
-            if optimize_aircraft.defect_ratio(d, tolerance).max() > 1.0:
-                logger.warning("%s: the %s mesh does not resolve the %s: per-interval defect %.3g (flight), %.3g "
-                               "(mixing) against %s (t_f %.3g)", c.name, ph, ph, local[ph], local_mixing[ph],
-                               tolerance, getattr(res, ph).t_final)
+        # (refine_perch measured them on the final mesh already; other results are measured here)
         refinement = res.climb.extra.get("mesh_refinement")
+        if refinement is not None:
+            last = refinement["meshes"][-1]
+            worst = {ph: last[f"{ph}_defect"] for ph in ("dive", "climb")}
+        else:
+            worst = {}
+            for ph, r in (("dive", res.dive), ("climb", res.climb)):
+                if r.status != "not_attempted" and r.t.size > 2:
+                    d = optimize_aircraft.local_defects(model, problem, r, ip)
+                    worst[ph] = {"flight": float(d[:, :6].max()), "mixing": float(d[:, 6:9].max())}
+        local = {ph: w["flight"] for ph, w in worst.items()}
+        local_mixing = {ph: w["mixing"] for ph, w in worst.items()}
+        tolerance = _refinement_settings(cfg)["tolerance"]
+        for ph, w in worst.items():
+            if w["flight"] > tolerance[0] or w["mixing"] > tolerance[1]:
+                logger.warning("%s: the %s mesh does not resolve the %s: per-interval defect %.3g (flight), %.3g "
+                               "(mixing) against %s (t_f %.3g)", c.name, ph, ph, w["flight"], w["mixing"],
+                               tolerance, getattr(res, ph).t_final)
         frame = _frame_aircraft(res, sc, authority)
         both = authority_both_fraction(frame["t"].to_numpy(), frame["dCM_up"].to_numpy(), frame["dCM_down"].to_numpy())
         record.update(
