@@ -249,3 +249,24 @@ def test_casadi_interpolants_match_the_numpy_lookup(tables):
     # and beyond the grid it continues linearly, like the numpy lookup
     far = [wb.alpha_deg.max() + 30.0, row.incidence_deg, row.flaperon_deg, row.boom_deg]
     assert float(smooth(far)[0]) == pytest.approx(float(np_f["wb_all"](*far)[0]), rel=1e-3, abs=1e-3)
+
+
+def test_separable_spline_fit_equals_casadis_kronecker_fit():
+    """The tensor-product coefficients, fitted axis by axis, give the same spline as CasADi's
+    ``interpolant('bspline')`` (which solves the whole Kronecker system), in and beyond the grid."""
+    import casadi as ca
+
+    rng = np.random.default_rng(3)
+    axes = [np.linspace(-5.0, 15.0, 9), np.array([-15.0, -10.0, -6.0, -2.5, 0.0]), np.linspace(-15.0, 45.0, 6)]
+    values = rng.normal(size=(2, 9, 5, 6))
+    padded_axes, padded = aerotable._pad_linearly(axes, values)
+    knots, coefficients = aerotable.tensor_spline_coefficients(padded_axes, padded)
+    x = ca.MX.sym("x", 3)
+    ours = ca.Function("ours", [x], [ca.bspline(x, ca.DM(coefficients.ravel(order="F")), knots, [3, 3, 3], 2, {})])
+    theirs = ca.interpolant("theirs", "bspline", [list(a) for a in padded_axes], padded.ravel(order="F"))
+    points = np.stack([rng.uniform(-30.0, 40.0, 300), rng.uniform(-40.0, 25.0, 300), rng.uniform(-60.0, 90.0, 300)])
+    # (1e-8: the round-off of either fit far out on the padding, where the values reach ~100)
+    np.testing.assert_allclose(np.array(ours(points)), np.array(theirs(points)), rtol=1e-9, atol=1e-8)
+    # and it interpolates the table at its own nodes
+    nodes = np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")])
+    np.testing.assert_allclose(np.array(ours(nodes)), values.reshape(2, -1), atol=1e-9)

@@ -484,7 +484,7 @@ class AeroDatabase:
 #: Extra nodes beyond each end of an axis, in steps of that end's spacing, for the B-spline
 #: lookups: the table is continued linearly there, so the spline is (nearly) the linear
 #: continuation of :class:`GridFunction` out to 113 steps without clamping. The offsets grow
-#: by 1.5 per node: faster growth (2 or 4) leaves CasADi's tensor-product spline fit so
+#: by 1.5 per node: faster growth (2 or 4) leaves the spline fit (measured with CasADi's) so
 #: ill-conditioned that in 3-D it no longer reproduces the table at its own nodes.
 _PAD_STEPS = tuple(float(np.sum(1.5 ** np.arange(k + 1))) for k in range(10))
 
@@ -508,20 +508,42 @@ def _pad_linearly(axes: Sequence[FloatArray], values: FloatArray) -> tuple[list[
     return out_axes, values
 
 
+SPLINE_DEGREE = 3
+
+
+def tensor_spline_coefficients(axes: Sequence[FloatArray], values: FloatArray) -> tuple[list[list[float]], FloatArray]:
+    """Knots and coefficients of the tensor-product cubic spline that interpolates ``values``
+    (outputs first, then one axis per entry of ``axes``) at every grid node, not-a-knot ends.
+
+    The interpolation conditions are separable, (B_1 ⊗ … ⊗ B_d) c = v, so the coefficients are
+    the 1-D fits applied along one axis after another (SciPy's ``make_interp_spline``): a few
+    milliseconds for the padded 3-D wing-body table, where CasADi's ``interpolant("bspline")``
+    solves the whole Kronecker system at once (about 25 s; the two agree to 1e-10, tested).
+    """
+    from scipy.interpolate import make_interp_spline
+
+    coefficients = np.asarray(values, dtype=float)
+    knots = []
+    for k, axis in enumerate(axes):
+        spline = make_interp_spline(np.asarray(axis, dtype=float), coefficients, k=SPLINE_DEGREE, axis=1 + k)
+        coefficients = np.moveaxis(spline.c, 0, 1 + k)  # make_interp_spline puts the axis first
+        knots.append([float(t) for t in spline.t])
+    return knots, coefficients
+
+
 def casadi_interpolants(database: "AeroDatabase", method: str = "bspline",
                         fixed: Mapping[str, float] | None = None,
                         components: tuple[str, ...] = ("wb", "tail")) -> dict[str, Any]:
     """CasADi Functions of the tables for direct collocation (exact derivatives).
 
     ``wb(α, i_w, δa, θ_b) -> [C_L, C_D, C_M_nose, ε_deg]`` and ``tail(α_t, δe) -> [C_L, C_D, C_M_c4]``
-    (degrees, as the tables); ``components`` picks which of the two to build (fitting a 3-D
-    B-spline of the wing-body table takes ~25 s). ``method`` is CasADi's "bspline" (smooth, for IPOPT) or "linear".
+    (degrees, as the tables); ``components`` picks which of the two to build. ``method`` is CasADi's "bspline" (smooth, for IPOPT) or "linear".
     Beyond the grid the value is continued linearly with the slope at the boundary, as
     :class:`GridFunction` does (spec §3.2: attached coefficients extend linearly; the blend
     weights them out in separated flow): exactly for "linear"; for "bspline" by fitting the
     spline to the table padded with linearly continued nodes (:func:`_pad_linearly`, 113 steps
-    beyond each end), so the spline needs no clamping or slope terms inside that reach. A 4-D
-    B-spline of the padded wing-body table is slow to fit: slice it with ``fixed``.
+    beyond each end), so the spline needs no clamping or slope terms inside that reach; the
+    spline interpolates the padded table (:func:`tensor_spline_coefficients`).
 
     ``fixed`` maps axis names (e.g. ``{"flaperon_deg": 0.0}``) to values that an optimisation
     holds constant; the table is sliced there first (the values must be grid nodes) and the
@@ -560,12 +582,14 @@ def casadi_interpolants(database: "AeroDatabase", method: str = "bspline",
         sub_axes = [axes[k] for k in free]
         if method == "bspline":
             sub_axes, values = _pad_linearly(sub_axes, values)
-            lookup = ca.interpolant(f"{name}_bspline", method, [list(a) for a in sub_axes], values.ravel(order="F"))
+            knots, coefficients = tensor_spline_coefficients(sub_axes, values)
             x = ca.MX.sym("x", len(axes))
             # beyond the padding the lookup is held constant (a B-spline outside its knots is not defined)
             xs = ca.fmin(ca.fmax(ca.vertcat(*[x[k] for k in free]), ca.DM([a[0] for a in sub_axes])),
                          ca.DM([a[-1] for a in sub_axes]))
-            out[name] = ca.Function(name, [x], [lookup(xs)])
+            lookup = ca.bspline(xs, ca.DM(coefficients.ravel(order="F")), knots, [SPLINE_DEGREE] * len(sub_axes),
+                                values.shape[0], {})
+            out[name] = ca.Function(name, [x], [lookup])
             continue
         # CasADi wants the output index fastest, then the grid axes in Fortran order.
         raw = ca.interpolant(f"{name}_raw", method, [list(a) for a in sub_axes], values.ravel(order="F"))

@@ -556,7 +556,7 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
         logger.info("%s: cruise V=%.4f T/W=%.4f trimmed=%s", c.name, cruise.V, cruise.thrust_to_weight, cruise.converged)
         res, start = solve_aircraft_case(c, cfg, model, problem, ip, cruise, db, cruise_alpha, warm_starts, logger)
         resim = optimize_aircraft.resimulate(model, problem, res.climb, ip)
-        # the wing-body spline is the NLP's (a refit costs ~25 s for the morphing aircraft)
+        # the wing-body spline is the NLP's (one B-spline per case)
         ip_authority = {**ip, **optimize_aircraft.interpolants_for(db, problem, free_elevator=True, components=("tail",))}
         authority = {ph: elevator_authority(model, problem, ip_authority, r) for ph, r in (("dive", res.dive), ("climb", res.climb))
                      if r.status != "not_attempted"}
