@@ -587,9 +587,13 @@ def casadi_interpolants(database: "AeroDatabase", method: str = "bspline",
             # beyond the padding the lookup is held constant (a B-spline outside its knots is not defined)
             xs = ca.fmin(ca.fmax(ca.vertcat(*[x[k] for k in free]), ca.DM([a[0] for a in sub_axes])),
                          ca.DM([a[-1] for a in sub_axes]))
-            lookup = ca.bspline(xs, ca.DM(coefficients.ravel(order="F")), knots, [SPLINE_DEGREE] * len(sub_axes),
+            z = ca.MX.sym("z", len(sub_axes))
+            spline = ca.bspline(z, ca.DM(coefficients.ravel(order="F")), knots, [SPLINE_DEGREE] * len(sub_axes),
                                 values.shape[0], {})
-            out[name] = ca.Function(name, [x], [lookup])
+            # never_inline: an SX-expanded NLP calls the spline (and its derivative splines) as
+            # one node, as it would CasADi's interpolant; a BSpline node has no SX form
+            lookup = ca.Function(f"{name}_bspline", [z], [spline], {"never_inline": True})
+            out[name] = ca.Function(name, [x], [lookup(xs)])
             continue
         # CasADi wants the output index fastest, then the grid axes in Fortran order.
         raw = ca.interpolant(f"{name}_raw", method, [list(a) for a in sub_axes], values.ravel(order="F"))
