@@ -270,3 +270,30 @@ def test_separable_spline_fit_equals_casadis_kronecker_fit():
     # and it interpolates the table at its own nodes
     nodes = np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")])
     np.testing.assert_allclose(np.array(ours(nodes)), values.reshape(2, -1), atol=1e-9)
+
+
+def test_spline_slopes_are_the_exact_alpha_derivatives(tables):
+    """``wb_slope`` and ``tail_slope`` are ∂ε/∂α and ∂C_L,t/∂α_t of the B-spline lookups: equal
+    to a central difference of those lookups (h = 1e-4°, truncation ~1e-9), and, in 1-D, to
+    SciPy's ``BSpline.derivative`` of the same spline."""
+    from scipy.interpolate import BSpline
+
+    db = aerotable.AeroDatabase(tables[0]["wingbody"], tables[0]["tail"], {})
+    f = aerotable.casadi_interpolants(db, "bspline", {"flaperon_deg": 0.0})
+    rng = np.random.default_rng(5)
+    h = 1e-4
+    for _ in range(20):
+        p = np.array([rng.uniform(-30.0, 60.0), rng.uniform(-20.0, 5.0), 0.0, rng.uniform(-20.0, 50.0)])
+        central = (float(f["wb"](p + [h, 0, 0, 0])[3]) - float(f["wb"](p - [h, 0, 0, 0])[3])) / (2 * h)
+        assert float(f["wb_slope"](p)) == pytest.approx(central, rel=1e-6, abs=1e-8)
+        q = np.array([rng.uniform(-60.0, 60.0), rng.uniform(-20.0, 20.0)])
+        central = (float(f["tail"](q + [h, 0])[0]) - float(f["tail"](q - [h, 0])[0])) / (2 * h)
+        assert float(f["tail_slope"](q)) == pytest.approx(central, rel=1e-6, abs=1e-8)
+    # beyond the padding the lookup is held constant, so its slope is zero
+    assert float(f["wb_slope"](np.array([1e4, -5.0, 0.0, 5.0]))) == 0.0
+    x = np.linspace(0.0, 4.0, 9)
+    knots, c = aerotable.tensor_spline_coefficients([x], np.sin(x)[None, :])
+    knots_d, d = aerotable.spline_derivative_first_axis(knots, c)
+    ref = BSpline(np.array(knots[0]), c[0], 3).derivative()
+    np.testing.assert_allclose(knots_d[0], ref.t, atol=1e-15)
+    np.testing.assert_allclose(d[0], ref.c[: d.shape[1]], rtol=1e-12, atol=1e-12)

@@ -509,6 +509,8 @@ def _pad_linearly(axes: Sequence[FloatArray], values: FloatArray) -> tuple[list[
 
 
 SPLINE_DEGREE = 3
+#: the output of each table whose α-derivative the EOM need (downwash gradient, tail lift slope)
+SLOPE_COLUMNS = {"wb": "downwash_tail_deg", "tail": "CL"}
 
 
 def tensor_spline_coefficients(axes: Sequence[FloatArray], values: FloatArray) -> tuple[list[list[float]], FloatArray]:
@@ -531,6 +533,20 @@ def tensor_spline_coefficients(axes: Sequence[FloatArray], values: FloatArray) -
     return knots, coefficients
 
 
+def spline_derivative_first_axis(knots: Sequence[Sequence[float]], coefficients: FloatArray,
+                                 ) -> tuple[list[list[float]], FloatArray]:
+    """Knots and coefficients of ∂S/∂x_1 of the tensor spline S (``coefficients``: outputs
+    first, then one axis per knot vector): degree one lower along the first axis, with
+    d_i = k (c_{i+1} − c_i) / (t_{i+k+1} − t_{i+1}) (de Boor, *A Practical Guide to Splines*, X (15))."""
+    t = np.asarray(knots[0], dtype=float)
+    c = np.asarray(coefficients, dtype=float)
+    n, k = c.shape[1], SPLINE_DEGREE
+    span = (t[k + 1:n + k] - t[1:n]).reshape((1, n - 1) + (1,) * (c.ndim - 2))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = np.where(span > 0.0, k * np.diff(c, axis=1) / np.where(span > 0.0, span, 1.0), 0.0)
+    return [list(t[1:-1]), *[list(kn) for kn in knots[1:]]], d
+
+
 def casadi_interpolants(database: "AeroDatabase", method: str = "bspline",
                         fixed: Mapping[str, float] | None = None,
                         components: tuple[str, ...] = ("wb", "tail")) -> dict[str, Any]:
@@ -538,6 +554,8 @@ def casadi_interpolants(database: "AeroDatabase", method: str = "bspline",
 
     ``wb(α, i_w, δa, θ_b) -> [C_L, C_D, C_M_nose, ε_deg]`` and ``tail(α_t, δe) -> [C_L, C_D, C_M_c4]``
     (degrees, as the tables); ``components`` picks which of the two to build. ``method`` is CasADi's "bspline" (smooth, for IPOPT) or "linear".
+    The "bspline" lookups come with ``wb_slope`` (dε/dα) and ``tail_slope`` (dC_L,t/dα_t), per
+    degree, the exact α-derivatives of those splines (:func:`spline_derivative_first_axis`).
     Beyond the grid the value is continued linearly with the slope at the boundary, as
     :class:`GridFunction` does (spec §3.2: attached coefficients extend linearly; the blend
     weights them out in separated flow): exactly for "linear"; for "bspline" by fitting the
@@ -594,6 +612,18 @@ def casadi_interpolants(database: "AeroDatabase", method: str = "bspline",
             # one node, as it would CasADi's interpolant; a BSpline node has no SX form
             lookup = ca.Function(f"{name}_bspline", [z], [spline], {"never_inline": True})
             out[name] = ca.Function(name, [x], [lookup(xs)])
+            if free and free[0] == 0:
+                # the α-derivative of the one output the EOM differentiate (dε/dα, dC_L,t/dα_t),
+                # exactly, instead of two more lookups of every output at α ± 0.5°
+                column = columns.index(SLOPE_COLUMNS[name])
+                knots_d, slope_coefficients = spline_derivative_first_axis(knots, coefficients[column:column + 1])
+                slope = ca.Function(f"{name}_slope_bspline", [z], [
+                    ca.bspline(z, ca.DM(slope_coefficients.ravel(order="F")), knots_d,
+                               [SPLINE_DEGREE - 1] + [SPLINE_DEGREE] * (len(sub_axes) - 1), 1, {})],
+                    {"never_inline": True})
+                # zero beyond the padding, where the lookup is held constant
+                inside = ca.logic_and(ca.ge(x[0], sub_axes[0][0]), ca.le(x[0], sub_axes[0][-1]))
+                out[f"{name}_slope"] = ca.Function(f"{name}_slope", [x], [inside * slope(xs)])
             continue
         # CasADi wants the output index fastest, then the grid axes in Fortran order.
         raw = ca.interpolant(f"{name}_raw", method, [list(a) for a in sub_axes], values.ravel(order="F"))

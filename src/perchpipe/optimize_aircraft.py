@@ -471,6 +471,15 @@ def _opti_options(ipopt_options: Mapping[str, Any] | None) -> dict[str, Any]:
             "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6, **(ipopt_options or {})}
 
 
+#: IPOPT options for a solve that starts from an optimum (a nested case's, or the same case's
+#: on a coarser mesh): a small initial barrier parameter and bound push keep the start where it
+#: is, instead of pushing it 0.01 into the interior under μ = 0.1 and letting the iterates leave
+#: its basin. Measured on the morphing T/W 0.25 case from the T/W 0.1 optimum (1.310 l, a
+#: feasible point): 1.157 l in 168 iterations with these, 1.333 l in 135 with IPOPT's defaults.
+WARM_START_IPOPT_OPTIONS: dict[str, float] = {"ipopt.mu_init": 1e-4, "ipopt.bound_push": 1e-6,
+                                              "ipopt.bound_frac": 1e-6}
+
+
 #: δe → θ_t scaling when a conventional optimum seeds a morphing guess (flap effectiveness)
 ELEVATOR_TO_TAIL_INCIDENCE = 0.6
 
@@ -858,7 +867,7 @@ def refine_perch(model: AircraftModel, problem: AircraftProblem, interpolants: M
 
     Each pass measures :func:`local_defects` of both phases, splits the intervals above
     ``tolerance`` (:func:`refine_mesh`) and solves :func:`perch_joint` again on the finer meshes
-    from the previous optimum, up to ``max_passes`` times and ``max_intervals`` per phase. The
+    from the previous optimum (:data:`WARM_START_IPOPT_OPTIONS`), up to ``max_passes`` times and ``max_intervals`` per phase. The
     result carries ``extra["mesh_refinement"]`` in both phases: one entry per mesh (intervals,
     defects, undershoot, IPOPT status) and whether the tolerance was met. A re-solve that fails,
     or lands in another local optimum (its cost undershoot + dive_weight · dive altitude above
@@ -889,8 +898,9 @@ def refine_perch(model: AircraftModel, problem: AircraftProblem, interpolants: M
         if max(m.size - 1 for m in meshes) > max_intervals:
             note = f"tolerance not met: the next mesh would exceed {max_intervals} intervals"
             break
+        options = {**WARM_START_IPOPT_OPTIONS, **(joint_kwargs.get("ipopt_options") or {})}
         trial = perch_joint(model, problem, interpolants, cruise, best, dive_mesh=meshes[0], climb_mesh=meshes[1],
-                            **joint_kwargs)
+                            **{**joint_kwargs, "ipopt_options": options})
         _log.info("%s mesh refinement pass %d: %d + %d intervals, %s, undershoot %.4f, %d iterations, %.1f s",
                   problem.configuration, n_pass + 1, meshes[0].size - 1, meshes[1].size - 1, trial.climb.status,
                   trial.undershoot, trial.climb.iterations, trial.climb.wall_time_s)

@@ -159,10 +159,14 @@ def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolan
     deg = 180.0 / np.pi
     a_deg = alpha * deg
     flap_deg = np.degrees(flaperon_rad)
-    wb = [interpolants["wb"](ca.vertcat(a, inc * deg, flap_deg, boom * deg)) for a in (a_deg, a_deg + 0.5, a_deg - 0.5)]
-    CL_att, CD_att, CM_att = wb[0][0], wb[0][1], wb[0][2]
-    eps = wb[0][3] / deg
-    deps = wb[1][3] - wb[2][3]
+    wb_at = [ca.vertcat(a, inc * deg, flap_deg, boom * deg) for a in (a_deg, a_deg + 0.5, a_deg - 0.5)]
+    wb = interpolants["wb"](wb_at[0])
+    CL_att, CD_att, CM_att = wb[0], wb[1], wb[2]
+    eps = wb[3] / deg
+    # dε/dα: the spline's exact derivative where the interpolants carry it (the B-splines),
+    # else the central difference over ±0.5° of loads() (the linear tables)
+    deps = (interpolants["wb_slope"](wb_at[0]) if "wb_slope" in interpolants
+            else interpolants["wb"](wb_at[1])[3] - interpolants["wb"](wb_at[2])[3])
     mp = mass_properties(ac, boom, model.body_cg_x_m, xp)
     x_t = ac.tail.hinge_x_m + ac.tail.boom_length_m * ca.cos(boom)
     z_t = ac.tail.hinge_z_m - ac.tail.boom_length_m * ca.sin(boom)
@@ -184,13 +188,15 @@ def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolan
 
     def coefficients(alpha_dot_d):
         a_t = alpha + tinc - (eps - deps * alpha_dot_d * arm / V_d) + q_d * arm / V_d
-        tl = [interpolants["tail"](ca.vertcat(a * deg + d, elev * deg)) for a, d in ((a_t, 0.0), (a_t, 0.5), (a_t, -0.5))]
-        tail_slope = (tl[1][0] - tl[2][0]) / np.radians(1.0)
+        tail_at = [ca.vertcat(a_t * deg + d, elev * deg) for d in (0.0, 0.5, -0.5)]
+        tl = interpolants["tail"](tail_at[0])
+        tail_slope = (interpolants["tail_slope"](tail_at[0]) * deg if "tail_slope" in interpolants
+                      else (interpolants["tail"](tail_at[1])[0] - interpolants["tail"](tail_at[2])[0]) / np.radians(1.0))
         cl_p, cd_p, cm_p = stall.separated_coefficients(a_t, stall_model, xp)
         k = ac.tail.pitch_factor
-        CL_t = stall.blend(tl[0][0], k * cl_p, pt)
-        CD_t = stall.blend(tl[0][1], cd_p, pt)
-        CM_t = stall.blend(tl[0][2], k * cm_p, pt)
+        CL_t = stall.blend(tl[0], k * cl_p, pt)
+        CD_t = stall.blend(tl[1], cd_p, pt)
+        CM_t = stall.blend(tl[2], k * cm_p, pt)
         q_hat = q_d * mac / (2.0 * V_d)
         x_w = wing.quarter_chord_x_m - mp.x_cg_m
         dCL_q = (0.5 + 2.0 * x_w / mac) * model.wing_lift_slope * q_hat

@@ -404,18 +404,25 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     """The perch of an aircraft case on the configured meshes, and which start won.
 
     With ``method: joint`` the joint NLP is first started from each of ``warm_starts`` (the
-    optima of :func:`nested_predecessors`); the cold path, :func:`optimize_aircraft.perch`
-    (the climb alone, the soft dive, then the joint NLP), runs unless a *nested* warm start
-    (same configuration) won; the conventional twin of a morphing case is only a guess, and
-    alone it tends to trap the morphing NLP in a conventional-like optimum (measured: 1.30 l
-    against 0.63 l from the cold path), and it is skipped once a nested start has solved. The
-    best result by :func:`better_perch` is returned. The joint NLP's
+    optima of :func:`nested_predecessors`). A nested optimum (same configuration, a bound
+    widened) is a feasible point, and the solve starts where it is
+    (:data:`optimize_aircraft.WARM_START_IPOPT_OPTIONS`); once one has solved, a morphing case's
+    conventional twin is skipped. The twin's optimum is only a guess of the right shape, and
+    the NLP is started from it twice, with IPOPT's default barrier start and with the warm one:
+    measured on the morphing stable and unstable c.g. cases, each of the two found the better
+    optimum once (1.266 against 1.365 l; 1.251 against 1.341 l).
+
+    The cold path, :func:`optimize_aircraft.perch` (the climb alone, the soft dive, then the
+    joint NLP, 600-760 iterations for a morphing case), runs when no warm start solved, or
+    always with ``cold_path: always``. The best result by :func:`better_perch` is returned,
+    never worse than a nested optimum (:func:`_no_worse_than_nested`). The joint NLP's
     iterations are capped by ``joint_max_iter`` (a capped solve is a recorded failure).
     """
     log = logger or logging.getLogger(__name__)
     n = cfg["n_intervals"]
     joint = cfg.get("method", "joint") == "joint"
     options = {"ipopt.max_iter": int(cfg.get("joint_max_iter", 1000))}
+    warm_options = {**optimize_aircraft.WARM_START_IPOPT_OPTIONS, **options}
     kw = {"n_dive": int(n["dive"]), "n_climb": int(n["climb"]), **_joint_settings(cfg)}
     best: optimize_aircraft.PerchResult | None = None
     start, nested = "none", False
@@ -423,25 +430,28 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     # nested predecessors (same kind) first: once one of them solves, the other starts (a
     # morphing case's conventional twin, the cold path) are skipped
     loaded.sort(key=lambda item: item[2]["extra"]["record"]["kind"] != c.kind)
-    progress = Progress(log, f"{c.name} starts", (len(loaded) if joint else 0) + 1, unit="starts (at most)",
+    n_solves = sum(1 if meta["extra"]["record"]["kind"] == c.kind else 2 for _, _, meta in loaded)
+    progress = Progress(log, f"{c.name} starts", (n_solves if joint else 0) + 1, unit="solves (at most)",
                         every_s=0.0)
     for path, frame, meta in loaded if joint else ():
         same_kind = meta["extra"]["record"]["kind"] == c.kind
         if not same_kind and best is not None and best.success and nested:
             break
         g = perch_guess_from_frame(frame, problem, cruise)
-        if g is None:
+        variants = [("", warm_options)] if same_kind else [("", options), (", warm IPOPT start", warm_options)]
+        for label, ipopt_options in variants:
+            if g is None:
+                progress.update()
+                continue
+            w = optimize_aircraft.perch_joint(model, problem, ip, cruise, g, ipopt_options=ipopt_options, **kw)
+            log.info("%s: joint from %s%s: %s, undershoot %.4f, %d iterations, %.1f s", c.name, path, label,
+                     w.climb.status, w.undershoot, w.climb.iterations, w.climb.wall_time_s)
             progress.update()
-            continue
-        w = optimize_aircraft.perch_joint(model, problem, ip, cruise, g, ipopt_options=options, **kw)
-        log.info("%s: joint from %s: %s, undershoot %.4f, %d iterations, %.1f s", c.name, path, w.climb.status,
-                 w.undershoot, w.climb.iterations, w.climb.wall_time_s)
-        progress.update()
-        if best is None or better_perch(w, best):
-            best, start = w, f"warm start from {path}"
-            nested = same_kind
-    if best is not None and best.success and nested:
-        # a nested optimum's basin already bounds this case; the cold path rarely beats it
+            if best is None or better_perch(w, best):
+                best, start = w, f"warm start from {path}{label}"
+                nested = same_kind
+    if best is not None and best.success and cfg.get("cold_path", "unsolved") != "always":
+        # a solved warm start already bounds this case; the cold path rarely beats it
         return _no_worse_than_nested(best, start, c, problem, cruise, loaded, log)
     guess = None
     if c.kind == "morphing":
