@@ -322,6 +322,21 @@ def bench_trajectories() -> None:
     conv = optimize_aircraft.AircraftProblem.from_aircraft(model, "conventional", 0.1, V0_bounds=(0.3, 3.0))
     x0 = np.array([1.0, 0.3, 0.2, 0.5, 0, 0, 0.9, 0.9, 0.9])
     u0 = np.array([0.1, 0.0, np.radians(-15.0), 0.0, -0.1, 0, 0, 0])
+    # the wing-body B-spline of a morphing case (α, i_w, θ_b; padded): the separable fit the
+    # lookups use against CasADi's own interpolant("bspline"), which solves the Kronecker system
+    from perchpipe import aerotable
+
+    stacked = [aerotable._grid(db.wingbody, aerotable.WINGBODY_AXES, c) for c in aerotable.WINGBODY_COLUMNS]
+    grid_axes = [np.asarray(a, dtype=float) for a in stacked[0][0]]
+    flap0 = int(np.flatnonzero(np.isclose(grid_axes[2], 0.0))[0])
+    padded_axes, padded = aerotable._pad_linearly([grid_axes[0], grid_axes[1], grid_axes[3]],
+                                                  np.stack([v for _, v in stacked], axis=0)[:, :, :, flap0, :])
+    t_ours = median_time(lambda: aerotable.tensor_spline_coefficients(padded_axes, padded), repeat=5)
+    start = time.perf_counter()
+    ca.interpolant("wb", "bspline", [list(a) for a in padded_axes], padded.ravel(order="F"))
+    t_casadi = time.perf_counter() - start
+    print(f"wing-body B-spline fit, {'x'.join(str(a.size) for a in padded_axes)} padded nodes x 4 outputs: separable "
+          f"{1e3 * t_ours:6.1f} ms, CasADi interpolant {t_casadi:5.1f} s ({t_casadi / t_ours:6.0f}x)")
     variants = {
         "linear 4-D, clamp + slope (baseline)": casadi_interpolants(db, "linear"),
         "B-spline 3-D (flaperon fixed), padded": casadi_interpolants(db, "bspline", {"flaperon_deg": 0.0}),

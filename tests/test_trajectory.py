@@ -104,14 +104,20 @@ def test_nested_predecessors_chain_the_sweeps_without_cycles():
     assert pred["point_mass_T0p1_a60_vf0p1"] == ["point_mass_T0_a60_vf0p1", "point_mass_T0p1_a30_vf0p1"]
     assert pred["point_mass_T0_a60_vf0p1"] == [] and pred["point_mass_T0p1_a30_vf0p1"] == []
     assert pred["point_mass_T0p25_a60_vf0p1"] == ["point_mass_T0p1_a60_vf0p1"]
-    # conventional: the T/W and alpha_max chains at the neutral c.g.; another c.g. is not nested
+    # conventional: the T/W and alpha_max chains at the neutral c.g.; another c.g. is not
+    # nested, and starts from the neutral c.g.'s optimum (a guess)
     assert pred["conventional_T0p1_a60_vf0p1_neutral"] == ["conventional_T0p05_a60_vf0p1_neutral",
                                                            "conventional_T0p1_a45_vf0p1_neutral"]
-    assert pred["conventional_T0p1_a60_vf0p1_stable"] == []
-    # morphing: its T/W chain, then the conventional twin of the same parameters (a guess)
+    assert pred["conventional_T0p1_a60_vf0p1_stable"] == ["conventional_T0p1_a60_vf0p1_neutral"]
+    # morphing: its T/W chain, the neutral c.g., then the conventional twin of the same parameters
     assert pred["morphing_T0p1_a60_vf0p1_neutral"] == ["morphing_T0p05_a60_vf0p1_neutral",
                                                        "conventional_T0p1_a60_vf0p1_neutral"]
-    assert pred["morphing_T0p1_a60_vf0p1_stable"] == ["conventional_T0p1_a60_vf0p1_stable"]
+    assert pred["morphing_T0p1_a60_vf0p1_stable"] == ["morphing_T0p1_a60_vf0p1_neutral",
+                                                      "conventional_T0p1_a60_vf0p1_stable"]
+    roles = {name: [trajectory.start_role(cs[name], vars(cs[p])) for p in pred[name]]
+             for name in ("conventional_T0p1_a60_vf0p1_neutral", "morphing_T0p1_a60_vf0p1_stable")}
+    assert roles == {"conventional_T0p1_a60_vf0p1_neutral": ["nested", "nested"],
+                     "morphing_T0p1_a60_vf0p1_stable": ["sibling", "twin"]}
     # every predecessor is a case of the study and the graph is acyclic (Snakemake needs a DAG)
     seen: dict[str, int] = {}
 

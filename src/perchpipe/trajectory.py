@@ -290,20 +290,40 @@ def nested_predecessors(case: Case, all_cases: Mapping[str, Case]) -> list[str]:
     and c.g.) and V_f, and
     either the next lower T/W at the same α_max or the next lower α_max at the same T/W of the
     study (the bound only widens), so the undershoot cannot rise with T/W or α_max through a
-    local optimum. For a morphing case also the conventional case of the same parameters,
-    mapped by :func:`perch_guess_from_frame` (a guess only: the configurations are not nested)."""
+    local optimum. For a stable or unstable c.g. also the neutral c.g.'s case of the same
+    parameters, and for a morphing case the conventional case of the same parameters, mapped
+    by :func:`perch_guess_from_frame` (guesses only: neither is nested, :func:`start_role`)."""
     same = [c for c in all_cases.values() if c.kind == case.kind and c.cg == case.cg and c.final_speed == case.final_speed]
     out = []
     for key, other in (("thrust_to_weight", "alpha_max_deg"), ("alpha_max_deg", "thrust_to_weight")):
         lower = [c for c in same if getattr(c, other) == getattr(case, other) and getattr(c, key) < getattr(case, key)]
         if lower:
             out.append(max(lower, key=lambda c: getattr(c, key)).name)
+    if case.kind != "point_mass" and case.cg != "neutral":
+        # not nested (another c.g. is another model), but a start of the right shape, and the
+        # same one for the stable and unstable c.g., so their comparison depends less on basins
+        out += [c.name for c in all_cases.values() if c.kind == case.kind and c.cg == "neutral" and
+                (c.thrust_to_weight, c.alpha_max_deg, c.final_speed) ==
+                (case.thrust_to_weight, case.alpha_max_deg, case.final_speed)]
     if case.kind == "morphing":  # not nested, but the conventional optimum is a guess of the right shape
         twin = replace(case, kind="conventional")
         out += [c.name for c in all_cases.values() if c.kind == "conventional" and
                 (c.cg, c.thrust_to_weight, c.alpha_max_deg, c.final_speed) ==
                 (twin.cg, twin.thrust_to_weight, twin.alpha_max_deg, twin.final_speed)]
     return out
+
+
+#: the kinds of warm start of an aircraft case, in the order they are tried
+START_ROLES = ("nested", "sibling", "twin")
+
+
+def start_role(case: Case, record: Mapping[str, Any]) -> str:
+    """How the optimum in ``record`` (a case file's record) relates to ``case``: ``nested``, the
+    same configuration and c.g. (a feasible point, :func:`nested_predecessors`); ``sibling``,
+    the same configuration at another c.g.; ``twin``, the other configuration."""
+    if record["kind"] != case.kind:
+        return "twin"
+    return "nested" if record.get("cg") == case.cg else "sibling"
 
 
 def authority_both_fraction(t: np.ndarray, dCM_up: np.ndarray, dCM_down: np.ndarray, *,
@@ -404,17 +424,19 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     """The perch of an aircraft case on the configured meshes, and which start won.
 
     With ``method: joint`` the joint NLP is first started from each of ``warm_starts`` (the
-    optima of :func:`nested_predecessors`). A nested optimum (same configuration, a bound
-    widened) is a feasible point, and the solve starts where it is
-    (:data:`optimize_aircraft.WARM_START_IPOPT_OPTIONS`); once one has solved, a morphing case's
-    conventional twin is skipped. The twin's optimum is only a guess of the right shape, and
-    the NLP is started from it twice, with IPOPT's default barrier start and with the warm one:
+    optima of :func:`nested_predecessors`, in the order of :data:`START_ROLES`). A nested
+    optimum (same configuration and c.g., a bound widened) is a feasible point, and the solve
+    starts where it is (:data:`optimize_aircraft.WARM_START_IPOPT_OPTIONS`); once one has
+    solved, the other starts are skipped. The neutral c.g.'s optimum (for a stable or unstable
+    c.g.) and a morphing case's conventional twin are only guesses of the right shape, and
+    the NLP is started from each twice, with IPOPT's default barrier start and with the warm one:
     measured on the morphing stable and unstable c.g. cases, each of the two found the better
     optimum once (1.266 against 1.365 l; 1.251 against 1.341 l).
 
     The cold path, :func:`optimize_aircraft.perch` (the climb alone, the soft dive, then the
-    joint NLP, 600-760 iterations for a morphing case), runs when no warm start solved, or
-    always with ``cold_path: always``. The best result by :func:`better_perch` is returned,
+    joint NLP, 600-760 iterations for a morphing case), runs by ``cold_path``: ``auto`` unless
+    a nested start solved or, for the morphing aircraft, any start solved; ``unsolved`` only
+    when no start solved; ``always``. The best result by :func:`better_perch` is returned,
     never worse than a nested optimum (:func:`_no_worse_than_nested`). The joint NLP's
     iterations are capped by ``joint_max_iter`` (a capped solve is a recorded failure).
     """
@@ -427,31 +449,34 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     best: optimize_aircraft.PerchResult | None = None
     start, nested = "none", False
     loaded = [(path, *read_parquet(path)) for path in warm_starts]
-    # nested predecessors (same kind) first: once one of them solves, the other starts (a
-    # morphing case's conventional twin, the cold path) are skipped
-    loaded.sort(key=lambda item: item[2]["extra"]["record"]["kind"] != c.kind)
-    n_solves = sum(1 if meta["extra"]["record"]["kind"] == c.kind else 2 for _, _, meta in loaded)
+    # nested predecessors first: once one of them solves, the other starts are skipped
+    loaded.sort(key=lambda item: START_ROLES.index(start_role(c, item[2]["extra"]["record"])))
+    n_solves = sum(1 if start_role(c, meta["extra"]["record"]) == "nested" else 2 for _, _, meta in loaded)
     progress = Progress(log, f"{c.name} starts", (n_solves if joint else 0) + 1, unit="solves (at most)",
                         every_s=0.0)
     for path, frame, meta in loaded if joint else ():
-        same_kind = meta["extra"]["record"]["kind"] == c.kind
-        if not same_kind and best is not None and best.success and nested:
+        role = start_role(c, meta["extra"]["record"])
+        if role != "nested" and best is not None and best.success and nested:
             break
         g = perch_guess_from_frame(frame, problem, cruise)
-        variants = [("", warm_options)] if same_kind else [("", options), (", warm IPOPT start", warm_options)]
+        # a nested optimum is a feasible point: start where it is; another c.g.'s or the other
+        # configuration's optimum is a guess, started both ways (each way won once, measured)
+        variants = [("", warm_options)] if role == "nested" else [("", options), (", warm IPOPT start", warm_options)]
         for label, ipopt_options in variants:
             if g is None:
                 progress.update()
                 continue
             w = optimize_aircraft.perch_joint(model, problem, ip, cruise, g, ipopt_options=ipopt_options, **kw)
-            log.info("%s: joint from %s%s: %s, undershoot %.4f, %d iterations, %.1f s", c.name, path, label,
+            log.info("%s: joint from %s (%s)%s: %s, undershoot %.4f, %d iterations, %.1f s", c.name, path, role, label,
                      w.climb.status, w.undershoot, w.climb.iterations, w.climb.wall_time_s)
             progress.update()
             if best is None or better_perch(w, best):
                 best, start = w, f"warm start from {path}{label}"
-                nested = same_kind
-    if best is not None and best.success and cfg.get("cold_path", "unsolved") != "always":
-        # a solved warm start already bounds this case; the cold path rarely beats it
+                nested = role == "nested"
+    mode = str(cfg.get("cold_path", "auto"))
+    solved = best is not None and best.success
+    # auto: the morphing cold path costs 3-5 warm-started solves, the conventional one about one
+    if solved and (mode == "unsolved" or (mode == "auto" and (nested or c.kind == "morphing"))):
         return _no_worse_than_nested(best, start, c, problem, cruise, loaded, log)
     guess = None
     if c.kind == "morphing":
@@ -485,7 +510,7 @@ def _no_worse_than_nested(best: optimize_aircraft.PerchResult, start: str, c: Ca
     off or hit its iteration cap. Its status says so (``nested optimum, as is``)."""
     for path, frame, meta in warm_starts:  # (path, frame, metadata) of each predecessor
         rec = meta["extra"]["record"]
-        if rec["kind"] != c.kind or not rec.get("success") or not rec.get("dive_success") or rec.get("undershoot") is None:
+        if start_role(c, rec) != "nested" or not rec.get("success") or not rec.get("dive_success") or rec.get("undershoot") is None:
             continue
         if best.success and rec["undershoot"] >= best.undershoot - 1e-6:
             continue

@@ -25,7 +25,8 @@ CODE_HASH["figures_trajectory"] = code_hash(["io", "plots"], "figures_trajectory
 
 def trajectory_inputs(wildcards):
     """The tables and trim sweep; for an aircraft case also its nested predecessors' optima
-    (the same case at the next lower T/W or α_max) as warm starts."""
+    (the same case at the next lower T/W or α_max; the neutral c.g.; the conventional twin) as
+    warm starts."""
     inputs = {
         "wingbody": "results/aero/wingbody.parquet",
         "tail": "results/aero/tail.parquet",

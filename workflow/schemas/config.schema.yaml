@@ -575,9 +575,9 @@ properties:
       dive_weight: {description: "joint method: weight of the dive altitude against the undershoot in the cost [-].", type: number, minimum: 0, maximum: 1, default: 1.0e-2}
       joint_max_iter: {description: "joint method: IPOPT iteration cap of each joint NLP (a capped solve is recorded as failed) [-].", type: integer, minimum: 10, maximum: 100000, default: 1000}
       cold_path:
-        description: "Aircraft cases, joint method: when the cold path (the climb alone, the soft dive, then the joint NLP; several times the cost of a warm-started solve) runs: unsolved, only when no warm start (a nested optimum, or a morphing case's conventional twin) solved; always, beside them, keeping the best."
-        enum: [unsolved, always]
-        default: unsolved
+        description: "Aircraft cases, joint method: when the cold path (the climb alone, the soft dive, then the joint NLP) runs beside the warm starts (nested optima; the neutral c.g.'s optimum for another c.g.; a morphing case's conventional twin): auto, unless a nested start solved or, for the morphing aircraft (whose cold path costs 3-5 warm-started solves), any start solved; unsolved, only when no start solved; always."
+        enum: [auto, unsolved, always]
+        default: auto
       dive_start:
         description: "Aircraft cases: trim starts the dive in straight, level, trimmed flight at any speed the thrust allows, i.e. after a quasi-steady acceleration along the trim curve from cruise that costs time, not altitude (spec §3.4: an unmodelled acceleration precedes the dive); cruise starts it in the cruise trim itself (the optimum is then a long acceleration that the dive mesh does not resolve)."
         enum: [trim, cruise]
