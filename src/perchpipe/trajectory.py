@@ -429,9 +429,9 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     starts where it is (:data:`optimize_aircraft.WARM_START_IPOPT_OPTIONS`); once one has
     solved, the other starts are skipped. The neutral c.g.'s optimum (for a stable or unstable
     c.g.) and a morphing case's conventional twin are only guesses of the right shape, and
-    the NLP is started from each twice, with IPOPT's default barrier start and with the warm one:
-    measured on the morphing stable and unstable c.g. cases, each of the two found the better
-    optimum once (1.266 against 1.365 l; 1.251 against 1.341 l).
+    the NLP starts from them with IPOPT's default barrier start: from these guesses the warm
+    one found the poorer optimum in 5 of 6 morphing solves measured (e.g. the stable c.g. from
+    the neutral optimum: 1.365 l against 1.208 l).
 
     The cold path, :func:`optimize_aircraft.perch` (the climb alone, the soft dive, then the
     joint NLP, 600-760 iterations for a morphing case), runs by ``cold_path``: ``auto`` unless
@@ -451,28 +451,27 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     loaded = [(path, *read_parquet(path)) for path in warm_starts]
     # nested predecessors first: once one of them solves, the other starts are skipped
     loaded.sort(key=lambda item: START_ROLES.index(start_role(c, item[2]["extra"]["record"])))
-    n_solves = sum(1 if start_role(c, meta["extra"]["record"]) == "nested" else 2 for _, _, meta in loaded)
-    progress = Progress(log, f"{c.name} starts", (n_solves if joint else 0) + 1, unit="solves (at most)",
+    progress = Progress(log, f"{c.name} starts", (len(loaded) if joint else 0) + 1, unit="solves (at most)",
                         every_s=0.0)
     for path, frame, meta in loaded if joint else ():
         role = start_role(c, meta["extra"]["record"])
         if role != "nested" and best is not None and best.success and nested:
             break
         g = perch_guess_from_frame(frame, problem, cruise)
-        # a nested optimum is a feasible point: start where it is; another c.g.'s or the other
-        # configuration's optimum is a guess, started both ways (each way won once, measured)
-        variants = [("", warm_options)] if role == "nested" else [("", options), (", warm IPOPT start", warm_options)]
-        for label, ipopt_options in variants:
-            if g is None:
-                progress.update()
-                continue
-            w = optimize_aircraft.perch_joint(model, problem, ip, cruise, g, ipopt_options=ipopt_options, **kw)
-            log.info("%s: joint from %s (%s)%s: %s, undershoot %.4f, %d iterations, %.1f s", c.name, path, role, label,
-                     w.climb.status, w.undershoot, w.climb.iterations, w.climb.wall_time_s)
+        if g is None:
             progress.update()
-            if best is None or better_perch(w, best):
-                best, start = w, f"warm start from {path}{label}"
-                nested = role == "nested"
+            continue
+        # a nested optimum is a feasible point: start where it is; another c.g.'s or the other
+        # configuration's optimum is a guess, from which IPOPT's default barrier start found
+        # the better optimum in 5 of the 6 morphing starts measured
+        w = optimize_aircraft.perch_joint(model, problem, ip, cruise, g,
+                                          ipopt_options=warm_options if role == "nested" else options, **kw)
+        log.info("%s: joint from %s (%s): %s, undershoot %.4f, %d iterations, %.1f s", c.name, path, role,
+                 w.climb.status, w.undershoot, w.climb.iterations, w.climb.wall_time_s)
+        progress.update()
+        if best is None or better_perch(w, best):
+            best, start = w, f"warm start from {path}"
+            nested = role == "nested"
     mode = str(cfg.get("cold_path", "auto"))
     solved = best is not None and best.success
     # auto: the morphing cold path costs 3-5 warm-started solves, the conventional one about one
