@@ -173,3 +173,62 @@ def test_case_settings_exclude_the_sweeps():
     finer = copy.deepcopy(base)
     finer["n_intervals"]["climb"] = 60
     assert all(trajectory.case_settings(finer, c) != before[name] for name, c in cs.items())
+
+
+@pytest.mark.parametrize("kind, cg, cold_path, expected", [
+    # a nested start solved: nothing else runs
+    ("conventional", "neutral", "auto", ["nested:warm"]),
+    # another c.g.: the neutral optimum is a guess (IPOPT's default start); the cheap
+    # conventional cold path runs beside it, the morphing one's only if nothing solved
+    ("conventional", "stable", "auto", ["sibling:default", "cold"]),
+    ("morphing", "stable", "auto", ["sibling:default", "twin:default"]),
+    ("morphing", "stable", "unsolved", ["sibling:default", "twin:default"]),
+    ("morphing", "stable", "always", ["sibling:default", "twin:default", "cold"]),
+])
+def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold_path, expected):
+    """Which solves :func:`trajectory.best_start` runs for each role of warm start and
+    ``cold_path`` setting (solves faked: only the policy is under test)."""
+    from types import SimpleNamespace
+
+    from perchpipe import optimize_aircraft
+
+    case = trajectory.Case(name="x", kind=kind, group="g", thrust_to_weight=0.1, alpha_max_deg=60.0,
+                           final_speed=0.1, cg=cg)
+    records = {"nested.parquet": {"kind": kind, "cg": cg}, "sibling.parquet": {"kind": kind, "cg": "neutral"},
+               "twin.parquet": {"kind": "conventional", "cg": cg}}
+    paths = {"conventional": {"neutral": ["nested.parquet"], "stable": ["sibling.parquet"]},
+             "morphing": {"stable": ["sibling.parquet", "twin.parquet"]}}[kind][cg]
+    ran = []
+
+    def fake(success=True, undershoot=1.0):
+        phase = SimpleNamespace(success=success, cost=undershoot, status="ok", iterations=1, wall_time_s=0.0)
+        return SimpleNamespace(success=success, undershoot=undershoot, dive_altitude=0.0, climb=phase, dive=phase,
+                               method="joint")
+
+    def perch_joint(model, problem, ip, cruise, guess, ipopt_options, **kw):
+        warm = ipopt_options.get("ipopt.mu_init") == optimize_aircraft.WARM_START_IPOPT_OPTIONS["ipopt.mu_init"]
+        ran.append(f"{guess}:{'warm' if warm else 'default'}")
+        return fake(undershoot=1.0 + 0.01 * len(ran))
+
+    def perch(*args, **kwargs):
+        ran.append("cold")
+        return fake(undershoot=2.0)
+
+    monkeypatch.setattr(trajectory, "read_parquet", lambda path: (path, {"extra": {"record": records[path]}}))
+    monkeypatch.setattr(trajectory, "perch_guess_from_frame", lambda frame, problem, cruise: frame.split(".")[0])
+    monkeypatch.setattr(trajectory, "_no_worse_than_nested", lambda best, start, *a: (best, start))
+    monkeypatch.setattr(optimize_aircraft, "perch_joint", perch_joint)
+    monkeypatch.setattr(optimize_aircraft, "perch", perch)
+    # the morphing cold path first solves its conventional twin's climb: stubbed too
+    monkeypatch.setattr(optimize_aircraft, "cruise_trim", lambda *a, **k: None)
+    monkeypatch.setattr(optimize_aircraft, "interpolants_for", lambda *a, **k: {})
+    monkeypatch.setattr(optimize_aircraft, "climb", lambda *a, **k: SimpleNamespace(status="ok", wall_time_s=0.0))
+    monkeypatch.setattr(optimize_aircraft, "guess_from", lambda *a, **k: None)
+    cfg = {"n_intervals": {"dive": 4, "climb": 4}, "method": "joint", "cold_path": cold_path, "control_smoothing": 1e-3,
+           "mixing_transcription": "exponential"}
+    problem = SimpleNamespace(fixed=SimpleNamespace())
+    model = SimpleNamespace(aircraft=SimpleNamespace(nominal={"elevator_deg": 0.0}))
+    monkeypatch.setattr(trajectory, "replace", lambda obj, **kw: obj)
+    best, start = trajectory.best_start(case, cfg, model, problem, {}, None, None, 0.0, paths)
+    assert ran == expected
+    assert start == ("cold" if expected[-1] == "cold" and best.undershoot == 2.0 else f"warm start from {paths[0]}")
