@@ -181,9 +181,11 @@ def test_case_settings_exclude_the_sweeps():
     # another c.g.: the neutral optimum is a guess (IPOPT's default start); the cheap
     # conventional cold path runs beside it, the morphing one's only if nothing solved
     ("conventional", "stable", "auto", ["sibling:default", "cold"]),
-    ("morphing", "stable", "auto", ["sibling:default", "twin:default"]),
-    ("morphing", "stable", "unsolved", ["sibling:default", "twin:default"]),
-    ("morphing", "stable", "always", ["sibling:default", "twin:default", "cold"]),
+    # (and the twin only if the same configuration's start did not solve)
+    ("morphing", "stable", "auto", ["sibling:default"]),
+    ("morphing", "stable", "unsolved", ["sibling:default"]),
+    ("morphing", "stable", "always", ["sibling:default", "cold"]),
+    ("morphing", "neutral", "auto", ["twin:default"]),
 ])
 def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold_path, expected):
     """Which solves :func:`trajectory.best_start` runs for each role of warm start and
@@ -197,7 +199,7 @@ def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold
     records = {"nested.parquet": {"kind": kind, "cg": cg}, "sibling.parquet": {"kind": kind, "cg": "neutral"},
                "twin.parquet": {"kind": "conventional", "cg": cg}}
     paths = {"conventional": {"neutral": ["nested.parquet"], "stable": ["sibling.parquet"]},
-             "morphing": {"stable": ["sibling.parquet", "twin.parquet"]}}[kind][cg]
+             "morphing": {"stable": ["sibling.parquet", "twin.parquet"], "neutral": ["twin.parquet"]}}[kind][cg]
     ran = []
 
     def fake(success=True, undershoot=1.0):

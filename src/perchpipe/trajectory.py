@@ -428,7 +428,9 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     optimum (same configuration and c.g., a bound widened) is a feasible point, and the solve
     starts where it is (:data:`optimize_aircraft.WARM_START_IPOPT_OPTIONS`); once one has
     solved, the other starts are skipped. The neutral c.g.'s optimum (for a stable or unstable
-    c.g.) and a morphing case's conventional twin are only guesses of the right shape, and
+    c.g.) and a morphing case's conventional twin are only guesses of the right shape (the twin
+    is skipped once the neutral c.g.'s start solved: it won neither of the two morphing cases
+    measured, 1.266 against 1.208 l and 1.2105 l both), and
     the NLP starts from them with IPOPT's default barrier start: from these guesses the warm
     one found the poorer optimum in 5 of 6 morphing solves measured (e.g. the stable c.g. from
     the neutral optimum: 1.365 l against 1.208 l).
@@ -447,7 +449,7 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     warm_options = {**optimize_aircraft.WARM_START_IPOPT_OPTIONS, **options}
     kw = {"n_dive": int(n["dive"]), "n_climb": int(n["climb"]), **_joint_settings(cfg)}
     best: optimize_aircraft.PerchResult | None = None
-    start, nested = "none", False
+    start, nested, same_configuration = "none", False, False
     loaded = [(path, *read_parquet(path)) for path in warm_starts]
     # nested predecessors first: once one of them solves, the other starts are skipped
     loaded.sort(key=lambda item: START_ROLES.index(start_role(c, item[2]["extra"]["record"])))
@@ -455,8 +457,9 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
                         every_s=0.0)
     for path, frame, meta in loaded if joint else ():
         role = start_role(c, meta["extra"]["record"])
-        if role != "nested" and best is not None and best.success and nested:
-            break
+        solved = best is not None and best.success
+        if solved and (nested or (role == "twin" and same_configuration)):
+            break  # a nested optimum bounds the case; a same-configuration one beat the twin in 2 of 2
         g = perch_guess_from_frame(frame, problem, cruise)
         if g is None:
             progress.update()
@@ -471,7 +474,7 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
         progress.update()
         if best is None or better_perch(w, best):
             best, start = w, f"warm start from {path}"
-            nested = role == "nested"
+            nested, same_configuration = role == "nested", role in ("nested", "sibling")
     mode = str(cfg.get("cold_path", "auto"))
     solved = best is not None and best.success
     # auto: the morphing cold path costs 3-5 warm-started solves, the conventional one about one
