@@ -202,7 +202,7 @@ def test_a_worse_solve_falls_back_to_the_nested_optimum_as_is(conventional, mode
     sc = perching.Scales.of(model)
     auth = {ph: trajectory.elevator_authority(model, problem, ip, r) for ph, r in (("dive", result.dive), ("climb", result.climb))}
     path = tmp_path / "lower.parquet"
-    record = {"name": "lower", "kind": "conventional", "success": True, "dive_success": True,
+    record = {"name": "lower", "kind": "conventional", "cg": "neutral", "success": True, "dive_success": True,
               "undershoot": result.undershoot, "dive_altitude": result.dive_altitude}
     write_parquet(trajectory._frame_aircraft(result, sc, auth), str(path), artifact="trajectories/case",
                   config_slice={}, extra={"record": record})
@@ -273,3 +273,32 @@ def test_mesh_refinement_reduces_the_defects_it_splits(conventional, model):
 
     assert worst(meshes[-1]) < 0.5 * worst(meshes[0])
     assert tight.undershoot == pytest.approx(result.undershoot, abs=5e-3)
+
+
+def test_lexicographic_dive_holds_the_undershoot_and_shortens_the_dive(conventional, model):
+    """The second stage (spec §3.4's priority): the undershoot stays within its tolerance of the
+    weighted optimum, the dive altitude does not rise, and it falls further as the tolerance
+    widens; where the dive still takes altitude the undershoot cap is active (else the NLP could
+    shorten the dive more); the refinement record gains the new optimum's measured defects."""
+    problem, ip, cruise, result = conventional
+    dives = []
+    for tolerance in (1e-4, 1e-3):
+        lex, rec = oa.lexicographic_dive(model, problem, ip, cruise, result, tolerance=tolerance,
+                                         n_dive=15, n_climb=20)
+        assert rec["undershoot_cap"] == pytest.approx(result.undershoot + tolerance, abs=1e-12)
+        assert rec["status"] == "Solve_Succeeded"
+        assert lex.undershoot <= rec["undershoot_cap"] + 1e-7
+        assert lex.dive_altitude <= result.dive_altitude + 1e-9
+        if rec["used"] and lex.dive_altitude > 1e-6:
+            assert lex.undershoot == pytest.approx(rec["undershoot_cap"], abs=1e-6)
+        np.testing.assert_allclose(lex.climb.states[-1, 4:6], 0.0, atol=1e-9)  # the perch at the origin
+        np.testing.assert_allclose(lex.dive.states[-1], lex.climb.states[0], atol=1e-7)  # the phases joined
+        if rec["used"]:
+            entry = lex.climb.extra["mesh_refinement"]["meshes"][-1]
+            assert entry["stage"] == "lexicographic"
+            assert entry["undershoot"] == pytest.approx(lex.undershoot, abs=1e-12)
+            assert entry["dive_defect"]["flight"] == pytest.approx(
+                float(oa.local_defects(model, problem, lex.dive, ip)[:, :6].max()), rel=1e-6)
+        dives.append(lex.dive_altitude)
+    print(result.undershoot, result.dive_altitude, dives)
+    assert dives[1] <= dives[0] + 1e-6

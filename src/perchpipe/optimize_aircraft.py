@@ -684,9 +684,11 @@ def perch_joint(model: AircraftModel, problem: AircraftProblem, interpolants: Ma
                 control_smoothing: float = 1e-3, mesh_grading: float = 0.5, dive_grading: float = 0.5,
                 ipopt_options: Mapping[str, Any] | None = None, mixing_transcription: str = "exponential",
                 dive_start: str = "trim", dive_max_time: float = 4.0, dive_mesh: FloatArray | None = None,
-                climb_mesh: FloatArray | None = None) -> PerchResult:
+                climb_mesh: FloatArray | None = None, undershoot_cap: float | None = None) -> PerchResult:
     """Dive and climb as one NLP (spec §3.4: "solve both phases jointly"), from the dive's start
     to the perch, the phases joined at the lowest point (γ = 0, every state continuous).
+    With ``undershoot_cap`` the cost is the dive altitude alone, subject to undershoot ≤ cap
+    (the second stage of :func:`lexicographic_dive`).
 
     Cost: undershoot + ``dive_weight`` · dive altitude, i.e. the dissertation's priority of the
     undershoot over the distance to start, as a weighted sum instead of a sequence. Unlike
@@ -725,7 +727,11 @@ def perch_joint(model: AircraftModel, problem: AircraftProblem, interpolants: Ma
     for h in (cl.Z[5, 1:], cl.Zm[5, :], dv.Z[5, :-1], dv.Zm[5, :]):
         opti.subject_to(h >= 0.0)
     undershoot, drop = cl.Z[5, -1], dv.Z[5, 0]
-    opti.minimize(undershoot + dive_weight * drop + cl.penalty + dv.penalty)
+    if undershoot_cap is None:
+        opti.minimize(undershoot + dive_weight * drop + cl.penalty + dv.penalty)
+    else:
+        opti.subject_to(undershoot <= undershoot_cap)
+        opti.minimize(drop + cl.penalty + dv.penalty)
     opti.solver("ipopt", _opti_options(ipopt_options))
     origin = guess.climb.states[0, 4:6]  # the guess in the frame of its lowest point
     for seg, r in ((dv, guess.dive), (cl, guess.climb)):
@@ -741,8 +747,58 @@ def perch_joint(model: AircraftModel, problem: AircraftProblem, interpolants: Ma
         states = r.states.copy()
         states[:, 4:6] -= perch_xy
         out.append(replace(r, states=states, wall_time_s=wall,
-                           extra={**r.extra, "method": "joint", "build_time_s": build, "dive_weight": dive_weight}))
+                           extra={**r.extra, "method": "joint", "build_time_s": build, "dive_weight": dive_weight,
+                                  "undershoot_cap": undershoot_cap}))
     return PerchResult(out[0], out[1], cruise, method="joint")
+
+
+def lexicographic_dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any],
+                       cruise: CruiseState, result: PerchResult, *, tolerance: float = 1e-3,
+                       **joint_kwargs: Any) -> tuple[PerchResult, dict[str, Any]]:
+    """The dissertation's priority exactly (spec §3.4: the undershoot first, then the distance
+    from cruise): from the joint optimum ``result``, the least dive altitude with the undershoot
+    held within ``tolerance`` (l) of its optimum, on ``result``'s meshes, started where it is
+    (:data:`WARM_START_IPOPT_OPTIONS`). The weighted cost of :func:`perch_joint` trades 1 l of
+    dive for ``dive_weight`` l of undershoot; this second stage is its limit dive_weight → 0.
+
+    Returns the better of the two (the second stage only if it solved and lowered the dive)
+    and a record: the cap, both dive altitudes and undershoots, IPOPT's status and iterations."""
+    cap = result.undershoot + tolerance
+    options = {**WARM_START_IPOPT_OPTIONS, **(joint_kwargs.pop("ipopt_options", None) or {})}
+    meshes = {"dive_mesh": result.dive.t[0::2] / result.dive.t_final,
+              "climb_mesh": result.climb.t[0::2] / result.climb.t_final}
+    second = perch_joint(model, problem, interpolants, cruise, result, **{**joint_kwargs, **meshes},
+                         undershoot_cap=cap, ipopt_options=options)
+    used = bool(second.success and second.dive_altitude < result.dive_altitude - 1e-6)
+    record = {"tolerance": tolerance, "undershoot_cap": cap, "status": second.climb.status,
+              "iterations": second.climb.iterations, "wall_time_s": second.climb.wall_time_s,
+              "weighted": {"undershoot": result.undershoot, "dive_altitude": result.dive_altitude},
+              "lexicographic": {"undershoot": second.undershoot, "dive_altitude": second.dive_altitude},
+              "used": used}
+    _log.info("%s lexicographic dive: %s, dive altitude %.4f -> %.4f (undershoot %.4f -> %.4f), %d iterations, %.1f s",
+              problem.configuration, second.climb.status, result.dive_altitude, second.dive_altitude,
+              result.undershoot, second.undershoot, second.climb.iterations, second.climb.wall_time_s)
+    if not used:
+        return result, record
+    keep: dict[str, Any] = {}
+    refinement = result.climb.extra.get("mesh_refinement")
+    if refinement is not None:
+        # the final mesh's defects are the new optimum's: measure them, and judge the tolerance on them
+        dd, dc = (local_defects(model, problem, r, interpolants) for r in (second.dive, second.climb))
+        last = refinement["meshes"][-1]
+        entry = {**last, "stage": "lexicographic", "undershoot": second.undershoot,
+                 "dive_altitude": second.dive_altitude, "status": second.climb.status,
+                 "iterations": second.climb.iterations, "dive_defect": _phase_defect(dd), "climb_defect": _phase_defect(dc)}
+        flight_tol, mixing_tol = refinement["tolerance"]
+        met = all(entry[f"{ph}_defect"]["flight"] <= flight_tol and entry[f"{ph}_defect"]["mixing"] <= mixing_tol
+                  for ph in ("dive", "climb"))
+        note = refinement["note"] if met == refinement["met"] else (
+            refinement["note"] + ("; " if refinement["note"] else "") +
+            f"the lexicographic optimum {'meets' if met else 'does not meet'} the tolerance on the final mesh")
+        keep["mesh_refinement"] = {**refinement, "met": met, "note": note, "meshes": [*refinement["meshes"], entry]}
+    return replace(second, dive=replace(second.dive, extra={**second.dive.extra, **keep}),
+                   climb=replace(second.climb, extra={**second.climb.extra, **keep}),
+                   climb_only=result.climb_only, joint_status=result.joint_status), record
 
 
 DIVE_STARTS = ("trim", "cruise")

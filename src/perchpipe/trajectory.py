@@ -398,8 +398,9 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
                         ) -> tuple[optimize_aircraft.PerchResult, str]:
     """The perch of an aircraft case (:func:`best_start`), its meshes then refined until every
     interval meets the per-interval tolerance (``mesh_refinement``,
-    :func:`optimize_aircraft.refine_perch`). A nested optimum kept as it is was refined in
-    its own case and is not solved again."""
+    :func:`optimize_aircraft.refine_perch`), then, with ``dive_priority: lexicographic``, its
+    dive shortened with the undershoot held (:func:`optimize_aircraft.lexicographic_dive`). A
+    nested optimum kept as it is was refined in its own case and is not solved again."""
     log = logger or logging.getLogger(__name__)
     best, start = best_start(c, cfg, model, problem, ip, cruise, db, cruise_alpha, warm_starts, log)
     refinement = _refinement_settings(cfg)
@@ -413,6 +414,12 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
                  "%.3g)%s", c.name, "met" if rec["met"] else "NOT met", last["pass"], last["n_dive"], last["n_climb"],
                  last["dive_defect"]["flight"], last["dive_defect"]["mixing"], last["climb_defect"]["flight"],
                  last["climb_defect"]["mixing"], f": {rec['note']}" if rec["note"] else "")
+    if (cfg.get("dive_priority", "lexicographic") == "lexicographic" and best.success and best.method == "joint"
+            and not start.startswith("as is")):
+        best, lex = optimize_aircraft.lexicographic_dive(
+            model, problem, ip, cruise, best, tolerance=float(cfg.get("lexicographic_tolerance", 1e-3)),
+            ipopt_options={"ipopt.max_iter": int(cfg.get("joint_max_iter", 1000))}, **_joint_settings(cfg))
+        best = replace(best, climb=replace(best.climb, extra={**best.climb.extra, "lexicographic": lex}))
     return best, start
 
 
@@ -635,6 +642,8 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
             climb_intervals=int((res.climb.t.size - 1) // 2),
             dive_start_speed=float(res.dive.states[0, 0]), dive_start_thrust_to_weight=float(res.dive.controls[0, 0]),
             climb_only_undershoot=res.climb_only.cost if res.climb_only is not None else None,
+            lexicographic=res.climb.extra.get("lexicographic"),
+            weighted_dive_altitude=(res.climb.extra.get("lexicographic") or {}).get("weighted", {}).get("dive_altitude"),
             cruise_speed=cruise.V, cruise_thrust_to_weight=cruise.thrust_to_weight, cruise_trimmed=cruise.converged,
             static_margin=float(cfg["aircraft"]["cg_static_margin"][c.cg]), body_cg_x_m=model.body_cg_x_m)
     # JSON has no NaN: a number that does not exist (e.g. the altitude of a dive not attempted) is null
@@ -660,7 +669,8 @@ SUMMARY_COLUMNS = ("name", "kind", "group", "cg", "thrust_to_weight", "alpha_max
                    "constraint_violation", "resimulation_defect", "method", "climb_only_undershoot",
                    "case_wall_time_s", "authority_both_fraction", "start", "climb_local_defect", "dive_local_defect",
                    "climb_local_defect_mixing", "dive_local_defect_mixing", "mesh_tolerance_met", "mesh_passes",
-                   "dive_intervals", "climb_intervals", "dive_start_speed", "dive_start_thrust_to_weight")
+                   "dive_intervals", "climb_intervals", "dive_start_speed", "dive_start_thrust_to_weight",
+                   "weighted_dive_altitude")
 
 
 def _usable(frame: pd.DataFrame) -> pd.DataFrame:
@@ -759,7 +769,7 @@ def summary(*, inputs: list[str], cfg: Mapping[str, Any], output: str,
     rows = [read_parquet(p)[1]["extra"]["record"] for p in inputs]
     frame = pd.DataFrame([{k: r.get(k) for k in SUMMARY_COLUMNS} for r in rows], columns=list(SUMMARY_COLUMNS))
     write_parquet(frame, output, artifact="trajectories/summary", config_slice={"trajectories": cfg},
-                  extra={"units": {"undershoot": "l", "dive_altitude": "l", "start_speed": "sqrt(g l)",
+                  extra={"units": {"undershoot": "l", "dive_altitude": "l", "weighted_dive_altitude": "l (before the lexicographic stage)", "start_speed": "sqrt(g l)",
                                    "climb_time": "sqrt(l/g)", "dive_time": "sqrt(l/g)", "undershoot_m": "m",
                                    "climb_only_undershoot": "l", "authority_both_fraction": "-",
                                    "climb_local_defect": "largest per-interval RK45 defect of V, gamma, q, theta, x, h (their units)",
