@@ -144,7 +144,7 @@ trajectories:
   method: joint              # aircraft: dive + climb as one NLP (sequential: the dissertation's climb, then dive)
   dive_weight: 1.0e-2        # joint: cost = undershoot + dive_weight * dive altitude [-]
   joint_max_iter: 1000       # joint: IPOPT iteration cap per joint NLP [-]
-  dive_priority: lexicographic   # joint: then the least dive altitude with the undershoot held (or: weighted)
+  dive_priority: weighted    # joint: the weighted optimum (or: lexicographic, then the least dive with the undershoot held; see README)
   lexicographic_tolerance: 1.0e-3  # how far the undershoot may rise meanwhile [l]
   cold_path: auto            # joint: cold path unless a nested start (morphing: any start) solved; or unsolved, always
   dive_start: trim           # aircraft: the dive starts in level trim at any speed (the quasi-steady acceleration from cruise is unmodelled, spec 3.4), or in the cruise trim itself

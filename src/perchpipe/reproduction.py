@@ -1036,13 +1036,17 @@ def _ordering_reason(inputs: Inputs, cid: str) -> str:
         return ("the morphing NLP is the most multimodal of the study and its c.g. cases are not nested, so no "
                 "construction makes their comparison global (README, Chapter 3)")
     if cid == "no_dive_at_high_thrust":
-        weight = inputs.artifact("summary").config["trajectories"].get("dive_weight")
+        traj = inputs.artifact("summary").config["trajectories"]
         high = df[df["thrust_to_weight"].astype(float) >= 0.25 - 1e-9]
         dives = ", ".join(f"{r.name} {_g(float(r.dive_altitude), 3)} l" for r in high.itertuples()
                           if float(r.dive_altitude) >= 0.05)
-        return (f"{dives or 'a case'} dives: the joint cost weighs the dive altitude at dive_weight = {_g(weight)} "
-                "of the undershoot, and that dive buys undershoot; the dissertation's sequential order is the "
-                "limit dive_weight → 0 (README, Chapter 3)")
+        if traj.get("dive_priority", "weighted") == "lexicographic":
+            return (f"{dives or 'a case'} dives even with the undershoot held within "
+                    f"{_g(traj.get('lexicographic_tolerance', 1e-3))} l of its optimum: the climb's best start is "
+                    "not reached from a level trim without losing height (README, Chapter 3)")
+        return (f"{dives or 'a case'} dives: the joint cost weighs the dive altitude at dive_weight = "
+                f"{_g(traj.get('dive_weight'))} of the undershoot, and that dive buys undershoot; "
+                "dive_priority: lexicographic implements the dissertation's order (README, Chapter 3)")
     if cid == "morphing_keeps_authority":
         return ("our conventional optimum rarely saturates its elevator (it pitches with thrust and α, not at the "
                 "δe limits), while the morphing tail passes through stall as θ_t rises (Fig. 3.23; README, Chapter 3)")

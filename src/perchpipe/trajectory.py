@@ -414,7 +414,7 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
                  "%.3g)%s", c.name, "met" if rec["met"] else "NOT met", last["pass"], last["n_dive"], last["n_climb"],
                  last["dive_defect"]["flight"], last["dive_defect"]["mixing"], last["climb_defect"]["flight"],
                  last["climb_defect"]["mixing"], f": {rec['note']}" if rec["note"] else "")
-    if (cfg.get("dive_priority", "lexicographic") == "lexicographic" and best.success and best.method == "joint"
+    if (cfg.get("dive_priority", "weighted") == "lexicographic" and best.success and best.method == "joint"
             and not start.startswith("as is")):
         best, lex = optimize_aircraft.lexicographic_dive(
             model, problem, ip, cruise, best, tolerance=float(cfg.get("lexicographic_tolerance", 1e-3)),

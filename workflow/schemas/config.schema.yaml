@@ -575,9 +575,9 @@ properties:
       dive_weight: {description: "joint method: weight of the dive altitude against the undershoot in the cost [-].", type: number, minimum: 0, maximum: 1, default: 1.0e-2}
       joint_max_iter: {description: "joint method: IPOPT iteration cap of each joint NLP (a capped solve is recorded as failed) [-].", type: integer, minimum: 10, maximum: 100000, default: 1000}
       dive_priority:
-        description: "Aircraft cases, joint method: lexicographic, after the weighted joint solve, solves again for the least dive altitude with the undershoot held within lexicographic_tolerance of its optimum (the dissertation's priority exactly, spec §3.4); weighted keeps the weighted optimum (undershoot + dive_weight x dive altitude)."
-        enum: [lexicographic, weighted]
-        default: lexicographic
+        description: "Aircraft cases, joint method: weighted keeps the weighted optimum (undershoot + dive_weight x dive altitude); lexicographic then solves again for the least dive altitude with the undershoot held within lexicographic_tolerance of its optimum (the dissertation's priority, spec §3.4). Measured on the default study: every aircraft dive falls to < 1e-4 l for 1e-3 l of undershoot (the climb is flat in its start speed), but the changed optima are the warm starts of later cases, two of which then land in poorer basins; see the README."
+        enum: [weighted, lexicographic]
+        default: weighted
       lexicographic_tolerance: {description: "dive_priority lexicographic: how far the undershoot may rise above its optimum while the dive is shortened [l].", type: number, exclusiveMinimum: 0, maximum: 0.1, default: 1.0e-3}
       cold_path:
         description: "Aircraft cases, joint method: when the cold path (the climb alone, the soft dive, then the joint NLP) runs beside the warm starts (nested optima; the neutral c.g.'s optimum for another c.g.; a morphing case's conventional twin): auto, unless a nested start solved or, for the morphing aircraft (whose cold path costs 3-5 warm-started solves), any start solved; unsolved, only when no start solved; always."
