@@ -1,14 +1,7 @@
 """Make the test helpers (``vortex_lattice``) and the source tree importable."""
 
-import os
 import sys
 from pathlib import Path
-
-# One BLAS thread, as Snakemake gives each job: IPOPT's OpenBLAS otherwise spins a second
-# thread in sched_yield through every function evaluation (measured on a morphing NLP: 16.7 s
-# of system time in 57 s, 10 % of the wall time). Set before numpy or CasADi's solvers load.
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
