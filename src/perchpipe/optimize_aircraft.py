@@ -765,8 +765,7 @@ def lexicographic_dive(model: AircraftModel, problem: AircraftProblem, interpola
     and a record: the cap, both dive altitudes and undershoots, IPOPT's status and iterations."""
     cap = result.undershoot + tolerance
     options = {**WARM_START_IPOPT_OPTIONS, **(joint_kwargs.pop("ipopt_options", None) or {})}
-    meshes = {"dive_mesh": result.dive.t[0::2] / result.dive.t_final,
-              "climb_mesh": result.climb.t[0::2] / result.climb.t_final}
+    meshes = {"dive_mesh": _node_mesh(result.dive), "climb_mesh": _node_mesh(result.climb)}
     second = perch_joint(model, problem, interpolants, cruise, result, **{**joint_kwargs, **meshes},
                          undershoot_cap=cap, ipopt_options=options)
     used = bool(second.success and second.dive_altitude < result.dive_altitude - 1e-6)
@@ -785,13 +784,9 @@ def lexicographic_dive(model: AircraftModel, problem: AircraftProblem, interpola
     if refinement is not None:
         # the final mesh's defects are the new optimum's: measure them, and judge the tolerance on them
         dd, dc = (local_defects(model, problem, r, interpolants) for r in (second.dive, second.climb))
-        last = refinement["meshes"][-1]
-        entry = {**last, "stage": "lexicographic", "undershoot": second.undershoot,
-                 "dive_altitude": second.dive_altitude, "status": second.climb.status,
-                 "iterations": second.climb.iterations, "dive_defect": _phase_defect(dd), "climb_defect": _phase_defect(dc)}
-        flight_tol, mixing_tol = refinement["tolerance"]
-        met = all(entry[f"{ph}_defect"]["flight"] <= flight_tol and entry[f"{ph}_defect"]["mixing"] <= mixing_tol
-                  for ph in ("dive", "climb"))
+        entry = {**_mesh_entry(refinement["meshes"][-1]["pass"], second, dd, dc), "stage": "lexicographic"}
+        tolerance_pair = tuple(refinement["tolerance"])
+        met = all(defect_ratio(d, tolerance_pair).max() <= 1.0 for d in (dd, dc))  # refine_mesh's test
         note = refinement["note"] if met == refinement["met"] else (
             refinement["note"] + ("; " if refinement["note"] else "") +
             f"the lexicographic optimum {'meets' if met else 'does not meet'} the tolerance on the final mesh")
@@ -915,6 +910,19 @@ def _phase_defect(defects: FloatArray) -> dict[str, float]:
     return {"flight": float(defects[:, :6].max()), "mixing": float(defects[:, 6:9].max())}
 
 
+def _node_mesh(r: AircraftTrajectory) -> FloatArray:
+    """A phase's mesh nodes normalised to [0, 1] (its samples alternate node, midpoint)."""
+    return r.t[0::2] / r.t_final
+
+
+def _mesh_entry(n_pass: int, r: PerchResult, dive_defects: FloatArray, climb_defects: FloatArray) -> dict[str, Any]:
+    """One mesh of the refinement record: its intervals, optimum and per-interval defects."""
+    return {"pass": n_pass, "n_dive": int(dive_defects.shape[0]), "n_climb": int(climb_defects.shape[0]),
+            "undershoot": r.undershoot, "dive_altitude": r.dive_altitude, "status": r.climb.status,
+            "iterations": r.climb.iterations, "dive_defect": _phase_defect(dive_defects),
+            "climb_defect": _phase_defect(climb_defects)}
+
+
 def refine_perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any],
                  cruise: CruiseState, result: PerchResult, *, tolerance: tuple[float, float] = (1e-2, 5e-2),
                  max_passes: int = 2, max_intervals: int = 160, basin_tolerance: float = 5e-3,
@@ -939,18 +947,15 @@ def refine_perch(model: AircraftModel, problem: AircraftProblem, interpolants: M
     for n_pass in range(max_passes + 1):
         dd = local_defects(model, problem, best.dive, interpolants)
         dc = local_defects(model, problem, best.climb, interpolants)
-        history.append({"pass": n_pass, "n_dive": int(dd.shape[0]), "n_climb": int(dc.shape[0]),
-                        "undershoot": best.undershoot, "dive_altitude": best.dive_altitude,
-                        "status": best.climb.status, "iterations": best.climb.iterations,
-                        "dive_defect": _phase_defect(dd), "climb_defect": _phase_defect(dc)})
-        meshes = [refine_mesh(r.t[0::2] / r.t_final, d, tolerance) for r, d in ((best.dive, dd), (best.climb, dc))]
+        history.append(_mesh_entry(n_pass, best, dd, dc))
+        meshes = [refine_mesh(_node_mesh(r), d, tolerance) for r, d in ((best.dive, dd), (best.climb, dc))]
         if meshes[0] is None and meshes[1] is None:
             met = True
             break
         if n_pass == max_passes:
             note = f"tolerance not met after {max_passes} passes"
             break
-        meshes = [m if m is not None else r.t[0::2] / r.t_final for m, r in zip(meshes, (best.dive, best.climb))]
+        meshes = [m if m is not None else _node_mesh(r) for m, r in zip(meshes, (best.dive, best.climb))]
         if max(m.size - 1 for m in meshes) > max_intervals:
             note = f"tolerance not met: the next mesh would exceed {max_intervals} intervals"
             break

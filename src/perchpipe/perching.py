@@ -159,14 +159,21 @@ def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolan
     deg = 180.0 / np.pi
     a_deg = alpha * deg
     flap_deg = np.degrees(flaperon_rad)
-    wb_at = [ca.vertcat(a, inc * deg, flap_deg, boom * deg) for a in (a_deg, a_deg + 0.5, a_deg - 0.5)]
-    wb = interpolants["wb"](wb_at[0])
+
+    def alpha_slope(name, column, point):
+        """∂(output ``column``)/∂α per degree of lookup ``name`` at ``point`` (α first): the
+        spline's exact derivative where the interpolants carry it (the B-splines), else the
+        central difference over ±0.5° of :func:`perchpipe.dynamics.loads` (the linear tables)."""
+        if f"{name}_slope" in interpolants:
+            return interpolants[f"{name}_slope"](point)
+        shift = ca.DM([0.5] + [0.0] * (point.shape[0] - 1))
+        return interpolants[name](point + shift)[column] - interpolants[name](point - shift)[column]
+
+    wb_at = ca.vertcat(a_deg, inc * deg, flap_deg, boom * deg)
+    wb = interpolants["wb"](wb_at)
     CL_att, CD_att, CM_att = wb[0], wb[1], wb[2]
     eps = wb[3] / deg
-    # dε/dα: the spline's exact derivative where the interpolants carry it (the B-splines),
-    # else the central difference over ±0.5° of loads() (the linear tables)
-    deps = (interpolants["wb_slope"](wb_at[0]) if "wb_slope" in interpolants
-            else interpolants["wb"](wb_at[1])[3] - interpolants["wb"](wb_at[2])[3])
+    deps = alpha_slope("wb", 3, wb_at)
     mp = mass_properties(ac, boom, model.body_cg_x_m, xp)
     x_t = ac.tail.hinge_x_m + ac.tail.boom_length_m * ca.cos(boom)
     z_t = ac.tail.hinge_z_m - ac.tail.boom_length_m * ca.sin(boom)
@@ -188,10 +195,9 @@ def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolan
 
     def coefficients(alpha_dot_d):
         a_t = alpha + tinc - (eps - deps * alpha_dot_d * arm / V_d) + q_d * arm / V_d
-        tail_at = [ca.vertcat(a_t * deg + d, elev * deg) for d in (0.0, 0.5, -0.5)]
-        tl = interpolants["tail"](tail_at[0])
-        tail_slope = (interpolants["tail_slope"](tail_at[0]) * deg if "tail_slope" in interpolants
-                      else (interpolants["tail"](tail_at[1])[0] - interpolants["tail"](tail_at[2])[0]) / np.radians(1.0))
+        tail_at = ca.vertcat(a_t * deg, elev * deg)
+        tl = interpolants["tail"](tail_at)
+        tail_slope = alpha_slope("tail", 0, tail_at) * deg  # per radian
         cl_p, cd_p, cm_p = stall.separated_coefficients(a_t, stall_model, xp)
         k = ac.tail.pitch_factor
         CL_t = stall.blend(tl[0], k * cl_p, pt)

@@ -456,7 +456,7 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     warm_options = {**optimize_aircraft.WARM_START_IPOPT_OPTIONS, **options}
     kw = {"n_dive": int(n["dive"]), "n_climb": int(n["climb"]), **_joint_settings(cfg)}
     best: optimize_aircraft.PerchResult | None = None
-    start, nested, same_configuration = "none", False, False
+    start, best_role = "none", None
     loaded = [(path, *read_parquet(path)) for path in warm_starts]
     # nested predecessors first: once one of them solves, the other starts are skipped
     loaded.sort(key=lambda item: START_ROLES.index(start_role(c, item[2]["extra"]["record"])))
@@ -465,7 +465,7 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     for path, frame, meta in loaded if joint else ():
         role = start_role(c, meta["extra"]["record"])
         solved = best is not None and best.success
-        if solved and (nested or (role == "twin" and same_configuration)):
+        if solved and (best_role == "nested" or (role == "twin" and best_role == "sibling")):
             break  # a nested optimum bounds the case; a same-configuration one beat the twin in 2 of 2
         g = perch_guess_from_frame(frame, problem, cruise)
         if g is None:
@@ -480,12 +480,11 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
                  w.climb.status, w.undershoot, w.climb.iterations, w.climb.wall_time_s)
         progress.update()
         if best is None or better_perch(w, best):
-            best, start = w, f"warm start from {path}"
-            nested, same_configuration = role == "nested", role in ("nested", "sibling")
+            best, start, best_role = w, f"warm start from {path}", role
     mode = str(cfg.get("cold_path", "auto"))
     solved = best is not None and best.success
     # auto: the morphing cold path costs 3-5 warm-started solves, the conventional one about one
-    if solved and (mode == "unsolved" or (mode == "auto" and (nested or c.kind == "morphing"))):
+    if solved and (mode == "unsolved" or (mode == "auto" and (best_role == "nested" or c.kind == "morphing"))):
         return _no_worse_than_nested(best, start, c, problem, cruise, loaded, log)
     guess = None
     if c.kind == "morphing":
