@@ -59,7 +59,7 @@ polar_grid:
 aircraft: config/aircraft/ares_c.yaml
 
 # Chapter 2: aerodynamic database (Table 2.1), lifting line with the polars above.
-# Wing-body grid x boom angles: 21 x 7 x 9 x 7 = 9261 rows; tail 41 x 17 = 697 rows.
+# Wing-body grid x boom angles: 21 x 7 x 9 x 12 = 15876 rows; tail 41 x 17 = 697 rows.
 aero:
   m: 101                     # Multhopp terms (and trapezoid points) of both lifting lines [-]
   rho_kgpm3: 1.225           # air density for the section Reynolds numbers [kg/m^3]
@@ -72,7 +72,7 @@ aero:
     alpha_deg: {start: -5.0, stop: 15.0, step: 1.0}        # Table 2.1: -5 to 15 deg
     incidence_deg: {start: -15.0, stop: 0.0, step: 2.5}    # Table 2.1: -15 to 0 deg
     flaperon_deg: {start: -20.0, stop: 20.0, step: 5.0}    # Table 2.1: -20 to 20 deg
-    boom_deg: {start: -15.0, stop: 45.0, step: 10.0}       # Table 2.1: -15 to 45 deg (downwash at the tail)
+    boom_deg: {start: -15.0, stop: 95.0, step: 10.0}       # Table 2.1: -15 to 45 deg, continued past Table 3.1's 90 deg (the downwash at the tail only)
     shards: 4                # parallel jobs for the wing-body table [-]
   tail:
     alpha_deg: {start: -20.0, stop: 20.0, step: 1.0}       # tail angle of attack [deg]
@@ -136,7 +136,7 @@ trajectories:
     thrust_to_weight: [0.05, 0.1, 0.25]
     alpha_max_deg: [30.0, 45.0, 60.0]        # Fig. 3.3: full perches of the conventional aircraft [deg]
     alpha_max_configurations: [conventional]
-    actuators_within_database: true   # wing incidence and boom limited to the database's axes (Table 2.1), not Table 3.1's +-90 deg
+    actuators_within_database: false  # true: wing incidence and boom limited to the database's axes (Table 2.1) instead of Table 3.1's ranges
   V0_bounds: [0.3, 3.0]      # speed at the bottom of the dive (closes the flat valley in V0) [sqrt(g l)]
   n_intervals: {point_mass: 60, climb: 40, dive: 40}   # Hermite-Simpson intervals per phase (the dive mesh is graded toward its pull-up) [-]
   control_smoothing: 1.0e-3  # epsilon of the control-smoothing penalty (see README) [-]

@@ -297,3 +297,77 @@ def test_spline_slopes_are_the_exact_alpha_derivatives(tables):
     ref = BSpline(np.array(knots[0]), c[0], 3).derivative()
     np.testing.assert_allclose(knots_d[0], ref.t, atol=1e-15)
     np.testing.assert_allclose(d[0], ref.c[: d.shape[1]], rtol=1e-12, atol=1e-12)
+
+
+def test_continue_incidence_holds_the_body_and_continues_the_whole_linearly():
+    """Beyond the incidence axis the whole wing-body continues with its end interval's slope
+    and the body's share is held (the change is the wings'). For linear aerodynamics, the
+    wings' share a (α + i_w) + b α (lift slope a, the body's interaction b) and the body's
+    c α + d i_w (d: the wings' upwash on it), the whole is then exact at any i_w, the body's
+    share is c α + d i_e; a linear lookup of the continued grid keeps to the rule far beyond
+    the new nodes."""
+    alpha = np.linspace(-5.0, 15.0, 9)
+    inc = np.array([-15.0, -10.0, -5.0, -2.5, 0.0])
+    rng = np.random.default_rng(11)
+    a, b, c, d = 0.06, 0.007, 0.03, 0.01
+    A, I = np.meshgrid(alpha, inc, indexing="ij")
+    body = np.stack([c * A + d * I, rng.normal(size=A.shape)])  # a linear output, and noise
+    totals_in = np.stack([a * (A + I) + b * A, rng.normal(size=A.shape)]) + body
+    axis, totals, held = aerotable.continue_incidence(inc, totals_in, body, step_deg=5.0, nodes=4)
+    np.testing.assert_allclose(axis, [-35.0, -30.0, -25.0, -20.0, *inc, 5.0, 10.0, 15.0, 20.0])
+    inside = np.isin(axis, inc)
+    np.testing.assert_array_equal(totals[:, :, inside], totals_in)
+    np.testing.assert_array_equal(held[:, :, inside], body)
+    np.testing.assert_array_equal(held[:, :, axis > 0.0], np.repeat(body[:, :, -1:], 4, axis=2))
+    np.testing.assert_array_equal(held[:, :, axis < -15.0], np.repeat(body[:, :, :1], 4, axis=2))
+    # the noisy output: on the line through its two end nodes
+    t = totals_in[1]
+    np.testing.assert_allclose(totals[1][:, axis > 0.0], t[:, -1:] + (t[:, -1:] - t[:, -2:-1]) / 2.5 * axis[axis > 0.0],
+                               atol=1e-12)
+    # the linear output through a linear lookup of the continued grid, out to ±90° and beyond
+    far_a, far_i = np.array([-3.0, 7.5, 14.0, 2.0, 9.0]), np.array([90.0, -90.0, 120.0, -60.0, 45.0])
+    whole = aerotable.GridFunction([alpha, axis], totals[0], "linear")(far_a, far_i)
+    np.testing.assert_allclose(whole, a * (far_a + far_i) + b * far_a + c * far_a + d * far_i, atol=1e-12)
+    body_far = aerotable.GridFunction([alpha, axis], held[0], "linear")(far_a, far_i)
+    np.testing.assert_allclose(body_far, c * far_a + d * np.where(far_i > 0.0, 0.0, -15.0), atol=1e-12)
+
+
+def test_body_share_of_the_lifting_line_table(tables):
+    """The centre body's share of the table: a part of the lift, not all of it, and nearly
+    independent of the wing incidence: only the wings' upwash on it changes it, by about a
+    quarter of what the wings' own share changes (so continue_incidence gives that part to the
+    wings beyond the axis). Measured on the synthetic database: a body fraction of 0.14–0.50
+    of the lift; over the 15° axis ΔC_L,body = 0.08–0.12 where the wings' share changes by
+    0.32–0.47."""
+    wb = tables[0]["wingbody"]
+    wb = wb[(wb.flaperon_deg == 0.0) & (wb.boom_deg == wb.boom_deg.min())]
+    fraction = (wb.CL_body / wb.CL)[wb.CL.abs() > 0.2]
+    assert fraction.between(0.1, 0.6).all()
+    by_alpha = wb.groupby("alpha_deg")
+    body_change = by_alpha.CL_body.agg(lambda x: x.max() - x.min())
+    wing_change = by_alpha.apply(lambda g: (g.CL - g.CL_body).max() - (g.CL - g.CL_body).min(), include_groups=False)
+    assert (body_change < 0.35 * wing_change).all()
+    assert (wing_change > 0.25).all()
+
+
+def test_lookups_agree_beyond_the_incidence_axis(tables):
+    """numpy (linear), CasADi linear and the padded CasADi B-spline read the same continued
+    table at Table 3.1's incidences (±90°) and boom angles beyond the axis."""
+    db = aerotable.AeroDatabase(tables[0]["wingbody"], tables[0]["tail"], {})
+    np_f = db.interpolants("linear")
+    ca_lin = aerotable.casadi_interpolants(db, "linear")["wb"]
+    smooth = aerotable.casadi_interpolants(db, "bspline", {"flaperon_deg": 0.0})["wb"]
+    axes, _ = db.grid("wb")
+    for point in ((2.5, 90.0, 0.0, 5.0), (0.0, -90.0, 0.0, 25.0), (12.0, 40.0, 0.0, 85.0), (-4.0, -60.0, 0.0, -15.0)):
+        expected = np_f["wb_all"](*point)
+        np.testing.assert_allclose(np.array(ca_lin(point)).ravel(), expected, rtol=1e-10, atol=1e-12)
+    # on α and boom nodes, far beyond the axis, the spline is the same linear continuation
+    # (between α nodes it differs from the linear lookup by its curvature, 3 % at i_w = 90°;
+    # the held body share's kink at the axis end rings out to ~2e-7 there)
+    for point in ((5.0, 90.0, 0.0, 5.0), (0.0, -90.0, 0.0, 25.0), (10.0, 60.0, 0.0, 45.0), (-5.0, -60.0, 0.0, -15.0)):
+        np.testing.assert_allclose(np.array(smooth(point)).ravel(), np_f["wb_all"](*point), rtol=1e-6, atol=1e-6)
+    # at a new incidence node the body's share is the edge's
+    at_edge = np_f["wb_all"](5.0, float(np.max(tables[0]["wingbody"].incidence_deg)), 0.0, 5.0)
+    beyond = np_f["wb_all"](5.0, float(axes[1][-1]), 0.0, 5.0)
+    np.testing.assert_allclose(beyond[4:], at_edge[4:], atol=1e-14)
+    assert abs(beyond[0] - beyond[4]) > abs(at_edge[0] - at_edge[4])  # the wings' lift grows with their angle

@@ -290,3 +290,27 @@ def test_section_tables_validate_input():
     tables = _tables(liftingline.build(geometry.elliptic(2.0, 8.0)), lambda a: 2 * np.pi * a)
     with pytest.raises(ValueError, match="stations"):
         system.solve_sections(0.05, tables)
+
+
+@pytest.mark.parametrize("eta_b", [0.3, 0.5, 0.8])
+def test_station_shares_add_up_and_match_the_elliptic_closed_form(eta_b):
+    """The share of the lift the stations |y| < η_b s carry (what the wing-body table's centre
+    body share is, aerotable.compute_wingbody): complementary shares add up to the whole, and
+    for the elliptic wing (elliptic loading) the share is the closed form
+    (2/π)(η √(1 − η²) + arcsin η), to within half a station's quadrature weight (the mask
+    cuts the φ quadrature between stations; measured 0.002–0.003 against 0.005)."""
+    wing = geometry.elliptic(2.0, 8.0)
+    system = liftingline.build(wing, m=201, M=201)
+    result = system.solve(ALPHA)
+    cl, cd = result.cl[None, :], result.cd[None, :]
+    inner = np.abs(system.y) < eta_b * wing.semispan
+    CL_in, CD_in, CM_in = system.integrate(cl, cd, stations=inner)
+    CL_out, CD_out, CM_out = system.integrate(cl, cd, stations=~inner)
+    assert CL_in + CL_out == pytest.approx(result.CL, rel=1e-12)
+    assert CD_in + CD_out == pytest.approx(result.CD, rel=1e-12)
+    assert CM_in + CM_out == pytest.approx(result.CM, rel=1e-12, abs=1e-15)
+    closed_form = 2.0 / np.pi * (eta_b * np.sqrt(1.0 - eta_b**2) + np.arcsin(eta_b))
+    weights = system.span_weights_m * system.chord_m * cl[0]
+    one_station = float(np.max(weights)) / float(np.sum(weights))
+    assert abs(float(CL_in[0]) / result.CL - closed_form) < 0.5 * one_station
+    assert one_station < 0.02

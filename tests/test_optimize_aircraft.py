@@ -34,17 +34,19 @@ def test_cruise_trim_equals_the_chapter_2_trim(model):
     assert cruise.thrust_to_weight == pytest.approx(ref.thrust_to_weight, rel=1e-5)
 
 
-def test_morphing_ranges_stay_inside_the_database(model, synthetic_database):
-    """Table 3.1 allows ±90° of wing incidence and boom; the tables cover less (Table 2.1)."""
+def test_morphing_ranges_are_table_3_1_or_the_database(model, synthetic_database):
+    """Table 3.1 allows ±90° of wing incidence and boom (the default); ``within_database``
+    narrows them to what the tables cover (Table 2.1)."""
     database, _ = synthetic_database
     wb = database.wingbody
-    inside = oa.AircraftProblem.from_aircraft(model, "morphing", 0.1)
-    wide = oa.AircraftProblem.from_aircraft(model, "morphing", 0.1, within_database=False)
+    inside = oa.AircraftProblem.from_aircraft(model, "morphing", 0.1, within_database=True)
+    wide = oa.AircraftProblem.from_aircraft(model, "morphing", 0.1)
     for name, column in (("incidence_rad", "incidence_deg"), ("boom_rad", "boom_deg")):
         lo, hi = np.degrees(inside.ranges[name])
         assert (lo, hi) == pytest.approx((max(wb[column].min(), np.degrees(wide.ranges[name][0])),
                                           min(wb[column].max(), np.degrees(wide.ranges[name][1]))))
     assert np.degrees(wide.ranges["incidence_rad"]).tolist() == pytest.approx([-90.0, 90.0])
+    assert np.degrees(wide.ranges["boom_rad"]).tolist() == pytest.approx([-15.0, 90.0])
     assert inside.ranges["tail_incidence_rad"] == wide.ranges["tail_incidence_rad"]
 
 

@@ -88,9 +88,40 @@ def test_symbolic_twin_equals_numpy_rhs(model, synthetic_database, p0_form):
     for _ in range(12):
         x = [rng.uniform(0.6, 1.6), rng.uniform(-0.5, 0.8), rng.uniform(-1, 1), rng.uniform(-0.3, 1.2),
              0.3, -0.2, *rng.uniform(0, 1, 3)]
-        u = [rng.uniform(0, 0.3), rng.uniform(-0.5, 0.2), rng.uniform(-0.26, 1.2), rng.uniform(-0.5, 0.5),
+        u = [rng.uniform(0, 0.3), rng.uniform(-1.57, 1.57), rng.uniform(-0.26, 1.57), rng.uniform(-0.5, 0.5),
              rng.uniform(-0.3, 0.3), *rng.uniform(-0.3, 0.3, 3)]
         c = perching.PerchControls(*u)
         expected = perching.perching_rhs(model, stall_model, x, c)
         got = np.array(f(x, u)).ravel()
         np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-10)
+
+
+def test_wing_incidence_over_table_3_1_reads_bounded_loads(model):
+    """Table 3.1 lets the wings rotate to ±90°, far beyond the database's incidence axis. In a
+    steady flow (p_i = p0 of each surface's angle) the loads stay bounded and continuous, and
+    once the wings are fully separated (|α + i_w| > 37°, p_wing = 0) their attached share,
+    continued linearly beyond the table, no longer enters: without the tail, the wing-body's
+    C_L then changes with i_w exactly as the wings' flat plate (the body's share is held at
+    the table's end). Before the body/wing split, the body's attached fraction of the whole
+    continued table made C_L grow without bound with i_w."""
+    from dataclasses import replace
+
+    alpha = np.radians(2.0)
+
+    def steady_CL(m, inc_deg):
+        c = perching.PerchControls(boom_rad=BOOM, incidence_rad=np.radians(inc_deg))
+        p = perching.steady_mixing_states(m, STALL, alpha, c)
+        ld = dynamics.loads(m, 10.0, alpha, 0.0, 0.0, dynamics.Controls(boom_rad=BOOM, incidence_rad=c.incidence_rad),
+                            dynamics.Separation(*p, STALL))
+        return float(ld.CL), p
+
+    sweep = np.array([steady_CL(model, i)[0] for i in np.linspace(-90.0, 90.0, 181)])
+    assert np.all(np.abs(sweep) < 1.5)
+    assert np.max(np.abs(np.diff(sweep))) < 0.1  # 1° steps: no jump at the table's ends
+    no_tail = replace(model, aircraft=replace(model.aircraft, tail=replace(model.aircraft.tail, efficiency=0.0)))
+    fw = 1.0 - model.body_area_fraction
+    for i1, i2 in ((60.0, 85.0), (-60.0, -85.0), (45.0, 90.0)):
+        (cl1, p1), (cl2, p2) = steady_CL(no_tail, i1), steady_CL(no_tail, i2)
+        assert p1[1] == p2[1] == 0.0 and p1[0] == p2[0] == 1.0
+        plate = [float(stall.separated_coefficients(alpha + np.radians(i), STALL)[0]) for i in (i1, i2)]
+        assert cl1 - cl2 == pytest.approx(fw * (plate[0] - plate[1]), rel=1e-9, abs=1e-12)

@@ -39,7 +39,11 @@ log = logging.getLogger("perchpipe.aerotable")
 
 WINGBODY_AXES = ("alpha_deg", "incidence_deg", "flaperon_deg", "boom_deg")
 TAIL_AXES = ("alpha_tail_deg", "elevator_deg")
-WINGBODY_COLUMNS = ("CL", "CD", "CM_nose", "downwash_tail_deg")
+#: Outputs of the wing-body lookups: the whole wing-body, then the centre body's share (the
+#: wings' share is the difference); Chapter 3 blends each part with its own mixing state.
+WINGBODY_COLUMNS = ("CL", "CD", "CM_nose", "downwash_tail_deg", "CL_body", "CD_body", "CM_nose_body")
+#: the centre body's share of each whole-wing-body column (stations that do not rotate with i_w)
+BODY_SHARE = {"CL": "CL_body", "CD": "CD_body", "CM_nose": "CM_nose_body", "downwash_tail_deg": "downwash_body_deg"}
 TAIL_COLUMNS = ("CL", "CD", "CM_c4")
 COMPONENTS = ("wingbody", "tail")
 
@@ -268,6 +272,13 @@ def compute_wingbody(s: ComponentSetup, cfg: Mapping[str, Any], rows: slice = sl
     ia = np.searchsorted(alpha_grid, alpha)
     G = res.gamma / s.system.planform.semispan
     eps_t = np.einsum("nbm,nm->nb", W[ia], G)  # (cases, booms)
+    # The centre body's share (the stations that do not rotate with i_w): Chapter 3 blends the
+    # body and the wings with their own mixing states, and holds the body's share beyond the
+    # i_w axis (continue_incidence). The downwash is linear in the circulation, so it splits
+    # the same way.
+    body = ~outboard
+    CL_body, CD_body, CM_body = s.system.integrate(res.cl, res.cd, res.cm, stations=body)
+    eps_body = np.einsum("nbm,nm->nb", W[ia], np.where(body[None, :], G, 0.0))
     n, nb = alpha.size, boom.size
     frame = pd.DataFrame({
         "alpha_deg": np.repeat(alpha, nb), "incidence_deg": np.repeat(inc, nb),
@@ -275,6 +286,8 @@ def compute_wingbody(s: ComponentSetup, cfg: Mapping[str, Any], rows: slice = sl
         "CL": np.repeat(res.CL, nb), "CD": np.repeat(res.CD, nb), "CDi": np.repeat(res.CDi, nb),
         "CM_nose": np.repeat(res.CM, nb), "x_cp_m": np.repeat(res.x_cp, nb),
         "downwash_tail_deg": np.degrees(eps_t).ravel(),
+        "CL_body": np.repeat(CL_body, nb), "CD_body": np.repeat(CD_body, nb),
+        "CM_nose_body": np.repeat(CM_body, nb), "downwash_body_deg": np.degrees(eps_body).ravel(),
         "converged": np.repeat(res.converged, nb), "iterations": np.repeat(res.iterations, nb),
         "residual_rad": np.repeat(res.residual_rad, nb),
         "in_polar_range": np.repeat(res.in_polar_range, nb),
@@ -350,7 +363,8 @@ def gather(*, component: str, inputs: Sequence[str], cfg: Mapping[str, Any], geo
     not_converged = int((~table["converged"]).sum())
     extra = {
         "axes": axes, "rows": len(table), "not_converged": not_converged,
-        "coefficients": "wing-body: S, mac, C_M about the nose; tail: true tail area, C_M about its quarter chord",
+        "coefficients": ("wing-body: S, mac, C_M about the nose (*_body: the centre body's share, the stations "
+                         "that do not rotate with i_w); tail: true tail area, C_M about its quarter chord"),
     }
     write_parquet(table, output, artifact=f"aero/{component}", config_slice={"aero": cfg, "geometry": geometry}, extra=extra)
     return table
@@ -447,6 +461,44 @@ def _grid(table: pd.DataFrame, axes: Sequence[str], column: str) -> tuple[list[F
     return coords, values
 
 
+def continue_incidence(incidence_deg: FloatArray, totals: FloatArray, body: FloatArray, step_deg: float = 5.0,
+                       nodes: int = 4) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The wing-body table continued beyond its wing-incidence axis, so that Table 3.1's
+    i_w = ±90° reads bounded, physical attached loads (spec §3.2: attached coefficients
+    extend linearly in each surface's own angle; the blend weights them out in separated flow).
+
+    ``totals`` and ``body`` (outputs, α, i_w, ...) hold the whole wing-body and the centre
+    body's share (its stations' loads). Beyond an axis end i_e:
+
+    * the whole wing-body continues linearly in i_w with the slope of the end interval
+      (exact for linear aerodynamics);
+    * the body's share is held at i_e, so all of that change is the wings' share: their own
+      lift slope and also the upwash they induce on the body (inside the axis the body's
+      stations gain about a quarter of what the wings gain), which exists only while the
+      wings carry their attached circulation; blended with the wings' mixing state (eq. 15)
+      it fades when they stall. Before this split, the body's attached fraction of the whole
+      table grew without bound with i_w.
+
+    Adds ``nodes`` nodes every ``step_deg`` beyond each end; a linear continuation of the
+    returned grid beyond them (GridFunction, the padded B-splines) is the same rule, so it
+    holds out to any incidence. Continuous at i_e; within the axis, unchanged.
+    """
+    if incidence_deg.size < 2:
+        return incidence_deg, totals, body
+    offsets = step_deg * np.arange(1, nodes + 1)
+    ends = []
+    for edge, inner, direction in ((0, 1, -1.0), (-1, -2, 1.0)):
+        i_e, i_in = incidence_deg[edge], incidence_deg[inner]
+        t_e, t_in = np.take(totals, [edge], axis=2), np.take(totals, [inner], axis=2)
+        delta = (direction * offsets).reshape((1, 1, -1) + (1,) * (totals.ndim - 3))
+        held = np.repeat(np.take(body, [edge], axis=2), nodes, axis=2)
+        ends.append((i_e + direction * offsets, t_e + (t_e - t_in) / (i_e - i_in) * delta, held))
+    (lo_axis, lo_total, lo_body), (hi_axis, hi_total, hi_body) = ends
+    return (np.concatenate([lo_axis[::-1], incidence_deg, hi_axis]),
+            np.concatenate([lo_total[:, :, ::-1], totals, hi_total], axis=2),
+            np.concatenate([lo_body[:, :, ::-1], body, hi_body], axis=2))
+
+
 @dataclass(frozen=True)
 class AeroDatabase:
     """Lookup of the gathered tables (angles in degrees as in the tables)."""
@@ -461,23 +513,38 @@ class AeroDatabase:
         tl, tl_meta = read_parquet(tail_path)
         return cls(wb, tl, {"wingbody": wb_meta, "tail": tl_meta})
 
+    def grid(self, component: str) -> tuple[list[FloatArray], FloatArray]:
+        """Axes and values (outputs first, in the order of :data:`WINGBODY_COLUMNS` /
+        :data:`TAIL_COLUMNS`) of a component ("wb" or "tail") as every lookup reads it: the
+        wing-body continued beyond its incidence axis by :func:`continue_incidence`."""
+        if component == "tail":
+            stacked = [_grid(self.tail, TAIL_AXES, column) for column in TAIL_COLUMNS]
+            return stacked[0][0], np.stack([v for _, v in stacked])
+        if component != "wb":
+            raise ValueError(f"unknown component {component!r}; expected 'wb' or 'tail'")
+        missing = sorted(set(BODY_SHARE.values()) - set(self.wingbody.columns))
+        if missing:
+            raise ValueError(f"the wing-body table lacks the body-share columns {missing}: it was written by an "
+                             "older perchpipe; rerun the aero stage (snakemake -j2 results/aero/wingbody.parquet)")
+        totals = [_grid(self.wingbody, WINGBODY_AXES, column) for column in BODY_SHARE]
+        axes = list(totals[0][0])
+        body = np.stack([_grid(self.wingbody, WINGBODY_AXES, column)[1] for column in BODY_SHARE.values()])
+        axes[1], total_values, body_values = continue_incidence(axes[1], np.stack([v for _, v in totals]), body)
+        return axes, np.concatenate([total_values, body_values[:3]])  # the body's downwash only feeds the rule
+
     def interpolants(self, method: str = "linear") -> dict[str, GridFunction]:
         """GridFunctions of every coefficient: ``wb_CL(α, i_w, δa, θ_b)``, ``tail_CL(α_t, δe)``, ...
 
         ``wb_all`` and ``tail_all`` return all of a component's coefficients at once, in the
-        order of :data:`WINGBODY_COLUMNS` / :data:`TAIL_COLUMNS`.
+        order of :data:`WINGBODY_COLUMNS` / :data:`TAIL_COLUMNS` (grids of :meth:`grid`).
         """
         out = {}
-        for prefix, table, axes_names, columns in (
-            ("wb", self.wingbody, WINGBODY_AXES, WINGBODY_COLUMNS),
-            ("tail", self.tail, TAIL_AXES, TAIL_COLUMNS),
-        ):
-            stacked = [_grid(table, axes_names, column) for column in columns]
-            axes = stacked[0][0]
-            for column, (_, values) in zip(columns, stacked):
-                out[f"{prefix}_{column}"] = GridFunction(axes, values, method)
+        for prefix, columns in (("wb", WINGBODY_COLUMNS), ("tail", TAIL_COLUMNS)):
+            axes, values = self.grid(prefix)
+            for column, v in zip(columns, values):
+                out[f"{prefix}_{column}"] = GridFunction(axes, v, method)
             # all coefficients of a component in one call (trailing axis in the order above)
-            out[f"{prefix}_all"] = GridFunction(axes, np.stack([v for _, v in stacked], axis=-1), method)
+            out[f"{prefix}_all"] = GridFunction(axes, np.moveaxis(values, 0, -1), method)
         return out
 
 
@@ -576,15 +643,11 @@ def casadi_interpolants(database: "AeroDatabase", method: str = "bspline",
     if unknown:
         raise ValueError(f"fixed: unknown table axes {sorted(unknown)}")
     out: dict[str, Any] = {}
-    for name, table, axes_names, columns in (
-        ("wb", database.wingbody, WINGBODY_AXES, WINGBODY_COLUMNS),
-        ("tail", database.tail, TAIL_AXES, TAIL_COLUMNS),
-    ):
+    for name, axes_names, columns in (("wb", WINGBODY_AXES, WINGBODY_COLUMNS), ("tail", TAIL_AXES, TAIL_COLUMNS)):
         if name not in components:
             continue
-        stacked = [_grid(table, axes_names, column) for column in columns]
-        axes = [np.asarray(a, dtype=float) for a in stacked[0][0]]
-        values = np.stack([v for _, v in stacked], axis=0)  # (outputs, n1, ..., nd)
+        grid_axes, values = database.grid(name)  # (outputs, n1, ..., nd)
+        axes = [np.asarray(a, dtype=float) for a in grid_axes]
         free = []
         index: list[Any] = [slice(None)]
         for k, axis_name in enumerate(axes_names):

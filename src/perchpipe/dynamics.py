@@ -137,6 +137,7 @@ def loads(
     # One table query for the point and its ±0.5° neighbours (for dε/dα).
     wb = f["wb_all"](np.stack([a_deg, a_deg + 0.5, a_deg - 0.5]), inc, flap, boom)
     CL_wb, CD_wb, CM_nose = wb[0, ..., 0], wb[0, ..., 1], wb[0, ..., 2]
+    body_share = (wb[0, ..., 4], wb[0, ..., 5], wb[0, ..., 6])
     eps = np.radians(wb[0, ..., 3])
     deps = (wb[1, ..., 3] - wb[2, ..., 3])  # per degree = per radian for an angle ratio
 
@@ -152,7 +153,7 @@ def loads(
     alpha_wing = alpha + c.incidence_rad
     if separation is not None:
         CL_wb, CD_wb, CM_nose, CL_t, CD_t, CM_t = _blend_separated(
-            model, alpha, alpha_wing, a_t, separation, CL_wb, CD_wb, CM_nose, CL_t, CD_t, CM_t)
+            model, alpha, alpha_wing, a_t, separation, (CL_wb, CD_wb, CM_nose), body_share, (CL_t, CD_t, CM_t))
 
     Q = 0.5 * model.rho_kgpm3 * V**2
     S, mac = model.S, model.mac
@@ -183,8 +184,14 @@ def loads(
     return Loads(lift, drag, M, lift / (Q * S), drag / (Q * S), M / (Q * S * mac), a_t, eps, inside, alpha_wing)
 
 
-def _blend_separated(model, alpha, alpha_wing, alpha_tail, sep, CL_wb, CD_wb, CM_nose, CL_t, CD_t, CM_t):
-    """Eq. 15 per surface; separated loads are flat plates at each surface's own angle."""
+def _blend_separated(model, alpha, alpha_wing, alpha_tail, sep, wingbody, body_share, tail):
+    """Eq. 15 per surface; separated loads are flat plates at each surface's own angle.
+
+    ``wingbody`` and ``body_share`` are the attached (C_L, C_D, C_M,nose) of the whole
+    wing-body and of the centre body's stations; the wings' attached share is the difference.
+    The plates carry each part's area fraction of S.
+    """
+    CL_t, CD_t, CM_t = tail
     ac = model.aircraft
     fb = model.body_area_fraction
     fw = 1.0 - fb
@@ -203,8 +210,8 @@ def _blend_separated(model, alpha, alpha_wing, alpha_tail, sep, CL_wb, CD_wb, CM
     body, wings = plate(alpha, c_body, fb), plate(alpha_wing, c_wing, fw)
     pb, pw, pt = (np.asarray(p, dtype=float) for p in (sep.p_body, sep.p_wing, sep.p_tail))
     blended_wb = [
-        pb * fb * att + (1.0 - pb) * b + pw * fw * att + (1.0 - pw) * w
-        for att, b, w in zip((CL_wb, CD_wb, CM_nose), body, wings)
+        pb * att_body + (1.0 - pb) * b + pw * (att - att_body) + (1.0 - pw) * w
+        for att, att_body, b, w in zip(wingbody, body_share, body, wings)
     ]
     cl_p, cd_p, cm_p = stall.separated_coefficients(alpha_tail, sep.model)
     k = ac.tail.pitch_factor  # the V-tail's pitch-plane share, as for the attached table

@@ -269,6 +269,24 @@ class LiftingLineSystem:
             rho_kgpm3, speed_mps, scalar, residual,
         )
 
+    def integrate(self, cl: FloatArray, cd: FloatArray, cm: FloatArray | None = None,
+                  stations: NDArray[np.bool_] | None = None) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """C_L, C_D and C_M (about x = 0, on S and c̄) of the section coefficients ``cl``, ``cd``
+        (freestream frame) and ``cm`` (quarter chord), (n, m): eqs. 33–38, integrated in φ
+        (dy = y0 sin φ dφ, exact for the sine series, spec §1.11). ``stations`` (m,) keeps only
+        those stations: the share of the loads one part of the span carries (the shares of
+        complementary masks add up to the whole)."""
+        w = self.span_weights_m * self.chord_m
+        if stations is not None:
+            w = np.where(stations, w, 0.0)
+        S, mac = self.S, self.mac
+        CL = cl @ w / S
+        CD = cd @ w / S
+        CM = -(cl @ (w * self.x_qc_m)) / (S * mac)
+        if cm is not None:  # section moments about the quarter chord, eq. 37 plus c_m c² terms
+            CM = CM + cm @ (w * self.chord_m) / (S * mac)
+        return CL, CD, CM
+
     def _loads(
         self, alpha, G, eps, alpha_eff, cl_wind, cd_wind, cm, converged, iterations, in_range,
         rho_kgpm3, speed_mps, scalar, residual=None,
@@ -281,16 +299,9 @@ class LiftingLineSystem:
         if cd_wind is not None:
             cl = cl - cd_wind * sin_e
             cd = cdi + cd_wind * cos_e
-        # Integrate in φ (dy = y0 sin φ dφ): exact for the sine series (spec §1.11).
-        w = self.span_weights_m * self.chord_m
         S, mac = self.S, self.mac
-        CL = cl @ w / S
-        CD = cd @ w / S
-        CDi = cdi @ w / S
-        lift_moment = cl @ (w * self.x_qc_m)
-        CM = -lift_moment / (S * mac)
-        if cm is not None:  # section moments about the quarter chord, eq. 37 plus c_m c² terms
-            CM = CM + cm @ (w * self.chord_m) / (S * mac)
+        CL, CD, CM = self.integrate(cl, cd, cm)
+        CDi = cdi @ (self.span_weights_m * self.chord_m) / S
         with np.errstate(divide="ignore", invalid="ignore"):
             x_cp = np.where(np.abs(CL) > 1e-9, -CM * mac / CL, np.nan)
             e = np.where(CDi > 0.0, CL**2 / (np.pi * self.planform.aspect_ratio * CDi), np.nan)

@@ -98,17 +98,17 @@ class AircraftProblem:
 
     @classmethod
     def from_aircraft(cls, model: AircraftModel, configuration: str, thrust_max: float, *,
-                      within_database: bool = True, **kwargs: Any) -> "AircraftProblem":
+                      within_database: bool = False, **kwargs: Any) -> "AircraftProblem":
         """Ranges and rate limits from the aircraft file (Table 3.1), the fixed angles from its
         cruise (nominal) configuration, δe = 0 for the morphing aircraft.
 
-        ``within_database`` (default) narrows the wing-incidence and boom ranges to the
-        aerodynamic database's (Table 2.1: i_w −15° to 0°, θ_b −15° to 45°), so that the NLP
-        never reads the tables outside their data. Table 3.1 allows ±90°; there the B-spline
-        continues the wing-body table linearly, and the body's attached share of it (f_b C_L of
-        the whole wing-body at that incidence) grows without bound: the morphing optima of
-        earlier versions sat at i_w = 60–85° and θ_b = 65–90°, with a level "trim" at
-        V = 5 √(g l) in which the numpy model (clamped tables) has q̇ = 28."""
+        ``within_database`` narrows the wing-incidence and boom ranges to the aerodynamic
+        database's axes (Table 2.1: i_w −15° to 0°, θ_b −15° to 45°). Without it (the
+        workflow's default) the ranges are Table 3.1's: beyond the incidence axis the table
+        holds the centre body's share and continues the wings' linearly
+        (:func:`perchpipe.aerotable.continue_incidence`), each blended with its own mixing
+        state. (Before that split, the body's attached fraction of the whole continued table
+        grew without bound, and the morphing optima sat at i_w = 60–85°.)
         ac = model.aircraft
         sc = Scales.of(model)
         nom, lim = ac.nominal, ac.limits

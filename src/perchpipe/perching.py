@@ -172,6 +172,7 @@ def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolan
     wb_at = ca.vertcat(a_deg, inc * deg, flap_deg, boom * deg)
     wb = interpolants["wb"](wb_at)
     CL_att, CD_att, CM_att = wb[0], wb[1], wb[2]
+    body_att = (wb[4], wb[5], wb[6])  # the centre body's share; the wings' is the rest
     eps = wb[3] / deg
     deps = alpha_slope("wb", 3, wb_at)
     mp = mass_properties(ac, boom, model.body_cg_x_m, xp)
@@ -190,8 +191,8 @@ def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolan
         return fraction * cl, fraction * cd, fraction * (cm * chord - x_c4 * (cl * ca_ + cd * sa_)) / mac
 
     body, wings = plate(alpha, c_body, fb), plate(alpha + inc, c_wing, fw)
-    CL_wb, CD_wb, CM_nose = (pb * fb * att + (1 - pb) * b + pw * fw * att + (1 - pw) * w
-                             for att, b, w in zip((CL_att, CD_att, CM_att), body, wings))
+    CL_wb, CD_wb, CM_nose = (pb * att_body + (1 - pb) * b + pw * (att - att_body) + (1 - pw) * w
+                             for att, att_body, b, w in zip((CL_att, CD_att, CM_att), body_att, body, wings))
 
     def coefficients(alpha_dot_d):
         a_t = alpha + tinc - (eps - deps * alpha_dot_d * arm / V_d) + q_d * arm / V_d

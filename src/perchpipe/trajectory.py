@@ -590,7 +590,7 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
         model = model_for_cg(ac, db, float(cfg["aircraft"]["cg_static_margin"][c.cg]))
         sc = Scales.of(model)
         problem = optimize_aircraft.AircraftProblem.from_aircraft(
-            model, c.kind, c.thrust_to_weight, within_database=bool(cfg["aircraft"].get("actuators_within_database", True)),
+            model, c.kind, c.thrust_to_weight, within_database=bool(cfg["aircraft"].get("actuators_within_database", False)),
             Vf=c.final_speed, V0_bounds=tuple(cfg["V0_bounds"]), alpha_max_rad=float(np.radians(c.alpha_max_deg)),
             stall_model=sm)
         ip = optimize_aircraft.interpolants_for(db, problem)

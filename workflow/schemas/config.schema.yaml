@@ -354,7 +354,7 @@ properties:
           alpha_deg: {<<: *grid, description: "Angle of attack grid (degrees)", default: {start: -5.0, stop: 15.0, step: 1.0}}
           incidence_deg: {<<: *grid, description: "Outboard wing incidence grid (degrees)", default: {start: -15.0, stop: 0.0, step: 2.5}}
           flaperon_deg: {<<: *grid, description: "Symmetric flaperon grid, trailing edge down positive (degrees)", default: {start: -20.0, stop: 20.0, step: 5.0}}
-          boom_deg: {<<: *grid, description: "Tail boom angle grid, boom down positive (degrees)", default: {start: -15.0, stop: 45.0, step: 10.0}}
+          boom_deg: {<<: *grid, description: "Tail boom angle grid, boom down positive (degrees); only the downwash at the tail depends on it, so the default runs past Table 3.1's 90 deg", default: {start: -15.0, stop: 95.0, step: 10.0}}
           shards:
             description: Number of parallel jobs the wing-body table is split into (changes no number).
             type: integer
@@ -552,7 +552,7 @@ properties:
           thrust_to_weight: {description: "T/W sweep at the neutral c.g. [-].", type: array, items: {type: number, minimum: 0, maximum: 2}, default: [0.05, 0.1, 0.25]}
           alpha_max_deg: {description: "alpha_max sweep at the baseline T/W and neutral c.g. (Fig. 3.3; empty: no sweep) [deg].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 90}, default: []}
           alpha_max_configurations: {description: "Configurations swept over alpha_max_deg.", type: array, items: {type: string, enum: [conventional, morphing]}, default: [conventional]}
-          actuators_within_database: {description: "Narrow the wing-incidence and boom ranges of Table 3.1 (+-90 deg) to the aerodynamic database's (aero.wingbody axes), so that the optimiser never reads the tables outside their data.", type: boolean, default: true}
+          actuators_within_database: {description: "Narrow the wing-incidence and boom ranges of Table 3.1 (+-90 deg) to the aerodynamic database's axes (aero.wingbody). Off by default: beyond the incidence axis the table continues the wings' share linearly and holds the centre body's (aerotable.continue_incidence), each blended with its own mixing state.", type: boolean, default: false}
       V0_bounds: {description: "Bounds of the speed at the bottom of the dive [sqrt(g l)].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 10}, minItems: 2, maxItems: 2, default: [0.3, 3.0]}
       n_intervals:
         description: Hermite-Simpson intervals of each phase.
