@@ -108,7 +108,7 @@ class AircraftProblem:
         holds the centre body's share and continues the wings' linearly
         (:func:`perchpipe.aerotable.continue_incidence`), each blended with its own mixing
         state. (Before that split, the body's attached fraction of the whole continued table
-        grew without bound, and the morphing optima sat at i_w = 60–85°.)
+        grew without bound, and the morphing optima sat at i_w = 60–85°.)"""
         ac = model.aircraft
         sc = Scales.of(model)
         nom, lim = ac.nominal, ac.limits
