@@ -300,8 +300,8 @@ def test_spline_slopes_are_the_exact_alpha_derivatives(tables):
 
 
 def test_continue_incidence_holds_the_body_and_continues_the_whole_linearly():
-    """Beyond the incidence axis the whole wing-body continues with its end interval's slope
-    and the body's share is held (the change is the wings'). For linear aerodynamics, the
+    """Beyond the incidence axis the whole wing-body continues with the secant slope over the
+    axis and the body's share is held (the change is the wings'). For linear aerodynamics, the
     wings' share a (α + i_w) + b α (lift slope a, the body's interaction b) and the body's
     c α + d i_w (d: the wings' upwash on it), the whole is then exact at any i_w, the body's
     share is c α + d i_e; a linear lookup of the continued grid keeps to the rule far beyond
@@ -320,10 +320,11 @@ def test_continue_incidence_holds_the_body_and_continues_the_whole_linearly():
     np.testing.assert_array_equal(held[:, :, inside], body)
     np.testing.assert_array_equal(held[:, :, axis > 0.0], np.repeat(body[:, :, -1:], 4, axis=2))
     np.testing.assert_array_equal(held[:, :, axis < -15.0], np.repeat(body[:, :, :1], 4, axis=2))
-    # the noisy output: on the line through its two end nodes
+    # the noisy output: from each end with the secant slope over the axis
     t = totals_in[1]
-    np.testing.assert_allclose(totals[1][:, axis > 0.0], t[:, -1:] + (t[:, -1:] - t[:, -2:-1]) / 2.5 * axis[axis > 0.0],
-                               atol=1e-12)
+    secant = (t[:, -1:] - t[:, :1]) / 15.0
+    np.testing.assert_allclose(totals[1][:, axis > 0.0], t[:, -1:] + secant * axis[axis > 0.0], atol=1e-12)
+    np.testing.assert_allclose(totals[1][:, axis < -15.0], t[:, :1] + secant * (axis[axis < -15.0] + 15.0), atol=1e-12)
     # the linear output through a linear lookup of the continued grid, out to ±90° and beyond
     far_a, far_i = np.array([-3.0, 7.5, 14.0, 2.0, 9.0]), np.array([90.0, -90.0, 120.0, -60.0, 45.0])
     whole = aerotable.GridFunction([alpha, axis], totals[0], "linear")(far_a, far_i)

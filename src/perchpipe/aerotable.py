@@ -470,8 +470,10 @@ def continue_incidence(incidence_deg: FloatArray, totals: FloatArray, body: Floa
     ``totals`` and ``body`` (outputs, α, i_w, ...) hold the whole wing-body and the centre
     body's share (its stations' loads). Beyond an axis end i_e:
 
-    * the whole wing-body continues linearly in i_w with the slope of the end interval
-      (exact for linear aerodynamics);
+    * the whole wing-body continues linearly in i_w with the secant slope over the whole
+      axis (exact for linear aerodynamics; an end interval's own slope would carry the
+      sections' stall at the axis end, e.g. a negative lift slope at α + i_w = −12°, out to
+      ±90°);
     * the body's share is held at i_e, so all of that change is the wings' share: their own
       lift slope and also the upwash they induce on the body (inside the axis the body's
       stations gain about a quarter of what the wings gain), which exists only while the
@@ -487,12 +489,11 @@ def continue_incidence(incidence_deg: FloatArray, totals: FloatArray, body: Floa
         return incidence_deg, totals, body
     offsets = step_deg * np.arange(1, nodes + 1)
     ends = []
-    for edge, inner, direction in ((0, 1, -1.0), (-1, -2, 1.0)):
-        i_e, i_in = incidence_deg[edge], incidence_deg[inner]
-        t_e, t_in = np.take(totals, [edge], axis=2), np.take(totals, [inner], axis=2)
+    secant = (np.take(totals, [-1], axis=2) - np.take(totals, [0], axis=2)) / (incidence_deg[-1] - incidence_deg[0])
+    for edge, direction in ((0, -1.0), (-1, 1.0)):
         delta = (direction * offsets).reshape((1, 1, -1) + (1,) * (totals.ndim - 3))
         held = np.repeat(np.take(body, [edge], axis=2), nodes, axis=2)
-        ends.append((i_e + direction * offsets, t_e + (t_e - t_in) / (i_e - i_in) * delta, held))
+        ends.append((incidence_deg[edge] + direction * offsets, np.take(totals, [edge], axis=2) + secant * delta, held))
     (lo_axis, lo_total, lo_body), (hi_axis, hi_total, hi_body) = ends
     return (np.concatenate([lo_axis[::-1], incidence_deg, hi_axis]),
             np.concatenate([lo_total[:, :, ::-1], totals, hi_total], axis=2),
