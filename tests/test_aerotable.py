@@ -299,45 +299,57 @@ def test_spline_slopes_are_the_exact_alpha_derivatives(tables):
     np.testing.assert_allclose(d[0], ref.c[: d.shape[1]], rtol=1e-12, atol=1e-12)
 
 
-def test_continue_incidence_holds_the_body_and_continues_the_whole_linearly():
-    """Beyond the incidence axis the whole wing-body continues with the secant slope over the
-    axis and the body's share is held (the change is the wings'). For linear aerodynamics, the
-    wings' share a (α + i_w) + b α (lift slope a, the body's interaction b) and the body's
-    c α + d i_w (d: the wings' upwash on it), the whole is then exact at any i_w, the body's
-    share is c α + d i_e; a linear lookup of the continued grid keeps to the rule far beyond
-    the new nodes."""
+def test_continue_incidence_reads_the_wings_at_their_local_angle():
+    """Beyond the incidence axis the body's share is held and the wings' share is theirs at
+    α + Δi (their local angle): on a table whose wings' share is g(α + i_w) (g piecewise
+    linear on the α nodes, linear beyond them) and whose body share depends on α only, the
+    continued grid is that function exactly at every new node and, through GridFunction's
+    linear continuation, at any incidence beyond the new nodes too (Table 3.1's ±90°)."""
     alpha = np.linspace(-5.0, 15.0, 9)
     inc = np.array([-15.0, -10.0, -5.0, -2.5, 0.0])
     rng = np.random.default_rng(11)
-    a, b, c, d = 0.06, 0.007, 0.03, 0.01
+    knots_g = rng.normal(size=alpha.size)
+
+    def g(x):  # linear inside, continued with the end intervals' slopes
+        return aerotable._linear_along_first_axis(alpha, knots_g[None, :, None], np.atleast_1d(x))[0, :, 0]
+
+    def body_of(a):
+        return aerotable._linear_along_first_axis(alpha, (0.3 * np.cos(np.radians(alpha)))[None, :, None],
+                                                  np.atleast_1d(a))[0, :, 0]
+
     A, I = np.meshgrid(alpha, inc, indexing="ij")
-    body = np.stack([c * A + d * I, rng.normal(size=A.shape)])  # a linear output, and noise
-    totals_in = np.stack([a * (A + I) + b * A, rng.normal(size=A.shape)]) + body
-    axis, totals, held = aerotable.continue_incidence(inc, totals_in, body, step_deg=5.0, nodes=4)
-    np.testing.assert_allclose(axis, [-35.0, -30.0, -25.0, -20.0, *inc, 5.0, 10.0, 15.0, 20.0])
+    body = body_of(A.ravel()).reshape(A.shape)[None]
+    totals = body + g((A + I).ravel()).reshape(A.shape)[None]
+    axis, cont_totals, cont_body = aerotable.continue_incidence(alpha, inc, totals, body, step_deg=5.0)
+    assert axis[0] <= inc[0] - (alpha[-1] - alpha[0]) and axis[-1] >= inc[-1] + (alpha[-1] - alpha[0])
     inside = np.isin(axis, inc)
-    np.testing.assert_array_equal(totals[:, :, inside], totals_in)
-    np.testing.assert_array_equal(held[:, :, inside], body)
-    np.testing.assert_array_equal(held[:, :, axis > 0.0], np.repeat(body[:, :, -1:], 4, axis=2))
-    np.testing.assert_array_equal(held[:, :, axis < -15.0], np.repeat(body[:, :, :1], 4, axis=2))
-    # the noisy output: from each end with the secant slope over the axis
-    t = totals_in[1]
-    secant = (t[:, -1:] - t[:, :1]) / 15.0
-    np.testing.assert_allclose(totals[1][:, axis > 0.0], t[:, -1:] + secant * axis[axis > 0.0], atol=1e-12)
-    np.testing.assert_allclose(totals[1][:, axis < -15.0], t[:, :1] + secant * (axis[axis < -15.0] + 15.0), atol=1e-12)
-    # the linear output through a linear lookup of the continued grid, out to ±90° and beyond
-    far_a, far_i = np.array([-3.0, 7.5, 14.0, 2.0, 9.0]), np.array([90.0, -90.0, 120.0, -60.0, 45.0])
-    whole = aerotable.GridFunction([alpha, axis], totals[0], "linear")(far_a, far_i)
-    np.testing.assert_allclose(whole, a * (far_a + far_i) + b * far_a + c * far_a + d * far_i, atol=1e-12)
-    body_far = aerotable.GridFunction([alpha, axis], held[0], "linear")(far_a, far_i)
-    np.testing.assert_allclose(body_far, c * far_a + d * np.where(far_i > 0.0, 0.0, -15.0), atol=1e-12)
+    np.testing.assert_array_equal(cont_totals[:, :, inside], totals)  # unchanged within the axis
+    np.testing.assert_array_equal(cont_body[:, :, inside], body)
+    A2, I2 = np.meshgrid(alpha, axis, indexing="ij")
+    np.testing.assert_allclose(cont_body[0], np.broadcast_to(body[0, :, :1], A2.shape), atol=1e-15)
+    np.testing.assert_allclose(cont_totals[0], body[0, :, :1] + g((A2 + I2).ravel()).reshape(A2.shape), atol=1e-12)
+    f = aerotable.GridFunction([alpha, axis], cont_totals[0], "linear")
+    far_a, far_i = np.array([-3.0, 7.5, 14.0, 40.0, 2.0]), np.array([80.0, -85.0, 120.0, 95.0, -90.0])
+    np.testing.assert_allclose(f(far_a, far_i), body_of(far_a) + g(far_a + far_i), atol=1e-12)
+    # an output that ``follows`` the lift (the downwash): whatever its own α-dependence (here
+    # a wake-geometry term w(α) that rotating the wings does not change), the wings' part of
+    # it keeps its ratio to the wings' lift over the axis, k(α) = Δε_w/ΔC_L,w
+    wake = 2.0 + np.sin(np.radians(4 * A))
+    k = 0.5 + 0.02 * A
+    eps_wings = wake + k * g((A + I).ravel()).reshape(A.shape)
+    two = np.stack([totals[0], eps_wings + 0.1 * body[0]])
+    two_body = np.stack([body[0], 0.1 * body[0]])
+    _, cont, held = aerotable.continue_incidence(alpha, inc, two, two_body, step_deg=5.0, follows={1: 0})
+    wings = cont - held
+    np.testing.assert_allclose(wings[1], wake[:, :1] + k[:, :1] * wings[0], atol=1e-12)
+    np.testing.assert_allclose(cont[0], cont_totals[0], atol=1e-15)  # the lift itself is unchanged
 
 
 def test_body_share_of_the_lifting_line_table(tables):
     """The centre body's share of the table: a part of the lift, not all of it, and nearly
     independent of the wing incidence: only the wings' upwash on it changes it, by about a
-    quarter of what the wings' own share changes (so continue_incidence gives that part to the
-    wings beyond the axis). Measured on the synthetic database: a body fraction of 0.14–0.50
+    quarter of what the wings' own share changes (which continue_incidence leaves out beyond
+    the axis). Measured on the synthetic database: a body fraction of 0.14–0.50
     of the lift; over the 15° axis ΔC_L,body = 0.08–0.12 where the wings' share changes by
     0.32–0.47."""
     wb = tables[0]["wingbody"]
@@ -364,9 +376,9 @@ def test_lookups_agree_beyond_the_incidence_axis(tables):
         np.testing.assert_allclose(np.array(ca_lin(point)).ravel(), expected, rtol=1e-10, atol=1e-12)
     # on α and boom nodes, far beyond the axis, the spline is the same linear continuation
     # (between α nodes it differs from the linear lookup by its curvature, 3 % at i_w = 90°;
-    # the held body share's kink at the axis end rings out to ~2e-7 there)
+    # the kinks at the axis ends ring out to ~1e-6 relative there)
     for point in ((5.0, 90.0, 0.0, 5.0), (0.0, -90.0, 0.0, 25.0), (10.0, 60.0, 0.0, 45.0), (-5.0, -60.0, 0.0, -15.0)):
-        np.testing.assert_allclose(np.array(smooth(point)).ravel(), np_f["wb_all"](*point), rtol=1e-6, atol=1e-6)
+        np.testing.assert_allclose(np.array(smooth(point)).ravel(), np_f["wb_all"](*point), rtol=1e-5, atol=1e-6)
     # at a new incidence node the body's share is the edge's
     at_edge = np_f["wb_all"](5.0, float(np.max(tables[0]["wingbody"].incidence_deg)), 0.0, 5.0)
     beyond = np_f["wb_all"](5.0, float(axes[1][-1]), 0.0, 5.0)

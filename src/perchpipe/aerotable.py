@@ -461,39 +461,66 @@ def _grid(table: pd.DataFrame, axes: Sequence[str], column: str) -> tuple[list[F
     return coords, values
 
 
-def continue_incidence(incidence_deg: FloatArray, totals: FloatArray, body: FloatArray, step_deg: float = 5.0,
-                       nodes: int = 4) -> tuple[FloatArray, FloatArray, FloatArray]:
+def _linear_along_first_axis(x: FloatArray, values: FloatArray, x_new: FloatArray) -> FloatArray:
+    """``values`` (outputs first, then the axis ``x``, then any others) at ``x_new`` along
+    ``x``: linear inside, continued with the end intervals' slopes beyond (as GridFunction)."""
+    i = np.clip(np.searchsorted(x, x_new, side="right") - 1, 0, x.size - 2)
+    t = ((x_new - x[i]) / (x[i + 1] - x[i])).reshape((1, -1) + (1,) * (values.ndim - 2))
+    lo, hi = np.take(values, i, axis=1), np.take(values, i + 1, axis=1)
+    return lo + (hi - lo) * t
+
+
+def continue_incidence(alpha_deg: FloatArray, incidence_deg: FloatArray, totals: FloatArray, body: FloatArray,
+                       step_deg: float = 5.0, follows: Mapping[int, int] | None = None,
+                       ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """The wing-body table continued beyond its wing-incidence axis, so that Table 3.1's
     i_w = ±90° reads bounded, physical attached loads (spec §3.2: attached coefficients
     extend linearly in each surface's own angle; the blend weights them out in separated flow).
 
     ``totals`` and ``body`` (outputs, α, i_w, ...) hold the whole wing-body and the centre
-    body's share (its stations' loads). Beyond an axis end i_e:
+    body's share (its stations' loads). Beyond an axis end i_e, at i_w = i_e + Δ:
 
-    * the whole wing-body continues linearly in i_w with the secant slope over the whole
-      axis (exact for linear aerodynamics; an end interval's own slope would carry the
-      sections' stall at the axis end, e.g. a negative lift slope at α + i_w = −12°, out to
-      ±90°);
-    * the body's share is held at i_e, so all of that change is the wings' share: their own
-      lift slope and also the upwash they induce on the body (inside the axis the body's
-      stations gain about a quarter of what the wings gain), which exists only while the
-      wings carry their attached circulation; blended with the wings' mixing state (eq. 15)
-      it fades when they stall. Before this split, the body's attached fraction of the whole
-      table grew without bound with i_w.
+    * the body's share is held at i_e (the body does not rotate with the wings);
+    * the wings' share (totals − body) is theirs at (α + Δ, i_e): the outboard panels are at
+      the local angle α + i_w, which the table's α axis covers (and continues linearly beyond,
+      with its end slopes). The panels' drag and moment thus follow their own polar: a linear
+      continuation along i_w instead (an end interval's slope, or the secant over the axis)
+      carries the axis end's negative stall out to ±90°, or lets the convex drag fall below
+      zero past i_w ≈ 3°, which the optimiser found.
+    * What this leaves out: inside the axis the body's angle also sets the upwash it induces
+      on the panels, and the table at (α + Δ, i_e) has the body at α + Δ, not α (on the
+      synthetic thin-airfoil table, 0.007 of the wings' C_L per degree of Δ).
+    * ``follows`` maps an output to the one it is proportional to, for the downwash at the
+      tail: its α-dependence is also the wake's geometry (trailing legs along the freestream),
+      which rotating the wings does not move. The wings' downwash changes with the wings' C_L
+      at the same α, at the ratio Δε_w/ΔC_L,w of the two over the incidence axis.
 
-    Adds ``nodes`` nodes every ``step_deg`` beyond each end; a linear continuation of the
-    returned grid beyond them (GridFunction, the padded B-splines) is the same rule, so it
-    holds out to any incidence. Continuous at i_e; within the axis, unchanged.
+    New nodes every ``step_deg`` out to (α range + one step) beyond each end: from there on
+    every α node + Δ lies past the α axis, where the wings' share is linear in α + Δ, so a
+    linear continuation of the returned grid in i_w (GridFunction, the padded B-splines) is
+    the same rule out to any incidence. Continuous at i_e; within the axis, unchanged.
+    Returns the incidence axis and both arrays on it.
     """
-    if incidence_deg.size < 2:
+    if incidence_deg.size < 2 or alpha_deg.size < 2:
         return incidence_deg, totals, body
-    offsets = step_deg * np.arange(1, nodes + 1)
+    count = int(np.ceil((alpha_deg[-1] - alpha_deg[0] + step_deg) / step_deg))
+    offsets = step_deg * np.arange(1, count + 1)
+    wings = totals - body
     ends = []
-    secant = (np.take(totals, [-1], axis=2) - np.take(totals, [0], axis=2)) / (incidence_deg[-1] - incidence_deg[0])
     for edge, direction in ((0, -1.0), (-1, 1.0)):
-        delta = (direction * offsets).reshape((1, 1, -1) + (1,) * (totals.ndim - 3))
-        held = np.repeat(np.take(body, [edge], axis=2), nodes, axis=2)
-        ends.append((incidence_deg[edge] + direction * offsets, np.take(totals, [edge], axis=2) + secant * delta, held))
+        delta = direction * offsets
+        edge_wings = np.take(wings, [edge], axis=2)[:, :, 0]  # (outputs, α, ...)
+        # the wings' share at (α_j + Δ_k, i_e), shape (outputs, α·Δ, ...) -> (outputs, α, Δ, ...)
+        shifted = _linear_along_first_axis(alpha_deg, edge_wings, (alpha_deg[:, None] + delta[None, :]).ravel())
+        shifted = shifted.reshape(edge_wings.shape[:1] + (alpha_deg.size, delta.size) + edge_wings.shape[2:])
+        for output, lift in (follows or {}).items():
+            span_lift = np.take(wings[lift], [-1], axis=1) - np.take(wings[lift], [0], axis=1)  # (α, 1, ...)
+            span_out = np.take(wings[output], [-1], axis=1) - np.take(wings[output], [0], axis=1)
+            ratio = np.where(np.abs(span_lift) > 1e-9, span_out / np.where(np.abs(span_lift) > 1e-9, span_lift, 1.0), 0.0)
+            gained = shifted[lift] - np.take(wings[lift], [edge], axis=1)
+            shifted[output] = np.take(wings[output], [edge], axis=1) + ratio * gained
+        held = np.repeat(np.take(body, [edge], axis=2), delta.size, axis=2)
+        ends.append((incidence_deg[edge] + delta, shifted + held, held))
     (lo_axis, lo_total, lo_body), (hi_axis, hi_total, hi_body) = ends
     return (np.concatenate([lo_axis[::-1], incidence_deg, hi_axis]),
             np.concatenate([lo_total[:, :, ::-1], totals, hi_total], axis=2),
@@ -530,7 +557,9 @@ class AeroDatabase:
         totals = [_grid(self.wingbody, WINGBODY_AXES, column) for column in BODY_SHARE]
         axes = list(totals[0][0])
         body = np.stack([_grid(self.wingbody, WINGBODY_AXES, column)[1] for column in BODY_SHARE.values()])
-        axes[1], total_values, body_values = continue_incidence(axes[1], np.stack([v for _, v in totals]), body)
+        downwash, lift = list(BODY_SHARE).index("downwash_tail_deg"), list(BODY_SHARE).index("CL")
+        axes[1], total_values, body_values = continue_incidence(axes[0], axes[1], np.stack([v for _, v in totals]), body,
+                                                                follows={downwash: lift})
         return axes, np.concatenate([total_values, body_values[:3]])  # the body's downwash only feeds the rule
 
     def interpolants(self, method: str = "linear") -> dict[str, GridFunction]:
