@@ -178,13 +178,14 @@ def test_case_settings_exclude_the_sweeps():
 @pytest.mark.parametrize("kind, cg, cold_path, expected", [
     # a nested start solved: nothing else runs
     ("conventional", "neutral", "auto", ["nested:warm"]),
-    # another c.g.: the neutral optimum is a guess (IPOPT's default start); the cheap
-    # conventional cold path runs beside it, the morphing one's only if nothing solved
-    ("conventional", "stable", "auto", ["sibling:default", "cold"]),
+    # another c.g.: the neutral optimum is a guess (IPOPT's default start, then the warm
+    # one); the cheap conventional cold path runs beside it, the morphing one's only if
+    # nothing solved
+    ("conventional", "stable", "auto", ["sibling:default", "sibling:warm", "cold"]),
     # (and the twin only if the same configuration's start did not solve)
-    ("morphing", "stable", "auto", ["sibling:default"]),
-    ("morphing", "stable", "unsolved", ["sibling:default"]),
-    ("morphing", "stable", "always", ["sibling:default", "cold"]),
+    ("morphing", "stable", "auto", ["sibling:default", "sibling:warm"]),
+    ("morphing", "stable", "unsolved", ["sibling:default", "sibling:warm"]),
+    ("morphing", "stable", "always", ["sibling:default", "sibling:warm", "cold"]),
     ("morphing", "neutral", "auto", ["twin:default"]),
 ])
 def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold_path, expected):

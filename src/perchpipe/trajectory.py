@@ -437,10 +437,11 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     solved, the other starts are skipped. The neutral c.g.'s optimum (for a stable or unstable
     c.g.) and a morphing case's conventional twin are only guesses of the right shape (the twin
     is skipped once the neutral c.g.'s start solved: it won neither of the two morphing cases
-    measured, 1.266 against 1.208 l and 1.2105 l both), and
-    the NLP starts from them with IPOPT's default barrier start: from these guesses the warm
-    one found the poorer optimum in 5 of 6 morphing solves measured (e.g. the stable c.g. from
-    the neutral optimum: 1.365 l against 1.208 l).
+    measured, 1.266 against 1.208 l and 1.2105 l both). From the neutral c.g.'s optimum the
+    NLP runs twice, with IPOPT's default barrier start and with the warm one: neither wins
+    everywhere (the default one won 5 of 6 morphing solves measured, e.g. the stable c.g.
+    1.208 against 1.365 l; the warm one the conventional unstable c.g., 1.323 against 1.470 l).
+    From the twin, IPOPT's default start.
 
     The cold path, :func:`optimize_aircraft.perch` (the climb alone, the soft dive, then the
     joint NLP, 600-760 iterations for a morphing case), runs by ``cold_path``: ``auto`` unless
@@ -471,16 +472,19 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
         if g is None:
             progress.update()
             continue
-        # a nested optimum is a feasible point: start where it is; another c.g.'s or the other
-        # configuration's optimum is a guess, from which IPOPT's default barrier start found
-        # the better optimum in 5 of the 6 morphing starts measured
-        w = optimize_aircraft.perch_joint(model, problem, ip, cruise, g,
-                                          ipopt_options=warm_options if role == "nested" else options, **kw)
-        log.info("%s: joint from %s (%s): %s, undershoot %.4f, %d iterations, %.1f s", c.name, path, role,
-                 w.climb.status, w.undershoot, w.climb.iterations, w.climb.wall_time_s)
+        # a nested optimum is a feasible point: start where it is. Another c.g.'s optimum is a
+        # guess, and neither barrier start wins everywhere (IPOPT's default found the better
+        # optimum in 5 of 6 morphing starts measured; the warm one the conventional unstable
+        # c.g.'s, 1.323 against 1.470 l): both run. The twin: IPOPT's default.
+        attempts = {"nested": [("warm", warm_options)], "sibling": [("default", options), ("warm", warm_options)],
+                    "twin": [("default", options)]}[role]
+        for barrier, ipopt_options in attempts:
+            w = optimize_aircraft.perch_joint(model, problem, ip, cruise, g, ipopt_options=ipopt_options, **kw)
+            log.info("%s: joint from %s (%s, %s barrier start): %s, undershoot %.4f, %d iterations, %.1f s", c.name,
+                     path, role, barrier, w.climb.status, w.undershoot, w.climb.iterations, w.climb.wall_time_s)
+            if best is None or better_perch(w, best):
+                best, start, best_role = w, f"warm start from {path}", role
         progress.update()
-        if best is None or better_perch(w, best):
-            best, start, best_role = w, f"warm start from {path}", role
     mode = str(cfg.get("cold_path", "auto"))
     solved = best is not None and best.success
     # auto: the morphing cold path costs 3-5 warm-started solves, the conventional one about one
