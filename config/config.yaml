@@ -146,7 +146,7 @@ trajectories:
   joint_max_iter: 1000       # joint: IPOPT iteration cap per joint NLP [-]
   dive_priority: weighted    # joint: the weighted optimum (or: lexicographic, then the least dive with the undershoot held; see README)
   lexicographic_tolerance: 1.0e-3  # how far the undershoot may rise meanwhile [l]
-  cold_path: auto            # joint: cold path unless a nested start (morphing: any start) solved; or unsolved, always
+  cold_path: unsolved        # joint: the cold path only when no warm start solved; or always
   dive_start: trim           # aircraft: the dive starts in level trim at any speed (the quasi-steady acceleration from cruise is unmodelled, spec 3.4), or in the cruise trim itself
   dive_max_time: 4.0         # aircraft: longest dive [sqrt(l/g)]
   dive_grading: 0.5          # aircraft: dive mesh refined toward the pull-up (0: uniform) [-]

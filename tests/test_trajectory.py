@@ -114,10 +114,16 @@ def test_nested_predecessors_chain_the_sweeps_without_cycles():
                                                        "conventional_T0p1_a60_vf0p1_neutral"]
     assert pred["morphing_T0p1_a60_vf0p1_stable"] == ["morphing_T0p1_a60_vf0p1_neutral",
                                                       "conventional_T0p1_a60_vf0p1_stable"]
+    # a second root of the nested graph (the lowest alpha_max) starts from the first root's
+    # optimum (largest alpha_max, lowest T/W), a guess; the first root stays cold
+    assert pred["conventional_T0p1_a45_vf0p1_neutral"] == ["conventional_T0p05_a60_vf0p1_neutral"]
+    assert pred["conventional_T0p05_a60_vf0p1_neutral"] == []
     roles = {name: [trajectory.start_role(cs[name], vars(cs[p])) for p in pred[name]]
-             for name in ("conventional_T0p1_a60_vf0p1_neutral", "morphing_T0p1_a60_vf0p1_stable")}
+             for name in ("conventional_T0p1_a60_vf0p1_neutral", "morphing_T0p1_a60_vf0p1_stable",
+                          "conventional_T0p1_a45_vf0p1_neutral")}
     assert roles == {"conventional_T0p1_a60_vf0p1_neutral": ["nested", "nested"],
-                     "morphing_T0p1_a60_vf0p1_stable": ["sibling", "twin"]}
+                     "morphing_T0p1_a60_vf0p1_stable": ["sibling", "twin"],
+                     "conventional_T0p1_a45_vf0p1_neutral": ["sibling"]}
     # every predecessor is a case of the study and the graph is acyclic (Snakemake needs a DAG)
     seen: dict[str, int] = {}
 
@@ -177,16 +183,15 @@ def test_case_settings_exclude_the_sweeps():
 
 @pytest.mark.parametrize("kind, cg, cold_path, expected", [
     # a nested start solved: nothing else runs
-    ("conventional", "neutral", "auto", ["nested:warm"]),
+    ("conventional", "neutral", "unsolved", ["nested:warm"]),
     # another c.g.: the neutral optimum is a guess (IPOPT's default start, then the warm
-    # one); the cheap conventional cold path runs beside it, the morphing one's only if
-    # nothing solved
-    ("conventional", "stable", "auto", ["sibling:default", "sibling:warm", "cold"]),
+    # one); the cold path runs only if nothing solved, or always if asked
+    ("conventional", "stable", "unsolved", ["sibling:default", "sibling:warm"]),
+    ("conventional", "stable", "always", ["sibling:default", "sibling:warm", "cold"]),
     # (and the twin only if the same configuration's start did not solve)
-    ("morphing", "stable", "auto", ["sibling:default", "sibling:warm"]),
     ("morphing", "stable", "unsolved", ["sibling:default", "sibling:warm"]),
     ("morphing", "stable", "always", ["sibling:default", "sibling:warm", "cold"]),
-    ("morphing", "neutral", "auto", ["twin:default"]),
+    ("morphing", "neutral", "unsolved", ["twin:default"]),
 ])
 def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold_path, expected):
     """Which solves :func:`trajectory.best_start` runs for each role of warm start and

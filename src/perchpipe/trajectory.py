@@ -292,13 +292,17 @@ def nested_predecessors(case: Case, all_cases: Mapping[str, Case]) -> list[str]:
     study (the bound only widens), so the undershoot cannot rise with T/W or α_max through a
     local optimum. For a stable or unstable c.g. also the neutral c.g.'s case of the same
     parameters, and for a morphing case the conventional case of the same parameters, mapped
-    by :func:`perch_guess_from_frame` (guesses only: neither is nested, :func:`start_role`)."""
+    by :func:`perch_guess_from_frame` (guesses only: neither is nested, :func:`start_role`).
+    An aircraft case with no start at all otherwise (a second root of the nested graph, e.g.
+    the lowest α_max of the α_max sweep) takes its group's first root as a guess (the largest
+    α_max, then the lowest T/W): its cold path alone took 220 s for the α_max 30° case, whose
+    guess from the T/W 0.05, α_max 60° optimum solves in 54 s to a better weighted cost."""
     same = [c for c in all_cases.values() if c.kind == case.kind and c.cg == case.cg and c.final_speed == case.final_speed]
-    out = []
-    for key, other in (("thrust_to_weight", "alpha_max_deg"), ("alpha_max_deg", "thrust_to_weight")):
-        lower = [c for c in same if getattr(c, other) == getattr(case, other) and getattr(c, key) < getattr(case, key)]
-        if lower:
-            out.append(max(lower, key=lambda c: getattr(c, key)).name)
+    out = _nested_only(case, same)
+    if case.kind != "point_mass" and case.cg == "neutral" and not out:
+        roots = sorted((c for c in same if not _nested_only(c, same)), key=lambda c: (-c.alpha_max_deg, c.thrust_to_weight))
+        if roots and roots[0].name != case.name:
+            out.append(roots[0].name)
     if case.kind != "point_mass" and case.cg != "neutral":
         # not nested (another c.g. is another model), but a start of the right shape, and the
         # same one for the stable and unstable c.g., so their comparison depends less on basins
@@ -313,17 +317,32 @@ def nested_predecessors(case: Case, all_cases: Mapping[str, Case]) -> list[str]:
     return out
 
 
+def _nested_only(case: Case, same: Sequence[Case]) -> list[str]:
+    """The nested predecessors among ``same`` (cases of ``case``'s model and V_f): the next
+    lower T/W at the same α_max and the next lower α_max at the same T/W."""
+    out = []
+    for key, other in (("thrust_to_weight", "alpha_max_deg"), ("alpha_max_deg", "thrust_to_weight")):
+        lower = [c for c in same if getattr(c, other) == getattr(case, other) and getattr(c, key) < getattr(case, key)]
+        if lower:
+            out.append(max(lower, key=lambda c: getattr(c, key)).name)
+    return out
+
+
 #: the kinds of warm start of an aircraft case, in the order they are tried
 START_ROLES = ("nested", "sibling", "twin")
 
 
 def start_role(case: Case, record: Mapping[str, Any]) -> str:
     """How the optimum in ``record`` (a case file's record) relates to ``case``: ``nested``, the
-    same configuration and c.g. (a feasible point, :func:`nested_predecessors`); ``sibling``,
-    the same configuration at another c.g.; ``twin``, the other configuration."""
+    same configuration and c.g. with bounds no wider (a feasible point,
+    :func:`nested_predecessors`); ``sibling``, the same configuration at another c.g. or with
+    a tighter bound (a guess); ``twin``, the other configuration."""
     if record["kind"] != case.kind:
         return "twin"
-    return "nested" if record.get("cg") == case.cg else "sibling"
+    if record.get("cg") != case.cg or record.get("final_speed", case.final_speed) != case.final_speed:
+        return "sibling"
+    within = all(record.get(k, getattr(case, k)) <= getattr(case, k) for k in ("thrust_to_weight", "alpha_max_deg"))
+    return "nested" if within else "sibling"
 
 
 def authority_both_fraction(t: np.ndarray, dCM_up: np.ndarray, dCM_down: np.ndarray, *,
@@ -444,9 +463,10 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     From the twin, IPOPT's default start.
 
     The cold path, :func:`optimize_aircraft.perch` (the climb alone, the soft dive, then the
-    joint NLP, 600-760 iterations for a morphing case), runs by ``cold_path``: ``auto`` unless
-    a nested start solved or, for the morphing aircraft, any start solved; ``unsolved`` only
-    when no start solved; ``always``. The best result by :func:`better_perch` is returned,
+    joint NLP, 600-760 iterations for a morphing case), runs by ``cold_path``: ``unsolved``
+    (the default) only when no start solved (beside a solved start it won none of the
+    conventional c.g. cases measured: 1.3637 against 1.3637 l, 1.498 against 1.322 l);
+    ``always``. The best result by :func:`better_perch` is returned,
     never worse than a nested optimum (:func:`_no_worse_than_nested`). The joint NLP's
     iterations are capped by ``joint_max_iter`` (a capped solve is a recorded failure).
     """
@@ -485,10 +505,9 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
             if best is None or better_perch(w, best):
                 best, start, best_role = w, f"warm start from {path}", role
         progress.update()
-    mode = str(cfg.get("cold_path", "auto"))
+    mode = str(cfg.get("cold_path", "unsolved"))
     solved = best is not None and best.success
-    # auto: the morphing cold path costs 3-5 warm-started solves, the conventional one about one
-    if solved and (mode == "unsolved" or (mode == "auto" and (best_role == "nested" or c.kind == "morphing"))):
+    if solved and mode == "unsolved":
         return _no_worse_than_nested(best, start, c, problem, cruise, loaded, log)
     guess = None
     if c.kind == "morphing":

@@ -580,9 +580,9 @@ properties:
         default: weighted
       lexicographic_tolerance: {description: "dive_priority lexicographic: how far the undershoot may rise above its optimum while the dive is shortened [l].", type: number, exclusiveMinimum: 0, maximum: 0.1, default: 1.0e-3}
       cold_path:
-        description: "Aircraft cases, joint method: when the cold path (the climb alone, the soft dive, then the joint NLP) runs beside the warm starts (nested optima; the neutral c.g.'s optimum for another c.g.; a morphing case's conventional twin): auto, unless a nested start solved or, for the morphing aircraft (whose cold path costs 3-5 warm-started solves), any start solved; unsolved, only when no start solved; always."
-        enum: [auto, unsolved, always]
-        default: auto
+        description: "Aircraft cases, joint method: when the cold path (the climb alone, the soft dive, then the joint NLP) runs beside the warm starts (nested optima; the neutral c.g.'s optimum for another c.g.; the group's first optimum for a case with no nested start; a morphing case's conventional twin): unsolved, only when no start solved (beside a solved start it won none of the cases measured); always."
+        enum: [unsolved, always]
+        default: unsolved
       dive_start:
         description: "Aircraft cases: trim starts the dive in straight, level, trimmed flight at any speed the thrust allows, i.e. after a quasi-steady acceleration along the trim curve from cruise that costs time, not altitude (spec §3.4: an unmodelled acceleration precedes the dive); cruise starts it in the cruise trim itself (the optimum is then a long acceleration that the dive mesh does not resolve)."
         enum: [trim, cruise]
