@@ -5,7 +5,10 @@ Two components, each a full regular grid computed with the real-section lifting 
 
 * **wing-body** over (α, i_w, δa), plus the downwash angle at the tail from the wing's
   vortex system for each boom angle θ_b (the tail moves with the boom, so the table's
-  fourth axis is θ_b; the wing-body loads do not depend on it);
+  fourth axis is θ_b; the wing-body loads do not depend on it); every load and the downwash
+  also as the centre body's share (``*_body``: the stations that do not rotate with i_w),
+  which the lookups continue beyond the incidence axis differently from the wings'
+  (:func:`continue_incidence`);
 * **tail** (the V-tail's pitch-plane forces) over (α_tail, δe).
 
 The grid is split into shards (:func:`run_shard`, one Snakemake job each) and gathered
