@@ -326,16 +326,17 @@ def bench_trajectories() -> None:
     # lookups use against CasADi's own interpolant("bspline"), which solves the Kronecker system
     from perchpipe import aerotable
 
-    stacked = [aerotable._grid(db.wingbody, aerotable.WINGBODY_AXES, c) for c in aerotable.WINGBODY_COLUMNS]
-    grid_axes = [np.asarray(a, dtype=float) for a in stacked[0][0]]
+    # (the table as the lookups read it: continued beyond its incidence axis, continue_incidence)
+    grid_axes, grid_values = db.grid("wb")
+    grid_axes = [np.asarray(a, dtype=float) for a in grid_axes]
     flap0 = int(np.flatnonzero(np.isclose(grid_axes[2], 0.0))[0])
     padded_axes, padded = aerotable._pad_linearly([grid_axes[0], grid_axes[1], grid_axes[3]],
-                                                  np.stack([v for _, v in stacked], axis=0)[:, :, :, flap0, :])
+                                                  grid_values[:, :, :, flap0, :])
     t_ours = median_time(lambda: aerotable.tensor_spline_coefficients(padded_axes, padded), repeat=5)
     start = time.perf_counter()
     ca.interpolant("wb", "bspline", [list(a) for a in padded_axes], padded.ravel(order="F"))
     t_casadi = time.perf_counter() - start
-    print(f"wing-body B-spline fit, {'x'.join(str(a.size) for a in padded_axes)} padded nodes x 4 outputs: separable "
+    print(f"wing-body B-spline fit, {'x'.join(str(a.size) for a in padded_axes)} padded nodes x {padded.shape[0]} outputs: separable "
           f"{1e3 * t_ours:6.1f} ms, CasADi interpolant {t_casadi:5.1f} s ({t_casadi / t_ours:6.0f}x)")
     variants = {
         "linear 4-D, clamp + slope (baseline)": casadi_interpolants(db, "linear"),
