@@ -184,13 +184,13 @@ def test_case_settings_exclude_the_sweeps():
 @pytest.mark.parametrize("kind, cg, cold_path, expected", [
     # a nested start solved: nothing else runs
     ("conventional", "neutral", "unsolved", ["nested:warm"]),
-    # another c.g.: the neutral optimum is a guess (IPOPT's default start, then the warm
-    # one); the cold path runs only if nothing solved, or always if asked
-    ("conventional", "stable", "unsolved", ["sibling:default", "sibling:warm"]),
-    ("conventional", "stable", "always", ["sibling:default", "sibling:warm", "cold"]),
+    # another c.g.: the neutral optimum is a guess (an intermediate barrier start, then the
+    # warm one); the cold path runs only if nothing solved, or always if asked
+    ("conventional", "stable", "unsolved", ["sibling:intermediate", "sibling:warm"]),
+    ("conventional", "stable", "always", ["sibling:intermediate", "sibling:warm", "cold"]),
     # (and the twin only if the same configuration's start did not solve)
-    ("morphing", "stable", "unsolved", ["sibling:default", "sibling:warm"]),
-    ("morphing", "stable", "always", ["sibling:default", "sibling:warm", "cold"]),
+    ("morphing", "stable", "unsolved", ["sibling:intermediate", "sibling:warm"]),
+    ("morphing", "stable", "always", ["sibling:intermediate", "sibling:warm", "cold"]),
     ("morphing", "neutral", "unsolved", ["twin:default"]),
 ])
 def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold_path, expected):
@@ -214,8 +214,9 @@ def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold
                                method="joint")
 
     def perch_joint(model, problem, ip, cruise, guess, ipopt_options, **kw):
-        warm = ipopt_options.get("ipopt.mu_init") == optimize_aircraft.WARM_START_IPOPT_OPTIONS["ipopt.mu_init"]
-        ran.append(f"{guess}:{'warm' if warm else 'default'}")
+        barrier = {optimize_aircraft.WARM_START_IPOPT_OPTIONS["ipopt.mu_init"]: "warm",
+                   optimize_aircraft.GUESS_IPOPT_OPTIONS["ipopt.mu_init"]: "intermediate"}
+        ran.append(f"{guess}:{barrier.get(ipopt_options.get('ipopt.mu_init'), 'default')}")
         return fake(undershoot=1.0 + 0.01 * len(ran))
 
     def perch(*args, **kwargs):

@@ -478,6 +478,14 @@ def _opti_options(ipopt_options: Mapping[str, Any] | None) -> dict[str, Any]:
 #: feasible point): 1.157 l in 168 iterations with these, 1.333 l in 135 with IPOPT's defaults.
 WARM_START_IPOPT_OPTIONS: dict[str, float] = {"ipopt.mu_init": 1e-4, "ipopt.bound_push": 1e-6,
                                               "ipopt.bound_frac": 1e-6}
+#: A barrier start between IPOPT's defaults (μ_init 0.1, bound push 0.01) and the warm one, for
+#: a guess that is not a feasible point (another c.g.'s optimum): it moves the iterates off the
+#: guess, but less far. Measured from the neutral c.g.'s optimum (joint NLP, default mesh):
+#: morphing stable c.g. 1.065 l (default start 1.106, warm 1.195), morphing unstable 1.174
+#: (1.158, warm 1.081), conventional unstable 1.323 (1.470, warm 1.323), in 120–150 iterations
+#: where the default start took 127–270. No one start wins every case, so a guess runs from
+#: this one and from the warm one (trajectory.best_start).
+GUESS_IPOPT_OPTIONS: dict[str, float] = {"ipopt.mu_init": 1e-3, "ipopt.bound_push": 1e-4, "ipopt.bound_frac": 1e-4}
 
 
 #: δe → θ_t scaling when a conventional optimum seeds a morphing guess (flap effectiveness)

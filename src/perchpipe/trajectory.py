@@ -457,10 +457,9 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     c.g.) and a morphing case's conventional twin are only guesses of the right shape (the twin
     is skipped once the neutral c.g.'s start solved: it won neither of the two morphing cases
     measured, 1.266 against 1.208 l and 1.2105 l both). From the neutral c.g.'s optimum the
-    NLP runs twice, with IPOPT's default barrier start and with the warm one: neither wins
-    everywhere (the default one won 5 of 6 morphing solves measured, e.g. the stable c.g.
-    1.208 against 1.365 l; the warm one the conventional unstable c.g., 1.323 against 1.470 l).
-    From the twin, IPOPT's default start.
+    NLP runs twice, from an intermediate barrier start (:data:`optimize_aircraft.GUESS_IPOPT_OPTIONS`)
+    and from the warm one: no one start wins every case (morphing stable c.g. 1.065 against
+    1.195 l, morphing unstable 1.174 against 1.081 l). From the twin, IPOPT's default start.
 
     The cold path, :func:`optimize_aircraft.perch` (the climb alone, the soft dive, then the
     joint NLP, 600-760 iterations for a morphing case), runs by ``cold_path``: ``unsolved``
@@ -493,10 +492,10 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
             progress.update()
             continue
         # a nested optimum is a feasible point: start where it is. Another c.g.'s optimum is a
-        # guess, and neither barrier start wins everywhere (IPOPT's default found the better
-        # optimum in 5 of 6 morphing starts measured; the warm one the conventional unstable
-        # c.g.'s, 1.323 against 1.470 l): both run. The twin: IPOPT's default.
-        attempts = {"nested": [("warm", warm_options)], "sibling": [("default", options), ("warm", warm_options)],
+        # guess, and no one barrier start wins every case (optimize_aircraft.GUESS_IPOPT_OPTIONS):
+        # the intermediate one and the warm one both run. The twin: IPOPT's default.
+        guess_options = {**optimize_aircraft.GUESS_IPOPT_OPTIONS, **options}
+        attempts = {"nested": [("warm", warm_options)], "sibling": [("intermediate", guess_options), ("warm", warm_options)],
                     "twin": [("default", options)]}[role]
         for barrier, ipopt_options in attempts:
             w = optimize_aircraft.perch_joint(model, problem, ip, cruise, g, ipopt_options=ipopt_options, **kw)
