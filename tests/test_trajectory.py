@@ -124,6 +124,11 @@ def test_nested_predecessors_chain_the_sweeps_without_cycles():
     assert roles == {"conventional_T0p1_a60_vf0p1_neutral": ["nested", "nested"],
                      "morphing_T0p1_a60_vf0p1_stable": ["sibling", "twin"],
                      "conventional_T0p1_a45_vf0p1_neutral": ["sibling"]}
+    # rule trajectory's inputs: the tables, the trim sweep and those optima as warm starts
+    inputs = trajectory.rule_inputs("morphing_T0p1_a60_vf0p1_stable", cs)
+    assert inputs["warm_starts"] == [f"results/trajectories/{p}.parquet" for p in pred["morphing_T0p1_a60_vf0p1_stable"]]
+    assert {"wingbody", "tail", "trim_sweep"} <= set(inputs)
+    assert "warm_starts" not in trajectory.rule_inputs("point_mass_T0_a60_vf0p1", cs)
     # every predecessor is a case of the study and the graph is acyclic (Snakemake needs a DAG)
     seen: dict[str, int] = {}
 

@@ -328,6 +328,17 @@ def _nested_only(case: Case, same: Sequence[Case]) -> list[str]:
     return out
 
 
+def rule_inputs(case_name: str, all_cases: Mapping[str, Case]) -> dict[str, Any]:
+    """Rule ``trajectory``'s inputs for one case: the aero tables and the trim sweep, and, for
+    an aircraft case, the optima of :func:`nested_predecessors` as ``warm_starts``."""
+    inputs: dict[str, Any] = {"wingbody": "results/aero/wingbody.parquet", "tail": "results/aero/tail.parquet",
+                              "trim_sweep": "results/trim/sweep.parquet"}
+    previous = nested_predecessors(all_cases[case_name], all_cases)
+    if previous:
+        inputs["warm_starts"] = [f"results/trajectories/{name}.parquet" for name in previous]
+    return inputs
+
+
 #: the kinds of warm start of an aircraft case, in the order they are tried
 START_ROLES = ("nested", "sibling", "twin")
 

@@ -23,24 +23,9 @@ CODE_HASH["trajectory"] = code_hash(
 CODE_HASH["figures_trajectory"] = code_hash(["io", "plots"], "figures_trajectory.py")
 
 
-def trajectory_inputs(wildcards):
-    """The tables and trim sweep; for an aircraft case also its nested predecessors' optima
-    (the same case at the next lower T/W or α_max; the neutral c.g.; the conventional twin) as
-    warm starts."""
-    inputs = {
-        "wingbody": "results/aero/wingbody.parquet",
-        "tail": "results/aero/tail.parquet",
-        "trim_sweep": "results/trim/sweep.parquet",
-    }
-    previous = perchpipe.trajectory.nested_predecessors(TRAJECTORY_CASES[wildcards.case], TRAJECTORY_CASES)
-    if previous:
-        inputs["warm_starts"] = [f"results/trajectories/{name}.parquet" for name in previous]
-    return inputs
-
-
 rule trajectory:
     input:
-        unpack(trajectory_inputs),
+        unpack(lambda wildcards: perchpipe.trajectory.rule_inputs(wildcards.case, TRAJECTORY_CASES)),
     output:
         "results/trajectories/{case}.parquet",
     params:
