@@ -47,6 +47,8 @@ TAIL_AXES = ("alpha_tail_deg", "elevator_deg")
 WINGBODY_COLUMNS = ("CL", "CD", "CM_nose", "downwash_tail_deg", "CL_body", "CD_body", "CM_nose_body")
 #: the centre body's share of each whole-wing-body column (stations that do not rotate with i_w)
 BODY_SHARE = {"CL": "CL_body", "CD": "CD_body", "CM_nose": "CM_nose_body", "downwash_tail_deg": "downwash_body_deg"}
+#: where the body's (C_L, C_D, C_M,nose) are among the wing-body lookups' outputs
+BODY_OUTPUTS = tuple(WINGBODY_COLUMNS.index(BODY_SHARE[c]) for c in ("CL", "CD", "CM_nose"))
 TAIL_COLUMNS = ("CL", "CD", "CM_c4")
 COMPONENTS = ("wingbody", "tail")
 
@@ -458,10 +460,11 @@ class GridFunction:
         return value.reshape(shape + tail_shape)
 
 
-def _grid(table: pd.DataFrame, axes: Sequence[str], column: str) -> tuple[list[FloatArray], FloatArray]:
+def _grid(table: pd.DataFrame, axes: Sequence[str], columns: Sequence[str]) -> tuple[list[FloatArray], FloatArray]:
+    """The grid axes and the ``columns`` on them, (columns, n1, ..., nd), one sort of the table."""
     coords = [np.unique(table[a].to_numpy()) for a in axes]
-    values = table.sort_values(list(axes))[column].to_numpy().reshape([c.size for c in coords])
-    return coords, values
+    ordered = table.sort_values(list(axes))
+    return coords, np.stack([ordered[c].to_numpy().reshape([x.size for x in coords]) for c in columns])
 
 
 def _linear_along_first_axis(x: FloatArray, values: FloatArray, x_new: FloatArray) -> FloatArray:
@@ -509,6 +512,13 @@ def continue_incidence(alpha_deg: FloatArray, incidence_deg: FloatArray, totals:
     count = int(np.ceil((alpha_deg[-1] - alpha_deg[0] + step_deg) / step_deg))
     offsets = step_deg * np.arange(1, count + 1)
     wings = totals - body
+    # Δ(output)/Δ(lift) of the wings over the whole incidence axis, per α (and other axes)
+    ratios = {}
+    for output, lift in (follows or {}).items():
+        span_lift = np.take(wings[lift], [-1], axis=1) - np.take(wings[lift], [0], axis=1)  # (α, 1, ...)
+        span_out = np.take(wings[output], [-1], axis=1) - np.take(wings[output], [0], axis=1)
+        usable = np.abs(span_lift) > 1e-9
+        ratios[output] = np.where(usable, span_out / np.where(usable, span_lift, 1.0), 0.0)
     ends = []
     for edge, direction in ((0, -1.0), (-1, 1.0)):
         delta = direction * offsets
@@ -517,11 +527,8 @@ def continue_incidence(alpha_deg: FloatArray, incidence_deg: FloatArray, totals:
         shifted = _linear_along_first_axis(alpha_deg, edge_wings, (alpha_deg[:, None] + delta[None, :]).ravel())
         shifted = shifted.reshape(edge_wings.shape[:1] + (alpha_deg.size, delta.size) + edge_wings.shape[2:])
         for output, lift in (follows or {}).items():
-            span_lift = np.take(wings[lift], [-1], axis=1) - np.take(wings[lift], [0], axis=1)  # (α, 1, ...)
-            span_out = np.take(wings[output], [-1], axis=1) - np.take(wings[output], [0], axis=1)
-            ratio = np.where(np.abs(span_lift) > 1e-9, span_out / np.where(np.abs(span_lift) > 1e-9, span_lift, 1.0), 0.0)
             gained = shifted[lift] - np.take(wings[lift], [edge], axis=1)
-            shifted[output] = np.take(wings[output], [edge], axis=1) + ratio * gained
+            shifted[output] = np.take(wings[output], [edge], axis=1) + ratios[output] * gained
         held = np.repeat(np.take(body, [edge], axis=2), delta.size, axis=2)
         ends.append((incidence_deg[edge] + delta, shifted + held, held))
     (lo_axis, lo_total, lo_body), (hi_axis, hi_total, hi_body) = ends
@@ -549,21 +556,21 @@ class AeroDatabase:
         :data:`TAIL_COLUMNS`) of a component ("wb" or "tail") as every lookup reads it: the
         wing-body continued beyond its incidence axis by :func:`continue_incidence`."""
         if component == "tail":
-            stacked = [_grid(self.tail, TAIL_AXES, column) for column in TAIL_COLUMNS]
-            return stacked[0][0], np.stack([v for _, v in stacked])
+            return _grid(self.tail, TAIL_AXES, TAIL_COLUMNS)
         if component != "wb":
             raise ValueError(f"unknown component {component!r}; expected 'wb' or 'tail'")
         missing = sorted(set(BODY_SHARE.values()) - set(self.wingbody.columns))
         if missing:
             raise ValueError(f"the wing-body table lacks the body-share columns {missing}: it was written by an "
                              "older perchpipe; rerun the aero stage (snakemake -j2 results/aero/wingbody.parquet)")
-        totals = [_grid(self.wingbody, WINGBODY_AXES, column) for column in BODY_SHARE]
-        axes = list(totals[0][0])
-        body = np.stack([_grid(self.wingbody, WINGBODY_AXES, column)[1] for column in BODY_SHARE.values()])
-        downwash, lift = list(BODY_SHARE).index("downwash_tail_deg"), list(BODY_SHARE).index("CL")
-        axes[1], total_values, body_values = continue_incidence(axes[0], axes[1], np.stack([v for _, v in totals]), body,
-                                                                follows={downwash: lift})
-        return axes, np.concatenate([total_values, body_values[:3]])  # the body's downwash only feeds the rule
+        wholes, shares = list(BODY_SHARE), list(BODY_SHARE.values())
+        axes, values = _grid(self.wingbody, WINGBODY_AXES, wholes + shares)
+        downwash, lift = wholes.index("downwash_tail_deg"), wholes.index("CL")
+        axes[1], total_values, body_values = continue_incidence(axes[0], axes[1], values[:len(wholes)],
+                                                                values[len(wholes):], follows={downwash: lift})
+        # in the order of WINGBODY_COLUMNS (the body's downwash only feeds the rule)
+        continued = dict(zip(wholes + shares, [*total_values, *body_values]))
+        return axes, np.stack([continued[c] for c in WINGBODY_COLUMNS])
 
     def interpolants(self, method: str = "linear") -> dict[str, GridFunction]:
         """GridFunctions of every coefficient: ``wb_CL(α, i_w, δa, θ_b)``, ``tail_CL(α_t, δe)``, ...
@@ -652,8 +659,9 @@ def casadi_interpolants(database: "AeroDatabase", method: str = "bspline",
                         components: tuple[str, ...] = ("wb", "tail")) -> dict[str, Any]:
     """CasADi Functions of the tables for direct collocation (exact derivatives).
 
-    ``wb(α, i_w, δa, θ_b) -> [C_L, C_D, C_M_nose, ε_deg]`` and ``tail(α_t, δe) -> [C_L, C_D, C_M_c4]``
-    (degrees, as the tables); ``components`` picks which of the two to build. ``method`` is CasADi's "bspline" (smooth, for IPOPT) or "linear".
+    ``wb(α, i_w, δa, θ_b) ->`` the outputs of :data:`WINGBODY_COLUMNS` (C_L, C_D, C_M_nose, ε_deg,
+    then the centre body's C_L, C_D, C_M_nose) and ``tail(α_t, δe) -> [C_L, C_D, C_M_c4]``
+    (degrees, as the tables; the grids of :meth:`AeroDatabase.grid`); ``components`` picks which of the two to build. ``method`` is CasADi's "bspline" (smooth, for IPOPT) or "linear".
     The "bspline" lookups come with ``wb_slope`` (dε/dα) and ``tail_slope`` (dC_L,t/dα_t), per
     degree, the exact α-derivatives of those splines (:func:`spline_derivative_first_axis`).
     Beyond the grid the value is continued linearly with the slope at the boundary, as

@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from perchpipe import aircraft as ac_mod
 from perchpipe import stall
-from perchpipe.aerotable import AeroDatabase, GridFunction
+from perchpipe.aerotable import BODY_OUTPUTS, AeroDatabase, GridFunction
 
 FloatArray = NDArray[np.float64]
 
@@ -137,7 +137,7 @@ def loads(
     # One table query for the point and its ±0.5° neighbours (for dε/dα).
     wb = f["wb_all"](np.stack([a_deg, a_deg + 0.5, a_deg - 0.5]), inc, flap, boom)
     CL_wb, CD_wb, CM_nose = wb[0, ..., 0], wb[0, ..., 1], wb[0, ..., 2]
-    body_share = (wb[0, ..., 4], wb[0, ..., 5], wb[0, ..., 6])
+    body_share = tuple(wb[0, ..., k] for k in BODY_OUTPUTS)
     eps = np.radians(wb[0, ..., 3])
     deps = (wb[1, ..., 3] - wb[2, ..., 3])  # per degree = per radian for an angle ratio
 

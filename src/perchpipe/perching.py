@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from perchpipe import stall
+from perchpipe.aerotable import BODY_OUTPUTS
 from perchpipe.dynamics import AircraftModel, Controls, Loads, Separation, loads
 
 FloatArray = NDArray[np.float64]
@@ -172,7 +173,7 @@ def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolan
     wb_at = ca.vertcat(a_deg, inc * deg, flap_deg, boom * deg)
     wb = interpolants["wb"](wb_at)
     CL_att, CD_att, CM_att = wb[0], wb[1], wb[2]
-    body_att = (wb[4], wb[5], wb[6])  # the centre body's share; the wings' is the rest
+    body_att = tuple(wb[k] for k in BODY_OUTPUTS)  # the centre body's share; the wings' is the rest
     eps = wb[3] / deg
     deps = alpha_slope("wb", 3, wb_at)
     mp = mass_properties(ac, boom, model.body_cg_x_m, xp)

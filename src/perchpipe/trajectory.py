@@ -485,6 +485,13 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     joint = cfg.get("method", "joint") == "joint"
     options = {"ipopt.max_iter": int(cfg.get("joint_max_iter", 1000))}
     warm_options = {**optimize_aircraft.WARM_START_IPOPT_OPTIONS, **options}
+    # a nested optimum is a feasible point: start where it is. Another c.g.'s optimum is a
+    # guess, and no one barrier start wins every case (optimize_aircraft.GUESS_IPOPT_OPTIONS):
+    # the intermediate one and the warm one both run. The twin: IPOPT's default.
+    attempts_of_role = {"nested": [("warm", warm_options)],
+                        "sibling": [("intermediate", {**optimize_aircraft.GUESS_IPOPT_OPTIONS, **options}),
+                                    ("warm", warm_options)],
+                        "twin": [("default", options)]}
     kw = {"n_dive": int(n["dive"]), "n_climb": int(n["climb"]), **_joint_settings(cfg)}
     best: optimize_aircraft.PerchResult | None = None
     start, best_role = "none", None
@@ -502,13 +509,7 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
         if g is None:
             progress.update()
             continue
-        # a nested optimum is a feasible point: start where it is. Another c.g.'s optimum is a
-        # guess, and no one barrier start wins every case (optimize_aircraft.GUESS_IPOPT_OPTIONS):
-        # the intermediate one and the warm one both run. The twin: IPOPT's default.
-        guess_options = {**optimize_aircraft.GUESS_IPOPT_OPTIONS, **options}
-        attempts = {"nested": [("warm", warm_options)], "sibling": [("intermediate", guess_options), ("warm", warm_options)],
-                    "twin": [("default", options)]}[role]
-        for barrier, ipopt_options in attempts:
+        for barrier, ipopt_options in attempts_of_role[role]:
             w = optimize_aircraft.perch_joint(model, problem, ip, cruise, g, ipopt_options=ipopt_options, **kw)
             log.info("%s: joint from %s (%s, %s barrier start): %s, undershoot %.4f, %d iterations, %.1f s", c.name,
                      path, role, barrier, w.climb.status, w.undershoot, w.climb.iterations, w.climb.wall_time_s)
