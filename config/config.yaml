@@ -137,6 +137,7 @@ trajectories:
     alpha_max_deg: [30.0, 45.0, 60.0]        # Fig. 3.3: full perches of the conventional aircraft [deg]
     alpha_max_configurations: [conventional]
     actuators_within_database: false  # true: wing incidence and boom limited to the database's axes (Table 2.1) instead of Table 3.1's ranges
+    cg_second_round: true   # c.g. cases solved again from each other's optima (round 2), round 1's kept unless beaten
   V0_bounds: [0.3, 3.0]      # speed at the bottom of the dive (closes the flat valley in V0) [sqrt(g l)]
   n_intervals: {point_mass: 60, climb: 40, dive: 40}   # Hermite-Simpson intervals per phase (the dive mesh is graded toward its pull-up) [-]
   control_smoothing: 1.0e-3  # epsilon of the control-smoothing penalty (see README) [-]

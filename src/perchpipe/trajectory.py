@@ -23,6 +23,7 @@ import logging
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, replace
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -272,10 +273,11 @@ def perch_guess_from_frame(frame: pd.DataFrame, problem: optimize_aircraft.Aircr
     return optimize_aircraft.PerchResult(phases["dive"], phases["climb"], cruise, method="guess")
 
 
-def better_perch(a: optimize_aircraft.PerchResult, b: optimize_aircraft.PerchResult, *,
-                 undershoot_tolerance: float = 1e-4) -> bool:
-    """Whether ``a`` beats ``b``: success first, then the undershoot (the dissertation's priority,
-    spec §3.4), then, within ``undershoot_tolerance`` (l), the dive altitude."""
+def better_perch(a: Any, b: Any, *, undershoot_tolerance: float = 1e-4) -> bool:
+    """Whether perch ``a`` beats ``b`` (:class:`optimize_aircraft.PerchResult`, or anything with
+    its ``success``, ``undershoot`` and ``dive_altitude``): success first, then the undershoot
+    (the dissertation's priority, spec §3.4), then, within ``undershoot_tolerance`` (l), the
+    dive altitude."""
     if a.success != b.success:
         return a.success
     if abs(a.undershoot - b.undershoot) > undershoot_tolerance:
@@ -328,14 +330,70 @@ def _nested_only(case: Case, same: Sequence[Case]) -> list[str]:
     return out
 
 
-def rule_inputs(case_name: str, all_cases: Mapping[str, Case]) -> dict[str, Any]:
-    """Rule ``trajectory``'s inputs for one case: the aero tables and the trim sweep, and, for
-    an aircraft case, the optima of :func:`nested_predecessors` as ``warm_starts``."""
+#: where rule ``trajectory_round1`` writes the first round of a c.g. group's cases
+ROUND1_DIR = "results/trajectories/round1"
+
+
+def case_output(name: str, stage: str = "final") -> str:
+    """The artifact of case ``name``: its final optimum, or (``stage="round1"``) the first round
+    of a case of a c.g. group (:func:`cg_group`)."""
+    if stage not in ("final", "round1"):
+        raise ValueError(f"stage {stage!r} is not 'final' or 'round1'")
+    return f"results/trajectories/{name}.parquet" if stage == "final" else f"{ROUND1_DIR}/{name}.parquet"
+
+
+def cg_group(case: Case, all_cases: Mapping[str, Case]) -> list[str]:
+    """The aircraft cases that differ from ``case`` in their c.g. alone (``case`` among them),
+    the neutral c.g. first, then by name; [] for a point mass or a c.g. with no siblings.
+
+    These are the cases of the second round (``aircraft.cg_second_round``, :func:`rule_inputs`):
+    the c.g. comparison of spec §3.5 then does not hang on which c.g. starts the chain."""
+    if case.kind == "point_mass":
+        return []
+    key = (case.kind, case.thrust_to_weight, case.alpha_max_deg, case.final_speed)
+    group = [c for c in all_cases.values() if (c.kind, c.thrust_to_weight, c.alpha_max_deg, c.final_speed) == key]
+    if len(group) < 2:
+        return []
+    return [c.name for c in sorted(group, key=lambda c: (c.cg != "neutral", c.name))]
+
+
+def round1_cases(all_cases: Mapping[str, Case], second_round: bool) -> list[str]:
+    """The cases with a first round (rule ``trajectory_round1``): every member of a c.g. group,
+    if the second round is on."""
+    return [name for name, c in all_cases.items() if second_round and cg_group(c, all_cases)]
+
+
+def rule_inputs(case_name: str, all_cases: Mapping[str, Case], *, stage: str = "final",
+                second_round: bool = False) -> dict[str, Any]:
+    """Inputs of rule ``trajectory`` (``stage="final"``) or ``trajectory_round1`` for one case:
+    the aero tables and the trim sweep, and, for an aircraft case, its warm starts.
+
+    Without a second round (or outside a c.g. group) the warm starts are the optima of
+    :func:`nested_predecessors`. With ``second_round``, a member of a c.g. group
+    (:func:`cg_group`) is solved twice:
+
+    * round 1 (``stage="round1"``): from its nested predecessors' final optima, as without the
+      round, but the neutral c.g.'s start is its round-1 optimum;
+    * round 2 (the final artifact): ``previous`` is its own round-1 optimum, kept unless a start
+      does better, and ``warm_starts`` are the group's other optima: for the neutral c.g., the
+      other c.g. positions' round-1 optima; for those, the neutral c.g.'s final optimum and
+      each other's round-1 optima (a Gauss-Seidel sweep: neutral first, the graph acyclic).
+    """
+    c = all_cases[case_name]
+    group = cg_group(c, all_cases) if second_round else []
+    if stage == "round1" and not group:
+        raise ValueError(f"trajectory case {case_name} has no first round (not in a c.g. group with the second round on)")
     inputs: dict[str, Any] = {"wingbody": "results/aero/wingbody.parquet", "tail": "results/aero/tail.parquet",
                               "trim_sweep": "results/trim/sweep.parquet"}
-    previous = nested_predecessors(all_cases[case_name], all_cases)
+    if group and stage == "final":
+        first, others = group[0], group[1:]
+        inputs["previous"] = case_output(case_name, "round1")
+        inputs["warm_starts"] = ([case_output(n, "round1") for n in others] if case_name == first else
+                                 [case_output(first)] + [case_output(n, "round1") for n in others if n != case_name])
+        return inputs
+    previous = nested_predecessors(c, all_cases)
     if previous:
-        inputs["warm_starts"] = [f"results/trajectories/{name}.parquet" for name in previous]
+        inputs["warm_starts"] = [case_output(n, "round1" if n in group else "final") for n in previous]
     return inputs
 
 
@@ -425,14 +483,29 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
                         problem: optimize_aircraft.AircraftProblem, ip: Mapping[str, Any],
                         cruise: optimize_aircraft.CruiseState, db: AeroDatabase, cruise_alpha: float,
                         warm_starts: Sequence[str] = (), logger: logging.Logger | None = None,
-                        ) -> tuple[optimize_aircraft.PerchResult, str]:
+                        incumbent: Mapping[str, Any] | None = None,
+                        ) -> tuple[optimize_aircraft.PerchResult | None, str]:
     """The perch of an aircraft case (:func:`best_start`), its meshes then refined until every
     interval meets the per-interval tolerance (``mesh_refinement``,
     :func:`optimize_aircraft.refine_perch`), then, with ``dive_priority: lexicographic``, its
     dive shortened with the undershoot held (:func:`optimize_aircraft.lexicographic_dive`). A
-    nested optimum kept as it is was refined in its own case and is not solved again."""
+    nested optimum kept as it is was refined in its own case and is not solved again.
+
+    With an ``incumbent`` (the record of this case's round-1 optimum, the second round of
+    :func:`rule_inputs`) only ``warm_starts`` run, no cold path, and the result is None unless
+    it beats the incumbent (:func:`better_perch`, after refinement); a start that ends more
+    than :data:`ROUND2_REFINE_MARGIN` above it is not refined."""
     log = logger or logging.getLogger(__name__)
-    best, start = best_start(c, cfg, model, problem, ip, cruise, db, cruise_alpha, warm_starts, log)
+    if incumbent is not None and not warm_starts:
+        return None, "none"
+    best, start = best_start(c, cfg, model, problem, ip, cruise, db, cruise_alpha, warm_starts, log,
+                             cold_path=None if incumbent is None else "never")
+    if incumbent is not None:
+        held = _record_as_perch(incumbent)
+        if best is None or not best.success or best.undershoot > held.undershoot + ROUND2_REFINE_MARGIN:
+            log.info("%s: round 2: no start within %.3g l of round 1's %.4f l", c.name, ROUND2_REFINE_MARGIN,
+                     held.undershoot)
+            return None, start
     refinement = _refinement_settings(cfg)
     if refinement["max_passes"] > 0 and best.success and best.method == "joint" and not start.startswith("as is"):
         best = optimize_aircraft.refine_perch(
@@ -450,14 +523,31 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
             model, problem, ip, cruise, best, tolerance=float(cfg.get("lexicographic_tolerance", 1e-3)),
             ipopt_options={"ipopt.max_iter": int(cfg.get("joint_max_iter", 1000))}, **_joint_settings(cfg))
         best = replace(best, climb=replace(best.climb, extra={**best.climb.extra, "lexicographic": lex}))
+    if incumbent is not None and not better_perch(best, _record_as_perch(incumbent)):
+        log.info("%s: round 2: %.4f l after refinement, round 1's %.4f l kept", c.name, best.undershoot,
+                 float(incumbent["undershoot"]))
+        return None, start
     return best, start
+
+
+#: the second round refines a start's optimum only if it ends within this of round 1's (l):
+#: refinement moves an undershoot by about 1e-3 l (the meshes' defects)
+ROUND2_REFINE_MARGIN = 5e-3
+
+
+def _record_as_perch(record: Mapping[str, Any]) -> SimpleNamespace:
+    """A case record's optimum as far as :func:`better_perch` reads it."""
+    J = record.get("undershoot")
+    return SimpleNamespace(success=bool(record.get("success") and record.get("dive_success")),
+                           undershoot=float("inf") if J is None else float(J),
+                           dive_altitude=float(record.get("dive_altitude") or 0.0))
 
 
 def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
                problem: optimize_aircraft.AircraftProblem, ip: Mapping[str, Any],
                cruise: optimize_aircraft.CruiseState, db: AeroDatabase, cruise_alpha: float,
                warm_starts: Sequence[str] = (), logger: logging.Logger | None = None,
-               ) -> tuple[optimize_aircraft.PerchResult, str]:
+               cold_path: str | None = None) -> tuple[optimize_aircraft.PerchResult | None, str]:
     """The perch of an aircraft case on the configured meshes, and which start won.
 
     With ``method: joint`` the joint NLP is first started from each of ``warm_starts`` (the
@@ -476,7 +566,8 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     joint NLP, 600-760 iterations for a morphing case), runs by ``cold_path``: ``unsolved``
     (the default) only when no start solved (beside a solved start it won none of the
     conventional c.g. cases measured: 1.3637 against 1.3637 l, 1.498 against 1.322 l);
-    ``always``. The best result by :func:`better_perch` is returned,
+    ``always``; the argument ``cold_path`` overrides it, and ``"never"`` (the second round)
+    returns None if no start solved. The best result by :func:`better_perch` is returned,
     never worse than a nested optimum (:func:`_no_worse_than_nested`). The joint NLP's
     iterations are capped by ``joint_max_iter`` (a capped solve is a recorded failure).
     """
@@ -516,8 +607,10 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
             if best is None or better_perch(w, best):
                 best, start, best_role = w, f"warm start from {path}", role
         progress.update()
-    mode = str(cfg.get("cold_path", "unsolved"))
+    mode = cold_path or str(cfg.get("cold_path", "unsolved"))
     solved = best is not None and best.success
+    if mode == "never":
+        return best, start
     if solved and mode == "unsolved":
         return _no_worse_than_nested(best, start, c, problem, cruise, loaded, log)
     guess = None
@@ -569,12 +662,17 @@ def _no_worse_than_nested(best: optimize_aircraft.PerchResult, start: str, c: Ca
 
 
 def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mapping[str, Any], wingbody: str, tail: str,
-             trim_sweep: str, output: str, log: str | None = None, warm_starts: Sequence[str] = ()) -> dict[str, Any]:
-    """Entry point of rule ``trajectory``: solve one case, write its time histories.
+             trim_sweep: str, output: str, log: str | None = None, warm_starts: Sequence[str] = (),
+             previous: str | None = None) -> dict[str, Any]:
+    """Entry point of rules ``trajectory`` and ``trajectory_round1``: solve one case, write its
+    time histories.
 
-    Aircraft cases start from the sequential solution (:func:`optimize_aircraft.perch`) and,
-    given ``warm_starts`` (the outputs of :func:`nested_predecessors`), also from those optima;
-    the best successful joint optimum is kept and ``record["start"]`` says which won."""
+    Aircraft cases start from ``warm_starts`` (the inputs of :func:`rule_inputs`) and, if none
+    solved, from the sequential solution (:func:`best_start`); the best successful joint
+    optimum is kept and ``record["start"]`` says which won. Given ``previous`` (the case's own
+    round-1 artifact, the second round of a c.g. group), only the starts that round 1 did not
+    already try run, and the round-1 optimum is written again, as it is, unless one beats it
+    (``record["round2"]`` says which)."""
     started = time.perf_counter()
     configure_job_log(log)
     logger = logging.getLogger(__name__)
@@ -631,7 +729,27 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
         cruise = optimize_aircraft.cruise_trim(model, problem, cruise_alpha)
         n = cfg["n_intervals"]
         logger.info("%s: cruise V=%.4f T/W=%.4f trimmed=%s", c.name, cruise.V, cruise.thrust_to_weight, cruise.converged)
-        res, start = solve_aircraft_case(c, cfg, model, problem, ip, cruise, db, cruise_alpha, warm_starts, logger)
+        incumbent, starts = None, list(warm_starts)
+        if previous is not None:
+            prev_frame, prev_meta = read_parquet(previous)
+            incumbent = prev_meta["extra"]["record"]
+            tried = set(incumbent.get("warm_starts") or [])
+            starts = [p for p in warm_starts if read_parquet(p)[1]["extra"]["record"].get("optimum_of", p) not in tried]
+            logger.info("%s: round 2 from %s (round 1: %s l; already tried: %s)", c.name, starts or "no new start",
+                        incumbent.get("undershoot"), sorted(set(warm_starts) - set(starts)) or "none")
+        res, start = solve_aircraft_case(c, cfg, model, problem, ip, cruise, db, cruise_alpha, starts, logger,
+                                         incumbent=incumbent)
+        if res is None:  # the second round found nothing better: round 1's optimum, as it is
+            record = {**incumbent, "round": 2, "round2": "round 1 kept", "round2_starts": starts,
+                      "round1_undershoot": incumbent["undershoot"],
+                      "round1_wall_time_s": incumbent["case_wall_time_s"],
+                      "case_wall_time_s": time.perf_counter() - started}
+            write_parquet(prev_frame, output, artifact="trajectories/case",
+                          config_slice={"trajectories": cfg, "case": case},
+                          extra={**prev_meta["extra"], "record": record})
+            logger.info("%s: round 1's optimum kept (%s l), %.1f s", c.name, incumbent.get("undershoot"),
+                        record["case_wall_time_s"])
+            return record
         resim = optimize_aircraft.resimulate(model, problem, res.climb, ip)
         # the wing-body spline is the NLP's (one B-spline per case)
         ip_authority = {**ip, **optimize_aircraft.interpolants_for(db, problem, free_elevator=True, components=("tail",))}
@@ -678,7 +796,12 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
             lexicographic=res.climb.extra.get("lexicographic"),
             weighted_dive_altitude=(res.climb.extra.get("lexicographic") or {}).get("weighted", {}).get("dive_altitude"),
             cruise_speed=cruise.V, cruise_thrust_to_weight=cruise.thrust_to_weight, cruise_trimmed=cruise.converged,
-            static_margin=float(cfg["aircraft"]["cg_static_margin"][c.cg]), body_cg_x_m=model.body_cg_x_m)
+            static_margin=float(cfg["aircraft"]["cg_static_margin"][c.cg]), body_cg_x_m=model.body_cg_x_m,
+            warm_starts=list(warm_starts))
+        if incumbent is not None:
+            record.update(round2="improved", round2_starts=starts, round1_undershoot=incumbent["undershoot"],
+                          round1_wall_time_s=incumbent["case_wall_time_s"])
+    record.update(round=2 if previous is not None else 1, optimum_of=output)
     # JSON has no NaN: a number that does not exist (e.g. the altitude of a dive not attempted) is null
     record = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in record.items()}
     record["case_wall_time_s"] = time.perf_counter() - started
@@ -703,7 +826,7 @@ SUMMARY_COLUMNS = ("name", "kind", "group", "cg", "thrust_to_weight", "alpha_max
                    "case_wall_time_s", "authority_both_fraction", "start", "climb_local_defect", "dive_local_defect",
                    "climb_local_defect_mixing", "dive_local_defect_mixing", "mesh_tolerance_met", "mesh_passes",
                    "dive_intervals", "climb_intervals", "dive_start_speed", "dive_start_thrust_to_weight",
-                   "weighted_dive_altitude")
+                   "weighted_dive_altitude", "round", "round2", "round1_undershoot", "round1_wall_time_s")
 
 
 def _usable(frame: pd.DataFrame) -> pd.DataFrame:
@@ -813,7 +936,10 @@ def summary(*, inputs: list[str], cfg: Mapping[str, Any], output: str,
                                    "mesh_passes": "mesh refinement passes (0: the configured meshes)",
                                    "dive_intervals": "-", "climb_intervals": "-",
                                    "dive_start_speed": "sqrt(g l): the level trim the dive starts from",
-                                   "dive_start_thrust_to_weight": "-"}})
+                                   "dive_start_thrust_to_weight": "-",
+                                   "round": "1, or 2: the second round of a c.g. group (aircraft.cg_second_round)",
+                                   "round2": "round 1 kept, or improved (by the start named in start)",
+                                   "round1_undershoot": "l", "round1_wall_time_s": "s (the round-1 job)"}})
     if orderings_output is not None:
         claims = orderings(frame, cfg["baseline"])
         write_parquet(claims, orderings_output, artifact="trajectories/orderings", config_slice={"trajectories": cfg},

@@ -3,6 +3,10 @@
 # rule trajectory          results/trajectories/{case}.parquet, one job per case of
 #                          perchpipe.trajectory.cases(config["trajectories"]): dive + climb time
 #                          histories, solver record in the metadata (a failed case is written too)
+# rule trajectory_round1   results/trajectories/round1/{case}.parquet: with
+#                          trajectories.aircraft.cg_second_round, the first round of the cases
+#                          that differ in their c.g. alone; rule trajectory is then their second
+#                          round, from each other's optima (perchpipe.trajectory.rule_inputs)
 # rule trajectory_summary  results/trajectories/summary.parquet: one row per case;
 #                          results/trajectories/orderings.parquet: the dissertation's claims checked
 # rule figures_trajectory  results/figures/fig_3_*.png
@@ -12,6 +16,8 @@ import perchpipe.trajectory
 
 TRAJECTORY_CASES = perchpipe.trajectory.cases(config["trajectories"])
 TRAJECTORY_OUTPUTS = expand("results/trajectories/{case}.parquet", case=list(TRAJECTORY_CASES))
+TRAJECTORY_SECOND_ROUND = bool(config["trajectories"]["aircraft"]["cg_second_round"])
+TRAJECTORY_ROUND1_CASES = perchpipe.trajectory.round1_cases(TRAJECTORY_CASES, TRAJECTORY_SECOND_ROUND)
 TRAJECTORY_FIGURES = perchpipe.plots.TRAJECTORY_FIGURES
 TRAJECTORY_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=TRAJECTORY_FIGURES)
 
@@ -25,7 +31,11 @@ CODE_HASH["figures_trajectory"] = code_hash(["io", "plots"], "figures_trajectory
 
 rule trajectory:
     input:
-        unpack(lambda wildcards: perchpipe.trajectory.rule_inputs(wildcards.case, TRAJECTORY_CASES)),
+        unpack(
+            lambda wildcards: perchpipe.trajectory.rule_inputs(
+                wildcards.case, TRAJECTORY_CASES, second_round=TRAJECTORY_SECOND_ROUND
+            )
+        ),
     output:
         "results/trajectories/{case}.parquet",
     params:
@@ -49,6 +59,21 @@ rule trajectory:
         "../envs/perchpipe.yaml"
     script:
         "../scripts/trajectory.py"
+
+
+use rule trajectory as trajectory_round1 with:
+    input:
+        unpack(
+            lambda wildcards: perchpipe.trajectory.rule_inputs(
+                wildcards.case, TRAJECTORY_CASES, stage="round1", second_round=TRAJECTORY_SECOND_ROUND
+            )
+        ),
+    output:
+        "results/trajectories/round1/{case}.parquet",
+    log:
+        "results/logs/trajectories/round1/{case}.log",
+    wildcard_constraints:
+        case="|".join(TRAJECTORY_ROUND1_CASES) or "(?!)",
 
 
 rule trajectory_summary:

@@ -1,4 +1,4 @@
-"""Adapter of rule trajectory: Snakemake job -> perchpipe.trajectory.run_case."""
+"""Adapter of rules trajectory and trajectory_round1: Snakemake job -> perchpipe.trajectory.run_case."""
 
 from pathlib import Path
 
@@ -16,5 +16,6 @@ run_case(
     output=snakemake.output[0],
     log=snakemake.log[0],
     warm_starts=list(getattr(snakemake.input, "warm_starts", [])),
+    previous=getattr(snakemake.input, "previous", None),
 )
 Path(snakemake.log[0]).touch(exist_ok=True)
