@@ -296,13 +296,16 @@ def bench_trajectories() -> None:
     summary = ROOT / "results" / "trajectories" / "summary.parquet"
     if summary.exists():
         s = pd.read_parquet(summary)
+        # a c.g. case of the second round (trajectories.aircraft.cg_second_round) had a round-1 job too
+        first = s["round1_wall_time_s"].astype(float).fillna(0.0) if "round1_wall_time_s" in s else 0.0
+        s = s.assign(both_rounds_s=s["case_wall_time_s"] + first)
         for kind, g in s.groupby("kind"):
-            job = g["case_wall_time_s"] if "case_wall_time_s" in g else g["wall_time_s"] + g["dive_wall_time_s"].fillna(0.0)
-            print(f"{kind:13s} {len(g):2d} cases: whole job median {job.median():6.1f} s, max {job.max():6.1f} s; "
-                  f"climbs solved {int(g['success'].sum())}/{len(g)}, dives solved {int(g['dive_success'].sum())}/{len(g)}")
-        if "case_wall_time_s" in s:
-            print(f"all cases: {s['case_wall_time_s'].sum() / 60:5.1f} min of CPU, i.e. >= "
-                  f"{s['case_wall_time_s'].sum() / 120:5.1f} min with -j2")
+            print(f"{kind:13s} {len(g):2d} cases: job median {g['case_wall_time_s'].median():6.1f} s, max "
+                  f"{g['case_wall_time_s'].max():6.1f} s; per case, both rounds: median {g['both_rounds_s'].median():6.1f} s, "
+                  f"max {g['both_rounds_s'].max():6.1f} s; climbs solved {int(g['success'].sum())}/{len(g)}, "
+                  f"dives solved {int(g['dive_success'].sum())}/{len(g)}")
+        print(f"all cases: {s['both_rounds_s'].sum() / 60:5.1f} min of job time, i.e. >= "
+              f"{s['both_rounds_s'].sum() / 120:5.1f} min with -j2")
     problem = optimize.ClimbProblem(V0=2.0, Vf=0.1, aero=optimize.point_mass_aero("classic"))
     t_col = median_time(lambda: optimize.climb_collocation(problem), repeat=3)
     col = optimize.climb_collocation(problem)

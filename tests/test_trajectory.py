@@ -246,3 +246,109 @@ def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold
     best, start = trajectory.best_start(case, cfg, model, problem, {}, None, None, 0.0, paths)
     assert ran == expected
     assert start == ("cold" if expected[-1] == "cold" and best.undershoot == 2.0 else f"warm start from {paths[0]}")
+
+
+def test_second_round_inputs_form_an_acyclic_gauss_seidel_sweep():
+    """With ``aircraft.cg_second_round`` every case that differs from others in its c.g. alone
+    has a round-1 artifact; the neutral c.g.'s round 2 starts from the other positions' round-1
+    optima, theirs from the neutral's final optimum and each other's round 1; cases outside a
+    c.g. group are unchanged, and the whole graph of artifacts stays acyclic."""
+    import copy
+
+    cfg = copy.deepcopy(STUDY_CFG)
+    cfg["aircraft"]["cg"] = ["stable", "neutral", "unstable"]
+    cfg["aircraft"]["cg_static_margin"] = {"stable": 0.1, "neutral": 0.0, "unstable": -0.05}
+    cfg["aircraft"]["thrust_to_weight"] = [0.05, 0.1, 0.25]
+    cs = trajectory.cases(cfg)
+    final, r1 = trajectory.case_output, lambda n: trajectory.case_output(n, "round1")
+    conv = {cg: f"conventional_T0p1_a60_vf0p1_{cg}" for cg in ("stable", "neutral", "unstable")}
+    assert trajectory.cg_group(cs[conv["stable"]], cs) == [conv["neutral"], conv["stable"], conv["unstable"]]
+    assert trajectory.cg_group(cs["conventional_T0p05_a60_vf0p1_neutral"], cs) == []
+    assert trajectory.cg_group(cs["point_mass_T0p1_a60_vf0p1"], cs) == []
+    assert set(trajectory.round1_cases(cs, True)) == {f"{k}_T0p1_a60_vf0p1_{cg}" for k in ("conventional", "morphing")
+                                                      for cg in ("stable", "neutral", "unstable")}
+    assert trajectory.round1_cases(cs, False) == []
+    inputs = lambda name, **kw: trajectory.rule_inputs(name, cs, second_round=True, **kw)  # noqa: E731
+    # round 1: as without the round, but the neutral c.g.'s start is its round-1 optimum
+    assert inputs(conv["stable"], stage="round1")["warm_starts"] == [r1(conv["neutral"])]
+    assert inputs(conv["neutral"], stage="round1")["warm_starts"] == [
+        final("conventional_T0p05_a60_vf0p1_neutral"), final("conventional_T0p1_a45_vf0p1_neutral")]
+    # round 2: its own round 1 (kept unless beaten), and the others' optima
+    assert inputs(conv["neutral"]) == {**inputs(conv["neutral"], stage="round1"), "previous": r1(conv["neutral"]),
+                                       "warm_starts": [r1(conv["stable"]), r1(conv["unstable"])]}
+    assert inputs(conv["unstable"])["warm_starts"] == [final(conv["neutral"]), r1(conv["stable"])]
+    assert inputs(conv["unstable"])["previous"] == r1(conv["unstable"])
+    # the next T/W reads the neutral c.g.'s final optimum; without the round nothing changes
+    assert inputs("conventional_T0p25_a60_vf0p1_neutral")["warm_starts"] == [final(conv["neutral"])]
+    for name in cs:
+        if not trajectory.cg_group(cs[name], cs):
+            assert inputs(name) == trajectory.rule_inputs(name, cs)
+    with pytest.raises(ValueError, match="no first round"):
+        trajectory.rule_inputs(conv["stable"], cs, stage="round1")
+    # the artifacts' graph (Snakemake's DAG) is acyclic
+    needs = {}
+    for name in cs:
+        for stage in (("final", "round1") if trajectory.cg_group(cs[name], cs) else ("final",)):
+            ins = inputs(name, stage=stage)
+            needs[trajectory.case_output(name, stage)] = ins.get("warm_starts", []) + (
+                [ins["previous"]] if "previous" in ins else [])
+    assert all(set(v) <= set(needs) for v in needs.values())
+    done: set[str] = set()
+
+    def visit(node, stack=()):
+        assert node not in stack, f"cycle through {node}"
+        if node not in done:
+            for p in needs[node]:
+                visit(p, (*stack, node))
+            done.add(node)
+
+    for node in needs:
+        visit(node)
+
+
+@pytest.mark.parametrize("candidate, refined, kept", [
+    (None, None, True),                # no start solved: round 1 kept, nothing refined
+    (1.10, None, True),                # a start far above round 1 (1.0): not refined
+    (1.003, 1.0005, True),             # within the margin, refined, still not better: kept
+    (1.003, 0.990, False),             # refined and better: the new optimum
+    (1.003, 1.00005, True),            # a tie (within 1e-4 l, the same dive): round 1 kept
+])
+def test_second_round_keeps_round_one_unless_beaten(monkeypatch, candidate, refined, kept):
+    """:func:`trajectory.solve_aircraft_case` with an incumbent (round 1's record): only the
+    warm starts, no cold path, refinement only near the incumbent, and None (keep round 1)
+    unless the refined optimum beats it (solves faked: the policy is under test)."""
+    from types import SimpleNamespace
+
+    from perchpipe import optimize_aircraft
+
+    calls = []
+
+    def fake(J):
+        phase = SimpleNamespace(success=True, status="ok", extra={"mesh_refinement": {"met": True, "note": "",
+                                "meshes": [{"pass": 1, "n_dive": 4, "n_climb": 4, "dive_defect": {"flight": 0, "mixing": 0},
+                                            "climb_defect": {"flight": 0, "mixing": 0}}]}})
+        return SimpleNamespace(success=True, undershoot=J, dive_altitude=0.0, method="joint", climb=phase, dive=phase)
+
+    def best_start(*args, cold_path=None, **kw):
+        calls.append(("start", cold_path))
+        return (None if candidate is None else fake(candidate)), "warm start from x"
+
+    def refine(*args, **kw):
+        calls.append(("refine",))
+        return fake(refined)
+
+    monkeypatch.setattr(trajectory, "best_start", best_start)
+    monkeypatch.setattr(optimize_aircraft, "refine_perch", refine)
+    case = trajectory.Case(name="x", kind="conventional", thrust_to_weight=0.1, alpha_max_deg=60.0, final_speed=0.1)
+    cfg = {"n_intervals": {"dive": 4, "climb": 4}, "control_smoothing": 1e-3}
+    incumbent = {"undershoot": 1.0, "success": True, "dive_success": True, "dive_altitude": 0.0}
+    res, start = trajectory.solve_aircraft_case(case, cfg, None, None, {}, None, None, 0.0, ["x"], incumbent=incumbent)
+    assert (res is None) == kept
+    assert calls[0] == ("start", "never")
+    assert (("refine",) in calls) == (refined is not None)
+    if not kept:
+        assert res.undershoot == refined
+    # no start left to try: nothing runs at all
+    calls.clear()
+    assert trajectory.solve_aircraft_case(case, cfg, None, None, {}, None, None, 0.0, [], incumbent=incumbent)[0] is None
+    assert calls == []

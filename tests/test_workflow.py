@@ -84,11 +84,12 @@ TINY_CONFIG = {
         "maneuver_steps": 6,
     },
     "simulation": {"t_start_s": 2.0, "t_end_s": 6.0, "t_final_s": 8.0, "rtol": 1.0e-6, "atol": 1.0e-6, "output_step_s": 0.1},
-    # one point-mass and one conventional case on coarse meshes (a failed solve is a result too)
+    # one point mass and conventional cases on coarse meshes (a failed solve is a result too): two
+    # c.g. positions at T/W 0.1 (solved twice, trajectories.aircraft.cg_second_round), T/W 0.25
     "trajectories": {
         "baseline": {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.3},
         "point_mass": {"start_speeds": [1.8, 2.4], "alpha_max_deg": [60.0], "thrust_to_weight": [0.1], "final_speed": [0.3]},
-        "aircraft": {"configurations": ["conventional"], "cg": ["neutral"], "thrust_to_weight": [0.25]},
+        "aircraft": {"configurations": ["conventional"], "cg": ["neutral", "stable"], "thrust_to_weight": [0.25]},
         "n_intervals": {"point_mass": 20, "climb": 12, "dive": 8},
     },
 }
@@ -138,10 +139,14 @@ DOWNSTREAM = {
     "results/stability/eigenvalues.parquet", "results/stability/plants.parquet",
     "results/simulation/perch_initiation.parquet", "results/simulation/pitch_up.parquet",
 } | CH2_FIGS
-# the T/W 0.25 case is warm-started from the T/W 0.1 optimum (rule trajectory's nested input)
-TRAJECTORY_CASES = ("point_mass_T0p1_a60_vf0p3", "conventional_T0p1_a60_vf0p3_neutral", "conventional_T0p25_a60_vf0p3_neutral")
+# the T/W 0.25 case is warm-started from the T/W 0.1 optimum (rule trajectory's nested input);
+# the two c.g. positions at T/W 0.1 have a first round (rule trajectory_round1)
+TRAJECTORY_CASES = ("point_mass_T0p1_a60_vf0p3", "conventional_T0p1_a60_vf0p3_neutral",
+                    "conventional_T0p1_a60_vf0p3_stable", "conventional_T0p25_a60_vf0p3_neutral")
+ROUND1_CASES = ("conventional_T0p1_a60_vf0p3_neutral", "conventional_T0p1_a60_vf0p3_stable")
 DOWNSTREAM |= {f"results/trajectories/{c}.parquet" for c in TRAJECTORY_CASES} | {"results/trajectories/summary.parquet",
                                                                                           "results/trajectories/orderings.parquet"}
+DOWNSTREAM |= {f"results/trajectories/round1/{c}.parquet" for c in ROUND1_CASES}
 TRAJECTORY_FIGS = {f"results/figures/{f}.png" for f in __import__("perchpipe.plots").plots.TRAJECTORY_FIGURES}
 DOWNSTREAM |= TRAJECTORY_FIGS
 # the reproduction report reads every stage's artifacts (not the figures)
@@ -277,6 +282,26 @@ def test_outputs_exist_and_carry_their_config_slice(built: Path) -> None:
     assert leftovers == []
 
 
+def test_second_round_of_the_cg_cases_is_never_worse_than_the_first(built: Path) -> None:
+    """The c.g. cases' final artifacts are their second round: round 1's optimum, kept as it
+    is, or a better one from another c.g.'s optimum; the summary says which."""
+    summary = read_parquet(built / "results/trajectories/summary.parquet")[0].set_index("name")
+    for name in ROUND1_CASES:
+        first = read_parquet(built / f"results/trajectories/round1/{name}.parquet")[1]["extra"]["record"]
+        final, meta = read_parquet(built / f"results/trajectories/{name}.parquet")
+        record = meta["extra"]["record"]
+        assert first["round"] == 1 and record["round"] == 2, name
+        assert record["round2"] in ("round 1 kept", "improved"), name
+        assert record["round1_undershoot"] == first["undershoot"], name
+        if first["success"] and first["dive_success"]:
+            assert record["success"] and record["undershoot"] <= first["undershoot"] + 1e-4, name
+        if record["round2"] == "round 1 kept":
+            assert record["optimum_of"] == f"results/trajectories/round1/{name}.parquet", name
+            pd.testing.assert_frame_equal(final, read_parquet(built / f"results/trajectories/round1/{name}.parquet")[0])
+        assert summary.loc[name, "round"] == 2 and summary.loc[name, "round2"] == record["round2"], name
+    assert summary.loc["conventional_T0p25_a60_vf0p3_neutral", "round"] == 1
+
+
 def test_second_run_does_nothing(built: Path) -> None:
     assert_nothing_to_do(built)
     proc = smk(built, "-j2")
@@ -348,7 +373,8 @@ def test_tail_airfoil_edit_reruns_only_its_polar(built: Path) -> None:
     assert dry_run_jobs(built) == {
         "airfoil_polars": 1, "figures_polars": 1, "aero_table_shard": 2, "aero_table_gather": 1,
         "figures_aero": 1, "trim_sweep": 1, "figures_trim": 3, "stability": 1, "figures_stability": 2,
-        "simulate": 2, "figures_simulate": 3, "trajectory": len(TRAJECTORY_CASES), "trajectory_summary": 1,
+        "simulate": 2, "figures_simulate": 3, "trajectory": len(TRAJECTORY_CASES),
+        "trajectory_round1": len(ROUND1_CASES), "trajectory_summary": 1,
         "figures_trajectory": len(TRAJECTORY_FIGS), "reproduction": 1,
         "all": 1,
     }

@@ -1049,7 +1049,9 @@ def _ordering_reason(inputs: Inputs, cid: str) -> str:
                 "dive_priority: lexicographic implements the dissertation's order (README, Chapter 3)")
     if cid == "morphing_keeps_authority":
         return ("our conventional optimum rarely saturates its elevator (it pitches with thrust and α, not at the "
-                "δe limits), while the morphing tail passes through stall as θ_t rises (Fig. 3.23; README, Chapter 3)")
+                "δe limits), while the morphing optima swing the tail through stall late in the climb (boom down, "
+                "tail incidence toward -60°: its mixing state falls to 0 and the elevator acts neither way; "
+                "Fig. 3.23; README, Chapter 3)")
     return "the optimum found does not satisfy the ordering"
 
 

@@ -273,16 +273,16 @@ def perch_guess_from_frame(frame: pd.DataFrame, problem: optimize_aircraft.Aircr
     return optimize_aircraft.PerchResult(phases["dive"], phases["climb"], cruise, method="guess")
 
 
-def better_perch(a: Any, b: Any, *, undershoot_tolerance: float = 1e-4) -> bool:
+def better_perch(a: Any, b: Any, *, undershoot_tolerance: float = 1e-4, dive_tolerance: float = 0.0) -> bool:
     """Whether perch ``a`` beats ``b`` (:class:`optimize_aircraft.PerchResult`, or anything with
     its ``success``, ``undershoot`` and ``dive_altitude``): success first, then the undershoot
-    (the dissertation's priority, spec §3.4), then, within ``undershoot_tolerance`` (l), the
-    dive altitude."""
+    (the dissertation's priority, spec §3.4), then, within ``undershoot_tolerance`` (l), a dive
+    altitude lower by more than ``dive_tolerance`` (l)."""
     if a.success != b.success:
         return a.success
     if abs(a.undershoot - b.undershoot) > undershoot_tolerance:
         return a.undershoot < b.undershoot
-    return a.dive_altitude < b.dive_altitude
+    return a.dive_altitude < b.dive_altitude - dive_tolerance
 
 
 def nested_predecessors(case: Case, all_cases: Mapping[str, Case]) -> list[str]:
@@ -523,7 +523,8 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
             model, problem, ip, cruise, best, tolerance=float(cfg.get("lexicographic_tolerance", 1e-3)),
             ipopt_options={"ipopt.max_iter": int(cfg.get("joint_max_iter", 1000))}, **_joint_settings(cfg))
         best = replace(best, climb=replace(best.climb, extra={**best.climb.extra, "lexicographic": lex}))
-    if incumbent is not None and not better_perch(best, _record_as_perch(incumbent)):
+    # a tie (undershoots within 1e-4 l, dives within 1e-3 l) keeps round 1: its file, as it is
+    if incumbent is not None and not better_perch(best, _record_as_perch(incumbent), dive_tolerance=1e-3):
         log.info("%s: round 2: %.4f l after refinement, round 1's %.4f l kept", c.name, best.undershoot,
                  float(incumbent["undershoot"]))
         return None, start
