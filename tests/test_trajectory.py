@@ -186,19 +186,23 @@ def test_case_settings_exclude_the_sweeps():
     assert all(trajectory.case_settings(finer, c) != before[name] for name, c in cs.items())
 
 
-@pytest.mark.parametrize("kind, cg, cold_path, expected", [
+@pytest.mark.parametrize("kind, cg, cold_path, expected, to_beat", [
     # a nested start solved: nothing else runs
-    ("conventional", "neutral", "unsolved", ["nested:warm"]),
+    ("conventional", "neutral", "unsolved", ["nested:warm"], None),
     # another c.g.: the neutral optimum is a guess (an intermediate barrier start, then the
     # warm one); the cold path runs only if nothing solved, or always if asked
-    ("conventional", "stable", "unsolved", ["sibling:intermediate", "sibling:warm"]),
-    ("conventional", "stable", "always", ["sibling:intermediate", "sibling:warm", "cold"]),
+    ("conventional", "stable", "unsolved", ["sibling:intermediate", "sibling:warm"], None),
+    ("conventional", "stable", "always", ["sibling:intermediate", "sibling:warm", "cold"], None),
     # (and the twin only if the same configuration's start did not solve)
-    ("morphing", "stable", "unsolved", ["sibling:intermediate", "sibling:warm"]),
-    ("morphing", "stable", "always", ["sibling:intermediate", "sibling:warm", "cold"]),
-    ("morphing", "neutral", "unsolved", ["twin:default"]),
+    ("morphing", "stable", "unsolved", ["sibling:intermediate", "sibling:warm"], None),
+    ("morphing", "stable", "always", ["sibling:intermediate", "sibling:warm", "cold"], None),
+    ("morphing", "neutral", "unsolved", ["twin:default"], None),
+    # the second round (an incumbent to beat, never the cold path): the warm barrier start
+    # first, the intermediate one only if the warm one did not beat the incumbent
+    ("conventional", "stable", "never", ["sibling:warm"], 1.5),
+    ("conventional", "stable", "never", ["sibling:warm", "sibling:intermediate"], 0.5),
 ])
-def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold_path, expected):
+def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold_path, expected, to_beat):
     """Which solves :func:`trajectory.best_start` runs for each role of warm start and
     ``cold_path`` setting (solves faked: only the policy is under test)."""
     from types import SimpleNamespace
@@ -243,7 +247,8 @@ def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold
     problem = SimpleNamespace(fixed=SimpleNamespace())
     model = SimpleNamespace(aircraft=SimpleNamespace(nominal={"elevator_deg": 0.0}))
     monkeypatch.setattr(trajectory, "replace", lambda obj, **kw: obj)
-    best, start = trajectory.best_start(case, cfg, model, problem, {}, None, None, 0.0, paths)
+    incumbent = None if to_beat is None else SimpleNamespace(success=True, undershoot=to_beat, dive_altitude=0.0)
+    best, start = trajectory.best_start(case, cfg, model, problem, {}, None, None, 0.0, paths, to_beat=incumbent)
     assert ran == expected
     assert start == ("cold" if expected[-1] == "cold" and best.undershoot == 2.0 else f"warm start from {paths[0]}")
 

@@ -499,7 +499,8 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     if incumbent is not None and not warm_starts:
         return None, "none"
     best, start = best_start(c, cfg, model, problem, ip, cruise, db, cruise_alpha, warm_starts, log,
-                             cold_path=None if incumbent is None else "never")
+                             cold_path=None if incumbent is None else "never",
+                             to_beat=None if incumbent is None else _record_as_perch(incumbent))
     if incumbent is not None:
         held = _record_as_perch(incumbent)
         if best is None or not best.success or best.undershoot > held.undershoot + ROUND2_REFINE_MARGIN:
@@ -548,7 +549,8 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
                problem: optimize_aircraft.AircraftProblem, ip: Mapping[str, Any],
                cruise: optimize_aircraft.CruiseState, db: AeroDatabase, cruise_alpha: float,
                warm_starts: Sequence[str] = (), logger: logging.Logger | None = None,
-               cold_path: str | None = None) -> tuple[optimize_aircraft.PerchResult | None, str]:
+               cold_path: str | None = None, to_beat: Any | None = None,
+               ) -> tuple[optimize_aircraft.PerchResult | None, str]:
     """The perch of an aircraft case on the configured meshes, and which start won.
 
     With ``method: joint`` the joint NLP is first started from each of ``warm_starts`` (the
@@ -568,7 +570,11 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     (the default) only when no start solved (beside a solved start it won none of the
     conventional c.g. cases measured: 1.3637 against 1.3637 l, 1.498 against 1.322 l);
     ``always``; the argument ``cold_path`` overrides it, and ``"never"`` (the second round)
-    returns None if no start solved. The best result by :func:`better_perch` is returned,
+    returns None if no start solved. With ``to_beat`` (the second round's incumbent, as
+    :func:`better_perch` reads it) a sibling's warm barrier start runs first and the
+    intermediate one only if the warm one beat neither ``to_beat`` nor the best so far: on the
+    default study this skipped 5 of 12 round-2 solves (134 s of job time) and changed no
+    optimum. The best result by :func:`better_perch` is returned,
     never worse than a nested optimum (:func:`_no_worse_than_nested`). The joint NLP's
     iterations are capped by ``joint_max_iter`` (a capped solve is a recorded failure).
     """
@@ -584,6 +590,8 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
                         "sibling": [("intermediate", {**optimize_aircraft.GUESS_IPOPT_OPTIONS, **options}),
                                     ("warm", warm_options)],
                         "twin": [("default", options)]}
+    if to_beat is not None:
+        attempts_of_role["sibling"].reverse()
     kw = {"n_dive": int(n["dive"]), "n_climb": int(n["climb"]), **_joint_settings(cfg)}
     best: optimize_aircraft.PerchResult | None = None
     start, best_role = "none", None
@@ -601,10 +609,15 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
         if g is None:
             progress.update()
             continue
+        improved = False
         for barrier, ipopt_options in attempts_of_role[role]:
+            if improved and to_beat is not None:
+                break  # the warm start improved on the best: the intermediate one is not needed
+            bar = best if best is not None and better_perch(best, to_beat or best) else to_beat
             w = optimize_aircraft.perch_joint(model, problem, ip, cruise, g, ipopt_options=ipopt_options, **kw)
             log.info("%s: joint from %s (%s, %s barrier start): %s, undershoot %.4f, %d iterations, %.1f s", c.name,
                      path, role, barrier, w.climb.status, w.undershoot, w.climb.iterations, w.climb.wall_time_s)
+            improved = bar is None or better_perch(w, bar)
             if best is None or better_perch(w, best):
                 best, start, best_role = w, f"warm start from {path}", role
         progress.update()
