@@ -223,7 +223,8 @@ def test_read_comments(tmp_path: Path) -> None:
 
 def test_rule_graph_names_the_workflows_rules() -> None:
     text = "".join(p.read_text() for p in (REPO / "workflow" / "rules").glob("*.smk"))
-    rules = set(re.findall(r"^rule (\w+):", text, re.M))
+    rules = set(re.findall(r"^rule (\w+):", text, re.M)) | set(re.findall(r"^use rule \w+ as (\w+) with:", text, re.M))
+    assert "trajectory_round1" in rules
     assert rules == set(configdoc.RULE_GRAPH)
     assert set(configdoc.rule_params(REPO)) == rules
     for followers in configdoc.RULE_GRAPH.values():
@@ -239,12 +240,12 @@ def test_consumers_follow_the_params() -> None:
     assert configdoc.consumers(("stability", "fd_step_deg"), uses) == [("stability", ())]
     assert configdoc.consumers(("seed",), uses) == []
     assert [r for r, _ in configdoc.consumers(("trajectories", "stall", "p0_form"), uses)] == [
-        "trajectory", "trajectory_summary"]
+        "trajectory", "trajectory_round1", "trajectory_summary"]
     assert [r for r, _ in configdoc.consumers(("polar_grid", "n_crit"), uses)] == ["airfoil_polars"]
     assert [r for r, _ in configdoc.consumers(("aero", "tail", "shards"), uses)] == [
         "aero_table_shard", "aero_table_gather"]
     assert configdoc.aircraft_consumers("mass", uses) == ["figures_aero", "trim_sweep", "stability", "simulate",
-                                                         "trajectory"]
+                                                         "trajectory", "trajectory_round1"]
     assert configdoc.aircraft_consumers("tail", uses)[:2] == ["aero_table_shard", "aero_table_gather"]
     after_wing = configdoc.downstream(["wing_study"])
     assert "figures_wing_study" in after_wing and not {"airfoil_polars", "trim_sweep", "trajectory"} & set(after_wing)
@@ -253,10 +254,15 @@ def test_consumers_follow_the_params() -> None:
 
 @pytest.mark.e2e
 def test_rule_graph_matches_snakemake(tmp_path: Path) -> None:
-    """RULE_GRAPH is the rule graph Snakemake itself builds (tiny config, no job runs)."""
+    """RULE_GRAPH is the rule graph Snakemake itself builds (tiny config, no job runs; with a
+    lower T/W too, so that a first round reads another case's final optimum)."""
+    import copy
+
     from test_workflow import TINY_CONFIG, _copy_workflow
 
-    workdir = _copy_workflow(tmp_path / "wf", TINY_CONFIG)
+    config = copy.deepcopy(TINY_CONFIG)
+    config["trajectories"]["aircraft"]["thrust_to_weight"] = [0.05, 0.25]
+    workdir = _copy_workflow(tmp_path / "wf", config)
     if not (workdir / "resources").exists():  # shipped inputs some rules read (reference tables)
         shutil.copytree(REPO / "resources", workdir / "resources")
     proc = subprocess.run([sys.executable, "-m", "snakemake", "--rulegraph"], cwd=workdir, capture_output=True,

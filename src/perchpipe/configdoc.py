@@ -79,22 +79,26 @@ COMMAND = "python -m perchpipe.configdoc"
 
 #: Rule graph of the workflow: rule -> rules that read its outputs (``snakemake --rulegraph``,
 #: without ``all``). ``trajectory`` reads its own outputs: an aircraft case is warm-started from the
-#: optimum of its nested predecessor (the same case at the next lower T/W or alpha_max).
+#: optimum of its nested predecessor (the same case at the next lower T/W or alpha_max);
+#: ``trajectory_round1`` is the first round of the cases that differ in their c.g. alone, which
+#: start from each other's optima (``trajectories.aircraft.cg_second_round``).
 RULE_GRAPH: dict[str, tuple[str, ...]] = {
     "wing_study": ("figures_wing_study", "reproduction"),
     "figures_wing_study": (),
     "airfoil_polars": ("figures_polars", "aero_table_shard"),
     "figures_polars": (),
     "aero_table_shard": ("aero_table_gather",),
-    "aero_table_gather": ("figures_aero", "trim_sweep", "stability", "simulate", "trajectory", "reproduction"),
+    "aero_table_gather": ("figures_aero", "trim_sweep", "stability", "simulate", "trajectory", "trajectory_round1",
+                          "reproduction"),
     "figures_aero": (),
-    "trim_sweep": ("figures_trim", "stability", "simulate", "trajectory", "reproduction"),
+    "trim_sweep": ("figures_trim", "stability", "simulate", "trajectory", "trajectory_round1", "reproduction"),
     "figures_trim": (),
     "stability": ("figures_stability", "reproduction"),
     "figures_stability": (),
     "simulate": ("figures_simulate", "reproduction"),
     "figures_simulate": (),
-    "trajectory": ("trajectory", "trajectory_summary", "figures_trajectory"),
+    "trajectory": ("trajectory", "trajectory_round1", "trajectory_summary", "figures_trajectory"),
+    "trajectory_round1": ("trajectory", "trajectory_round1"),
     "trajectory_summary": ("figures_trajectory", "reproduction"),
     "figures_trajectory": (),
     "reproduction": (),
@@ -423,6 +427,7 @@ class Use:
 
 
 _RULE = re.compile(r"^rule (\w+):[ \t]*$", re.M)
+_USE_RULE = re.compile(r"^use rule (\w+) as (\w+) with:[ \t]*$", re.M)
 _DEF = re.compile(r"^def (\w+)\(", re.M)
 _TOP = re.compile(r"^[^\s#]", re.M)
 
@@ -504,6 +509,7 @@ def rule_params(root: Path | str | None = None) -> dict[str, list[Use]]:
 
     The params block of each rule is read together with the bodies of the helper functions it
     names (defined in any .smk, mostly common.smk), recursively, without docstrings and comments.
+    A ``use rule X as Y with:`` rule gets X's params unless its ``with:`` block sets its own.
     Recognised: ``config["X"]`` (the whole section; ``config["X"][wildcards.w]``: one entry per
     job), ``config_slice("a", "b", section="X")`` (those keys), ``config_slice(*TABLE[...],
     section="X")`` (each job's keys from the literal table TABLE), and ``AIRCRAFT``, the aircraft
@@ -515,20 +521,29 @@ def rule_params(root: Path | str | None = None) -> dict[str, list[Use]]:
     for text in sources.values():
         for match in _DEF.finditer(text):
             helpers[match.group(1)] = _code_only(_top_block(text, match.start()))
+
+    def params_uses(block: str) -> list[Use]:
+        seen: set[str] = set()
+        todo = [_code_only(_directive(block, "params"))]
+        uses: list[Use] = []
+        while todo:
+            chunk = todo.pop()
+            uses.extend(_uses(chunk, sources))
+            for ident in re.findall(r"\b([a-z_][a-z0-9_]*)\b", chunk):
+                if ident in helpers and ident not in seen:
+                    seen.add(ident)
+                    todo.append(helpers[ident])
+        return uses
+
     out: dict[str, list[Use]] = {}
     for text in sources.values():
         for match in _RULE.finditer(text):
-            seen: set[str] = set()
-            todo = [_code_only(_directive(_top_block(text, match.start()), "params"))]
-            uses: list[Use] = []
-            while todo:
-                chunk = todo.pop()
-                uses.extend(_uses(chunk, sources))
-                for ident in re.findall(r"\b([a-z_][a-z0-9_]*)\b", chunk):
-                    if ident in helpers and ident not in seen:
-                        seen.add(ident)
-                        todo.append(helpers[ident])
-            out[match.group(1)] = uses
+            out[match.group(1)] = params_uses(_top_block(text, match.start()))
+    for text in sources.values():
+        for match in _USE_RULE.finditer(text):
+            block = _top_block(text, match.start())
+            base, name = match.group(1), match.group(2)
+            out[name] = params_uses(block) if _directive(block, "params") else list(out.get(base, []))
     return out
 
 
