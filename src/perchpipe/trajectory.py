@@ -609,15 +609,16 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
         if g is None:
             progress.update()
             continue
-        improved = False
-        for barrier, ipopt_options in attempts_of_role[role]:
-            if improved and to_beat is not None:
-                break  # the warm start improved on the best: the intermediate one is not needed
-            bar = best if best is not None and better_perch(best, to_beat or best) else to_beat
+        for k, (barrier, ipopt_options) in enumerate(attempts_of_role[role]):
+            # the second round: the warm barrier start first, the next one only if it did not
+            # improve on the better of round 1 and the best so far
+            bar = to_beat if best is None or to_beat is None or better_perch(to_beat, best) else best
+            if k > 0 and to_beat is not None and improved:
+                break
             w = optimize_aircraft.perch_joint(model, problem, ip, cruise, g, ipopt_options=ipopt_options, **kw)
             log.info("%s: joint from %s (%s, %s barrier start): %s, undershoot %.4f, %d iterations, %.1f s", c.name,
                      path, role, barrier, w.climb.status, w.undershoot, w.climb.iterations, w.climb.wall_time_s)
-            improved = bar is None or better_perch(w, bar)
+            improved = bar is not None and better_perch(w, bar)
             if best is None or better_perch(w, best):
                 best, start, best_role = w, f"warm start from {path}", role
         progress.update()
