@@ -496,13 +496,12 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     it beats the incumbent (:func:`better_perch`, after refinement); a start that ends more
     than :data:`ROUND2_REFINE_MARGIN` above it is not refined."""
     log = logger or logging.getLogger(__name__)
-    if incumbent is not None and not warm_starts:
+    held = None if incumbent is None else _record_as_perch(incumbent)
+    if held is not None and not warm_starts:
         return None, "none"
     best, start = best_start(c, cfg, model, problem, ip, cruise, db, cruise_alpha, warm_starts, log,
-                             cold_path=None if incumbent is None else "never",
-                             to_beat=None if incumbent is None else _record_as_perch(incumbent))
-    if incumbent is not None:
-        held = _record_as_perch(incumbent)
+                             cold_path=None if held is None else "never", to_beat=held)
+    if held is not None:
         if best is None or not best.success or best.undershoot > held.undershoot + ROUND2_REFINE_MARGIN:
             log.info("%s: round 2: no start within %.3g l of round 1's %.4f l", c.name, ROUND2_REFINE_MARGIN,
                      held.undershoot)
@@ -524,10 +523,10 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
             model, problem, ip, cruise, best, tolerance=float(cfg.get("lexicographic_tolerance", 1e-3)),
             ipopt_options={"ipopt.max_iter": int(cfg.get("joint_max_iter", 1000))}, **_joint_settings(cfg))
         best = replace(best, climb=replace(best.climb, extra={**best.climb.extra, "lexicographic": lex}))
-    # a tie (undershoots within 1e-4 l, dives within 1e-3 l) keeps round 1: its file, as it is
-    if incumbent is not None and not better_perch(best, _record_as_perch(incumbent), dive_tolerance=1e-3):
+    # a tie keeps round 1: its file, as it is
+    if held is not None and not better_perch(best, held, dive_tolerance=ROUND2_DIVE_TIE):
         log.info("%s: round 2: %.4f l after refinement, round 1's %.4f l kept", c.name, best.undershoot,
-                 float(incumbent["undershoot"]))
+                 held.undershoot)
         return None, start
     return best, start
 
@@ -535,6 +534,9 @@ def solve_aircraft_case(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
 #: the second round refines a start's optimum only if it ends within this of round 1's (l):
 #: refinement moves an undershoot by about 1e-3 l (the meshes' defects)
 ROUND2_REFINE_MARGIN = 5e-3
+#: a second-round optimum within better_perch's undershoot tolerance of round 1's must also dive
+#: this much less (l) to replace it: a tie keeps round 1
+ROUND2_DIVE_TIE = 1e-3
 
 
 def _record_as_perch(record: Mapping[str, Any]) -> SimpleNamespace:
