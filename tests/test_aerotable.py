@@ -78,12 +78,15 @@ def tables(polar_files, tmp_path_factory):
 
 @pytest.mark.parametrize("component", aerotable.COMPONENTS)
 def test_sharded_tables_equal_single_process_for_any_shard_count(component, polar_files, tables, tmp_path):
+    """Exactly: every row's numbers are independent of how the grid is split (issue 16), so the
+    gathered file has the same bytes for any shard count and a new count reruns nothing after it."""
     sharded = tables[0][component]
-    single = build_table(component, 1, polar_files, tmp_path)
-    pd.testing.assert_frame_equal(sharded, single)
-    (tmp_path / "five").mkdir()
-    five = build_table(component, 5, polar_files, tmp_path / "five")
-    pd.testing.assert_frame_equal(sharded, five)
+    gathered = (tables[1] / f"{component}.parquet").read_bytes()
+    for shards in (1, 2, 5):
+        (tmp_path / str(shards)).mkdir()
+        other = build_table(component, shards, polar_files, tmp_path / str(shards))
+        pd.testing.assert_frame_equal(sharded, other, check_exact=True)
+        assert (tmp_path / str(shards) / f"{component}.parquet").read_bytes() == gathered, shards
     assert sharded["converged"].all()
 
 

@@ -235,13 +235,16 @@ class LiftingLineSystem:
         damping = np.full(n, float(relax))
         residual = np.zeros(n)
         last_step = np.full(n, np.inf)
+        # Row by row (each case's numbers independent of the batch it is solved in: a table's
+        # cases come in shard- and convergence-dependent batches), see _rows_times.
+        inverse = lu_solve(self.lu, np.eye(self.m), check_finite=False)
         for it in range(1, max_iter + 1):
             a_eff = alpha_eff[active]
             cl_p, slope = tables.lift_and_slope(a_eff, variant[active])
             slope = np.maximum(slope, min_slope_per_rad)
             rhs = (slope * (geo[active] - a_eff) + cl_p) / (2.0 * np.pi)  # eq. 27 with a, α_0L local
-            G_act = self.circulation(np.ascontiguousarray(rhs.T)).T
-            new = geo[active] - G_act @ self.induced.T
+            G_act = _rows_times(rhs, inverse)
+            new = geo[active] - _rows_times(G_act, self.induced)
             step = np.max(np.abs(new - a_eff), axis=1)
             grew = step > last_step[active]
             damping[active[grew]] = np.maximum(0.5 * damping[active[grew]], 0.02)
@@ -280,11 +283,11 @@ class LiftingLineSystem:
         if stations is not None:
             w = np.where(stations, w, 0.0)
         S, mac = self.S, self.mac
-        CL = cl @ w / S
-        CD = cd @ w / S
-        CM = -(cl @ (w * self.x_qc_m)) / (S * mac)
+        CL = _rows_dot(cl, w) / S
+        CD = _rows_dot(cd, w) / S
+        CM = -_rows_dot(cl, w * self.x_qc_m) / (S * mac)
         if cm is not None:  # section moments about the quarter chord, eq. 37 plus c_m c² terms
-            CM = CM + cm @ (w * self.chord_m) / (S * mac)
+            CM = CM + _rows_dot(cm, w * self.chord_m) / (S * mac)
         return CL, CD, CM
 
     def _loads(
@@ -301,7 +304,7 @@ class LiftingLineSystem:
             cd = cdi + cd_wind * cos_e
         S, mac = self.S, self.mac
         CL, CD, CM = self.integrate(cl, cd, cm)
-        CDi = cdi @ (self.span_weights_m * self.chord_m) / S
+        CDi = _rows_dot(cdi, self.span_weights_m * self.chord_m) / S
         with np.errstate(divide="ignore", invalid="ignore"):
             x_cp = np.where(np.abs(CL) > 1e-9, -CM * mac / CL, np.nan)
             e = np.where(CDi > 0.0, CL**2 / (np.pi * self.planform.aspect_ratio * CDi), np.nan)
@@ -379,6 +382,20 @@ class SectionTables:
         """c_l, c_d, c_m at ``alpha_rad`` (n, m)."""
         i, f = self._index(alpha_rad)
         return tuple(self._lerp(t, variant, i, f) for t in (self.cl, self.cd, self.cm))  # type: ignore[return-value]
+
+
+def _rows_times(a: FloatArray, b: FloatArray) -> FloatArray:
+    """``a @ b.T`` for a batch of cases ``a`` (n, k), each row's numbers independent of n and of
+    the other rows. BLAS (matmul, lu_solve) is not: its kernels differ with the batch's size
+    (a single row goes through gemv) and with a row's place in the batch, by 1e-16, so a table
+    computed in shards would depend on the shard count. numpy's einsum reduces every row the
+    same way."""
+    return np.einsum("nk,jk->nj", a, b)
+
+
+def _rows_dot(a: FloatArray, w: FloatArray) -> FloatArray:
+    """``a @ w`` (n, k) x (k,), row by row like :func:`_rows_times`."""
+    return np.einsum("nk,k->n", a, w)
 
 
 def build(planform: Planform, *, m: int = 101, M: int = 101) -> LiftingLineSystem:
