@@ -7,11 +7,18 @@ from snakemake.utils import min_version, validate
 min_version("9.0")
 
 
+# perchpipe on the path; the config files read strictly (syntax errors and duplicate keys with
+# file and line)
+include: "workflow/rules/preflight.smk"
+
+
 configfile: "config/config.yaml"
 
 
-# Types, ranges and defaults of every key; fails before any job runs, naming the key.
+# Types, ranges and defaults of every key; fails before any job runs, naming the key. Then the
+# same schema with strict types and every error at once, and every file the config names.
 validate(config, "workflow/schemas/config.schema.yaml")
+check_config_strict(config)
 
 
 report: "workflow/report/workflow.rst"

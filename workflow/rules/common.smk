@@ -8,19 +8,7 @@
 #     adapter script, so a real code edit reruns the stage and a `touch` (or a git checkout that
 #     leaves the bytes alone) reruns nothing.
 
-import os
-import sys
 from pathlib import Path
-
-# Work from a plain checkout too: put <repo>/src first on the path of this process and, through
-# PYTHONPATH (set here, not required from the user), of every job it starts, ahead of any
-# installed copy of perchpipe.
-_SRC = Path(workflow.basedir) / "src"
-if (_SRC / "perchpipe" / "__init__.py").is_file():
-    sys.path.insert(0, str(_SRC))
-    os.environ.update(
-        PYTHONPATH=os.pathsep.join(p for p in (str(_SRC), os.getenv("PYTHONPATH", "")) if p)
-    )
 
 import perchpipe.io
 

@@ -204,12 +204,18 @@ properties:
                 const: neuralfoil
           then:
             required: [name]
+            properties:
+              name:
+                x-perchpipe-file: airfoil  # a .dat path must exist, a name must be known (checked before any job)
         - if:
             properties:
               source:
                 const: file
           then:
             required: [path]
+            properties:
+              path:
+                x-perchpipe-file: file  # checked before any job runs
     default:
       center_body: {source: neuralfoil, name: mh45, hinge_x_over_c: 0.75}
       wing_root: {source: neuralfoil, name: sd7062, hinge_x_over_c: 0.75}
@@ -289,6 +295,7 @@ properties:
       airfoil stations, sign conventions and actuator limits (config/aircraft/ares_c.yaml).
     type: string
     minLength: 1
+    x-perchpipe-file: file
     default: config/aircraft/ares_c.yaml
 
   aero:
