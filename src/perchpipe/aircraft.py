@@ -1,7 +1,8 @@
 """The ARES-C morphing aircraft: geometry, morphing kinematics and mass properties (spec §2.1).
 
-Every number lives in ``config/aircraft/ares_c.yaml``; this module turns it into
-lifting-line planforms (:func:`wing_planform`, :func:`tail_planform`), the tail
+Every number lives in ``config/aircraft/ares_c.yaml``, checked against the schema
+``perchpipe/schemas/aircraft.schema.yaml`` (:mod:`perchpipe.aircraft_schema`); this module
+turns it into lifting-line planforms (:func:`wing_planform`, :func:`tail_planform`), the tail
 position for a boom angle (:func:`tail_position`) and the boom-dependent mass
 properties (:func:`mass_properties`). Axes: x aft from the nose, z up, metres.
 """
@@ -9,21 +10,18 @@ properties (:func:`mass_properties`). Axes: x aft from the nose, z up, metres.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from numpy.typing import ArrayLike, NDArray
 
+from perchpipe.aircraft_schema import AircraftError, validate
 from perchpipe.geometry import Planform
+from perchpipe.strict_yaml import YAMLFileError, load_yaml
 
 FloatArray = NDArray[np.float64]
-
-
-class AircraftError(ValueError):
-    """An aircraft definition with a missing or unphysical value (the message names the key)."""
 
 
 @dataclass(frozen=True)
@@ -83,93 +81,80 @@ class Aircraft:
         return self.mass_kg * self.gravity_mps2
 
 
-def _get(section: Mapping[str, Any], key: str, where: str, *, positive: bool = False) -> Any:
-    if key not in section:
-        raise AircraftError(f"{where}: missing key '{key}'")
-    value = section[key]
-    if positive and (not isinstance(value, (int, float)) or isinstance(value, bool) or value <= 0):
-        raise AircraftError(f"{where}.{key}: must be a positive number, got {value!r}")
-    return value
+def wing_from_mapping(w: Mapping[str, Any], where: str = "aircraft") -> WingSpec:
+    """Validate the ``wing`` section of an aircraft definition (messages: ``<where>: wing.<key>: ...``)."""
+    validate(w, where, section="wing")
+    return _wing(w)
 
 
-def wing_from_mapping(w: Mapping[str, Any], where: str = "aircraft.wing") -> WingSpec:
-    """Validate the ``wing`` section of an aircraft definition."""
-    ww = where
-    flap = _get(w, "flaperon", ww)
-    stations = tuple(sorted((float(v), str(k)) for k, v in _get(w, "airfoils", ww).items()))
-    wing = WingSpec(
-        span_m=_get(w, "span_m", ww, positive=True),
-        center_body_semispan_m=_get(w, "center_body_semispan_m", ww, positive=True),
-        center_body_chord_m=_get(w, "center_body_chord_m", ww, positive=True),
-        root_chord_m=_get(w, "root_chord_m", ww, positive=True),
-        tip_chord_m=_get(w, "tip_chord_m", ww, positive=True),
-        quarter_chord_x_m=float(_get(w, "quarter_chord_x_m", ww)),
-        transition_m=_get(w, "transition_m", ww, positive=True),
-        flaperon_inner_y_m=float(_get(flap, "inner_y_m", f"{ww}.flaperon")),
-        flaperon_outer_y_m=float(_get(flap, "outer_y_m", f"{ww}.flaperon")),
-        airfoil_stations=stations,
-    )
-    semispan = 0.5 * wing.span_m
-    if not 0 < wing.center_body_semispan_m - wing.transition_m < semispan:
-        raise AircraftError(f"{ww}: centre body and transition must lie inside the semispan")
-    if not wing.center_body_semispan_m <= wing.flaperon_inner_y_m < wing.flaperon_outer_y_m <= semispan:
-        raise AircraftError(f"{ww}.flaperon: need centre body <= inner_y_m < outer_y_m <= semispan")
-    return wing
+def tail_from_mapping(t: Mapping[str, Any], where: str = "aircraft") -> TailSpec:
+    """Validate the ``tail`` section of an aircraft definition (messages: ``<where>: tail.<key>: ...``)."""
+    validate(t, where, section="tail")
+    return _tail(t)
 
 
-def tail_from_mapping(t: Mapping[str, Any], where: str = "aircraft.tail") -> TailSpec:
-    """Validate the ``tail`` section of an aircraft definition."""
-    tw = where
-    tail = TailSpec(
-        area_m2=_get(t, "area_m2", tw, positive=True),
-        panel_span_m=_get(t, "panel_span_m", tw, positive=True),
-        taper=_get(t, "taper", tw, positive=True),
-        dihedral_deg=float(_get(t, "dihedral_deg", tw)),
-        airfoil=str(_get(t, "airfoil", tw)),
-        hinge_x_m=float(_get(t, "hinge_x_m", tw)),
-        hinge_z_m=float(_get(t, "hinge_z_m", tw)),
-        boom_length_m=_get(t, "boom_length_m", tw, positive=True),
-        efficiency=_get(t, "efficiency", tw, positive=True),
-    )
-    if not 0.0 <= tail.dihedral_deg < 90.0:
-        raise AircraftError(f"{tw}.dihedral_deg: must be in [0, 90), got {tail.dihedral_deg}")
-    return tail
+def _spec(cls: Any, section: Mapping[str, Any], **given: Any) -> Any:
+    """``cls`` (a spec dataclass) from a schema-valid section: every field not ``given`` is the
+    section's key of that name, as a float."""
+    return cls(**{f.name: float(section[f.name]) for f in fields(cls) if f.name not in given}, **given)
+
+
+def _wing(w: Mapping[str, Any]) -> WingSpec:
+    return _spec(WingSpec, w, flaperon_inner_y_m=float(w["flaperon"]["inner_y_m"]),
+                 flaperon_outer_y_m=float(w["flaperon"]["outer_y_m"]),
+                 airfoil_stations=tuple(sorted((float(v), str(k)) for k, v in w["airfoils"].items())))
+
+
+def _tail(t: Mapping[str, Any]) -> TailSpec:
+    return _spec(TailSpec, t, airfoil=str(t["airfoil"]))
 
 
 def aircraft_from_mapping(d: Mapping[str, Any], where: str = "aircraft") -> Aircraft:
-    """Validate an aircraft definition (the YAML's content) and build an :class:`Aircraft`."""
-    wing = wing_from_mapping(_get(d, "wing", where), f"{where}.wing")
-    tail = tail_from_mapping(_get(d, "tail", where), f"{where}.tail")
-    m, mw = _get(d, "mass", where), f"{where}.mass"
-    mass = MassSpec(
-        tail_mass_kg=float(_get(m, "tail_mass_kg", mw)),
-        boom_mass_kg=float(_get(m, "boom_mass_kg", mw)),
-        body_iy_kgm2=_get(m, "body_iy_kgm2", mw, positive=True),
-        body_cg_z_m=float(_get(m, "body_cg_z_m", mw)),
-        static_margin=float(_get(m, "static_margin", mw)),
-    )
-    total = _get(d, "mass_kg", where, positive=True)
-    if mass.tail_mass_kg + mass.boom_mass_kg >= total:
-        raise AircraftError(f"{mw}: tail and boom masses exceed the aircraft mass")
+    """Validate an aircraft definition (the YAML's content) and build an :class:`Aircraft`.
+
+    ``where`` names the file in error messages. Every problem -- schema
+    (``perchpipe/schemas/aircraft.schema.yaml``) and cross-field -- is reported at once in one
+    :class:`AircraftError`, a line ``<where>: <dotted key>: <reason>`` each
+    (:func:`perchpipe.aircraft_schema.validate`).
+    """
+    validate(d, where)
     return Aircraft(
-        name=str(d.get("name", "aircraft")),
-        mass_kg=float(total),
-        gravity_mps2=float(d.get("gravity_mps2", 9.80665)),
-        wing=wing,
-        tail=tail,
-        mass=mass,
-        nominal=dict(_get(d, "nominal", where)),
-        limits=dict(_get(d, "limits", where)),
+        name=str(d["name"]),
+        mass_kg=float(d["mass_kg"]),
+        gravity_mps2=float(d["gravity_mps2"]),
+        wing=_wing(d["wing"]),
+        tail=_tail(d["tail"]),
+        mass=_spec(MassSpec, d["mass"]),
+        nominal={k: float(v) for k, v in d["nominal"].items()},
+        limits=dict(d["limits"]),
     )
 
 
-def load_aircraft(path: str | Path) -> Aircraft:
-    """Read and validate an aircraft YAML file (e.g. ``config/aircraft/ares_c.yaml``)."""
-    with open(path, encoding="utf-8") as fh:
-        data = yaml.safe_load(fh)
-    if not isinstance(data, Mapping):
-        raise AircraftError(f"{path}: expected a mapping at the top level")
-    return aircraft_from_mapping(data, where=str(path))
+def _read_yaml(path: str | Path, shown: str) -> dict[str, Any]:
+    try:
+        return load_yaml(path, name=shown)
+    except YAMLFileError as err:  # a syntax error or a duplicate key: `<file>:<line>: <reason>`
+        raise AircraftError(str(err)) from err
+
+
+def read_aircraft_file(path: str | Path, *, name: str | None = None) -> dict[str, Any]:
+    """The validated mapping of an aircraft YAML file, read strictly (:mod:`perchpipe.strict_yaml`).
+
+    ``name`` is how messages call the file (default: ``path``). Raises :class:`AircraftError`:
+    ``<file>:<line>: <reason>`` for a YAML syntax error or a duplicate key, else every schema or
+    cross-field problem, a line ``<file>: <dotted key>: <reason>`` each.
+    """
+    shown = str(path) if name is None else name
+    data = _read_yaml(path, shown)
+    validate(data, shown)
+    return data
+
+
+def load_aircraft(path: str | Path, *, name: str | None = None) -> Aircraft:
+    """Read an aircraft YAML file (e.g. ``config/aircraft/ares_c.yaml``) as
+    :func:`read_aircraft_file` does and build its :class:`Aircraft`."""
+    shown = str(path) if name is None else name
+    return aircraft_from_mapping(_read_yaml(path, shown), where=shown)
 
 
 # --- geometry -----------------------------------------------------------------

@@ -30,9 +30,10 @@ Where each column of the reference comes from:
 * **validation example**: produced by running invalid configs through the validator the
   ``Snakefile`` calls (``snakemake.utils.validate``), so the message shown is the real one.
 
-The aircraft file (``config/aircraft/*.yaml``) has no schema (``perchpipe.aircraft.
-aircraft_from_mapping`` checks it in code), so its section lists the file's keys with the comments
-written beside them (a small line-based reader, :func:`read_comments`).
+The aircraft file (``config/aircraft/*.yaml``) has a schema of its own,
+``src/perchpipe/schemas/aircraft.schema.yaml`` (:mod:`perchpipe.aircraft_schema`), so its section
+lists the file's keys with their type, range, unit and description from that schema and the
+comments written beside them in the file (a small line-based reader, :func:`read_comments`).
 """
 
 from __future__ import annotations
@@ -74,6 +75,7 @@ CONFIG = "config/config.yaml"
 OUTPUT = "config/README.md"
 RULES = "workflow/rules"
 SNAKEFILE = "Snakefile"
+AIRCRAFT_SCHEMA = "src/perchpipe/schemas/aircraft.schema.yaml"
 
 COMMAND = "python -m perchpipe.configdoc"
 
@@ -951,10 +953,13 @@ def _aircraft_section(root: Path, rel: str, uses: Mapping[str, list[Use]]) -> li
             break
         header.append(raw[2:] if raw.startswith("# ") else raw[1:])
     lines = ["## The aircraft file", ""]
-    lines.append(f"`{rel}` (the file the `aircraft` key names) has no schema: "
-                 "`perchpipe.aircraft.aircraft_from_mapping` checks it in code while the workflow is parsed, and a "
-                 "missing key or a bad value stops the workflow with a message naming the file and the key. "
-                 "Its header:")
+    lines.append(f"`{rel}` (the file the `aircraft` key names) is checked while the workflow is parsed, before "
+                 "any job runs, by `perchpipe.aircraft.aircraft_from_mapping`: against its schema "
+                 f"`{AIRCRAFT_SCHEMA}` (types, ranges, required keys; an unknown key is an error), then across "
+                 "keys (airfoil stations and flaperons inside the semispan, the centre body inside the span, "
+                 "every `limits` pair ordered, every `nominal` value inside its limits, tail and boom lighter "
+                 "than the aircraft). Every problem is reported at once, a line `<file>: <dotted key>: <reason>` "
+                 "each, and stops the workflow. Its header:")
     lines.append("")
     lines.append("```text")
     lines.extend(header)
@@ -970,11 +975,13 @@ def _aircraft_section(root: Path, rel: str, uses: Mapping[str, list[Use]]) -> li
                                      "and everything after them, an edit of any other key " if partial_keys else "a key ")
                  + f"reruns {_codes(everyone)} and what follows them.")
     lines.append("")
-    lines.append("Its keys, with the comments written beside or above them in the file (`[A]` marks an "
-                 "assumed value, as the header says):")
+    lines.append("Its keys, with type, allowed values, unit and description from the schema and the comments "
+                 "written beside or above them in the file (`[A]` marks an assumed value, as the header says); "
+                 "every key is required:")
     lines.append("")
-    lines.append("| key | value | comment | used by |")
-    lines.append("|---|---|---|---|")
+    lines.append("| key | type | allowed | value | unit | description | comment | used by |")
+    lines.append("|---|---|---|---|---|---|---|---|")
+    units: dict[tuple[str, ...], str] = {}
 
     def walk(node: Mapping[str, Any], prefix: tuple[str, ...]) -> Iterator[tuple[tuple[str, ...], Any]]:
         for name, value in node.items():
@@ -988,9 +995,32 @@ def _aircraft_section(root: Path, rel: str, uses: Mapping[str, list[Use]]) -> li
         text = " ".join(t for t in (comment.block, comment.inline) if t)
         value_cell = "" if isinstance(value, Mapping) else _code(_flow(value))
         used = _codes(readers[key_path[0]]) if len(key_path) == 1 else f"as `{key_path[0]}`"
-        lines.append("| " + " | ".join(_cell(c) for c in (f"`{dotted}`", value_cell, text, used)) + " |")
+        node, parent = _aircraft_schema_node(key_path)
+        unit = units[key_path] = unit_of(SchemaKey(key_path, node, True, parent), units.get(key_path[:-1], ""))
+        described = " ".join(str(node.get("description", "")).split())
+        lines.append("| " + " | ".join(_cell(c) for c in (
+            f"`{dotted}`", _type_of(node), _allowed(node), value_cell, unit, described, text, used)) + " |")
     lines.append("")
     return lines
+
+
+def _aircraft_schema_node(path: Sequence[str]) -> tuple[Mapping[str, Any], Mapping[str, Any] | None]:
+    """``(entry, parent entry)`` of an aircraft-file key in its schema (``$ref`` resolved);
+    ``({}, None)`` for a key the schema does not know."""
+    from perchpipe.aircraft_schema import schema
+
+    root = schema()
+    node: Mapping[str, Any] = root
+    parent: Mapping[str, Any] | None = None
+    for part in path:
+        extra = node.get("additionalProperties")
+        child = (node.get("properties") or {}).get(part, extra if isinstance(extra, Mapping) else None)
+        if child is None:
+            return {}, None
+        if "$ref" in child:
+            child = {**root["$defs"][child["$ref"].rsplit("/", 1)[-1]], **child}
+        parent, node = node, child
+    return node, parent
 
 
 # --------------------------------------------------------------------------------------------

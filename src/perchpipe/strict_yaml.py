@@ -93,7 +93,7 @@ def loads_yaml(text: str, name: str = "<string>") -> dict[Any, Any]:
     key or a document that is not a mapping.
     """
     try:
-        data = yaml.load(text, Loader=_StrictLoader)  # noqa: S506 -- a SafeLoader subclass
+        data = yaml.load(text, Loader=_StrictLoader)  # a SafeLoader subclass: no arbitrary objects
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
         raise YAMLFileError(name, mark.line + 1 if mark is not None else None, _reason(err)) from None
