@@ -280,7 +280,8 @@ def bench_trim() -> None:
 # --- trajectory optimisation (spec §3.4) ----------------------------------------------------
 
 def bench_trajectories() -> None:
-    """Per-class wall times of the default study (from results/trajectories/summary.parquet),
+    """Per-class wall times of the default study (results/trajectories/summary.parquet and the
+    jobs' timing files results/timings/trajectories/[round1/]<case>.json),
     point-mass collocation against the dissertation's shooting in this process, and the cost
     of one EOM Hessian per lookup variant (targets: point mass <= 5 s, morphing <= 60 s)."""
     import casadi as ca
@@ -295,10 +296,18 @@ def bench_trajectories() -> None:
     print("\n== trajectory optimisation ==")
     summary = ROOT / "results" / "trajectories" / "summary.parquet"
     if summary.exists():
+        import json
+
         s = pd.read_parquet(summary)
+        timings = ROOT / "results" / "timings" / "trajectories"
+
+        def job_s(path: Path) -> float:
+            return float(json.loads(path.read_text())["case_wall_time_s"]) if path.is_file() else float("nan")
+
+        job = s["name"].map(lambda n: job_s(timings / f"{n}.json"))
         # a c.g. case of the second round (trajectories.aircraft.cg_second_round) had a round-1 job too
-        first = s["round1_wall_time_s"].astype(float).fillna(0.0) if "round1_wall_time_s" in s else 0.0
-        s = s.assign(both_rounds_s=s["case_wall_time_s"] + first)
+        first = s["name"].map(lambda n: job_s(timings / "round1" / f"{n}.json")).fillna(0.0)
+        s = s.assign(case_wall_time_s=job, both_rounds_s=job + first)
         for kind, g in s.groupby("kind"):
             print(f"{kind:13s} {len(g):2d} cases: job median {g['case_wall_time_s'].median():6.1f} s, max "
                   f"{g['case_wall_time_s'].max():6.1f} s; per case, both rounds: median {g['both_rounds_s'].median():6.1f} s, "

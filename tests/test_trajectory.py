@@ -357,3 +357,72 @@ def test_second_round_keeps_round_one_unless_beaten(monkeypatch, candidate, refi
     calls.clear()
     assert trajectory.solve_aircraft_case(case, cfg, None, None, {}, None, None, 0.0, [], incumbent=incumbent)[0] is None
     assert calls == []
+
+
+# ---------------------------------------------------------------------------- issue 16: byte-stable artifacts
+
+
+def test_split_timings_takes_every_computer_time_out_of_a_record():
+    record = {"undershoot": 1.0, "climb_time": 2.5, "wall_time_s": 3.0, "case_wall_time_s": 4.0,
+              "start_speed_scan": [{"V0": 1.8, "wall_time_s": 0.1}, {"V0": 2.4, "wall_time_s": 0.2}],
+              "lexicographic": {"status": "ok", "wall_time_s": 0.5, "weighted": {"undershoot": 1.0}}}
+    kept, times = trajectory.split_timings(record)
+    assert kept == {"undershoot": 1.0, "climb_time": 2.5, "start_speed_scan": [{"V0": 1.8}, {"V0": 2.4}],
+                    "lexicographic": {"status": "ok", "weighted": {"undershoot": 1.0}}}
+    assert times == {"wall_time_s": 3.0, "case_wall_time_s": 4.0, "start_speed_scan[0].wall_time_s": 0.1,
+                     "start_speed_scan[1].wall_time_s": 0.2, "lexicographic.wall_time_s": 0.5}
+    assert not [c for c in trajectory.SUMMARY_COLUMNS if trajectory.is_timing(c)]
+
+
+def test_case_artifact_carries_no_wall_time_and_has_the_same_bytes_on_a_second_run(tmp_path):
+    """A point-mass case solved twice from the same inputs: the two artifacts have the same bytes
+    and no computer time anywhere in them; the times are in the job's timing file (issue 16)."""
+    import json
+    from pathlib import Path
+
+    import yaml
+
+    from perchpipe import aerotable, trim
+    from perchpipe.io import read_parquet, write_parquet
+    from test_aerotable import ARES, CFG, geometry_slice, polars_for, thin_airfoil_polar
+
+    polars = {}
+    for name, a0l in (("center_body", -1.0), ("wing_root", -3.0), ("wing_tip", -2.5), ("tail", 0.0)):
+        polars[name] = str(tmp_path / f"{name}.parquet")
+        write_parquet(thin_airfoil_polar(name, a0l).to_frame(), polars[name], artifact="polars", config_slice={})
+    tables = {}
+    for component in aerotable.COMPONENTS:
+        shard, tables[component] = str(tmp_path / f"{component}_1-of-1.parquet"), str(tmp_path / f"{component}.parquet")
+        aerotable.run_shard(component=component, scatteritem="1-of-1", cfg=CFG, geometry=geometry_slice(component),
+                            polars=polars_for(component, polars), output=shard)
+        aerotable.gather(component=component, inputs=[shard], cfg=CFG, geometry=geometry_slice(component),
+                         output=tables[component])
+    sweep = str(tmp_path / "sweep.parquet")
+    trim.run(cfg={"sweep": {"alpha_deg": {"start": -2.0, "stop": 10.0, "step": 2.0}, "flaperon_deg": [0.0]},
+                  "maneuvers": {"pitch_up": {"alpha_deg": [0.0, 5.0]}}, "maneuver_steps": 2},
+             aircraft=ARES, wingbody=tables["wingbody"], tail=tables["tail"],
+             outputs={"sweep": sweep, "maneuvers": str(tmp_path / "maneuvers.parquet")})
+    study = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml").read_text())["trajectories"]
+    study["point_mass"]["start_speeds"] = [1.8, 2.4]
+    study["n_intervals"] = {"point_mass": 20, "climb": 12, "dive": 8}
+    case = trajectory.cases(study)["point_mass_T0p1_a60_vf0p1"]
+    cfg = trajectory.case_settings(study, case)
+    outputs = []
+    for run in (1, 2):
+        out, times = tmp_path / "case.parquet", tmp_path / "timings" / f"case_{run}.json"  # the record names its path
+        record = trajectory.run_case(case=vars(case), cfg=cfg, aircraft=ARES, wingbody=tables["wingbody"],
+                                     tail=tables["tail"], trim_sweep=sweep, output=str(out), timings=str(times))
+        outputs.append(out.read_bytes())
+        timing = json.loads(times.read_text())
+        assert timing["case"] == case.name and timing["case_wall_time_s"] > 0 and "wall_time_s" in timing
+        assert "start_speed_scan[0].wall_time_s" in timing
+    assert outputs[0] == outputs[1]
+    meta = read_parquet(out)[1]
+    assert record["success"] and meta["extra"]["record"] == json.loads(json.dumps(record))
+
+    def keys(obj):
+        if isinstance(obj, dict):
+            return set(obj) | set().union(*(keys(v) for v in obj.values()))
+        return set().union(*(keys(v) for v in obj)) if isinstance(obj, list) else set()
+
+    assert not [k for k in keys(meta) if trajectory.is_timing(k) or "wall" in k]

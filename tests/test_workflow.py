@@ -457,3 +457,51 @@ def test_sweep_stop_below_start_fails_before_any_job(tmp_path: Path) -> None:
     assert proc.returncode != 0, out
     assert "sweep_a" in out, out
     assert not (wd / "results").exists()
+
+
+# ---------------------------------------------------------------------------- issue 16.4: byte-stable artifacts
+# A job rerun on the same inputs writes the same bytes (computer times go to the logs and to
+# results/timings/, which no rule reads), so a recovered or forced job replans nothing downstream.
+
+TIMINGS = "results/timings/"
+
+
+def _artifact_bytes(workdir: Path) -> dict[str, bytes]:
+    """Every file under results/ that a rule reads or the study reports (not the logs or timings)."""
+    return {p.relative_to(workdir).as_posix(): p.read_bytes() for p in sorted((workdir / "results").rglob("*"))
+            if p.is_file() and not p.relative_to(workdir).as_posix().startswith(("results/logs/", TIMINGS))}
+
+
+def test_a_forced_rerun_writes_the_same_bytes_and_replans_nothing(built: Path) -> None:
+    import json
+
+    forced = [f"results/trajectories/{TRAJECTORY_CASES[0]}.parquet",
+              f"results/trajectories/round1/{ROUND1_CASES[0]}.parquet", AERO_TABLES["tail"]]
+    before = _artifact_bytes(built)
+    mtimes = {rel: (built / rel).stat().st_mtime_ns for rel in forced}
+    smk(built, *forced, "-j2", "--forcerun", *forced)
+    assert all((built / rel).stat().st_mtime_ns != mtimes[rel] for rel in forced)  # they were rewritten...
+    after = _artifact_bytes(built)
+    assert sorted(after) == sorted(before)
+    assert [rel for rel in before if after[rel] != before[rel]] == []  # ...with the same bytes
+    assert_nothing_to_do(built)  # so nothing downstream of them is replanned
+    # the computer times of the two trajectory jobs: in their timing files
+    for rel in forced[:2]:
+        timing = built / rel.replace("results/trajectories/", TIMINGS + "trajectories/").replace(".parquet", ".json")
+        record = json.loads(timing.read_text())
+        assert record["case"] == Path(rel).stem and record["case_wall_time_s"] > 0
+
+
+def test_a_new_shard_count_gives_the_same_table_bytes(built: Path) -> None:
+    before = _artifact_bytes(built)
+    aero = {**TINY_CONFIG["aero"], "wingbody": {**TINY_CONFIG["aero"]["wingbody"], "shards": 3},
+            "tail": {**TINY_CONFIG["aero"]["tail"], "shards": 1}}
+    _write_config(built, {**TINY_CONFIG, "aero": aero})
+    smk(built, *AERO_TABLES.values(), "-j2")
+    after = _artifact_bytes(built)
+    for rel in AERO_TABLES.values():
+        assert after[rel] == before[rel], rel
+    assert_nothing_to_do(built)  # the gathered tables are the same: nothing downstream is replanned
+    _write_config(built, TINY_CONFIG)
+    smk(built, *AERO_TABLES.values(), "-j2")
+    assert_nothing_to_do(built)

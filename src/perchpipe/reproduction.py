@@ -1346,13 +1346,12 @@ def _summary_table(inputs: Inputs) -> str:
     lines = [["case", "kind", "c.g.", "T/W", "α_max (deg)", "V_f", f"undershoot ({units.get('undershoot', 'l')})",
               "undershoot (m)", f"climb alone ({units.get('climb_only_undershoot', 'l')})",
               f"dive altitude ({units.get('dive_altitude', 'l')})", f"V0 ({units.get('start_speed', '')})".replace(" ()", ""),
-              "status (climb / dive)", "start", "resim. defect", "job (s)"]]
+              "status (climb / dive)", "start", "resim. defect"]]
     for r in df.itertuples():
         lines.append([str(r.name), str(r.kind), str(r.cg), _g(r.thrust_to_weight), _g(r.alpha_max_deg), _g(r.final_speed),
                       _g(r.undershoot), _g(r.undershoot_m), _g(getattr(r, "climb_only_undershoot", None)),
                       _g(r.dive_altitude, 3), _g(r.start_speed, 3), f"{r.status} / {r.dive_status}",
-                      "—" if _isnan(getattr(r, "start", None)) else str(r.start), _g(r.resimulation_defect, 2),
-                      _g(getattr(r, "case_wall_time_s", None), 3)])
+                      "—" if _isnan(getattr(r, "start", None)) else str(r.start), _g(r.resimulation_defect, 2)])
     return _markdown_table(lines)
 
 

@@ -15,6 +15,10 @@ dissertation's figures (spec §3.3, §3.5):
 then climb, the perch at the origin, nondimensional and SI columns — with the solver record in
 the metadata; :func:`summary_row` is that case's row of ``results/trajectories/summary.parquet``.
 A failed or infeasible case is written with its status; it never stops the workflow.
+Computer times (wall times of the solves and of the job) are run-dependent, so they stay out of
+the artifacts: they go to the job's log and to a timing file of their own (:func:`split_timings`,
+``results/timings/trajectories/``) that nothing downstream reads, and the case artifact has the
+same bytes whenever its inputs are the same.
 """
 
 from __future__ import annotations
@@ -33,7 +37,7 @@ from perchpipe import aircraft as ac_mod
 from perchpipe import optimize, optimize_aircraft, stall
 from perchpipe.aerotable import AeroDatabase
 from perchpipe.dynamics import AircraftModel, place_body_cg
-from perchpipe.io import Progress, configure_job_log, read_parquet, write_parquet
+from perchpipe.io import Progress, atomic_path, configure_job_log, read_parquet, write_parquet
 from perchpipe.perching import Scales
 
 KINDS = ("point_mass", "conventional", "morphing")
@@ -678,9 +682,52 @@ def _no_worse_than_nested(best: optimize_aircraft.PerchResult, start: str, c: Ca
     return best, start
 
 
+def is_timing(key: str) -> bool:
+    """Whether a record key holds a computer time (``wall_time_s``, ``case_wall_time_s``,
+    ``build_time_s``, ...: seconds of this run, not of the trajectory, whose times have no ``_s``)."""
+    return key.endswith("_time_s")
+
+
+def split_timings(obj: Any, path: str = "") -> tuple[Any, dict[str, float]]:
+    """``obj`` (a case record: nested dicts and lists) without its computer times, and those
+    times by dotted path (``"wall_time_s"``, ``"start_speed_scan[0].wall_time_s"``)."""
+    timings: dict[str, float] = {}
+    if isinstance(obj, Mapping):
+        kept = {}
+        for key, value in obj.items():
+            where = f"{path}.{key}" if path else str(key)
+            if isinstance(key, str) and is_timing(key):
+                timings[where] = value
+            else:
+                kept[key], inner = split_timings(value, where)
+                timings.update(inner)
+        return kept, timings
+    if isinstance(obj, (list, tuple)):
+        items = []
+        for i, value in enumerate(obj):
+            item, inner = split_timings(value, f"{path}[{i}]")
+            items.append(item)
+            timings.update(inner)
+        return items, timings
+    return obj, timings
+
+
+def write_timings(path: str | None, name: str, round_: int, timings: Mapping[str, Any], logger: logging.Logger) -> None:
+    """Log a case's computer times and write them to ``path`` (JSON: ``case``, ``round`` and
+    the times in s by :func:`split_timings` path), the job's timing file: read by bench/run.py,
+    by nothing in the workflow (it differs on every run)."""
+    import json
+
+    record = {"case": name, "round": round_, **timings}
+    logger.info("%s: timings (s) %s", name, json.dumps(timings, sort_keys=True))
+    if path is not None:
+        with atomic_path(path) as tmp:
+            tmp.write_text(json.dumps(record, sort_keys=True, indent=1) + "\n")
+
+
 def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mapping[str, Any], wingbody: str, tail: str,
              trim_sweep: str, output: str, log: str | None = None, warm_starts: Sequence[str] = (),
-             previous: str | None = None) -> dict[str, Any]:
+             previous: str | None = None, timings: str | None = None) -> dict[str, Any]:
     """Entry point of rules ``trajectory`` and ``trajectory_round1``: solve one case, write its
     time histories.
 
@@ -689,7 +736,8 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
     optimum is kept and ``record["start"]`` says which won. Given ``previous`` (the case's own
     round-1 artifact, the second round of a c.g. group), only the starts that round 1 did not
     already try run, and the round-1 optimum is written again, as it is, unless one beats it
-    (``record["round2"]`` says which)."""
+    (``record["round2"]`` says which). The computer times go to the log and to ``timings``
+    (:func:`write_timings`), not into the artifact or the returned record."""
     started = time.perf_counter()
     configure_job_log(log)
     logger = logging.getLogger(__name__)
@@ -758,14 +806,13 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
                                          incumbent=incumbent)
         if res is None:  # the second round found nothing better: round 1's optimum, as it is
             record = {**incumbent, "round": 2, "round2": "round 1 kept", "round2_starts": starts,
-                      "round1_undershoot": incumbent["undershoot"],
-                      "round1_wall_time_s": incumbent["case_wall_time_s"],
-                      "case_wall_time_s": time.perf_counter() - started}
+                      "round1_undershoot": incumbent["undershoot"]}
             write_parquet(prev_frame, output, artifact="trajectories/case",
                           config_slice={"trajectories": cfg, "case": case},
                           extra={**prev_meta["extra"], "record": record})
-            logger.info("%s: round 1's optimum kept (%s l), %.1f s", c.name, incumbent.get("undershoot"),
-                        record["case_wall_time_s"])
+            wall = time.perf_counter() - started
+            logger.info("%s: round 1's optimum kept (%s l), %.1f s", c.name, incumbent.get("undershoot"), wall)
+            write_timings(timings, c.name, 2, {"case_wall_time_s": wall}, logger)
             return record
         resim = optimize_aircraft.resimulate(model, problem, res.climb, ip)
         # the wing-body spline is the NLP's (one B-spline per case)
@@ -816,34 +863,34 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
             static_margin=float(cfg["aircraft"]["cg_static_margin"][c.cg]), body_cg_x_m=model.body_cg_x_m,
             warm_starts=list(warm_starts))
         if incumbent is not None:
-            record.update(round2="improved", round2_starts=starts, round1_undershoot=incumbent["undershoot"],
-                          round1_wall_time_s=incumbent["case_wall_time_s"])
+            record.update(round2="improved", round2_starts=starts, round1_undershoot=incumbent["undershoot"])
     record.update(round=2 if previous is not None else 1, optimum_of=output)
     # JSON has no NaN: a number that does not exist (e.g. the altitude of a dive not attempted) is null
     record = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in record.items()}
-    record["case_wall_time_s"] = time.perf_counter() - started
+    record, times = split_timings(record)
     record["length_scale_m"] = sc.length_m
     record["undershoot_m"] = None if record["undershoot"] is None else record["undershoot"] * sc.length_m
     if not record["success"]:
         logger.warning("%s: climb not solved: %s", c.name, record["status"])
     logger.info("%s: undershoot %s l, status %s, dive %s, %.1f s", c.name, record["undershoot"], record["status"],
-                record["dive_status"], record["wall_time_s"])
+                record["dive_status"], times.get("wall_time_s", float("nan")))
     extra: dict[str, Any] = {"record": record, "units": UNITS}
     if c.kind == "point_mass":
         extra["start_speed_family"] = family
     write_parquet(frame, output, artifact="trajectories/case", config_slice={"trajectories": cfg, "case": case},
                   extra=extra)
+    write_timings(timings, c.name, record["round"], {**times, "case_wall_time_s": time.perf_counter() - started}, logger)
     return record
 
 
 SUMMARY_COLUMNS = ("name", "kind", "group", "cg", "thrust_to_weight", "alpha_max_deg", "final_speed", "undershoot",
                    "undershoot_m", "dive_altitude", "start_speed", "climb_time", "dive_time", "status", "success",
-                   "dive_status", "dive_success", "iterations", "wall_time_s", "dive_wall_time_s",
+                   "dive_status", "dive_success", "iterations",
                    "constraint_violation", "resimulation_defect", "method", "climb_only_undershoot",
-                   "case_wall_time_s", "authority_both_fraction", "start", "climb_local_defect", "dive_local_defect",
+                   "authority_both_fraction", "start", "climb_local_defect", "dive_local_defect",
                    "climb_local_defect_mixing", "dive_local_defect_mixing", "mesh_tolerance_met", "mesh_passes",
                    "dive_intervals", "climb_intervals", "dive_start_speed", "dive_start_thrust_to_weight",
-                   "weighted_dive_altitude", "round", "round2", "round1_undershoot", "round1_wall_time_s")
+                   "weighted_dive_altitude", "round", "round2", "round1_undershoot")
 
 
 def _usable(frame: pd.DataFrame) -> pd.DataFrame:
@@ -956,7 +1003,7 @@ def summary(*, inputs: list[str], cfg: Mapping[str, Any], output: str,
                                    "dive_start_thrust_to_weight": "-",
                                    "round": "1, or 2: the second round of a c.g. group (aircraft.cg_second_round)",
                                    "round2": "round 1 kept, or improved (by the start named in start)",
-                                   "round1_undershoot": "l", "round1_wall_time_s": "s (the round-1 job)"}})
+                                   "round1_undershoot": "l"}})
     if orderings_output is not None:
         claims = orderings(frame, cfg["baseline"])
         write_parquet(claims, orderings_output, artifact="trajectories/orderings", config_slice={"trajectories": cfg},

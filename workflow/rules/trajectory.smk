@@ -7,6 +7,8 @@
 #                          trajectories.aircraft.cg_second_round, the first round of the cases
 #                          that differ in their c.g. alone; rule trajectory is then their second
 #                          round, from each other's optima (perchpipe.trajectory.rule_inputs)
+#                          Both also write results/timings/trajectories/[round1/]{case}.json, the
+#                          job's computer times (run-dependent: no rule reads them; bench/run.py does)
 # rule trajectory_summary  results/trajectories/summary.parquet: one row per case;
 #                          results/trajectories/orderings.parquet: the dissertation's claims checked
 # rule figures_trajectory  results/figures/fig_3_*.png
@@ -38,6 +40,7 @@ rule trajectory:
         ),
     output:
         "results/trajectories/{case}.parquet",
+        timings="results/timings/trajectories/{case}.json",
     params:
         case=lambda wildcards: perchpipe.io.canonical(vars(TRAJECTORY_CASES[wildcards.case])),
         # only what this case's solve depends on: adding a case to a sweep reruns that case
@@ -70,6 +73,7 @@ use rule trajectory as trajectory_round1 with:
         ),
     output:
         "results/trajectories/round1/{case}.parquet",
+        timings="results/timings/trajectories/round1/{case}.json",
     log:
         "results/logs/trajectories/round1/{case}.log",
     wildcard_constraints:

@@ -17,5 +17,6 @@ run_case(
     log=snakemake.log[0],
     warm_starts=list(getattr(snakemake.input, "warm_starts", [])),
     previous=getattr(snakemake.input, "previous", None),
+    timings=snakemake.output.timings,
 )
 Path(snakemake.log[0]).touch(exist_ok=True)
