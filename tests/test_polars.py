@@ -158,7 +158,7 @@ GOOD_CSV = "alpha_deg,flap_deg,Re,cl,cd,cm\n0,0,1e5,0.0,0.01,0\n2,0,1e5,0.2,0.01
         ("nan.pol", _xfoil_with("0.4675", "   NaN"), XFOIL_FIRST_DATA_LINE + 3, ["NaN", "CL"]),
         ("order.pol", _xfoil_with("   2.000   0.4675", "  -1.000   0.4675"), XFOIL_FIRST_DATA_LINE + 3, ["does not increase"]),
         ("short.pol", _xfoil_with("   0.000   0.2387   0.00583   0.00102  -0.0545   0.5934   0.7219",
-                                  "   0.000   0.2387   0.00583"), XFOIL_FIRST_DATA_LINE + 2, ["columns"]),
+                                  "   0.000   0.2387   0.00583"), XFOIL_FIRST_DATA_LINE + 2, ["expected 7 fields", "got 3"]),
         ("nodash.pol", _xfoil_with(" ------ -------- ---------", " xxxxxx -------- ---------"), XFOIL_HEADER_LINE + 1, ["dashed"]),
         ("empty.pol", "", 1, ["empty"]),
         ("blank.txt", "\n   \n", 1, ["empty"]),
@@ -186,6 +186,160 @@ def test_malformed_polar_files(tmp_path: Path, name: str, text: str, line: int, 
     for word in words:
         assert word in message, message
     assert isinstance(info.value, ValueError)
+
+
+# ---------------------------------------------------------------------------- issue 16: truncation, BOM, encodings
+
+# XFOIL 6.99's own layout (iopol.f): the dashed rules end where the right-aligned fields end,
+# 1X,F7.3 | F9.4 | F10.5 | F10.5 | F9.4 | F9.4 | F9.4.
+XFOIL_699 = XFOIL_TEXT[: XFOIL_TEXT.index("  alpha")] + """\
+   alpha    CL        CD       CDp       CM     Top_Xtr  Bot_Xtr
+  ------ -------- --------- --------- -------- -------- --------
+  -4.000  -0.2133   0.00746   0.00231  -0.0530   0.7804   0.0911
+  -2.000   0.0081   0.00623   0.00130  -0.0540   0.6905   0.3072
+   0.000   0.2387   0.00583   0.00102  -0.0545   0.5934   0.7219
+   4.000   0.6945   0.00697   0.00180  -0.0541   0.3837   1.0000
+"""
+# the same polar with the table ending at CM (alpha CL CD CDp CM): CM is the last column
+XFOIL_699_TO_CM = "\n".join(
+    line.replace("     Top_Xtr  Bot_Xtr", "")[:46] if n >= 11 else line for n, line in enumerate(XFOIL_699.split("\n"), 1)
+)
+
+
+def _cut(text: str, value: str, keep: int) -> str:
+    """``text`` cut after the first ``keep`` characters of the last occurrence of ``value`` (no final newline)."""
+    return text[: text.rindex(value) + keep]
+
+
+def test_xfoil_699_layout_variants_are_read(tmp_path: Path) -> None:
+    """The real 6.99 layout, also with CRLF, a BOM, no final newline, or the table ending at CM."""
+    for name, text in (("plain", XFOIL_699), ("crlf", XFOIL_699.replace("\n", "\r\n")), ("bom", "\ufeff" + XFOIL_699),
+                       ("no_newline", XFOIL_699.rstrip("\n")), ("to_cm", XFOIL_699_TO_CM)):
+        path = tmp_path / f"{name}.pol"
+        path.write_bytes(text.encode("utf-8"))
+        table = P.read_polar_file(path)
+        np.testing.assert_array_equal(table.cm[0, 0], [-0.0530, -0.0540, -0.0545, -0.0541], err_msg=name)
+        assert table.name == "NACA 2412" and table.reynolds.tolist() == [1.0e6]
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        # the issue's case: cut inside CM, the table's last column; read as cm = -0.0 today
+        (_cut(XFOIL_699_TO_CM, "-0.0541", 4), ["field CM ('-0.0')", "ends at character 43", "46", "truncated"]),
+        (_cut(XFOIL_699_TO_CM, "-0.0541", 6), ["field CM ('-0.054')", "truncated"]),  # one digit lost
+        # cut inside CM of the full table: the row has 5 of the header's 7 fields
+        (_cut(XFOIL_699, "-0.0541", 4), ["expected 7 fields", "alpha CL CD CDp CM Top_Xtr Bot_Xtr", "got 5", "truncated"]),
+        (_cut(XFOIL_699, "-0.0541", 7), ["expected 7 fields", "got 5", "truncated"]),  # cut between two fields
+        (_cut(XFOIL_699, "1.0000", 3), ["field Bot_Xtr ('1.0')", "truncated"]),
+        # the repository's older fixture layout (rules one column left of the fields) is fixed-width too
+        (XFOIL_TEXT.rstrip("\n")[:-2], ["field Bot_Xtr ('1.00')", "truncated"]),
+    ],
+)
+def test_xfoil_row_cut_inside_a_field_is_rejected(tmp_path: Path, text: str, words: list[str]) -> None:
+    path = _write(tmp_path / "cut.pol", text)
+    with pytest.raises(P.PolarFileError) as info:
+        P.read_polar_file(path)
+    message = str(info.value)
+    assert message.startswith(f"{path}:{text.count(chr(10)) + 1}: "), message  # the last line: the cut row
+    for word in words:
+        assert word in message, message
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "words"),
+    [
+        ("   0.5934   0.7219", "", ["expected 7 fields", "got 5"]),
+        ("   0.5934   0.7219", "   0.5934   0.7219   1.0000", ["expected 7 fields", "got 8"]),
+        ("   0.2387   0.00583", "  0.2387    0.00583", ["field CL ('0.2387')", "fixed-width", "alignment"]),
+    ],
+)
+def test_xfoil_every_row_has_the_header_fields_and_layout(tmp_path: Path, old: str, new: str, words: list[str]) -> None:
+    path = _write(tmp_path / "rows.pol", XFOIL_699.replace(old, new, 1))
+    with pytest.raises(P.PolarFileError, match=rf"^{path}:15: ") as info:
+        P.read_polar_file(path)
+    for word in words:
+        assert word in str(info.value), info.value
+
+
+def test_free_format_xfoil_table_cut_at_the_end(tmp_path: Path) -> None:
+    """Tab-separated rows have no column positions: a cut last field shows in its precision."""
+    lines = XFOIL_699.split("\n")
+    tabbed = "\n".join("\t".join(line.split()) if n > 12 and line else line for n, line in enumerate(lines, 1))
+    assert P.read_polar_file(_write(tmp_path / "tabs.pol", tabbed)).cm[0, 0, -1] == -0.0541
+    path = _write(tmp_path / "tabs_cut.pol", tabbed.rstrip("\n")[:-3])
+    with pytest.raises(P.PolarFileError, match=rf"^{path}:16: truncated file: .* '1.0' has 1 decimals where the rows "
+                                               "above have 4"):
+        P.read_polar_file(path)
+
+
+def test_csv_with_a_byte_order_mark(tmp_path: Path) -> None:
+    """Excel's "CSV UTF-8" starts with a BOM: read like the same file without it (was: missing alpha_deg)."""
+    path = tmp_path / "bom.csv"
+    path.write_bytes(("\ufeff" + GOOD_CSV).encode("utf-8"))
+    table = P.read_polar_file(path)
+    assert table.shape == (1, 2, 2)
+    np.testing.assert_array_equal(table.cl, P.read_polar_file(_write(tmp_path / "plain.csv", GOOD_CSV)).cl)
+    crlf = tmp_path / "crlf.csv"
+    crlf.write_bytes(("\ufeff" + GOOD_CSV).replace("\n", "\r\n").encode("utf-8"))
+    np.testing.assert_array_equal(P.read_polar_file(crlf).cl, table.cl)
+
+
+FIXED_CSV = "alpha_deg,cl,cd,cm\n-2,-0.2000,0.0100,-0.0500\n0,0.0000,0.0090,-0.0510\n2,0.2200,0.0100,-0.0541\n"
+
+
+@pytest.mark.parametrize(
+    ("text", "line", "words"),
+    [
+        (FIXED_CSV.rstrip("\n")[:-2], 4, ["truncated file", "'-0.05' has 2 decimals where the rows above have 4",
+                                          "end the file with a newline"]),
+        (FIXED_CSV.rstrip("\n")[:-7], 4, ["truncated file", "(column cm) is empty"]),
+        (FIXED_CSV.rstrip("\n")[:-8], 4, ["expected 4 fields", "got 3", "truncated"]),
+        (FIXED_CSV.replace("\n", ",\n").replace("cm,", "cm", 1), 2, ["expected 4 fields", "got 5", "trailing comma"]),
+        (FIXED_CSV.replace(",", "\t"), 1, ["missing column", "tab-separated"]),
+        (FIXED_CSV.replace("0.0090", "inf"), 3, ["non-finite value 'inf' in column cd"]),
+        (FIXED_CSV.replace("-0.0510", "NaN"), 3, ["NaN in column cm"]),
+    ],
+)
+def test_csv_rows_cut_or_malformed(tmp_path: Path, text: str, line: int, words: list[str]) -> None:
+    path = _write(tmp_path / "polar.csv", text)
+    with pytest.raises(P.PolarFileError, match=rf"^{path}:{line}: ") as info:
+        P.read_polar_file(path)
+    for word in words:
+        assert word in str(info.value), info.value
+
+
+def test_csv_complete_without_final_newline(tmp_path: Path) -> None:
+    """No final newline alone is fine: the last value keeps its column's precision, or ends with a newline."""
+    assert P.read_polar_file(_write(tmp_path / "a.csv", FIXED_CSV.rstrip("\n"))).cm[0, 0, -1] == -0.0541
+    assert P.read_polar_file(_write(tmp_path / "b.csv", FIXED_CSV[:-3] + "\n")).cm[0, 0, -1] == -0.05
+    # trailing commas on every line: an unnamed empty column, ignored
+    assert P.read_polar_file(_write(tmp_path / "c.csv", FIXED_CSV.replace("\n", ",\n"))).shape == (1, 1, 3)
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".pol", ".dat"])
+def test_non_utf8_bytes_name_their_line(tmp_path: Path, suffix: str) -> None:
+    """A cp1252/Latin-1 byte is an error at its line, not a silent U+FFFD (was: errors="replace")."""
+    text = {".csv": "# alpha in \xb0\n" + FIXED_CSV, ".pol": XFOIL_699.replace("NACA 2412", "NACA 2412 modifi\xe9"),
+            ".dat": "Profil modifi\xe9\n" + "\n".join(f"{x:g} {y:g}" for x, y in _HEXAGON) + "\n"}[suffix]
+    path = tmp_path / f"latin1{suffix}"
+    path.write_bytes(text.encode("latin-1"))
+    line, column, byte = {".csv": (1, 12, "0xb0"), ".pol": (4, 40, "0xe9"), ".dat": (1, 14, "0xe9")}[suffix]
+    error = P.CoordinateFileError if suffix == ".dat" else P.PolarFileError
+    with pytest.raises(error, match=rf"^{path}:{line}: not UTF-8 text: byte {byte} at column {column}"):
+        (P.read_coordinates if suffix == ".dat" else P.read_polar_file)(path)
+
+
+_HEXAGON = [(1.0, 0.0), (0.5, 0.05), (0.0, 0.0), (0.5, -0.05), (1.0, -0.001), (0.75, -0.03)]
+
+
+def test_dat_file_with_a_byte_order_mark(tmp_path: Path) -> None:
+    path = tmp_path / "bom.dat"
+    body = "MY FOIL\r\n" + "\r\n".join(f"{x:g} {y:g}" for x, y in _HEXAGON) + "\r\n"
+    path.write_bytes(("\ufeff" + body).encode("utf-8"))
+    name, coords = P.read_coordinates(path)
+    assert name == "MY FOIL"  # was "\ufeffMY FOIL"
+    np.testing.assert_array_equal(coords, _HEXAGON)
 
 
 # ---------------------------------------------------------------------------- coordinates

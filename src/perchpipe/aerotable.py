@@ -319,7 +319,7 @@ def compute_tail(s: ComponentSetup, cfg: Mapping[str, Any], rows: slice = slice(
 # --- stage entry points -----------------------------------------------------------------
 
 def _load_polars(paths: Mapping[str, str]) -> dict[str, PolarTable]:
-    return {name: PolarTable.from_frame(read_parquet(path)[0], name) for name, path in paths.items()}
+    return {name: PolarTable.from_frame(read_parquet(path, expected="polars")[0], name) for name, path in paths.items()}
 
 
 def run_shard(
@@ -350,7 +350,7 @@ def run_shard(
 
 def gather(*, component: str, inputs: Sequence[str], cfg: Mapping[str, Any], geometry: Mapping[str, Any], output: str) -> pd.DataFrame:
     """Concatenate shards, check the grid is complete and unique, and write the table."""
-    frames = [read_parquet(p)[0] for p in inputs]
+    frames = [read_parquet(p, expected=f"aero/{component}_shard")[0] for p in inputs]
     table = pd.concat(frames, ignore_index=True)
     axes = list(WINGBODY_AXES if component == "wingbody" else TAIL_AXES)
     table = table.sort_values(axes, kind="stable").reset_index(drop=True)
@@ -547,8 +547,8 @@ class AeroDatabase:
 
     @classmethod
     def from_parquet(cls, wingbody_path: str, tail_path: str) -> "AeroDatabase":
-        wb, wb_meta = read_parquet(wingbody_path)
-        tl, tl_meta = read_parquet(tail_path)
+        wb, wb_meta = read_parquet(wingbody_path, expected="aero/wingbody")
+        tl, tl_meta = read_parquet(tail_path, expected="aero/tail")
         return cls(wb, tl, {"wingbody": wb_meta, "tail": tl_meta})
 
     def grid(self, component: str) -> tuple[list[FloatArray], FloatArray]:

@@ -236,15 +236,15 @@ def _code_hash(meta: Mapping[str, Any], path: Path) -> tuple[str | None, str]:
     return info["code_hash"], where
 
 
-def _read_artifact(path_text: str) -> tuple[Path, pd.DataFrame, dict[str, Any]]:
-    """Read a perchpipe artifact, turning the library's errors into :class:`UsageError`."""
+def _read_artifact(path_text: str, expected: str | None = None) -> tuple[Path, pd.DataFrame, dict[str, Any]]:
+    """Read a perchpipe artifact (of kind ``expected``; any if None), turning the library's errors into :class:`UsageError`."""
     from perchpipe.io import read_parquet
 
     path = Path(path_text)
     if path.is_dir():
         raise UsageError(f"{path}: is a directory, not a Parquet file")
     try:
-        frame, meta = read_parquet(path)
+        frame, meta = read_parquet(path, expected=expected)
     except (FileNotFoundError, ValueError) as exc:
         raise UsageError(str(exc)) from None
     except PermissionError as exc:
@@ -463,7 +463,7 @@ def _read_polar(path_text: str) -> PolarTable:
     """The :class:`perchpipe.polars.PolarTable` of a polar artifact (results/polars/<airfoil>.parquet)."""
     from perchpipe.polars import PolarTable
 
-    path, frame, meta = _read_artifact(path_text)
+    path, frame, meta = _read_artifact(path_text, expected="polars")
     try:
         return PolarTable.from_frame(frame, name=path.stem, source=str(path))
     except ValueError as exc:

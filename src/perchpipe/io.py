@@ -29,6 +29,7 @@ from perchpipe import __version__
 
 __all__ = [
     "METADATA_KEY",
+    "ArtifactKindError",
     "atomic_path",
     "canonical",
     "canonical_json",
@@ -219,16 +220,53 @@ def write_parquet(
         pq.write_table(table, tmp)
 
 
-def read_parquet(path: PathLike) -> tuple[pd.DataFrame, dict[str, Any]]:
+class ArtifactKindError(ValueError):
+    """A perchpipe artifact of another kind than a stage reads: a file of the wrong kind given as an input.
+
+    ``path``, ``expected`` (the accepted kinds) and ``found`` (the file's ``artifact``) are kept as
+    attributes; the message names all three.
+    """
+
+    def __init__(self, path: PathLike, expected: tuple[str, ...], found: str) -> None:
+        self.path, self.expected, self.found = str(path), expected, found
+        kinds = " or ".join(expected)
+        article = "an" if kinds[:1].lower() in "aeiou" else "a"
+        super().__init__(
+            f"{self.path}: expected {article} {kinds} artifact, found {found} "
+            "(a file of the wrong kind was given as this input)"
+        )
+
+
+def _kind_matches(found: str, kind: str) -> bool:
+    """Whether artifact kind ``found`` is ``kind`` or one of its sub-kinds (``polars`` covers ``polars/airfoil``)."""
+    return found == kind or found.startswith(kind + "/")
+
+
+def _expected_kinds(path: Path, expected: str | Iterable[str]) -> tuple[str, ...]:
+    kinds = (expected,) if isinstance(expected, str) else tuple(expected)
+    if not kinds or not all(isinstance(k, str) and k for k in kinds):
+        raise TypeError(f"read_parquet({path}): expected must be a non-empty kind string or a tuple of them, got {expected!r}")
+    return kinds
+
+
+def read_parquet(
+    path: PathLike, *, expected: str | Iterable[str] | None = None
+) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Read a perchpipe Parquet artifact: return ``(frame, metadata)``.
 
     Raises ``FileNotFoundError`` if ``path`` does not exist and ``ValueError`` (naming the file)
     if it is not Parquet or carries no valid perchpipe provenance record.
+
+    ``expected`` (a stage reading its input): the artifact kind(s) accepted, a string or a tuple
+    of strings; a kind also accepts its sub-kinds (``"polars"`` accepts ``"polars/airfoil"``).
+    Another kind raises :class:`ArtifactKindError` (a ``ValueError``) naming the expected and the
+    found kind, before the table is converted. ``None`` (the default) accepts any kind.
     """
     import pyarrow as pa
     import pyarrow.parquet as pq
 
     path = Path(path)
+    kinds = None if expected is None else _expected_kinds(path, expected)
     if not path.exists():
         raise FileNotFoundError(f"{path}: no such file")
     try:
@@ -250,6 +288,8 @@ def read_parquet(path: PathLike) -> tuple[pd.DataFrame, dict[str, Any]]:
             f"{path}: corrupt perchpipe metadata (expected a JSON object with keys "
             f"{', '.join(_REQUIRED_META)})"
         )
+    if kinds is not None and not any(_kind_matches(str(meta["artifact"]), k) for k in kinds):
+        raise ArtifactKindError(path, kinds, str(meta["artifact"]))
     return table.to_pandas(), meta
 
 

@@ -124,7 +124,7 @@ def render_wing_figure(*, name: str, inputs: Mapping[str, str], output: str) -> 
     """Render wing-study figure ``name`` from the artifacts in ``inputs`` ({product: path})."""
     if name not in WING_FIGURES:
         raise ValueError(f"unknown wing-study figure {name!r}; expected one of {sorted(WING_FIGURES)}")
-    frames = {product: read_parquet(path)[0] for product, path in inputs.items()}
+    frames = {product: read_parquet(path, expected=f"wing_study/{product}")[0] for product, path in inputs.items()}
     _save(WING_FIGURES[name](frames), output)
 
 
@@ -193,7 +193,7 @@ def render_polar_figure(*, inputs: Mapping[str, str], output: str) -> None:
     """
     frames = {}
     for key, path in inputs.items():
-        df, meta = read_parquet(path)
+        df, meta = read_parquet(path, expected="polars")
         name = (meta.get("extra") or {}).get("name")
         frames[f"{key}: {name}" if name and name != key else key] = df
     _save(section_lift_figure(frames), output)
@@ -302,7 +302,7 @@ def render_aero_figure(*, name: str, inputs: Mapping[str, str], aircraft: Mappin
     """Render Chapter 2 figure ``name`` from the aero artifacts (``inputs``) and the aircraft definition."""
     if name not in AERO_FIGURES:
         raise ValueError(f"unknown aero figure {name!r}; expected one of {sorted(AERO_FIGURES)}")
-    frames = {k: read_parquet(p)[0] for k, p in inputs.items()}
+    frames = {k: read_parquet(p, expected=f"aero/{k}")[0] for k, p in inputs.items()}
     _save(AERO_FIGURES[name](frames, aircraft), output)
 
 
@@ -404,7 +404,7 @@ def eigenvalues_maneuvers_figure(eig: pd.DataFrame, plants: pd.DataFrame) -> plt
 
 def render_stability_figure(*, name: str, inputs: Mapping[str, str], output: str, flaperon_deg: float = 5.0) -> None:
     """Render Fig. 2.10 or 2.13 (``name``) from the stability artifacts (``inputs``: eigenvalues, plants)."""
-    frames = {k: read_parquet(p)[0] for k, p in inputs.items()}
+    frames = {k: read_parquet(p, expected=f"stability/{k}")[0] for k, p in inputs.items()}
     if name == "fig_2_10_eigenvalues_alpha":
         fig = eigenvalues_alpha_figure(frames["eigenvalues"], flaperon_deg)
     elif name == "fig_2_13_eigenvalues_maneuvers":
@@ -608,14 +608,14 @@ def render_trim_figure(*, name: str, inputs: Mapping[str, str], output: str) -> 
     """Render trim figure ``name`` (Figs 2.9, 2.11, 2.12) from ``inputs`` ({"sweep"|"maneuvers": path})."""
     if name not in TRIM_FIGURES:
         raise ValueError(f"unknown trim figure {name!r}; expected one of {sorted(TRIM_FIGURES)}")
-    _save(TRIM_FIGURES[name]({k: read_parquet(p) for k, p in inputs.items()}), output)
+    _save(TRIM_FIGURES[name]({k: read_parquet(p, expected=f"trim/{k}") for k, p in inputs.items()}), output)
 
 
 def render_simulation_figure(*, name: str, inputs: Mapping[str, str], output: str) -> None:
     """Render simulation figure ``name`` (Figs 2.14-2.16) from ``inputs`` ({case: path})."""
     if name not in SIMULATION_FIGURES:
         raise ValueError(f"unknown simulation figure {name!r}; expected one of {sorted(SIMULATION_FIGURES)}")
-    _save(SIMULATION_FIGURES[name]({k: read_parquet(p) for k, p in inputs.items()}), output)
+    _save(SIMULATION_FIGURES[name]({k: read_parquet(p, expected="simulation") for k, p in inputs.items()}), output)
 
 
 # --- Chapter 3: perching trajectory optimisation (Figs 3.9-3.23) ---------------------------
@@ -652,7 +652,7 @@ def _baseline(summary_meta: Mapping[str, Any], paths: Mapping[str, Path]) -> dic
     """The sweeps' baseline (config ``trajectories.baseline``) from the summary's or a case's metadata."""
     metas = [summary_meta]
     if paths:
-        metas.append(read_parquet(next(iter(paths.values())))[1])
+        metas.append(read_parquet(next(iter(paths.values())), expected="trajectories/case")[1])
     for meta in metas:
         base = (meta.get("config") or {}).get("trajectories", {}).get("baseline")
         if base:
@@ -667,7 +667,7 @@ class TrajectoryArtifacts:
     """
 
     def __init__(self, summary: str | Path, cases: Sequence[str | Path]) -> None:
-        frame, meta = read_parquet(summary)
+        frame, meta = read_parquet(summary, expected="trajectories/summary")
         self.paths: dict[str, Path] = {Path(p).stem: Path(p) for p in cases}
         self.baseline = _baseline(meta, self.paths)
         frame = frame.copy()
@@ -679,7 +679,7 @@ class TrajectoryArtifacts:
     def frame(self, name: str) -> pd.DataFrame:
         """Time histories of case ``name``."""
         if name not in self._frames:
-            self._frames[name] = read_parquet(self.paths[name])[0]
+            self._frames[name] = read_parquet(self.paths[name], expected="trajectories/case")[0]
         return self._frames[name]
 
     def select(self, kinds: str | Sequence[str], sweep: str) -> list[TrajectoryCase]:
@@ -927,7 +927,7 @@ def _fig_3_8_from(d: TrajectoryArtifacts) -> plt.Figure:
     if not cases:
         return fig_3_8([], title)
     name = cases[0][0]["name"]
-    extra = read_parquet(d.paths[name])[1].get("extra", {})
+    extra = read_parquet(d.paths[name], expected="trajectories/case")[1].get("extra", {})
     if "start_speed_family" not in extra:
         raise ValueError(f"Fig. 3.8: case file {d.paths[name]} has no start_speed_family metadata (written by an "
                          "older perchpipe.trajectory; re-run rule trajectory)")

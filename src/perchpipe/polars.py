@@ -26,6 +26,7 @@ number may carry ``Re = NaN`` (a file that states none): it is then Reynolds-ind
 
 from __future__ import annotations
 
+import codecs
 import csv
 import dataclasses
 import hashlib
@@ -89,6 +90,29 @@ class PolarFileError(_FileFormatError):
 
 class CoordinateFileError(_FileFormatError):
     """An airfoil coordinate file (``.dat``) that cannot be read: ``"<file>:<line>: <reason>"``."""
+
+
+def _read_text(path: Path, error: type[_FileFormatError], what: str) -> str:
+    """The text of a UTF-8 input file: a byte-order mark dropped, CRLF and CR line ends read as LF.
+
+    Bytes that are not UTF-8 raise ``error`` at their line (a silent replacement character
+    would surface later as a confusing "non-numeric value" or "missing column").
+    """
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: {what} not found") from None
+    data = data.removeprefix(codecs.BOM_UTF8)
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line_start = data.rfind(b"\n", 0, exc.start) + 1
+        raise error(
+            path, data.count(b"\n", 0, exc.start) + 1,
+            f"not UTF-8 text: byte 0x{data[exc.start]:02x} at column {exc.start - line_start + 1} "
+            "(save the file as UTF-8)",
+        ) from None
+    return text.replace("\r\n", "\n").replace("\r", "\n")
 
 
 # --------------------------------------------------------------------------------------------
@@ -414,10 +438,7 @@ def read_coordinates(path: PathLike) -> tuple[str, np.ndarray]:
     :class:`CoordinateFileError` naming the file and line.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8", errors="replace")
-    except FileNotFoundError:
-        raise FileNotFoundError(f"{path}: airfoil coordinate file not found") from None
+    text = _read_text(path, CoordinateFileError, "airfoil coordinate file")
     rows: list[tuple[int, float, float]] = []
     name = path.stem
     for lineno, raw in enumerate(text.splitlines(), start=1):
@@ -578,27 +599,34 @@ def read_polar_file(path: PathLike, *, reynolds: float | None = None) -> PolarTa
       within each block. Without an ``Re`` column the table has one Re: ``reynolds`` if given,
       else NaN (Reynolds-independent).
 
+    Every data row must have the header's field count. XFOIL writes fixed-width columns (right
+    aligned under the dashed line): when the first row keeps that layout every row must, so a
+    row cut inside a field or edited out of alignment is caught. A file whose last line has no
+    final newline may be cut inside its last field: if that field has fewer decimals than the
+    same column on the rows above, the file is rejected as truncated (end it with a newline if the
+    value is complete). The file must be UTF-8 (a byte-order mark is dropped; CRLF is fine).
+
     A malformed file raises :class:`PolarFileError` (``"<file>:<line>: <reason>"``): missing
-    column, non-numeric value, NaN, non-monotonic alpha within a block, incomplete grid, empty
-    file, unknown format.
+    column, wrong field count, misaligned or truncated row, non-numeric value, NaN or infinity,
+    non-monotonic alpha within a block, incomplete grid, empty file, non-UTF-8 bytes, unknown
+    format.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8", errors="replace")
-    except FileNotFoundError:
-        raise FileNotFoundError(f"{path}: polar file not found") from None
-    lines = text.splitlines()
+    text = _read_text(path, PolarFileError, "polar file")
+    lines = text.split("\n")
     if not any(line.strip() for line in lines):
         raise PolarFileError(path, 1, "empty file: no polar data")
+    # a row cut inside a field can only be the file's last line, and only if no newline ends it
+    cut = len(lines) if lines[-1].strip() else 0
     suffix = path.suffix.lower()
     looks_xfoil = any(_xfoil_header(line) for line in lines)
     if suffix == ".csv":
-        return _read_csv(path, lines, reynolds)
+        return _read_csv(path, lines, reynolds, cut)
     if suffix in (".pol", ".txt") or looks_xfoil:
-        return _read_xfoil(path, lines)
+        return _read_xfoil(path, lines, cut)
     first = next(i for i, line in enumerate(lines, start=1) if line.strip())
     if "alpha_deg" in lines[first - 1] and "," in lines[first - 1]:
-        return _read_csv(path, lines, reynolds)
+        return _read_csv(path, lines, reynolds, cut)
     raise PolarFileError(
         path, first,
         f"unknown polar format (suffix {path.suffix or 'none'!r}): expected an XFOIL polar "
@@ -624,7 +652,35 @@ def _number(path: Path, lineno: int, token: str, column: str) -> float:
     return value
 
 
-def _read_xfoil(path: Path, lines: list[str]) -> PolarTable:
+def _decimals(token: str) -> int:
+    """Digits after the decimal point of a number as written (``"-0.0541"`` → 4, ``"1e-3"`` → 0)."""
+    mantissa = re.split("[eE]", token, maxsplit=1)[0]
+    return len(mantissa.partition(".")[2])
+
+
+def _check_cut(path: Path, lineno: int, token: str, column: str, above: Sequence[str]) -> None:
+    """Reject the file's unterminated last line if its last field looks cut: fewer decimals than every row above."""
+    try:
+        if not above or not all(math.isfinite(float(t)) for t in above):
+            return
+    except ValueError:
+        return  # not a numeric column: no precision to compare
+    digits = {_decimals(t) for t in above}
+    if len(digits) == 1 and (not token or _decimals(token) < (want := digits.pop())):
+        found = "is empty" if not token else f"{token!r} has {_decimals(token)} decimals where the rows above have {want}"
+        raise PolarFileError(
+            path, lineno,
+            f"truncated file: the last line has no final newline and its last field (column {column}) {found}: "
+            "the row was cut inside that field (if the value is complete, end the file with a newline)",
+        )
+
+
+def _right_edges(line: str) -> list[int]:
+    return [m.end() for m in re.finditer(r"\S+", line)]
+
+
+def _read_xfoil(path: Path, lines: list[str], cut: int = 0) -> PolarTable:
+    """An XFOIL polar; ``cut``: the line number of an unterminated last line (0: the file ends with a newline)."""
     header = next((i for i, line in enumerate(lines, start=1) if _xfoil_header(line)), None)
     if header is None:
         first = next(i for i, line in enumerate(lines, start=1) if line.strip())
@@ -639,25 +695,59 @@ def _read_xfoil(path: Path, lines: list[str]) -> PolarTable:
             path, head_text[: m.start()].count("\n") + 1,
             f"Re = {re_value:g}: an inviscid polar has no drag; give a viscous polar",
         )
-    tokens = [t.lower() for t in lines[header - 1].split()]
+    names = lines[header - 1].split()
+    tokens = [t.lower() for t in names]
     cols = {}
     for want, label in (("alpha", "alpha"), ("cl", "CL"), ("cd", "CD"), ("cm", "CM")):
         if want not in tokens:
             raise PolarFileError(path, header, f"missing column {label} in the table header")
         cols[want] = tokens.index(want)
-    need = max(cols.values()) + 1
-    if header >= len(lines) or not set(lines[header].strip()) <= {"-", " "} or not lines[header].strip():
+    dashed = lines[header] if header < len(lines) else ""
+    if not set(dashed.strip()) <= {"-", " "} or not dashed.strip():
         raise PolarFileError(path, header + 1, "expected the dashed line '------- --------' under the table header")
+    # The dashed line draws one rule per column, right-aligned with XFOIL's fixed-width fields; it
+    # sets the field count (a header name may hold a space, e.g. XFLR5's "Top Xtr").
+    rules = _right_edges(dashed)
+    n_fields = len(rules)
+    if n_fields <= max(cols.values()):
+        raise PolarFileError(
+            path, header + 1,
+            f"the dashed line rules {n_fields} columns, but the header names {len(names)} ({' '.join(names)})",
+        )
+    labels = names if len(names) == n_fields else [f"{i + 1}" for i in range(n_fields)]
+    data_lines = [i for i in range(header + 2, len(lines) + 1) if lines[i - 1].strip()]
+    # fixed width: the first row's fields end where the rules do, all shifted alike if at all (older
+    # files draw the rules one character left of the fields)
+    layout = _right_edges(lines[data_lines[0] - 1]) if data_lines else []
+    if "\t" in dashed or len(layout) != n_fields or len({e - r for e, r in zip(layout, rules)}) != 1:
+        layout = []  # free format: no column positions to check
     alphas: list[float] = []
     data: dict[str, list[float]] = {"cl": [], "cd": [], "cm": []}
+    last_fields: list[str] = []
     last_line = header + 1
-    for lineno in range(header + 2, len(lines) + 1):
-        line = lines[lineno - 1].strip()
-        if not line:
-            continue
+    for lineno in data_lines:
+        raw = lines[lineno - 1]
+        line = raw.strip()
         fields = line.split()
-        if len(fields) < need:
-            raise PolarFileError(path, lineno, f"expected at least {need} columns, got {len(fields)}: {line!r}")
+        final = lineno == cut
+        if len(fields) != n_fields:
+            raise PolarFileError(
+                path, lineno,
+                f"expected {n_fields} fields ({' '.join(labels)}) as in the table header, got {len(fields)}: {line!r}"
+                + (" (the file ends inside this row: it is truncated)" if final else ""),
+            )
+        if layout and (edges := _right_edges(raw)) != layout:
+            k = next(i for i, (e, want) in enumerate(zip(edges, layout)) if e != want)
+            why = ("the file ends inside this field: it is truncated" if final and k == n_fields - 1 else
+                   "XFOIL writes fixed-width columns: the row is cut short or edited out of alignment")
+            raise PolarFileError(
+                path, lineno,
+                f"field {labels[k]} ({fields[k]!r}) ends at character {edges[k]}, but the table's column ends at "
+                f"character {layout[k]} (as on line {data_lines[0]}): {why}",
+            )
+        if final:
+            _check_cut(path, lineno, fields[-1], labels[-1], last_fields)
+        last_fields.append(fields[-1])
         alpha = _number(path, lineno, fields[cols["alpha"]], "alpha")
         if alphas and not alpha > alphas[-1]:
             raise PolarFileError(
@@ -671,7 +761,7 @@ def _read_xfoil(path: Path, lines: list[str]) -> PolarTable:
         raise PolarFileError(path, last_line, f"{len(alphas)} data row(s) after the table header: need at least two angles")
     bad = [i for i, v in enumerate(data["cd"]) if v < 0]
     if bad:
-        raise PolarFileError(path, header + 2 + bad[0], f"negative drag coefficient CD = {data['cd'][bad[0]]:g}")
+        raise PolarFileError(path, data_lines[bad[0]], f"negative drag coefficient CD = {data['cd'][bad[0]]:g}")
     name_m = _XFOIL_NAME.search(head_text)
     name = name_m.group(1) if name_m else path.stem
     ncrit = _XFOIL_NCRIT.search(head_text)
@@ -687,7 +777,8 @@ _CSV_REQUIRED = ("alpha_deg", "cl", "cd", "cm")
 _CSV_OPTIONAL = ("flap_deg", "re", "confidence")
 
 
-def _read_csv(path: Path, lines: list[str], reynolds: float | None) -> PolarTable:
+def _read_csv(path: Path, lines: list[str], reynolds: float | None, cut: int = 0) -> PolarTable:
+    """A CSV polar; ``cut`` as for :func:`_read_xfoil`."""
     numbered = [(i, line) for i, line in enumerate(lines, start=1) if line.strip() and not line.lstrip().startswith("#")]
     if not numbered:
         raise PolarFileError(path, 1, "empty file: only comments, no header or data")
@@ -696,10 +787,11 @@ def _read_csv(path: Path, lines: list[str], reynolds: float | None) -> PolarTabl
     lower = [h.lower() for h in header]
     missing = [c for c in _CSV_REQUIRED if c not in lower]
     if missing:
+        tabs = " (the header is tab-separated: a CSV polar must be comma-separated)" if "\t" in header_text else ""
         raise PolarFileError(
             path, header_line,
             f"missing column(s) {', '.join(missing)} in the header (found {', '.join(header)}; "
-            f"required {', '.join(_CSV_REQUIRED)}, optional flap_deg, Re, confidence)",
+            f"required {', '.join(_CSV_REQUIRED)}, optional flap_deg, Re, confidence){tabs}",
         )
     dup = sorted({h for h in lower if lower.count(h) > 1 and h in _CSV_REQUIRED + _CSV_OPTIONAL})
     if dup:
@@ -709,7 +801,7 @@ def _read_csv(path: Path, lines: list[str], reynolds: float | None) -> PolarTabl
     def bname(key: tuple[float, float]) -> str:
         return _block_name(key, has_flap="flap_deg" in idx, has_re="re" in idx)
 
-    ignored = [h for h in header if h.lower() not in idx]
+    ignored = [h or f"(unnamed column {i + 1})" for i, h in enumerate(header) if h.lower() not in idx]
     if ignored:
         log.warning("%s: ignoring column(s) %s", path, ", ".join(ignored))
     if len(numbered) < 2:
@@ -718,10 +810,17 @@ def _read_csv(path: Path, lines: list[str], reynolds: float | None) -> PolarTabl
         raise ValueError(f"read_polar_file({path}): reynolds must be positive, got {reynolds}")
     default_re = float(reynolds) if reynolds is not None else math.nan
     blocks: dict[tuple[float, float], dict[str, Any]] = {}
+    last_fields: list[str] = []
     for lineno, text in numbered[1:]:
         fields = [f.strip() for f in next(csv.reader([text]))]
+        final = lineno == cut
         if len(fields) != len(header):
-            raise PolarFileError(path, lineno, f"expected {len(header)} fields (as in the header), got {len(fields)}")
+            hint = (" (a trailing comma?)" if len(fields) > len(header) and not any(fields[len(header):]) else
+                    " (the file ends inside this row: it is truncated)" if final else "")
+            raise PolarFileError(path, lineno, f"expected {len(header)} fields (as in the header), got {len(fields)}{hint}")
+        if final:
+            _check_cut(path, lineno, fields[-1], header[-1], last_fields)
+        last_fields.append(fields[-1])
         row = {c: _number(path, lineno, fields[i], header[i]) for c, i in idx.items()}
         if row["cd"] < 0:
             raise PolarFileError(path, lineno, f"negative drag coefficient cd = {row['cd']:g}")

@@ -81,6 +81,8 @@ ARTIFACTS: dict[str, str] = {
     "summary": "results/trajectories/summary.parquet",
     "orderings": "results/trajectories/orderings.parquet",
 }
+#: Input key -> artifact kind its file must carry (``results/<kind>.parquet``; ``simulation_*``: simulation).
+ARTIFACT_KINDS: dict[str, str] = {key: path.removeprefix("results/").removesuffix(".parquet") for key, path in ARTIFACTS.items()}
 #: Input key -> path of the shipped reference tables.
 REFERENCES: dict[str, str] = {
     "published": "resources/dissertation/published.csv",
@@ -180,7 +182,7 @@ class Inputs:
     def artifact(self, key: str) -> Artifact:
         """The artifact of input ``key`` (read once)."""
         if key not in self._cache:
-            frame, meta = read_parquet(self.paths[key])
+            frame, meta = read_parquet(self.paths[key], expected=ARTIFACT_KINDS.get(key, "simulation"))
             self._cache[key] = Artifact(key, self.paths[key], frame, meta)
         return self._cache[key]
 

@@ -462,7 +462,7 @@ def run(
     with status ``invalid_command`` and the reason, so the figures and the metadata say so.
     """
     configure_job_log(log)
-    frame, meta = read_parquet(maneuvers)
+    frame, meta = read_parquet(maneuvers, expected="trim/maneuvers")
     if case not in set(frame["maneuver"]):
         raise ValueError(f"{maneuvers}: no maneuver {case!r} (has {sorted(set(frame['maneuver']))})")
     sequence = frame[frame["maneuver"] == case]

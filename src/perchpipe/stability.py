@@ -376,8 +376,8 @@ def run(*, cfg: Mapping[str, Any], aircraft: Mapping[str, Any], wingbody: str, t
     """Entry point of rule stability: writes ``outputs['eigenvalues']`` and ``outputs['plants']``."""
     configure_job_log(log)
     model = AircraftModel.build(ac_mod.aircraft_from_mapping(aircraft), AeroDatabase.from_parquet(wingbody, tail))
-    sw, sw_meta = read_parquet(sweep)
-    mv, mv_meta = read_parquet(maneuvers)
+    sw, sw_meta = read_parquet(sweep, expected="trim/sweep")
+    mv, mv_meta = read_parquet(maneuvers, expected="trim/maneuvers")
     for name, meta in (("sweep", sw_meta), ("maneuvers", mv_meta)):
         cg = (meta.get("extra") or {}).get("body_cg_x_m")
         if cg is not None and abs(cg - model.body_cg_x_m) > 1e-9:

@@ -746,7 +746,7 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
     ac = ac_mod.aircraft_from_mapping(aircraft)
     db = AeroDatabase.from_parquet(wingbody, tail)
     sweep = pd.read_parquet(trim_sweep)
-    cruise_alpha = np.radians(float(read_parquet(trim_sweep)[1]["extra"]["optimum"]["0"]["alpha_min_power_deg"]))
+    cruise_alpha = np.radians(float(read_parquet(trim_sweep, expected="trim/sweep")[1]["extra"]["optimum"]["0"]["alpha_min_power_deg"]))
     sm = stall_model(cfg)
     record: dict[str, Any] = {**asdict(c), "cruise_alpha_deg": float(np.degrees(cruise_alpha))}
     if c.kind == "point_mass":
@@ -755,7 +755,7 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
         ok = sweep[(sweep["status"] == "trimmed") & (sweep["flaperon_deg"] == 0.0)]
         aero = optimize.fit_point_mass_aero(np.radians(ok["alpha_deg"]), ok["CL"], ok["CD"], sm)
         n_pm = int(cfg["n_intervals"]["point_mass"])
-        warm = [g for g in (climb_guess_from_frame(read_parquet(p)[0], n_pm) for p in warm_starts) if g is not None]
+        warm = [g for g in (climb_guess_from_frame(read_parquet(p, expected="trajectories/case")[0], n_pm) for p in warm_starts) if g is not None]
         V0s = [float(v) for v in cfg["point_mass"]["start_speeds"]]
         scan = optimize.climb_best(point_mass_problem(c, aero, V0s[0]), V0s, warm_starts=warm, n_intervals=n_pm,
                                    n_starts=int(cfg["point_mass"].get("n_starts", 2)),
@@ -796,10 +796,10 @@ def run_case(*, case: Mapping[str, Any], cfg: Mapping[str, Any], aircraft: Mappi
         logger.info("%s: cruise V=%.4f T/W=%.4f trimmed=%s", c.name, cruise.V, cruise.thrust_to_weight, cruise.converged)
         incumbent, starts = None, list(warm_starts)
         if previous is not None:
-            prev_frame, prev_meta = read_parquet(previous)
+            prev_frame, prev_meta = read_parquet(previous, expected="trajectories/case")
             incumbent = prev_meta["extra"]["record"]
             tried = set(incumbent.get("warm_starts") or [])
-            starts = [p for p in warm_starts if read_parquet(p)[1]["extra"]["record"].get("optimum_of", p) not in tried]
+            starts = [p for p in warm_starts if read_parquet(p, expected="trajectories/case")[1]["extra"]["record"].get("optimum_of", p) not in tried]
             logger.info("%s: round 2 from %s (round 1: %s l; already tried: %s)", c.name, starts or "no new start",
                         incumbent.get("undershoot"), sorted(set(warm_starts) - set(starts)) or "none")
         res, start = solve_aircraft_case(c, cfg, model, problem, ip, cruise, db, cruise_alpha, starts, logger,
@@ -986,7 +986,7 @@ def summary(*, inputs: list[str], cfg: Mapping[str, Any], output: str,
     """Entry point of rule ``trajectory_summary``: one row per case (undershoot and dive altitude
     in l, times in √(l/g), status and solver record); with ``orderings_output`` also the
     dissertation's qualitative claims checked on it (:func:`orderings`)."""
-    rows = [read_parquet(p)[1]["extra"]["record"] for p in inputs]
+    rows = [read_parquet(p, expected="trajectories/case")[1]["extra"]["record"] for p in inputs]
     frame = pd.DataFrame([{k: r.get(k) for k in SUMMARY_COLUMNS} for r in rows], columns=list(SUMMARY_COLUMNS))
     write_parquet(frame, output, artifact="trajectories/summary", config_slice={"trajectories": cfg},
                   extra={"units": {"undershoot": "l", "dive_altitude": "l", "weighted_dive_altitude": "l (before the lexicographic stage)", "start_speed": "sqrt(g l)",
