@@ -30,6 +30,9 @@ SNAKEFILES = ("Snakefile", "snakefile", "workflow/Snakefile", "workflow/snakefil
 
 STATES = ("up to date", "pending", "missing", "lost")
 
+#: A recovery rebuilds the lost files upstream first, one round per level of the graph they span.
+MAX_RECOVERY_ROUNDS = 50
+
 
 def _errors() -> tuple[type[Exception], type[Exception]]:
     from perchpipe.cli import CommandFailed, UsageError
@@ -186,16 +189,25 @@ def cmd_recover(args: argparse.Namespace) -> int:
         (directory / rel).unlink(missing_ok=True)
         print(f"removed {rel} (a temporary file of an interrupted write)")
     targets = workflow_state.recovery_targets(state)
-    if targets:
-        print(f"rebuilding {len(targets)} lost or incomplete output(s) by themselves: {', '.join(targets)}")
-        if args.dry_run:
-            print("(dry run: not built)")
-        else:
-            proc = _run(directory, f"-j{args.jobs}", *extra, "--", *targets, capture=False)
-            if proc.returncode != 0:
-                raise failed(f"snakemake exited {proc.returncode} while rebuilding {', '.join(targets)}")
-    else:
+    if not targets:
         print("nothing lost: no missing or incomplete output")
+    elif args.dry_run:
+        print(f"would rebuild {len(targets)} lost or incomplete output(s) by themselves: {', '.join(targets)}")
+    for round_ in range(1, MAX_RECOVERY_ROUNDS + 1):
+        if not targets or args.dry_run:
+            break
+        proc = _run(directory, "--dry-run", *extra, "--", *targets)
+        if proc.returncode != 0:
+            raise failed(f"snakemake --dry-run failed: {snakemake_error(proc.stderr)}")
+        ready = workflow_state.independent_targets(workflow_state.parse_dry_run(proc.stdout), targets) or targets
+        print(f"round {round_}: rebuilding {len(ready)} lost or incomplete output(s) by themselves: {', '.join(ready)}")
+        proc = _run(directory, f"-j{args.jobs}", *extra, "--", *ready, capture=False)
+        if proc.returncode != 0:
+            raise failed(f"snakemake exited {proc.returncode} while rebuilding {', '.join(ready)}")
+        left = workflow_state.recovery_targets(workflow_state.inspect(directory, _summary(directory, extra)))
+        if set(left) & set(ready):
+            raise failed(f"still missing after a successful rebuild: {', '.join(sorted(set(left) & set(ready)))}")
+        targets = left
     after = workflow_state.inspect(directory, _summary(directory, extra))
     print(verdict(after))
     return 0

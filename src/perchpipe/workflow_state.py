@@ -13,10 +13,12 @@
   and **files under results/ that no rule makes** (stale outputs of an earlier config).
 
 :func:`inspect` gathers all of this; :func:`recovery_targets` names the outputs that a recovery
-rebuilds *by themselves* first (``snakemake <targets>``): a lost output rebuilt alone is
-byte-identical to the lost one when its inputs are unchanged, so its consumers are not rerun
-(mtime refined by checksum), whereas a plain ``snakemake`` plans every job downstream of it before
-it knows the rebuilt bytes.
+rebuilds *by themselves* (``snakemake <targets>``): a lost output rebuilt alone is byte-identical
+to the lost one when its inputs are unchanged, so its consumers are not rerun (mtime refined by
+checksum), whereas a plain ``snakemake`` plans every job downstream of it before it knows the
+rebuilt bytes. The same holds between two lost files, one upstream of the other, so a recovery
+goes in rounds: :func:`independent_targets` picks the targets whose jobs need no other job of the
+plan (read from a dry run, :func:`parse_dry_run`), and the rest wait for the next round.
 """
 
 from __future__ import annotations
@@ -35,6 +37,9 @@ __all__ = [
     "leftover_temporary_files",
     "live_snakemake_pids",
     "lock_files",
+    "PlannedJob",
+    "independent_targets",
+    "parse_dry_run",
     "parse_summary",
     "recovery_targets",
     "untracked_results",
@@ -216,3 +221,49 @@ def recovery_targets(state: WorkflowState) -> list[str]:
     wanted = {r.output_file for r in state.rows if r.missing} | set(state.incomplete)
     ordered = [r.output_file for r in state.rows if r.output_file in wanted]
     return ordered + sorted(wanted - set(ordered))
+
+
+@dataclasses.dataclass(frozen=True)
+class PlannedJob:
+    """One job of a ``snakemake --dry-run``: its rule, outputs and reason."""
+
+    rule: str
+    outputs: tuple[str, ...]
+    reason: str
+
+    @property
+    def waits_for_another_job(self) -> bool:
+        """Whether it runs (also) because a job upstream of it runs."""
+        return "updated by another job" in self.reason
+
+
+def parse_dry_run(text: str) -> list[PlannedJob]:
+    """The jobs a ``snakemake --dry-run`` prints (blocks starting ``rule X:``/``localrule X:``,
+    with ``output:`` and ``reason:`` lines)."""
+    jobs: list[PlannedJob] = []
+    rule: str | None = None
+    outputs: tuple[str, ...] = ()
+    reason = ""
+
+    def flush() -> None:
+        if rule is not None:
+            jobs.append(PlannedJob(rule, outputs, reason))
+
+    for line in text.splitlines():
+        head = line.split()
+        if len(head) == 2 and head[0] in ("rule", "localrule", "checkpoint") and line.endswith(":") and not line[0].isspace():
+            flush()
+            rule, outputs, reason = head[1].rstrip(":"), (), ""
+        elif rule is not None and line.startswith("    output: "):
+            outputs = tuple(f.strip() for f in line.split(":", 1)[1].split(","))
+        elif rule is not None and line.startswith("    reason: "):
+            reason = line.split(":", 1)[1].strip()
+    flush()
+    return jobs
+
+
+def independent_targets(jobs: Sequence[PlannedJob], targets: Sequence[str]) -> list[str]:
+    """The ``targets`` whose jobs in the plan ``jobs`` do not wait for another job: what one
+    round of a recovery rebuilds. Targets the plan does not make are left out."""
+    ready = {out for job in jobs if not job.waits_for_another_job for out in job.outputs}
+    return [t for t in targets if t in ready]

@@ -112,13 +112,11 @@ def tool_versions(*dists):
 
 # ---------------------------------------------------------------------------- aero database
 
-import yaml as _yaml
 import perchpipe.aircraft
 
-with open(Path(workflow.basedir) / config["aircraft"], encoding="utf-8") as _fh:
-    AIRCRAFT = _yaml.safe_load(_fh)
-# Validate the aircraft before any job runs (the message names the file and key).
-perchpipe.aircraft.aircraft_from_mapping(AIRCRAFT, where=config["aircraft"])
+# Read strictly (a duplicate key or a syntax error names the file and line) and validate the
+# aircraft before any job runs (every problem at once, each naming the file and key).
+AIRCRAFT = perchpipe.aircraft.read_aircraft_file(Path(workflow.basedir) / config["aircraft"], name=config["aircraft"])
 
 # Airfoil keys each aero component lofts (the wing's stations; the tail's one airfoil).
 AERO_AIRFOILS = {

@@ -1,0 +1,186 @@
+"""End to end: bad input stops the workflow before any job; a kill or a lost file is recovered
+without rerunning the study (issue 16, items 1, 5 and 6).
+
+Uses the tiny workflow of tests/test_workflow.py (its session-scoped build). Each test leaves
+the build as it found it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from test_workflow import (  # noqa: F401  (fixtures)
+    TINY_CONFIG,
+    _copy_workflow,
+    _write_config,
+    assert_nothing_to_do,
+    built,
+    dry_run_jobs,
+    smk,
+    workdir,
+)
+
+pytestmark = pytest.mark.e2e
+
+ROUND1_STABLE = "results/trajectories/round1/conventional_T0p1_a60_vf0p3_stable.parquet"
+WING_TIP = "results/polars/wing_tip.parquet"
+
+
+def perchpipe(directory: Path, command: str, *args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "perchpipe.cli", command, "-d", str(directory), *args], capture_output=True,
+                          text=True, stdin=subprocess.DEVNULL, timeout=900, env=dict(os.environ, MPLBACKEND="Agg"))
+
+
+def _artifacts(directory: Path) -> list[Path]:
+    """Every file under results/ but the logs and the timing records (run-dependent by design,
+    read by nothing)."""
+    return [p for p in sorted((directory / "results").rglob("*"))
+            if p.is_file() and not {"logs", "timings"} & set(p.relative_to(directory).parts)]
+
+
+def digests(directory: Path) -> dict[str, str]:
+    return {str(p.relative_to(directory)): hashlib.md5(p.read_bytes()).hexdigest() for p in _artifacts(directory)}
+
+
+def mtimes(directory: Path) -> dict[str, int]:
+    return {str(p.relative_to(directory)): p.stat().st_mtime_ns for p in _artifacts(directory)}
+
+
+# ---------------------------------------------------------------------------- bad input, before any job
+
+
+def test_a_missing_polar_file_fails_before_any_job_even_when_its_polar_exists(built: Path) -> None:
+    """Snakemake ignores a missing input whose output exists ("Nothing to be done")."""
+    plate = {"source": "file", "path": "resources/polars/thin_plate_sample.csv"}
+    config = {**TINY_CONFIG, "airfoils": {**TINY_CONFIG["airfoils"], "plate": plate}}
+    try:
+        _write_config(built, config)
+        smk(built, "-j1", "results/polars/plate.parquet")
+        missing = {**plate, "path": "resources/polars/moved_away.csv"}
+        _write_config(built, {**config, "airfoils": {**config["airfoils"], "plate": missing}})
+        for args in (("-n",), ("-n", "results/polars/plate.parquet")):
+            proc = smk(built, *args, check=False)
+            out = proc.stdout + proc.stderr
+            assert proc.returncode != 0, out
+            assert "config airfoils.plate.path: resources/polars/moved_away.csv: no such file" in out, out
+        status = perchpipe(built, "status")
+        assert status.returncode == 1 and "airfoils.plate.path" in status.stderr, status.stderr
+    finally:
+        _write_config(built, TINY_CONFIG)
+        for rel in ("results/polars/plate.parquet", "results/logs/airfoil_polars/plate.log"):
+            (built / rel).unlink(missing_ok=True)
+    assert_nothing_to_do(built)
+
+
+@pytest.mark.parametrize(("edit", "words"), [
+    (lambda text: text + "seed: 7\n", ["config/config.yaml:", "duplicate key 'seed' (first defined on line 1)"]),
+    (lambda text: text.replace("shards: 2", "shards: 2.0"), ["config aero.tail.shards: 2.0 is not of type 'integer'",
+                                                              "config aero.wingbody.shards: 2.0"]),
+    (lambda text: text.replace("seed: 20260101", "seed: [20260101"), ["config/config.yaml:2:", "YAML syntax error"]),
+    (lambda text: text.replace("name: sd7037", "name: sd7073"), ["config airfoils.wing_tip.name: 'sd7073'"]),
+    (lambda text: text.replace("aircraft: config/aircraft/ares_c.yaml", "aircraft: config/aircraft/ares.yaml"),
+     ["config aircraft: config/aircraft/ares.yaml: no such file"]),
+])
+def test_bad_config_text_fails_before_any_job(tmp_path: Path, edit, words: list[str]) -> None:
+    wd = _copy_workflow(tmp_path / "bad", TINY_CONFIG)
+    config = wd / "config" / "config.yaml"
+    config.write_text(edit(config.read_text()))
+    proc = smk(wd, "-j2", check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0, out
+    for word in words:
+        assert word in out, out
+    assert not (wd / "results").exists(), "a job ran despite the invalid config"
+
+
+@pytest.mark.parametrize(("old", "new", "words"), [
+    ("  span_m: 2.0 ", "  span_m: 2.0\n  span_m: 2.5 ", ["config/aircraft/ares_c.yaml:", "duplicate key 'span_m'"]),
+    ("gravity_mps2: 9.80665", "gravity_mps2: -9.8", ["config/aircraft/ares_c.yaml: gravity_mps2: -9.8"]),
+    ("  elevator_deg: [-20.0, 20.0]", "  elevator_deg: wide",
+     ["config/aircraft/ares_c.yaml: limits.elevator_deg: 'wide' is not of type 'array'"]),
+])
+def test_bad_aircraft_file_fails_before_any_job(tmp_path: Path, old: str, new: str, words: list[str]) -> None:
+    wd = _copy_workflow(tmp_path / "bad", TINY_CONFIG)
+    aircraft = wd / "config" / "aircraft" / "ares_c.yaml"
+    text = aircraft.read_text()
+    assert text.count(old) == 1, old
+    aircraft.write_text(text.replace(old, new))
+    proc = smk(wd, "-j2", check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0, out
+    for word in words:
+        assert word in out, out
+    assert not (wd / "results").exists(), "a job ran despite the invalid aircraft file"
+
+
+# ---------------------------------------------------------------------------- recovery
+
+
+def test_recover_rebuilds_lost_files_alone_and_byte_identical(built: Path) -> None:
+    before, times = digests(built), mtimes(built)
+    (built / ROUND1_STABLE).unlink()  # an intermediate: Snakemake would not rebuild it
+    assert "Nothing to be done" in smk(built, "-n").stdout
+    status = perchpipe(built, "status")
+    assert status.returncode == 0, status.stderr
+    assert f"lost        {ROUND1_STABLE}" in status.stdout
+    assert "1 output(s) lost" in status.stdout.strip().splitlines()[-1]
+    (built / WING_TIP).unlink()  # a target of rule all
+    status = perchpipe(built, "status")
+    assert f"missing     {WING_TIP}" in status.stdout and "perchpipe recover" in status.stdout.strip().splitlines()[-1]
+    planned = dry_run_jobs(built)  # what a plain run would do: everything downstream of the polar
+    assert planned.get("trajectory", 0) > 0 and sum(planned.values()) > 20, planned
+
+    proc = perchpipe(built, "recover", "-j2")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    # upstream first: the first-round case waits for the aero tables, which wait for the polar
+    assert f"round 1: rebuilding 1 lost or incomplete output(s) by themselves: {WING_TIP}\n" in proc.stdout, proc.stdout
+    assert f"round 2: rebuilding 1 lost or incomplete output(s) by themselves: {ROUND1_STABLE}\n" in proc.stdout
+    assert proc.stdout.strip().splitlines()[-1].startswith("verdict: up to date"), proc.stdout
+    after = digests(built)
+    assert after == before, {k for k in before if after.get(k) != before[k]}
+    rebuilt = {k for k, t in mtimes(built).items() if t != times.get(k)}
+    assert rebuilt == {WING_TIP, ROUND1_STABLE}
+    assert_nothing_to_do(built)
+
+
+def test_a_killed_run_is_reported_and_recovered(built: Path) -> None:
+    before = digests(built)
+    target = ROUND1_STABLE
+    run = subprocess.Popen([sys.executable, "-m", "snakemake", "-j1", "--forcerun", target, "--", target], cwd=built,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL,
+                           start_new_session=True, env=dict(os.environ, MPLBACKEND="Agg"))
+    incomplete = built / ".snakemake" / "incomplete"
+    deadline = time.time() + 120
+    while time.time() < deadline and not (incomplete.is_dir() and any(incomplete.iterdir())):
+        time.sleep(0.2)
+    time.sleep(1.0)  # the job is running: its output was removed before it started
+    os.killpg(run.pid, signal.SIGKILL)
+    run.wait()
+    assert (built / ".snakemake" / "locks").is_dir() and any((built / ".snakemake" / "locks").iterdir())
+
+    status = perchpipe(built, "status", "--brief")
+    assert status.returncode == 0, status.stderr
+    assert "incomplete (a killed job's output" in status.stdout and target in status.stdout
+    assert "lock (stale: no Snakemake process runs here" in status.stdout
+    assert not status.stdout.strip().splitlines()[-1].startswith("verdict: up to date"), status.stdout
+
+    proc = perchpipe(built, "recover", "-j1")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "removed the stale lock" in proc.stdout
+    assert proc.stdout.strip().splitlines()[-1].startswith("verdict: up to date"), proc.stdout
+    assert digests(built) == before
+    assert_nothing_to_do(built)
+
+
+def test_config_reads_back_unchanged() -> None:
+    """The tests above write the tiny config through yaml; it must round-trip (guards the restore)."""
+    assert yaml.safe_load(yaml.safe_dump(TINY_CONFIG, sort_keys=False)) == TINY_CONFIG
