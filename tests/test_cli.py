@@ -297,3 +297,140 @@ def test_installed_script(artifact: Path, tmp_path: Path) -> None:
                          stdin=subprocess.DEVNULL)
     assert bad.returncode == 2 and bad.stdout == ""
     assert bad.stderr.strip().startswith("perchpipe: error:") and len(bad.stderr.strip().splitlines()) == 1
+
+
+# ---------------------------------------------------------------------------- status: what a kill leaves; recover
+
+CHAIN = """\
+rule all:
+    input: "d.txt"
+
+rule copy_a:
+    input: "a.txt"
+    output: "b.txt"
+    shell: "cp {input} {output}"
+
+rule make_d:
+    input: "b.txt"
+    output: "d.txt"
+    shell: "cat {input} > {output}; echo d >> {output}"
+"""
+
+
+def _snakemake(directory: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=directory, capture_output=True,
+                          text=True, stdin=subprocess.DEVNULL)
+
+
+@pytest.fixture
+def chain(tmp_path: Path) -> Path:
+    """a.txt -> b.txt (an intermediate: not a target of rule all) -> d.txt, built."""
+    (tmp_path / "Snakefile").write_text(CHAIN)
+    (tmp_path / "a.txt").write_text("a\n")
+    assert _snakemake(tmp_path, "-c1").returncode == 0
+    return tmp_path
+
+
+def test_status_reports_an_intermediate_missing_from_the_plan(capsys, chain: Path) -> None:
+    """Snakemake does not rebuild a lost intermediate whose consumer is up to date, and its
+    --summary plan says "no update": status used to call that "up to date"."""
+    (chain / "b.txt").unlink()
+    assert "Nothing to be done" in _snakemake(chain, "-n").stdout  # Snakemake's own view
+    code, out, err = run_main(capsys, "status", "-d", str(chain))
+    assert code == 0, err
+    assert "lost        b.txt" in out and "the plan does not rebuild it" in out
+    verdict = out.strip().splitlines()[-1]
+    assert not verdict.startswith("verdict: up to date"), verdict
+    assert "1 output(s) lost" in verdict and "perchpipe recover" in verdict
+
+
+def test_status_reports_incomplete_outputs_stale_locks_and_leftovers(capsys, chain: Path) -> None:
+    import base64
+
+    smk = chain / ".snakemake"
+    (smk / "incomplete").mkdir(exist_ok=True)
+    (smk / "incomplete" / base64.urlsafe_b64encode(b"d.txt").decode()).write_text("{}")
+    (smk / "locks").mkdir(exist_ok=True)
+    (smk / "locks" / "0.output.lock").write_text("d.txt\n")
+    (chain / "results").mkdir()
+    (chain / "results" / ".x.parquet.k2j4.tmp.parquet").write_bytes(b"half")
+    (chain / "results" / "old_case.parquet").write_bytes(b"stale")
+    code, out, err = run_main(capsys, "status", "--brief", "-d", str(chain))
+    assert code == 0, err
+    assert "incomplete (a killed job's output" in out and "\n  d.txt\n" in out
+    assert "lock (stale: no Snakemake process runs here" in out and ".snakemake/locks/0.output.lock" in out
+    assert "results/.x.parquet.k2j4.tmp.parquet" in out
+    assert "files under results/ that no rule of the plan makes" in out and "results/old_case.parquet" in out
+    verdict = out.strip().splitlines()[-1]
+    assert "1 incomplete" in verdict and "a stale lock" in verdict and "1 temporary file(s)" in verdict
+
+
+def test_status_and_recover_see_a_live_run(capsys, chain: Path) -> None:
+    (chain / ".snakemake" / "locks").mkdir(exist_ok=True)
+    (chain / ".snakemake" / "locks" / "0.input.lock").write_text("a.txt\n")
+    live = subprocess.Popen(["bash", "-c", "exec -a snakemake-live sleep 60"], cwd=chain)
+    try:
+        time.sleep(0.3)
+        code, out, _ = run_main(capsys, "status", "--brief", "-d", str(chain))
+        assert code == 0 and f"held by a live Snakemake process here (pid {live.pid})" in out
+        assert out.strip().splitlines()[-1].startswith("verdict: a Snakemake run is live here")
+        code, out, err = run_main(capsys, "recover", "-d", str(chain))
+        assert_one_line_error(code, out, err)
+        assert code == 2 and "is live" in err and "nothing was changed" in err
+        assert (chain / ".snakemake" / "locks" / "0.input.lock").exists()
+    finally:
+        live.kill()
+        live.wait()
+
+
+def test_recover_rebuilds_only_what_was_lost(capsys, chain: Path) -> None:
+    (chain / "b.txt").unlink()
+    (chain / ".snakemake" / "locks").mkdir(exist_ok=True)
+    (chain / ".snakemake" / "locks" / "0.input.lock").write_text("a.txt\n")
+    d_before = (chain / "d.txt").stat().st_mtime_ns
+    code, out, err = run_main(capsys, "recover", "-d", str(chain), "-j", "1")
+    assert code == 0, err
+    assert "removed the stale lock" in out and "rebuilding 1 lost or incomplete output(s) by themselves: b.txt" in out
+    assert (chain / "b.txt").read_text() == "a\n"
+    assert (chain / "d.txt").stat().st_mtime_ns == d_before  # the consumer did not rerun
+    assert out.strip().splitlines()[-1].startswith("verdict: up to date")
+    assert "Nothing to be done" in _snakemake(chain, "-n").stdout
+    code, out, _ = run_main(capsys, "recover", "-d", str(chain))
+    assert code == 0 and "nothing lost" in out
+
+
+@pytest.mark.parametrize(("argv", "words"), [
+    (["--alpha-deg", "95"], ["--alpha-deg", "from -20 to 20", "'95'"]),
+    (["--gull-a", "5"], ["--gull-a", "from -0.5 to 0.5"]),
+    (["-m", "100000"], ["-m/--stations", "from 3 to 2001"]),
+    (["-M", "9000"], ["-M/--trapezoid-points", "from 3 to 4001"]),
+    (["--twist-deg", "45"], ["--twist-deg", "from -20 to 20"]),
+])
+def test_wing_numbers_have_ranges(capsys, argv: list[str], words: list[str]) -> None:
+    code, out, err = run_main(capsys, "wing", "--planform", "gull", *argv)
+    assert_one_line_error(code, out, err)
+    assert code == 2
+    for word in words:
+        assert word in err
+
+
+def test_wing_yaml_ranges_and_duplicate_keys(capsys, tmp_path: Path) -> None:
+    wide = tmp_path / "wide.yaml"
+    wide.write_text("planform: gull\ngull_a: 5\n")
+    code, out, err = run_main(capsys, "wing", "--yaml", str(wide))
+    assert_one_line_error(code, out, err)
+    assert "key 'gull_a'" in err and "from -0.5 to 0.5" in err
+    twice = tmp_path / "twice.yaml"
+    twice.write_text("planform: gull\ngull_a: 0.1\ngull_a: 0.2\n")
+    code, out, err = run_main(capsys, "wing", "--yaml", str(twice))
+    assert_one_line_error(code, out, err)
+    assert f"{twice}:3: duplicate key 'gull_a' (first defined on line 2)" in err
+
+
+def test_check_names_the_line_of_a_broken_configfile(capsys, tmp_path: Path) -> None:
+    (tmp_path / "Snakefile").write_text(CHAIN)
+    extra = tmp_path / "extra.yaml"
+    extra.write_text("seed: 1\nseed: 2\n")
+    code, out, err = run_main(capsys, "check", "-d", str(tmp_path), "--configfile", str(extra))
+    assert_one_line_error(code, out, err)
+    assert f"{extra}:2: duplicate key 'seed'" in err

@@ -232,7 +232,7 @@ def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold
         ran.append("cold")
         return fake(undershoot=2.0)
 
-    monkeypatch.setattr(trajectory, "read_parquet", lambda path: (path, {"extra": {"record": records[path]}}))
+    monkeypatch.setattr(trajectory, "read_parquet", lambda path, expected=None: (path, {"extra": {"record": records[path]}}))
     monkeypatch.setattr(trajectory, "perch_guess_from_frame", lambda frame, problem, cruise: frame.split(".")[0])
     monkeypatch.setattr(trajectory, "_no_worse_than_nested", lambda best, start, *a: (best, start))
     monkeypatch.setattr(optimize_aircraft, "perch_joint", perch_joint)

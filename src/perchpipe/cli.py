@@ -9,7 +9,9 @@ Subcommands (``perchpipe -h``, ``perchpipe <command> -h``):
   (:mod:`perchpipe.geometry`, :mod:`perchpipe.liftingline`), integrated loads per angle of attack
   and, optionally, the spanwise distributions written to a file;
 * ``perchpipe status [--directory DIR]``: which workflow outputs are up to date, from
-  ``snakemake --summary``.
+  ``snakemake --summary``, and what a kill left behind; ``perchpipe recover`` rebuilds only what
+  was lost; ``perchpipe check`` validates a config without running a job
+  (:mod:`perchpipe.cli_workflow`).
 
 All logic lives in the library; this module parses arguments, calls it and formats the answer.
 User mistakes (a missing or wrong file, bad YAML, an unknown key, a bad number) end in one line
@@ -26,7 +28,6 @@ import math
 import os
 import re
 import shutil
-import subprocess
 import sys
 import warnings
 from collections.abc import Callable, Mapping, Sequence
@@ -43,6 +44,10 @@ if TYPE_CHECKING:  # heavy imports stay lazy at run time (fast -h and show)
     from perchpipe.polars import PolarTable
 
 __all__ = ["main", "build_parser", "parse_summary", "SummaryRow", "UsageError", "CommandFailed"]
+
+# the workflow commands (status, recover, check) live beside this module; re-exported for callers
+from perchpipe.cli_workflow import add_commands  # noqa: E402
+from perchpipe.workflow_state import SummaryRow, parse_summary  # noqa: E402
 
 PROG = "perchpipe"
 
@@ -109,6 +114,13 @@ def _stations(value: Any) -> int:
     return int(number)
 
 
+def _positive_int(value: Any) -> int:
+    number = _non_negative_int(value)
+    if number < 1:
+        raise ValueError(f"expected a positive integer, got {value!r}")
+    return number
+
+
 def _non_negative_int(value: Any) -> int:
     text = str(value).strip()
     if not re.fullmatch(r"[0-9]+", text):
@@ -116,12 +128,38 @@ def _non_negative_int(value: Any) -> int:
     return int(text)
 
 
+#: Ranges of ``perchpipe wing``'s numbers: angles where the linear lifting line means something
+#: (those of the config's wing_study keys), gull shapes of the study's kind (|a| up to the
+#: config's 0.5), and station counts whose m x M influence matrices stay below 1 GiB of memory
+#: (measured: m 2001, M 4001 take 0.85 GiB and 10 s; ``-m 100000`` asked for 74.5 GiB).
+WING_RANGES: dict[str, tuple[float, float]] = {
+    "alpha_deg": (-20.0, 20.0), "twist_deg": (-20.0, 20.0), "gull_a": (-0.5, 0.5), "sweep_deg": (-60.0, 60.0),
+    "m": (3, 2001), "M": (3, 4001),
+}
+
+
+def _ranged(parse: Callable[[Any], Any], key: str) -> Callable[[Any], Any]:
+    """``parse``, then a check that the number lies in ``WING_RANGES[key]`` (inclusive)."""
+    lo, hi = WING_RANGES[key]
+
+    def check(value: Any) -> Any:
+        number = parse(value)
+        if not lo <= number <= hi:
+            raise ValueError(f"expected a value from {lo:g} to {hi:g}, got {value!r}")
+        return number
+
+    return check
+
+
 def _alpha_list(value: Any) -> list[float]:
-    """One angle or a list of angles, in degrees."""
+    """One angle or a list of angles, in degrees (each within ``WING_RANGES["alpha_deg"]``)."""
     values = value if isinstance(value, (list, tuple)) else [value]
     if not values:
         raise ValueError("expected at least one angle")
-    return [_float(v) for v in values]
+    return [_angle(v) for v in values]
+
+
+_angle = _ranged(_float, "alpha_deg")
 
 
 def _argtype(func: Callable[[Any], Any], name: str) -> Callable[[str], Any]:
@@ -348,13 +386,13 @@ WING_KEYS: dict[str, tuple[Callable[[Any], Any], Any]] = {
     "aspect_ratio": (_positive_float, 10.0),
     "root_chord_m": (_positive_float, None),
     "taper": (_positive_float, 1.0),
-    "sweep_deg": (_float, 0.0),
-    "gull_a": (_float, 0.0),
+    "sweep_deg": (_ranged(_float, "sweep_deg"), 0.0),
+    "gull_a": (_ranged(_float, "gull_a"), 0.0),
     "family": (_family, "constant_span"),
-    "twist_deg": (_float, 0.0),
+    "twist_deg": (_ranged(_float, "twist_deg"), 0.0),
     "alpha_deg": (_alpha_list, [3.0]),
-    "m": (_stations, 101),
-    "M": (_stations, None),
+    "m": (_ranged(_stations, "m"), 101),
+    "M": (_ranged(_stations, "M"), None),
     "rho_kgpm3": (_positive_float, 1.225),
     "speed_mps": (_positive_float, 1.0),
     "polar": (_path_text, None),
@@ -371,28 +409,23 @@ _OPTION.update(m="-m/--stations", M="-M/--trapezoid-points", gull_a="--gull-a")
 
 
 def _read_yaml(path_text: str) -> dict[str, Any]:
-    """The mapping of a ``--yaml`` file, its keys checked and values parsed."""
-    import yaml
+    """The mapping of a ``--yaml`` file, read strictly (a duplicate key is an error), its keys
+    checked and values parsed."""
+    from perchpipe.strict_yaml import YAMLFileError, loads_yaml
 
     path = Path(path_text)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
         raise UsageError(f"{path}: no such file") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise UsageError(f"{path}: cannot read: {exc}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark
-        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
-        raise UsageError(f"{where}: invalid YAML: {exc.problem or exc}") from None
-    except yaml.YAMLError as exc:
-        raise UsageError(f"{path}: invalid YAML: {exc}") from None
-    if data is None:
+    if not text.strip():
         return {}
-    if not isinstance(data, dict):
-        raise UsageError(f"{path}: expected a mapping of wing keys, got a {type(data).__name__}")
+    try:
+        data = loads_yaml(text, str(path))
+    except YAMLFileError as exc:
+        raise UsageError(str(exc)) from None
     out: dict[str, Any] = {}
     for key, value in data.items():
         if key not in WING_KEYS:
@@ -585,124 +618,6 @@ def cmd_wing(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------------------------
-# perchpipe status
-# --------------------------------------------------------------------------------------------
-
-#: Where Snakemake looks for the workflow when no --snakefile is given.
-SNAKEFILES = ("Snakefile", "snakefile", "workflow/Snakefile", "workflow/snakefile")
-
-
-@dataclasses.dataclass(frozen=True)
-class SummaryRow:
-    """One output of ``snakemake --summary``."""
-
-    output_file: str
-    rule: str
-    status: str
-    plan: str
-
-    @property
-    def up_to_date(self) -> bool:
-        return self.plan == "no update"
-
-    @property
-    def state(self) -> str:
-        """``up to date``, ``missing`` or ``pending``."""
-        if self.up_to_date:
-            return "up to date"
-        return "missing" if self.status == "missing" else "pending"
-
-
-def parse_summary(text: str) -> list[SummaryRow]:
-    """Rows of the tab-separated table printed by ``snakemake --summary``.
-
-    The header row starts with ``output_file`` and holds ``rule``, ``status`` and ``plan``
-    columns; raises ``ValueError`` if there is no such table.
-    """
-    lines = [line.split("\t") for line in text.splitlines() if "\t" in line]
-    header_at = next((i for i, row in enumerate(lines) if row and row[0] == "output_file"), None)
-    if header_at is None:
-        raise ValueError("no 'output_file' table in the snakemake --summary output")
-    header = [h.strip() for h in lines[header_at]]
-    try:
-        i_rule, i_status, i_plan = (header.index(k) for k in ("rule", "status", "plan"))
-    except ValueError:
-        raise ValueError(f"unexpected snakemake --summary columns: {header}") from None
-    rows = []
-    for row in lines[header_at + 1:]:
-        if len(row) < len(header):
-            continue
-        rows.append(SummaryRow(row[0], row[i_rule].strip(), row[i_status].strip(), row[i_plan].strip()))
-    return rows
-
-
-def _snakemake_error(stderr: str) -> str:
-    """The most telling line of a failed Snakemake run's stderr."""
-    lines = stderr.splitlines()
-    for index, line in enumerate(lines):  # e.g. "WorkflowError:" or "SyntaxError: ..." at line start
-        if re.match(r"[A-Za-z_.]*(Error|Exception)\b", line):
-            block = [line.strip()]
-            for more in lines[index + 1:]:  # the message runs to the next blank line
-                if not more.strip():
-                    break
-                block.append(more.strip())
-            text = " ".join(block)
-            return text if len(text) <= 300 else text[:297] + "..."
-    rest = [line.strip() for line in lines if line.strip()]
-    return rest[-1] if rest else "no message"
-
-
-def cmd_status(args: argparse.Namespace) -> int:
-    """``perchpipe status``: per rule, which outputs are up to date, from ``snakemake --summary``."""
-    directory = Path(args.directory).resolve()
-    if not directory.is_dir():
-        raise UsageError(f"{directory}: no such directory")
-    if not any((directory / name).is_file() for name in SNAKEFILES):
-        raise UsageError(f"{directory}: no Snakefile here (looked for {', '.join(SNAKEFILES)}); use --directory")
-    extra = list(args.snakemake_args or [])
-    if extra and extra[0] == "--":
-        extra = extra[1:]
-    command = [sys.executable, "-m", "snakemake", "--summary", *extra]
-    try:
-        proc = subprocess.run(command, cwd=directory, capture_output=True, text=True, stdin=subprocess.DEVNULL)
-    except OSError as exc:
-        raise CommandFailed(f"cannot run {sys.executable} -m snakemake: {exc}") from None
-    if proc.returncode != 0:
-        raise CommandFailed(f"snakemake --summary failed (exit {proc.returncode}): {_snakemake_error(proc.stderr)}")
-    try:
-        rows = parse_summary(proc.stdout)
-    except ValueError as exc:
-        raise CommandFailed(str(exc)) from None
-
-    by_rule: dict[str, list[SummaryRow]] = {}
-    for row in rows:
-        by_rule.setdefault(row.rule, []).append(row)
-    states = ("up to date", "pending", "missing")
-    for rule, outputs in by_rule.items():
-        counts = {s: sum(r.state == s for r in outputs) for s in states}
-        tally = ", ".join(f"{n} {s}" for s, n in counts.items() if n)
-        print(f"rule {rule} ({len(outputs)} output{'s' if len(outputs) != 1 else ''}: {tally})")
-        if args.brief:
-            continue
-        for row in outputs:
-            reason = "" if row.up_to_date or row.state == "missing" else f"  ({row.status})"
-            print(f"  {row.state:<10}  {row.output_file}{reason}")
-    pending = [r for r in rows if not r.up_to_date]
-    if not rows:
-        print("verdict: the workflow has no outputs")
-    elif not pending:
-        print(f"verdict: up to date ({len(rows)} outputs of {len(by_rule)} rules)")
-    else:
-        rules = sorted({r.rule for r in pending})
-        missing = sum(r.state == "missing" for r in pending)
-        print(
-            f"verdict: {len(pending)} of {len(rows)} outputs need a run{f' ({missing} missing)' if missing else ''} "
-            f"in rule{'s' if len(rules) != 1 else ''} {', '.join(rules)}; run `snakemake` to update"
-        )
-    return 0
-
-
-# --------------------------------------------------------------------------------------------
 # parser and entry point
 # --------------------------------------------------------------------------------------------
 
@@ -753,19 +668,21 @@ def build_parser() -> argparse.ArgumentParser:
     geo.add_argument("--root-chord-m", type=_argtype(_positive_float, "root chord"),
                      help="trapezoidal only: root chord, m (instead of --aspect-ratio)")
     geo.add_argument("--taper", type=_argtype(_positive_float, "taper"), help="trapezoidal only: taper ratio c_tip/c_root (default 1)")
-    geo.add_argument("--sweep-deg", type=_argtype(_float, "sweep"),
-                     help="rectangular/trapezoidal: quarter-chord sweep, deg, aft positive (default 0)")
-    geo.add_argument("--gull-a", type=_argtype(_float, "gull a"), help="gull only: curvature parameter a (default 0: straight elliptic wing)")
+    geo.add_argument("--sweep-deg", type=_argtype(WING_KEYS["sweep_deg"][0], "sweep"),
+                     help="rectangular/trapezoidal: quarter-chord sweep, deg, aft positive, -60 to 60 (default 0)")
+    geo.add_argument("--gull-a", type=_argtype(WING_KEYS["gull_a"][0], "gull a"),
+                     help="gull only: curvature parameter a, -0.5 to 0.5 (default 0: straight elliptic wing)")
     geo.add_argument("--family", type=_argtype(_family, "family"), metavar="{" + ",".join(GULL_FAMILIES) + "}",
                      help="gull only: keep the span or the arc length of the curve (default constant_span)")
-    geo.add_argument("--twist-deg", type=_argtype(_float, "twist"), help="gull only: maximum twist theta_max, deg (default 0)")
+    geo.add_argument("--twist-deg", type=_argtype(WING_KEYS["twist_deg"][0], "twist"),
+                     help="gull only: maximum twist theta_max, deg, -20 to 20 (default 0)")
     flow = wing.add_argument_group("flow and solver")
-    flow.add_argument("--alpha-deg", type=_argtype(_float, "angle"), nargs="+", metavar="ALPHA",
-                      help="angle(s) of attack, deg (default 3)")
-    flow.add_argument("-m", "--stations", dest="m", metavar="N", type=_argtype(_stations, "stations"),
-                      help="Multhopp stations m (default 101)")
-    flow.add_argument("-M", "--trapezoid-points", dest="M", metavar="N", type=_argtype(_stations, "points"),
-                      help="trapezoid-rule points M (default: m)")
+    flow.add_argument("--alpha-deg", type=_argtype(_angle, "angle"), nargs="+", metavar="ALPHA",
+                      help="angle(s) of attack, deg, -20 to 20 (default 3)")
+    flow.add_argument("-m", "--stations", dest="m", metavar="N", type=_argtype(WING_KEYS["m"][0], "stations"),
+                      help="Multhopp stations m, 3 to 2001 (default 101)")
+    flow.add_argument("-M", "--trapezoid-points", dest="M", metavar="N", type=_argtype(WING_KEYS["M"][0], "points"),
+                      help="trapezoid-rule points M, 3 to 4001 (default: m)")
     flow.add_argument("--rho-kgpm3", type=_argtype(_positive_float, "density"), help="air density, kg/m^3 (default 1.225)")
     flow.add_argument("--speed-mps", type=_argtype(_positive_float, "speed"),
                       help="freestream speed, m/s (default 1; sets the forces and, with --polar, the Reynolds numbers)")
@@ -781,16 +698,7 @@ def build_parser() -> argparse.ArgumentParser:
                           help="write the spanwise distributions (y_m, chord_m, cl, circulation_m2ps, downwash_deg, ...)")
     wing.set_defaults(func=cmd_wing)
 
-    status = sub.add_parser(
-        "status", help="which workflow outputs are up to date (snakemake --summary)",
-        description="Run 'snakemake --summary' in the workflow directory and print, per rule, each output "
-        "and whether it is up to date, pending (Snakemake would remake it, with its reason) or missing; "
-        "then a one-line verdict. Arguments after '--' go to snakemake (e.g. -- --configfile my.yaml).",
-    )
-    status.add_argument("--directory", "-d", default=".", metavar="DIR", help="workflow directory (default: the current one)")
-    status.add_argument("--brief", action="store_true", help="only the per-rule counts and the verdict")
-    status.add_argument("snakemake_args", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
-    status.set_defaults(func=cmd_status)
+    add_commands(sub, _argtype(_positive_int, "jobs"))
     return parser
 
 

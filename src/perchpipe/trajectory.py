@@ -601,7 +601,7 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
     kw = {"n_dive": int(n["dive"]), "n_climb": int(n["climb"]), **_joint_settings(cfg)}
     best: optimize_aircraft.PerchResult | None = None
     start, best_role = "none", None
-    loaded = [(path, *read_parquet(path)) for path in warm_starts]
+    loaded = [(path, *read_parquet(path, expected="trajectories/case")) for path in warm_starts]
     # nested predecessors first: once one of them solves, the other starts are skipped
     loaded.sort(key=lambda item: START_ROLES.index(start_role(c, item[2]["extra"]["record"])))
     progress = Progress(log, f"{c.name} starts", (len(loaded) if joint else 0) + 1, unit="solves (at most)",
@@ -615,6 +615,7 @@ def best_start(c: Case, cfg: Mapping[str, Any], model: AircraftModel,
         if g is None:
             progress.update()
             continue
+        improved = False
         for k, (barrier, ipopt_options) in enumerate(attempts_of_role[role]):
             # the second round: the warm barrier start first, the next one only if it did not
             # improve on the better of round 1 and the best so far
