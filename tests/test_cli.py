@@ -390,7 +390,7 @@ def test_recover_rebuilds_only_what_was_lost(capsys, chain: Path) -> None:
     d_before = (chain / "d.txt").stat().st_mtime_ns
     code, out, err = run_main(capsys, "recover", "-d", str(chain), "-j", "1")
     assert code == 0, err
-    assert "removed the stale lock" in out and "rebuilding 1 lost or incomplete output(s) by themselves: b.txt" in out
+    assert "removed the stale lock" in out and "round 1: rebuilding by themselves: 1 output(s): b.txt\n" in out
     assert (chain / "b.txt").read_text() == "a\n"
     assert (chain / "d.txt").stat().st_mtime_ns == d_before  # the consumer did not rerun
     assert out.strip().splitlines()[-1].startswith("verdict: up to date")
@@ -434,3 +434,28 @@ def test_check_names_the_line_of_a_broken_configfile(capsys, tmp_path: Path) -> 
     code, out, err = run_main(capsys, "check", "-d", str(tmp_path), "--configfile", str(extra))
     assert_one_line_error(code, out, err)
     assert f"{extra}:2: duplicate key 'seed'" in err
+
+
+PARAM_CHAIN = CHAIN.replace('''    output: "b.txt"
+    shell: "cp {input} {output}"''', '''    output: "b.txt"
+    params: note=config.get("note", "first")
+    shell: "cp {input} {output}"''')
+
+
+def test_update_does_not_rerun_what_comes_back_identical(capsys, tmp_path: Path) -> None:
+    """A changed param whose output is byte-identical: a plain run reruns the consumer too,
+    `perchpipe update` reruns only the job whose params changed."""
+    (tmp_path / "Snakefile").write_text(PARAM_CHAIN)
+    (tmp_path / "a.txt").write_text("a\n")
+    assert _snakemake(tmp_path, "-c1").returncode == 0
+    d_before = (tmp_path / "d.txt").stat().st_mtime_ns
+    plain = _snakemake(tmp_path, "-n", "--config", "note=second").stdout
+    assert "rule make_d:" in plain  # planned as "updated by another job"
+    code, out, err = run_main(capsys, "update", "-d", str(tmp_path), "-j", "1", "--", "--config", "note=second")
+    assert code == 0, err
+    assert "round 1: jobs out of date by themselves (2 planned): 1 output(s): b.txt" in out
+    assert "round 2" not in out
+    assert (tmp_path / "d.txt").stat().st_mtime_ns == d_before
+    assert "Nothing to be done" in _snakemake(tmp_path, "-n", "--config", "note=second").stdout
+    code, out, err = run_main(capsys, "update", "-d", str(tmp_path), "--", "-R", "make_d")
+    assert_one_line_error(code, out, err)

@@ -142,8 +142,8 @@ def test_recover_rebuilds_lost_files_alone_and_byte_identical(built: Path) -> No
     proc = perchpipe(built, "recover", "-j2")
     assert proc.returncode == 0, proc.stdout + proc.stderr
     # upstream first: the first-round case waits for the aero tables, which wait for the polar
-    assert f"round 1: rebuilding 1 lost or incomplete output(s) by themselves: {WING_TIP}\n" in proc.stdout, proc.stdout
-    assert f"round 2: rebuilding 1 lost or incomplete output(s) by themselves: {ROUND1_STABLE}\n" in proc.stdout
+    assert f"round 1: rebuilding by themselves: 1 output(s): {WING_TIP}\n" in proc.stdout, proc.stdout
+    assert f"round 2: rebuilding by themselves: 1 output(s): {ROUND1_STABLE}\n" in proc.stdout
     assert proc.stdout.strip().splitlines()[-1].startswith("verdict: up to date"), proc.stdout
     after = digests(built)
     assert after == before, {k for k in before if after.get(k) != before[k]}
@@ -184,3 +184,29 @@ def test_a_killed_run_is_reported_and_recovered(built: Path) -> None:
 def test_config_reads_back_unchanged() -> None:
     """The tests above write the tiny config through yaml; it must round-trip (guards the restore)."""
     assert yaml.safe_load(yaml.safe_dump(TINY_CONFIG, sort_keys=False)) == TINY_CONFIG
+
+
+def test_update_after_a_new_shard_count_reruns_only_the_tables(built: Path) -> None:
+    """A plain run after a new shard count reruns everything downstream of the tables, although
+    they come back byte-identical; `perchpipe update` goes in rounds and stops there."""
+    before, times = digests(built), mtimes(built)
+    aero = {**TINY_CONFIG["aero"], "wingbody": {**TINY_CONFIG["aero"]["wingbody"], "shards": 3}}
+    try:
+        _write_config(built, {**TINY_CONFIG, "aero": aero})
+        planned = dry_run_jobs(built)
+        assert planned.get("trajectory", 0) > 0, planned  # what a plain run would do
+        proc = perchpipe(built, "update", "-j2")
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        assert proc.stdout.strip().splitlines()[-1].startswith("verdict: up to date"), proc.stdout
+        rebuilt = {k for k, t in mtimes(built).items() if t != times.get(k)}
+        assert rebuilt == {f"results/aero/shards/wingbody_{k}-of-3.parquet" for k in (1, 2, 3)} | {
+            "results/aero/wingbody.parquet"}, rebuilt
+        after = digests(built)
+        assert all(after[k] == v for k, v in before.items() if "shards" not in k)
+        assert_nothing_to_do(built)
+    finally:
+        _write_config(built, TINY_CONFIG)
+        smk(built, "-j2", "results/aero/wingbody.parquet")
+        for k in (1, 2, 3):
+            (built / f"results/aero/shards/wingbody_{k}-of-3.parquet").unlink(missing_ok=True)
+    assert_nothing_to_do(built)

@@ -7,6 +7,8 @@
 * ``recover`` rebuilds lost and incomplete outputs by themselves (``snakemake <targets>``), after
   removing a stale lock and leftover temporary files, so that what is byte-identical to the lost
   file reruns nothing downstream; then it prints what is still out of date.
+* ``update`` brings the whole workflow up to date in the same rounds, so that a job whose
+  inputs come back byte-identical (after a new shard count, say) is not rerun.
 * ``check`` runs the workflow's checks of the config (``snakemake --dry-run``) and prints the
   message, naming the file and line of a YAML error in a ``--configfile`` too.
 """
@@ -23,15 +25,15 @@ from pathlib import Path
 from perchpipe import workflow_state
 from perchpipe.workflow_state import SummaryRow, WorkflowState
 
-__all__ = ["add_commands", "cmd_check", "cmd_recover", "cmd_status"]
+__all__ = ["add_commands", "cmd_check", "cmd_recover", "cmd_status", "cmd_update"]
 
 #: Where Snakemake looks for the workflow when no --snakefile is given.
 SNAKEFILES = ("Snakefile", "snakefile", "workflow/Snakefile", "workflow/snakefile")
 
 STATES = ("up to date", "pending", "missing", "lost")
 
-#: A recovery rebuilds the lost files upstream first, one round per level of the graph they span.
-MAX_RECOVERY_ROUNDS = 50
+#: recover and update go one round per level of the graph they rebuild.
+MAX_ROUNDS = 100
 
 
 def _errors() -> tuple[type[Exception], type[Exception]]:
@@ -171,12 +173,25 @@ def cmd_status(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_recover(args: argparse.Namespace) -> int:
-    """``perchpipe recover``: after a kill or a lost file, rebuild only what was lost."""
+def _plan(directory: Path, extra: Sequence[str], targets: Sequence[str] = ()) -> list[workflow_state.PlannedJob]:
+    _, failed = _errors()
+    proc = _run(directory, "--dry-run", *extra, *(("--", *targets) if targets else ()))
+    if proc.returncode != 0:
+        raise failed(f"snakemake --dry-run failed: {snakemake_error(proc.stderr)}")
+    return workflow_state.parse_dry_run(proc.stdout)
+
+
+def _build(directory: Path, extra: Sequence[str], jobs: int, targets: Sequence[str], label: str) -> None:
+    _, failed = _errors()
+    print(f"{label}: {len(targets)} output(s): {', '.join(targets)}", flush=True)
+    proc = _run(directory, f"-j{jobs}", *extra, "--", *targets, capture=False)
+    if proc.returncode != 0:
+        raise failed(f"snakemake exited {proc.returncode} while building {', '.join(targets)}")
+
+
+def _clear_leftovers(directory: Path, state: WorkflowState, extra: Sequence[str]) -> None:
+    """Refuse a live run; remove a stale lock and the temporary files of interrupted writes."""
     usage, failed = _errors()
-    directory = _directory(args.directory)
-    extra = _extra(args)
-    state = workflow_state.inspect(directory, _summary(directory, extra))
     if state.live_pids:
         raise usage(f"a Snakemake run is live in {directory} (pid {', '.join(map(str, state.live_pids))}): "
                     "wait for it or stop it first; nothing was changed")
@@ -188,28 +203,55 @@ def cmd_recover(args: argparse.Namespace) -> int:
     for rel in state.temporary:
         (directory / rel).unlink(missing_ok=True)
         print(f"removed {rel} (a temporary file of an interrupted write)")
+
+
+def cmd_recover(args: argparse.Namespace) -> int:
+    """``perchpipe recover``: after a kill or a lost file, rebuild only what was lost, upstream first."""
+    _, failed = _errors()
+    directory, extra = _directory(args.directory), _extra(args)
+    state = workflow_state.inspect(directory, _summary(directory, extra))
+    if not args.dry_run:
+        _clear_leftovers(directory, state, extra)
     targets = workflow_state.recovery_targets(state)
     if not targets:
         print("nothing lost: no missing or incomplete output")
     elif args.dry_run:
         print(f"would rebuild {len(targets)} lost or incomplete output(s) by themselves: {', '.join(targets)}")
-    for round_ in range(1, MAX_RECOVERY_ROUNDS + 1):
-        if not targets or args.dry_run:
+        return 0
+    for round_ in range(1, MAX_ROUNDS + 1):
+        if not targets:
             break
-        proc = _run(directory, "--dry-run", *extra, "--", *targets)
-        if proc.returncode != 0:
-            raise failed(f"snakemake --dry-run failed: {snakemake_error(proc.stderr)}")
-        ready = workflow_state.independent_targets(workflow_state.parse_dry_run(proc.stdout), targets) or targets
-        print(f"round {round_}: rebuilding {len(ready)} lost or incomplete output(s) by themselves: {', '.join(ready)}")
-        proc = _run(directory, f"-j{args.jobs}", *extra, "--", *ready, capture=False)
-        if proc.returncode != 0:
-            raise failed(f"snakemake exited {proc.returncode} while rebuilding {', '.join(ready)}")
-        left = workflow_state.recovery_targets(workflow_state.inspect(directory, _summary(directory, extra)))
-        if set(left) & set(ready):
-            raise failed(f"still missing after a successful rebuild: {', '.join(sorted(set(left) & set(ready)))}")
-        targets = left
-    after = workflow_state.inspect(directory, _summary(directory, extra))
-    print(verdict(after))
+        ready = workflow_state.independent_targets(_plan(directory, extra, targets), targets) or targets
+        _build(directory, extra, args.jobs, ready, f"round {round_}: rebuilding by themselves")
+        targets = workflow_state.recovery_targets(workflow_state.inspect(directory, _summary(directory, extra)))
+        if set(targets) & set(ready):
+            raise failed(f"still missing after a successful rebuild: {', '.join(sorted(set(targets) & set(ready)))}")
+    print(verdict(workflow_state.inspect(directory, _summary(directory, extra))))
+    return 0
+
+
+#: Options that would force the same jobs in every round of ``perchpipe update``.
+FORCING = ("-F", "--forceall", "-R", "--forcerun", "-f", "--force", "-U", "--until", "-O", "--omit-from")
+
+
+def cmd_update(args: argparse.Namespace) -> int:
+    """``perchpipe update``: bring the workflow up to date stage by stage (see add_commands)."""
+    usage, failed = _errors()
+    directory, extra = _directory(args.directory), _extra(args)
+    if any(x.split("=")[0] in FORCING for x in extra):
+        raise usage(f"perchpipe update reruns only what is out of date; run snakemake itself for {', '.join(FORCING)}")
+    _clear_leftovers(directory, workflow_state.inspect(directory, _summary(directory, extra)), extra)
+    previous: set[str] = set()
+    for round_ in range(1, MAX_ROUNDS + 1):
+        plan = [job for job in _plan(directory, extra) if job.outputs]
+        if not plan:
+            break
+        ready = [job.outputs[0] for job in plan if not job.waits_for_another_job]
+        if not ready or set(ready) == previous:
+            raise failed(f"no progress in round {round_}: the plan still holds {', '.join(j.outputs[0] for j in plan)}")
+        _build(directory, extra, args.jobs, ready, f"round {round_}: jobs out of date by themselves ({len(plan)} planned)")
+        previous = set(ready)
+    print(verdict(workflow_state.inspect(directory, _summary(directory, extra))))
     return 0
 
 
@@ -259,6 +301,19 @@ def add_commands(sub: argparse._SubParsersAction, argtype_jobs: object) -> None:
     recover.add_argument("--dry-run", "-n", action="store_true", help="say what would be done, change nothing")
     recover.add_argument("snakemake_args", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
     recover.set_defaults(func=cmd_recover)
+
+    update = sub.add_parser(
+        "update", help="bring the workflow up to date stage by stage: what comes back identical reruns nothing",
+        description="Like 'snakemake', but in rounds: each round runs only the jobs that are out of date for a reason "
+        "of their own (a missing output, changed params, code or input set, a changed input), then plans again. A "
+        "job whose inputs were rebuilt byte-identical (a new shard count, a rebuilt table) then drops out of the "
+        "plan instead of rerunning, as it would in one plain run. Costs a plan per round and no overlap of jobs "
+        "across rounds. Removes a stale lock first. Arguments after '--' go to snakemake.",
+    )
+    update.add_argument("--directory", "-d", default=".", metavar="DIR", help="workflow directory (default: the current one)")
+    update.add_argument("--jobs", "-j", type=argtype_jobs, default=2, metavar="N", help="parallel jobs (default 2)")
+    update.add_argument("snakemake_args", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
+    update.set_defaults(func=cmd_update)
 
     check = sub.add_parser(
         "check", help="check the config and every file it names, without running a job",
