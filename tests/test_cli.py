@@ -459,3 +459,10 @@ def test_update_does_not_rerun_what_comes_back_identical(capsys, tmp_path: Path)
     assert "Nothing to be done" in _snakemake(tmp_path, "-n", "--config", "note=second").stdout
     code, out, err = run_main(capsys, "update", "-d", str(tmp_path), "--", "-R", "make_d")
     assert_one_line_error(code, out, err)
+
+
+def test_check_names_a_missing_configfile(capsys, tmp_path: Path) -> None:
+    (tmp_path / "Snakefile").write_text(CHAIN)
+    code, out, err = run_main(capsys, "check", "-d", str(tmp_path), "--configfile", str(tmp_path / "nope.yaml"))
+    assert_one_line_error(code, out, err)
+    assert "--configfile" in err and "nope.yaml: no such file" in err

@@ -579,3 +579,10 @@ def test_schema_defaults_and_wrong_source() -> None:
     assert "['airfoils']['tail']['source']" in text and "'xfoil' is not one of" in text, text
     with pytest.raises(WorkflowError, match="path"):
         _validate({"airfoils": {"user": {"source": "file"}}})
+
+
+def test_a_parquet_file_given_as_a_polar_file_says_so(tmp_path) -> None:
+    path = tmp_path / "wing_tip.parquet"
+    pd.DataFrame({"alpha_deg": [0.0, 1.0]}).to_parquet(path)
+    with pytest.raises(P.PolarFileError, match=r"wing_tip.parquet:1: a Parquet file, not a polar file"):
+        P.read_polar_file(path)

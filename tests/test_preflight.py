@@ -153,3 +153,11 @@ def test_config_files_are_read_strictly(tmp_path: Path, text: str, words: list[s
 
 def test_missing_config_files_are_left_to_snakemake(tmp_path: Path) -> None:
     preflight.check_config_files([tmp_path / "absent.yaml"])  # Snakemake's own message covers it
+
+
+def test_a_config_file_that_is_not_utf8_names_its_line(tmp_path: Path) -> None:
+    path = tmp_path / "cfg.yaml"
+    path.write_bytes(b"seed: 1\nwing_study:  # \xe9t\xe9\n  m: 21\n")
+    with pytest.raises(preflight.ConfigError) as err:
+        preflight.check_config_files([path])
+    assert "cfg.yaml:2: not UTF-8 text: byte 0xe9 at column 16" in str(err.value)

@@ -262,6 +262,9 @@ def cmd_check(args: argparse.Namespace) -> int:
     usage, _ = _errors()
     directory = _directory(args.directory)
     configfiles = [str(Path(f)) for f in args.configfile or []]
+    for f in configfiles:
+        if not Path(f).is_file():
+            raise usage(f"--configfile {f}: no such file")
     try:  # a --configfile that Snakemake cannot parse fails before the workflow's own checks
         check_config_files([directory / "config" / "config.yaml", *(Path(f) for f in configfiles)])
     except ValueError as exc:
@@ -269,7 +272,7 @@ def cmd_check(args: argparse.Namespace) -> int:
     options = [x for f in configfiles for x in ("--configfile", str(Path(f).resolve()))]
     proc = _run(directory, "--dry-run", "--quiet", "rules", *options, *_extra(args))
     if proc.returncode != 0:
-        raise usage(snakemake_error(proc.stderr))
+        raise usage(snakemake_error(proc.stderr + "\n" + proc.stdout))
     print("config checks passed: schema, strict types, the files the config names, the aircraft file")
     return 0
 

@@ -102,6 +102,9 @@ def _read_text(path: Path, error: type[_FileFormatError], what: str) -> str:
         data = path.read_bytes()
     except FileNotFoundError:
         raise FileNotFoundError(f"{path}: {what} not found") from None
+    if data.startswith(b"PAR1"):
+        raise error(path, 1, f"a Parquet file, not a {what} (XFOIL polar output or CSV text); a polar artifact "
+                             "of results/polars/ is an output, not an input")
     data = data.removeprefix(codecs.BOM_UTF8)
     try:
         text = data.decode("utf-8")

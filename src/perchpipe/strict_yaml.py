@@ -117,7 +117,13 @@ def load_yaml(path: str | Path, *, name: str | None = None) -> dict[Any, Any]:
     """
     shown = str(path) if name is None else name
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as err:
-        raise YAMLFileError(shown, None, f"cannot read the file: {err}") from None
+        data = Path(path).read_bytes()
+    except OSError as err:
+        raise YAMLFileError(shown, None, f"cannot read the file: {err.strerror or err}") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        column = err.start - data.rfind(b"\n", 0, err.start)
+        raise YAMLFileError(shown, data.count(b"\n", 0, err.start) + 1,
+                            f"not UTF-8 text: byte 0x{data[err.start]:02x} at column {column} (save the file as UTF-8)") from None
     return loads_yaml(text, shown)
