@@ -17,6 +17,7 @@ Snakemake resolves rule inputs.
 
 from __future__ import annotations
 
+import functools
 import os
 import re
 from collections.abc import Iterator, Mapping, Sequence
@@ -66,17 +67,21 @@ def _dotted(path: Sequence[Any]) -> str:
     return text or "(top level)"
 
 
-def strict_validator(schema: Mapping[str, Any]) -> Any:
-    """A draft 2020-12 validator of ``schema`` whose ``integer`` is a Python ``int`` (not ``4.0``,
-    not ``True``) and whose ``number`` excludes booleans."""
+@functools.cache
+def _strict_class() -> Any:
     from jsonschema import Draft202012Validator, validators
 
     checker = Draft202012Validator.TYPE_CHECKER.redefine_many({
         "integer": lambda _, value: isinstance(value, int) and not isinstance(value, bool),
         "number": lambda _, value: isinstance(value, (int, float)) and not isinstance(value, bool),
     })
-    strict = validators.extend(Draft202012Validator, type_checker=checker)
-    return strict(schema)
+    return validators.extend(Draft202012Validator, type_checker=checker)
+
+
+def strict_validator(schema: Mapping[str, Any]) -> Any:
+    """A draft 2020-12 validator of ``schema`` whose ``integer`` is a Python ``int`` (not ``4.0``,
+    not ``True``) and whose ``number`` excludes booleans."""
+    return _strict_class()(schema)
 
 
 def validate_strict(cfg: Mapping[str, Any], schema: Mapping[str, Any], *, where: str = "config") -> None:
