@@ -147,6 +147,9 @@ ROUND1_CASES = ("conventional_T0p1_a60_vf0p3_neutral", "conventional_T0p1_a60_vf
 DOWNSTREAM |= {f"results/trajectories/{c}.parquet" for c in TRAJECTORY_CASES} | {"results/trajectories/summary.parquet",
                                                                                           "results/trajectories/orderings.parquet"}
 DOWNSTREAM |= {f"results/trajectories/round1/{c}.parquet" for c in ROUND1_CASES}
+# each trajectory job's computer times: a second output that no rule reads
+DOWNSTREAM |= {f"results/timings/trajectories/{c}.json" for c in TRAJECTORY_CASES}
+DOWNSTREAM |= {f"results/timings/trajectories/round1/{c}.json" for c in ROUND1_CASES}
 TRAJECTORY_FIGS = {f"results/figures/{f}.png" for f in __import__("perchpipe.plots").plots.TRAJECTORY_FIGURES}
 DOWNSTREAM |= TRAJECTORY_FIGS
 # the reproduction report reads every stage's artifacts (not the figures)
