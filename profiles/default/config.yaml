@@ -21,9 +21,10 @@ keep-going: false
 rerun-triggers: [mtime, params, input, software-env]
 # The `mtime` trigger is refined by checksums: an input newer than an output but byte-identical to
 # the one the job last read does not rerun it. Snakemake records and compares those checksums only
-# for files below max-checksum-file-size, 1 MB by default; the default study's wing-body table is
-# about 2.5 MB, so with the default a rebuilt but identical table (after a lost file or a kill)
-# would rerun trim, stability, simulation and all 27 trajectory jobs. 64 MB covers every artifact
-# with room (the largest is that table); hashing them costs milliseconds. docs/howto.md, "When
-# something goes wrong", explains recovery.
+# for files below max-checksum-file-size, 1 MB by default. The default study's largest artifact,
+# the wing-body table, is 0.45 MB, but the table grows with the product of its grid axes: twice
+# as fine in alpha and incidence passes 1 MB, and then a rebuilt but identical table (after a lost
+# file or a kill) would rerun trim, stability, simulation and all 27 trajectory jobs. 64 MB leaves
+# that room for any grid the schema allows that a laptop computes; hashing costs milliseconds.
+# docs/howto.md, "When something goes wrong", explains recovery.
 max-checksum-file-size: 64MB

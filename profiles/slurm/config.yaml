@@ -42,7 +42,8 @@ retries: 1
 # it means "the adapter script is newer than the outputs", so a `touch` of workflow/scripts/*.py
 # would rerun the stage; the adapters' content is in the code hash instead.
 rerun-triggers: [mtime, params, input, software-env]
-# As in profiles/default: checksums refine mtime for every artifact, not only those below 1 MB.
+# As in profiles/default: checksums refine mtime for every artifact, not only those below 1 MB
+# (a finer aero grid than the default passes 1 MB).
 max-checksum-file-size: 64MB
 
 # Resources of every job unless its rule or `set-resources` says otherwise. `runtime` is the
