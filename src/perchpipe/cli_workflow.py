@@ -277,54 +277,53 @@ def cmd_check(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_commands(sub: argparse._SubParsersAction, argtype_jobs: object) -> None:
-    """Register ``status``, ``recover`` and ``check`` on the ``perchpipe`` subparsers."""
-    status = sub.add_parser(
-        "status", help="which workflow outputs are up to date, and what a kill left behind",
-        description="Run 'snakemake --summary' in the workflow directory and print, per rule, each output "
-        "and whether it is up to date, pending (Snakemake would remake it, with its reason), missing, or lost "
-        "(missing, and the plan does not rebuild it); then incomplete outputs, locks, temporary files of "
-        "interrupted writes and files under results/ that no rule makes; then a one-line verdict. Arguments "
-        "after '--' go to snakemake (e.g. -- --configfile my.yaml).",
-    )
-    status.add_argument("--directory", "-d", default=".", metavar="DIR", help="workflow directory (default: the current one)")
-    status.add_argument("--brief", action="store_true", help="only the per-rule counts, the extras and the verdict")
-    status.add_argument("snakemake_args", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
-    status.set_defaults(func=cmd_status)
-
-    recover = sub.add_parser(
-        "recover", help="after a kill or a deleted file: rebuild only what was lost",
-        description="Refuse if a Snakemake run is live here; otherwise remove a stale lock and temporary files "
-        "of interrupted writes, rebuild every missing or incomplete output by itself ('snakemake <files>', so "
-        "that a rebuilt file identical to the lost one reruns nothing downstream), and print what is still "
-        "out of date. Arguments after '--' go to snakemake.",
-    )
-    recover.add_argument("--directory", "-d", default=".", metavar="DIR", help="workflow directory (default: the current one)")
-    recover.add_argument("--jobs", "-j", type=argtype_jobs, default=2, metavar="N", help="parallel jobs (default 2)")
-    recover.add_argument("--dry-run", "-n", action="store_true", help="say what would be done, change nothing")
-    recover.add_argument("snakemake_args", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
-    recover.set_defaults(func=cmd_recover)
-
-    update = sub.add_parser(
-        "update", help="bring the workflow up to date stage by stage: what comes back identical reruns nothing",
-        description="Like 'snakemake', but in rounds: each round runs only the jobs that are out of date for a reason "
-        "of their own (a missing output, changed params, code or input set, a changed input), then plans again. A "
+#: Each workflow command: help line, description, whether it takes --jobs, and its own options.
+_COMMANDS: dict[str, tuple[str, str, bool]] = {
+    "status": (
+        "which workflow outputs are up to date, and what a kill left behind",
+        "Run 'snakemake --summary' in the workflow directory and print, per rule, each output and whether it is up "
+        "to date, pending (Snakemake would remake it, with its reason), missing, or lost (missing, and the plan "
+        "does not rebuild it); then incomplete outputs, locks, temporary files of interrupted writes and files "
+        "under results/ that no rule makes; then a one-line verdict.", False),
+    "recover": (
+        "after a kill or a deleted file: rebuild only what was lost",
+        "Refuse if a Snakemake run is live here; otherwise remove a stale lock and temporary files of interrupted "
+        "writes, rebuild every missing or incomplete output by itself, upstream first ('snakemake <files>', so "
+        "that a rebuilt file identical to the lost one reruns nothing downstream), and print what is still out "
+        "of date.", True),
+    "update": (
+        "bring the workflow up to date stage by stage: what comes back identical reruns nothing",
+        "Like 'snakemake', but in rounds: each round runs only the jobs that are out of date for a reason of "
+        "their own (a missing output, changed params, code or input set, a changed input), then plans again. A "
         "job whose inputs were rebuilt byte-identical (a new shard count, a rebuilt table) then drops out of the "
         "plan instead of rerunning, as it would in one plain run. Costs a plan per round and no overlap of jobs "
-        "across rounds. Removes a stale lock first. Arguments after '--' go to snakemake.",
-    )
-    update.add_argument("--directory", "-d", default=".", metavar="DIR", help="workflow directory (default: the current one)")
-    update.add_argument("--jobs", "-j", type=argtype_jobs, default=2, metavar="N", help="parallel jobs (default 2)")
-    update.add_argument("snakemake_args", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
-    update.set_defaults(func=cmd_update)
+        "across rounds. Removes a stale lock first.", True),
+    "check": (
+        "check the config and every file it names, without running a job",
+        "Read config/config.yaml and each --configfile strictly (a YAML syntax error or a duplicate key names the "
+        "file and line), then let the workflow validate the merged config: the schema with strict types, every "
+        "file it names, the aircraft file. Prints the first problem and exits 2.", False),
+}
 
-    check = sub.add_parser(
-        "check", help="check the config and every file it names, without running a job",
-        description="Read config/config.yaml and each --configfile strictly (a YAML syntax error or a duplicate "
-        "key names the file and line), then let the workflow validate the merged config: the schema with strict "
-        "types, every file it names, the aircraft file. Prints the first problem and exits 2.",
-    )
-    check.add_argument("--directory", "-d", default=".", metavar="DIR", help="workflow directory (default: the current one)")
-    check.add_argument("--configfile", action="append", metavar="FILE", help="a config file merged over config.yaml")
-    check.add_argument("snakemake_args", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
-    check.set_defaults(func=cmd_check)
+
+def add_commands(sub: argparse._SubParsersAction, argtype_jobs: object) -> None:
+    """Register ``status``, ``recover``, ``update`` and ``check`` on the ``perchpipe`` subparsers."""
+    functions = {"status": cmd_status, "recover": cmd_recover, "update": cmd_update, "check": cmd_check}
+    parsers = {}
+    for name, (help_text, description, jobs) in _COMMANDS.items():
+        parser = sub.add_parser(name, help=help_text,
+                                description=description + " Arguments after '--' go to snakemake.")
+        parser.add_argument("--directory", "-d", default=".", metavar="DIR",
+                            help="workflow directory (default: the current one)")
+        if jobs:
+            parser.add_argument("--jobs", "-j", type=argtype_jobs, default=2, metavar="N",
+                                help="parallel jobs (default 2)")
+        parsers[name] = parser
+    parsers["status"].add_argument("--brief", action="store_true",
+                                   help="only the per-rule counts, the extras and the verdict")
+    parsers["recover"].add_argument("--dry-run", "-n", action="store_true", help="say what would be done, change nothing")
+    parsers["check"].add_argument("--configfile", action="append", metavar="FILE",
+                                  help="a config file merged over config.yaml")
+    for name, parser in parsers.items():  # the remainder last, after every option
+        parser.add_argument("snakemake_args", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
+        parser.set_defaults(func=functions[name])
