@@ -22,6 +22,7 @@ from test_workflow import (  # noqa: F401  (fixtures)
     TINY_CONFIG,
     _copy_workflow,
     _write_config,
+    assert_fails_before_any_job,
     assert_nothing_to_do,
     built,
     dry_run_jobs,
@@ -94,12 +95,7 @@ def test_bad_config_text_fails_before_any_job(tmp_path: Path, edit, words: list[
     wd = _copy_workflow(tmp_path / "bad", TINY_CONFIG)
     config = wd / "config" / "config.yaml"
     config.write_text(edit(config.read_text()))
-    proc = smk(wd, "-j2", check=False)
-    out = proc.stdout + proc.stderr
-    assert proc.returncode != 0, out
-    for word in words:
-        assert word in out, out
-    assert not (wd / "results").exists(), "a job ran despite the invalid config"
+    assert_fails_before_any_job(wd, words)
 
 
 @pytest.mark.parametrize(("old", "new", "words"), [
@@ -114,12 +110,7 @@ def test_bad_aircraft_file_fails_before_any_job(tmp_path: Path, old: str, new: s
     text = aircraft.read_text()
     assert text.count(old) == 1, old
     aircraft.write_text(text.replace(old, new))
-    proc = smk(wd, "-j2", check=False)
-    out = proc.stdout + proc.stderr
-    assert proc.returncode != 0, out
-    for word in words:
-        assert word in out, out
-    assert not (wd / "results").exists(), "a job ran despite the invalid aircraft file"
+    assert_fails_before_any_job(wd, words)
 
 
 # ---------------------------------------------------------------------------- recovery

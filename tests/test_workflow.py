@@ -229,6 +229,17 @@ def dry_run_jobs(workdir: Path) -> dict[str, int]:
     return counts
 
 
+def assert_fails_before_any_job(workdir: Path, words: list[str]) -> None:
+    """`snakemake -j2` in `workdir` exits non-zero, its output holds every one of `words`, and no
+    job ran (no results/ directory)."""
+    proc = smk(workdir, "-j2", check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0, out
+    for word in words:
+        assert word in out, out
+    assert not (workdir / "results").exists(), "a job ran despite the invalid input"
+
+
 def _touch_later(paths: list[Path], seconds: float = 5.0) -> None:
     t = time.time() + seconds
     for path in paths:
@@ -442,24 +453,13 @@ def test_bad_config_fails_before_any_job(
     tmp_path: Path, key: str, value: object, words: list[str]
 ) -> None:
     bad = {**TINY_CONFIG, "wing_study": {**TINY_CONFIG["wing_study"], key: value}}
-    wd = _copy_workflow(tmp_path / "bad", bad)
-    proc = smk(wd, "-j2", check=False)
-    out = proc.stdout + proc.stderr
-    assert proc.returncode != 0, out
-    for word in words:
-        assert word in out, out
-    assert not (wd / "results").exists(), "a job ran despite the invalid config"
+    assert_fails_before_any_job(_copy_workflow(tmp_path / "bad", bad), words)
 
 
 def test_sweep_stop_below_start_fails_before_any_job(tmp_path: Path) -> None:
     bad_sweep = {"start": 0.2, "stop": 0.1, "num": 3}
     bad = {**TINY_CONFIG, "wing_study": {**TINY_CONFIG["wing_study"], "sweep_a": bad_sweep}}
-    wd = _copy_workflow(tmp_path / "bad", bad)
-    proc = smk(wd, "-j2", check=False)
-    out = proc.stdout + proc.stderr
-    assert proc.returncode != 0, out
-    assert "sweep_a" in out, out
-    assert not (wd / "results").exists()
+    assert_fails_before_any_job(_copy_workflow(tmp_path / "bad", bad), ["sweep_a"])
 
 
 # ---------------------------------------------------------------------------- issue 16.4: byte-stable artifacts

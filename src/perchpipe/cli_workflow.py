@@ -218,15 +218,19 @@ def cmd_recover(args: argparse.Namespace) -> int:
     elif args.dry_run:
         print(f"would rebuild {len(targets)} lost or incomplete output(s) by themselves: {', '.join(targets)}")
         return 0
+    rebuilt = False
     for round_ in range(1, MAX_ROUNDS + 1):
         if not targets:
             break
         ready = workflow_state.independent_targets(_plan(directory, extra, targets), targets) or targets
         _build(directory, extra, args.jobs, ready, f"round {round_}: rebuilding by themselves")
-        targets = workflow_state.recovery_targets(workflow_state.inspect(directory, _summary(directory, extra)))
+        state, rebuilt = workflow_state.inspect(directory, _summary(directory, extra)), True
+        targets = workflow_state.recovery_targets(state)
         if set(targets) & set(ready):
             raise failed(f"still missing after a successful rebuild: {', '.join(sorted(set(targets) & set(ready)))}")
-    print(verdict(workflow_state.inspect(directory, _summary(directory, extra))))
+    if not rebuilt:  # the lock and the temporary files may be gone
+        state = workflow_state.inspect(directory, _summary(directory, extra))
+    print(verdict(state))
     return 0
 
 
