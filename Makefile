@@ -3,8 +3,11 @@
 #   make test        same environment, then the test suite
 # The environment step is idempotent: a stamp file in .venv records the install, and it is redone
 # only when requirements.lock or pyproject.toml changes (or .venv is deleted).
+# perchpipe's version comes from git at install time (setuptools-scm): after new commits,
+# `touch pyproject.toml && make venv` (or `make distclean`) to record the new one in the outputs.
 
 SHELL := /bin/bash
+comma := ,
 .DEFAULT_GOAL := help
 
 PYTHON ?= $(shell command -v python3.11 2>/dev/null || command -v python3 2>/dev/null)
@@ -14,16 +17,22 @@ STAMP := $(VENV)/.perchpipe-installed.stamp
 JOBS ?= 2
 # pip's own options (e.g. --quiet); pip is always told about the lock file as constraints
 PIP_FLAGS ?= --disable-pip-version-check
+# the resolver that writes requirements.lock from pyproject.toml (make lock)
+PIP_TOOLS := pip-tools==7.6.2
+# the extras the lock covers and the environment installs
+EXTRAS := test,lint
 
-.PHONY: help venv reproduce test bench lint report lock clean distclean
+.PHONY: help venv reproduce test bench lint lint-snakemake-alone format report lock clean distclean
 
 help:
 	@echo "make reproduce  - set up .venv (if needed) and run the whole workflow (snakemake -j$(JOBS))"
 	@echo "make test       - set up .venv (if needed) and run the test suite (pytest)"
 	@echo "make bench      - run the benchmarks (bench/run.py)"
-	@echo "make lint       - snakemake --lint"
+	@echo "make lint       - ruff check, ruff format --check, snakefmt --check, snakemake --lint"
+	@echo "make format     - ruff check --fix, ruff format, snakefmt (rewrites files)"
+	@echo "make lint-snakemake-alone - snakemake --lint in a throwaway venv with snakemake only"
 	@echo "make report     - HTML report of all figures: results/report.html"
-	@echo "make lock       - regenerate requirements.lock from the current .venv"
+	@echo "make lock       - resolve pyproject.toml (extras $(EXTRAS)) into requirements.lock (pip-compile)"
 	@echo "make clean      - remove results/ and Snakemake's metadata (.snakemake/)"
 	@echo "make distclean  - clean, and remove .venv too"
 
@@ -35,7 +44,7 @@ $(BIN)/python:
 
 $(STAMP): $(BIN)/python requirements.lock pyproject.toml
 	$(BIN)/python -m pip install $(PIP_FLAGS) -r requirements.lock
-	$(BIN)/python -m pip install $(PIP_FLAGS) -c requirements.lock -e '.[test]'
+	$(BIN)/python -m pip install $(PIP_FLAGS) -c requirements.lock -e '.[$(EXTRAS)]'
 	@touch $@
 
 venv: $(STAMP)
@@ -49,18 +58,48 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python bench/run.py
 
+# Every check runs; the target fails at the end if any of them failed. One line a finding;
+# `make lint LINT_OUTPUT=full` shows each with its code (and the formatter's diff).
+LINT_OUTPUT ?= concise
 lint: $(STAMP)
-	$(BIN)/snakemake --lint
+	@status=0; \
+	for cmd in "$(BIN)/ruff check --output-format $(LINT_OUTPUT) ." \
+	           "$(BIN)/ruff format --check --output-format $(LINT_OUTPUT) ." \
+	           "$(BIN)/snakefmt --check Snakefile workflow/" "$(BIN)/snakemake --lint"; do \
+	  echo "+ $$cmd"; $$cmd || { echo "FAILED: $$cmd" >&2; status=1; }; \
+	done; exit $$status
+
+format: $(STAMP)
+	$(BIN)/ruff check --fix --exit-zero .
+	$(BIN)/ruff format .
+	$(BIN)/snakefmt Snakefile workflow/
+
+# snakemake --lint where only snakemake (the lock's version) is installed, none of the scientific
+# stack: the workflow must parse without it. The venv is made in a temporary folder and removed.
+lint-snakemake-alone:
+	@test -n "$(PYTHON)" || { echo "error: python3.11 (or python3 >= 3.11) not found on PATH" >&2; exit 1; }
+	@tmp=$$(mktemp -d) && trap 'rm -rf "$$tmp"' EXIT && \
+	  $(PYTHON) -m venv "$$tmp/venv" && \
+	  "$$tmp/venv/bin/python" -m pip install $(PIP_FLAGS) -c requirements.lock snakemake && \
+	  echo "+ snakemake --lint (snakemake $$("$$tmp/venv/bin/snakemake" --version) alone)" && \
+	  "$$tmp/venv/bin/snakemake" --lint
 
 report: $(STAMP)
 	$(BIN)/snakemake --report results/report.html
 
-# Pin the full resolved set of the current .venv (perchpipe itself excluded).
+# Resolve pyproject.toml's dependencies and the extras $(EXTRAS) into exact pins (perchpipe itself
+# excluded), with pip-compile run by .venv's Python 3.11. A pin already in requirements.lock is kept
+# as long as it still satisfies pyproject.toml, so adding a dependency adds pins and changes none
+# (the numerical results depend on them); `make lock LOCK_FLAGS=--upgrade` moves every pin to the
+# newest release, `LOCK_FLAGS='--upgrade-package NAME'` one.
+LOCK_FLAGS ?=
 lock: $(BIN)/python
-	@{ echo "# Exact pins of perchpipe's full dependency set (Python 3.11), used as pip constraints."; \
-	   echo "# Regenerate with 'make lock' after changing dependencies in pyproject.toml."; \
-	   $(BIN)/python -m pip freeze --exclude-editable | grep -v -i '^perchpipe[= @]'; } > requirements.lock.tmp
-	@mv requirements.lock.tmp requirements.lock
+	$(BIN)/python -m pip install $(PIP_FLAGS) $(if $(wildcard requirements.lock),-c requirements.lock) '$(PIP_TOOLS)'
+	CUSTOM_COMPILE_COMMAND='make lock' $(BIN)/pip-compile --quiet --strip-extras \
+	  $(foreach e,$(subst $(comma), ,$(EXTRAS)),--extra $(e)) \
+	  --no-emit-index-url --no-emit-find-links --no-emit-trusted-host \
+	  $(LOCK_FLAGS) \
+	  --output-file requirements.lock pyproject.toml
 	@echo "wrote requirements.lock"
 
 clean:
