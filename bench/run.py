@@ -28,7 +28,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(ROOT / "tests"))
 
-from perchpipe import geometry, liftingline  # noqa: E402
+from perchpipe import liftingline  # noqa: E402
+
+from perchpipe.aero import geometry
 from vortex_lattice import solve_lattice  # noqa: E402
 
 ALPHA = np.radians(3.0)
@@ -114,8 +116,8 @@ def bench_aerosandbox() -> None:
 def _aero_inputs():
     import yaml
 
-    from perchpipe.io import read_parquet
-    from perchpipe.polars import PolarTable
+    from perchpipe.tools.io import read_parquet
+    from perchpipe.aero.polars import PolarTable
 
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     aircraft_def = yaml.safe_load((ROOT / cfg["aircraft"]).read_text())
@@ -127,9 +129,8 @@ def _aero_inputs():
 
 
 def bench_aero() -> None:
-    from perchpipe import aerotable
-    from perchpipe import aircraft as ac
-
+    from perchpipe.aero import aerotable
+    from perchpipe.aircraft import airframe as ac
     print("\n== aero database (default config, one process = one core) ==")
     cfg, aircraft_def, polars = _aero_inputs()
     aero = cfg["aero"]
@@ -173,11 +174,11 @@ def bench_simulation() -> None:
     """
     import yaml
 
-    from perchpipe import aircraft as ac
-    from perchpipe import simulate
-    from perchpipe.aerotable import AeroDatabase
-    from perchpipe.dynamics import AircraftModel, body_rhs
-    from perchpipe.io import read_parquet
+    from perchpipe.aircraft import airframe as ac
+    from perchpipe.flight import simulate
+    from perchpipe.aero.aerotable import AeroDatabase
+    from perchpipe.flight.dynamics import AircraftModel, body_rhs
+    from perchpipe.tools.io import read_parquet
 
     print("\n== maneuver simulation (default config, one core) ==")
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
@@ -224,11 +225,11 @@ def bench_stability() -> None:
     import numpy as np
     import yaml
 
-    from perchpipe import aircraft as ac
-    from perchpipe import stability
-    from perchpipe.aerotable import AeroDatabase
-    from perchpipe.dynamics import AircraftModel
-    from perchpipe.io import read_parquet
+    from perchpipe.aircraft import airframe as ac
+    from perchpipe.flight import stability
+    from perchpipe.aero.aerotable import AeroDatabase
+    from perchpipe.flight.dynamics import AircraftModel
+    from perchpipe.tools.io import read_parquet
 
     print("\n== linear stability (default config, one core) ==")
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
@@ -260,10 +261,10 @@ def bench_trim() -> None:
     """Default trim sweep and maneuver trims: wall time (target <= 1 s for the sweep)."""
     import yaml
 
-    from perchpipe import aircraft as ac
-    from perchpipe import trim
-    from perchpipe.aerotable import AeroDatabase
-    from perchpipe.dynamics import AircraftModel
+    from perchpipe.aircraft import airframe as ac
+    from perchpipe.flight import trim
+    from perchpipe.aero.aerotable import AeroDatabase
+    from perchpipe.flight.dynamics import AircraftModel
 
     print("\n== trim (default config, one core) ==")
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
@@ -288,10 +289,12 @@ def bench_trajectories() -> None:
     import pandas as pd
     import yaml
 
-    from perchpipe import aircraft as ac
-    from perchpipe import optimize, optimize_aircraft, perching
-    from perchpipe.aerotable import AeroDatabase, casadi_interpolants
-    from perchpipe.dynamics import AircraftModel
+    from perchpipe.aircraft import airframe as ac
+    from perchpipe.ocp import optimize
+    from perchpipe.ocp import optimize_aircraft
+    from perchpipe.flight import perching
+    from perchpipe.aero.aerotable import AeroDatabase, casadi_interpolants
+    from perchpipe.flight.dynamics import AircraftModel
 
     print("\n== trajectory optimisation ==")
     summary = ROOT / "results" / "trajectories" / "summary.parquet"
@@ -336,8 +339,7 @@ def bench_trajectories() -> None:
     u0 = np.array([0.1, 0.0, np.radians(-15.0), 0.0, -0.1, 0, 0, 0])
     # the wing-body B-spline of a morphing case (α, i_w, θ_b; padded): the separable fit the
     # lookups use against CasADi's own interpolant("bspline"), which solves the Kronecker system
-    from perchpipe import aerotable
-
+    from perchpipe.aero import aerotable
     # (the table as the lookups read it: continued beyond its incidence axis, continue_incidence)
     grid_axes, grid_values = db.grid("wb")
     grid_axes = [np.asarray(a, dtype=float) for a in grid_axes]

@@ -18,8 +18,9 @@ def synthetic_database(tmp_path_factory):
     Returns ``(AeroDatabase, Aircraft)``; the grid spans α −5..15°, i_w −15..0°, δa ±10°,
     θ_b −15..45°, α_tail −20..20°, δe ±20° (see tests/test_aerotable.py).
     """
-    from perchpipe import aerotable, aircraft
-    from perchpipe.io import write_parquet
+    from perchpipe.aero import aerotable
+    from perchpipe.aircraft import airframe as aircraft
+    from perchpipe.tools.io import write_parquet
     from test_aerotable import ARES, CFG, thin_airfoil_polar, geometry_slice, polars_for
 
     root = tmp_path_factory.mktemp("synthetic_db")
@@ -43,7 +44,6 @@ def synthetic_database(tmp_path_factory):
 @pytest.fixture(scope="session")
 def model(synthetic_database):
     """The ARES-C loads model on the synthetic database, c.g. placed for the static margin."""
-    from perchpipe import dynamics
-
+    from perchpipe.flight import dynamics
     database, aircraft = synthetic_database
     return dynamics.AircraftModel.build(aircraft, database)

@@ -9,9 +9,11 @@ import pandas as pd
 import pytest
 import yaml
 
-from perchpipe import aerotable, aircraft
-from perchpipe.io import read_parquet, write_parquet
-from perchpipe.polars import PolarTable
+from perchpipe.aero import aerotable
+
+from perchpipe.aircraft import airframe as aircraft
+from perchpipe.tools.io import read_parquet, write_parquet
+from perchpipe.aero.polars import PolarTable
 
 ARES = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "aircraft" / "ares_c.yaml").read_text())
 A0 = 0.9 * 2 * np.pi

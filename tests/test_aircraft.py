@@ -9,8 +9,11 @@ import numpy as np
 import pytest
 import yaml
 
-from perchpipe import aircraft, aircraft_schema, strict_yaml
+from perchpipe.aircraft import airframe as aircraft
 
+from perchpipe.aircraft import schema as aircraft_schema
+
+from perchpipe.tools import strict_yaml
 ARES = Path(__file__).resolve().parents[1] / "config" / "aircraft" / "ares_c.yaml"
 
 

@@ -1,6 +1,6 @@
-"""Tests of the ``perchpipe`` command line (perchpipe.cli): show, wing, status and its errors.
+"""Tests of the ``perchpipe`` command line (perchpipe.tools.cli): show, wing, status and its errors.
 
-Most tests call :func:`perchpipe.cli.main` in-process (fast, output through capsys); one runs the
+Most tests call :func:`perchpipe.tools.cli.main` in-process (fast, output through capsys); one runs the
 installed script in a subprocess. The lifting-line numbers are checked against closed forms
 (Prandtl's elliptic wing in its high-aspect-ratio limit, e = 1) and against the library itself.
 """
@@ -22,9 +22,10 @@ import pandas as pd
 import pytest
 
 import perchpipe
-from perchpipe import geometry, liftingline
-from perchpipe.cli import main, parse_summary
-from perchpipe.io import read_parquet, write_parquet
+from perchpipe.aero import geometry
+from perchpipe.aero import liftingline
+from perchpipe.tools.cli import main, parse_summary
+from perchpipe.tools.io import read_parquet, write_parquet
 
 CONFIG_SLICE = {"span_m": 2, "aspect_ratio": 10.0, "alpha_deg": [0, 3, 6], "solver": {"m": 101, "M": 101}}
 
@@ -289,7 +290,7 @@ def test_version_and_help(capsys) -> None:
 def test_installed_script(artifact: Path, tmp_path: Path) -> None:
     """The console script runs: show succeeds, a mistake gives one line and status 2."""
     script = shutil.which("perchpipe")
-    command = [script] if script else [sys.executable, "-m", "perchpipe.cli"]
+    command = [script] if script else [sys.executable, "-m", "perchpipe.tools.cli"]
     ok = subprocess.run([*command, "show", str(artifact)], capture_output=True, text=True, stdin=subprocess.DEVNULL)
     assert ok.returncode == 0, ok.stderr
     assert "test/wing_table" in ok.stdout and "alpha_deg" in ok.stdout

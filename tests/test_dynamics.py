@@ -7,9 +7,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from perchpipe import aircraft as ac_mod
-from perchpipe import dynamics
-
+from perchpipe.aircraft import airframe as ac_mod
+from perchpipe.flight import dynamics
 BOOM = np.radians(-15.0)
 
 

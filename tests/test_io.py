@@ -1,4 +1,4 @@
-"""Tests of perchpipe.io: Parquet artifacts with provenance, atomic writes, canonical config, code hash."""
+"""Tests of perchpipe.tools.io: Parquet artifacts with provenance, atomic writes, canonical config, code hash."""
 
 from __future__ import annotations
 
@@ -12,9 +12,7 @@ import pandas as pd
 import pytest
 
 import perchpipe
-from perchpipe import io as pio
-
-
+from perchpipe.tools import io as pio
 def _frame() -> pd.DataFrame:
     return pd.DataFrame(
         {
@@ -125,8 +123,7 @@ def _polar_artifact(path: Path) -> str:
 @pytest.fixture(scope="module")
 def stage_files(synthetic_database, tmp_path_factory) -> dict[str, str]:
     """A polar artifact, the aero tables, and every reproduction input pointing at the polar."""
-    from perchpipe import reproduction
-
+    from perchpipe.report import reproduction
     root = tmp_path_factory.mktemp("kinds")
     database, _ = synthetic_database
     files = {"polar": _polar_artifact(root / "polar.parquet"), "wingbody": str(root / "wingbody.parquet"),
@@ -138,7 +135,7 @@ def stage_files(synthetic_database, tmp_path_factory) -> dict[str, str]:
 
 
 def _stability(f: dict[str, str], **inputs: str) -> None:
-    from perchpipe import stability
+    from perchpipe.flight import stability
     from test_aerotable import ARES
 
     files = {"wingbody": f["wingbody"], "tail": f["tail"], "sweep": f["polar"], "maneuvers": f["polar"], **inputs}
@@ -146,7 +143,7 @@ def _stability(f: dict[str, str], **inputs: str) -> None:
 
 
 def _simulate(f: dict[str, str]) -> None:
-    from perchpipe import simulate
+    from perchpipe.flight import simulate
     from test_aerotable import ARES
 
     simulate.run(cfg={}, aircraft=ARES, wingbody=f["wingbody"], tail=f["tail"], maneuvers=f["polar"],
@@ -154,16 +151,14 @@ def _simulate(f: dict[str, str]) -> None:
 
 
 def _reproduction(f: dict[str, str]) -> None:
-    from perchpipe import reproduction
-
+    from perchpipe.report import reproduction
     paths = {k: v for k, v in ((k.partition(":")[2], v) for k, v in f.items()) if k}
     refs = {k: str(Path(f["repo"]) / p) for k, p in reproduction.REFERENCES.items()}
     reproduction.Inputs(paths | refs).artifact("tail")
 
 
 def _plots(call: str, f: dict[str, str]) -> None:
-    from perchpipe import plots
-
+    from perchpipe.report import plots
     out = f"{f['root']}/fig.png"
     {"trim": lambda: plots.render_trim_figure(name="fig_2_9_trim_sweep", inputs={"sweep": f["polar"]}, output=out),
      "aero": lambda: plots.render_aero_figure(name=next(iter(plots.AERO_FIGURES)), inputs={"tail": f["polar"]},
@@ -176,8 +171,7 @@ def _plots(call: str, f: dict[str, str]) -> None:
 
 
 def _aerotable(call: str, f: dict[str, str]) -> None:
-    from perchpipe import aerotable
-
+    from perchpipe.aero import aerotable
     {"polars": lambda: aerotable._load_polars({"wing_root": f["tail"]}),
      "gather": lambda: aerotable.gather(component="tail", inputs=[f["polar"]], cfg={}, geometry={},
                                         output=f"{f['root']}/g.parquet"),
@@ -186,8 +180,7 @@ def _aerotable(call: str, f: dict[str, str]) -> None:
 
 
 def _trajectory_summary(f: dict[str, str]) -> None:
-    from perchpipe import trajectory
-
+    from perchpipe.stages import trajectory
     trajectory.summary(inputs=[f["polar"]], cfg={}, output=f"{f['root']}/summary.parquet")
 
 
@@ -220,8 +213,7 @@ def test_stage_loaders_refuse_a_wrong_kind(stage_files: dict[str, str], loader, 
 
 
 def test_cli_polar_option_refuses_a_wrong_kind_and_show_takes_any(stage_files: dict[str, str]) -> None:
-    from perchpipe import cli
-
+    from perchpipe.tools import cli
     with pytest.raises(cli.UsageError, match="expected a polars artifact, found aero/tail"):
         cli._read_polar(stage_files["tail"])
     for key in ("polar", "tail"):
@@ -360,7 +352,7 @@ def test_canonical_rejects_non_data() -> None:
 
 @pytest.fixture()
 def fake_package(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    """A copy of perchpipe.io placed in a scratch package, so code_hash looks at scratch files."""
+    """A copy of perchpipe.tools.io placed in a scratch package, so code_hash looks at scratch files."""
     pkg = tmp_path / "perchpipe"
     pkg.mkdir()
     shutil.copy(pio.__file__, pkg / "io.py")
@@ -369,7 +361,7 @@ def fake_package(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     (pkg / "sub").mkdir()
     (pkg / "sub" / "__init__.py").write_text("")
     (pkg / "sub" / "k.py").write_text("K = 3\n")
-    monkeypatch.setattr(pio, "__file__", str(pkg / "io.py"))
+    monkeypatch.setattr(pio, "__file__", str(pkg / "tools" / "io.py"))  # io lives in perchpipe/tools/
     return pkg
 
 
@@ -424,8 +416,8 @@ def test_code_hash_missing_module(fake_package: Path) -> None:
 
 
 def test_code_hash_of_real_package() -> None:
-    assert pio.code_hash(["io"]) == pio.code_hash(["io"])
-    assert len(pio.code_hash(["io"])) == 16
+    assert pio.code_hash(["tools.io"]) == pio.code_hash(["tools.io"])
+    assert len(pio.code_hash(["tools.io"])) == 16
 
 
 def test_progress_lines_carry_rate_and_eta() -> None:
@@ -433,7 +425,7 @@ def test_progress_lines_carry_rate_and_eta() -> None:
     to one per ``every_s`` but the last update always logs."""
     import logging
 
-    from perchpipe.io import Progress
+    from perchpipe.tools.io import Progress
 
     records: list[str] = []
 

@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from perchpipe import geometry, liftingline
+from perchpipe.aero import geometry
+
+from perchpipe.aero import liftingline
 from vortex_lattice import solve_lattice
 
 ALPHA = np.radians(3.0)

@@ -11,8 +11,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from perchpipe import optimize as opt
-
+from perchpipe.ocp import optimize as opt
 V0 = 2.0
 
 

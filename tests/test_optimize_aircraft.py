@@ -8,9 +8,17 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from perchpipe import dynamics, optimize_aircraft as oa, perching, stall, trim, trajectory
+from perchpipe.flight import dynamics
 
+from perchpipe.ocp import optimize_aircraft as oa
 
+from perchpipe.flight import perching
+
+from perchpipe.aero import stall
+
+from perchpipe.flight import trim
+
+from perchpipe.stages import trajectory
 @pytest.fixture(scope="module")
 def conventional(model, synthetic_database):
     database, _ = synthetic_database
@@ -198,7 +206,7 @@ def test_a_worse_solve_falls_back_to_the_nested_optimum_as_is(conventional, mode
     it) keeps that optimum, labelled as such: the T/W and α_max sweeps stay monotone."""
     import logging
 
-    from perchpipe.io import read_parquet, write_parquet
+    from perchpipe.tools.io import read_parquet, write_parquet
 
     problem, ip, cruise, result = conventional
     sc = perching.Scales.of(model)

@@ -6,8 +6,13 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from perchpipe import dynamics, perching, stall, trim
+from perchpipe.flight import dynamics
 
+from perchpipe.flight import perching
+
+from perchpipe.aero import stall
+
+from perchpipe.flight import trim
 STALL = stall.StallModel()
 BOOM = np.radians(-15.0)
 
@@ -79,8 +84,7 @@ def test_energy_bookkeeping_through_stall(model):
 @pytest.mark.parametrize("p0_form", ["atan", "smooth"])
 def test_symbolic_twin_equals_numpy_rhs(model, synthetic_database, p0_form):
     """The CasADi expressions used by collocation give the same ẋ as the numpy EOM."""
-    from perchpipe import aerotable
-
+    from perchpipe.aero import aerotable
     database, _ = synthetic_database
     stall_model = stall.StallModel(p0_form=p0_form)
     f = perching.symbolic_rhs(model, stall_model, aerotable.casadi_interpolants(database, "linear"))

@@ -1,8 +1,8 @@
 """Chapter 3 figures (Figs 3.8-3.23) from synthetic trajectory artifacts.
 
-The cases are those of :func:`perchpipe.trajectory.cases` for a small config; their time
+The cases are those of :func:`perchpipe.stages.trajectory.cases` for a small config; their time
 histories are made-up smooth dives and climbs that end at the perch (0, 0), written with
-:func:`perchpipe.io.write_parquet` in the format of :func:`perchpipe.trajectory.run_case`.
+:func:`perchpipe.tools.io.write_parquet` in the format of :func:`perchpipe.stages.trajectory.run_case`.
 """
 
 from __future__ import annotations
@@ -15,8 +15,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from perchpipe import optimize, plots, trajectory
-from perchpipe.io import write_parquet
+from perchpipe.ocp import optimize
+
+from perchpipe.report import plots
+
+from perchpipe.stages import trajectory
+from perchpipe.tools.io import write_parquet
 
 CFG = {
     "baseline": {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.1},
@@ -180,7 +184,7 @@ def test_fig_3_8_family_and_figure(tmp_path):
 def test_fig_3_8_needs_the_family_metadata(tmp_path):
     summary, cases = write_study(tmp_path / "old")
     base = next(p for p in cases if Path(p).stem == "point_mass_T0p1_a60_vf0p1")
-    frame, meta = __import__("perchpipe.io").io.read_parquet(base)
+    frame, meta = __import__("perchpipe.tools.io").tools.io.read_parquet(base)
     write_parquet(frame, base, artifact="trajectories/case", config_slice=meta["config"],
                   extra={"record": meta["extra"]["record"]})
     with pytest.raises(ValueError, match="no start_speed_family"):

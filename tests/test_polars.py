@@ -1,4 +1,4 @@
-"""Tests of perchpipe.polars: polar files, NeuralFoil polars against thin-airfoil theory, interpolation.
+"""Tests of perchpipe.aero.polars: polar files, NeuralFoil polars against thin-airfoil theory, interpolation.
 
 References: thin-airfoil theory (lift slope 2π per radian; Glauert's flap effectiveness
 dcl/dδ = 2(π − θh + sin θh), cos θh = 1 − 2 x_h/c), and values written into the test files here.
@@ -14,8 +14,8 @@ import pandas as pd
 import pytest
 import yaml
 
-from perchpipe import polars as P
-from perchpipe.io import read_parquet
+from perchpipe.aero import polars as P
+from perchpipe.tools.io import read_parquet
 
 REPO = Path(__file__).resolve().parents[1]
 SCHEMA = REPO / "workflow" / "schemas" / "config.schema.yaml"

@@ -1,4 +1,4 @@
-"""The checks the workflow runs on the config before any job (perchpipe.preflight).
+"""The checks the workflow runs on the config before any job (perchpipe.tools.preflight).
 
 Each test here failed on the code before issue 16: Snakemake's validate() accepted ``4.0`` for
 an integer, nothing checked the files the config names (a missing polar file was ignored while
@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from perchpipe import preflight
-from perchpipe.strict_yaml import load_yaml
+from perchpipe.tools import preflight
+from perchpipe.tools.strict_yaml import load_yaml
 
 REPO = Path(__file__).resolve().parents[1]
 SCHEMA = load_yaml(REPO / "workflow" / "schemas" / "config.schema.yaml")

@@ -37,7 +37,7 @@ WING_TIP = "results/polars/wing_tip.parquet"
 
 
 def perchpipe(directory: Path, command: str, *args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "perchpipe.cli", command, "-d", str(directory), *args], capture_output=True,
+    return subprocess.run([sys.executable, "-m", "perchpipe.tools.cli", command, "-d", str(directory), *args], capture_output=True,
                           text=True, stdin=subprocess.DEVNULL, timeout=900, env=dict(os.environ, MPLBACKEND="Agg"))
 
 

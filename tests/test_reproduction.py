@@ -1,7 +1,7 @@
-"""The reproduction report (perchpipe.reproduction, rule reproduction).
+"""The reproduction report (perchpipe.report.reproduction, rule reproduction).
 
 Unit tests build results/reproduction.md from small synthetic artifacts (written with
-perchpipe.io.write_parquet) and the shipped reference tables: the report's numbers follow the
+perchpipe.tools.io.write_parquet) and the shipped reference tables: the report's numbers follow the
 artifacts, a number moved across its tolerance flips the verdict, config-disabled stages are
 "not computed", anything else missing fails naming it. The end-to-end test reuses the tiny
 workflow of tests/test_workflow.py: the report exists after the run and `snakemake --report`
@@ -19,8 +19,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from perchpipe import reproduction
-from perchpipe.io import write_parquet
+from perchpipe.report import reproduction
+from perchpipe.tools.io import write_parquet
 
 REPO = Path(__file__).resolve().parents[1]
 PUBLISHED_CSV = REPO / "resources" / "dissertation" / "published.csv"
@@ -161,7 +161,7 @@ def _orderings(holds: bool | None) -> pd.DataFrame:
 def write_artifacts(root: Path, *, lift0: float = 0.0645 * 1.003, pitch_peak: float = 7.9, cg_holds: bool | None = True,
                     maneuvers: tuple[str, ...] = reproduction.MANEUVERS, tw_scale: float = 1.0) -> dict[str, str]:
     """Synthetic artifacts under ``root`` (the workflow layout) and the shipped reference tables;
-    returns the input mapping of perchpipe.reproduction.build."""
+    returns the input mapping of perchpipe.report.reproduction.build."""
     inputs = reproduction.standard_inputs(maneuvers, root)
     wing_cfg = {"twist_max_deg": 5.0}
     frames: dict[str, tuple[pd.DataFrame, str, dict[str, Any], dict[str, Any]]] = {

@@ -12,8 +12,12 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
 
-from perchpipe import dynamics, simulate, trim
-from perchpipe.io import read_parquet, write_parquet
+from perchpipe.flight import dynamics
+
+from perchpipe.flight import simulate
+
+from perchpipe.flight import trim
+from perchpipe.tools.io import read_parquet, write_parquet
 
 SCHEDULES = {  # the default config's maneuvers (spec §2.6)
     "perch_initiation": {"alpha_deg": [0.0, 5.0], "incidence_deg": [0.0, -5.0], "boom_deg": [45.0, -15.0],

@@ -30,7 +30,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from perchpipe.io import read_parquet
+from perchpipe.tools.io import read_parquet
 from test_workflow import AERO_SHARDS, AERO_TABLES, NOTHING_TO_DO, POLARS, TINY_CONFIG, _copy_workflow, _write_config, pending, smk
 
 pytestmark = pytest.mark.e2e

@@ -2,7 +2,7 @@
 
 On the synthetic thin-airfoil database of ``conftest.synthetic_database`` (no NeuralFoil). The
 references are independent of the plant's algebra: a numerical Jacobian of the nonlinear EOM
-(:func:`perchpipe.dynamics.body_rhs`), closed-form phugoid approximations and constructed
+(:func:`perchpipe.flight.dynamics.body_rhs`), closed-form phugoid approximations and constructed
 matrices with known eigenvalues.
 """
 
@@ -14,8 +14,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from perchpipe import dynamics, stability, trim
-from perchpipe.io import read_parquet, write_parquet
+from perchpipe.flight import dynamics
+
+from perchpipe.flight import stability
+
+from perchpipe.flight import trim
+from perchpipe.tools.io import read_parquet, write_parquet
 
 BOOM = np.radians(-15.0)
 FLAP = np.radians(5.0)

@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from perchpipe import stall
-
+from perchpipe.aero import stall
 MODEL = stall.StallModel()
 
 

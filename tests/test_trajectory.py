@@ -1,4 +1,4 @@
-"""The trajectory study's bookkeeping (perchpipe.trajectory): the dissertation's orderings
+"""The trajectory study's bookkeeping (perchpipe.stages.trajectory): the dissertation's orderings
 checked on a summary (spec equations.md §3.5) and the elevator-authority fraction (Fig. 3.23)."""
 
 from __future__ import annotations
@@ -7,8 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from perchpipe import trajectory
-
+from perchpipe.stages import trajectory
 BASELINE = {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.1}
 
 
@@ -146,8 +145,8 @@ def test_nested_predecessors_chain_the_sweeps_without_cycles():
 def test_point_mass_optimum_round_trips_through_its_case_frame():
     """A climb read back from its frame is accepted by climb_best as a feasible warm start on
     the same mesh: the bigger problem's optimum can never be worse than it."""
-    from perchpipe import optimize
-    from perchpipe.perching import Scales
+    from perchpipe.ocp import optimize
+    from perchpipe.flight.perching import Scales
 
     aero = optimize.point_mass_aero()
     small = optimize.ClimbProblem(V0=2.0, Vf=0.1, alpha_max_rad=np.radians(30.0), aero=aero)
@@ -207,8 +206,7 @@ def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold
     ``cold_path`` setting (solves faked: only the policy is under test)."""
     from types import SimpleNamespace
 
-    from perchpipe import optimize_aircraft
-
+    from perchpipe.ocp import optimize_aircraft
     case = trajectory.Case(name="x", kind=kind, group="g", thrust_to_weight=0.1, alpha_max_deg=60.0,
                            final_speed=0.1, cg=cg)
     records = {"nested.parquet": {"kind": kind, "cg": cg}, "sibling.parquet": {"kind": kind, "cg": "neutral"},
@@ -324,8 +322,7 @@ def test_second_round_keeps_round_one_unless_beaten(monkeypatch, candidate, refi
     unless the refined optimum beats it (solves faked: the policy is under test)."""
     from types import SimpleNamespace
 
-    from perchpipe import optimize_aircraft
-
+    from perchpipe.ocp import optimize_aircraft
     calls = []
 
     def fake(J):
@@ -382,8 +379,10 @@ def test_case_artifact_carries_no_wall_time_and_has_the_same_bytes_on_a_second_r
 
     import yaml
 
-    from perchpipe import aerotable, trim
-    from perchpipe.io import read_parquet, write_parquet
+    from perchpipe.aero import aerotable
+
+    from perchpipe.flight import trim
+    from perchpipe.tools.io import read_parquet, write_parquet
     from test_aerotable import ARES, CFG, geometry_slice, polars_for, thin_airfoil_polar
 
     polars = {}

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from perchpipe import dynamics, trim
+from perchpipe.flight import dynamics
 
-
+from perchpipe.flight import trim
 def test_static_margin_is_placed(model):
     c = dynamics.Controls(boom_rad=np.radians(model.aircraft.nominal["boom_deg"]))
     x_np = dynamics.neutral_point(model, c)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from perchpipe import wingstudy
-from perchpipe.io import read_parquet
+from perchpipe.aero import wingstudy
+from perchpipe.tools.io import read_parquet
 
 CFG = dict(
     span_m=2.0, aspect_ratio=10.0, alpha_deg=3.0, rho_kgpm3=1.225, speed_mps=1.0, m=101, M=101,

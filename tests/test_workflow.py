@@ -3,7 +3,7 @@
 The workflow (Snakefile, workflow/, config/, profiles/ and src/) is copied into a scratch
 directory and run through the snakemake CLI of this interpreter. Checked:
 
-* every output is made and reads back with perchpipe.io.read_parquet, carrying its config slice;
+* every output is made and reads back with perchpipe.tools.io.read_parquet, carrying its config slice;
 * a second run does nothing;
 * a change of one config value reruns exactly the jobs that use it (and their dependents);
 * touching the sources reruns nothing, a real edit reruns the stages that run that module;
@@ -27,7 +27,7 @@ import pytest
 import pandas as pd
 import yaml
 
-from perchpipe.io import canonical, read_parquet
+from perchpipe.tools.io import canonical, read_parquet
 
 pytestmark = pytest.mark.e2e
 
@@ -150,7 +150,7 @@ DOWNSTREAM |= {f"results/trajectories/round1/{c}.parquet" for c in ROUND1_CASES}
 # each trajectory job's computer times: a second output that no rule reads
 DOWNSTREAM |= {f"results/timings/trajectories/{c}.json" for c in TRAJECTORY_CASES}
 DOWNSTREAM |= {f"results/timings/trajectories/round1/{c}.json" for c in ROUND1_CASES}
-TRAJECTORY_FIGS = {f"results/figures/{f}.png" for f in __import__("perchpipe.plots").plots.TRAJECTORY_FIGURES}
+TRAJECTORY_FIGS = {f"results/figures/{f}.png" for f in __import__("perchpipe.report.plots").report.plots.TRAJECTORY_FIGURES}
 DOWNSTREAM |= TRAJECTORY_FIGS
 # the reproduction report reads every stage's artifacts (not the figures)
 REPRODUCTION = "results/reproduction.md"

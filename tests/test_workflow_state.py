@@ -1,12 +1,11 @@
-"""perchpipe.workflow_state: what --summary hides, read from a workflow directory and a dry run."""
+"""perchpipe.tools.workflow_state: what --summary hides, read from a workflow directory and a dry run."""
 
 from __future__ import annotations
 
 import base64
 from pathlib import Path
 
-from perchpipe import workflow_state as ws
-
+from perchpipe.tools import workflow_state as ws
 DRY_RUN = """\
 Building DAG of jobs...
 Job stats:

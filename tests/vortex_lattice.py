@@ -3,7 +3,7 @@
 One chordwise panel, bound vortex on the quarter-chord line, control points at
 the 3/4 chord, ``n`` cosine-spaced spanwise panels, trailing legs to +∞ along x.
 Written from Biot–Savart directly (Katz & Plotkin §10.4.5) and sharing no code
-with ``perchpipe.liftingline``; used only by tests and the benchmark baseline.
+with ``perchpipe.aero.liftingline``; used only by tests and the benchmark baseline.
 """
 
 from __future__ import annotations

@@ -14,10 +14,10 @@ AERO_FIGURES = {
 AERO_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=list(AERO_FIGURES))
 
 CODE_HASH["aero_table_shard"] = code_hash(
-    ["io", "geometry", "liftingline", "polars", "aircraft", "aerotable"], "aero_table_shard.py"
+    ["tools.io", "aero.geometry", "aero.liftingline", "aero.polars", "aircraft.airframe", "aero.aerotable"], "aero_table_shard.py"
 )
-CODE_HASH["aero_table_gather"] = code_hash(["io", "aerotable"], "aero_table_gather.py")
-CODE_HASH["figures_aero"] = code_hash(["io", "plots", "aircraft", "geometry"], "figures_aero.py")
+CODE_HASH["aero_table_gather"] = code_hash(["tools.io", "aero.aerotable"], "aero_table_gather.py")
+CODE_HASH["figures_aero"] = code_hash(["tools.io", "report.plots", "aircraft.airframe", "aero.geometry"], "figures_aero.py")
 
 
 rule aero_table_shard:

@@ -2,7 +2,7 @@
 #
 # How reruns are decided (see also profiles/default/config.yaml):
 #   * every job gets, as `params.cfg`, exactly the config slice it uses, in canonical form
-#     (perchpipe.io.canonical: keys sorted, every number a float), so only a real change of a
+#     (perchpipe.tools.io.canonical: keys sorted, every number a float), so only a real change of a
 #     value it uses changes the params Snakemake records, and reruns it;
 #   * every job gets, as `params.code`, a content hash of the perchpipe modules it runs plus its
 #     adapter script, so a real code edit reruns the stage and a `touch` (or a git checkout that
@@ -10,7 +10,7 @@
 
 from pathlib import Path
 
-import perchpipe.io
+import perchpipe.tools.io
 
 SCRIPTS = Path(workflow.basedir) / "workflow" / "scripts"
 
@@ -29,12 +29,12 @@ def config_slice(*keys, section=None):
     if missing:
         where = "config" if section is None else f"config[{section!r}]"
         raise KeyError(f"{where} has no key(s) {', '.join(missing)}")
-    return perchpipe.io.canonical({key: source[key] for key in keys})
+    return perchpipe.tools.io.canonical({key: source[key] for key in keys})
 
 
 def code_hash(modules, adapter):
     """Content hash of the perchpipe `modules` a rule runs and of its adapter script."""
-    return perchpipe.io.code_hash(modules, extra_files=[SCRIPTS / adapter])
+    return perchpipe.tools.io.code_hash(modules, extra_files=[SCRIPTS / adapter])
 
 
 def check_config(cfg):
@@ -67,10 +67,10 @@ def wing_figure_inputs(wildcards):
 
 def check_polar_config(cfg):
     """Cross-field checks of airfoils/polar_grid (alpha grid, increasing lists, file paths)."""
-    import perchpipe.polars
+    import perchpipe.aero.polars
 
     grid = cfg["polar_grid"]
-    perchpipe.polars.alpha_grid(grid["alpha_deg"])  # raises ValueError naming the key
+    perchpipe.aero.polars.alpha_grid(grid["alpha_deg"])  # raises ValueError naming the key
     for key in ("flap_deg", "reynolds"):
         values = grid[key]
         if any(b <= a for a, b in zip(values, values[1:])):
@@ -84,7 +84,7 @@ def polar_cfg(wildcards):
         cfg = {"airfoil": entry, "polar_grid": config["polar_grid"]}
     else:  # a file polar uses neither the grid nor the hinge line
         cfg = {"airfoil": {k: v for k, v in entry.items() if k != "hinge_x_over_c"}}
-    return perchpipe.io.canonical(cfg)
+    return perchpipe.tools.io.canonical(cfg)
 
 
 def polar_inputs(wildcards):
@@ -92,9 +92,9 @@ def polar_inputs(wildcards):
     entry = config["airfoils"][wildcards.airfoil]
     if entry["source"] == "file":
         return [entry["path"]]
-    import perchpipe.polars
+    import perchpipe.aero.polars
 
-    return [entry["name"]] if perchpipe.polars.is_coordinate_path(entry["name"]) else []
+    return [entry["name"]] if perchpipe.aero.polars.is_coordinate_path(entry["name"]) else []
 
 
 def tool_versions(*dists):
@@ -112,11 +112,11 @@ def tool_versions(*dists):
 
 # ---------------------------------------------------------------------------- aero database
 
-import perchpipe.aircraft
+import perchpipe.aircraft.airframe
 
 # Read strictly (a duplicate key or a syntax error names the file and line) and validate the
 # aircraft before any job runs (every problem at once, each naming the file and key).
-AIRCRAFT = perchpipe.aircraft.read_aircraft_file(Path(workflow.basedir) / config["aircraft"], name=config["aircraft"])
+AIRCRAFT = perchpipe.aircraft.airframe.read_aircraft_file(Path(workflow.basedir) / config["aircraft"], name=config["aircraft"])
 
 # Airfoil keys each aero component lofts (the wing's stations; the tail's one airfoil).
 AERO_AIRFOILS = {
@@ -127,7 +127,7 @@ AERO_AIRFOILS = {
 
 def check_aero_config(cfg):
     """The database's airfoils must have polar jobs; grids must be whole numbers of steps."""
-    import perchpipe.aerotable
+    import perchpipe.aero.aerotable
 
     for component, names in AERO_AIRFOILS.items():
         missing = [n for n in names if n not in cfg["airfoils"]]
@@ -137,10 +137,10 @@ def check_aero_config(cfg):
                             ("tail", ("alpha_deg", "elevator_deg"))):
         for axis in axes:
             try:
-                perchpipe.aerotable.grid_values(cfg["aero"][component][axis])
+                perchpipe.aero.aerotable.grid_values(cfg["aero"][component][axis])
             except ValueError as exc:
                 raise ValueError(f"config aero.{component}.{axis}: {exc}") from None
-    perchpipe.aerotable.grid_values(cfg["aero"]["section_alpha_deg"])
+    perchpipe.aero.aerotable.grid_values(cfg["aero"]["section_alpha_deg"])
 
 
 def aero_cfg(wildcards):
@@ -149,13 +149,13 @@ def aero_cfg(wildcards):
     aero = config["aero"]
     shared = {k: v for k, v in aero.items() if k not in ("wingbody", "tail")}
     grid = {k: v for k, v in aero[wildcards.component].items() if k != "shards"}
-    return perchpipe.io.canonical({**shared, wildcards.component: grid})
+    return perchpipe.tools.io.canonical({**shared, wildcards.component: grid})
 
 
 def aero_geometry(wildcards):
     """Aircraft sections a component's table depends on: the tail always, the wing for the wing-body."""
     keys = ("wing", "tail") if wildcards.component == "wingbody" else ("tail",)
-    return perchpipe.io.canonical({k: AIRCRAFT[k] for k in keys})
+    return perchpipe.tools.io.canonical({k: AIRCRAFT[k] for k in keys})
 
 
 def aero_polar_inputs(wildcards):
@@ -174,7 +174,7 @@ def aero_figure_inputs(wildcards):
 
 
 def aircraft_slice(wildcards):
-    return perchpipe.io.canonical(AIRCRAFT)
+    return perchpipe.tools.io.canonical(AIRCRAFT)
 
 
 # ---------------------------------------------------------------------------- simulation

@@ -11,8 +11,8 @@ POLAR_FIGURES = ["fig_2_3_section_lift"]
 POLAR_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=POLAR_FIGURES)
 
 
-CODE_HASH["airfoil_polars"] = code_hash(["io", "polars"], "airfoil_polars.py")
-CODE_HASH["figures_polars"] = code_hash(["io", "plots"], "figures_polars.py")
+CODE_HASH["airfoil_polars"] = code_hash(["tools.io", "aero.polars"], "airfoil_polars.py")
+CODE_HASH["figures_polars"] = code_hash(["tools.io", "report.plots"], "figures_polars.py")
 
 
 rule airfoil_polars:

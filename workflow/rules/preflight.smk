@@ -17,14 +17,14 @@ if (_SRC / "perchpipe" / "__init__.py").is_file():
         PYTHONPATH=os.pathsep.join(p for p in (str(_SRC), os.getenv("PYTHONPATH", "")) if p)
     )
 
-import perchpipe.preflight
-from perchpipe.strict_yaml import load_yaml as _load_yaml
+import perchpipe.tools.preflight
+from perchpipe.tools.strict_yaml import load_yaml as _load_yaml
 
 CONFIG_SCHEMA = Path(workflow.basedir) / "workflow" / "schemas" / "config.schema.yaml"
 
 # config/config.yaml and every --configfile (Snakemake has parsed the latter already; a syntax
 # error there stops it before this file with its own message: `perchpipe check` names the line)
-perchpipe.preflight.check_config_files(
+perchpipe.tools.preflight.check_config_files(
     ["config/config.yaml", *workflow.config_settings.configfiles]
 )
 
@@ -32,4 +32,4 @@ perchpipe.preflight.check_config_files(
 def check_config_strict(cfg):
     """The schema again with strict types (4.0 is no integer), every error at once; then every
     file the config names (schema key x-perchpipe-file) and every NeuralFoil airfoil name."""
-    perchpipe.preflight.check_config(cfg, _load_yaml(CONFIG_SCHEMA), base_dir=Path.cwd())
+    perchpipe.tools.preflight.check_config(cfg, _load_yaml(CONFIG_SCHEMA), base_dir=Path.cwd())

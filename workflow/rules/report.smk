@@ -5,14 +5,14 @@
 #                    verdict; published values the artifacts do not carry come from the shipped
 #                    reference tables resources/dissertation/{published,claims}.csv
 
-import perchpipe.reproduction
+import perchpipe.report.reproduction
 
 # Every artifact the report reads (the simulations of the dissertation's maneuvers that the
 # config defines) and the reference tables: a change of any of them rebuilds the report.
-REPRODUCTION_INPUTS = perchpipe.reproduction.standard_inputs(maneuvers=SIMULATION_CASES)
-REPRODUCTION_OUTPUT = perchpipe.reproduction.OUTPUT
+REPRODUCTION_INPUTS = perchpipe.report.reproduction.standard_inputs(maneuvers=SIMULATION_CASES)
+REPRODUCTION_OUTPUT = perchpipe.report.reproduction.OUTPUT
 
-CODE_HASH["reproduction"] = code_hash(["io", "reproduction"], "reproduction.py")
+CODE_HASH["reproduction"] = code_hash(["tools.io", "report.reproduction"], "reproduction.py")
 
 
 rule reproduction:

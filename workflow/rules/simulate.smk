@@ -17,11 +17,11 @@ SIMULATION_OUTPUTS = expand("results/simulation/{case}.parquet", case=SIMULATION
 SIMULATION_FIGURES = ["fig_2_14_position", "fig_2_15_velocity", "fig_2_16_alpha"]
 SIMULATION_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=SIMULATION_FIGURES)
 
-CODE_HASH["figures_trim"] = code_hash(["io", "plots"], "figures_simulate.py")
+CODE_HASH["figures_trim"] = code_hash(["tools.io", "report.plots"], "figures_simulate.py")
 CODE_HASH["simulate"] = code_hash(
-    ["io", "aircraft", "aerotable", "dynamics", "trim", "simulate", "geometry"], "simulate.py"
+    ["tools.io", "aircraft.airframe", "aero.aerotable", "flight.dynamics", "flight.trim", "flight.simulate", "aero.geometry"], "simulate.py"
 )
-CODE_HASH["figures_simulate"] = code_hash(["io", "plots"], "figures_simulate.py")
+CODE_HASH["figures_simulate"] = code_hash(["tools.io", "report.plots"], "figures_simulate.py")
 
 
 rule figures_trim:
@@ -55,7 +55,7 @@ rule simulate:
     output:
         "results/simulation/{case}.parquet",
     params:
-        cfg=lambda wildcards: perchpipe.io.canonical(config["simulation"]),
+        cfg=lambda wildcards: perchpipe.tools.io.canonical(config["simulation"]),
         aircraft=aircraft_slice,
         code=CODE_HASH["simulate"],
     log:

@@ -13,9 +13,9 @@ STABILITY_FIGURES = {
 STABILITY_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=list(STABILITY_FIGURES))
 
 CODE_HASH["stability"] = code_hash(
-    ["io", "aircraft", "aerotable", "dynamics", "trim", "stability", "geometry"], "stability.py"
+    ["tools.io", "aircraft.airframe", "aero.aerotable", "flight.dynamics", "flight.trim", "flight.stability", "aero.geometry"], "stability.py"
 )
-CODE_HASH["figures_stability"] = code_hash(["io", "plots"], "figures_stability.py")
+CODE_HASH["figures_stability"] = code_hash(["tools.io", "report.plots"], "figures_stability.py")
 
 
 rule stability:

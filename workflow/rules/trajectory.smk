@@ -1,40 +1,40 @@
 # Stage: perching trajectory optimisation (Chapter 3, spec §3).
 #
 # rule trajectory          results/trajectories/{case}.parquet, one job per case of
-#                          perchpipe.trajectory.cases(config["trajectories"]): dive + climb time
+#                          perchpipe.stages.trajectory.cases(config["trajectories"]): dive + climb time
 #                          histories, solver record in the metadata (a failed case is written too)
 # rule trajectory_round1   results/trajectories/round1/{case}.parquet: with
 #                          trajectories.aircraft.cg_second_round, the first round of the cases
 #                          that differ in their c.g. alone; rule trajectory is then their second
-#                          round, from each other's optima (perchpipe.trajectory.rule_inputs)
+#                          round, from each other's optima (perchpipe.stages.trajectory.rule_inputs)
 #                          Both also write results/timings/trajectories/[round1/]{case}.json, the
 #                          job's computer times (run-dependent: no rule reads them; bench/run.py does)
 # rule trajectory_summary  results/trajectories/summary.parquet: one row per case;
 #                          results/trajectories/orderings.parquet: the dissertation's claims checked
 # rule figures_trajectory  results/figures/fig_3_*.png
 
-import perchpipe.plots
-import perchpipe.trajectory
+import perchpipe.report.plots
+import perchpipe.stages.trajectory
 
-TRAJECTORY_CASES = perchpipe.trajectory.cases(config["trajectories"])
+TRAJECTORY_CASES = perchpipe.stages.trajectory.cases(config["trajectories"])
 TRAJECTORY_OUTPUTS = expand("results/trajectories/{case}.parquet", case=list(TRAJECTORY_CASES))
 TRAJECTORY_SECOND_ROUND = bool(config["trajectories"]["aircraft"]["cg_second_round"])
-TRAJECTORY_ROUND1_CASES = perchpipe.trajectory.round1_cases(TRAJECTORY_CASES, TRAJECTORY_SECOND_ROUND)
-TRAJECTORY_FIGURES = perchpipe.plots.TRAJECTORY_FIGURES
+TRAJECTORY_ROUND1_CASES = perchpipe.stages.trajectory.round1_cases(TRAJECTORY_CASES, TRAJECTORY_SECOND_ROUND)
+TRAJECTORY_FIGURES = perchpipe.report.plots.TRAJECTORY_FIGURES
 TRAJECTORY_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=TRAJECTORY_FIGURES)
 
 CODE_HASH["trajectory"] = code_hash(
-    ["io", "aircraft", "aerotable", "dynamics", "stall", "perching", "optimize", "optimize_aircraft", "trajectory",
-     "geometry"],
+    ["tools.io", "aircraft.airframe", "aero.aerotable", "flight.dynamics", "aero.stall", "flight.perching", "ocp.optimize", "ocp.optimize_aircraft", "stages.trajectory",
+     "aero.geometry"],
     "trajectory.py",
 )
-CODE_HASH["figures_trajectory"] = code_hash(["io", "plots"], "figures_trajectory.py")
+CODE_HASH["figures_trajectory"] = code_hash(["tools.io", "report.plots"], "figures_trajectory.py")
 
 
 rule trajectory:
     input:
         unpack(
-            lambda wildcards: perchpipe.trajectory.rule_inputs(
+            lambda wildcards: perchpipe.stages.trajectory.rule_inputs(
                 wildcards.case, TRAJECTORY_CASES, second_round=TRAJECTORY_SECOND_ROUND
             )
         ),
@@ -42,11 +42,11 @@ rule trajectory:
         "results/trajectories/{case}.parquet",
         timings="results/timings/trajectories/{case}.json",
     params:
-        case=lambda wildcards: perchpipe.io.canonical(vars(TRAJECTORY_CASES[wildcards.case])),
+        case=lambda wildcards: perchpipe.tools.io.canonical(vars(TRAJECTORY_CASES[wildcards.case])),
         # only what this case's solve depends on: adding a case to a sweep reruns that case
         # (and, through their warm-start inputs, its nested successors), not the study
-        cfg=lambda wildcards: perchpipe.io.canonical(
-            perchpipe.trajectory.case_settings(config["trajectories"], TRAJECTORY_CASES[wildcards.case])
+        cfg=lambda wildcards: perchpipe.tools.io.canonical(
+            perchpipe.stages.trajectory.case_settings(config["trajectories"], TRAJECTORY_CASES[wildcards.case])
         ),
         aircraft=aircraft_slice,
         code=CODE_HASH["trajectory"],
@@ -67,7 +67,7 @@ rule trajectory:
 use rule trajectory as trajectory_round1 with:
     input:
         unpack(
-            lambda wildcards: perchpipe.trajectory.rule_inputs(
+            lambda wildcards: perchpipe.stages.trajectory.rule_inputs(
                 wildcards.case, TRAJECTORY_CASES, stage="round1", second_round=TRAJECTORY_SECOND_ROUND
             )
         ),
@@ -95,7 +95,7 @@ rule trajectory_summary:
             category="Chapter 3: perching trajectories",
         ),
     params:
-        cfg=lambda wildcards: perchpipe.io.canonical(config["trajectories"]),
+        cfg=lambda wildcards: perchpipe.tools.io.canonical(config["trajectories"]),
         code=CODE_HASH["trajectory"],
     log:
         "results/logs/trajectories/summary.log",

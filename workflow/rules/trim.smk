@@ -3,7 +3,7 @@
 # rule trim_sweep  results/trim/{sweep,maneuvers}.parquet
 
 TRIM_OUTPUTS = ["results/trim/sweep.parquet", "results/trim/maneuvers.parquet"]
-CODE_HASH["trim_sweep"] = code_hash(["io", "aircraft", "aerotable", "dynamics", "trim", "geometry"], "trim_sweep.py")
+CODE_HASH["trim_sweep"] = code_hash(["tools.io", "aircraft.airframe", "aero.aerotable", "flight.dynamics", "flight.trim", "aero.geometry"], "trim_sweep.py")
 
 
 rule trim_sweep:
@@ -14,7 +14,7 @@ rule trim_sweep:
         sweep="results/trim/sweep.parquet",
         maneuvers="results/trim/maneuvers.parquet",
     params:
-        cfg=lambda wildcards: perchpipe.io.canonical(config["trim"]),
+        cfg=lambda wildcards: perchpipe.tools.io.canonical(config["trim"]),
         aircraft=aircraft_slice,
         code=CODE_HASH["trim_sweep"],
     log:

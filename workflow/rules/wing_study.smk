@@ -30,8 +30,8 @@ WING_FIGURES = {
 WING_STUDY_OUTPUTS = expand("results/wing_study/{product}.parquet", product=WING_STUDY_PRODUCTS)
 WING_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=list(WING_FIGURES))
 
-CODE_HASH["wing_study"] = code_hash(["io", "geometry", "liftingline", "wingstudy"], "wing_study.py")
-CODE_HASH["figures_wing_study"] = code_hash(["io", "plots"], "figures_wing_study.py")
+CODE_HASH["wing_study"] = code_hash(["tools.io", "aero.geometry", "aero.liftingline", "aero.wingstudy"], "wing_study.py")
+CODE_HASH["figures_wing_study"] = code_hash(["tools.io", "report.plots"], "figures_wing_study.py")
 
 
 rule wing_study:

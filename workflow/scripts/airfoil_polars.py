@@ -1,8 +1,8 @@
-"""Adapter of rule airfoil_polars: Snakemake job -> perchpipe.polars.run (all logic lives there)."""
+"""Adapter of rule airfoil_polars: Snakemake job -> perchpipe.aero.polars.run (all logic lives there)."""
 
 from pathlib import Path
 
-from perchpipe.polars import run
+from perchpipe.aero.polars import run
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 

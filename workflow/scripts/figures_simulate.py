@@ -1,8 +1,8 @@
-"""Adapter of rules figures_trim and figures_simulate: Snakemake job -> perchpipe.plots renderers."""
+"""Adapter of rules figures_trim and figures_simulate: Snakemake job -> perchpipe.report.plots renderers."""
 
 from pathlib import Path
 
-from perchpipe.plots import TRIM_FIGURES, render_simulation_figure, render_trim_figure
+from perchpipe.report.plots import TRIM_FIGURES, render_simulation_figure, render_trim_figure
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 

@@ -1,9 +1,9 @@
-"""Adapter of rule figures_trajectory: Snakemake job -> perchpipe.plots.trajectory_figure."""
+"""Adapter of rule figures_trajectory: Snakemake job -> perchpipe.report.plots.trajectory_figure."""
 
 from pathlib import Path
 
-from perchpipe.io import configure_job_log
-from perchpipe.plots import trajectory_figure
+from perchpipe.tools.io import configure_job_log
+from perchpipe.report.plots import trajectory_figure
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 

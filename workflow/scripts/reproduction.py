@@ -1,8 +1,8 @@
-"""Adapter of rule reproduction: Snakemake job -> perchpipe.reproduction.run (all logic lives there)."""
+"""Adapter of rule reproduction: Snakemake job -> perchpipe.report.reproduction.run (all logic lives there)."""
 
 from pathlib import Path
 
-from perchpipe.reproduction import run
+from perchpipe.report.reproduction import run
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 

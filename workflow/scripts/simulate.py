@@ -1,8 +1,8 @@
-"""Adapter of rule simulate: Snakemake job -> perchpipe.simulate.run."""
+"""Adapter of rule simulate: Snakemake job -> perchpipe.flight.simulate.run."""
 
 from pathlib import Path
 
-from perchpipe.simulate import run
+from perchpipe.flight.simulate import run
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 

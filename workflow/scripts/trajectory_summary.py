@@ -1,9 +1,9 @@
-"""Adapter of rule trajectory_summary: Snakemake job -> perchpipe.trajectory.summary."""
+"""Adapter of rule trajectory_summary: Snakemake job -> perchpipe.stages.trajectory.summary."""
 
 from pathlib import Path
 
-from perchpipe.io import configure_job_log
-from perchpipe.trajectory import summary
+from perchpipe.tools.io import configure_job_log
+from perchpipe.stages.trajectory import summary
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 

@@ -1,6 +1,6 @@
 # JSON schema of an aircraft file (config/aircraft/*.yaml): types, ranges and required keys.
 #
-# perchpipe.aircraft_schema.validate checks a file against it (all errors at once, each naming
+# perchpipe.aircraft.schema.validate checks a file against it (all errors at once, each naming
 # the file and the dotted key) and then runs the cross-field checks a schema cannot express:
 # airfoil stations and flaperon inside the semispan, the centre body inside the span, every
 # limits pair ordered, every nominal value inside its limit, tail + boom lighter than the

@@ -1,7 +1,7 @@
 """Generate ``config/README.md``, the configuration reference, from the config schema.
 
-Run ``python -m perchpipe.configdoc`` in the repository to rewrite the file (atomically), or
-``python -m perchpipe.configdoc --check`` to exit 1 with a one-line message when it is out of date.
+Run ``python -m perchpipe.tools.configdoc`` in the repository to rewrite the file (atomically), or
+``python -m perchpipe.tools.configdoc --check`` to exit 1 with a one-line message when it is out of date.
 
 Where each column of the reference comes from:
 
@@ -31,7 +31,7 @@ Where each column of the reference comes from:
   ``Snakefile`` calls (``snakemake.utils.validate``), so the message shown is the real one.
 
 The aircraft file (``config/aircraft/*.yaml``) has a schema of its own,
-``src/perchpipe/schemas/aircraft.schema.yaml`` (:mod:`perchpipe.aircraft_schema`), so its section
+``src/perchpipe/schemas/aircraft.schema.yaml`` (:mod:`perchpipe.aircraft.schema`), so its section
 lists the file's keys with their type, range, unit and description from that schema and the
 comments written beside them in the file (a small line-based reader, :func:`read_comments`).
 """
@@ -77,7 +77,7 @@ RULES = "workflow/rules"
 SNAKEFILE = "Snakefile"
 AIRCRAFT_SCHEMA = "src/perchpipe/schemas/aircraft.schema.yaml"
 
-COMMAND = "python -m perchpipe.configdoc"
+COMMAND = "python -m perchpipe.tools.configdoc"
 
 #: Rule graph of the workflow: rule -> rules that read its outputs (``snakemake --rulegraph``,
 #: without ``all``). ``trajectory`` reads its own outputs: an aircraft case is warm-started from the
@@ -150,7 +150,7 @@ KEY_NOTES: dict[str, KeyNote] = {
     "trim.maneuvers": KeyNote("Each name is also one `simulate` job (`results/simulation/<name>.parquet`)."),
     "trajectories": KeyNote(
         "Every `trajectory` job receives the whole section, so any edit here reruns every case; the "
-        "case lists also decide which cases exist (`perchpipe.trajectory.cases`)."
+        "case lists also decide which cases exist (`perchpipe.stages.trajectory.cases`)."
     ),
 }
 
@@ -184,7 +184,7 @@ def repo_root() -> Path:
     cwd = Path.cwd()
     if (cwd / SCHEMA).is_file():
         return cwd
-    return Path(__file__).resolve().parents[2]
+    return Path(__file__).resolve().parents[3]
 
 
 def _load_yaml(path: Path) -> Any:
@@ -888,8 +888,8 @@ def render(root: Path | str | None = None, *, schema_path: Path | str | None = N
     add("")
     for name, doc in _cross_checks(root):
         add(f"* `{name}`: {doc}")
-    add("* the aircraft file: `perchpipe.aircraft.aircraft_from_mapping` (the message names the file and key);")
-    add("* the trajectory cases: `perchpipe.trajectory.cases` (the message names the case).")
+    add("* the aircraft file: `perchpipe.aircraft.airframe.aircraft_from_mapping` (the message names the file and key);")
+    add("* the trajectory cases: `perchpipe.stages.trajectory.cases` (the message names the case).")
     add("")
     add("## What reruns after an edit")
     add("")
@@ -954,7 +954,7 @@ def _aircraft_section(root: Path, rel: str, uses: Mapping[str, list[Use]]) -> li
         header.append(raw[2:] if raw.startswith("# ") else raw[1:])
     lines = ["## The aircraft file", ""]
     lines.append(f"`{rel}` (the file the `aircraft` key names) is checked while the workflow is parsed, before "
-                 "any job runs, by `perchpipe.aircraft.aircraft_from_mapping`: against its schema "
+                 "any job runs, by `perchpipe.aircraft.airframe.aircraft_from_mapping`: against its schema "
                  f"`{AIRCRAFT_SCHEMA}` (types, ranges, required keys; an unknown key is an error), then across "
                  "keys (airfoil stations and flaperons inside the semispan, the centre body inside the span, "
                  "every `limits` pair ordered, every `nominal` value inside its limits, tail and boom lighter "
@@ -1007,7 +1007,7 @@ def _aircraft_section(root: Path, rel: str, uses: Mapping[str, list[Use]]) -> li
 def _aircraft_schema_node(path: Sequence[str]) -> tuple[Mapping[str, Any], Mapping[str, Any] | None]:
     """``(entry, parent entry)`` of an aircraft-file key in its schema (``$ref`` resolved);
     ``({}, None)`` for a key the schema does not know."""
-    from perchpipe.aircraft_schema import schema
+    from perchpipe.aircraft.schema import schema
 
     root = schema()
     node: Mapping[str, Any] = root
@@ -1040,8 +1040,8 @@ def check(root: Path | str | None = None) -> str | None:
 
 
 def write(root: Path | str | None = None) -> Path:
-    """Write config/README.md atomically (:func:`perchpipe.io.atomic_path`); returns its path."""
-    from perchpipe.io import atomic_path
+    """Write config/README.md atomically (:func:`perchpipe.tools.io.atomic_path`); returns its path."""
+    from perchpipe.tools.io import atomic_path
 
     root = Path(root) if root is not None else repo_root()
     text = render(root)

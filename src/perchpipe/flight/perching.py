@@ -2,7 +2,7 @@
 
 Spec §3.1 (eqs. 1–7) with the scalings l = 2m/(ρS), V in √(gl), t in √(l/g), T in mg, x and
 h in l, and spec §3.2: one Goman–Khrabrov mixing state per surface (centre body at α, wings
-at α + i_w, tail at α_t), blended loads from :func:`perchpipe.dynamics.loads`.
+at α + i_w, tail at α_t), blended loads from :func:`perchpipe.flight.dynamics.loads`.
 
 State (:data:`STATE`): V, γ, q, θ, x, h, p_body, p_wing, p_tail (nondimensional; angles rad).
 Controls (:class:`PerchControls`): thrust T/W, wing incidence, boom, tail incidence, elevator,
@@ -25,9 +25,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from perchpipe import stall
-from perchpipe.aerotable import BODY_OUTPUTS
-from perchpipe.dynamics import AircraftModel, Controls, Loads, Separation, loads
+from perchpipe.aero import stall
+from perchpipe.aero.aerotable import BODY_OUTPUTS
+from perchpipe.flight.dynamics import AircraftModel, Controls, Loads, Separation, loads
 
 FloatArray = NDArray[np.float64]
 
@@ -139,13 +139,13 @@ def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolan
     ``with_coefficients`` adds a second output ``[C_L, C_D, C_M, α_tail]`` (the blended loads at
     the state, e.g. for the elevator authority of Fig. 3.23).
 
-    ``interpolants`` from :func:`perchpipe.aerotable.casadi_interpolants`. The expressions mirror
-    :func:`perchpipe.dynamics.loads` (with separation) and :func:`perching_rhs` term by term;
+    ``interpolants`` from :func:`perchpipe.aero.aerotable.casadi_interpolants`. The expressions mirror
+    :func:`perchpipe.flight.dynamics.loads` (with separation) and :func:`perching_rhs` term by term;
     ``tests/test_perching.py`` checks the two agree at random states.
     """
     import casadi as ca
 
-    from perchpipe.aircraft import mass_properties
+    from perchpipe.aircraft.airframe import mass_properties
 
     xp = stall.CASADI
     ac = model.aircraft
@@ -164,7 +164,7 @@ def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolan
     def alpha_slope(name, column, point):
         """∂(output ``column``)/∂α per degree of lookup ``name`` at ``point`` (α first): the
         spline's exact derivative where the interpolants carry it (the B-splines), else the
-        central difference over ±0.5° of :func:`perchpipe.dynamics.loads` (the linear tables)."""
+        central difference over ±0.5° of :func:`perchpipe.flight.dynamics.loads` (the linear tables)."""
         if f"{name}_slope" in interpolants:
             return interpolants[f"{name}_slope"](point)
         shift = ca.DM([0.5] + [0.0] * (point.shape[0] - 1))

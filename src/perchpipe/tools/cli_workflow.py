@@ -1,7 +1,7 @@
 """``perchpipe status``, ``perchpipe recover`` and ``perchpipe check``: the workflow commands.
 
 * ``status`` prints, per rule, each output's state from ``snakemake --summary`` and what the
-  summary does not show (:mod:`perchpipe.workflow_state`): outputs missing from the plan,
+  summary does not show (:mod:`perchpipe.tools.workflow_state`): outputs missing from the plan,
   incomplete outputs, locks (stale or held by a live run), leftover temporary files and files
   no rule makes; then a verdict that says "up to date" only when all of these are clean.
 * ``recover`` rebuilds lost and incomplete outputs by themselves (``snakemake <targets>``), after
@@ -22,8 +22,8 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from perchpipe import workflow_state
-from perchpipe.workflow_state import SummaryRow, WorkflowState
+from perchpipe.tools import workflow_state
+from perchpipe.tools.workflow_state import SummaryRow, WorkflowState
 
 __all__ = ["add_commands", "cmd_check", "cmd_recover", "cmd_status", "cmd_update"]
 
@@ -37,7 +37,7 @@ MAX_ROUNDS = 100
 
 
 def _errors() -> tuple[type[Exception], type[Exception]]:
-    from perchpipe.cli import CommandFailed, UsageError
+    from perchpipe.tools.cli import CommandFailed, UsageError
 
     return UsageError, CommandFailed
 
@@ -261,7 +261,7 @@ def cmd_update(args: argparse.Namespace) -> int:
 
 def cmd_check(args: argparse.Namespace) -> int:
     """``perchpipe check``: the config checks of the workflow, without running a job."""
-    from perchpipe.preflight import check_config_files
+    from perchpipe.tools.preflight import check_config_files
 
     usage, _ = _errors()
     directory = _directory(args.directory)

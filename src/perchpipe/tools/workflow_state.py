@@ -9,7 +9,7 @@
   were killed (the profile's ``rerun-incomplete`` reruns them);
 * **locks** left by a killed run, and whether a Snakemake process is still live in the directory
   (removing the lock of a live run with ``--unlock`` breaks that run);
-* **leftover temporary files** of :func:`perchpipe.io.atomic_path` writes that a kill cut short,
+* **leftover temporary files** of :func:`perchpipe.tools.io.atomic_path` writes that a kill cut short,
   and **files under results/ that no rule makes** (stale outputs of an earlier config).
 
 :func:`inspect` gathers all of this; :func:`recovery_targets` names the outputs that a recovery

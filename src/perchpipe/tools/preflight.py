@@ -161,7 +161,7 @@ def _file_problem(path: Path) -> str | None:
 def check_named_files(cfg: Mapping[str, Any], schema: Mapping[str, Any], *, base_dir: Path | str) -> None:
     """Check every file the config names (:func:`named_files`) against ``base_dir``; raise
     :class:`ConfigError` listing each problem with its key and path."""
-    from perchpipe.polars import is_coordinate_path
+    from perchpipe.aero.polars import is_coordinate_path
 
     base = Path(base_dir)
     problems = []
@@ -185,11 +185,11 @@ def check_named_files(cfg: Mapping[str, Any], schema: Mapping[str, Any], *, base
 
 
 def check_config_files(paths: Sequence[str | os.PathLike[str]]) -> None:
-    """Read each existing config file strictly (:func:`perchpipe.strict_yaml.load_yaml`): a syntax
+    """Read each existing config file strictly (:func:`perchpipe.tools.strict_yaml.load_yaml`): a syntax
     error or a duplicate key raises :class:`ConfigError` with ``<file>:<line>: <reason>`` for every
     file at fault. Snakemake's own loader names neither the file nor the line, and keeps the last
     of two equal keys."""
-    from perchpipe.strict_yaml import YAMLFileError, load_yaml
+    from perchpipe.tools.strict_yaml import YAMLFileError, load_yaml
 
     problems = []
     for path in dict.fromkeys(str(p) for p in paths):

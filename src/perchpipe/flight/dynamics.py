@@ -1,6 +1,6 @@
 """Longitudinal flight mechanics of the ARES-C (spec §2.3): aerodynamic loads and the 3-DOF EOM.
 
-Loads come from the aero database (:class:`perchpipe.aerotable.AeroDatabase`): the wing-body at
+Loads come from the aero database (:class:`perchpipe.aero.aerotable.AeroDatabase`): the wing-body at
 (α, i_w, δa) with the downwash it sheds at the tail's position (θ_b), and the tail at its own
 angle of attack
 
@@ -23,9 +23,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from perchpipe import aircraft as ac_mod
-from perchpipe import stall
-from perchpipe.aerotable import BODY_OUTPUTS, AeroDatabase, GridFunction
+from perchpipe.aircraft import airframe as ac_mod
+from perchpipe.aero import stall
+from perchpipe.aero.aerotable import BODY_OUTPUTS, AeroDatabase, GridFunction
 
 FloatArray = NDArray[np.float64]
 

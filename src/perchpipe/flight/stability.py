@@ -1,9 +1,9 @@
 """Linear longitudinal stability of the ARES-C at its trim points (spec §2.5, Eq. 17).
 
-At each trim point (``perchpipe.trim``):
+At each trim point (``perchpipe.flight.trim``):
 
 1. :func:`stability_derivatives`: the nondimensional derivatives of the loads model
-   (:func:`perchpipe.dynamics.loads`) by central finite differences, C_Lα, C_Dα, C_mα, C_Lq, C_mq,
+   (:func:`perchpipe.flight.dynamics.loads`) by central finite differences, C_Lα, C_Dα, C_mα, C_Lq, C_mq,
    C_Lα̇, C_mα̇, C_Lδe, C_Dδe, C_mδe and the speed derivatives C_Xu = V ∂C_X/∂V (zero while the
    database is frozen at one Reynolds number). Rates are nondimensionalised with c̄/(2V). Beside
    them, the Datcom tail-volume values of spec §2.5 with the boom-dependent arm l_t = x_tail − x_cg.
@@ -17,7 +17,7 @@ At each trim point (``perchpipe.trim``):
    (``real_1`` … ``real_4`` when all four are real), with ω_n, ζ, period and time to half or
    double amplitude, and the ``family`` (short period or phugoid) each real root belongs to.
 4. :func:`eom_jacobian` / :func:`plant_check`: the plant against a numerical Jacobian of the
-   nonlinear EOM (:func:`perchpipe.dynamics.body_rhs`), stored with every plant.
+   nonlinear EOM (:func:`perchpipe.flight.dynamics.body_rhs`), stored with every plant.
 
 :func:`run` is the entry point of rule ``stability``.
 """
@@ -32,10 +32,10 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
-from perchpipe import aircraft as ac_mod
-from perchpipe.aerotable import AeroDatabase
-from perchpipe.dynamics import AircraftModel, Controls, body_rhs, body_state, loads
-from perchpipe.io import configure_job_log, read_parquet, write_parquet
+from perchpipe.aircraft import airframe as ac_mod
+from perchpipe.aero.aerotable import AeroDatabase
+from perchpipe.flight.dynamics import AircraftModel, Controls, body_rhs, body_state, loads
+from perchpipe.tools.io import configure_job_log, read_parquet, write_parquet
 
 FloatArray = NDArray[np.float64]
 _log = logging.getLogger(__name__)
@@ -74,7 +74,7 @@ def stability_derivatives(
 ) -> dict[str, float]:
     """Nondimensional derivatives at a trim point (per rad; rates per c̄/(2V)) and Datcom values.
 
-    Central differences of :func:`perchpipe.dynamics.loads`: α and δe by ±``step_deg``; q and α̇
+    Central differences of :func:`perchpipe.flight.dynamics.loads`: α and δe by ±``step_deg``; q and α̇
     by steps that move the tail's angle of attack by ``step_deg`` (q l_t/V); V by ±``speed_step``
     V. The database is piecewise linear: a step well below its grid spacing gives the local
     slope (the mean of the two neighbouring slopes exactly at a node), so the plant is the
@@ -192,7 +192,7 @@ def plant(model: AircraftModel, trim_row: Mapping[str, Any], derivs: Mapping[str
 
 
 def eom_jacobian(model: AircraftModel, trim_row: Mapping[str, Any], rel: float = 1e-5) -> FloatArray:
-    """Numerical Jacobian of :func:`perchpipe.dynamics.body_rhs` at the trim point, in Eq. 17's state.
+    """Numerical Jacobian of :func:`perchpipe.flight.dynamics.body_rhs` at the trim point, in Eq. 17's state.
 
     Central differences in [u, w, q, θ], transformed to [V, α, q, θ] with the kinematic Jacobian T
     of (V, α) = (√(u² + w²), atan(w/u)): at an equilibrium Δẏ = T J T⁻¹ Δy. A check on the plant

@@ -19,10 +19,10 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
-from perchpipe import aircraft as ac_mod
-from perchpipe.aerotable import AeroDatabase, grid_values
-from perchpipe.dynamics import AircraftModel, Controls, loads
-from perchpipe.io import configure_job_log, write_parquet
+from perchpipe.aircraft import airframe as ac_mod
+from perchpipe.aero.aerotable import AeroDatabase, grid_values
+from perchpipe.flight.dynamics import AircraftModel, Controls, loads
+from perchpipe.tools.io import configure_job_log, write_parquet
 
 FloatArray = NDArray[np.float64]
 

@@ -24,8 +24,10 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from perchpipe import geometry, liftingline
-from perchpipe.io import configure_job_log, write_parquet
+from perchpipe.aero import geometry
+
+from perchpipe.aero import liftingline
+from perchpipe.tools.io import configure_job_log, write_parquet
 
 FAMILIES = ("constant_span", "constant_arc_length")
 
@@ -48,7 +50,7 @@ DIFFERS_NOTE = (
     "curved wing, gives it falling (README, spec equations.md §1.10)"
 )
 
-log = logging.getLogger("perchpipe.wingstudy")
+log = logging.getLogger("perchpipe.aero.wingstudy")
 
 
 def _sweep_values(sweep: Mapping[str, Any]) -> np.ndarray:
@@ -190,5 +192,5 @@ def run(*, product: str, cfg: Mapping[str, Any], output: str, log: str | None = 
         extra["published_cp_shift_root_chords"] = PUBLISHED_CP_SHIFT_ROOT_CHORD
         extra["published_cp_shift_note"] = "text claims 18 % of root chord with 5° twist; not reproduced (spec §1.10)"
     write_parquet(df, output, artifact=f"wing_study/{product}", config_slice=cfg, extra=extra)
-    logging.getLogger("perchpipe.wingstudy").info("wrote %s: %d rows", output, len(df))
+    logging.getLogger("perchpipe.aero.wingstudy").info("wrote %s: %d rows", output, len(df))
     return df

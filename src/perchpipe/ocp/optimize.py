@@ -49,8 +49,7 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import PchipInterpolator
 from scipy.optimize import dual_annealing, minimize
 
-from perchpipe import stall
-
+from perchpipe.aero import stall
 FloatArray = NDArray[np.float64]
 
 
@@ -838,7 +837,7 @@ def dive_collocation(problem: ClimbProblem, cruise_alpha_rad: float, *, n_interv
     level cruise at ``cruise_alpha_rad``; ``"trim"``: from level, unaccelerated flight at any
     speed the thrust holds (V̇ = γ̇ = 0 at γ = 0), reached from cruise by a quasi-steady
     acceleration the dissertation leaves unmodelled (as
-    :func:`perchpipe.optimize_aircraft.perch_joint`). Hermite–Simpson on a uniform mesh,
+    :func:`perchpipe.ocp.optimize_aircraft.perch_joint`). Hermite–Simpson on a uniform mesh,
     piecewise-linear α and T; states start at (0, 0)."""
     if start not in ("trim", "cruise"):
         raise ValueError(f"start must be 'trim' or 'cruise', got {start!r}")

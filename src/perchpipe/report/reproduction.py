@@ -47,7 +47,7 @@ import numpy as np
 import pandas as pd
 
 from perchpipe import __version__
-from perchpipe.io import atomic_path, canonical_json, configure_job_log, read_parquet
+from perchpipe.tools.io import atomic_path, canonical_json, configure_job_log, read_parquet
 
 __all__ = [
     "ARTIFACTS",
@@ -1390,7 +1390,7 @@ def render(sections: Sequence[Section], inputs: Inputs, ref: Reference) -> str:
     out = [
         "# Reproduction report: Wickenheiser's dissertation against this run",
         "",
-        f"Written by perchpipe {__version__} (`perchpipe.reproduction`) from this run's Parquet artifacts and from "
+        f"Written by perchpipe {__version__} (`perchpipe.report.reproduction`) from this run's Parquet artifacts and from "
         f"the reference tables `{ref.published_csv}` and `{ref.claims_csv}` (the dissertation's numbers that no "
         "artifact carries and its qualitative claims, each citing its table, figure or text and the line of the OCR "
         "text `../shared/seed/000_4dc25ea616b7d136.txt`). Nothing here is typed by hand: every number of ours comes "

@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from perchpipe.io import configure_job_log, write_parquet
+from perchpipe.tools.io import configure_job_log, write_parquet
 
 __all__ = [
     "COLUMNS",
@@ -58,7 +58,7 @@ __all__ = [
     "run",
 ]
 
-log = logging.getLogger("perchpipe.polars")
+log = logging.getLogger("perchpipe.aero.polars")
 
 #: Columns of the long-form polar frame (and of ``results/polars/{airfoil}.parquet``).
 COLUMNS = ("alpha_deg", "flap_deg", "Re", "cl", "cd", "cm", "confidence")
@@ -957,7 +957,7 @@ def run(*, airfoil: str, cfg: Mapping[str, Any], output: str, log: str | None = 
     settings in the metadata ``extra`` and logs a summary (cl_max, its alpha, lift slope, alpha_0L).
     """
     configure_job_log(log)
-    logger = logging.getLogger("perchpipe.polars")
+    logger = logging.getLogger("perchpipe.aero.polars")
     try:
         table, settings = build_table(cfg["airfoil"], cfg.get("polar_grid"))
     except Exception as exc:  # the reason belongs in the job's log too, not only on stderr

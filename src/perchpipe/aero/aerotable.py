@@ -1,7 +1,7 @@
 """Aerodynamic database of the ARES-C over its morphing parameters (spec §2.2, Table 2.1).
 
 Two components, each a full regular grid computed with the real-section lifting line
-(:meth:`perchpipe.liftingline.LiftingLineSystem.solve_sections`):
+(:meth:`perchpipe.aero.liftingline.LiftingLineSystem.solve_sections`):
 
 * **wing-body** over (α, i_w, δa), plus the downwash angle at the tail from the wing's
   vortex system for each boom angle θ_b (the tail moves with the boom, so the table's
@@ -32,13 +32,13 @@ from numpy.typing import NDArray
 from scipy.interpolate import RegularGridInterpolator
 from scipy.sparse.linalg import spsolve
 
-from perchpipe import aircraft as ac_mod
-from perchpipe import liftingline
-from perchpipe.io import Progress, configure_job_log, read_parquet, write_parquet
-from perchpipe.polars import PolarTable
+from perchpipe.aircraft import airframe as ac_mod
+from perchpipe.aero import liftingline
+from perchpipe.tools.io import Progress, configure_job_log, read_parquet, write_parquet
+from perchpipe.aero.polars import PolarTable
 
 FloatArray = NDArray[np.float64]
-log = logging.getLogger("perchpipe.aerotable")
+log = logging.getLogger("perchpipe.aero.aerotable")
 
 WINGBODY_AXES = ("alpha_deg", "incidence_deg", "flaperon_deg", "boom_deg")
 TAIL_AXES = ("alpha_tail_deg", "elevator_deg")

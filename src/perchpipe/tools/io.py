@@ -26,7 +26,6 @@ import numpy as np
 import pandas as pd
 
 from perchpipe import __version__
-
 __all__ = [
     "METADATA_KEY",
     "ArtifactKindError",
@@ -326,7 +325,7 @@ def code_hash(module_names: Iterable[str], *, extra_files: Iterable[PathLike] = 
     """
     if isinstance(module_names, str):
         raise TypeError("code_hash expects an iterable of module names, not a single string")
-    package_dir = Path(__file__).resolve().parent
+    package_dir = Path(__file__).resolve().parents[1]  # src/perchpipe
     entries: dict[str, Path] = {}
     for name in module_names:
         for key, file in _module_files(package_dir, name):

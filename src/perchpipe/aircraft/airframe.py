@@ -1,7 +1,7 @@
 """The ARES-C morphing aircraft: geometry, morphing kinematics and mass properties (spec §2.1).
 
 Every number lives in ``config/aircraft/ares_c.yaml``, checked against the schema
-``perchpipe/schemas/aircraft.schema.yaml`` (:mod:`perchpipe.aircraft_schema`); this module
+``perchpipe/schemas/aircraft.schema.yaml`` (:mod:`perchpipe.aircraft.schema`); this module
 turns it into lifting-line planforms (:func:`wing_planform`, :func:`tail_planform`), the tail
 position for a boom angle (:func:`tail_position`) and the boom-dependent mass
 properties (:func:`mass_properties`). Axes: x aft from the nose, z up, metres.
@@ -17,9 +17,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from perchpipe.aircraft_schema import AircraftError, validate
-from perchpipe.geometry import Planform
-from perchpipe.strict_yaml import YAMLFileError, load_yaml
+from perchpipe.aircraft.schema import AircraftError, validate
+from perchpipe.aero.geometry import Planform
+from perchpipe.tools.strict_yaml import YAMLFileError, load_yaml
 
 FloatArray = NDArray[np.float64]
 
@@ -115,7 +115,7 @@ def aircraft_from_mapping(d: Mapping[str, Any], where: str = "aircraft") -> Airc
     ``where`` names the file in error messages. Every problem -- schema
     (``perchpipe/schemas/aircraft.schema.yaml``) and cross-field -- is reported at once in one
     :class:`AircraftError`, a line ``<where>: <dotted key>: <reason>`` each
-    (:func:`perchpipe.aircraft_schema.validate`).
+    (:func:`perchpipe.aircraft.schema.validate`).
     """
     validate(d, where)
     return Aircraft(
@@ -138,7 +138,7 @@ def _read_yaml(path: str | Path, shown: str) -> dict[str, Any]:
 
 
 def read_aircraft_file(path: str | Path, *, name: str | None = None) -> dict[str, Any]:
-    """The validated mapping of an aircraft YAML file, read strictly (:mod:`perchpipe.strict_yaml`).
+    """The validated mapping of an aircraft YAML file, read strictly (:mod:`perchpipe.tools.strict_yaml`).
 
     ``name`` is how messages call the file (default: ``path``). Raises :class:`AircraftError`:
     ``<file>:<line>: <reason>`` for a YAML syntax error or a duplicate key, else every schema or
@@ -235,7 +235,7 @@ def mass_properties(aircraft: Aircraft, boom_rad: ArrayLike, body_cg_x_m: float,
 
     Tail: point mass at the tail quarter chord; boom: uniform rod from the hinge. I_y about the
     moving c.g. by the parallel-axis theorem; derivatives are analytic (for İ_y = dI/dθ_b θ̇_b).
-    ``xp`` is numpy (arrays) or a backend with ``sin``/``cos`` such as ``perchpipe.stall.CASADI``.
+    ``xp`` is numpy (arrays) or a backend with ``sin``/``cos`` such as ``perchpipe.aero.stall.CASADI``.
     """
     b = np.asarray(boom_rad, dtype=float) if xp is np else boom_rad
     t, ms = aircraft.tail, aircraft.mass

@@ -8,10 +8,10 @@ as functions of the schedule parameter s ∈ [0, 1], played out in time with
 
 so the command is constant before t_start and after t_end. Between the trim points it is
 interpolated in s (linear, or PCHIP); the boom rate θ̇_b that drives the morphing inertia term
-−İ_y q / I_y of :func:`perchpipe.dynamics.body_rhs` is the derivative of that interpolant (zero
+−İ_y q / I_y of :func:`perchpipe.flight.dynamics.body_rhs` is the derivative of that interpolant (zero
 outside the window).
 
-:func:`simulate` integrates :func:`perchpipe.dynamics.body_rhs` with ``scipy.integrate.
+:func:`simulate` integrates :func:`perchpipe.flight.dynamics.body_rhs` with ``scipy.integrate.
 solve_ivp`` (RK45 or DOP853), one call per piece of the command between its breakpoints (window
 ends and trim knots), so the adaptive step never straddles a kink of the command. It never
 raises on a numerical failure. The returned :class:`SimulationResult` carries:
@@ -40,10 +40,10 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 from scipy.interpolate import PchipInterpolator
 
-from perchpipe import aircraft as ac_mod
-from perchpipe.aerotable import AeroDatabase
-from perchpipe.dynamics import AircraftModel, Controls, body_rhs, body_state, loads
-from perchpipe.io import configure_job_log, read_parquet, write_parquet
+from perchpipe.aircraft import airframe as ac_mod
+from perchpipe.aero.aerotable import AeroDatabase
+from perchpipe.flight.dynamics import AircraftModel, Controls, body_rhs, body_state, loads
+from perchpipe.tools.io import configure_job_log, read_parquet, write_parquet
 
 FloatArray = NDArray[np.float64]
 log = logging.getLogger(__name__)

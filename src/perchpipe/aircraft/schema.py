@@ -27,7 +27,7 @@ from typing import Any
 import jsonschema
 from jsonschema import Draft202012Validator
 
-from perchpipe.strict_yaml import loads_yaml
+from perchpipe.tools.strict_yaml import loads_yaml
 
 __all__ = ["SCHEMA_RESOURCE", "AircraftError", "StrictValidator", "cross_field_errors", "dotted", "schema",
            "schema_errors", "validate"]

@@ -14,7 +14,7 @@ Every problem is a :class:`YAMLFileError` (a ``ValueError``) whose message is
 ``<file>:<line>: <reason>`` and whose attributes carry the parts. The module is generic: nothing
 in it knows about aircraft or configs, so any YAML input of the pipeline can use it::
 
-    from perchpipe.strict_yaml import load_yaml, YAMLFileError
+    from perchpipe.tools.strict_yaml import load_yaml, YAMLFileError
     data = load_yaml("config/config.yaml")            # dict, or YAMLFileError
     data = load_yaml(abs_path, name="config/x.yaml")  # messages say "config/x.yaml:..."
     data = loads_yaml(text, name="<string>")          # the same for text in memory

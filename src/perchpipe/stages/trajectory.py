@@ -33,12 +33,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from perchpipe import aircraft as ac_mod
-from perchpipe import optimize, optimize_aircraft, stall
-from perchpipe.aerotable import AeroDatabase
-from perchpipe.dynamics import AircraftModel, place_body_cg
-from perchpipe.io import Progress, atomic_path, configure_job_log, read_parquet, write_parquet
-from perchpipe.perching import Scales
+from perchpipe.aircraft import airframe as ac_mod
+from perchpipe.ocp import optimize
+from perchpipe.ocp import optimize_aircraft
+from perchpipe.aero import stall
+from perchpipe.aero.aerotable import AeroDatabase
+from perchpipe.flight.dynamics import AircraftModel, place_body_cg
+from perchpipe.tools.io import Progress, atomic_path, configure_job_log, read_parquet, write_parquet
+from perchpipe.flight.perching import Scales
 
 KINDS = ("point_mass", "conventional", "morphing")
 
@@ -217,7 +219,7 @@ def elevator_authority(model: AircraftModel, problem: optimize_aircraft.Aircraft
     axis (``interpolants_for(..., free_elevator=True)``)."""
     import casadi as ca
 
-    from perchpipe.perching import symbolic_rhs
+    from perchpipe.flight.perching import symbolic_rhs
 
     f = symbolic_rhs(model, problem.stall_model, interpolants, with_coefficients=True)
     lo, hi = np.radians(model.aircraft.limits["elevator_deg"])
@@ -438,7 +440,7 @@ FIG_3_8_FACTORS = (0.9, 1.0, 1.1)
 def start_speed_family(problem: optimize.ClimbProblem, climb: optimize.TrajectoryResult,
                        factors: tuple[float, ...] = FIG_3_8_FACTORS) -> list[dict[str, Any]]:
     """Fig. 3.8 data (spec §3.5): the climb optimum's open-loop controls flown from V0 = factor · V*
-    (:func:`perchpipe.optimize.vary_start_speed`), as JSON-ready records for the case metadata:
+    (:func:`perchpipe.ocp.optimize.vary_start_speed`), as JSON-ready records for the case metadata:
     factor, V0, end, i_min_speed and the histories t, V, x, h (perch frame, nondimensional)."""
     return [{"factor": r.factor, "V0": r.V0, "end": r.end, "i_min_speed": r.i_min_speed,
              **{k: r.states[:, i].tolist() for i, k in ((0, "V"), (2, "x"), (3, "h"))}, "t": r.t.tolist()}
@@ -454,7 +456,7 @@ def point_mass_problem(c: Case, aero: optimize.PointMassAero, V0: float) -> opti
 def climb_guess_from_frame(frame: pd.DataFrame, n_intervals: int, mesh_grading: float = 0.5) -> optimize.TrajectoryResult | None:
     """A point-mass climb optimum read back from its case frame (the ``climb`` rows, which are
     the collocation's own interleaved samples), as a warm start for
-    :func:`perchpipe.optimize.climb_best`; None if the frame holds no climb on that mesh."""
+    :func:`perchpipe.ocp.optimize.climb_best`; None if the frame holds no climb on that mesh."""
     part = frame[frame["phase"] == "climb"] if "phase" in frame else frame
     if len(part) != 2 * n_intervals + 1:
         return None

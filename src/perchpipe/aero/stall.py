@@ -36,7 +36,7 @@ def _casadi_backend() -> SimpleNamespace:
 
 
 class _Lazy:
-    """CasADi backend built on first use (keeps ``import perchpipe.stall`` light)."""
+    """CasADi backend built on first use (keeps ``import perchpipe.aero.stall`` light)."""
 
     _ns: SimpleNamespace | None = None
 

@@ -3,15 +3,15 @@
 Subcommands (``perchpipe -h``, ``perchpipe <command> -h``):
 
 * ``perchpipe show FILE.parquet [--rows N] [--json]``: schema, provenance record and first rows of
-  a perchpipe Parquet artifact (:func:`perchpipe.io.read_parquet`);
+  a perchpipe Parquet artifact (:func:`perchpipe.tools.io.read_parquet`);
 * ``perchpipe wing --planform ... [--alpha-deg A ...] [--yaml FILE] [--polar POLAR.parquet]
   [--output FILE.parquet|.csv]``: one extended lifting-line analysis of a planform
-  (:mod:`perchpipe.geometry`, :mod:`perchpipe.liftingline`), integrated loads per angle of attack
+  (:mod:`perchpipe.aero.geometry`, :mod:`perchpipe.aero.liftingline`), integrated loads per angle of attack
   and, optionally, the spanwise distributions written to a file;
 * ``perchpipe status [--directory DIR]``: which workflow outputs are up to date, from
   ``snakemake --summary``, and what a kill left behind; ``perchpipe recover`` rebuilds only what
   was lost; ``perchpipe check`` validates a config without running a job
-  (:mod:`perchpipe.cli_workflow`).
+  (:mod:`perchpipe.tools.cli_workflow`).
 
 All logic lives in the library; this module parses arguments, calls it and formats the answer.
 User mistakes (a missing or wrong file, bad YAML, an unknown key, a bad number) end in one line
@@ -35,19 +35,18 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
 from perchpipe import __version__
-
 if TYPE_CHECKING:  # heavy imports stay lazy at run time (fast -h and show)
     import pandas as pd
 
-    from perchpipe.geometry import Planform
-    from perchpipe.liftingline import LiftingLineResult, LiftingLineSystem, SectionTables
-    from perchpipe.polars import PolarTable
+    from perchpipe.aero.geometry import Planform
+    from perchpipe.aero.liftingline import LiftingLineResult, LiftingLineSystem, SectionTables
+    from perchpipe.aero.polars import PolarTable
 
 __all__ = ["main", "build_parser", "parse_summary", "SummaryRow", "UsageError", "CommandFailed"]
 
 # the workflow commands (status, recover, check) live beside this module; re-exported for callers
-from perchpipe.cli_workflow import add_commands  # noqa: E402
-from perchpipe.workflow_state import SummaryRow, parse_summary  # noqa: E402
+from perchpipe.tools.cli_workflow import add_commands  # noqa: E402
+from perchpipe.tools.workflow_state import SummaryRow, parse_summary  # noqa: E402
 
 PROG = "perchpipe"
 
@@ -276,7 +275,7 @@ def _code_hash(meta: Mapping[str, Any], path: Path) -> tuple[str | None, str]:
 
 def _read_artifact(path_text: str, expected: str | None = None) -> tuple[Path, pd.DataFrame, dict[str, Any]]:
     """Read a perchpipe artifact (of kind ``expected``; any if None), turning the library's errors into :class:`UsageError`."""
-    from perchpipe.io import read_parquet
+    from perchpipe.tools.io import read_parquet
 
     path = Path(path_text)
     if path.is_dir():
@@ -411,7 +410,7 @@ _OPTION.update(m="-m/--stations", M="-M/--trapezoid-points", gull_a="--gull-a")
 def _read_yaml(path_text: str) -> dict[str, Any]:
     """The mapping of a ``--yaml`` file, read strictly (a duplicate key is an error), its keys
     checked and values parsed."""
-    from perchpipe.strict_yaml import YAMLFileError, loads_yaml
+    from perchpipe.tools.strict_yaml import YAMLFileError, loads_yaml
 
     path = Path(path_text)
     try:
@@ -471,9 +470,8 @@ def _wing_settings(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _planform(settings: Mapping[str, Any]) -> Planform:
-    """Build the :class:`perchpipe.geometry.Planform` the settings describe."""
-    from perchpipe import geometry
-
+    """Build the :class:`perchpipe.aero.geometry.Planform` the settings describe."""
+    from perchpipe.aero import geometry
     kind = settings["planform"]
     span, aspect_ratio = settings["span_m"], settings.get("aspect_ratio")
     if kind == "elliptic":
@@ -493,8 +491,8 @@ def _planform(settings: Mapping[str, Any]) -> Planform:
 
 
 def _read_polar(path_text: str) -> PolarTable:
-    """The :class:`perchpipe.polars.PolarTable` of a polar artifact (results/polars/<airfoil>.parquet)."""
-    from perchpipe.polars import PolarTable
+    """The :class:`perchpipe.aero.polars.PolarTable` of a polar artifact (results/polars/<airfoil>.parquet)."""
+    from perchpipe.aero.polars import PolarTable
 
     path, frame, meta = _read_artifact(path_text, expected="polars")
     try:
@@ -506,11 +504,10 @@ def _read_polar(path_text: str) -> PolarTable:
 def _section_tables(
     system: LiftingLineSystem, table: PolarTable, settings: Mapping[str, Any]
 ) -> tuple[SectionTables, str]:
-    """Section tables of ``table`` at every station of ``system`` (via perchpipe.aerotable), and a description."""
+    """Section tables of ``table`` at every station of ``system`` (via perchpipe.aero.aerotable), and a description."""
     import numpy as np
 
-    from perchpipe import aerotable
-
+    from perchpipe.aero import aerotable
     lo, hi, step = float(table.alpha_deg[0]), float(table.alpha_deg[-1]), 0.25
     n = int(math.floor((hi - lo) / step + 1e-9))
     cfg = {
@@ -552,8 +549,10 @@ def cmd_wing(args: argparse.Namespace) -> int:
     import numpy as np
     import pandas as pd
 
-    from perchpipe import geometry, liftingline
-    from perchpipe.io import atomic_path, write_parquet
+    from perchpipe.aero import geometry
+
+    from perchpipe.aero import liftingline
+    from perchpipe.tools.io import atomic_path, write_parquet
 
     settings = _wing_settings(args)
     output = Path(args.output) if args.output else None

@@ -1,6 +1,6 @@
 """Optimal perching of the full aircraft (spec §3.1–3.4): conventional and morphing, climb and dive.
 
-The state is the nondimensional Chapter 3 state of :mod:`perchpipe.perching` (V, γ, q, θ, x, h,
+The state is the nondimensional Chapter 3 state of :mod:`perchpipe.flight.perching` (V, γ, q, θ, x, h,
 p_body, p_wing, p_tail) extended by the *actuator angles* that the configuration moves; their
 rates are the controls, so the range and rate limits of Table 3.1 (spec §3.3) are simple bounds:
 
@@ -22,7 +22,7 @@ Thrust T/W ∈ [0, T_max/W] is a control without a rate limit. The two phases of
 * :func:`perch_joint` — both as one NLP, cost undershoot + ``dive_weight`` · dive altitude.
 
 Transcription: Hermite–Simpson direct collocation (CasADi + IPOPT, exact derivatives through
-the B-spline tables of :func:`perchpipe.aerotable.casadi_interpolants`, free final time) on a
+the B-spline tables of :func:`perchpipe.aero.aerotable.casadi_interpolants`, free final time) on a
 mesh graded toward the low-speed end, controls piecewise linear, with the small
 control-smoothing penalty ε Σ (ΔU/Δτ)² Δτ of the point-mass optimiser (the stall polar gives
 chattering optima without it). The climb's speed bounds close the flat valley in V0 (spec §3.4).
@@ -45,10 +45,10 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 from scipy.optimize import root
 
-from perchpipe import stall
-from perchpipe.dynamics import AircraftModel
-from perchpipe.optimize import SolverRecord, graded_mesh, solve_opti
-from perchpipe.perching import CONTROLS, STATE, PerchControls, Scales, perching_rhs, steady_mixing_states
+from perchpipe.aero import stall
+from perchpipe.flight.dynamics import AircraftModel
+from perchpipe.ocp.optimize import SolverRecord, graded_mesh, solve_opti
+from perchpipe.flight.perching import CONTROLS, STATE, PerchControls, Scales, perching_rhs, steady_mixing_states
 
 FloatArray = NDArray[np.float64]
 _log = logging.getLogger(__name__)
@@ -106,7 +106,7 @@ class AircraftProblem:
         database's axes (Table 2.1: i_w −15° to 0°, θ_b −15° to 45°). Without it (the
         workflow's default) the ranges are Table 3.1's: beyond the incidence axis the table
         holds the centre body's share and continues the wings' linearly
-        (:func:`perchpipe.aerotable.continue_incidence`), each blended with its own mixing
+        (:func:`perchpipe.aero.aerotable.continue_incidence`), each blended with its own mixing
         state. (Before that split, the body's attached fraction of the whole continued table
         grew without bound, and the morphing optima sat at i_w = 60–85°.)"""
         ac = model.aircraft
@@ -132,7 +132,7 @@ def interpolants_for(database: Any, problem: AircraftProblem, method: str = "bsp
     the conventional aircraft also i_w and θ_b; for the morphing aircraft δe): fewer spline
     dimensions, a much cheaper Hessian. ``free_elevator`` keeps the tail's δe axis (the
     elevator authority of Fig. 3.23 deflects δe away from the trajectory's)."""
-    from perchpipe.aerotable import casadi_interpolants
+    from perchpipe.aero.aerotable import casadi_interpolants
 
     fixed = {"flaperon_deg": 0.0}
     if "elevator_rad" not in problem.actuators and not free_elevator:
@@ -215,7 +215,7 @@ class AircraftTrajectory:
 
 
 def full_controls(ca: Any, problem: AircraftProblem, Z: Any, W: Any) -> Any:
-    """The 8 rows of :data:`perchpipe.perching.CONTROLS` from states Z and controls W (columns)."""
+    """The 8 rows of :data:`perchpipe.flight.perching.CONTROLS` from states Z and controls W (columns)."""
     n = Z.shape[1]
     acts = problem.actuators
     rows = []
@@ -241,7 +241,7 @@ MIXING_TRANSCRIPTIONS = ("exponential", "hermite-simpson")
 
 def mixing_tau1_hat(model: AircraftModel, problem: AircraftProblem) -> FloatArray:
     """τ̂1 c_i / l per surface (body, wing, tail): τ1_i = this / V in nondimensional time (eq. 13)."""
-    from perchpipe.perching import Scales, surface_chords
+    from perchpipe.flight.perching import Scales, surface_chords
 
     length = Scales.of(model).length_m
     return np.array([problem.stall_model.tau1_chords * c / length for c in surface_chords(model)])
@@ -341,7 +341,7 @@ class _Segment:
             opti.subject_to(opti.bounded(-problem.rates[name], W[1 + j, :], problem.rates[name]))
         opti.subject_to(opti.bounded(0.05, tf, tf_max))
         # ε Σ (ΔW/Δτ)² Δτ on the normalised controls: the stall polar makes the pure problem's
-        # optima chatter (see perchpipe.optimize)
+        # optima chatter (see perchpipe.ocp.optimize)
         scale = ca.DM([1.0 / max(problem.thrust_max, 1e-3)] + [1.0 / problem.rates[n] for n in problem.actuators])
         dW = ca.repmat(scale, 1, N) * (W[:, 1:] - W[:, :N])
         self.penalty = smoothing * ca.sum2(ca.sum1(dW**2) / dtau)
@@ -536,7 +536,7 @@ def climb(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
     """
     import casadi as ca
 
-    from perchpipe.perching import symbolic_rhs
+    from perchpipe.flight.perching import symbolic_rhs
 
     start = time.perf_counter()
     rhs = symbolic_rhs(model, problem.stall_model, interpolants)
@@ -590,7 +590,7 @@ def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[s
     ``extra["junction_miss"]`` and is never a success)."""
     import casadi as ca
 
-    from perchpipe.perching import symbolic_rhs
+    from perchpipe.flight.perching import symbolic_rhs
 
     start = time.perf_counter()
     rhs = symbolic_rhs(model, problem.stall_model, interpolants)
@@ -713,7 +713,7 @@ def perch_joint(model: AircraftModel, problem: AircraftProblem, interpolants: Ma
     """
     import casadi as ca
 
-    from perchpipe.perching import symbolic_rhs
+    from perchpipe.flight.perching import symbolic_rhs
 
     start = time.perf_counter()
     rhs = symbolic_rhs(model, problem.stall_model, interpolants)
@@ -846,7 +846,7 @@ def _controlled_rhs(model: AircraftModel, problem: AircraftProblem, result: Airc
     side that :func:`resimulate` and :func:`local_defects` integrate."""
     import casadi as ca
 
-    from perchpipe.perching import symbolic_rhs
+    from perchpipe.flight.perching import symbolic_rhs
 
     f = symbolic_rhs(model, problem.stall_model, interpolants)
     mesh, W = result.t[0::2], result.controls[0::2]

@@ -7,7 +7,9 @@ terms and the regular integrals use a trapezoid rule of ``M`` interior points.
 
 Usage::
 
-    from perchpipe import geometry, liftingline
+    from perchpipe.aero import geometry
+
+    from perchpipe.aero import liftingline
     wing = geometry.elliptic(span=2.0, aspect_ratio=10.0)
     res = liftingline.solve(wing, np.radians([0.0, 3.0, 6.0]))
     res.CL, res.CDi, res.e
@@ -28,7 +30,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import lu_factor, lu_solve
 from scipy.ndimage import uniform_filter1d
 
-from perchpipe.geometry import Planform
+from perchpipe.aero.geometry import Planform
 
 FloatArray = NDArray[np.float64]
 

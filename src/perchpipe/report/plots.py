@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from perchpipe.io import atomic_path, read_parquet  # noqa: E402
+from perchpipe.tools.io import atomic_path, read_parquet  # noqa: E402
 
 plt.rcParams.update({"figure.dpi": 120, "savefig.dpi": 150, "axes.grid": True, "grid.alpha": 0.3})
 
@@ -203,8 +203,7 @@ def render_polar_figure(*, inputs: Mapping[str, str], output: str) -> None:
 
 def aircraft_figure(aircraft_def: Mapping[str, Any], states: Mapping[str, Mapping[str, float]]) -> plt.Figure:
     """Top and side views of the ARES-C in each morph state (boom, tail incidence, wing incidence)."""
-    from perchpipe import aircraft as ac_mod
-
+    from perchpipe.aircraft import airframe as ac_mod
     ac = ac_mod.aircraft_from_mapping(aircraft_def)
     wing, tail = ac.wing, ac.tail
     fig, (top, side) = plt.subplots(2, 1, figsize=(8, 8), gridspec_kw={"height_ratios": [1.6, 1]})
@@ -624,7 +623,7 @@ def render_simulation_figure(*, name: str, inputs: Mapping[str, str], output: st
 # results/trajectories/{name}.parquet (time histories, dive then climb, perch at the origin, all
 # nondimensional: lengths in l = 2m/(ρS), times in √(l/g)). A "case" below is the pair
 # (summary row, time-history frame). Cases are chosen from the sweeps about the config's
-# baseline (perchpipe.trajectory.cases), not from the summary's ``group`` alone, because a case
+# baseline (perchpipe.stages.trajectory.cases), not from the summary's ``group`` alone, because a case
 # belongs to one group even when it is also the baseline of another sweep.
 
 import logging  # noqa: E402
@@ -892,7 +891,7 @@ def fig_3_8(family: Sequence[Mapping[str, Any]], title: str) -> plt.Figure:
     """Fig. 3.8 (spec §3.5): climbs flown with the optimum's open-loop controls from scaled start speeds.
 
     ``family`` is a point-mass case's ``start_speed_family`` metadata
-    (:func:`perchpipe.trajectory.start_speed_family`): per run the factor V0/V*, V0, how it
+    (:func:`perchpipe.stages.trajectory.start_speed_family`): per run the factor V0/V*, V0, how it
     ended and the histories x, h, V. x–h with equal scales, the perch at the origin, a
     triangle at each run's least speed; V* solid, the others dashed.
     """
@@ -930,7 +929,7 @@ def _fig_3_8_from(d: TrajectoryArtifacts) -> plt.Figure:
     extra = read_parquet(d.paths[name], expected="trajectories/case")[1].get("extra", {})
     if "start_speed_family" not in extra:
         raise ValueError(f"Fig. 3.8: case file {d.paths[name]} has no start_speed_family metadata (written by an "
-                         "older perchpipe.trajectory; re-run rule trajectory)")
+                         "older perchpipe.stages.trajectory; re-run rule trajectory)")
     return fig_3_8(extra["start_speed_family"], title)
 
 
