@@ -28,10 +28,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(ROOT / "tests"))
 
-from perchpipe import liftingline  # noqa: E402
-
-from perchpipe.aero import geometry
 from vortex_lattice import solve_lattice  # noqa: E402
+
+from perchpipe import liftingline  # noqa: E402
+from perchpipe.aero import geometry
 
 ALPHA = np.radians(3.0)
 
@@ -105,19 +105,20 @@ def bench_aerosandbox() -> None:
     t = median_time(run_vlm, repeat=3)
     t_ours = median_time(lambda: liftingline.solve(wing, ALPHA), repeat=9, number=10)
     cl_asb = run_vlm()["CL"]
-    print(f"AeroSandbox VLM (40x4 panels, rect AR 6, 30°): {t * 1e3:.1f} ms, CL {cl_asb:.4f}; "
-          f"ours {t_ours * 1e3:.2f} ms, CL {liftingline.solve(wing, ALPHA).CL:.4f}; ratio {t / t_ours:.0f}x")
-
-
+    print(
+        f"AeroSandbox VLM (40x4 panels, rect AR 6, 30°): {t * 1e3:.1f} ms, CL {cl_asb:.4f}; "
+        f"ours {t_ours * 1e3:.2f} ms, CL {liftingline.solve(wing, ALPHA).CL:.4f}; ratio {t / t_ours:.0f}x"
+    )
 
 
 # --- aero database (issue 3) ----------------------------------------------------------
 
+
 def _aero_inputs():
     import yaml
 
-    from perchpipe.tools.io import read_parquet
     from perchpipe.aero.polars import PolarTable
+    from perchpipe.tools.io import read_parquet
 
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     aircraft_def = yaml.safe_load((ROOT / cfg["aircraft"]).read_text())
@@ -131,6 +132,7 @@ def _aero_inputs():
 def bench_aero() -> None:
     from perchpipe.aero import aerotable
     from perchpipe.aircraft import airframe as ac
+
     print("\n== aero database (default config, one process = one core) ==")
     cfg, aircraft_def, polars = _aero_inputs()
     aero = cfg["aero"]
@@ -142,8 +144,10 @@ def bench_aero() -> None:
         t_solve = median_time(lambda: compute(s, aero), repeat=3)
         rows = len(compute(s, aero))
         totals[component] = (t_setup + t_solve, rows)
-        print(f"{component:9s}: setup (factor + loft polars) {t_setup:6.2f} s, solve {t_solve:6.2f} s, "
-              f"{rows} rows, {1e6 * t_solve / rows:7.1f} µs/row")
+        print(
+            f"{component:9s}: setup (factor + loft polars) {t_setup:6.2f} s, solve {t_solve:6.2f} s, "
+            f"{rows} rows, {1e6 * t_solve / rows:7.1f} µs/row"
+        )
     t_all = sum(t for t, _ in totals.values())
     rows_all = sum(r for _, r in totals.values())
     print(f"default database: {rows_all} rows in {t_all:.2f} s on one core (target <= 30 s)")
@@ -165,6 +169,7 @@ def bench_aero() -> None:
 
 # --- maneuver simulation (spec §2.3, §2.6) ---------------------------------------------
 
+
 def bench_simulation() -> None:
     """One 40 s simulation of each maneuver (default config): wall time, nfev, where time goes.
 
@@ -174,26 +179,34 @@ def bench_simulation() -> None:
     """
     import yaml
 
+    from perchpipe.aero.aerotable import AeroDatabase
     from perchpipe.aircraft import airframe as ac
     from perchpipe.flight import simulate
-    from perchpipe.aero.aerotable import AeroDatabase
     from perchpipe.flight.dynamics import AircraftModel, body_rhs
     from perchpipe.tools.io import read_parquet
 
     print("\n== maneuver simulation (default config, one core) ==")
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     sim = cfg["simulation"]
-    paths = [ROOT / "results" / "aero" / "wingbody.parquet", ROOT / "results" / "aero" / "tail.parquet",
-             ROOT / "results" / "trim" / "maneuvers.parquet"]
+    paths = [
+        ROOT / "results" / "aero" / "wingbody.parquet",
+        ROOT / "results" / "aero" / "tail.parquet",
+        ROOT / "results" / "trim" / "maneuvers.parquet",
+    ]
     if not all(p.exists() for p in paths):
         raise SystemExit("simulation benchmark: run `snakemake -j2 results/trim/maneuvers.parquet` first")
     frame, meta = read_parquet(paths[2])
     aircraft_def = yaml.safe_load((ROOT / cfg["aircraft"]).read_text())
-    model = AircraftModel.build(ac.aircraft_from_mapping(aircraft_def), AeroDatabase.from_parquet(*paths[:2]),
-                                body_cg_x_m=meta["extra"].get("body_cg_x_m"))
+    model = AircraftModel.build(
+        ac.aircraft_from_mapping(aircraft_def),
+        AeroDatabase.from_parquet(*paths[:2]),
+        body_cg_x_m=meta["extra"].get("body_cg_x_m"),
+    )
     for name in frame["maneuver"].unique():
         seq = frame[frame["maneuver"] == name]
-        sched = simulate.schedule_from_trim(seq, sim["t_start_s"], sim["t_end_s"], interpolation=sim.get("interpolation", "linear"))
+        sched = simulate.schedule_from_trim(
+            seq, sim["t_start_s"], sim["t_end_s"], interpolation=sim.get("interpolation", "linear")
+        )
         x0 = simulate.trim_initial_state(seq)
         y, c = x0.copy(), sched(0.5 * (sim["t_start_s"] + sim["t_end_s"]))
         t_rhs = median_time(lambda: body_rhs(model, y, c), repeat=7, number=200)
@@ -201,19 +214,32 @@ def bench_simulation() -> None:
             results = []
 
             def one():
-                results.append(simulate.simulate(model, sched, x0, sim["t_final_s"], method=method, rtol=sim["rtol"],
-                                                 atol=sim["atol"], output_step_s=sim["output_step_s"]))
+                results.append(
+                    simulate.simulate(
+                        model,
+                        sched,
+                        x0,
+                        sim["t_final_s"],
+                        method=method,
+                        rtol=sim["rtol"],
+                        atol=sim["atol"],
+                        output_step_s=sim["output_step_s"],
+                    )
+                )
 
             wall = median_time(one, repeat=3)
             r = results[-1]
             integ = statistics.median(x.integration_time_s for x in results)
-            print(f"{name:17s} {method:6s}: {wall:5.2f} s wall (target <= 5 s), {r.status}, nfev {r.nfev:5d}; "
-                  f"solve_ivp {integ:5.2f} s of which EOM {r.nfev * t_rhs:5.2f} s "
-                  f"({r.nfev * t_rhs / integ:4.0%}; body_rhs {1e3 * t_rhs:.2f} ms), recording {r.t_s.size} samples "
-                  f"{wall - integ:5.2f} s")
+            print(
+                f"{name:17s} {method:6s}: {wall:5.2f} s wall (target <= 5 s), {r.status}, nfev {r.nfev:5d}; "
+                f"solve_ivp {integ:5.2f} s of which EOM {r.nfev * t_rhs:5.2f} s "
+                f"({r.nfev * t_rhs / integ:4.0%}; body_rhs {1e3 * t_rhs:.2f} ms), recording {r.t_s.size} samples "
+                f"{wall - integ:5.2f} s"
+            )
 
 
 # --- linear stability (spec §2.5, Eq. 17) ----------------------------------------------
+
 
 def bench_stability() -> None:
     """Eq. 17 plant + eigenvalues at every trim point of both trim artifacts (default config).
@@ -225,16 +251,20 @@ def bench_stability() -> None:
     import numpy as np
     import yaml
 
+    from perchpipe.aero.aerotable import AeroDatabase
     from perchpipe.aircraft import airframe as ac
     from perchpipe.flight import stability
-    from perchpipe.aero.aerotable import AeroDatabase
     from perchpipe.flight.dynamics import AircraftModel
     from perchpipe.tools.io import read_parquet
 
     print("\n== linear stability (default config, one core) ==")
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    paths = [ROOT / "results" / "aero" / "wingbody.parquet", ROOT / "results" / "aero" / "tail.parquet",
-             ROOT / "results" / "trim" / "sweep.parquet", ROOT / "results" / "trim" / "maneuvers.parquet"]
+    paths = [
+        ROOT / "results" / "aero" / "wingbody.parquet",
+        ROOT / "results" / "aero" / "tail.parquet",
+        ROOT / "results" / "trim" / "sweep.parquet",
+        ROOT / "results" / "trim" / "maneuvers.parquet",
+    ]
     if not all(p.exists() for p in paths):
         raise SystemExit("stability benchmark: run `snakemake -j2 results/trim/sweep.parquet` first")
     aircraft_def = yaml.safe_load((ROOT / cfg["aircraft"]).read_text())
@@ -242,28 +272,38 @@ def bench_stability() -> None:
     frame = stability.trim_frame(read_parquet(paths[2])[0], read_parquet(paths[3])[0])
     rows = [r for r in frame.to_dict("records") if r["status"] == stability.TRIMMED]
     st = cfg.get("stability", {})
-    kw = {"step_deg": st.get("fd_step_deg", stability.DEFAULT_STEP_DEG), "speed_step": st.get("fd_speed_step", stability.DEFAULT_SPEED_STEP)}
+    kw = {
+        "step_deg": st.get("fd_step_deg", stability.DEFAULT_STEP_DEG),
+        "speed_step": st.get("fd_speed_step", stability.DEFAULT_SPEED_STEP),
+    }
     t_plain = median_time(lambda: stability.analyse(model, frame, check_eom=False, **kw), repeat=5)
     t_full = median_time(lambda: stability.analyse(model, frame, check_eom=True, **kw), repeat=3)
     t_plant = median_time(lambda: [stability.plant(model, r, **kw) for r in rows], repeat=5)
     t_jac = median_time(lambda: [stability.eom_jacobian(model, r) for r in rows], repeat=3)
-    t_eig = median_time(lambda: [stability.modes(np.eye(4) * -1.0 + np.diag([0.5, 0.0, 0.0], 1)) for _ in rows], repeat=5)
+    t_eig = median_time(
+        lambda: [stability.modes(np.eye(4) * -1.0 + np.diag([0.5, 0.0, 0.0], 1)) for _ in rows], repeat=5
+    )
     n = len(frame)
-    print(f"{n} trim points ({len(rows)} trimmed): stage {t_plain:5.2f} s without the EOM check, {t_full:5.2f} s with it "
-          f"(target <= 5 s); per point {1e3 * t_plain / n:5.2f} ms")
-    print(f"Eq. 17 plants {1e3 * t_plant / len(rows):5.2f} ms/point vs EOM-Jacobian baseline {1e3 * t_jac / len(rows):5.2f} ms/point "
-          f"(ratio {t_jac / t_plant:4.1f}x); eigen-decomposition + labels {1e3 * t_eig / len(rows):5.3f} ms/point")
+    print(
+        f"{n} trim points ({len(rows)} trimmed): stage {t_plain:5.2f} s without the EOM check, {t_full:5.2f} s with it "
+        f"(target <= 5 s); per point {1e3 * t_plain / n:5.2f} ms"
+    )
+    print(
+        f"Eq. 17 plants {1e3 * t_plant / len(rows):5.2f} ms/point vs EOM-Jacobian baseline {1e3 * t_jac / len(rows):5.2f} ms/point "
+        f"(ratio {t_jac / t_plant:4.1f}x); eigen-decomposition + labels {1e3 * t_eig / len(rows):5.3f} ms/point"
+    )
 
 
 # --- trim (spec §2.4) -------------------------------------------------------------------
+
 
 def bench_trim() -> None:
     """Default trim sweep and maneuver trims: wall time (target <= 1 s for the sweep)."""
     import yaml
 
+    from perchpipe.aero.aerotable import AeroDatabase
     from perchpipe.aircraft import airframe as ac
     from perchpipe.flight import trim
-    from perchpipe.aero.aerotable import AeroDatabase
     from perchpipe.flight.dynamics import AircraftModel
 
     print("\n== trim (default config, one core) ==")
@@ -273,12 +313,17 @@ def bench_trim() -> None:
     model = AircraftModel.build(ac.aircraft_from_mapping(aircraft_def), AeroDatabase.from_parquet(*paths))
     t_sweep = median_time(lambda: trim.sweep(model, cfg["trim"]["sweep"]), repeat=5)
     n_sweep = len(trim.sweep(model, cfg["trim"]["sweep"]))
-    t_man = median_time(lambda: trim.maneuvers(model, cfg["trim"]["maneuvers"], cfg["trim"]["maneuver_steps"]), repeat=5)
-    print(f"sweep: {n_sweep} points in {t_sweep:5.3f} s ({1e3 * t_sweep / n_sweep:4.2f} ms/point, target <= 1 s); "
-          f"maneuvers: {2 * cfg['trim']['maneuver_steps']} points in {t_man:5.3f} s")
+    t_man = median_time(
+        lambda: trim.maneuvers(model, cfg["trim"]["maneuvers"], cfg["trim"]["maneuver_steps"]), repeat=5
+    )
+    print(
+        f"sweep: {n_sweep} points in {t_sweep:5.3f} s ({1e3 * t_sweep / n_sweep:4.2f} ms/point, target <= 1 s); "
+        f"maneuvers: {2 * cfg['trim']['maneuver_steps']} points in {t_man:5.3f} s"
+    )
 
 
 # --- trajectory optimisation (spec §3.4) ----------------------------------------------------
+
 
 def bench_trajectories() -> None:
     """Per-class wall times of the default study (results/trajectories/summary.parquet and the
@@ -289,12 +334,11 @@ def bench_trajectories() -> None:
     import pandas as pd
     import yaml
 
-    from perchpipe.aircraft import airframe as ac
-    from perchpipe.ocp import optimize
-    from perchpipe.ocp import optimize_aircraft
-    from perchpipe.flight import perching
     from perchpipe.aero.aerotable import AeroDatabase, casadi_interpolants
+    from perchpipe.aircraft import airframe as ac
+    from perchpipe.flight import perching
     from perchpipe.flight.dynamics import AircraftModel
+    from perchpipe.ocp import optimize, optimize_aircraft
 
     print("\n== trajectory optimisation ==")
     summary = ROOT / "results" / "trajectories" / "summary.parquet"
@@ -312,12 +356,16 @@ def bench_trajectories() -> None:
         first = s["name"].map(lambda n: job_s(timings / "round1" / f"{n}.json")).fillna(0.0)
         s = s.assign(case_wall_time_s=job, both_rounds_s=job + first)
         for kind, g in s.groupby("kind"):
-            print(f"{kind:13s} {len(g):2d} cases: job median {g['case_wall_time_s'].median():6.1f} s, max "
-                  f"{g['case_wall_time_s'].max():6.1f} s; per case, both rounds: median {g['both_rounds_s'].median():6.1f} s, "
-                  f"max {g['both_rounds_s'].max():6.1f} s; climbs solved {int(g['success'].sum())}/{len(g)}, "
-                  f"dives solved {int(g['dive_success'].sum())}/{len(g)}")
-        print(f"all cases: {s['both_rounds_s'].sum() / 60:5.1f} min of job time, i.e. >= "
-              f"{s['both_rounds_s'].sum() / 120:5.1f} min with -j2")
+            print(
+                f"{kind:13s} {len(g):2d} cases: job median {g['case_wall_time_s'].median():6.1f} s, max "
+                f"{g['case_wall_time_s'].max():6.1f} s; per case, both rounds: median {g['both_rounds_s'].median():6.1f} s, "
+                f"max {g['both_rounds_s'].max():6.1f} s; climbs solved {int(g['success'].sum())}/{len(g)}, "
+                f"dives solved {int(g['dive_success'].sum())}/{len(g)}"
+            )
+        print(
+            f"all cases: {s['both_rounds_s'].sum() / 60:5.1f} min of job time, i.e. >= "
+            f"{s['both_rounds_s'].sum() / 120:5.1f} min with -j2"
+        )
     problem = optimize.ClimbProblem(V0=2.0, Vf=0.1, aero=optimize.point_mass_aero("classic"))
     t_col = median_time(lambda: optimize.climb_collocation(problem), repeat=3)
     col = optimize.climb_collocation(problem)
@@ -325,9 +373,11 @@ def bench_trajectories() -> None:
     # the settings of tests/test_optimize.py::test_shooting_agrees_with_collocation
     sh = optimize.climb_shooting(problem, guess=col, n_nodes=31, rtol=1e-10, fd_step=1e-6, maxiter=100)
     t_sh = time.perf_counter() - start
-    print(f"point-mass glider climb (classic plate): collocation {t_col:5.2f} s (J = {col.undershoot:.5f}), "
-          f"shooting {t_sh:5.1f} s (J = {sh.undershoot:.5f}, gap {100 * (sh.undershoot / col.undershoot - 1):+.2f} %, "
-          f"{t_sh / t_col:4.0f}x slower)")
+    print(
+        f"point-mass glider climb (classic plate): collocation {t_col:5.2f} s (J = {col.undershoot:.5f}), "
+        f"shooting {t_sh:5.1f} s (J = {sh.undershoot:.5f}, gap {100 * (sh.undershoot / col.undershoot - 1):+.2f} %, "
+        f"{t_sh / t_col:4.0f}x slower)"
+    )
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     paths = [str(ROOT / "results" / "aero" / f"{c}.parquet") for c in ("wingbody", "tail")]
     if not all(Path(p).exists() for p in paths):
@@ -340,18 +390,22 @@ def bench_trajectories() -> None:
     # the wing-body B-spline of a morphing case (α, i_w, θ_b; padded): the separable fit the
     # lookups use against CasADi's own interpolant("bspline"), which solves the Kronecker system
     from perchpipe.aero import aerotable
+
     # (the table as the lookups read it: continued beyond its incidence axis, continue_incidence)
     grid_axes, grid_values = db.grid("wb")
     grid_axes = [np.asarray(a, dtype=float) for a in grid_axes]
     flap0 = int(np.flatnonzero(np.isclose(grid_axes[2], 0.0))[0])
-    padded_axes, padded = aerotable._pad_linearly([grid_axes[0], grid_axes[1], grid_axes[3]],
-                                                  grid_values[:, :, :, flap0, :])
+    padded_axes, padded = aerotable._pad_linearly(
+        [grid_axes[0], grid_axes[1], grid_axes[3]], grid_values[:, :, :, flap0, :]
+    )
     t_ours = median_time(lambda: aerotable.tensor_spline_coefficients(padded_axes, padded), repeat=5)
     start = time.perf_counter()
     ca.interpolant("wb", "bspline", [list(a) for a in padded_axes], padded.ravel(order="F"))
     t_casadi = time.perf_counter() - start
-    print(f"wing-body B-spline fit, {'x'.join(str(a.size) for a in padded_axes)} padded nodes x {padded.shape[0]} outputs: separable "
-          f"{1e3 * t_ours:6.1f} ms, CasADi interpolant {t_casadi:5.1f} s ({t_casadi / t_ours:6.0f}x)")
+    print(
+        f"wing-body B-spline fit, {'x'.join(str(a.size) for a in padded_axes)} padded nodes x {padded.shape[0]} outputs: separable "
+        f"{1e3 * t_ours:6.1f} ms, CasADi interpolant {t_casadi:5.1f} s ({t_casadi / t_ours:6.0f}x)"
+    )
     variants = {
         "linear 4-D, clamp + slope (baseline)": casadi_interpolants(db, "linear"),
         "B-spline 3-D (flaperon fixed), padded": casadi_interpolants(db, "bspline", {"flaperon_deg": 0.0}),
@@ -371,15 +425,19 @@ def bench_trajectories() -> None:
         xs, us, ls = ca.SX.sym("x", 9), ca.SX.sym("u", 8), ca.SX.sym("l", 9)
         He = ca.Function("He", [xs, us, ls], [ca.hessian(ca.dot(ls, fe(xs, us)), ca.vertcat(xs, us))[0]])
         te = median_time(lambda: He(x0, u0, np.ones(9)), repeat=5, number=50)
-        print(f"EOM Lagrangian Hessian, {label + ', SX-expanded':42s} {1e3 * te:6.3f} ms/point ({base / te:4.1f}x vs baseline)")
+        print(
+            f"EOM Lagrangian Hessian, {label + ', SX-expanded':42s} {1e3 * te:6.3f} ms/point ({base / te:4.1f}x vs baseline)"
+        )
     # one conventional climb (20 intervals) with the NLP graph as MX and SX-expanded, same guess
     cruise = optimize_aircraft.cruise_trim(model, conv, np.radians(5.0))
     ip = optimize_aircraft.interpolants_for(db, conv)
     for expand in (False, True):
         r = optimize_aircraft.climb(model, conv, ip, cruise, n_intervals=20, ipopt_options={"expand": expand})
         per_it = (r.wall_time_s - r.extra["build_time_s"]) / max(r.iterations, 1)
-        print(f"conventional climb, 20 intervals, expand={expand!s:5s}: {r.wall_time_s:6.1f} s, {r.iterations} iterations, "
-              f"{1e3 * per_it:6.1f} ms/iteration, J = {r.cost:.4f} ({r.status})")
+        print(
+            f"conventional climb, 20 intervals, expand={expand!s:5s}: {r.wall_time_s:6.1f} s, {r.iterations} iterations, "
+            f"{1e3 * per_it:6.1f} ms/iteration, J = {r.cost:.4f} ({r.status})"
+        )
 
 
 if __name__ == "__main__":

@@ -10,25 +10,32 @@ import pytest
 import yaml
 
 from perchpipe.aero import aerotable
-
+from perchpipe.aero.polars import PolarTable
 from perchpipe.aircraft import airframe as aircraft
 from perchpipe.tools.io import read_parquet, write_parquet
-from perchpipe.aero.polars import PolarTable
 
 ARES = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "aircraft" / "ares_c.yaml").read_text())
 A0 = 0.9 * 2 * np.pi
 TAU = 1 - (np.arccos(1 - 2 * 0.75) - np.sin(np.arccos(1 - 2 * 0.75))) / np.pi  # Glauert, hinge at 75 %
 
 CFG = {
-    "m": 41, "rho_kgpm3": 1.225, "reference_speed_mps": 10.0, "viscosity_pas": 1.81e-5,
+    "m": 41,
+    "rho_kgpm3": 1.225,
+    "reference_speed_mps": 10.0,
+    "viscosity_pas": 1.81e-5,
     "section_alpha_deg": {"start": -25.0, "stop": 30.0, "step": 0.25},
-    "tolerance_rad": 1e-8, "max_iterations": 100,
-    "wingbody": {"alpha_deg": {"start": -5.0, "stop": 15.0, "step": 5.0},
-                 "incidence_deg": {"start": -15.0, "stop": 0.0, "step": 5.0},
-                 "flaperon_deg": {"start": -10.0, "stop": 10.0, "step": 5.0},
-                 "boom_deg": {"start": -15.0, "stop": 45.0, "step": 20.0}},
-    "tail": {"alpha_deg": {"start": -20.0, "stop": 20.0, "step": 5.0},
-             "elevator_deg": {"start": -20.0, "stop": 20.0, "step": 10.0}},
+    "tolerance_rad": 1e-8,
+    "max_iterations": 100,
+    "wingbody": {
+        "alpha_deg": {"start": -5.0, "stop": 15.0, "step": 5.0},
+        "incidence_deg": {"start": -15.0, "stop": 0.0, "step": 5.0},
+        "flaperon_deg": {"start": -10.0, "stop": 10.0, "step": 5.0},
+        "boom_deg": {"start": -15.0, "stop": 45.0, "step": 20.0},
+    },
+    "tail": {
+        "alpha_deg": {"start": -20.0, "stop": 20.0, "step": 5.0},
+        "elevator_deg": {"start": -20.0, "stop": 20.0, "step": 10.0},
+    },
 }
 
 
@@ -37,8 +44,16 @@ def thin_airfoil_polar(name: str, alpha0l_deg: float, tau: float = TAU) -> Polar
     a, f, r = np.meshgrid(np.arange(-25.0, 30.01, 0.5), np.arange(-20.0, 20.01, 5.0), [1.0e5, 4.0e5], indexing="ij")
     cl_lin = A0 * np.radians(a - alpha0l_deg + tau * f)
     cl = 1.4 * np.tanh(cl_lin / 1.4)
-    frame = pd.DataFrame({"alpha_deg": a.ravel(), "flap_deg": f.ravel(), "Re": r.ravel(), "cl": cl.ravel(),
-                          "cd": (0.01 + 0.01 * cl**2).ravel(), "cm": (-0.02 - 0.004 * f).ravel()})
+    frame = pd.DataFrame(
+        {
+            "alpha_deg": a.ravel(),
+            "flap_deg": f.ravel(),
+            "Re": r.ravel(),
+            "cl": cl.ravel(),
+            "cd": (0.01 + 0.01 * cl**2).ravel(),
+            "cm": (-0.02 - 0.004 * f).ravel(),
+        }
+    )
     return PolarTable.from_frame(frame, name)
 
 
@@ -65,11 +80,19 @@ def build_table(component, shards, paths, out_dir):
     files = []
     for k in range(1, shards + 1):
         out = out_dir / f"{component}_{k}-of-{shards}.parquet"
-        aerotable.run_shard(component=component, scatteritem=f"{k}-of-{shards}", cfg=CFG,
-                            geometry=geometry_slice(component), polars=polars_for(component, paths), output=str(out))
+        aerotable.run_shard(
+            component=component,
+            scatteritem=f"{k}-of-{shards}",
+            cfg=CFG,
+            geometry=geometry_slice(component),
+            polars=polars_for(component, paths),
+            output=str(out),
+        )
         files.append(str(out))
     final = out_dir / f"{component}.parquet"
-    return aerotable.gather(component=component, inputs=files, cfg=CFG, geometry=geometry_slice(component), output=str(final))
+    return aerotable.gather(
+        component=component, inputs=files, cfg=CFG, geometry=geometry_slice(component), output=str(final)
+    )
 
 
 @pytest.fixture(scope="module")
@@ -104,20 +127,37 @@ def test_killed_shard_leaves_no_partial_file_and_rerun_completes(polar_files, tm
 
     monkeypatch.setattr(pq, "write_table", dying_write)
     with pytest.raises(KeyboardInterrupt):
-        aerotable.run_shard(component="tail", scatteritem="1-of-2", cfg=CFG, geometry=geometry_slice("tail"),
-                            polars=polars_for("tail", polar_files), output=str(out))
+        aerotable.run_shard(
+            component="tail",
+            scatteritem="1-of-2",
+            cfg=CFG,
+            geometry=geometry_slice("tail"),
+            polars=polars_for("tail", polar_files),
+            output=str(out),
+        )
     assert list(tmp_path.iterdir()) == []
     monkeypatch.setattr(pq, "write_table", real)
-    frame = aerotable.run_shard(component="tail", scatteritem="1-of-2", cfg=CFG, geometry=geometry_slice("tail"),
-                                polars=polars_for("tail", polar_files), output=str(out))
+    frame = aerotable.run_shard(
+        component="tail",
+        scatteritem="1-of-2",
+        cfg=CFG,
+        geometry=geometry_slice("tail"),
+        polars=polars_for("tail", polar_files),
+        output=str(out),
+    )
     assert len(read_parquet(out)[0]) == len(frame) > 0
 
 
 def test_gather_rejects_missing_shard(tables):
     _, out = tables
     with pytest.raises(ValueError, match="complete grid"):
-        aerotable.gather(component="tail", inputs=[str(out / "tail_1-of-3.parquet"), str(out / "tail_3-of-3.parquet")],
-                         cfg=CFG, geometry=geometry_slice("tail"), output=str(out / "broken.parquet"))
+        aerotable.gather(
+            component="tail",
+            inputs=[str(out / "tail_1-of-3.parquet"), str(out / "tail_3-of-3.parquet")],
+            cfg=CFG,
+            geometry=geometry_slice("tail"),
+            output=str(out / "broken.parquet"),
+        )
     assert not (out / "broken.parquet").exists()
 
 
@@ -134,18 +174,26 @@ def test_lookup_reproduces_grid_and_interpolates(tables, polar_files):
     db = aerotable.AeroDatabase(wb, tl, {})
     for method in ("linear", "cubic"):
         f = db.interpolants(method)
-        np.testing.assert_allclose(f["wb_CL"](wb.alpha_deg, wb.incidence_deg, wb.flaperon_deg, wb.boom_deg), wb.CL, atol=1e-12)
+        np.testing.assert_allclose(
+            f["wb_CL"](wb.alpha_deg, wb.incidence_deg, wb.flaperon_deg, wb.boom_deg), wb.CL, atol=1e-12
+        )
         np.testing.assert_allclose(f["tail_CM_c4"](tl.alpha_tail_deg, tl.elevator_deg), tl.CM_c4, atol=1e-12)
     # Between grid points: against a direct solve at α = 2.5°, i_w = -2.5°, δa = 2.5°.
     geometry = geometry_slice("wingbody")
-    s = aerotable.setup("wingbody", aircraft.wing_from_mapping(geometry["wing"]), aircraft.tail_from_mapping(geometry["tail"]),
-                        {k: PolarTable.from_frame(read_parquet(p)[0], k) for k, p in polars_for("wingbody", polar_files).items()},
-                        {**CFG, "wingbody": {**CFG["wingbody"], "flaperon_deg": {"start": 2.5, "stop": 2.5, "step": 1.0}}})
+    s = aerotable.setup(
+        "wingbody",
+        aircraft.wing_from_mapping(geometry["wing"]),
+        aircraft.tail_from_mapping(geometry["tail"]),
+        {k: PolarTable.from_frame(read_parquet(p)[0], k) for k, p in polars_for("wingbody", polar_files).items()},
+        {**CFG, "wingbody": {**CFG["wingbody"], "flaperon_deg": {"start": 2.5, "stop": 2.5, "step": 1.0}}},
+    )
     twist = np.radians(-2.5) * aircraft.incidence_stations(s.wing, s.system.y)
     direct = s.system.solve_sections(np.radians(2.5), s.tables, 0, extra_twist_rad=twist)
+
     # Linear interpolation error bound h²|f''|/8 per axis, |f''|h² from the table's second differences.
     def bound(column):
         g = wb.set_index(list(aerotable.WINGBODY_AXES))[column]
+
         def d2(axis, centres, at):
             out = []
             for c in centres:
@@ -156,10 +204,15 @@ def test_lookup_reproduces_grid_and_interpolates(tables, polar_files):
                     pts.append(g[tuple(key)])
                 out.append(abs(pts[0] - 2 * pts[1] + pts[2]))
             return max(out)
+
         # second differences over the cells around the point (α 0..5, i_w -5..0, δa 0..5)
-        total = (d2(0, (0.0, 5.0), (0.0, -5.0, 5.0, 5.0)) + d2(1, (-10.0, -5.0), (0.0, -5.0, 5.0, 5.0))
-                 + d2(2, (0.0, 5.0), (0.0, -5.0, 5.0, 5.0)))
+        total = (
+            d2(0, (0.0, 5.0), (0.0, -5.0, 5.0, 5.0))
+            + d2(1, (-10.0, -5.0), (0.0, -5.0, 5.0, 5.0))
+            + d2(2, (0.0, 5.0), (0.0, -5.0, 5.0, 5.0))
+        )
         return 1.5 * total / 8
+
     linear, cubic = db.interpolants("linear"), db.interpolants("cubic")
     for column, value in (("CL", direct.CL), ("CM_nose", direct.CM)):
         err_linear = abs(linear[f"wb_{column}"](2.5, -2.5, 2.5, 5.0) - value)
@@ -213,8 +266,9 @@ def test_neutral_point_agrees_with_tail_volume_estimate(tables):
     at = alpha + theta_t - eps
     k = tail.efficiency * St / S
     CL = f["wb_CL"](alpha, 0.0, 0.0, boom) + k * f["tail_CL"](at, 0.0)
-    CM = f["wb_CM_nose"](alpha, 0.0, 0.0, boom) + k * (f["tail_CM_c4"](at, 0.0) * tp.mean_aerodynamic_chord / mac
-                                                       - f["tail_CL"](at, 0.0) * float(xt) / mac)
+    CM = f["wb_CM_nose"](alpha, 0.0, 0.0, boom) + k * (
+        f["tail_CM_c4"](at, 0.0) * tp.mean_aerodynamic_chord / mac - f["tail_CL"](at, 0.0) * float(xt) / mac
+    )
     x_np = -np.diff(CM)[0] / np.diff(CL)[0] * mac
     a_w = np.diff(f["wb_CL"](alpha, 0.0, 0.0, boom))[0] / np.radians(np.diff(alpha)[0])
     at_mid = at.mean()
@@ -241,14 +295,18 @@ def test_casadi_interpolants_match_the_numpy_lookup(tables):
         got = np.array(ca_f["wb"](point)).ravel()
         np.testing.assert_allclose(got, np_f["wb_all"](*point), rtol=1e-10, atol=1e-12)
     for point in ((3.3, 4.0), (25.0, -20.0)):
-        np.testing.assert_allclose(np.array(ca_f["tail"](point)).ravel(), np_f["tail_all"](*point), rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(
+            np.array(ca_f["tail"](point)).ravel(), np_f["tail_all"](*point), rtol=1e-10, atol=1e-12
+        )
     wb = tables[0]["wingbody"]
     row = wb.iloc[37]
     smooth = aerotable.casadi_interpolants(db, "bspline", {"flaperon_deg": row.flaperon_deg})["wb"]
     grid_point = [row.alpha_deg, row.incidence_deg, row.flaperon_deg, row.boom_deg]
     # the padded B-spline still interpolates the grid, at every node of the slice
     at_nodes = wb[wb.flaperon_deg == row.flaperon_deg]
-    got = np.array([float(smooth([r.alpha_deg, r.incidence_deg, r.flaperon_deg, r.boom_deg])[0]) for r in at_nodes.itertuples()])
+    got = np.array(
+        [float(smooth([r.alpha_deg, r.incidence_deg, r.flaperon_deg, r.boom_deg])[0]) for r in at_nodes.itertuples()]
+    )
     np.testing.assert_allclose(got, at_nodes.CL, atol=1e-8)
     assert float(smooth(grid_point)[0]) == pytest.approx(row.CL, abs=1e-9)
     # and beyond the grid it continues linearly, like the numpy lookup
@@ -319,8 +377,9 @@ def test_continue_incidence_reads_the_wings_at_their_local_angle():
         return aerotable._linear_along_first_axis(alpha, knots_g[None, :, None], np.atleast_1d(x))[0, :, 0]
 
     def body_of(a):
-        return aerotable._linear_along_first_axis(alpha, (0.3 * np.cos(np.radians(alpha)))[None, :, None],
-                                                  np.atleast_1d(a))[0, :, 0]
+        return aerotable._linear_along_first_axis(
+            alpha, (0.3 * np.cos(np.radians(alpha)))[None, :, None], np.atleast_1d(a)
+        )[0, :, 0]
 
     A, I = np.meshgrid(alpha, inc, indexing="ij")
     body = body_of(A.ravel()).reshape(A.shape)[None]

@@ -10,10 +10,9 @@ import pytest
 import yaml
 
 from perchpipe.aircraft import airframe as aircraft
-
 from perchpipe.aircraft import schema as aircraft_schema
-
 from perchpipe.tools import strict_yaml
+
 ARES = Path(__file__).resolve().parents[1] / "config" / "aircraft" / "ares_c.yaml"
 
 
@@ -70,7 +69,9 @@ def test_parallel_axis_inertia_independent_reference(ares):
     s = (np.arange(2000) + 0.5) / 2000 * t.boom_length_m
     pts += [(m.boom_mass_kg / 2000, t.hinge_x_m + si * np.cos(b), t.hinge_z_m - si * np.sin(b)) for si in s]
     pts.append((m.tail_mass_kg, t.hinge_x_m + t.boom_length_m * np.cos(b), t.hinge_z_m - t.boom_length_m * np.sin(b)))
-    mass = np.array([p[0] for p in pts]); x = np.array([p[1] for p in pts]); z = np.array([p[2] for p in pts])
+    mass = np.array([p[0] for p in pts])
+    x = np.array([p[1] for p in pts])
+    z = np.array([p[2] for p in pts])
     xc, zc = np.sum(mass * x) / mass.sum(), np.sum(mass * z) / mass.sum()
     iy = m.body_iy_kgm2 + np.sum(mass * ((x - xc) ** 2 + (z - zc) ** 2))
     props = aircraft.mass_properties(ares, b, 0.2)
@@ -130,31 +131,61 @@ def problems_of(path: Path) -> aircraft.AircraftError:
 DEFECTS = {
     "gravity_negative": (("gravity_mps2", -9.8), "gravity_mps2", "-9.8 is less than the minimum of 1"),
     "static_margin_percent": (("mass.static_margin", 5), "mass.static_margin", "5 is greater than the maximum of 0.5"),
-    "station_outside_semispan": (("wing.airfoils.wing_tip", 1.5), "wing.airfoils.wing_tip",
-                                 "station 1.5 m is outside the semispan [0, span_m/2 = 1 m]"),
+    "station_outside_semispan": (
+        ("wing.airfoils.wing_tip", 1.5),
+        "wing.airfoils.wing_tip",
+        "station 1.5 m is outside the semispan [0, span_m/2 = 1 m]",
+    ),
     "station_negative": (("wing.airfoils.wing_tip", -0.5), "wing.airfoils.wing_tip", "less than the minimum of 0"),
     "limits_string": (("limits.elevator_deg", "wide"), "limits.elevator_deg", "'wide' is not of type 'array'"),
     "tail_mass_string": (("mass.tail_mass_kg", "heavy"), "mass.tail_mass_kg", "'heavy' is not of type 'number'"),
     "unknown_key": (("wing.spann_m", 2.0), "wing", "unknown key 'spann_m'; did you mean 'span_m'? (allowed: span_m, "),
     "missing_key": (("tail.area_m2", DELETE), "tail.area_m2", "missing required key"),
     "missing_rate": (("limits.rate_dps.boom", DELETE), "limits.rate_dps.boom", "missing required key"),
-    "limits_unordered": (("limits.boom_deg", [90.0, -15.0]), "limits.boom_deg",
-                         "range [90.0, -15.0] is not ordered: need lo < hi"),
-    "limits_one_item": (("limits.elevator_deg", [-20.0]), "limits.elevator_deg",
-                        "[-20.0] has 1 item, needs exactly 2 ([lo, hi])"),
-    "nominal_outside_limits": (("nominal.elevator_deg", 25.0), "nominal.elevator_deg",
-                               "25.0 deg is outside limits.elevator_deg = [-20.0, 20.0]"),
-    "negative_mass": (("mass.boom_mass_kg", -0.1), "mass.boom_mass_kg", "-0.1 is less than or equal to the minimum of 0"),
-    "zero_tail_mass": (("mass.tail_mass_kg", 0.0), "mass.tail_mass_kg", "0.0 is less than or equal to the minimum of 0"),
+    "limits_unordered": (
+        ("limits.boom_deg", [90.0, -15.0]),
+        "limits.boom_deg",
+        "range [90.0, -15.0] is not ordered: need lo < hi",
+    ),
+    "limits_one_item": (
+        ("limits.elevator_deg", [-20.0]),
+        "limits.elevator_deg",
+        "[-20.0] has 1 item, needs exactly 2 ([lo, hi])",
+    ),
+    "nominal_outside_limits": (
+        ("nominal.elevator_deg", 25.0),
+        "nominal.elevator_deg",
+        "25.0 deg is outside limits.elevator_deg = [-20.0, 20.0]",
+    ),
+    "negative_mass": (
+        ("mass.boom_mass_kg", -0.1),
+        "mass.boom_mass_kg",
+        "-0.1 is less than or equal to the minimum of 0",
+    ),
+    "zero_tail_mass": (
+        ("mass.tail_mass_kg", 0.0),
+        "mass.tail_mass_kg",
+        "0.0 is less than or equal to the minimum of 0",
+    ),
     "negative_inertia": (("mass.body_iy_kgm2", -0.05), "mass.body_iy_kgm2", "less than or equal to the minimum of 0"),
     "bool_for_number": (("tail.efficiency", True), "tail.efficiency", "True is not of type 'number'"),
     "nan": (("tail.taper", float("nan")), "tail.taper", "must be a finite number, got nan"),
     "efficiency_above_range": (("tail.efficiency", 1.5), "tail.efficiency", "greater than the maximum of 1.2"),
-    "zero_rate": (("limits.rate_dps.elevator", 0.0), "limits.rate_dps.elevator", "less than or equal to the minimum of 0"),
-    "flaperon_beyond_tip": (("wing.flaperon.outer_y_m", 1.2), "wing.flaperon.outer_y_m",
-                            "1.2 m is beyond the semispan span_m/2 = 1 m"),
-    "body_wider_than_span": (("wing.center_body_semispan_m", 1.25), "wing.center_body_semispan_m",
-                             "1.25 m must be less than the semispan span_m/2 = 1 m"),
+    "zero_rate": (
+        ("limits.rate_dps.elevator", 0.0),
+        "limits.rate_dps.elevator",
+        "less than or equal to the minimum of 0",
+    ),
+    "flaperon_beyond_tip": (
+        ("wing.flaperon.outer_y_m", 1.2),
+        "wing.flaperon.outer_y_m",
+        "1.2 m is beyond the semispan span_m/2 = 1 m",
+    ),
+    "body_wider_than_span": (
+        ("wing.center_body_semispan_m", 1.25),
+        "wing.center_body_semispan_m",
+        "1.25 m must be less than the semispan span_m/2 = 1 m",
+    ),
     "name_not_string": (("name", 12), "name", "12 is not of type 'string'"),
 }
 
@@ -171,26 +202,53 @@ def test_defect_is_an_error_naming_file_and_key(tmp_path, edit, key, reason):
 
 
 def test_all_schema_errors_reported_at_once_sorted(tmp_path):
-    path = write_plane(tmp_path, edited(("gravity_mps2", -9.8), ("mass.tail_mass_kg", "heavy"), ("tail.area_m2", DELETE),
-                                        ("limits.elevator_deg", "wide"), ("wing.spann_m", 2.0), ("nominal.boom_deg", "x")))
+    path = write_plane(
+        tmp_path,
+        edited(
+            ("gravity_mps2", -9.8),
+            ("mass.tail_mass_kg", "heavy"),
+            ("tail.area_m2", DELETE),
+            ("limits.elevator_deg", "wide"),
+            ("wing.spann_m", 2.0),
+            ("nominal.boom_deg", "x"),
+        ),
+    )
     err = problems_of(path)
-    keys = [line[len(f"{path}: "):].split(":")[0] for line in err.errors]
-    assert keys == ["gravity_mps2", "limits.elevator_deg", "mass.tail_mass_kg", "nominal.boom_deg", "tail.area_m2", "wing"]
+    keys = [line[len(f"{path}: ") :].split(":")[0] for line in err.errors]
+    assert keys == [
+        "gravity_mps2",
+        "limits.elevator_deg",
+        "mass.tail_mass_kg",
+        "nominal.boom_deg",
+        "tail.area_m2",
+        "wing",
+    ]
     assert str(err) == "\n".join(err.errors)
     assert all(line.startswith(f"{path}: ") for line in err.errors)
 
 
 def test_all_cross_field_errors_reported_at_once(tmp_path):
-    path = write_plane(tmp_path, edited(("wing.airfoils.wing_tip", 1.5), ("limits.boom_deg", [90.0, -15.0]),
-                                        ("nominal.elevator_deg", 25.0), ("mass.tail_mass_kg", 4.0)))
-    keys = [line[len(f"{path}: "):].split(":")[0] for line in problems_of(path).errors]
+    path = write_plane(
+        tmp_path,
+        edited(
+            ("wing.airfoils.wing_tip", 1.5),
+            ("limits.boom_deg", [90.0, -15.0]),
+            ("nominal.elevator_deg", 25.0),
+            ("mass.tail_mass_kg", 4.0),
+        ),
+    )
+    keys = [line[len(f"{path}: ") :].split(":")[0] for line in problems_of(path).errors]
     assert keys == ["limits.boom_deg", "mass", "nominal.elevator_deg", "wing.airfoils.wing_tip"]
     # with schema errors elsewhere: the cross-field checks of the schema-valid sections still run
-    path = write_plane(tmp_path, edited(("wing.airfoils.wing_tip", 1.5), ("nominal.elevator_deg", 25.0),
-                                        ("mass.body_iy_kgm2", -0.05), ("extra", 1)))
+    path = write_plane(
+        tmp_path,
+        edited(
+            ("wing.airfoils.wing_tip", 1.5), ("nominal.elevator_deg", 25.0), ("mass.body_iy_kgm2", -0.05), ("extra", 1)
+        ),
+    )
     errors = problems_of(path).errors
     assert errors[0].startswith(f"{path}: unknown key 'extra' (allowed: name, mass_kg, gravity_mps2, wing, ")
-    keys = [line[len(f"{path}: "):].split(":")[0] for line in errors[1:]]
+    keys = [line[len(f"{path}: ") :].split(":")[0] for line in errors[1:]]
     assert keys == ["mass.body_iy_kgm2", "nominal.elevator_deg", "wing.airfoils.wing_tip"]
     # ... but not those that read an invalid section
     path = write_plane(tmp_path, edited(("limits.elevator_deg", "wide"), ("nominal.elevator_deg", 25.0)))
@@ -247,17 +305,21 @@ def test_schema_is_complete():
                 walk(sub, f"{path}.{name}")
             if isinstance(node.get("additionalProperties"), dict):
                 walk(node["additionalProperties"], f"{path}.<name>")
+
     walk(schema, "aircraft")
 
 
-@pytest.mark.parametrize(("text", "line", "reason"), [
-    ("a: 1\nb:\n  c: 2\n  c: 3\n", 4, "duplicate key 'c' (first defined on line 3)"),
-    ("{a: 1, a: 2}\n", 1, "duplicate key 'a' (first defined on line 1)"),
-    ("a: [1, 2\nb: 3\n", 2, "YAML syntax error: expected ',' or ']'"),
-    ("", 1, "expected a mapping of keys at the top level, got an empty document"),
-    ("- 1\n", 1, "expected a mapping of keys at the top level, got a list"),
-    ("a: 1\nb: \x07\n", 2, "YAML syntax error: unacceptable character #x0007"),
-])
+@pytest.mark.parametrize(
+    ("text", "line", "reason"),
+    [
+        ("a: 1\nb:\n  c: 2\n  c: 3\n", 4, "duplicate key 'c' (first defined on line 3)"),
+        ("{a: 1, a: 2}\n", 1, "duplicate key 'a' (first defined on line 1)"),
+        ("a: [1, 2\nb: 3\n", 2, "YAML syntax error: expected ',' or ']'"),
+        ("", 1, "expected a mapping of keys at the top level, got an empty document"),
+        ("- 1\n", 1, "expected a mapping of keys at the top level, got a list"),
+        ("a: 1\nb: \x07\n", 2, "YAML syntax error: unacceptable character #x0007"),
+    ],
+)
 def test_strict_yaml_errors(text, line, reason):
     with pytest.raises(strict_yaml.YAMLFileError) as info:
         strict_yaml.loads_yaml(text, name="f.yaml")
@@ -267,8 +329,10 @@ def test_strict_yaml_errors(text, line, reason):
 
 
 def test_strict_yaml_keeps_merge_keys_and_names_the_file(tmp_path):
-    assert strict_yaml.loads_yaml("b: &b {x: 1, y: 2}\nd:\n  <<: *b\n  x: 3\n") == {"b": {"x": 1, "y": 2},
-                                                                                    "d": {"x": 3, "y": 2}}
+    assert strict_yaml.loads_yaml("b: &b {x: 1, y: 2}\nd:\n  <<: *b\n  x: 3\n") == {
+        "b": {"x": 1, "y": 2},
+        "d": {"x": 3, "y": 2},
+    }
     path = tmp_path / "c.yaml"
     path.write_text("a: 1\na: 2\n")
     with pytest.raises(strict_yaml.YAMLFileError, match=r"^config/c.yaml:2: duplicate key 'a'"):

@@ -22,8 +22,7 @@ import pandas as pd
 import pytest
 
 import perchpipe
-from perchpipe.aero import geometry
-from perchpipe.aero import liftingline
+from perchpipe.aero import geometry, liftingline
 from perchpipe.tools.cli import main, parse_summary
 from perchpipe.tools.io import read_parquet, write_parquet
 
@@ -33,16 +32,23 @@ CONFIG_SLICE = {"span_m": 2, "aspect_ratio": 10.0, "alpha_deg": [0, 3, 6], "solv
 @pytest.fixture
 def artifact(tmp_path: Path) -> Path:
     """A small perchpipe artifact with a long solver record in ``extra``."""
-    frame = pd.DataFrame({
-        "alpha_deg": [0.0, 3.0, 6.0],
-        "span_m": [2.0, 2.0, 2.0],
-        "CL": [0.0, 0.2642, 0.5284],
-        "label": ["a", "b", "c"],
-    })
+    frame = pd.DataFrame(
+        {
+            "alpha_deg": [0.0, 3.0, 6.0],
+            "span_m": [2.0, 2.0, 2.0],
+            "CL": [0.0, 0.2642, 0.5284],
+            "label": ["a", "b", "c"],
+        }
+    )
     path = tmp_path / "table.parquet"
     records = [{"case": i, "status": "Solve_Succeeded", "iterations": 10 + i} for i in range(25)]
-    write_parquet(frame, path, artifact="test/wing_table", config_slice=CONFIG_SLICE,
-                  extra={"solver_records": records, "units": "SI"})
+    write_parquet(
+        frame,
+        path,
+        artifact="test/wing_table",
+        config_slice=CONFIG_SLICE,
+        extra={"solver_records": records, "units": "SI"},
+    )
     return path
 
 
@@ -106,8 +112,11 @@ def test_show_code_hash_from_snakemake_record(capsys, artifact: Path) -> None:
 
     record = artifact.parent / ".snakemake" / "metadata" / base64.urlsafe_b64encode(artifact.name.encode()).decode()
     record.parent.mkdir(parents=True)
-    record.write_text(json.dumps({"rule": "wing_study", "params": ["'0123456789abcdef'", "{'m': 101.0}"],
-                                  "endtime": time.time() + 60}))
+    record.write_text(
+        json.dumps(
+            {"rule": "wing_study", "params": ["'0123456789abcdef'", "{'m': 101.0}"], "endtime": time.time() + 60}
+        )
+    )
     code, out, _ = run_main(capsys, "show", str(artifact), "--rows", "0")
     assert code == 0
     assert "0123456789abcdef" in out and "rule wing_study" in out
@@ -125,8 +134,18 @@ def test_wing_elliptic_matches_prandtl(capsys) -> None:
     """
     ar = 400.0
     alphas = [2.0, 5.0]
-    code, out, err = run_main(capsys, "wing", "--planform", "elliptic", "--aspect-ratio", "400",
-                              "--alpha-deg", *map(str, alphas), "-m", "1441")
+    code, out, err = run_main(
+        capsys,
+        "wing",
+        "--planform",
+        "elliptic",
+        "--aspect-ratio",
+        "400",
+        "--alpha-deg",
+        *map(str, alphas),
+        "-m",
+        "1441",
+    )
     assert code == 0, err
     assert "warning" not in err  # resolved: no ResolutionWarning
     table = loads_table(out)
@@ -138,8 +157,9 @@ def test_wing_elliptic_matches_prandtl(capsys) -> None:
 def test_wing_output_agrees_with_library_and_writes_distributions(capsys, tmp_path: Path) -> None:
     """AR 10: printed loads equal liftingline.solve's; the spanwise file reads back."""
     out_file = tmp_path / "out" / "elliptic.parquet"
-    code, out, err = run_main(capsys, "wing", "--planform", "elliptic", "--alpha-deg", "0", "3",
-                              "--output", str(out_file))
+    code, out, err = run_main(
+        capsys, "wing", "--planform", "elliptic", "--alpha-deg", "0", "3", "--output", str(out_file)
+    )
     assert code == 0, err
     table = loads_table(out)
     ref = liftingline.solve(geometry.elliptic(2.0, 10.0), np.radians([0.0, 3.0]))
@@ -149,8 +169,17 @@ def test_wing_output_agrees_with_library_and_writes_distributions(capsys, tmp_pa
     assert math.isnan(table["e"].iloc[0])  # no lift, no induced drag: e undefined
 
     frame, meta = read_parquet(out_file)
-    assert {"alpha_deg", "y_m", "chord_m", "cl", "circulation_m2ps", "downwash_deg", "alpha_eff_deg",
-            "lift_per_span_Npm", "drag_per_span_Npm"} <= set(frame.columns)
+    assert {
+        "alpha_deg",
+        "y_m",
+        "chord_m",
+        "cl",
+        "circulation_m2ps",
+        "downwash_deg",
+        "alpha_eff_deg",
+        "lift_per_span_Npm",
+        "drag_per_span_Npm",
+    } <= set(frame.columns)
     assert len(frame) == 2 * 101
     assert meta["config"]["planform"] == "elliptic" and meta["config"]["alpha_deg"] == [0.0, 3.0]
     at3 = frame[frame["alpha_deg"] == 3.0]
@@ -176,12 +205,22 @@ def test_wing_yaml_with_cli_override_gull_table_1_1(capsys, tmp_path: Path) -> N
 def test_wing_polar_file(capsys, tmp_path: Path) -> None:
     """--polar: a linear polar cl = 2π α reproduces the thin-airfoil solution."""
     alpha = np.arange(-10.0, 10.5, 0.5)
-    polar = pd.DataFrame({"alpha_deg": alpha, "flap_deg": 0.0, "Re": np.nan, "cl": 2 * np.pi * np.radians(alpha),
-                          "cd": 0.01, "cm": 0.0, "confidence": np.nan})
+    polar = pd.DataFrame(
+        {
+            "alpha_deg": alpha,
+            "flap_deg": 0.0,
+            "Re": np.nan,
+            "cl": 2 * np.pi * np.radians(alpha),
+            "cd": 0.01,
+            "cm": 0.0,
+            "confidence": np.nan,
+        }
+    )
     path = tmp_path / "flat.parquet"
     write_parquet(polar, path, artifact="polars/airfoil", config_slice={})
-    code, out, err = run_main(capsys, "wing", "--planform", "rectangular", "--aspect-ratio", "6",
-                              "--alpha-deg", "4", "--polar", str(path))
+    code, out, err = run_main(
+        capsys, "wing", "--planform", "rectangular", "--aspect-ratio", "6", "--alpha-deg", "4", "--polar", str(path)
+    )
     assert code == 0, err
     table = loads_table(out)
     ref = liftingline.solve(geometry.rectangular(2.0, 6.0), np.radians(4.0))
@@ -209,17 +248,27 @@ rule make_c:
 
 
 def test_parse_summary() -> None:
-    text = ("Building DAG of jobs...\noutput_file\tdate\trule\tlog-file(s)\tstatus\tplan\n"
-            "b.txt\tMon\tcopy_a\t\tupdated input files\tupdate pending\nc.txt\t-\tmake_c\t\tmissing\tupdate pending\n")
+    text = (
+        "Building DAG of jobs...\noutput_file\tdate\trule\tlog-file(s)\tstatus\tplan\n"
+        "b.txt\tMon\tcopy_a\t\tupdated input files\tupdate pending\nc.txt\t-\tmake_c\t\tmissing\tupdate pending\n"
+    )
     rows = parse_summary(text)
-    assert [(r.output_file, r.rule, r.state) for r in rows] == [("b.txt", "copy_a", "pending"), ("c.txt", "make_c", "missing")]
+    assert [(r.output_file, r.rule, r.state) for r in rows] == [
+        ("b.txt", "copy_a", "pending"),
+        ("c.txt", "make_c", "missing"),
+    ]
 
 
 def test_status_pending_and_up_to_date(capsys, tmp_path: Path) -> None:
     (tmp_path / "Snakefile").write_text(SNAKEFILE)
     (tmp_path / "a.txt").write_text("a\n")
-    subprocess.run([sys.executable, "-m", "snakemake", "-c1", "--quiet"], cwd=tmp_path, check=True,
-                   capture_output=True, stdin=subprocess.DEVNULL)
+    subprocess.run(
+        [sys.executable, "-m", "snakemake", "-c1", "--quiet"],
+        cwd=tmp_path,
+        check=True,
+        capture_output=True,
+        stdin=subprocess.DEVNULL,
+    )
     code, out, err = run_main(capsys, "status", "--directory", str(tmp_path))
     assert code == 0, err
     assert "up to date  b.txt" in out and "up to date  c.txt" in out
@@ -269,10 +318,20 @@ def mistakes(tmp_path: Path) -> dict[str, list[str]]:
     }
 
 
-@pytest.mark.parametrize("case", [
-    "missing file", "non-artifact parquet", "text file named .parquet", "bad YAML", "unknown YAML key",
-    "unknown planform", "option of another planform", "bad number", "non-polar --polar",
-])
+@pytest.mark.parametrize(
+    "case",
+    [
+        "missing file",
+        "non-artifact parquet",
+        "text file named .parquet",
+        "bad YAML",
+        "unknown YAML key",
+        "unknown planform",
+        "option of another planform",
+        "bad number",
+        "non-polar --polar",
+    ],
+)
 def test_user_mistakes_give_one_line(capsys, mistakes: dict[str, list[str]], case: str) -> None:
     code, out, err = run_main(capsys, *mistakes[case])
     assert_one_line_error(code, out, err)
@@ -294,8 +353,9 @@ def test_installed_script(artifact: Path, tmp_path: Path) -> None:
     ok = subprocess.run([*command, "show", str(artifact)], capture_output=True, text=True, stdin=subprocess.DEVNULL)
     assert ok.returncode == 0, ok.stderr
     assert "test/wing_table" in ok.stdout and "alpha_deg" in ok.stdout
-    bad = subprocess.run([*command, "show", str(tmp_path / "missing.parquet")], capture_output=True, text=True,
-                         stdin=subprocess.DEVNULL)
+    bad = subprocess.run(
+        [*command, "show", str(tmp_path / "missing.parquet")], capture_output=True, text=True, stdin=subprocess.DEVNULL
+    )
     assert bad.returncode == 2 and bad.stdout == ""
     assert bad.stderr.strip().startswith("perchpipe: error:") and len(bad.stderr.strip().splitlines()) == 1
 
@@ -319,8 +379,13 @@ rule make_d:
 
 
 def _snakemake(directory: Path, *args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=directory, capture_output=True,
-                          text=True, stdin=subprocess.DEVNULL)
+    return subprocess.run(
+        [sys.executable, "-m", "snakemake", *args],
+        cwd=directory,
+        capture_output=True,
+        text=True,
+        stdin=subprocess.DEVNULL,
+    )
 
 
 @pytest.fixture
@@ -400,13 +465,16 @@ def test_recover_rebuilds_only_what_was_lost(capsys, chain: Path) -> None:
     assert code == 0 and "nothing lost" in out
 
 
-@pytest.mark.parametrize(("argv", "words"), [
-    (["--alpha-deg", "95"], ["--alpha-deg", "from -20 to 20", "'95'"]),
-    (["--gull-a", "5"], ["--gull-a", "from -0.5 to 0.5"]),
-    (["-m", "100000"], ["-m/--stations", "from 3 to 2001"]),
-    (["-M", "9000"], ["-M/--trapezoid-points", "from 3 to 4001"]),
-    (["--twist-deg", "45"], ["--twist-deg", "from -20 to 20"]),
-])
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["--alpha-deg", "95"], ["--alpha-deg", "from -20 to 20", "'95'"]),
+        (["--gull-a", "5"], ["--gull-a", "from -0.5 to 0.5"]),
+        (["-m", "100000"], ["-m/--stations", "from 3 to 2001"]),
+        (["-M", "9000"], ["-M/--trapezoid-points", "from 3 to 4001"]),
+        (["--twist-deg", "45"], ["--twist-deg", "from -20 to 20"]),
+    ],
+)
 def test_wing_numbers_have_ranges(capsys, argv: list[str], words: list[str]) -> None:
     code, out, err = run_main(capsys, "wing", "--planform", "gull", *argv)
     assert_one_line_error(code, out, err)
@@ -437,10 +505,13 @@ def test_check_names_the_line_of_a_broken_configfile(capsys, tmp_path: Path) -> 
     assert f"{extra}:2: duplicate key 'seed'" in err
 
 
-PARAM_CHAIN = CHAIN.replace('''    output: "b.txt"
-    shell: "cp {input} {output}"''', '''    output: "b.txt"
+PARAM_CHAIN = CHAIN.replace(
+    '''    output: "b.txt"
+    shell: "cp {input} {output}"''',
+    '''    output: "b.txt"
     params: note=config.get("note", "first")
-    shell: "cp {input} {output}"''')
+    shell: "cp {input} {output}"''',
+)
 
 
 def test_update_does_not_rerun_what_comes_back_identical(capsys, tmp_path: Path) -> None:

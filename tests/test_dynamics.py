@@ -9,6 +9,7 @@ import pytest
 
 from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.flight import dynamics
+
 BOOM = np.radians(-15.0)
 
 
@@ -41,7 +42,13 @@ def _datcom(model, alpha):
     a_t = float((model.f["tail_CL"](at + 0.5, 0.0) - model.f["tail_CL"](at - 0.5, 0.0)) / np.radians(1.0))
     V_H = ac.tail.efficiency * ac.tail.area_m2 * lt / (model.S * model.mac)
     a_deg = np.degrees(alpha)
-    deps = float((model.f["wb_downwash_tail_deg"](a_deg + 0.5, 0, 0, -15.0) - model.f["wb_downwash_tail_deg"](a_deg - 0.5, 0, 0, -15.0)) / 1.0)
+    deps = float(
+        (
+            model.f["wb_downwash_tail_deg"](a_deg + 0.5, 0, 0, -15.0)
+            - model.f["wb_downwash_tail_deg"](a_deg - 0.5, 0, 0, -15.0)
+        )
+        / 1.0
+    )
     return c, lt, a_t, V_H, deps
 
 
@@ -92,8 +99,10 @@ def test_separation_blend_limits(model):
     assert float(same.CM) == pytest.approx(float(attached.CM), rel=1e-12)
     assert 0.3 < model.body_area_fraction < 0.5  # centre body 0.6 m x 0.5 m of 0.70 m²
     # Wing-body alone at 60°, fully separated: lift and drag of the flat plate (eqs. 10-11).
-    alone = dataclasses.replace(model, aircraft=dataclasses.replace(
-        model.aircraft, tail=dataclasses.replace(model.aircraft.tail, efficiency=1e-12)))
+    alone = dataclasses.replace(
+        model,
+        aircraft=dataclasses.replace(model.aircraft, tail=dataclasses.replace(model.aircraft.tail, efficiency=1e-12)),
+    )
     a = np.radians(60.0)
     sep = dynamics.loads(alone, 10.0, a, 0.0, 0.0, c, dynamics.Separation(0.0, 0.0, 0.0))
     assert float(sep.CL) == pytest.approx(1.1 * np.sin(2 * a), rel=1e-6)

@@ -13,6 +13,8 @@ import pytest
 
 import perchpipe
 from perchpipe.tools import io as pio
+
+
 def _frame() -> pd.DataFrame:
     return pd.DataFrame(
         {
@@ -32,7 +34,11 @@ def test_round_trip_with_metadata(tmp_path: Path) -> None:
     out = tmp_path / "deep" / "dir" / "table.parquet"  # parent directories are created
     cfg = {"span_m": 2, "table_a": [0, 0.1], "nested": {"z": 1, "a": True}}
     pio.write_parquet(
-        df, out, artifact="wing_study/table_1_1", config_slice=cfg, schema_version=3,
+        df,
+        out,
+        artifact="wing_study/table_1_1",
+        config_slice=cfg,
+        schema_version=3,
         extra={"status": "ok", "iterations": np.int64(7)},
     )
     back, meta = pio.read_parquet(out)
@@ -91,11 +97,14 @@ def test_read_checks_the_artifact_kind(tmp_path: Path) -> None:
     pio.write_parquet(_frame(), out, artifact="aero/tail", config_slice={})
     with pytest.raises(pio.ArtifactKindError) as info:
         pio.read_parquet(out, expected="polars/airfoil")
-    assert str(info.value) == (f"{out}: expected a polars/airfoil artifact, found aero/tail "
-                               "(a file of the wrong kind was given as this input)")
+    assert str(info.value) == (
+        f"{out}: expected a polars/airfoil artifact, found aero/tail (a file of the wrong kind was given as this input)"
+    )
     assert isinstance(info.value, ValueError)
     assert (info.value.path, info.value.expected, info.value.found) == (str(out), ("polars/airfoil",), "aero/tail")
-    with pytest.raises(pio.ArtifactKindError, match="expected a trim/sweep or trim/maneuvers artifact, found aero/tail"):
+    with pytest.raises(
+        pio.ArtifactKindError, match="expected a trim/sweep or trim/maneuvers artifact, found aero/tail"
+    ):
         pio.read_parquet(out, expected=("trim/sweep", "trim/maneuvers"))
     with pytest.raises(pio.ArtifactKindError, match="expected an aero/tail_shard artifact"):
         pio.read_parquet(out, expected="aero/tail_shard")  # a sub-kind is not its parent
@@ -124,34 +133,53 @@ def _polar_artifact(path: Path) -> str:
 def stage_files(synthetic_database, tmp_path_factory) -> dict[str, str]:
     """A polar artifact, the aero tables, and every reproduction input pointing at the polar."""
     from perchpipe.report import reproduction
+
     root = tmp_path_factory.mktemp("kinds")
     database, _ = synthetic_database
-    files = {"polar": _polar_artifact(root / "polar.parquet"), "wingbody": str(root / "wingbody.parquet"),
-             "tail": str(root / "tail.parquet")}
+    files = {
+        "polar": _polar_artifact(root / "polar.parquet"),
+        "wingbody": str(root / "wingbody.parquet"),
+        "tail": str(root / "tail.parquet"),
+    }
     pio.write_parquet(database.wingbody, files["wingbody"], artifact="aero/wingbody", config_slice={})
     pio.write_parquet(database.tail, files["tail"], artifact="aero/tail", config_slice={})
-    return files | {"root": str(root), "repo": str(Path(perchpipe.__file__).resolve().parents[2])} | {
-        f"reproduction:{k}": files["polar"] for k in reproduction.ARTIFACTS}
+    return (
+        files
+        | {"root": str(root), "repo": str(Path(perchpipe.__file__).resolve().parents[2])}
+        | {f"reproduction:{k}": files["polar"] for k in reproduction.ARTIFACTS}
+    )
 
 
 def _stability(f: dict[str, str], **inputs: str) -> None:
-    from perchpipe.flight import stability
     from test_aerotable import ARES
 
+    from perchpipe.flight import stability
+
     files = {"wingbody": f["wingbody"], "tail": f["tail"], "sweep": f["polar"], "maneuvers": f["polar"], **inputs}
-    stability.run(cfg={}, aircraft=ARES, **files, outputs={k: f"{f['root']}/{k}.parquet" for k in ("eigenvalues", "plants")})
+    stability.run(
+        cfg={}, aircraft=ARES, **files, outputs={k: f"{f['root']}/{k}.parquet" for k in ("eigenvalues", "plants")}
+    )
 
 
 def _simulate(f: dict[str, str]) -> None:
-    from perchpipe.flight import simulate
     from test_aerotable import ARES
 
-    simulate.run(cfg={}, aircraft=ARES, wingbody=f["wingbody"], tail=f["tail"], maneuvers=f["polar"],
-                 output=f"{f['root']}/sim.parquet", case="pitch_up")
+    from perchpipe.flight import simulate
+
+    simulate.run(
+        cfg={},
+        aircraft=ARES,
+        wingbody=f["wingbody"],
+        tail=f["tail"],
+        maneuvers=f["polar"],
+        output=f"{f['root']}/sim.parquet",
+        case="pitch_up",
+    )
 
 
 def _reproduction(f: dict[str, str]) -> None:
     from perchpipe.report import reproduction
+
     paths = {k: v for k, v in ((k.partition(":")[2], v) for k, v in f.items()) if k}
     refs = {k: str(Path(f["repo"]) / p) for k, p in reproduction.REFERENCES.items()}
     reproduction.Inputs(paths | refs).artifact("tail")
@@ -159,36 +187,49 @@ def _reproduction(f: dict[str, str]) -> None:
 
 def _plots(call: str, f: dict[str, str]) -> None:
     from perchpipe.report import plots
+
     out = f"{f['root']}/fig.png"
-    {"trim": lambda: plots.render_trim_figure(name="fig_2_9_trim_sweep", inputs={"sweep": f["polar"]}, output=out),
-     "aero": lambda: plots.render_aero_figure(name=next(iter(plots.AERO_FIGURES)), inputs={"tail": f["polar"]},
-                                              aircraft={}, output=out),
-     "stability": lambda: plots.render_stability_figure(name="fig_2_10_eigenvalues_alpha",
-                                                        inputs={"eigenvalues": f["polar"]}, output=out),
-     "wing": lambda: plots.render_wing_figure(name=next(iter(plots.WING_FIGURES)), inputs={"table_1_1": f["polar"]},
-                                              output=out),
-     }[call]()
+    {
+        "trim": lambda: plots.render_trim_figure(name="fig_2_9_trim_sweep", inputs={"sweep": f["polar"]}, output=out),
+        "aero": lambda: plots.render_aero_figure(
+            name=next(iter(plots.AERO_FIGURES)), inputs={"tail": f["polar"]}, aircraft={}, output=out
+        ),
+        "stability": lambda: plots.render_stability_figure(
+            name="fig_2_10_eigenvalues_alpha", inputs={"eigenvalues": f["polar"]}, output=out
+        ),
+        "wing": lambda: plots.render_wing_figure(
+            name=next(iter(plots.WING_FIGURES)), inputs={"table_1_1": f["polar"]}, output=out
+        ),
+    }[call]()
 
 
 def _aerotable(call: str, f: dict[str, str]) -> None:
     from perchpipe.aero import aerotable
-    {"polars": lambda: aerotable._load_polars({"wing_root": f["tail"]}),
-     "gather": lambda: aerotable.gather(component="tail", inputs=[f["polar"]], cfg={}, geometry={},
-                                        output=f"{f['root']}/g.parquet"),
-     "database": lambda: aerotable.AeroDatabase.from_parquet(f["polar"], f["tail"]),
-     }[call]()
+
+    {
+        "polars": lambda: aerotable._load_polars({"wing_root": f["tail"]}),
+        "gather": lambda: aerotable.gather(
+            component="tail", inputs=[f["polar"]], cfg={}, geometry={}, output=f"{f['root']}/g.parquet"
+        ),
+        "database": lambda: aerotable.AeroDatabase.from_parquet(f["polar"], f["tail"]),
+    }[call]()
 
 
 def _trajectory_summary(f: dict[str, str]) -> None:
     from perchpipe.stages import trajectory
+
     trajectory.summary(inputs=[f["polar"]], cfg={}, output=f"{f['root']}/summary.parquet")
 
 
 # (loader, expected kind, found kind); the polar file stands for "a file of the wrong kind"
 WRONG_KIND_LOADERS = [
     pytest.param(lambda f: _stability(f), "trim/sweep", "polars/airfoil", id="stability-sweep (was KeyError 'status')"),
-    pytest.param(lambda f: _stability(f, sweep=f["tail"], maneuvers=f["tail"]), "trim/sweep", "aero/tail",
-                 id="stability-sweep-aero"),
+    pytest.param(
+        lambda f: _stability(f, sweep=f["tail"], maneuvers=f["tail"]),
+        "trim/sweep",
+        "aero/tail",
+        id="stability-sweep-aero",
+    ),
     pytest.param(lambda f: _stability(f, wingbody=f["tail"]), "aero/wingbody", "aero/tail", id="stability-wingbody"),
     pytest.param(_simulate, "trim/maneuvers", "polars/airfoil", id="simulate-maneuvers"),
     pytest.param(lambda f: _aerotable("polars", f), "polars", "aero/tail", id="aero-shard-polars"),
@@ -214,6 +255,7 @@ def test_stage_loaders_refuse_a_wrong_kind(stage_files: dict[str, str], loader, 
 
 def test_cli_polar_option_refuses_a_wrong_kind_and_show_takes_any(stage_files: dict[str, str]) -> None:
     from perchpipe.tools import cli
+
     with pytest.raises(cli.UsageError, match="expected a polars artifact, found aero/tail"):
         cli._read_polar(stage_files["tail"])
     for key in ("polar", "tail"):

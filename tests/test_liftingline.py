@@ -4,11 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from perchpipe.aero import geometry
-
-from perchpipe.aero import liftingline
 from vortex_lattice import solve_lattice
+
+from perchpipe.aero import geometry, liftingline
 
 ALPHA = np.radians(3.0)
 
@@ -130,11 +128,15 @@ def test_lift_is_linear_and_zero_at_zero_alpha():
 
 # --- real-airfoil correction (spec §1.6 eq. 27) -------------------------------
 
+
 def _linear_section_wing(a0, alpha0l):
     base = geometry.elliptic(2.0, 8.0)
     return geometry.Planform(
-        semispan=base.semispan, quarter_chord_x=base.quarter_chord_x, chord=base.chord,
-        lift_slope=lambda y: np.full_like(y, a0), alpha_zero_lift=alpha0l,
+        semispan=base.semispan,
+        quarter_chord_x=base.quarter_chord_x,
+        chord=base.chord,
+        lift_slope=lambda y: np.full_like(y, a0),
+        alpha_zero_lift=alpha0l,
     )
 
 
@@ -154,9 +156,13 @@ def test_real_airfoil_correction_two_dimensional_limit():
     a0, alpha0l = 0.85 * 2 * np.pi, np.radians(-2.5)
     aspect_ratio = 100.0
     base = geometry.elliptic(2.0, aspect_ratio)
-    wing = geometry.Planform(base.semispan, base.quarter_chord_x, base.chord,
-                             lift_slope=lambda y: np.full_like(y, a0),
-                             alpha_zero_lift=lambda y: np.full_like(y, alpha0l))
+    wing = geometry.Planform(
+        base.semispan,
+        base.quarter_chord_x,
+        base.chord,
+        lift_slope=lambda y: np.full_like(y, a0),
+        alpha_zero_lift=lambda y: np.full_like(y, alpha0l),
+    )
     m = _resolved_m(aspect_ratio)
     CL = liftingline.solve(wing, ALPHA, m=m, M=m).CL
     prandtl = a0 * (ALPHA - alpha0l) / (1 + a0 / (np.pi * aspect_ratio))
@@ -165,6 +171,7 @@ def test_real_airfoil_correction_two_dimensional_limit():
 
 
 # --- gull wing (spec §1.10) --------------------------------------------------
+
 
 @pytest.mark.parametrize("family", ["constant_span", "constant_arc_length"])
 def test_gull_cg_independent_of_curvature(family):
@@ -215,6 +222,7 @@ def test_moment_consistent_with_centre_of_pressure():
 
 # --- geometry validation -------------------------------------------------------
 
+
 def test_planform_rejects_bad_geometry():
     with pytest.raises(geometry.PlanformError, match="semispan"):
         geometry.Planform(0.0, lambda y: 0 * y, lambda y: 0 * y + 1)
@@ -240,6 +248,7 @@ def test_planform_geometry_integrals():
 
 # --- tabulated (nonlinear) sections ----------------------------------------------
 
+
 def _tables(system, cl_of_alpha, cd=0.01, cm=-0.05, variants=1):
     alpha = np.radians(np.arange(-30.0, 30.01, 0.25))
     cl = np.broadcast_to(cl_of_alpha(alpha), (variants, system.m, alpha.size)).copy()
@@ -257,13 +266,25 @@ def test_linear_polar_equals_ideal_solution_with_equivalent_rhs():
     rhs = (a0 / (2 * np.pi)) * (alphas[None, :] - alpha0l)
     ideal = system.circulation(np.broadcast_to(rhs, (system.m, alphas.size)).copy())
     np.testing.assert_allclose(res.gamma, ideal.T * wing.semispan, rtol=1e-10, atol=1e-14)
-    linear = geometry.Planform(wing.semispan, wing.quarter_chord_x, wing.chord, quarter_chord_slope=wing.quarter_chord_slope,
-                               lift_slope=lambda y: np.full_like(y, a0), alpha_zero_lift=lambda y: np.full_like(y, alpha0l))
+    linear = geometry.Planform(
+        wing.semispan,
+        wing.quarter_chord_x,
+        wing.chord,
+        quarter_chord_slope=wing.quarter_chord_slope,
+        lift_slope=lambda y: np.full_like(y, a0),
+        alpha_zero_lift=lambda y: np.full_like(y, alpha0l),
+    )
     ref = liftingline.solve(linear, alphas)
     # Profile drag 0.01 and c_m = -0.05 rotate into C_L by -c_d sin ε only.
     np.testing.assert_allclose(res.CL, ref.CL, rtol=2e-3)
-    np.testing.assert_allclose(res.CD - res.CDi, 0.01 * np.cos(res.downwash_rad) @ (system.span_weights_m * system.chord_m) / system.S, rtol=1e-10)
-    assert np.allclose(res.CM - ref.CM, -0.05 * (system.span_weights_m * system.chord_m**2).sum() / (system.S * system.mac), rtol=1e-2)
+    np.testing.assert_allclose(
+        res.CD - res.CDi,
+        0.01 * np.cos(res.downwash_rad) @ (system.span_weights_m * system.chord_m) / system.S,
+        rtol=1e-10,
+    )
+    assert np.allclose(
+        res.CM - ref.CM, -0.05 * (system.span_weights_m * system.chord_m**2).sum() / (system.S * system.mac), rtol=1e-2
+    )
 
 
 def test_stalling_polar_converges_to_a_fixed_point_and_reports_failure():

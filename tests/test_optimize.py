@@ -12,6 +12,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from perchpipe.ocp import optimize as opt
+
 V0 = 2.0
 
 
@@ -32,14 +33,24 @@ def test_constant_alpha_glide_converges_to_closed_form(alpha_deg):
     V_eq = np.sqrt(np.cos(gamma_eq) / cl)
     assert opt.steady_glide(alpha, aero) == pytest.approx((V_eq, gamma_eq), rel=1e-12)
     # start trimmed, integrate: the state must stay on the equilibrium
-    sol = solve_ivp(lambda t, x: opt.point_mass_rhs(x, (alpha, 0.0), aero), (0.0, 30.0), [V_eq, gamma_eq, 0.0, 0.0],
-                    rtol=1e-11, atol=1e-13)
+    sol = solve_ivp(
+        lambda t, x: opt.point_mass_rhs(x, (alpha, 0.0), aero),
+        (0.0, 30.0),
+        [V_eq, gamma_eq, 0.0, 0.0],
+        rtol=1e-11,
+        atol=1e-13,
+    )
     assert sol.y[0, -1] == pytest.approx(V_eq, rel=1e-7)
     assert sol.y[1, -1] == pytest.approx(gamma_eq, abs=1e-7)
     assert sol.y[3, -1] / sol.y[2, -1] == pytest.approx(np.tan(gamma_eq), rel=1e-6)  # straight glide path
     # and a perturbed start (phugoid) decays back to it
-    sol = solve_ivp(lambda t, x: opt.point_mass_rhs(x, (alpha, 0.0), aero), (0.0, 400.0),
-                    [1.1 * V_eq, gamma_eq + 0.05, 0.0, 0.0], rtol=1e-10, atol=1e-12)
+    sol = solve_ivp(
+        lambda t, x: opt.point_mass_rhs(x, (alpha, 0.0), aero),
+        (0.0, 400.0),
+        [1.1 * V_eq, gamma_eq + 0.05, 0.0, 0.0],
+        rtol=1e-10,
+        atol=1e-12,
+    )
     assert sol.y[0, -1] == pytest.approx(V_eq, rel=1e-4)
     assert sol.y[1, -1] == pytest.approx(gamma_eq, abs=1e-4)
 
@@ -97,7 +108,15 @@ def test_undershoot_vs_start_speed_table():
     rows = opt.undershoot_vs_start_speed(base, [1.8, 2.2])
     assert [row["V0"] for row in rows] == [1.8, 2.2]
     for row in rows:
-        assert set(row) >= {"V0", "undershoot", "status", "success", "iterations", "wall_time_s", "constraint_violation"}
+        assert set(row) >= {
+            "V0",
+            "undershoot",
+            "status",
+            "success",
+            "iterations",
+            "wall_time_s",
+            "constraint_violation",
+        }
         assert row["success"], row["status"]
         assert 0.0 < row["undershoot"] < 0.5 * row["V0"] ** 2
 
@@ -168,8 +187,9 @@ def test_warm_start_never_worse_than_nested_optimum(nested_alpha):
     low = nested_alpha[0]
     p60 = opt.ClimbProblem(V0=V0, Vf=0.1, thrust_max=0.1, aero=opt.point_mass_aero())
     # one cold start only: the warm start (the α_max = 30° optimum) is what must carry the result
-    scan = opt.climb_best(p60, SCAN_V0, warm_starts=list(low.optima.values()), n_intervals=20, n_starts=1,
-                          neighbours=False)
+    scan = opt.climb_best(
+        p60, SCAN_V0, warm_starts=list(low.optima.values()), n_intervals=20, n_starts=1, neighbours=False
+    )
     for r_lo, r in zip(low.rows, scan.rows):
         assert r["success"]
         assert r["undershoot"] <= r_lo["undershoot"] + 1e-12
@@ -188,8 +208,11 @@ def test_climb_best_rejects_bad_input(nested_alpha):
     with pytest.raises(ValueError, match="must exceed the final speed"):
         opt.climb_best(base, [0.05, 2.0], n_intervals=10)
     with pytest.raises(ValueError, match="does not contain"):
-        opt.climb_nested([replace(base, alpha_max_rad=np.radians(60.0)), replace(base, alpha_max_rad=np.radians(30.0))],
-                         [2.0], n_intervals=10)
+        opt.climb_nested(
+            [replace(base, alpha_max_rad=np.radians(60.0)), replace(base, alpha_max_rad=np.radians(30.0))],
+            [2.0],
+            n_intervals=10,
+        )
 
 
 def test_vary_start_speed_fig_3_8():
@@ -242,8 +265,9 @@ def test_point_mass_dive_from_trim_needs_no_altitude_where_it_can_trim_at_the_st
     aero = opt.point_mass_aero()
     _, thrust = _level_trim_thrust(aero, 1.8)
     assert thrust < 0.25
-    r = opt.dive_collocation(opt.ClimbProblem(V0=1.8, Vf=0.1, aero=aero, thrust_max=0.25), np.radians(6.0),
-                             n_intervals=20)
+    r = opt.dive_collocation(
+        opt.ClimbProblem(V0=1.8, Vf=0.1, aero=aero, thrust_max=0.25), np.radians(6.0), n_intervals=20
+    )
     assert r.success, r.status
     assert r.undershoot < 1e-6  # the dive altitude
 
@@ -282,8 +306,9 @@ def test_point_mass_dive_from_cruise_starts_on_the_cruise_state(thrust_max, star
     """A glider has no level trim: it dives from the cruise state, as ``start="cruise"`` does."""
     aero = opt.point_mass_aero()
     alpha = np.radians(6.0)
-    r = opt.dive_collocation(opt.ClimbProblem(V0=3.0, Vf=0.1, aero=aero, thrust_max=thrust_max), alpha,
-                             n_intervals=30, start=start)
+    r = opt.dive_collocation(
+        opt.ClimbProblem(V0=3.0, Vf=0.1, aero=aero, thrust_max=thrust_max), alpha, n_intervals=30, start=start
+    )
     assert r.success, r.status
     assert r.extra["start"] == "cruise"
     V_cruise, _ = opt.point_mass_cruise(aero, alpha, thrust_max)

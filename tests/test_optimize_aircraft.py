@@ -8,17 +8,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from perchpipe.flight import dynamics
-
-from perchpipe.ocp import optimize_aircraft as oa
-
-from perchpipe.flight import perching
-
 from perchpipe.aero import stall
-
-from perchpipe.flight import trim
-
+from perchpipe.flight import dynamics, perching, trim
+from perchpipe.ocp import optimize_aircraft as oa
 from perchpipe.stages import trajectory
+
+
 @pytest.fixture(scope="module")
 def conventional(model, synthetic_database):
     database, _ = synthetic_database
@@ -51,8 +46,12 @@ def test_morphing_ranges_are_table_3_1_or_the_database(model, synthetic_database
     wide = oa.AircraftProblem.from_aircraft(model, "morphing", 0.1)
     for name, column in (("incidence_rad", "incidence_deg"), ("boom_rad", "boom_deg")):
         lo, hi = np.degrees(inside.ranges[name])
-        assert (lo, hi) == pytest.approx((max(wb[column].min(), np.degrees(wide.ranges[name][0])),
-                                          min(wb[column].max(), np.degrees(wide.ranges[name][1]))))
+        assert (lo, hi) == pytest.approx(
+            (
+                max(wb[column].min(), np.degrees(wide.ranges[name][0])),
+                min(wb[column].max(), np.degrees(wide.ranges[name][1])),
+            )
+        )
     assert np.degrees(wide.ranges["incidence_rad"]).tolist() == pytest.approx([-90.0, 90.0])
     assert np.degrees(wide.ranges["boom_rad"]).tolist() == pytest.approx([-15.0, 90.0])
     assert inside.ranges["tail_incidence_rad"] == wide.ranges["tail_incidence_rad"]
@@ -190,15 +189,25 @@ def test_elevator_authority_matches_the_numpy_loads(conventional, model):
 
 
 def test_contradictory_bounds_fail_naming_the_case():
-    cfg = {"V0_bounds": [2.0, 1.0], "point_mass": {"start_speeds": [1.5]}, "aircraft": {"cg_static_margin": {"neutral": 0.0}}}
+    cfg = {
+        "V0_bounds": [2.0, 1.0],
+        "point_mass": {"start_speeds": [1.5]},
+        "aircraft": {"cg_static_margin": {"neutral": 0.0}},
+    }
     with pytest.raises(ValueError, match="trajectory case bad_case:.*V0_bounds"):
         trajectory.validate_case(trajectory.Case("bad_case", "point_mass", 0.1, 60.0, 0.1), cfg)
     cfg["V0_bounds"] = [0.5, 3.0]
     with pytest.raises(ValueError, match="trajectory case aft:.*cg 'aft'"):
         trajectory.validate_case(trajectory.Case("aft", "conventional", 0.1, 60.0, 0.1, "aft"), cfg)
     with pytest.raises(ValueError, match="V0_bounds"):
-        oa.AircraftProblem(configuration="morphing", thrust_max=0.1, fixed=perching.PerchControls(), ranges={}, rates={},
-                           V0_bounds=(2.0, 1.0))
+        oa.AircraftProblem(
+            configuration="morphing",
+            thrust_max=0.1,
+            fixed=perching.PerchControls(),
+            ranges={},
+            rates={},
+            V0_bounds=(2.0, 1.0),
+        )
 
 
 def test_a_worse_solve_falls_back_to_the_nested_optimum_as_is(conventional, model, tmp_path):
@@ -210,12 +219,27 @@ def test_a_worse_solve_falls_back_to_the_nested_optimum_as_is(conventional, mode
 
     problem, ip, cruise, result = conventional
     sc = perching.Scales.of(model)
-    auth = {ph: trajectory.elevator_authority(model, problem, ip, r) for ph, r in (("dive", result.dive), ("climb", result.climb))}
+    auth = {
+        ph: trajectory.elevator_authority(model, problem, ip, r)
+        for ph, r in (("dive", result.dive), ("climb", result.climb))
+    }
     path = tmp_path / "lower.parquet"
-    record = {"name": "lower", "kind": "conventional", "cg": "neutral", "success": True, "dive_success": True,
-              "undershoot": result.undershoot, "dive_altitude": result.dive_altitude}
-    write_parquet(trajectory._frame_aircraft(result, sc, auth), str(path), artifact="trajectories/case",
-                  config_slice={}, extra={"record": record})
+    record = {
+        "name": "lower",
+        "kind": "conventional",
+        "cg": "neutral",
+        "success": True,
+        "dive_success": True,
+        "undershoot": result.undershoot,
+        "dive_altitude": result.dive_altitude,
+    }
+    write_parquet(
+        trajectory._frame_aircraft(result, sc, auth),
+        str(path),
+        artifact="trajectories/case",
+        config_slice={},
+        extra={"record": record},
+    )
     case = trajectory.Case("higher", "conventional", 0.2, 60.0, 0.1)
     worse = replace(result, climb=replace(result.climb, cost=result.undershoot + 0.1))
     loaded = [(str(path), *read_parquet(path))]
@@ -225,7 +249,10 @@ def test_a_worse_solve_falls_back_to_the_nested_optimum_as_is(conventional, mode
     assert best.climb.status.startswith("nested optimum, as is")
     np.testing.assert_allclose(best.climb.states[:, :9], result.climb.states[:, :9], atol=1e-12)
     better = replace(result, climb=replace(result.climb, cost=result.undershoot - 0.1))
-    assert trajectory._no_worse_than_nested(better, "cold", case, problem, cruise, loaded, logging.getLogger())[1] == "cold"
+    assert (
+        trajectory._no_worse_than_nested(better, "cold", case, problem, cruise, loaded, logging.getLogger())[1]
+        == "cold"
+    )
 
 
 def test_morphing_lookup_sliced_at_zero_elevator_equals_the_full_tail_spline(model, synthetic_database):
@@ -253,8 +280,15 @@ def test_exponential_mixing_step_is_the_exact_solution(h_over_tau):
 
     tau, p_start, p0_start, p0_end = 0.15, 0.9, 0.7, 0.2
     h = h_over_tau * tau
-    sol = solve_ivp(lambda t, p: (p0_start + (p0_end - p0_start) * t / h - p) / tau, (0.0, h), [p_start],
-                    method="RK45", rtol=1e-11, atol=1e-13, t_eval=[0.5 * h, h])
+    sol = solve_ivp(
+        lambda t, p: (p0_start + (p0_end - p0_start) * t / h - p) / tau,
+        (0.0, h),
+        [p_start],
+        method="RK45",
+        rtol=1e-11,
+        atol=1e-13,
+        t_eval=[0.5 * h, h],
+    )
     ours = [oa.exponential_mixing(p_start, p0_start, p0_end, tau, h, s) for s in (0.5 * h, h)]
     np.testing.assert_allclose(ours, sol.y[0], rtol=0, atol=1e-9)
 
@@ -278,8 +312,12 @@ def test_mesh_refinement_reduces_the_defects_it_splits(conventional, model):
     assert len(meshes) >= 2 and meshes[-1]["n_climb"] > meshes[0]["n_climb"]
 
     def worst(m):
-        return max(m["climb_defect"]["flight"] / 1e-3, m["climb_defect"]["mixing"] / 5e-3,
-                   m["dive_defect"]["flight"] / 1e-3, m["dive_defect"]["mixing"] / 5e-3)
+        return max(
+            m["climb_defect"]["flight"] / 1e-3,
+            m["climb_defect"]["mixing"] / 5e-3,
+            m["dive_defect"]["flight"] / 1e-3,
+            m["dive_defect"]["mixing"] / 5e-3,
+        )
 
     assert worst(meshes[-1]) < 0.5 * worst(meshes[0])
     assert tight.undershoot == pytest.approx(result.undershoot, abs=5e-3)
@@ -293,8 +331,7 @@ def test_lexicographic_dive_holds_the_undershoot_and_shortens_the_dive(conventio
     problem, ip, cruise, result = conventional
     dives = []
     for tolerance in (1e-4, 1e-3):
-        lex, rec = oa.lexicographic_dive(model, problem, ip, cruise, result, tolerance=tolerance,
-                                         n_dive=15, n_climb=20)
+        lex, rec = oa.lexicographic_dive(model, problem, ip, cruise, result, tolerance=tolerance, n_dive=15, n_climb=20)
         assert rec["undershoot_cap"] == pytest.approx(result.undershoot + tolerance, abs=1e-12)
         assert rec["status"] == "Solve_Succeeded"
         assert lex.undershoot <= rec["undershoot_cap"] + 1e-7
@@ -308,7 +345,8 @@ def test_lexicographic_dive_holds_the_undershoot_and_shortens_the_dive(conventio
             assert entry["stage"] == "lexicographic"
             assert entry["undershoot"] == pytest.approx(lex.undershoot, abs=1e-12)
             assert entry["dive_defect"]["flight"] == pytest.approx(
-                float(oa.local_defects(model, problem, lex.dive, ip)[:, :6].max()), rel=1e-6)
+                float(oa.local_defects(model, problem, lex.dive, ip)[:, :6].max()), rel=1e-6
+            )
         dives.append(lex.dive_altitude)
     print(result.undershoot, result.dive_altitude, dives)
     assert dives[1] <= dives[0] + 1e-6

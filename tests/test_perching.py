@@ -6,13 +6,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from perchpipe.flight import dynamics
-
-from perchpipe.flight import perching
-
 from perchpipe.aero import stall
+from perchpipe.flight import dynamics, perching, trim
 
-from perchpipe.flight import trim
 STALL = stall.StallModel()
 BOOM = np.radians(-15.0)
 
@@ -24,8 +20,11 @@ def test_attached_flow_agrees_with_the_dimensional_eom(model):
     theta = alpha + gamma
     c = perching.PerchControls(thrust_to_weight=0.08, boom_rad=BOOM, elevator_rad=np.radians(-2.0))
     nd = perching.perching_rhs(model, STALL, [V / sc.speed_mps, gamma, q * sc.time_s, theta, 0, 0, 1, 1, 1], c)
-    dim = dynamics.body_rhs(model, dynamics.body_state(V, alpha, q, theta), dynamics.Controls(
-        elevator_rad=c.elevator_rad, boom_rad=BOOM, thrust_N=0.08 * model.aircraft.weight_N))
+    dim = dynamics.body_rhs(
+        model,
+        dynamics.body_state(V, alpha, q, theta),
+        dynamics.Controls(elevator_rad=c.elevator_rad, boom_rad=BOOM, thrust_N=0.08 * model.aircraft.weight_N),
+    )
     u, w = V * np.cos(alpha), V * np.sin(alpha)
     V_dot = (u * dim[0] + w * dim[1]) / V
     alpha_dot = (u * dim[1] - w * dim[0]) / V**2
@@ -49,8 +48,15 @@ def test_steady_glide_reproduces_the_glide_angle_and_mixing_states(model):
     sol = solve_ivp(lambda t, x: perching.perching_rhs(model, STALL, x, c), (0, 400), x0, rtol=1e-9, atol=1e-11)
     V, gamma, q, theta = sol.y[:4, -1]
     alpha = theta - gamma
-    ld = dynamics.loads(model, V * sc.speed_mps, alpha, 0.0, 0.0, dynamics.Controls(elevator_rad=c.elevator_rad, boom_rad=BOOM),
-                        dynamics.Separation(*sol.y[6:, -1], STALL))
+    ld = dynamics.loads(
+        model,
+        V * sc.speed_mps,
+        alpha,
+        0.0,
+        0.0,
+        dynamics.Controls(elevator_rad=c.elevator_rad, boom_rad=BOOM),
+        dynamics.Separation(*sol.y[6:, -1], STALL),
+    )
     assert abs(q) < 1e-6
     assert gamma == pytest.approx(-np.arctan(float(ld.CD / ld.CL)), abs=1e-5)
     assert V**2 == pytest.approx(np.cos(gamma) / float(ld.CL), rel=1e-4)  # γ̇ = 0: C_L V² = cos γ
@@ -61,8 +67,9 @@ def test_energy_bookkeeping_through_stall(model):
     """d(V²/2 + h)/dt = T V cos α − C_D V³ along a pull-up into stall (nondimensional energy)."""
     c = perching.PerchControls(thrust_to_weight=0.1, boom_rad=BOOM, elevator_rad=np.radians(-20.0))
     x0 = [1.2, 0.0, 1.0, np.radians(4.0), 0, 0, 1.0, 1.0, 1.0]  # with a nose-up pitch rate
-    sol = solve_ivp(lambda t, x: perching.perching_rhs(model, STALL, x, c), (0, 3.0), x0, rtol=1e-10, atol=1e-12,
-                    dense_output=True)
+    sol = solve_ivp(
+        lambda t, x: perching.perching_rhs(model, STALL, x, c), (0, 3.0), x0, rtol=1e-10, atol=1e-12, dense_output=True
+    )
     t = np.linspace(0, 3.0, 3001)
     X = sol.sol(t)
     sc = perching.Scales.of(model)
@@ -70,9 +77,15 @@ def test_energy_bookkeeping_through_stall(model):
     assert alpha.max() > np.radians(20.0)  # the pull-up reaches separated flow
     CD = np.empty_like(t)
     for k in range(t.size):  # a closed-form check on a time grid, not a data table
-        ld = dynamics.loads(model, X[0, k] * sc.speed_mps, alpha[k], X[2, k] / sc.time_s, 0.0,
-                            dynamics.Controls(elevator_rad=c.elevator_rad, boom_rad=BOOM, thrust_N=0.1 * model.aircraft.weight_N),
-                            dynamics.Separation(*X[6:, k], STALL))
+        ld = dynamics.loads(
+            model,
+            X[0, k] * sc.speed_mps,
+            alpha[k],
+            X[2, k] / sc.time_s,
+            0.0,
+            dynamics.Controls(elevator_rad=c.elevator_rad, boom_rad=BOOM, thrust_N=0.1 * model.aircraft.weight_N),
+            dynamics.Separation(*X[6:, k], STALL),
+        )
         CD[k] = float(ld.CD)
     power = 0.1 * X[0] * np.cos(alpha) - CD * X[0] ** 3
     energy = 0.5 * X[0] ** 2 + X[5]
@@ -85,15 +98,29 @@ def test_energy_bookkeeping_through_stall(model):
 def test_symbolic_twin_equals_numpy_rhs(model, synthetic_database, p0_form):
     """The CasADi expressions used by collocation give the same ẋ as the numpy EOM."""
     from perchpipe.aero import aerotable
+
     database, _ = synthetic_database
     stall_model = stall.StallModel(p0_form=p0_form)
     f = perching.symbolic_rhs(model, stall_model, aerotable.casadi_interpolants(database, "linear"))
     rng = np.random.default_rng(20260101)
     for _ in range(12):
-        x = [rng.uniform(0.6, 1.6), rng.uniform(-0.5, 0.8), rng.uniform(-1, 1), rng.uniform(-0.3, 1.2),
-             0.3, -0.2, *rng.uniform(0, 1, 3)]
-        u = [rng.uniform(0, 0.3), rng.uniform(-1.57, 1.57), rng.uniform(-0.26, 1.57), rng.uniform(-0.5, 0.5),
-             rng.uniform(-0.3, 0.3), *rng.uniform(-0.3, 0.3, 3)]
+        x = [
+            rng.uniform(0.6, 1.6),
+            rng.uniform(-0.5, 0.8),
+            rng.uniform(-1, 1),
+            rng.uniform(-0.3, 1.2),
+            0.3,
+            -0.2,
+            *rng.uniform(0, 1, 3),
+        ]
+        u = [
+            rng.uniform(0, 0.3),
+            rng.uniform(-1.57, 1.57),
+            rng.uniform(-0.26, 1.57),
+            rng.uniform(-0.5, 0.5),
+            rng.uniform(-0.3, 0.3),
+            *rng.uniform(-0.3, 0.3, 3),
+        ]
         c = perching.PerchControls(*u)
         expected = perching.perching_rhs(model, stall_model, x, c)
         got = np.array(f(x, u)).ravel()
@@ -115,8 +142,15 @@ def test_wing_incidence_over_table_3_1_reads_bounded_loads(model):
     def steady_CL(m, inc_deg):
         c = perching.PerchControls(boom_rad=BOOM, incidence_rad=np.radians(inc_deg))
         p = perching.steady_mixing_states(m, STALL, alpha, c)
-        ld = dynamics.loads(m, 10.0, alpha, 0.0, 0.0, dynamics.Controls(boom_rad=BOOM, incidence_rad=c.incidence_rad),
-                            dynamics.Separation(*p, STALL))
+        ld = dynamics.loads(
+            m,
+            10.0,
+            alpha,
+            0.0,
+            0.0,
+            dynamics.Controls(boom_rad=BOOM, incidence_rad=c.incidence_rad),
+            dynamics.Separation(*p, STALL),
+        )
         return float(ld.CL), p
 
     sweep = np.array([steady_CL(model, i)[0] for i in np.linspace(-90.0, 90.0, 181)])

@@ -16,29 +16,46 @@ import pandas as pd
 import pytest
 
 from perchpipe.ocp import optimize
-
 from perchpipe.report import plots
-
 from perchpipe.stages import trajectory
 from perchpipe.tools.io import write_parquet
 
 CFG = {
     "baseline": {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.1},
-    "point_mass": {"start_speeds": [1.8, 2.4], "alpha_max_deg": [20.0, 45.0, 60.0], "thrust_to_weight": [0.0, 0.1, 0.25],
-                   "final_speed": [0.1, 0.3]},
-    "aircraft": {"configurations": ["conventional", "morphing"], "cg": ["stable", "neutral", "unstable"],
-                 "cg_static_margin": {"stable": 0.1, "neutral": 0.0, "unstable": -0.05},
-                 "thrust_to_weight": [0.05, 0.1, 0.25]},
+    "point_mass": {
+        "start_speeds": [1.8, 2.4],
+        "alpha_max_deg": [20.0, 45.0, 60.0],
+        "thrust_to_weight": [0.0, 0.1, 0.25],
+        "final_speed": [0.1, 0.3],
+    },
+    "aircraft": {
+        "configurations": ["conventional", "morphing"],
+        "cg": ["stable", "neutral", "unstable"],
+        "cg_static_margin": {"stable": 0.1, "neutral": 0.0, "unstable": -0.05},
+        "thrust_to_weight": [0.05, 0.1, 0.25],
+    },
     "V0_bounds": [0.3, 3.0],
 }
 FAILED = {"point_mass_T0p25_a60_vf0p1", "conventional_T0p1_a60_vf0p1_unstable", "morphing_T0p05_a60_vf0p1_neutral"}
 SUMMARY_COLUMNS = trajectory.SUMMARY_COLUMNS
 EXPECTED_FIGURES = [
-    "fig_3_3_conventional_alpha_max", "fig_3_8_point_mass_start_speed", "fig_3_9_point_mass_alpha_max", "fig_3_10_point_mass_alpha_max_histories", "fig_3_11_point_mass_thrust",
-    "fig_3_12_point_mass_thrust_histories", "fig_3_13_point_mass_full", "fig_3_14_conventional_thrust",
-    "fig_3_15_conventional_full", "fig_3_16_conventional_cg", "fig_3_17_conventional_cg_histories",
-    "fig_3_18_morphing_cg", "fig_3_19_morphing_climb_histories", "fig_3_20_morphing_full",
-    "fig_3_21_morphing_dive_histories", "fig_3_22_fixed_vs_morphing", "fig_3_23_elevator_authority",
+    "fig_3_3_conventional_alpha_max",
+    "fig_3_8_point_mass_start_speed",
+    "fig_3_9_point_mass_alpha_max",
+    "fig_3_10_point_mass_alpha_max_histories",
+    "fig_3_11_point_mass_thrust",
+    "fig_3_12_point_mass_thrust_histories",
+    "fig_3_13_point_mass_full",
+    "fig_3_14_conventional_thrust",
+    "fig_3_15_conventional_full",
+    "fig_3_16_conventional_cg",
+    "fig_3_17_conventional_cg_histories",
+    "fig_3_18_morphing_cg",
+    "fig_3_19_morphing_climb_histories",
+    "fig_3_20_morphing_full",
+    "fig_3_21_morphing_dive_histories",
+    "fig_3_22_fixed_vs_morphing",
+    "fig_3_23_elevator_authority",
 ]
 
 
@@ -62,15 +79,33 @@ def case_frame(c: trajectory.Case, k: int) -> pd.DataFrame:
     for phase, p in (("dive", dive), ("climb", climb)):
         gamma = np.arctan2(np.gradient(p["h"]), np.gradient(p["x"]))
         alpha = np.radians(5.0 + (c.alpha_max_deg - 5.0) * s) if phase == "climb" else np.radians(3.0 + 0 * s)
-        frame = pd.DataFrame({"phase": phase, "t": p["t"], "V": 2.0 - 1.5 * s, "gamma_rad": gamma, "x": p["x"],
-                              "h": p["h"], "alpha_rad": alpha, "theta_rad": alpha + gamma,
-                              "thrust_to_weight": c.thrust_to_weight * s})
+        frame = pd.DataFrame(
+            {
+                "phase": phase,
+                "t": p["t"],
+                "V": 2.0 - 1.5 * s,
+                "gamma_rad": gamma,
+                "x": p["x"],
+                "h": p["h"],
+                "alpha_rad": alpha,
+                "theta_rad": alpha + gamma,
+                "thrust_to_weight": c.thrust_to_weight * s,
+            }
+        )
         if c.kind != "point_mass":
-            frame = frame.assign(q=np.gradient(alpha + gamma), p_body=0.2 * s, p_wing=0.3 * s, p_tail=0.1 * s,
-                                 incidence_rad=np.radians(-5.0 * s), boom_rad=np.radians(45.0 - 30.0 * s),
-                                 tail_incidence_rad=np.radians(10.0 * s),
-                                 elevator_rad=np.radians(-10.0 * s + 2.0 * k), dCM_up=-0.2 + 0.05 * s,
-                                 dCM_down=0.15 - 0.03 * s - 0.01 * k, CM=0.0 * s)
+            frame = frame.assign(
+                q=np.gradient(alpha + gamma),
+                p_body=0.2 * s,
+                p_wing=0.3 * s,
+                p_tail=0.1 * s,
+                incidence_rad=np.radians(-5.0 * s),
+                boom_rad=np.radians(45.0 - 30.0 * s),
+                tail_incidence_rad=np.radians(10.0 * s),
+                elevator_rad=np.radians(-10.0 * s + 2.0 * k),
+                dCM_up=-0.2 + 0.05 * s,
+                dCM_down=0.15 - 0.03 * s - 0.01 * k,
+                CM=0.0 * s,
+            )
         parts.append(frame)
     frame = pd.concat(parts, ignore_index=True)
     return frame.assign(t_s=frame["t"] * 0.3, V_mps=frame["V"] * 3.0, x_m=frame["x"] * 0.9, h_m=frame["h"] * 0.9)
@@ -83,20 +118,44 @@ def write_study(root: Path, kinds: tuple[str, ...] = trajectory.KINDS) -> tuple[
         if c.kind not in kinds:
             continue
         ok = c.name not in FAILED
-        record = {**c.__dict__, "undershoot": -0.1 * k, "undershoot_m": -0.09 * k, "dive_altitude": 1.5,
-                  "start_speed": 2.0, "climb_time": 2.0, "dive_time": 1.5,
-                  "status": "Solve_Succeeded" if ok else "Infeasible_Problem_Detected", "success": ok,
-                  "dive_status": "Solve_Succeeded", "dive_success": True, "iterations": 40, "wall_time_s": 1.0,
-                  "dive_wall_time_s": 0.5, "constraint_violation": 1e-9, "resimulation_defect": 1e-4}
+        record = {
+            **c.__dict__,
+            "undershoot": -0.1 * k,
+            "undershoot_m": -0.09 * k,
+            "dive_altitude": 1.5,
+            "start_speed": 2.0,
+            "climb_time": 2.0,
+            "dive_time": 1.5,
+            "status": "Solve_Succeeded" if ok else "Infeasible_Problem_Detected",
+            "success": ok,
+            "dive_status": "Solve_Succeeded",
+            "dive_success": True,
+            "iterations": 40,
+            "wall_time_s": 1.0,
+            "dive_wall_time_s": 0.5,
+            "constraint_violation": 1e-9,
+            "resimulation_defect": 1e-4,
+        }
         path = root / "trajectories" / f"{c.name}.parquet"
-        write_parquet(case_frame(c, k), path, artifact="trajectories/case",
-                      config_slice={"trajectories": CFG, "case": c.__dict__},
-                      extra={"record": record, **({"start_speed_family": start_speed_family()} if c.kind == "point_mass" else {})})
+        write_parquet(
+            case_frame(c, k),
+            path,
+            artifact="trajectories/case",
+            config_slice={"trajectories": CFG, "case": c.__dict__},
+            extra={
+                "record": record,
+                **({"start_speed_family": start_speed_family()} if c.kind == "point_mass" else {}),
+            },
+        )
         rows.append({key: record.get(key) for key in SUMMARY_COLUMNS})
         paths.append(str(path))
     summary = root / "trajectories" / "summary.parquet"
-    write_parquet(pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS)), summary, artifact="trajectories/summary",
-                  config_slice={"trajectories": CFG})
+    write_parquet(
+        pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS)),
+        summary,
+        artifact="trajectories/summary",
+        config_slice={"trajectories": CFG},
+    )
     return str(summary), paths
 
 
@@ -139,12 +198,21 @@ def test_sweeps_select_about_the_baseline(study):
     assert [r["cg"] for r, _ in data.select("conventional", "cg")] == ["stable", "neutral", "unstable"]
     assert [r["thrust_to_weight"] for r, _ in data.select("morphing", "thrust")] == [0.05, 0.1, 0.25]
     assert names(data.select(("conventional", "morphing"), "baseline")) == [
-        "conventional_T0p1_a60_vf0p1_neutral", "morphing_T0p1_a60_vf0p1_neutral"]
+        "conventional_T0p1_a60_vf0p1_neutral",
+        "morphing_T0p1_a60_vf0p1_neutral",
+    ]
 
 
 def test_unsolved_cases_are_labelled():
-    row = pd.Series({"name": "x", "kind": "morphing", "thrust_to_weight": 0.05, "success": False,
-                     "status": "Infeasible_Problem_Detected"})
+    row = pd.Series(
+        {
+            "name": "x",
+            "kind": "morphing",
+            "thrust_to_weight": 0.05,
+            "success": False,
+            "status": "Infeasible_Problem_Detected",
+        }
+    )
     style = plots._case_style(0, row, "thrust")
     assert style["label"] == "T/W_max = 0.05 (not solved: Infeasible_Problem_Detected)"
     assert style["ls"] == "--"
@@ -157,8 +225,9 @@ def test_unknown_figure_raises(study, tmp_path):
     assert not (tmp_path / "x.png").exists()
 
 
-@pytest.mark.parametrize("fig", ["fig_3_16_conventional_cg", "fig_3_19_morphing_climb_histories",
-                                 "fig_3_23_elevator_authority"])
+@pytest.mark.parametrize(
+    "fig", ["fig_3_16_conventional_cg", "fig_3_19_morphing_climb_histories", "fig_3_23_elevator_authority"]
+)
 def test_empty_selection_still_writes_a_figure(tmp_path, fig):
     summary, cases = write_study(tmp_path / "reduced", kinds=("point_mass",))
     out = tmp_path / f"{fig}.png"
@@ -185,8 +254,14 @@ def test_fig_3_8_needs_the_family_metadata(tmp_path):
     summary, cases = write_study(tmp_path / "old")
     base = next(p for p in cases if Path(p).stem == "point_mass_T0p1_a60_vf0p1")
     frame, meta = __import__("perchpipe.tools.io").tools.io.read_parquet(base)
-    write_parquet(frame, base, artifact="trajectories/case", config_slice=meta["config"],
-                  extra={"record": meta["extra"]["record"]})
+    write_parquet(
+        frame,
+        base,
+        artifact="trajectories/case",
+        config_slice=meta["config"],
+        extra={"record": meta["extra"]["record"]},
+    )
     with pytest.raises(ValueError, match="no start_speed_family"):
-        plots.trajectory_figure("fig_3_8_point_mass_start_speed", summary=summary, cases=cases,
-                                output=str(tmp_path / "f.png"))
+        plots.trajectory_figure(
+            "fig_3_8_point_mass_start_speed", summary=summary, cases=cases, output=str(tmp_path / "f.png")
+        )

@@ -57,8 +57,16 @@ def _thin_airfoil_grid() -> pd.DataFrame:
         for re_ in (1.0e5, 4.0e5):
             for alpha in (-4.0, 0.0, 4.0, 8.0):
                 cl = 2 * math.pi * math.radians(alpha) + 3.83 * math.radians(flap) + (0.01 if re_ > 2e5 else 0.0)
-                rows.append({"alpha_deg": alpha, "flap_deg": flap, "Re": re_, "cl": round(cl, 6),
-                             "cd": round(0.01 + 0.01 * cl * cl, 6), "cm": round(-0.01 * flap / 10.0, 6)})
+                rows.append(
+                    {
+                        "alpha_deg": alpha,
+                        "flap_deg": flap,
+                        "Re": re_,
+                        "cl": round(cl, 6),
+                        "cd": round(0.01 + 0.01 * cl * cl, 6),
+                        "cm": round(-0.01 * flap / 10.0, 6),
+                    }
+                )
     return pd.DataFrame(rows)
 
 
@@ -145,7 +153,9 @@ def _xfoil_with(old: str, new: str) -> str:
     return XFOIL_TEXT.replace(old, new, 1)
 
 
-GOOD_CSV = "alpha_deg,flap_deg,Re,cl,cd,cm\n0,0,1e5,0.0,0.01,0\n2,0,1e5,0.2,0.01,0\n0,0,2e5,0.0,0.01,0\n2,0,2e5,0.21,0.01,0\n"
+GOOD_CSV = (
+    "alpha_deg,flap_deg,Re,cl,cd,cm\n0,0,1e5,0.0,0.01,0\n2,0,1e5,0.2,0.01,0\n0,0,2e5,0.0,0.01,0\n2,0,2e5,0.21,0.01,0\n"
+)
 
 
 @pytest.mark.parametrize(
@@ -156,10 +166,26 @@ GOOD_CSV = "alpha_deg,flap_deg,Re,cl,cd,cm\n0,0,1e5,0.0,0.01,0\n2,0,1e5,0.2,0.01
         ("no_re.pol", _xfoil_with("Re =     1.000 e 6", "Rn =     1.000 e 6"), XFOIL_HEADER_LINE, ["Re ="]),
         ("stars.pol", _xfoil_with("0.4675", "******"), XFOIL_FIRST_DATA_LINE + 3, ["non-numeric", "'******'", "CL"]),
         ("nan.pol", _xfoil_with("0.4675", "   NaN"), XFOIL_FIRST_DATA_LINE + 3, ["NaN", "CL"]),
-        ("order.pol", _xfoil_with("   2.000   0.4675", "  -1.000   0.4675"), XFOIL_FIRST_DATA_LINE + 3, ["does not increase"]),
-        ("short.pol", _xfoil_with("   0.000   0.2387   0.00583   0.00102  -0.0545   0.5934   0.7219",
-                                  "   0.000   0.2387   0.00583"), XFOIL_FIRST_DATA_LINE + 2, ["expected 7 fields", "got 3"]),
-        ("nodash.pol", _xfoil_with(" ------ -------- ---------", " xxxxxx -------- ---------"), XFOIL_HEADER_LINE + 1, ["dashed"]),
+        (
+            "order.pol",
+            _xfoil_with("   2.000   0.4675", "  -1.000   0.4675"),
+            XFOIL_FIRST_DATA_LINE + 3,
+            ["does not increase"],
+        ),
+        (
+            "short.pol",
+            _xfoil_with(
+                "   0.000   0.2387   0.00583   0.00102  -0.0545   0.5934   0.7219", "   0.000   0.2387   0.00583"
+            ),
+            XFOIL_FIRST_DATA_LINE + 2,
+            ["expected 7 fields", "got 3"],
+        ),
+        (
+            "nodash.pol",
+            _xfoil_with(" ------ -------- ---------", " xxxxxx -------- ---------"),
+            XFOIL_HEADER_LINE + 1,
+            ["dashed"],
+        ),
         ("empty.pol", "", 1, ["empty"]),
         ("blank.txt", "\n   \n", 1, ["empty"]),
         # CSV
@@ -167,7 +193,12 @@ GOOD_CSV = "alpha_deg,flap_deg,Re,cl,cd,cm\n0,0,1e5,0.0,0.01,0\n2,0,1e5,0.2,0.01
         ("word.csv", GOOD_CSV.replace("2,0,2e5,0.21", "2,0,2e5,abc"), 5, ["non-numeric", "'abc'", "cl"]),
         ("nan.csv", GOOD_CSV.replace("0,0,2e5,0.0,0.01", "0,0,2e5,nan,0.01"), 4, ["NaN", "cl"]),
         ("order.csv", GOOD_CSV.replace("2,0,2e5,0.21", "-1,0,2e5,0.21"), 5, ["does not increase", "Re=200000"]),
-        ("hole.csv", GOOD_CSV + "0,5,1e5,0.1,0.01,0\n2,5,1e5,0.3,0.01,0\n", 1, ["incomplete grid", "flap_deg=5, Re=200000"]),
+        (
+            "hole.csv",
+            GOOD_CSV + "0,5,1e5,0.1,0.01,0\n2,5,1e5,0.3,0.01,0\n",
+            1,
+            ["incomplete grid", "flap_deg=5, Re=200000"],
+        ),
         ("alpha.csv", GOOD_CSV.replace("2,0,2e5,0.21", "4,0,2e5,0.41"), 4, ["incomplete grid", "same angles"]),
         ("fields.csv", GOOD_CSV.replace("2,0,2e5,0.21,0.01,0", "2,0,2e5,0.21,0.01"), 5, ["fields"]),
         ("header.csv", "# only a comment\n", 1, ["empty"]),
@@ -192,7 +223,9 @@ def test_malformed_polar_files(tmp_path: Path, name: str, text: str, line: int, 
 
 # XFOIL 6.99's own layout (iopol.f): the dashed rules end where the right-aligned fields end,
 # 1X,F7.3 | F9.4 | F10.5 | F10.5 | F9.4 | F9.4 | F9.4.
-XFOIL_699 = XFOIL_TEXT[: XFOIL_TEXT.index("  alpha")] + """\
+XFOIL_699 = (
+    XFOIL_TEXT[: XFOIL_TEXT.index("  alpha")]
+    + """\
    alpha    CL        CD       CDp       CM     Top_Xtr  Bot_Xtr
   ------ -------- --------- --------- -------- -------- --------
   -4.000  -0.2133   0.00746   0.00231  -0.0530   0.7804   0.0911
@@ -200,9 +233,11 @@ XFOIL_699 = XFOIL_TEXT[: XFOIL_TEXT.index("  alpha")] + """\
    0.000   0.2387   0.00583   0.00102  -0.0545   0.5934   0.7219
    4.000   0.6945   0.00697   0.00180  -0.0541   0.3837   1.0000
 """
+)
 # the same polar with the table ending at CM (alpha CL CD CDp CM): CM is the last column
 XFOIL_699_TO_CM = "\n".join(
-    line.replace("     Top_Xtr  Bot_Xtr", "")[:46] if n >= 11 else line for n, line in enumerate(XFOIL_699.split("\n"), 1)
+    line.replace("     Top_Xtr  Bot_Xtr", "")[:46] if n >= 11 else line
+    for n, line in enumerate(XFOIL_699.split("\n"), 1)
 )
 
 
@@ -213,8 +248,13 @@ def _cut(text: str, value: str, keep: int) -> str:
 
 def test_xfoil_699_layout_variants_are_read(tmp_path: Path) -> None:
     """The real 6.99 layout, also with CRLF, a BOM, no final newline, or the table ending at CM."""
-    for name, text in (("plain", XFOIL_699), ("crlf", XFOIL_699.replace("\n", "\r\n")), ("bom", "\ufeff" + XFOIL_699),
-                       ("no_newline", XFOIL_699.rstrip("\n")), ("to_cm", XFOIL_699_TO_CM)):
+    for name, text in (
+        ("plain", XFOIL_699),
+        ("crlf", XFOIL_699.replace("\n", "\r\n")),
+        ("bom", "\ufeff" + XFOIL_699),
+        ("no_newline", XFOIL_699.rstrip("\n")),
+        ("to_cm", XFOIL_699_TO_CM),
+    ):
         path = tmp_path / f"{name}.pol"
         path.write_bytes(text.encode("utf-8"))
         table = P.read_polar_file(path)
@@ -229,7 +269,10 @@ def test_xfoil_699_layout_variants_are_read(tmp_path: Path) -> None:
         (_cut(XFOIL_699_TO_CM, "-0.0541", 4), ["field CM ('-0.0')", "ends at character 43", "46", "truncated"]),
         (_cut(XFOIL_699_TO_CM, "-0.0541", 6), ["field CM ('-0.054')", "truncated"]),  # one digit lost
         # cut inside CM of the full table: the row has 5 of the header's 7 fields
-        (_cut(XFOIL_699, "-0.0541", 4), ["expected 7 fields", "alpha CL CD CDp CM Top_Xtr Bot_Xtr", "got 5", "truncated"]),
+        (
+            _cut(XFOIL_699, "-0.0541", 4),
+            ["expected 7 fields", "alpha CL CD CDp CM Top_Xtr Bot_Xtr", "got 5", "truncated"],
+        ),
         (_cut(XFOIL_699, "-0.0541", 7), ["expected 7 fields", "got 5", "truncated"]),  # cut between two fields
         (_cut(XFOIL_699, "1.0000", 3), ["field Bot_Xtr ('1.0')", "truncated"]),
         # the repository's older fixture layout (rules one column left of the fields) is fixed-width too
@@ -268,8 +311,11 @@ def test_free_format_xfoil_table_cut_at_the_end(tmp_path: Path) -> None:
     tabbed = "\n".join("\t".join(line.split()) if n > 12 and line else line for n, line in enumerate(lines, 1))
     assert P.read_polar_file(_write(tmp_path / "tabs.pol", tabbed)).cm[0, 0, -1] == -0.0541
     path = _write(tmp_path / "tabs_cut.pol", tabbed.rstrip("\n")[:-3])
-    with pytest.raises(P.PolarFileError, match=rf"^{path}:16: truncated file: .* '1.0' has 1 decimals where the rows "
-                                               "above have 4"):
+    with pytest.raises(
+        P.PolarFileError,
+        match=rf"^{path}:16: truncated file: .* '1.0' has 1 decimals where the rows "
+        "above have 4",
+    ):
         P.read_polar_file(path)
 
 
@@ -291,8 +337,11 @@ FIXED_CSV = "alpha_deg,cl,cd,cm\n-2,-0.2000,0.0100,-0.0500\n0,0.0000,0.0090,-0.0
 @pytest.mark.parametrize(
     ("text", "line", "words"),
     [
-        (FIXED_CSV.rstrip("\n")[:-2], 4, ["truncated file", "'-0.05' has 2 decimals where the rows above have 4",
-                                          "end the file with a newline"]),
+        (
+            FIXED_CSV.rstrip("\n")[:-2],
+            4,
+            ["truncated file", "'-0.05' has 2 decimals where the rows above have 4", "end the file with a newline"],
+        ),
         (FIXED_CSV.rstrip("\n")[:-7], 4, ["truncated file", "(column cm) is empty"]),
         (FIXED_CSV.rstrip("\n")[:-8], 4, ["expected 4 fields", "got 3", "truncated"]),
         (FIXED_CSV.replace("\n", ",\n").replace("cm,", "cm", 1), 2, ["expected 4 fields", "got 5", "trailing comma"]),
@@ -320,8 +369,11 @@ def test_csv_complete_without_final_newline(tmp_path: Path) -> None:
 @pytest.mark.parametrize("suffix", [".csv", ".pol", ".dat"])
 def test_non_utf8_bytes_name_their_line(tmp_path: Path, suffix: str) -> None:
     """A cp1252/Latin-1 byte is an error at its line, not a silent U+FFFD (was: errors="replace")."""
-    text = {".csv": "# alpha in \xb0\n" + FIXED_CSV, ".pol": XFOIL_699.replace("NACA 2412", "NACA 2412 modifi\xe9"),
-            ".dat": "Profil modifi\xe9\n" + "\n".join(f"{x:g} {y:g}" for x, y in _HEXAGON) + "\n"}[suffix]
+    text = {
+        ".csv": "# alpha in \xb0\n" + FIXED_CSV,
+        ".pol": XFOIL_699.replace("NACA 2412", "NACA 2412 modifi\xe9"),
+        ".dat": "Profil modifi\xe9\n" + "\n".join(f"{x:g} {y:g}" for x, y in _HEXAGON) + "\n",
+    }[suffix]
     path = tmp_path / f"latin1{suffix}"
     path.write_bytes(text.encode("latin-1"))
     line, column, byte = {".csv": (1, 12, "0xb0"), ".pol": (4, 40, "0xe9"), ".dat": (1, 14, "0xe9")}[suffix]
@@ -361,8 +413,11 @@ def test_dat_files_selig_and_lednicer(tmp_path: Path) -> None:
     lednicer = _write(
         tmp_path / "foil_lednicer.dat",
         "NACA 2412 (Lednicer)\n"
-        f"  {len(upper)}.  {len(lower)}.\n\n" + "\n".join(_selig_lines(upper)) + "\n\n"
-        + "\n".join(_selig_lines(lower)) + "\n",
+        f"  {len(upper)}.  {len(lower)}.\n\n"
+        + "\n".join(_selig_lines(upper))
+        + "\n\n"
+        + "\n".join(_selig_lines(lower))
+        + "\n",
     )
     name_s, xy_s = P.read_coordinates(selig)
     name_l, xy_l = P.read_coordinates(lednicer)
@@ -394,16 +449,20 @@ def test_malformed_dat_file(tmp_path: Path) -> None:
 @pytest.fixture(scope="module")
 def naca2412() -> P.PolarTable:
     return P.neuralfoil_polar(
-        "naca2412", alpha_deg=P.alpha_grid({"start": -20.0, "stop": 25.0, "step": 0.5}),
-        flap_deg=[-10.0, -5.0, 0.0, 5.0, 10.0], reynolds=[1.0e6],
+        "naca2412",
+        alpha_deg=P.alpha_grid({"start": -20.0, "stop": 25.0, "step": 0.5}),
+        flap_deg=[-10.0, -5.0, 0.0, 5.0, 10.0],
+        reynolds=[1.0e6],
     )
 
 
 @pytest.fixture(scope="module")
 def e387() -> P.PolarTable:
     return P.neuralfoil_polar(
-        "e387", alpha_deg=P.alpha_grid({"start": -20.0, "stop": 25.0, "step": 0.5}),
-        flap_deg=[0.0], reynolds=[1.0e5, 2.0e5, 4.0e5],
+        "e387",
+        alpha_deg=P.alpha_grid({"start": -20.0, "stop": 25.0, "step": 0.5}),
+        flap_deg=[0.0],
+        reynolds=[1.0e5, 2.0e5, 4.0e5],
     )
 
 
@@ -467,8 +526,10 @@ def test_curves_interpolates_linearly(naca2412: P.PolarTable, e387: P.PolarTable
     assert got == pytest.approx(0.5 * corner(2) + 0.5 * corner(3), abs=1e-13)
     # clamping: flap, Re and alpha beyond the table take the end values
     np.testing.assert_allclose(n.curves(30.0, [1.0e6], a)[0], n.curves(10.0, [1.0e6], a)[0])
-    np.testing.assert_allclose(t.curves(0.0, [1.0e4, 1.0e7], [-40.0, 40.0])[0],
-                               [[t.cl[0, 0, 0], t.cl[0, 0, -1]], [t.cl[0, -1, 0], t.cl[0, -1, -1]]])
+    np.testing.assert_allclose(
+        t.curves(0.0, [1.0e4, 1.0e7], [-40.0, 40.0])[0],
+        [[t.cl[0, 0, 0], t.cl[0, 0, -1]], [t.cl[0, -1, 0], t.cl[0, -1, -1]]],
+    )
     # pointwise evaluation agrees with curves
     re_pts = np.array([1.2e5, 3.0e5, 2.0e5])
     a_pts = np.array([1.3, -7.7, 12.1])
@@ -482,9 +543,14 @@ def test_linear_fit_recovers_a_line() -> None:
     slope_true, a0_true = 5.9, -2.5
     cl = slope_true * np.radians(alpha - a0_true)
     table = P.PolarTable(
-        name="line", alpha_deg=alpha, flap_deg=[0.0], reynolds=[1e5, 1e6],
-        cl=np.broadcast_to(cl, (1, 2, alpha.size)), cd=np.full((1, 2, alpha.size), 0.01),
-        cm=np.zeros((1, 2, alpha.size)), source="test",
+        name="line",
+        alpha_deg=alpha,
+        flap_deg=[0.0],
+        reynolds=[1e5, 1e6],
+        cl=np.broadcast_to(cl, (1, 2, alpha.size)),
+        cd=np.full((1, 2, alpha.size), 0.01),
+        cm=np.zeros((1, 2, alpha.size)),
+        source="test",
     )
     slope, a0 = table.linear_fit()
     assert slope == pytest.approx(slope_true) and a0 == pytest.approx(a0_true)
@@ -495,8 +561,16 @@ def test_linear_fit_recovers_a_line() -> None:
 
 
 def test_table_validation() -> None:
-    ok = dict(name="x", alpha_deg=[0.0, 1.0], flap_deg=[0.0], reynolds=[1e5], cl=np.zeros((1, 1, 2)),
-              cd=np.zeros((1, 1, 2)), cm=np.zeros((1, 1, 2)), source="t")
+    ok = dict(
+        name="x",
+        alpha_deg=[0.0, 1.0],
+        flap_deg=[0.0],
+        reynolds=[1e5],
+        cl=np.zeros((1, 1, 2)),
+        cd=np.zeros((1, 1, 2)),
+        cm=np.zeros((1, 1, 2)),
+        source="t",
+    )
     P.PolarTable(**ok)
     with pytest.raises(ValueError, match="strictly increasing"):
         P.PolarTable(**{**ok, "alpha_deg": [1.0, 0.0]})
@@ -518,8 +592,13 @@ def test_table_validation() -> None:
 
 
 def test_run_writes_artifact(tmp_path: Path) -> None:
-    grid = {"alpha_deg": {"start": -4.0, "stop": 8.0, "step": 2.0}, "flap_deg": [-5.0, 0.0, 5.0],
-            "reynolds": [1.0e5, 2.0e5], "model_size": "large", "n_crit": 9.0}
+    grid = {
+        "alpha_deg": {"start": -4.0, "stop": 8.0, "step": 2.0},
+        "flap_deg": [-5.0, 0.0, 5.0],
+        "reynolds": [1.0e5, 2.0e5],
+        "model_size": "large",
+        "n_crit": 9.0,
+    }
     cfg = {"airfoil": {"source": "neuralfoil", "name": "sd7037", "hinge_x_over_c": 0.75}, "polar_grid": grid}
     out, log = tmp_path / "polars" / "wing_tip.parquet", tmp_path / "wing_tip.log"
     P.run(airfoil="wing_tip", cfg=cfg, output=str(out), log=str(log))

@@ -46,18 +46,25 @@ def test_named_files_follow_the_schema_annotation(default_config: dict) -> None:
     assert not any(key == "airfoils.plate.name" for key, _, _ in found)
 
 
-@pytest.mark.parametrize(("edit", "words"), [
-    (lambda c: c["airfoils"].update(plate={"source": "file", "path": "resources/polars/nope.csv"}),
-     ["airfoils.plate.path", "resources/polars/nope.csv", "no such file"]),
-    (lambda c: c["airfoils"]["wing_tip"].update(name="coords/missing_tip.dat"),
-     ["airfoils.wing_tip.name", "coords/missing_tip.dat", "no such file"]),
-    (lambda c: c["airfoils"]["wing_tip"].update(name="sd7037x"),
-     ["airfoils.wing_tip.name", "'sd7037x'", "UIUC"]),
-    (lambda c: c.update(aircraft="config/aircraft/no_such_plane.yaml"),
-     ["config aircraft", "config/aircraft/no_such_plane.yaml", "no such file"]),
-    (lambda c: c.update(aircraft="config/aircraft"),
-     ["config aircraft", "not a regular file"]),
-])
+@pytest.mark.parametrize(
+    ("edit", "words"),
+    [
+        (
+            lambda c: c["airfoils"].update(plate={"source": "file", "path": "resources/polars/nope.csv"}),
+            ["airfoils.plate.path", "resources/polars/nope.csv", "no such file"],
+        ),
+        (
+            lambda c: c["airfoils"]["wing_tip"].update(name="coords/missing_tip.dat"),
+            ["airfoils.wing_tip.name", "coords/missing_tip.dat", "no such file"],
+        ),
+        (lambda c: c["airfoils"]["wing_tip"].update(name="sd7037x"), ["airfoils.wing_tip.name", "'sd7037x'", "UIUC"]),
+        (
+            lambda c: c.update(aircraft="config/aircraft/no_such_plane.yaml"),
+            ["config aircraft", "config/aircraft/no_such_plane.yaml", "no such file"],
+        ),
+        (lambda c: c.update(aircraft="config/aircraft"), ["config aircraft", "not a regular file"]),
+    ],
+)
 def test_a_named_file_that_cannot_be_used_names_key_and_path(default_config: dict, edit, words) -> None:
     cfg = copy.deepcopy(default_config)
     edit(cfg)
@@ -85,8 +92,9 @@ def test_a_coordinate_file_that_exists_passes(default_config: dict, tmp_path: Pa
     preflight.check_named_files(cfg, SCHEMA, base_dir=tmp_path)
 
 
-@pytest.mark.parametrize("name", ["sd7062", "mh45", "naca0009", "NACA2412", "e387", "naca23012", "sd7037x",
-                                  "naca99999", "../sd7062"])
+@pytest.mark.parametrize(
+    "name", ["sd7062", "mh45", "naca0009", "NACA2412", "e387", "naca23012", "sd7037x", "naca99999", "../sd7062"]
+)
 def test_known_airfoil_names_match_aerosandbox(name: str) -> None:
     """The independent reference: aerosandbox itself finds coordinates for the name, or not."""
     import warnings
@@ -100,12 +108,15 @@ def test_known_airfoil_names_match_aerosandbox(name: str) -> None:
     assert has_coordinates is (name in ("sd7062", "mh45", "naca0009", "NACA2412", "e387", "naca23012"))
 
 
-@pytest.mark.parametrize(("path", "value", "message"), [
-    (("aero", "wingbody", "shards"), 4.0, "config aero.wingbody.shards: 4.0 is not of type 'integer'"),
-    (("wing_study", "m"), 21.0, "config wing_study.m: 21.0 is not of type 'integer'"),
-    (("seed",), True, "config seed: True is not of type 'integer'"),
-    (("wing_study", "span_m"), True, "config wing_study.span_m: True is not of type 'number'"),
-])
+@pytest.mark.parametrize(
+    ("path", "value", "message"),
+    [
+        (("aero", "wingbody", "shards"), 4.0, "config aero.wingbody.shards: 4.0 is not of type 'integer'"),
+        (("wing_study", "m"), 21.0, "config wing_study.m: 21.0 is not of type 'integer'"),
+        (("seed",), True, "config seed: True is not of type 'integer'"),
+        (("wing_study", "span_m"), True, "config wing_study.span_m: True is not of type 'number'"),
+    ],
+)
 def test_strict_types(default_config: dict, path: tuple[str, ...], value: object, message: str) -> None:
     cfg = copy.deepcopy(default_config)
     node = cfg
@@ -136,11 +147,14 @@ def test_every_type_error_is_reported_at_once(default_config: dict) -> None:
     assert "aero.tail.shards" in str(err.value) and "aero.wingbody.shards" in str(err.value)
 
 
-@pytest.mark.parametrize(("text", "words"), [
-    ("seed: 1\nwing_study:\n  m: 21\nseed: 2\n", ["cfg.yaml:4:", "duplicate key 'seed'", "line 1"]),
-    ("wing_study:\n  m: 21\n  m: 31\n", ["cfg.yaml:3:", "duplicate key 'm'"]),
-    ("seed: [1\nwing_study: {}\n", ["cfg.yaml:2:", "YAML syntax error"]),
-])
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("seed: 1\nwing_study:\n  m: 21\nseed: 2\n", ["cfg.yaml:4:", "duplicate key 'seed'", "line 1"]),
+        ("wing_study:\n  m: 21\n  m: 31\n", ["cfg.yaml:3:", "duplicate key 'm'"]),
+        ("seed: [1\nwing_study: {}\n", ["cfg.yaml:2:", "YAML syntax error"]),
+    ],
+)
 def test_config_files_are_read_strictly(tmp_path: Path, text: str, words: list[str]) -> None:
     path = tmp_path / "cfg.yaml"
     path.write_text(text)

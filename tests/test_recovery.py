@@ -17,7 +17,6 @@ from pathlib import Path
 
 import pytest
 import yaml
-
 from test_workflow import (  # noqa: F401  (fixtures)
     TINY_CONFIG,
     _copy_workflow,
@@ -37,15 +36,24 @@ WING_TIP = "results/polars/wing_tip.parquet"
 
 
 def perchpipe(directory: Path, command: str, *args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "perchpipe.tools.cli", command, "-d", str(directory), *args], capture_output=True,
-                          text=True, stdin=subprocess.DEVNULL, timeout=900, env=dict(os.environ, MPLBACKEND="Agg"))
+    return subprocess.run(
+        [sys.executable, "-m", "perchpipe.tools.cli", command, "-d", str(directory), *args],
+        capture_output=True,
+        text=True,
+        stdin=subprocess.DEVNULL,
+        timeout=900,
+        env=dict(os.environ, MPLBACKEND="Agg"),
+    )
 
 
 def _artifacts(directory: Path) -> list[Path]:
     """Every file under results/ but the logs and the timing records (run-dependent by design,
     read by nothing)."""
-    return [p for p in sorted((directory / "results").rglob("*"))
-            if p.is_file() and not {"logs", "timings"} & set(p.relative_to(directory).parts)]
+    return [
+        p
+        for p in sorted((directory / "results").rglob("*"))
+        if p.is_file() and not {"logs", "timings"} & set(p.relative_to(directory).parts)
+    ]
 
 
 def digests(directory: Path) -> dict[str, str]:
@@ -82,15 +90,25 @@ def test_a_missing_polar_file_fails_before_any_job_even_when_its_polar_exists(bu
     assert_nothing_to_do(built)
 
 
-@pytest.mark.parametrize(("edit", "words"), [
-    (lambda text: text + "seed: 7\n", ["config/config.yaml:", "duplicate key 'seed' (first defined on line 1)"]),
-    (lambda text: text.replace("shards: 2", "shards: 2.0"), ["config aero.tail.shards: 2.0 is not of type 'integer'",
-                                                              "config aero.wingbody.shards: 2.0"]),
-    (lambda text: text.replace("seed: 20260101", "seed: [20260101"), ["config/config.yaml:2:", "YAML syntax error"]),
-    (lambda text: text.replace("name: sd7037", "name: sd7073"), ["config airfoils.wing_tip.name: 'sd7073'"]),
-    (lambda text: text.replace("aircraft: config/aircraft/ares_c.yaml", "aircraft: config/aircraft/ares.yaml"),
-     ["config aircraft: config/aircraft/ares.yaml: no such file"]),
-])
+@pytest.mark.parametrize(
+    ("edit", "words"),
+    [
+        (lambda text: text + "seed: 7\n", ["config/config.yaml:", "duplicate key 'seed' (first defined on line 1)"]),
+        (
+            lambda text: text.replace("shards: 2", "shards: 2.0"),
+            ["config aero.tail.shards: 2.0 is not of type 'integer'", "config aero.wingbody.shards: 2.0"],
+        ),
+        (
+            lambda text: text.replace("seed: 20260101", "seed: [20260101"),
+            ["config/config.yaml:2:", "YAML syntax error"],
+        ),
+        (lambda text: text.replace("name: sd7037", "name: sd7073"), ["config airfoils.wing_tip.name: 'sd7073'"]),
+        (
+            lambda text: text.replace("aircraft: config/aircraft/ares_c.yaml", "aircraft: config/aircraft/ares.yaml"),
+            ["config aircraft: config/aircraft/ares.yaml: no such file"],
+        ),
+    ],
+)
 def test_bad_config_text_fails_before_any_job(tmp_path: Path, edit, words: list[str]) -> None:
     wd = _copy_workflow(tmp_path / "bad", TINY_CONFIG)
     config = wd / "config" / "config.yaml"
@@ -98,12 +116,18 @@ def test_bad_config_text_fails_before_any_job(tmp_path: Path, edit, words: list[
     assert_fails_before_any_job(wd, words)
 
 
-@pytest.mark.parametrize(("old", "new", "words"), [
-    ("  span_m: 2.0 ", "  span_m: 2.0\n  span_m: 2.5 ", ["config/aircraft/ares_c.yaml:", "duplicate key 'span_m'"]),
-    ("gravity_mps2: 9.80665", "gravity_mps2: -9.8", ["config/aircraft/ares_c.yaml: gravity_mps2: -9.8"]),
-    ("  elevator_deg: [-20.0, 20.0]", "  elevator_deg: wide",
-     ["config/aircraft/ares_c.yaml: limits.elevator_deg: 'wide' is not of type 'array'"]),
-])
+@pytest.mark.parametrize(
+    ("old", "new", "words"),
+    [
+        ("  span_m: 2.0 ", "  span_m: 2.0\n  span_m: 2.5 ", ["config/aircraft/ares_c.yaml:", "duplicate key 'span_m'"]),
+        ("gravity_mps2: 9.80665", "gravity_mps2: -9.8", ["config/aircraft/ares_c.yaml: gravity_mps2: -9.8"]),
+        (
+            "  elevator_deg: [-20.0, 20.0]",
+            "  elevator_deg: wide",
+            ["config/aircraft/ares_c.yaml: limits.elevator_deg: 'wide' is not of type 'array'"],
+        ),
+    ],
+)
 def test_bad_aircraft_file_fails_before_any_job(tmp_path: Path, old: str, new: str, words: list[str]) -> None:
     wd = _copy_workflow(tmp_path / "bad", TINY_CONFIG)
     aircraft = wd / "config" / "aircraft" / "ares_c.yaml"
@@ -146,9 +170,15 @@ def test_recover_rebuilds_lost_files_alone_and_byte_identical(built: Path) -> No
 def test_a_killed_run_is_reported_and_recovered(built: Path) -> None:
     before = digests(built)
     target = ROUND1_STABLE
-    run = subprocess.Popen([sys.executable, "-m", "snakemake", "-j1", "--forcerun", target, "--", target], cwd=built,
-                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL,
-                           start_new_session=True, env=dict(os.environ, MPLBACKEND="Agg"))
+    run = subprocess.Popen(
+        [sys.executable, "-m", "snakemake", "-j1", "--forcerun", target, "--", target],
+        cwd=built,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        stdin=subprocess.DEVNULL,
+        start_new_session=True,
+        env=dict(os.environ, MPLBACKEND="Agg"),
+    )
     incomplete = built / ".snakemake" / "incomplete"
     deadline = time.time() + 120
     while time.time() < deadline and not (incomplete.is_dir() and any(incomplete.iterdir())):
@@ -191,7 +221,8 @@ def test_update_after_a_new_shard_count_reruns_only_the_tables(built: Path) -> N
         assert proc.stdout.strip().splitlines()[-1].startswith("verdict: up to date"), proc.stdout
         rebuilt = {k for k, t in mtimes(built).items() if t != times.get(k)}
         assert rebuilt == {f"results/aero/shards/wingbody_{k}-of-3.parquet" for k in (1, 2, 3)} | {
-            "results/aero/wingbody.parquet"}, rebuilt
+            "results/aero/wingbody.parquet"
+        }, rebuilt
         after = digests(built)
         assert all(after[k] == v for k, v in before.items() if "shards" not in k)
         assert_nothing_to_do(built)

@@ -27,11 +27,21 @@ PUBLISHED_CSV = REPO / "resources" / "dissertation" / "published.csv"
 CLAIMS_CSV = REPO / "resources" / "dissertation" / "claims.csv"
 
 AIRCRAFT = {
-    "limits": {"boom_deg": [-15.0, 90.0], "elevator_deg": [-20.0, 20.0], "incidence_deg": [-90.0, 90.0],
-               "tail_incidence_deg": [-90.0, 90.0], "flaperon_deg": [-20.0, 20.0],
-               "rate_dps": {"boom": 20.0, "elevator": 40.0, "incidence": 20.0, "tail_incidence": 20.0}},
-    "nominal": {"boom_deg": -15.0, "elevator_deg": 0.0, "flaperon_deg": 0.0, "incidence_deg": 0.0,
-                "tail_incidence_deg": 0.0},
+    "limits": {
+        "boom_deg": [-15.0, 90.0],
+        "elevator_deg": [-20.0, 20.0],
+        "incidence_deg": [-90.0, 90.0],
+        "tail_incidence_deg": [-90.0, 90.0],
+        "flaperon_deg": [-20.0, 20.0],
+        "rate_dps": {"boom": 20.0, "elevator": 40.0, "incidence": 20.0, "tail_incidence": 20.0},
+    },
+    "nominal": {
+        "boom_deg": -15.0,
+        "elevator_deg": 0.0,
+        "flaperon_deg": 0.0,
+        "incidence_deg": 0.0,
+        "tail_incidence_deg": 0.0,
+    },
 }
 BASELINE = {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.1}
 
@@ -42,9 +52,22 @@ BASELINE = {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.1}
 def _table_1_1(lift0: float) -> pd.DataFrame:
     rows = []
     for family in ("constant_span", "constant_arc_length"):
-        for a, lift, drag, pl, pd_ in ((0.0, lift0, 5.45e-4, 0.0645, 5.436e-4), (0.1, 0.0625, 5.10e-4, 0.0695, 6.296e-4)):
-            rows.append({"family": family, "a": a, "lift_N": lift, "drag_N": drag, "lift_to_drag": lift / drag,
-                         "published_lift_N": pl, "published_drag_N": pd_, "published_lift_to_drag": pl / pd_})
+        for a, lift, drag, pl, pd_ in (
+            (0.0, lift0, 5.45e-4, 0.0645, 5.436e-4),
+            (0.1, 0.0625, 5.10e-4, 0.0695, 6.296e-4),
+        ):
+            rows.append(
+                {
+                    "family": family,
+                    "a": a,
+                    "lift_N": lift,
+                    "drag_N": drag,
+                    "lift_to_drag": lift / drag,
+                    "published_lift_N": pl,
+                    "published_drag_N": pd_,
+                    "published_lift_to_drag": pl / pd_,
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -52,8 +75,17 @@ def _wing_sweep() -> pd.DataFrame:
     rows = []
     for family, ld in (("constant_span", (118.8, 121.0, 127.8)), ("constant_arc_length", (118.8, 111.1, 100.0))):
         for a, l_d, lift, x_cp in zip((0.0, 0.1, 0.2), ld, (0.0647, 0.0625, 0.0586), (0.0637, 0.0724, 0.0752)):
-            rows.append({"family": family, "a": a, "lift_N": lift, "drag_N": lift / l_d, "lift_to_drag": l_d,
-                         "x_cp_m": x_cp, "mac_m": 0.216152})
+            rows.append(
+                {
+                    "family": family,
+                    "a": a,
+                    "lift_N": lift,
+                    "drag_N": lift / l_d,
+                    "lift_to_drag": l_d,
+                    "x_cp_m": x_cp,
+                    "mac_m": 0.216152,
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -65,16 +97,32 @@ def _distributions() -> pd.DataFrame:
         gamma = 0.034 * np.sqrt(1 - y**2) * (1 - a * y**4)
         eps = 0.49 + a * (0.5 - 2.0 * y**2)
         for yi, g, e in zip(y, gamma, eps):
-            rows.append({"family": "constant_span", "a": a, "y_m": yi, "circulation_m2ps": g, "downwash_deg": e,
-                         "lift_per_span_Npm": 1.225 * g})
+            rows.append(
+                {
+                    "family": "constant_span",
+                    "a": a,
+                    "y_m": yi,
+                    "circulation_m2ps": g,
+                    "downwash_deg": e,
+                    "lift_per_span_Npm": 1.225 * g,
+                }
+            )
     return pd.DataFrame(rows)
 
 
 def _cp_shift() -> pd.DataFrame:
     a = np.array([0.0, 0.1, 0.2])
-    return pd.DataFrame({"a": a, "x_cp_untwisted_m": 0.0637 + 0.06 * a, "x_cp_twisted_m": 0.0637 - 0.08 * a,
-                         "x_cg_m": 0.1199, "x_cg_twisted_m": 0.1199, "cp_shift_twisted_root_chords": 0.3 * a,
-                         "cp_shift_by_twist_root_chords": 0.55 * a})
+    return pd.DataFrame(
+        {
+            "a": a,
+            "x_cp_untwisted_m": 0.0637 + 0.06 * a,
+            "x_cp_twisted_m": 0.0637 - 0.08 * a,
+            "x_cg_m": 0.1199,
+            "x_cg_twisted_m": 0.1199,
+            "cp_shift_twisted_root_chords": 0.3 * a,
+            "cp_shift_by_twist_root_chords": 0.55 * a,
+        }
+    )
 
 
 def _grid(**axes: list[float]) -> pd.DataFrame:
@@ -87,8 +135,16 @@ def _trim_sweep(tw_scale: float = 1.0) -> pd.DataFrame:
     rows = []
     for flap in (0.0, 5.0):
         for alpha in (-2.0, 0.0, 3.0, 6.0, 10.0):
-            rows.append({"alpha_deg": alpha, "flaperon_deg": flap, "V_mps": 20.0 - alpha, "thrust_to_weight": tw_scale * (0.09 + 0.001 * abs(alpha - 3)),
-                         "elevator_deg": -0.3 * alpha - 0.1, "status": "trimmed"})
+            rows.append(
+                {
+                    "alpha_deg": alpha,
+                    "flaperon_deg": flap,
+                    "V_mps": 20.0 - alpha,
+                    "thrust_to_weight": tw_scale * (0.09 + 0.001 * abs(alpha - 3)),
+                    "elevator_deg": -0.3 * alpha - 0.1,
+                    "status": "trimmed",
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -96,8 +152,16 @@ def _maneuvers() -> pd.DataFrame:
     rows = []
     for m, v1, de1 in (("perch_initiation", 16.0, -3.2), ("pitch_up", 12.5, -6.5)):
         for s in (0.0, 0.5, 1.0):
-            rows.append({"maneuver": m, "s": s, "V_mps": 20.8 + s * (v1 - 20.8), "thrust_N": 2.8 - 0.5 * s,
-                         "elevator_deg": -3.0 + s * (de1 + 3.0), "status": "trimmed"})
+            rows.append(
+                {
+                    "maneuver": m,
+                    "s": s,
+                    "V_mps": 20.8 + s * (v1 - 20.8),
+                    "thrust_N": 2.8 - 0.5 * s,
+                    "elevator_deg": -3.0 + s * (de1 + 3.0),
+                    "status": "trimmed",
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -107,11 +171,34 @@ def _eigenvalues() -> pd.DataFrame:
         base = {"source": "sweep", "flaperon_deg": 5.0, "status": "trimmed", "alpha_deg": alpha, "V_mps": 20.0 - alpha}
         sp_real = -12.0 + alpha  # less stable at high alpha
         for sign in (1, -1):
-            rows.append({**base, "mode": "short_period", "family": "short_period", "real_per_s": sp_real,
-                         "imag_radps": sign * 8.0, "wn_radps": 14.0, "zeta": 0.8, "period_s": 0.8, "t_half_s": 0.06,
-                         "t_double_s": np.nan})
-            rows.append({**base, "mode": "phugoid", "family": "phugoid", "real_per_s": -0.05, "imag_radps": sign * 0.6,
-                         "wn_radps": 0.6, "zeta": 0.08, "period_s": 10.0, "t_half_s": 13.0, "t_double_s": np.nan})
+            rows.append(
+                {
+                    **base,
+                    "mode": "short_period",
+                    "family": "short_period",
+                    "real_per_s": sp_real,
+                    "imag_radps": sign * 8.0,
+                    "wn_radps": 14.0,
+                    "zeta": 0.8,
+                    "period_s": 0.8,
+                    "t_half_s": 0.06,
+                    "t_double_s": np.nan,
+                }
+            )
+            rows.append(
+                {
+                    **base,
+                    "mode": "phugoid",
+                    "family": "phugoid",
+                    "real_per_s": -0.05,
+                    "imag_radps": sign * 0.6,
+                    "wn_radps": 0.6,
+                    "zeta": 0.08,
+                    "period_s": 10.0,
+                    "t_half_s": 13.0,
+                    "t_double_s": np.nan,
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -119,8 +206,17 @@ def _plants() -> pd.DataFrame:
     rows = []
     for m, z1, arm1, boom in (("perch_initiation", 0.6, 0.9, (45.0, -15.0)), ("pitch_up", 0.65, 0.96, (45.0, 45.0))):
         for s, z, arm, b in ((0.0, 0.72, 0.96, boom[0]), (1.0, z1, arm1, boom[1])):
-            rows.append({"maneuver": m, "s": s, "status": "trimmed", "sp_wn_radps": 12.0 - 3 * s, "sp_zeta": z,
-                         "tail_arm_m": arm, "boom_deg": b})
+            rows.append(
+                {
+                    "maneuver": m,
+                    "s": s,
+                    "status": "trimmed",
+                    "sp_wn_radps": 12.0 - 3 * s,
+                    "sp_zeta": z,
+                    "tail_arm_m": arm,
+                    "boom_deg": b,
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -131,35 +227,77 @@ def _simulation(peak: float, final: float, swing: float) -> pd.DataFrame:
 
 
 def _summary() -> pd.DataFrame:
-    cases = [("pm_T0p1", "point_mass", "neutral", 0.1, 60.0, 0.1, 0.95, 0.1, 1.4),
-             ("pm_T0p25", "point_mass", "neutral", 0.25, 60.0, 0.1, 0.86, 0.0, 1.5),
-             ("pm_T0p1_a30", "point_mass", "neutral", 0.1, 30.0, 0.1, 1.1, 0.0, 49.0),
-             ("conv_T0p1", "conventional", "neutral", 0.1, 60.0, 0.1, 1.36, 2.1, 2.0),
-             ("morph_T0p1", "morphing", "neutral", 0.1, 60.0, 0.1, 0.63, 1.9, 1.7)]
+    cases = [
+        ("pm_T0p1", "point_mass", "neutral", 0.1, 60.0, 0.1, 0.95, 0.1, 1.4),
+        ("pm_T0p25", "point_mass", "neutral", 0.25, 60.0, 0.1, 0.86, 0.0, 1.5),
+        ("pm_T0p1_a30", "point_mass", "neutral", 0.1, 30.0, 0.1, 1.1, 0.0, 49.0),
+        ("conv_T0p1", "conventional", "neutral", 0.1, 60.0, 0.1, 1.36, 2.1, 2.0),
+        ("morph_T0p1", "morphing", "neutral", 0.1, 60.0, 0.1, 0.63, 1.9, 1.7),
+    ]
     rows = []
     for name, kind, cg, T, amax, vf, J, dive, tc in cases:
-        rows.append({"name": name, "kind": kind, "group": "thrust", "cg": cg, "thrust_to_weight": T, "alpha_max_deg": amax,
-                     "final_speed": vf, "undershoot": J, "undershoot_m": 9.48 * J, "dive_altitude": dive,
-                     "start_speed": 2.0, "climb_time": tc, "dive_time": 5.0, "status": "Solve_Succeeded", "success": True,
-                     "dive_status": "Solve_Succeeded", "dive_success": True, "iterations": 100, "wall_time_s": 1.0,
-                     "dive_wall_time_s": 1.0, "constraint_violation": 1e-9, "resimulation_defect": 1e-3,
-                     "method": None if kind == "point_mass" else "joint", "climb_only_undershoot": np.nan,
-                     "case_wall_time_s": 2.0, "authority_both_fraction": np.nan if kind == "point_mass" else 0.9,
-                     "start": None if kind == "point_mass" else "cold"})
+        rows.append(
+            {
+                "name": name,
+                "kind": kind,
+                "group": "thrust",
+                "cg": cg,
+                "thrust_to_weight": T,
+                "alpha_max_deg": amax,
+                "final_speed": vf,
+                "undershoot": J,
+                "undershoot_m": 9.48 * J,
+                "dive_altitude": dive,
+                "start_speed": 2.0,
+                "climb_time": tc,
+                "dive_time": 5.0,
+                "status": "Solve_Succeeded",
+                "success": True,
+                "dive_status": "Solve_Succeeded",
+                "dive_success": True,
+                "iterations": 100,
+                "wall_time_s": 1.0,
+                "dive_wall_time_s": 1.0,
+                "constraint_violation": 1e-9,
+                "resimulation_defect": 1e-3,
+                "method": None if kind == "point_mass" else "joint",
+                "climb_only_undershoot": np.nan,
+                "case_wall_time_s": 2.0,
+                "authority_both_fraction": np.nan if kind == "point_mass" else 0.9,
+                "start": None if kind == "point_mass" else "cold",
+            }
+        )
     return pd.DataFrame(rows)
 
 
 def _orderings(holds: bool | None) -> pd.DataFrame:
-    return pd.DataFrame([
-        {"claim": "point_mass_thrust", "statement": "point mass: undershoot falls with T/W", "holds": True,
-         "evidence": "T/W 0.1, 0.25: undershoot 0.95, 0.86 l"},
-        {"claim": "conventional_cg_order", "statement": "conventional: unstable < neutral < stable c.g.", "holds": holds,
-         "evidence": "neutral 1.36 l"},
-    ])
+    return pd.DataFrame(
+        [
+            {
+                "claim": "point_mass_thrust",
+                "statement": "point mass: undershoot falls with T/W",
+                "holds": True,
+                "evidence": "T/W 0.1, 0.25: undershoot 0.95, 0.86 l",
+            },
+            {
+                "claim": "conventional_cg_order",
+                "statement": "conventional: unstable < neutral < stable c.g.",
+                "holds": holds,
+                "evidence": "neutral 1.36 l",
+            },
+        ]
+    )
 
 
-def write_artifacts(root: Path, *, lift0: float = 0.0645 * 1.003, pitch_peak: float = 7.9, cg_holds: bool | None = True,
-                    maneuvers: tuple[str, ...] = reproduction.MANEUVERS, tw_scale: float = 1.0) -> dict[str, str]:
+def write_artifacts(
+    root: Path,
+    *,
+    lift0: float = 0.0645 * 1.003,
+    pitch_peak: float = 7.9,
+    cg_holds: bool | None = True,
+    maneuvers: tuple[str, ...] = reproduction.MANEUVERS,
+    tw_scale: float = 1.0,
+) -> dict[str, str]:
     """Synthetic artifacts under ``root`` (the workflow layout) and the shipped reference tables;
     returns the input mapping of perchpipe.report.reproduction.build."""
     inputs = reproduction.standard_inputs(maneuvers, root)
@@ -169,26 +307,59 @@ def write_artifacts(root: Path, *, lift0: float = 0.0645 * 1.003, pitch_peak: fl
         "wing_sweep": (_wing_sweep(), "wing_study/sweep", wing_cfg, {}),
         "distributions": (_distributions(), "wing_study/distributions", wing_cfg, {}),
         "cp_shift": (_cp_shift(), "wing_study/cp_shift", wing_cfg, {"published_cp_shift_root_chords": 0.18}),
-        "wingbody": (_grid(alpha_deg=[-5.0, 5.0, 15.0], incidence_deg=[-15.0, 0.0], flaperon_deg=[-20.0, 20.0],
-                           boom_deg=[-15.0, 45.0]), "aero/wingbody", {}, {}),
+        "wingbody": (
+            _grid(
+                alpha_deg=[-5.0, 5.0, 15.0],
+                incidence_deg=[-15.0, 0.0],
+                flaperon_deg=[-20.0, 20.0],
+                boom_deg=[-15.0, 45.0],
+            ),
+            "aero/wingbody",
+            {},
+            {},
+        ),
         "tail": (_grid(alpha_tail_deg=[-20.0, 0.0, 20.0], elevator_deg=[-20.0, 20.0]), "aero/tail", {}, {}),
-        "trim_sweep": (_trim_sweep(tw_scale), "trim/sweep", {"aircraft": AIRCRAFT},
-                       {"optimum": {"0": {"alpha_min_thrust_deg": 3.0, "alpha_min_power_deg": 6.0},
-                                    "5": {"alpha_min_thrust_deg": 3.0, "alpha_min_power_deg": 6.0}}}),
+        "trim_sweep": (
+            _trim_sweep(tw_scale),
+            "trim/sweep",
+            {"aircraft": AIRCRAFT},
+            {
+                "optimum": {
+                    "0": {"alpha_min_thrust_deg": 3.0, "alpha_min_power_deg": 6.0},
+                    "5": {"alpha_min_thrust_deg": 3.0, "alpha_min_power_deg": 6.0},
+                }
+            },
+        ),
         "trim_maneuvers": (_maneuvers(), "trim/maneuvers", {"aircraft": AIRCRAFT}, {}),
         "eigenvalues": (_eigenvalues(), "stability/eigenvalues", {}, {}),
         "plants": (_plants(), "stability/plants", {}, {}),
-        "summary": (_summary(), "trajectories/summary", {"trajectories": {"baseline": BASELINE, "dive_weight": 0.01}},
-                    {"units": {"undershoot": "l"}}),
+        "summary": (
+            _summary(),
+            "trajectories/summary",
+            {"trajectories": {"baseline": BASELINE, "dive_weight": 0.01}},
+            {"units": {"undershoot": "l"}},
+        ),
         "orderings": (_orderings(cg_holds), "trajectories/orderings", {"trajectories": {"baseline": BASELINE}}, {}),
     }
     sims = {"perch_initiation": (5.4, 5.0, 2.0), "pitch_up": (pitch_peak, 5.1, 1.0)}
     for m in maneuvers:
         peak, final, swing = sims[m]
-        extra = {"success": True, "status": "completed", "message": "integrated to t_final", "peak_alpha_deg": peak,
-                 "final_alpha_deg": final, "final_V_mps": 16.0 if m == "perch_initiation" else 12.0,
-                 "t_peak_alpha_s": 33.0, "t_reached_s": 40.0}
-        frames[f"simulation_{m}"] = (_simulation(peak, final, swing), "simulation", {"simulation": {"t_end_s": 30.0}}, extra)
+        extra = {
+            "success": True,
+            "status": "completed",
+            "message": "integrated to t_final",
+            "peak_alpha_deg": peak,
+            "final_alpha_deg": final,
+            "final_V_mps": 16.0 if m == "perch_initiation" else 12.0,
+            "t_peak_alpha_s": 33.0,
+            "t_reached_s": 40.0,
+        }
+        frames[f"simulation_{m}"] = (
+            _simulation(peak, final, swing),
+            "simulation",
+            {"simulation": {"t_end_s": 30.0}},
+            extra,
+        )
     for key, (frame, artifact, cfg, extra) in frames.items():
         write_parquet(frame, inputs[key], artifact=artifact, config_slice=cfg, extra=extra)
     for key, src in (("published", PUBLISHED_CSV), ("claims", CLAIMS_CSV)):
@@ -297,8 +468,12 @@ def test_a_study_without_trajectory_cases_is_not_computed(tmp_path: Path) -> Non
     inputs = write_artifacts(tmp_path)
     cfg = {"trajectories": {"baseline": BASELINE, "dive_weight": 0.01}}
     write_parquet(pd.DataFrame(), inputs["summary"], artifact="trajectories/summary", config_slice=cfg)
-    write_parquet(pd.DataFrame(columns=["claim", "statement", "holds", "evidence"]), inputs["orderings"],
-                  artifact="trajectories/orderings", config_slice=cfg)
+    write_parquet(
+        pd.DataFrame(columns=["claim", "statement", "holds", "evidence"]),
+        inputs["orderings"],
+        artifact="trajectories/orderings",
+        config_slice=cfg,
+    )
     text = reproduction.build(inputs, tmp_path / "r.md")
     for rid in ("orderings.point_mass_thrust", "summary.morphing_tighter", "summary.lower_alpha_max_longer"):
         assert verdict(text, rid) == "not computed", rid

@@ -12,16 +12,16 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
 
-from perchpipe.flight import dynamics
-
-from perchpipe.flight import simulate
-
-from perchpipe.flight import trim
+from perchpipe.flight import dynamics, simulate, trim
 from perchpipe.tools.io import read_parquet, write_parquet
 
 SCHEDULES = {  # the default config's maneuvers (spec §2.6)
-    "perch_initiation": {"alpha_deg": [0.0, 5.0], "incidence_deg": [0.0, -5.0], "boom_deg": [45.0, -15.0],
-                         "tail_incidence_deg": [0.0, 0.0]},
+    "perch_initiation": {
+        "alpha_deg": [0.0, 5.0],
+        "incidence_deg": [0.0, -5.0],
+        "boom_deg": [45.0, -15.0],
+        "tail_incidence_deg": [0.0, 0.0],
+    },
     "pitch_up": {"alpha_deg": [0.0, 5.0], "boom_deg": [45.0, 45.0], "tail_incidence_deg": [0.0, 0.0]},
 }
 T_START, T_END, T_FINAL = 10.0, 30.0, 40.0
@@ -44,9 +44,14 @@ def runs(model, sequences):
 
 
 def _trim_controls(row) -> dynamics.Controls:
-    return dynamics.Controls(elevator_rad=math.radians(row.elevator_deg), flaperon_rad=math.radians(row.flaperon_deg),
-                             incidence_rad=math.radians(row.incidence_deg), boom_rad=math.radians(row.boom_deg),
-                             tail_incidence_rad=math.radians(row.tail_incidence_deg), thrust_N=row.thrust_N)
+    return dynamics.Controls(
+        elevator_rad=math.radians(row.elevator_deg),
+        flaperon_rad=math.radians(row.flaperon_deg),
+        incidence_rad=math.radians(row.incidence_deg),
+        boom_rad=math.radians(row.boom_deg),
+        tail_incidence_rad=math.radians(row.tail_incidence_deg),
+        thrust_N=row.thrust_N,
+    )
 
 
 # ---------------------------------------------------------------------------- the command
@@ -57,7 +62,13 @@ def test_schedule_plays_the_trim_sequence_in_time(sequences):
     for interpolation in simulate.INTERPOLATIONS:
         sched = simulate.schedule_from_trim(seq, T_START, T_END, interpolation=interpolation)
         first, last = seq.iloc[0], seq.iloc[-1]
-        for t, row in ((0.0, first), (T_START, first), (T_END, last), (T_FINAL, last), (T_START + 0.25 * 20, seq.iloc[5])):
+        for t, row in (
+            (0.0, first),
+            (T_START, first),
+            (T_END, last),
+            (T_FINAL, last),
+            (T_START + 0.25 * 20, seq.iloc[5]),
+        ):
             c = sched(t)
             assert math.degrees(c.elevator_rad) == pytest.approx(row.elevator_deg, abs=1e-12)
             assert math.degrees(c.boom_rad) == pytest.approx(row.boom_deg, abs=1e-12)
@@ -87,9 +98,14 @@ def test_trimmed_state_stays_trimmed_for_60_s(model, alpha_deg, boom_deg):
     x0 = dynamics.body_state(row.V_mps, math.radians(alpha_deg), 0.0, math.radians(alpha_deg))
     r = simulate.simulate(model, simulate.constant_schedule(_trim_controls(row)), x0, 60.0, output_step_s=0.5)
     assert r.success and not r.left_database
-    drift = {"V_mps": np.abs(r.V - row.V_mps).max(), "alpha_rad": np.abs(r.alpha - math.radians(alpha_deg)).max(),
-             "q_radps": np.abs(r.q).max(), "theta_rad": np.abs(r.theta - math.radians(alpha_deg)).max(),
-             "gamma_rad": np.abs(r.gamma).max(), "h_m": np.abs(r.h).max()}
+    drift = {
+        "V_mps": np.abs(r.V - row.V_mps).max(),
+        "alpha_rad": np.abs(r.alpha - math.radians(alpha_deg)).max(),
+        "q_radps": np.abs(r.q).max(),
+        "theta_rad": np.abs(r.theta - math.radians(alpha_deg)).max(),
+        "gamma_rad": np.abs(r.gamma).max(),
+        "h_m": np.abs(r.h).max(),
+    }
     print(f"trim drift over 60 s at α = {alpha_deg}°, θ_b = {boom_deg}°: {drift}")
     # measured: ≤ 1e-8 in V, α, q, θ, γ and ≤ 2e-7 m in h (the trim's own residual, integrated)
     assert drift["V_mps"] < 1e-6
@@ -116,16 +132,22 @@ def test_energy_bookkeeping_along_the_maneuver(model, runs, name):
         c = sched(t)
         dy = dynamics.body_rhs(model, y, c)
         V2 = y[0] ** 2 + y[1] ** 2
-        drag[k] = float(dynamics.loads(model, math.sqrt(V2), math.atan2(y[1], y[0]), y[2], (y[0] * dy[1] - y[1] * dy[0]) / V2, c).drag_N)
+        drag[k] = float(
+            dynamics.loads(
+                model, math.sqrt(V2), math.atan2(y[1], y[0]), y[2], (y[0] * dy[1] - y[1] * dy[0]) / V2, c
+            ).drag_N
+        )
     thrust = r.controls["thrust_N"]
     energy = 0.5 * m * r.V**2 + m * g * r.h
     work = cumulative_trapezoid(thrust * r.u - drag * r.V, r.t_s, initial=0.0)
     error = np.abs(energy - energy[0] - work)
     thrust_work = np.trapezoid(thrust * r.u, r.t_s)
     swing = np.abs(energy - energy[0]).max()
-    print(f"{name}: ΔE = {energy[-1] - energy[0]:.4f} J, ∫P dt = {work[-1]:.4f} J, max |error| = {error.max():.2e} J "
-          f"({error.max() / thrust_work:.1e} of the thrust work {thrust_work:.0f} J, {error.max() / swing:.1e} of the "
-          f"largest excursion {swing:.1f} J)")
+    print(
+        f"{name}: ΔE = {energy[-1] - energy[0]:.4f} J, ∫P dt = {work[-1]:.4f} J, max |error| = {error.max():.2e} J "
+        f"({error.max() / thrust_work:.1e} of the thrust work {thrust_work:.0f} J, {error.max() / swing:.1e} of the "
+        f"largest excursion {swing:.1f} J)"
+    )
     assert error.max() < 1e-5 * thrust_work
     assert error.max() < 1e-3 * swing
     np.testing.assert_allclose(r.drag_N, drag, rtol=1e-12, atol=1e-12)  # the recorded loads are the model's
@@ -146,10 +168,13 @@ def test_chapter_2_maneuver_trends(model, sequences, runs, record_property):
         assert r.success and not r.left_database, r.message
         s = r.summary()
         seq = sequences[sequences.maneuver == name]
-        stats[name] = {"peak_alpha_deg": s["peak_alpha_deg"], "final_alpha_deg": s["final_alpha_deg"],
-                       "final_V_mps": s["final_V_mps"],
-                       "elevator_travel_deg": float(abs(seq.elevator_deg.iloc[-1] - seq.elevator_deg.iloc[0])),
-                       "trim_V_end_mps": float(seq.V_mps.iloc[-1])}
+        stats[name] = {
+            "peak_alpha_deg": s["peak_alpha_deg"],
+            "final_alpha_deg": s["final_alpha_deg"],
+            "final_V_mps": s["final_V_mps"],
+            "elevator_travel_deg": float(abs(seq.elevator_deg.iloc[-1] - seq.elevator_deg.iloc[0])),
+            "trim_V_end_mps": float(seq.V_mps.iloc[-1]),
+        }
         record_property(name, stats[name])
     print("maneuver statistics on the synthetic database:", stats)
     for name, st in stats.items():
@@ -175,7 +200,9 @@ def test_leaving_the_database_is_reported(model):
     first_out = r.t_s[np.argmax(~r.in_database)]
     assert r.t_left_database_s <= first_out  # the event time is located before the first sample outside
     alpha_deg = np.degrees(r.alpha)
-    assert alpha_deg.max() > model.bounds["alpha"][1] or np.degrees(r.alpha_tail_rad).max() > model.bounds["alpha_tail"][1]
+    assert (
+        alpha_deg.max() > model.bounds["alpha"][1] or np.degrees(r.alpha_tail_rad).max() > model.bounds["alpha_tail"][1]
+    )
     assert r.summary()["left_database"] is True and r.summary()["samples_outside_database"] > 0
     assert "in_database" in r.frame()
 
@@ -216,16 +243,39 @@ def test_run_writes_the_case_artifact(model, synthetic_database, sequences, tmp_
     paths = {k: str(tmp_path / f"{k}.parquet") for k in ("wingbody", "tail", "maneuvers")}
     write_parquet(database.wingbody, paths["wingbody"], artifact="aero/wingbody", config_slice={})
     write_parquet(database.tail, paths["tail"], artifact="aero/tail", config_slice={})
-    write_parquet(sequences, paths["maneuvers"], artifact="trim/maneuvers", config_slice={},
-                  extra={"body_cg_x_m": model.body_cg_x_m})
-    cfg = {"t_start_s": 1.0, "t_end_s": 3.0, "t_final_s": 4.0, "method": "RK45", "rtol": 1e-8, "atol": 1e-8,
-           "output_step_s": 0.05, "interpolation": "linear"}
+    write_parquet(
+        sequences,
+        paths["maneuvers"],
+        artifact="trim/maneuvers",
+        config_slice={},
+        extra={"body_cg_x_m": model.body_cg_x_m},
+    )
+    cfg = {
+        "t_start_s": 1.0,
+        "t_end_s": 3.0,
+        "t_final_s": 4.0,
+        "method": "RK45",
+        "rtol": 1e-8,
+        "atol": 1e-8,
+        "output_step_s": 0.05,
+        "interpolation": "linear",
+    }
     out = tmp_path / "sim" / "pitch_up.parquet"
-    simulate.run(cfg=cfg, aircraft=ARES, wingbody=paths["wingbody"], tail=paths["tail"], maneuvers=paths["maneuvers"],
-                 output=str(out), log=str(tmp_path / "job.log"), case="pitch_up")
+    simulate.run(
+        cfg=cfg,
+        aircraft=ARES,
+        wingbody=paths["wingbody"],
+        tail=paths["tail"],
+        maneuvers=paths["maneuvers"],
+        output=str(out),
+        log=str(tmp_path / "job.log"),
+        case="pitch_up",
+    )
     frame, meta = read_parquet(out)
     assert len(frame) == 81 and frame.t_s.iloc[-1] == pytest.approx(4.0)
-    assert {"t_s", "x_m", "h_m", "V_mps", "alpha_deg", "gamma_deg", "elevator_deg", "thrust_N", "in_database"} <= set(frame)
+    assert {"t_s", "x_m", "h_m", "V_mps", "alpha_deg", "gamma_deg", "elevator_deg", "thrust_N", "in_database"} <= set(
+        frame
+    )
     assert meta["config"]["simulation"]["t_final_s"] == 4.0 and meta["config"]["case"] == "pitch_up"
     extra = meta["extra"]
     assert extra["status"] == simulate.COMPLETED and extra["left_database"] is False and extra["nfev"] > 0
@@ -233,10 +283,24 @@ def test_run_writes_the_case_artifact(model, synthetic_database, sequences, tmp_
     broken = sequences.copy()
     broken.loc[broken.index[broken.maneuver == "pitch_up"][3], "status"] = trim.NO_LIFT
     write_parquet(broken, paths["maneuvers"], artifact="trim/maneuvers", config_slice={})
-    simulate.run(cfg=cfg, aircraft=ARES, wingbody=paths["wingbody"], tail=paths["tail"], maneuvers=paths["maneuvers"],
-                 output=str(out), case="pitch_up")
+    simulate.run(
+        cfg=cfg,
+        aircraft=ARES,
+        wingbody=paths["wingbody"],
+        tail=paths["tail"],
+        maneuvers=paths["maneuvers"],
+        output=str(out),
+        case="pitch_up",
+    )
     frame, meta = read_parquet(out)
     assert len(frame) == 0 and meta["extra"]["status"] == simulate.INVALID and "untrimmed" in meta["extra"]["message"]
     with pytest.raises(ValueError, match="no maneuver 'loop'"):
-        simulate.run(cfg=cfg, aircraft=ARES, wingbody=paths["wingbody"], tail=paths["tail"],
-                     maneuvers=paths["maneuvers"], output=str(tmp_path / "x.parquet"), case="loop")
+        simulate.run(
+            cfg=cfg,
+            aircraft=ARES,
+            wingbody=paths["wingbody"],
+            tail=paths["tail"],
+            maneuvers=paths["maneuvers"],
+            output=str(tmp_path / "x.parquet"),
+            case="loop",
+        )

@@ -29,9 +29,19 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from test_workflow import (
+    AERO_SHARDS,
+    AERO_TABLES,
+    NOTHING_TO_DO,
+    POLARS,
+    TINY_CONFIG,
+    _copy_workflow,
+    _write_config,
+    pending,
+    smk,
+)
 
 from perchpipe.tools.io import read_parquet
-from test_workflow import AERO_SHARDS, AERO_TABLES, NOTHING_TO_DO, POLARS, TINY_CONFIG, _copy_workflow, _write_config, pending, smk
 
 pytestmark = pytest.mark.e2e
 
@@ -40,8 +50,13 @@ TRIM = {"results/trim/sweep.parquet", "results/trim/maneuvers.parquet"}
 TARGET = "results/trim/sweep.parquet"
 OUTPUTS = set(POLARS.values()) | AERO_SHARDS["wingbody"] | AERO_SHARDS["tail"] | set(AERO_TABLES.values()) | TRIM
 # A finer tail elevator grid: only the tail table and what reads it.
-TAIL_EDIT = {**TINY_CONFIG, "aero": {**TINY_CONFIG["aero"], "tail": {
-    **TINY_CONFIG["aero"]["tail"], "elevator_deg": {"start": -10.0, "stop": 10.0, "step": 5.0}}}}
+TAIL_EDIT = {
+    **TINY_CONFIG,
+    "aero": {
+        **TINY_CONFIG["aero"],
+        "tail": {**TINY_CONFIG["aero"]["tail"], "elevator_deg": {"start": -10.0, "stop": 10.0, "step": 5.0}},
+    },
+}
 TAIL_DEPENDENTS = AERO_SHARDS["tail"] | {AERO_TABLES["tail"]} | TRIM
 TAIL_JOBS = Counter({"aero_table_shard": 2, "aero_table_gather": 1, "trim_sweep": 1})
 
@@ -117,7 +132,10 @@ def slurm_rules(slurm_ids: list[str]) -> Counter[str]:
     MinJobAge seconds; the plugin puts rule_<name>[_wildcards_...] in each job's comment)."""
     proc = subprocess.run(
         ["squeue", "--noheader", "--states=all", f"--jobs={','.join(slurm_ids)}", "--format=%i|%T|%k"],
-        capture_output=True, text=True, timeout=60, check=True,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=True,
     )
     rows = [line.split("|", 2) for line in proc.stdout.splitlines() if line.strip()]
     assert {row[0] for row in rows} == set(slurm_ids), proc.stdout

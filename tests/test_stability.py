@@ -14,11 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from perchpipe.flight import dynamics
-
-from perchpipe.flight import stability
-
-from perchpipe.flight import trim
+from perchpipe.flight import dynamics, stability, trim
 from perchpipe.tools.io import read_parquet, write_parquet
 
 BOOM = np.radians(-15.0)
@@ -123,8 +119,14 @@ def test_plant_structure_and_control_column(model):
     x0 = dynamics.body_state(row["V_mps"], a, 0.0, a)
     up, dn = (dynamics.body_rhs(model, x0, c.with_(elevator_rad=c.elevator_rad + s * h)) for s in (1, -1))
     V = row["V_mps"]
-    Bj = np.array([(x0[0] * (up[0] - dn[0]) + x0[1] * (up[1] - dn[1])) / V,
-                   (x0[0] * (up[1] - dn[1]) - x0[1] * (up[0] - dn[0])) / V**2, up[2] - dn[2], 0.0]) / (2 * h)
+    Bj = np.array(
+        [
+            (x0[0] * (up[0] - dn[0]) + x0[1] * (up[1] - dn[1])) / V,
+            (x0[0] * (up[1] - dn[1]) - x0[1] * (up[0] - dn[0])) / V**2,
+            up[2] - dn[2],
+            0.0,
+        ]
+    ) / (2 * h)
     np.testing.assert_allclose(B[1:3], Bj[1:3], rtol=0.02)
     # X_δ: Eq. 17 leaves out X_α̇ (tail drag with α̇, and δe makes α̇), measured 18 % of this small
     # entry; held to 2 % of row 1's scale as in the Jacobian test
@@ -147,6 +149,7 @@ def test_rotary_derivatives_agree_with_datcom(model):
 
 def test_modes_on_constructed_matrices():
     """Block-diagonal matrices with known roots: labels, ω_n, ζ, period and half/double times."""
+
     def block(lam):
         return np.array([[lam.real, -lam.imag], [lam.imag, lam.real]])
 
@@ -265,8 +268,14 @@ def test_perch_initiation_short_period_damping_falls(model):
     """Spec §2.6: "during the perch initiation the short-period damping falls, because the tail
     moment arm shrinks". Reported, not required: with this stand-in's boom geometry and the
     config's schedule (θ_b 45° → −15°, boom down positive), the arm x_tail − x_cg grows."""
-    cfg = {"perch_initiation": {"alpha_deg": [0.0, 5.0], "incidence_deg": [0.0, -5.0], "boom_deg": [45.0, -15.0],
-                                "tail_incidence_deg": [0.0, 0.0]}}
+    cfg = {
+        "perch_initiation": {
+            "alpha_deg": [0.0, 5.0],
+            "incidence_deg": [0.0, -5.0],
+            "boom_deg": [45.0, -15.0],
+            "tail_incidence_deg": [0.0, 0.0],
+        }
+    }
     frame = trim.maneuvers(model, cfg, 11)
     assert (frame.status == trim.TRIMMED).all()
     zetas, arms = [], []
@@ -275,8 +284,10 @@ def test_perch_initiation_short_period_damping_falls(model):
         zetas.append(family(recs, "short_period")[1])
         arms.append(stability.stability_derivatives(model, row)["tail_arm_m"])
     if not zetas[-1] < zetas[0]:
-        pytest.xfail(f"short-period ζ rises along the perch initiation, {zetas[0]:.3f} → {zetas[-1]:.3f} "
-                     f"(tail arm {arms[0]:.3f} → {arms[-1]:.3f} m): not reproduced with this geometry")
+        pytest.xfail(
+            f"short-period ζ rises along the perch initiation, {zetas[0]:.3f} → {zetas[-1]:.3f} "
+            f"(tail arm {arms[0]:.3f} → {arms[-1]:.3f} m): not reproduced with this geometry"
+        )
     assert zetas[-1] < zetas[0]
 
 
@@ -300,8 +311,15 @@ def test_run_writes_every_trim_point(model, synthetic_database, tmp_path):
     write_parquet(sweep, paths["sweep"], artifact="trim/sweep", config_slice={}, extra=extra)
     write_parquet(mv, paths["maneuvers"], artifact="trim/maneuvers", config_slice={}, extra=extra)
     outputs = {"eigenvalues": str(tmp_path / "eig.parquet"), "plants": str(tmp_path / "plants.parquet")}
-    stability.run(cfg={"fd_step_deg": 0.01, "fd_speed_step": 0.01}, aircraft=ARES, wingbody=paths["wingbody"],
-                  tail=paths["tail"], sweep=paths["sweep"], maneuvers=paths["maneuvers"], outputs=outputs)
+    stability.run(
+        cfg={"fd_step_deg": 0.01, "fd_speed_step": 0.01},
+        aircraft=ARES,
+        wingbody=paths["wingbody"],
+        tail=paths["tail"],
+        sweep=paths["sweep"],
+        maneuvers=paths["maneuvers"],
+        outputs=outputs,
+    )
     eig, meta = read_parquet(outputs["eigenvalues"])
     plants, _ = read_parquet(outputs["plants"])
     n = len(sweep) + len(mv)
@@ -324,6 +342,13 @@ def test_run_writes_every_trim_point(model, synthetic_database, tmp_path):
     # a trim artifact from a different c.g. placement is refused, naming the cause
     write_parquet(mv, paths["maneuvers"], artifact="trim/maneuvers", config_slice={}, extra={"body_cg_x_m": 0.0})
     with pytest.raises(ValueError, match="body c.g."):
-        stability.run(cfg={}, aircraft=ARES, wingbody=paths["wingbody"], tail=paths["tail"], sweep=paths["sweep"],
-                      maneuvers=paths["maneuvers"], outputs=outputs)
+        stability.run(
+            cfg={},
+            aircraft=ARES,
+            wingbody=paths["wingbody"],
+            tail=paths["tail"],
+            sweep=paths["sweep"],
+            maneuvers=paths["maneuvers"],
+            outputs=outputs,
+        )
     assert isinstance(eig, pd.DataFrame)

@@ -7,6 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from perchpipe.aero import stall
+
 MODEL = stall.StallModel()
 
 
@@ -39,7 +40,9 @@ def test_mixing_state_settles_to_p0():
     chord, V = 0.4, 10.0
     for a_deg in (10.0, 16.0, 25.0):
         a = np.radians(a_deg)
-        sol = solve_ivp(lambda t, p: stall.mixing_rate(p, a, 0.0, V, chord, MODEL), (0.0, 5.0), [1.0], rtol=1e-10, atol=1e-12)
+        sol = solve_ivp(
+            lambda t, p: stall.mixing_rate(p, a, 0.0, V, chord, MODEL), (0.0, 5.0), [1.0], rtol=1e-10, atol=1e-12
+        )
         assert sol.y[0, -1] == pytest.approx(float(stall.steady_mixing(a, MODEL)), abs=1e-8)
 
 
@@ -55,8 +58,15 @@ def test_ramp_delays_separation_and_reattachment():
     def adot(t):
         return rate if t < t_turn else -rate
 
-    sol = solve_ivp(lambda t, p: stall.mixing_rate(p, alpha(t), adot(t), V, chord, MODEL), (0.0, 2 * t_turn), [1.0],
-                    dense_output=True, max_step=1e-3, rtol=1e-9, atol=1e-12)
+    sol = solve_ivp(
+        lambda t, p: stall.mixing_rate(p, alpha(t), adot(t), V, chord, MODEL),
+        (0.0, 2 * t_turn),
+        [1.0],
+        dense_output=True,
+        max_step=1e-3,
+        rtol=1e-9,
+        atol=1e-12,
+    )
     probe = np.radians(20.0)
     t_up, t_down = probe / rate, t_turn + (a_max - probe) / rate
     p_up, p_down = sol.sol(t_up)[0], sol.sol(t_down)[0]
@@ -75,7 +85,11 @@ def test_casadi_backend_matches_numpy():
 
     x = ca.SX.sym("a")
     for model in (MODEL, stall.StallModel(p0_form="smooth"), stall.StallModel(flat_plate="classic")):
-        f = ca.Function("f", [x], [stall.steady_mixing(x, model, stall.CASADI), *stall.separated_coefficients(x, model, stall.CASADI)])
+        f = ca.Function(
+            "f",
+            [x],
+            [stall.steady_mixing(x, model, stall.CASADI), *stall.separated_coefficients(x, model, stall.CASADI)],
+        )
         for a in np.radians([-30.0, 2.0, 15.0, 50.0]):
             got = [float(v) for v in f(a)]
             want = [float(stall.steady_mixing(a, model)), *(float(v) for v in stall.separated_coefficients(a, model))]

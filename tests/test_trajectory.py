@@ -8,23 +8,41 @@ import pandas as pd
 import pytest
 
 from perchpipe.stages import trajectory
+
 BASELINE = {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.1}
 
 
 def _row(kind, J, T=0.1, a=60.0, vf=0.1, cg="neutral", success=True, dive=0.0, authority=None):
-    return {"name": f"{kind}_{T}_{a}_{vf}_{cg}", "kind": kind, "cg": cg, "thrust_to_weight": T, "alpha_max_deg": a,
-            "final_speed": vf, "undershoot": J, "success": success, "dive_success": True, "dive_altitude": dive,
-            "authority_both_fraction": authority}
+    return {
+        "name": f"{kind}_{T}_{a}_{vf}_{cg}",
+        "kind": kind,
+        "cg": cg,
+        "thrust_to_weight": T,
+        "alpha_max_deg": a,
+        "final_speed": vf,
+        "undershoot": J,
+        "success": success,
+        "dive_success": True,
+        "dive_altitude": dive,
+        "authority_both_fraction": authority,
+    }
 
 
 def _study(override=None):
     rows = [
-        _row("point_mass", 1.2, T=0.0, dive=1.5), _row("point_mass", 1.0, T=0.1), _row("point_mass", 0.8, T=0.25),
-        _row("point_mass", 1.3, a=20.0), _row("point_mass", 0.9, vf=0.3),
-        _row("morphing", 1.1, authority=0.8), _row("morphing", 1.12, cg="stable"), _row("morphing", 1.08, cg="unstable"),
+        _row("point_mass", 1.2, T=0.0, dive=1.5),
+        _row("point_mass", 1.0, T=0.1),
+        _row("point_mass", 0.8, T=0.25),
+        _row("point_mass", 1.3, a=20.0),
+        _row("point_mass", 0.9, vf=0.3),
+        _row("morphing", 1.1, authority=0.8),
+        _row("morphing", 1.12, cg="stable"),
+        _row("morphing", 1.08, cg="unstable"),
         _row("morphing", 0.9, T=0.25),
-        _row("conventional", 1.4, authority=0.3), _row("conventional", 1.5, cg="stable"),
-        _row("conventional", 1.3, cg="unstable"), _row("conventional", 1.2, T=0.25, dive=0.01),
+        _row("conventional", 1.4, authority=0.3),
+        _row("conventional", 1.5, cg="stable"),
+        _row("conventional", 1.3, cg="unstable"),
+        _row("conventional", 1.2, T=0.25, dive=0.01),
     ]
     frame = pd.DataFrame(rows)
     for (name, column), value in (override or {}).items():
@@ -87,11 +105,20 @@ def test_authority_fraction_is_the_time_share_with_both_directions():
 
 STUDY_CFG = {
     "baseline": BASELINE,
-    "point_mass": {"start_speeds": [2.0], "alpha_max_deg": [30.0, 60.0], "thrust_to_weight": [0.0, 0.1, 0.25],
-                   "final_speed": [0.1]},
-    "aircraft": {"configurations": ["conventional", "morphing"], "cg": ["stable", "neutral"],
-                 "cg_static_margin": {"stable": 0.1, "neutral": 0.0}, "thrust_to_weight": [0.05, 0.1],
-                 "alpha_max_deg": [45.0, 60.0], "alpha_max_configurations": ["conventional"]},
+    "point_mass": {
+        "start_speeds": [2.0],
+        "alpha_max_deg": [30.0, 60.0],
+        "thrust_to_weight": [0.0, 0.1, 0.25],
+        "final_speed": [0.1],
+    },
+    "aircraft": {
+        "configurations": ["conventional", "morphing"],
+        "cg": ["stable", "neutral"],
+        "cg_static_margin": {"stable": 0.1, "neutral": 0.0},
+        "thrust_to_weight": [0.05, 0.1],
+        "alpha_max_deg": [45.0, 60.0],
+        "alpha_max_configurations": ["conventional"],
+    },
     "V0_bounds": [0.3, 3.0],
 }
 
@@ -105,27 +132,42 @@ def test_nested_predecessors_chain_the_sweeps_without_cycles():
     assert pred["point_mass_T0p25_a60_vf0p1"] == ["point_mass_T0p1_a60_vf0p1"]
     # conventional: the T/W and alpha_max chains at the neutral c.g.; another c.g. is not
     # nested, and starts from the neutral c.g.'s optimum (a guess)
-    assert pred["conventional_T0p1_a60_vf0p1_neutral"] == ["conventional_T0p05_a60_vf0p1_neutral",
-                                                           "conventional_T0p1_a45_vf0p1_neutral"]
+    assert pred["conventional_T0p1_a60_vf0p1_neutral"] == [
+        "conventional_T0p05_a60_vf0p1_neutral",
+        "conventional_T0p1_a45_vf0p1_neutral",
+    ]
     assert pred["conventional_T0p1_a60_vf0p1_stable"] == ["conventional_T0p1_a60_vf0p1_neutral"]
     # morphing: its T/W chain, the neutral c.g., then the conventional twin of the same parameters
-    assert pred["morphing_T0p1_a60_vf0p1_neutral"] == ["morphing_T0p05_a60_vf0p1_neutral",
-                                                       "conventional_T0p1_a60_vf0p1_neutral"]
-    assert pred["morphing_T0p1_a60_vf0p1_stable"] == ["morphing_T0p1_a60_vf0p1_neutral",
-                                                      "conventional_T0p1_a60_vf0p1_stable"]
+    assert pred["morphing_T0p1_a60_vf0p1_neutral"] == [
+        "morphing_T0p05_a60_vf0p1_neutral",
+        "conventional_T0p1_a60_vf0p1_neutral",
+    ]
+    assert pred["morphing_T0p1_a60_vf0p1_stable"] == [
+        "morphing_T0p1_a60_vf0p1_neutral",
+        "conventional_T0p1_a60_vf0p1_stable",
+    ]
     # a second root of the nested graph (the lowest alpha_max) starts from the first root's
     # optimum (largest alpha_max, lowest T/W), a guess; the first root stays cold
     assert pred["conventional_T0p1_a45_vf0p1_neutral"] == ["conventional_T0p05_a60_vf0p1_neutral"]
     assert pred["conventional_T0p05_a60_vf0p1_neutral"] == []
-    roles = {name: [trajectory.start_role(cs[name], vars(cs[p])) for p in pred[name]]
-             for name in ("conventional_T0p1_a60_vf0p1_neutral", "morphing_T0p1_a60_vf0p1_stable",
-                          "conventional_T0p1_a45_vf0p1_neutral")}
-    assert roles == {"conventional_T0p1_a60_vf0p1_neutral": ["nested", "nested"],
-                     "morphing_T0p1_a60_vf0p1_stable": ["sibling", "twin"],
-                     "conventional_T0p1_a45_vf0p1_neutral": ["sibling"]}
+    roles = {
+        name: [trajectory.start_role(cs[name], vars(cs[p])) for p in pred[name]]
+        for name in (
+            "conventional_T0p1_a60_vf0p1_neutral",
+            "morphing_T0p1_a60_vf0p1_stable",
+            "conventional_T0p1_a45_vf0p1_neutral",
+        )
+    }
+    assert roles == {
+        "conventional_T0p1_a60_vf0p1_neutral": ["nested", "nested"],
+        "morphing_T0p1_a60_vf0p1_stable": ["sibling", "twin"],
+        "conventional_T0p1_a45_vf0p1_neutral": ["sibling"],
+    }
     # rule trajectory's inputs: the tables, the trim sweep and those optima as warm starts
     inputs = trajectory.rule_inputs("morphing_T0p1_a60_vf0p1_stable", cs)
-    assert inputs["warm_starts"] == [f"results/trajectories/{p}.parquet" for p in pred["morphing_T0p1_a60_vf0p1_stable"]]
+    assert inputs["warm_starts"] == [
+        f"results/trajectories/{p}.parquet" for p in pred["morphing_T0p1_a60_vf0p1_stable"]
+    ]
     assert {"wingbody", "tail", "trim_sweep"} <= set(inputs)
     assert "warm_starts" not in trajectory.rule_inputs("point_mass_T0_a60_vf0p1", cs)
     # every predecessor is a case of the study and the graph is acyclic (Snakemake needs a DAG)
@@ -145,8 +187,8 @@ def test_nested_predecessors_chain_the_sweeps_without_cycles():
 def test_point_mass_optimum_round_trips_through_its_case_frame():
     """A climb read back from its frame is accepted by climb_best as a feasible warm start on
     the same mesh: the bigger problem's optimum can never be worse than it."""
-    from perchpipe.ocp import optimize
     from perchpipe.flight.perching import Scales
+    from perchpipe.ocp import optimize
 
     aero = optimize.point_mass_aero()
     small = optimize.ClimbProblem(V0=2.0, Vf=0.1, alpha_max_rad=np.radians(30.0), aero=aero)
@@ -169,7 +211,11 @@ def test_case_settings_exclude_the_sweeps():
     a solver setting changes all of them."""
     import copy
 
-    base = {**copy.deepcopy(STUDY_CFG), "n_intervals": {"point_mass": 60, "climb": 40, "dive": 40}, "V0_bounds": [0.3, 3.0]}
+    base = {
+        **copy.deepcopy(STUDY_CFG),
+        "n_intervals": {"point_mass": 60, "climb": 40, "dive": 40},
+        "V0_bounds": [0.3, 3.0],
+    }
     cs = trajectory.cases(base)
     before = {name: trajectory.case_settings(base, c) for name, c in cs.items()}
     grown = copy.deepcopy(base)
@@ -185,44 +231,57 @@ def test_case_settings_exclude_the_sweeps():
     assert all(trajectory.case_settings(finer, c) != before[name] for name, c in cs.items())
 
 
-@pytest.mark.parametrize("kind, cg, cold_path, expected, to_beat", [
-    # a nested start solved: nothing else runs
-    ("conventional", "neutral", "unsolved", ["nested:warm"], None),
-    # another c.g.: the neutral optimum is a guess (an intermediate barrier start, then the
-    # warm one); the cold path runs only if nothing solved, or always if asked
-    ("conventional", "stable", "unsolved", ["sibling:intermediate", "sibling:warm"], None),
-    ("conventional", "stable", "always", ["sibling:intermediate", "sibling:warm", "cold"], None),
-    # (and the twin only if the same configuration's start did not solve)
-    ("morphing", "stable", "unsolved", ["sibling:intermediate", "sibling:warm"], None),
-    ("morphing", "stable", "always", ["sibling:intermediate", "sibling:warm", "cold"], None),
-    ("morphing", "neutral", "unsolved", ["twin:default"], None),
-    # the second round (an incumbent to beat, never the cold path): the warm barrier start
-    # first, the intermediate one only if the warm one did not beat the incumbent
-    ("conventional", "stable", "never", ["sibling:warm"], 1.5),
-    ("conventional", "stable", "never", ["sibling:warm", "sibling:intermediate"], 0.5),
-])
+@pytest.mark.parametrize(
+    "kind, cg, cold_path, expected, to_beat",
+    [
+        # a nested start solved: nothing else runs
+        ("conventional", "neutral", "unsolved", ["nested:warm"], None),
+        # another c.g.: the neutral optimum is a guess (an intermediate barrier start, then the
+        # warm one); the cold path runs only if nothing solved, or always if asked
+        ("conventional", "stable", "unsolved", ["sibling:intermediate", "sibling:warm"], None),
+        ("conventional", "stable", "always", ["sibling:intermediate", "sibling:warm", "cold"], None),
+        # (and the twin only if the same configuration's start did not solve)
+        ("morphing", "stable", "unsolved", ["sibling:intermediate", "sibling:warm"], None),
+        ("morphing", "stable", "always", ["sibling:intermediate", "sibling:warm", "cold"], None),
+        ("morphing", "neutral", "unsolved", ["twin:default"], None),
+        # the second round (an incumbent to beat, never the cold path): the warm barrier start
+        # first, the intermediate one only if the warm one did not beat the incumbent
+        ("conventional", "stable", "never", ["sibling:warm"], 1.5),
+        ("conventional", "stable", "never", ["sibling:warm", "sibling:intermediate"], 0.5),
+    ],
+)
 def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold_path, expected, to_beat):
     """Which solves :func:`trajectory.best_start` runs for each role of warm start and
     ``cold_path`` setting (solves faked: only the policy is under test)."""
     from types import SimpleNamespace
 
     from perchpipe.ocp import optimize_aircraft
-    case = trajectory.Case(name="x", kind=kind, group="g", thrust_to_weight=0.1, alpha_max_deg=60.0,
-                           final_speed=0.1, cg=cg)
-    records = {"nested.parquet": {"kind": kind, "cg": cg}, "sibling.parquet": {"kind": kind, "cg": "neutral"},
-               "twin.parquet": {"kind": "conventional", "cg": cg}}
-    paths = {"conventional": {"neutral": ["nested.parquet"], "stable": ["sibling.parquet"]},
-             "morphing": {"stable": ["sibling.parquet", "twin.parquet"], "neutral": ["twin.parquet"]}}[kind][cg]
+
+    case = trajectory.Case(
+        name="x", kind=kind, group="g", thrust_to_weight=0.1, alpha_max_deg=60.0, final_speed=0.1, cg=cg
+    )
+    records = {
+        "nested.parquet": {"kind": kind, "cg": cg},
+        "sibling.parquet": {"kind": kind, "cg": "neutral"},
+        "twin.parquet": {"kind": "conventional", "cg": cg},
+    }
+    paths = {
+        "conventional": {"neutral": ["nested.parquet"], "stable": ["sibling.parquet"]},
+        "morphing": {"stable": ["sibling.parquet", "twin.parquet"], "neutral": ["twin.parquet"]},
+    }[kind][cg]
     ran = []
 
     def fake(success=True, undershoot=1.0):
         phase = SimpleNamespace(success=success, cost=undershoot, status="ok", iterations=1, wall_time_s=0.0)
-        return SimpleNamespace(success=success, undershoot=undershoot, dive_altitude=0.0, climb=phase, dive=phase,
-                               method="joint")
+        return SimpleNamespace(
+            success=success, undershoot=undershoot, dive_altitude=0.0, climb=phase, dive=phase, method="joint"
+        )
 
     def perch_joint(model, problem, ip, cruise, guess, ipopt_options, **kw):
-        barrier = {optimize_aircraft.WARM_START_IPOPT_OPTIONS["ipopt.mu_init"]: "warm",
-                   optimize_aircraft.GUESS_IPOPT_OPTIONS["ipopt.mu_init"]: "intermediate"}
+        barrier = {
+            optimize_aircraft.WARM_START_IPOPT_OPTIONS["ipopt.mu_init"]: "warm",
+            optimize_aircraft.GUESS_IPOPT_OPTIONS["ipopt.mu_init"]: "intermediate",
+        }
         ran.append(f"{guess}:{barrier.get(ipopt_options.get('ipopt.mu_init'), 'default')}")
         return fake(undershoot=1.0 + 0.01 * len(ran))
 
@@ -230,7 +289,9 @@ def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold
         ran.append("cold")
         return fake(undershoot=2.0)
 
-    monkeypatch.setattr(trajectory, "read_parquet", lambda path, expected=None: (path, {"extra": {"record": records[path]}}))
+    monkeypatch.setattr(
+        trajectory, "read_parquet", lambda path, expected=None: (path, {"extra": {"record": records[path]}})
+    )
     monkeypatch.setattr(trajectory, "perch_guess_from_frame", lambda frame, problem, cruise: frame.split(".")[0])
     monkeypatch.setattr(trajectory, "_no_worse_than_nested", lambda best, start, *a: (best, start))
     monkeypatch.setattr(optimize_aircraft, "perch_joint", perch_joint)
@@ -240,8 +301,13 @@ def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold
     monkeypatch.setattr(optimize_aircraft, "interpolants_for", lambda *a, **k: {})
     monkeypatch.setattr(optimize_aircraft, "climb", lambda *a, **k: SimpleNamespace(status="ok", wall_time_s=0.0))
     monkeypatch.setattr(optimize_aircraft, "guess_from", lambda *a, **k: None)
-    cfg = {"n_intervals": {"dive": 4, "climb": 4}, "method": "joint", "cold_path": cold_path, "control_smoothing": 1e-3,
-           "mixing_transcription": "exponential"}
+    cfg = {
+        "n_intervals": {"dive": 4, "climb": 4},
+        "method": "joint",
+        "cold_path": cold_path,
+        "control_smoothing": 1e-3,
+        "mixing_transcription": "exponential",
+    }
     problem = SimpleNamespace(fixed=SimpleNamespace())
     model = SimpleNamespace(aircraft=SimpleNamespace(nominal={"elevator_deg": 0.0}))
     monkeypatch.setattr(trajectory, "replace", lambda obj, **kw: obj)
@@ -268,17 +334,23 @@ def test_second_round_inputs_form_an_acyclic_gauss_seidel_sweep():
     assert trajectory.cg_group(cs[conv["stable"]], cs) == [conv["neutral"], conv["stable"], conv["unstable"]]
     assert trajectory.cg_group(cs["conventional_T0p05_a60_vf0p1_neutral"], cs) == []
     assert trajectory.cg_group(cs["point_mass_T0p1_a60_vf0p1"], cs) == []
-    assert set(trajectory.round1_cases(cs, True)) == {f"{k}_T0p1_a60_vf0p1_{cg}" for k in ("conventional", "morphing")
-                                                      for cg in ("stable", "neutral", "unstable")}
+    assert set(trajectory.round1_cases(cs, True)) == {
+        f"{k}_T0p1_a60_vf0p1_{cg}" for k in ("conventional", "morphing") for cg in ("stable", "neutral", "unstable")
+    }
     assert trajectory.round1_cases(cs, False) == []
     inputs = lambda name, **kw: trajectory.rule_inputs(name, cs, second_round=True, **kw)  # noqa: E731
     # round 1: as without the round, but the neutral c.g.'s start is its round-1 optimum
     assert inputs(conv["stable"], stage="round1")["warm_starts"] == [r1(conv["neutral"])]
     assert inputs(conv["neutral"], stage="round1")["warm_starts"] == [
-        final("conventional_T0p05_a60_vf0p1_neutral"), final("conventional_T0p1_a45_vf0p1_neutral")]
+        final("conventional_T0p05_a60_vf0p1_neutral"),
+        final("conventional_T0p1_a45_vf0p1_neutral"),
+    ]
     # round 2: its own round 1 (kept unless beaten), and the others' optima
-    assert inputs(conv["neutral"]) == {**inputs(conv["neutral"], stage="round1"), "previous": r1(conv["neutral"]),
-                                       "warm_starts": [r1(conv["stable"]), r1(conv["unstable"])]}
+    assert inputs(conv["neutral"]) == {
+        **inputs(conv["neutral"], stage="round1"),
+        "previous": r1(conv["neutral"]),
+        "warm_starts": [r1(conv["stable"]), r1(conv["unstable"])],
+    }
     assert inputs(conv["unstable"])["warm_starts"] == [final(conv["neutral"]), r1(conv["stable"])]
     assert inputs(conv["unstable"])["previous"] == r1(conv["unstable"])
     # the next T/W reads the neutral c.g.'s final optimum; without the round nothing changes
@@ -291,10 +363,11 @@ def test_second_round_inputs_form_an_acyclic_gauss_seidel_sweep():
     # the artifacts' graph (Snakemake's DAG) is acyclic
     needs = {}
     for name in cs:
-        for stage in (("final", "round1") if trajectory.cg_group(cs[name], cs) else ("final",)):
+        for stage in ("final", "round1") if trajectory.cg_group(cs[name], cs) else ("final",):
             ins = inputs(name, stage=stage)
             needs[trajectory.case_output(name, stage)] = ins.get("warm_starts", []) + (
-                [ins["previous"]] if "previous" in ins else [])
+                [ins["previous"]] if "previous" in ins else []
+            )
     assert all(set(v) <= set(needs) for v in needs.values())
     done: set[str] = set()
 
@@ -309,13 +382,16 @@ def test_second_round_inputs_form_an_acyclic_gauss_seidel_sweep():
         visit(node)
 
 
-@pytest.mark.parametrize("candidate, refined, kept", [
-    (None, None, True),                # no start solved: round 1 kept, nothing refined
-    (1.10, None, True),                # a start far above round 1 (1.0): not refined
-    (1.003, 1.0005, True),             # within the margin, refined, still not better: kept
-    (1.003, 0.990, False),             # refined and better: the new optimum
-    (1.003, 1.00005, True),            # a tie (within 1e-4 l, the same dive): round 1 kept
-])
+@pytest.mark.parametrize(
+    "candidate, refined, kept",
+    [
+        (None, None, True),  # no start solved: round 1 kept, nothing refined
+        (1.10, None, True),  # a start far above round 1 (1.0): not refined
+        (1.003, 1.0005, True),  # within the margin, refined, still not better: kept
+        (1.003, 0.990, False),  # refined and better: the new optimum
+        (1.003, 1.00005, True),  # a tie (within 1e-4 l, the same dive): round 1 kept
+    ],
+)
 def test_second_round_keeps_round_one_unless_beaten(monkeypatch, candidate, refined, kept):
     """:func:`trajectory.solve_aircraft_case` with an incumbent (round 1's record): only the
     warm starts, no cold path, refinement only near the incumbent, and None (keep round 1)
@@ -323,12 +399,29 @@ def test_second_round_keeps_round_one_unless_beaten(monkeypatch, candidate, refi
     from types import SimpleNamespace
 
     from perchpipe.ocp import optimize_aircraft
+
     calls = []
 
     def fake(J):
-        phase = SimpleNamespace(success=True, status="ok", extra={"mesh_refinement": {"met": True, "note": "",
-                                "meshes": [{"pass": 1, "n_dive": 4, "n_climb": 4, "dive_defect": {"flight": 0, "mixing": 0},
-                                            "climb_defect": {"flight": 0, "mixing": 0}}]}})
+        phase = SimpleNamespace(
+            success=True,
+            status="ok",
+            extra={
+                "mesh_refinement": {
+                    "met": True,
+                    "note": "",
+                    "meshes": [
+                        {
+                            "pass": 1,
+                            "n_dive": 4,
+                            "n_climb": 4,
+                            "dive_defect": {"flight": 0, "mixing": 0},
+                            "climb_defect": {"flight": 0, "mixing": 0},
+                        }
+                    ],
+                }
+            },
+        )
         return SimpleNamespace(success=True, undershoot=J, dive_altitude=0.0, method="joint", climb=phase, dive=phase)
 
     def best_start(*args, cold_path=None, **kw):
@@ -352,7 +445,9 @@ def test_second_round_keeps_round_one_unless_beaten(monkeypatch, candidate, refi
         assert res.undershoot == refined
     # no start left to try: nothing runs at all
     calls.clear()
-    assert trajectory.solve_aircraft_case(case, cfg, None, None, {}, None, None, 0.0, [], incumbent=incumbent)[0] is None
+    assert (
+        trajectory.solve_aircraft_case(case, cfg, None, None, {}, None, None, 0.0, [], incumbent=incumbent)[0] is None
+    )
     assert calls == []
 
 
@@ -360,14 +455,28 @@ def test_second_round_keeps_round_one_unless_beaten(monkeypatch, candidate, refi
 
 
 def test_split_timings_takes_every_computer_time_out_of_a_record():
-    record = {"undershoot": 1.0, "climb_time": 2.5, "wall_time_s": 3.0, "case_wall_time_s": 4.0,
-              "start_speed_scan": [{"V0": 1.8, "wall_time_s": 0.1}, {"V0": 2.4, "wall_time_s": 0.2}],
-              "lexicographic": {"status": "ok", "wall_time_s": 0.5, "weighted": {"undershoot": 1.0}}}
+    record = {
+        "undershoot": 1.0,
+        "climb_time": 2.5,
+        "wall_time_s": 3.0,
+        "case_wall_time_s": 4.0,
+        "start_speed_scan": [{"V0": 1.8, "wall_time_s": 0.1}, {"V0": 2.4, "wall_time_s": 0.2}],
+        "lexicographic": {"status": "ok", "wall_time_s": 0.5, "weighted": {"undershoot": 1.0}},
+    }
     kept, times = trajectory.split_timings(record)
-    assert kept == {"undershoot": 1.0, "climb_time": 2.5, "start_speed_scan": [{"V0": 1.8}, {"V0": 2.4}],
-                    "lexicographic": {"status": "ok", "weighted": {"undershoot": 1.0}}}
-    assert times == {"wall_time_s": 3.0, "case_wall_time_s": 4.0, "start_speed_scan[0].wall_time_s": 0.1,
-                     "start_speed_scan[1].wall_time_s": 0.2, "lexicographic.wall_time_s": 0.5}
+    assert kept == {
+        "undershoot": 1.0,
+        "climb_time": 2.5,
+        "start_speed_scan": [{"V0": 1.8}, {"V0": 2.4}],
+        "lexicographic": {"status": "ok", "weighted": {"undershoot": 1.0}},
+    }
+    assert times == {
+        "wall_time_s": 3.0,
+        "case_wall_time_s": 4.0,
+        "start_speed_scan[0].wall_time_s": 0.1,
+        "start_speed_scan[1].wall_time_s": 0.2,
+        "lexicographic.wall_time_s": 0.5,
+    }
     assert not [c for c in trajectory.SUMMARY_COLUMNS if trajectory.is_timing(c)]
 
 
@@ -378,12 +487,11 @@ def test_case_artifact_carries_no_wall_time_and_has_the_same_bytes_on_a_second_r
     from pathlib import Path
 
     import yaml
+    from test_aerotable import ARES, CFG, geometry_slice, polars_for, thin_airfoil_polar
 
     from perchpipe.aero import aerotable
-
     from perchpipe.flight import trim
     from perchpipe.tools.io import read_parquet, write_parquet
-    from test_aerotable import ARES, CFG, geometry_slice, polars_for, thin_airfoil_polar
 
     polars = {}
     for name, a0l in (("center_body", -1.0), ("wing_root", -3.0), ("wing_tip", -2.5), ("tail", 0.0)):
@@ -392,15 +500,29 @@ def test_case_artifact_carries_no_wall_time_and_has_the_same_bytes_on_a_second_r
     tables = {}
     for component in aerotable.COMPONENTS:
         shard, tables[component] = str(tmp_path / f"{component}_1-of-1.parquet"), str(tmp_path / f"{component}.parquet")
-        aerotable.run_shard(component=component, scatteritem="1-of-1", cfg=CFG, geometry=geometry_slice(component),
-                            polars=polars_for(component, polars), output=shard)
-        aerotable.gather(component=component, inputs=[shard], cfg=CFG, geometry=geometry_slice(component),
-                         output=tables[component])
+        aerotable.run_shard(
+            component=component,
+            scatteritem="1-of-1",
+            cfg=CFG,
+            geometry=geometry_slice(component),
+            polars=polars_for(component, polars),
+            output=shard,
+        )
+        aerotable.gather(
+            component=component, inputs=[shard], cfg=CFG, geometry=geometry_slice(component), output=tables[component]
+        )
     sweep = str(tmp_path / "sweep.parquet")
-    trim.run(cfg={"sweep": {"alpha_deg": {"start": -2.0, "stop": 10.0, "step": 2.0}, "flaperon_deg": [0.0]},
-                  "maneuvers": {"pitch_up": {"alpha_deg": [0.0, 5.0]}}, "maneuver_steps": 2},
-             aircraft=ARES, wingbody=tables["wingbody"], tail=tables["tail"],
-             outputs={"sweep": sweep, "maneuvers": str(tmp_path / "maneuvers.parquet")})
+    trim.run(
+        cfg={
+            "sweep": {"alpha_deg": {"start": -2.0, "stop": 10.0, "step": 2.0}, "flaperon_deg": [0.0]},
+            "maneuvers": {"pitch_up": {"alpha_deg": [0.0, 5.0]}},
+            "maneuver_steps": 2,
+        },
+        aircraft=ARES,
+        wingbody=tables["wingbody"],
+        tail=tables["tail"],
+        outputs={"sweep": sweep, "maneuvers": str(tmp_path / "maneuvers.parquet")},
+    )
     study = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml").read_text())["trajectories"]
     study["point_mass"]["start_speeds"] = [1.8, 2.4]
     study["n_intervals"] = {"point_mass": 20, "climb": 12, "dive": 8}
@@ -409,8 +531,16 @@ def test_case_artifact_carries_no_wall_time_and_has_the_same_bytes_on_a_second_r
     outputs = []
     for run in (1, 2):
         out, times = tmp_path / "case.parquet", tmp_path / "timings" / f"case_{run}.json"  # the record names its path
-        record = trajectory.run_case(case=vars(case), cfg=cfg, aircraft=ARES, wingbody=tables["wingbody"],
-                                     tail=tables["tail"], trim_sweep=sweep, output=str(out), timings=str(times))
+        record = trajectory.run_case(
+            case=vars(case),
+            cfg=cfg,
+            aircraft=ARES,
+            wingbody=tables["wingbody"],
+            tail=tables["tail"],
+            trim_sweep=sweep,
+            output=str(out),
+            timings=str(times),
+        )
         outputs.append(out.read_bytes())
         timing = json.loads(times.read_text())
         assert timing["case"] == case.name and timing["case_wall_time_s"] > 0 and "wall_time_s" in timing

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from perchpipe.flight import dynamics
+from perchpipe.flight import dynamics, trim
 
-from perchpipe.flight import trim
+
 def test_static_margin_is_placed(model):
     c = dynamics.Controls(boom_rad=np.radians(model.aircraft.nominal["boom_deg"]))
     x_np = dynamics.neutral_point(model, c)
@@ -21,8 +21,12 @@ def test_trimmed_points_are_equilibria_of_the_eom(model):
     frame = trim.trim_points(model, alpha, np.radians(5.0), 0.0, np.radians(-15.0), 0.0)
     assert (frame.status == trim.TRIMMED).all()
     for _, row in frame.iterrows():
-        c = dynamics.Controls(elevator_rad=np.radians(row.elevator_deg), flaperon_rad=np.radians(5.0),
-                              boom_rad=np.radians(-15.0), thrust_N=row.thrust_N)
+        c = dynamics.Controls(
+            elevator_rad=np.radians(row.elevator_deg),
+            flaperon_rad=np.radians(5.0),
+            boom_rad=np.radians(-15.0),
+            thrust_N=row.thrust_N,
+        )
         a = np.radians(row.alpha_deg)
         rates = dynamics.body_rhs(model, dynamics.body_state(row.V_mps, a, 0.0, a), c)
         assert np.max(np.abs(rates[:3])) < 1e-8
@@ -36,14 +40,23 @@ def test_trim_depends_on_speed_only_through_the_triangular_order(model):
     a = np.radians(frame.alpha_deg)
     Q = 0.5 * model.rho_kgpm3 * frame.V_mps**2
     np.testing.assert_allclose(Q * S * (frame.CL * np.cos(a) + frame.CD * np.sin(a)), W * np.cos(a), rtol=1e-12)
-    np.testing.assert_allclose(frame.thrust_N, Q * S * (frame.CD * np.cos(a) - frame.CL * np.sin(a)) + W * np.sin(a), rtol=1e-10)
+    np.testing.assert_allclose(
+        frame.thrust_N, Q * S * (frame.CD * np.cos(a) - frame.CL * np.sin(a)) + W * np.sin(a), rtol=1e-10
+    )
 
 
 def test_untrimmable_points_are_recorded_with_a_status(model):
     free = trim.trim_points(model, np.radians([2.0, 6.0]), 0.0, 0.0, np.radians(-15.0), 0.0)
     assert (free.elevator_deg < 5.0).all()  # these need less than +5° of ruddervator...
-    frame = trim.trim_points(model, np.radians([2.0, 6.0]), 0.0, 0.0, np.radians(-15.0), 0.0,
-                             elevator_limits_rad=(np.radians(5.0), np.radians(10.0)))
+    frame = trim.trim_points(
+        model,
+        np.radians([2.0, 6.0]),
+        0.0,
+        0.0,
+        np.radians(-15.0),
+        0.0,
+        elevator_limits_rad=(np.radians(5.0), np.radians(10.0)),
+    )
     assert list(frame.status) == [trim.ELEVATOR_LIMIT, trim.ELEVATOR_LIMIT]  # ...so a +5..10° range fails
     assert len(frame) == 2 and np.all(np.abs(frame.cm_residual) > 1e-4)
     assert np.allclose(frame.elevator_deg, 5.0)  # the limit that came closest is kept
@@ -65,7 +78,12 @@ def test_cruise_thrust_and_minimum_thrust_angle(model):
 
 def test_pitch_up_needs_more_ruddervator_and_slows_more_than_perch_initiation(model):
     schedules = {
-        "perch_initiation": {"alpha_deg": [0.0, 5.0], "incidence_deg": [0.0, -5.0], "boom_deg": [45.0, -15.0], "tail_incidence_deg": [0.0, 0.0]},
+        "perch_initiation": {
+            "alpha_deg": [0.0, 5.0],
+            "incidence_deg": [0.0, -5.0],
+            "boom_deg": [45.0, -15.0],
+            "tail_incidence_deg": [0.0, 0.0],
+        },
         "pitch_up": {"alpha_deg": [0.0, 5.0], "boom_deg": [45.0, 45.0], "tail_incidence_deg": [0.0, 0.0]},
     }
     mv = trim.maneuvers(model, schedules, 11)

@@ -9,9 +9,17 @@ from perchpipe.aero import wingstudy
 from perchpipe.tools.io import read_parquet
 
 CFG = dict(
-    span_m=2.0, aspect_ratio=10.0, alpha_deg=3.0, rho_kgpm3=1.225, speed_mps=1.0, m=101, M=101,
-    table_a=[0.0, 0.1, 0.2], sweep_a={"start": 0.0, "stop": 0.2, "num": 5},
-    distribution_a=[0.0, 0.2], twist_max_deg=5.0,
+    span_m=2.0,
+    aspect_ratio=10.0,
+    alpha_deg=3.0,
+    rho_kgpm3=1.225,
+    speed_mps=1.0,
+    m=101,
+    M=101,
+    table_a=[0.0, 0.1, 0.2],
+    sweep_a={"start": 0.0, "stop": 0.2, "num": 5},
+    distribution_a=[0.0, 0.2],
+    twist_max_deg=5.0,
 )
 
 

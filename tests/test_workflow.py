@@ -23,8 +23,8 @@ import sys
 import time
 from pathlib import Path
 
-import pytest
 import pandas as pd
+import pytest
 import yaml
 
 from perchpipe.tools.io import canonical, read_parquet
@@ -83,12 +83,24 @@ TINY_CONFIG = {
         "sweep": {"alpha_deg": {"start": -2.0, "stop": 10.0, "step": 2.0}, "flaperon_deg": [0.0, 5.0]},
         "maneuver_steps": 6,
     },
-    "simulation": {"t_start_s": 2.0, "t_end_s": 6.0, "t_final_s": 8.0, "rtol": 1.0e-6, "atol": 1.0e-6, "output_step_s": 0.1},
+    "simulation": {
+        "t_start_s": 2.0,
+        "t_end_s": 6.0,
+        "t_final_s": 8.0,
+        "rtol": 1.0e-6,
+        "atol": 1.0e-6,
+        "output_step_s": 0.1,
+    },
     # one point mass and conventional cases on coarse meshes (a failed solve is a result too): two
     # c.g. positions at T/W 0.1 (solved twice, trajectories.aircraft.cg_second_round), T/W 0.25
     "trajectories": {
         "baseline": {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.3},
-        "point_mass": {"start_speeds": [1.8, 2.4], "alpha_max_deg": [60.0], "thrust_to_weight": [0.1], "final_speed": [0.3]},
+        "point_mass": {
+            "start_speeds": [1.8, 2.4],
+            "alpha_max_deg": [60.0],
+            "thrust_to_weight": [0.1],
+            "final_speed": [0.3],
+        },
         "aircraft": {"configurations": ["conventional"], "cg": ["neutral", "stable"], "thrust_to_weight": [0.25]},
         "n_intervals": {"point_mass": 20, "climb": 12, "dive": 8},
     },
@@ -129,28 +141,47 @@ AERO_WB = AERO_SHARDS["wingbody"] | {AERO_TABLES["wingbody"], AERO_FIGS["wingbod
 AERO_TAIL = AERO_SHARDS["tail"] | {AERO_TABLES["tail"], AERO_FIGS["tail"]}
 AERO_OUTPUTS = AERO_WB | AERO_TAIL | {AERO_FIGS["aircraft"]}
 # Everything downstream of the aero tables (trim, stability, simulation and their figures).
-CH2_FIGS = {f"results/figures/{f}.png" for f in (
-    "fig_2_9_trim_sweep", "fig_2_11_maneuver_schedules", "fig_2_12_maneuver_trim",
-    "fig_2_10_eigenvalues_alpha", "fig_2_13_eigenvalues_maneuvers",
-    "fig_2_14_position", "fig_2_15_velocity", "fig_2_16_alpha",
-)}
+CH2_FIGS = {
+    f"results/figures/{f}.png"
+    for f in (
+        "fig_2_9_trim_sweep",
+        "fig_2_11_maneuver_schedules",
+        "fig_2_12_maneuver_trim",
+        "fig_2_10_eigenvalues_alpha",
+        "fig_2_13_eigenvalues_maneuvers",
+        "fig_2_14_position",
+        "fig_2_15_velocity",
+        "fig_2_16_alpha",
+    )
+}
 DOWNSTREAM = {
-    "results/trim/sweep.parquet", "results/trim/maneuvers.parquet",
-    "results/stability/eigenvalues.parquet", "results/stability/plants.parquet",
-    "results/simulation/perch_initiation.parquet", "results/simulation/pitch_up.parquet",
+    "results/trim/sweep.parquet",
+    "results/trim/maneuvers.parquet",
+    "results/stability/eigenvalues.parquet",
+    "results/stability/plants.parquet",
+    "results/simulation/perch_initiation.parquet",
+    "results/simulation/pitch_up.parquet",
 } | CH2_FIGS
 # the T/W 0.25 case is warm-started from the T/W 0.1 optimum (rule trajectory's nested input);
 # the two c.g. positions at T/W 0.1 have a first round (rule trajectory_round1)
-TRAJECTORY_CASES = ("point_mass_T0p1_a60_vf0p3", "conventional_T0p1_a60_vf0p3_neutral",
-                    "conventional_T0p1_a60_vf0p3_stable", "conventional_T0p25_a60_vf0p3_neutral")
+TRAJECTORY_CASES = (
+    "point_mass_T0p1_a60_vf0p3",
+    "conventional_T0p1_a60_vf0p3_neutral",
+    "conventional_T0p1_a60_vf0p3_stable",
+    "conventional_T0p25_a60_vf0p3_neutral",
+)
 ROUND1_CASES = ("conventional_T0p1_a60_vf0p3_neutral", "conventional_T0p1_a60_vf0p3_stable")
-DOWNSTREAM |= {f"results/trajectories/{c}.parquet" for c in TRAJECTORY_CASES} | {"results/trajectories/summary.parquet",
-                                                                                          "results/trajectories/orderings.parquet"}
+DOWNSTREAM |= {f"results/trajectories/{c}.parquet" for c in TRAJECTORY_CASES} | {
+    "results/trajectories/summary.parquet",
+    "results/trajectories/orderings.parquet",
+}
 DOWNSTREAM |= {f"results/trajectories/round1/{c}.parquet" for c in ROUND1_CASES}
 # each trajectory job's computer times: a second output that no rule reads
 DOWNSTREAM |= {f"results/timings/trajectories/{c}.json" for c in TRAJECTORY_CASES}
 DOWNSTREAM |= {f"results/timings/trajectories/round1/{c}.json" for c in ROUND1_CASES}
-TRAJECTORY_FIGS = {f"results/figures/{f}.png" for f in __import__("perchpipe.report.plots").report.plots.TRAJECTORY_FIGURES}
+TRAJECTORY_FIGS = {
+    f"results/figures/{f}.png" for f in __import__("perchpipe.report.plots").report.plots.TRAJECTORY_FIGURES
+}
 DOWNSTREAM |= TRAJECTORY_FIGS
 # the reproduction report reads every stage's artifacts (not the figures)
 REPRODUCTION = "results/reproduction.md"
@@ -186,7 +217,12 @@ def smk(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedPr
     env = dict(os.environ, MPLBACKEND="Agg")
     proc = subprocess.run(
         [sys.executable, "-m", "snakemake", *args],
-        cwd=workdir, env=env, capture_output=True, text=True, timeout=TIMEOUT_S, stdin=subprocess.DEVNULL,
+        cwd=workdir,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT_S,
+        stdin=subprocess.DEVNULL,
     )
     if check and proc.returncode != 0:
         pytest.fail(
@@ -284,9 +320,7 @@ def test_outputs_exist_and_carry_their_config_slice(built: Path) -> None:
     for airfoil, rel in POLARS.items():
         df, meta = read_parquet(built / rel)
         assert len(df) == 3 * 2 * 16, rel  # flaps x Re x alpha of the tiny grid
-        expected = canonical(
-            {"airfoil": TINY_CONFIG["airfoils"][airfoil], "polar_grid": TINY_CONFIG["polar_grid"]}
-        )
+        expected = canonical({"airfoil": TINY_CONFIG["airfoils"][airfoil], "polar_grid": TINY_CONFIG["polar_grid"]})
         assert meta["config"] == expected, rel
         assert (built / "results" / "logs" / "airfoil_polars" / f"{airfoil}.log").is_file()
     assert (built / POLAR_FIG).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -385,18 +419,32 @@ def test_tail_airfoil_edit_reruns_only_its_polar(built: Path) -> None:
     _write_config(built, {**TINY_CONFIG, "airfoils": airfoils})
     assert pending(built) == {POLARS["tail"], POLAR_FIG} | AERO_TAIL | DOWNSTREAM
     assert dry_run_jobs(built) == {
-        "airfoil_polars": 1, "figures_polars": 1, "aero_table_shard": 2, "aero_table_gather": 1,
-        "figures_aero": 1, "trim_sweep": 1, "figures_trim": 3, "stability": 1, "figures_stability": 2,
-        "simulate": 2, "figures_simulate": 3, "trajectory": len(TRAJECTORY_CASES),
-        "trajectory_round1": len(ROUND1_CASES), "trajectory_summary": 1,
-        "figures_trajectory": len(TRAJECTORY_FIGS), "reproduction": 1,
+        "airfoil_polars": 1,
+        "figures_polars": 1,
+        "aero_table_shard": 2,
+        "aero_table_gather": 1,
+        "figures_aero": 1,
+        "trim_sweep": 1,
+        "figures_trim": 3,
+        "stability": 1,
+        "figures_stability": 2,
+        "simulate": 2,
+        "figures_simulate": 3,
+        "trajectory": len(TRAJECTORY_CASES),
+        "trajectory_round1": len(ROUND1_CASES),
+        "trajectory_summary": 1,
+        "figures_trajectory": len(TRAJECTORY_FIGS),
+        "reproduction": 1,
         "all": 1,
     }
 
     before = {rel: (built / rel).stat().st_mtime_ns for rel in ALL_OUTPUTS}
     smk(built, "-j2")
     after = {rel: (built / rel).stat().st_mtime_ns for rel in ALL_OUTPUTS}
-    assert {rel for rel in ALL_OUTPUTS if after[rel] != before[rel]} == {POLARS["tail"], POLAR_FIG} | AERO_TAIL | DOWNSTREAM
+    assert {rel for rel in ALL_OUTPUTS if after[rel] != before[rel]} == {
+        POLARS["tail"],
+        POLAR_FIG,
+    } | AERO_TAIL | DOWNSTREAM
     assert read_parquet(built / POLARS["tail"])[1]["config"]["airfoil"]["hinge_x_over_c"] == 0.3
     assert_nothing_to_do(built)
 
@@ -405,7 +453,10 @@ def test_tail_table_setting_reruns_only_tail_jobs(built: Path) -> None:
     """Editing the tail grid reruns the tail shards, their gather and Fig. 2.7: nothing else."""
     _write_config(built, TINY_CONFIG)
     smk(built, "-j2")
-    aero = {**TINY_CONFIG["aero"], "tail": {**TINY_CONFIG["aero"]["tail"], "elevator_deg": {"start": -10.0, "stop": 10.0, "step": 5.0}}}
+    aero = {
+        **TINY_CONFIG["aero"],
+        "tail": {**TINY_CONFIG["aero"]["tail"], "elevator_deg": {"start": -10.0, "stop": 10.0, "step": 5.0}},
+    }
     _write_config(built, {**TINY_CONFIG, "aero": aero})
     assert pending(built) == AERO_TAIL | DOWNSTREAM
     smk(built, "-j2")
@@ -434,8 +485,11 @@ def test_trim_and_simulation_settings_rerun_only_their_stages(built: Path) -> No
     assert pending(built) == DOWNSTREAM  # no polar, aero or wing-study job
     sim = {**TINY_CONFIG["simulation"], "t_final_s": 9.0}
     _write_config(built, {**TINY_CONFIG, "simulation": sim})
-    simulation = {"results/simulation/perch_initiation.parquet", "results/simulation/pitch_up.parquet"} | {
-        f"results/figures/{f}.png" for f in ("fig_2_14_position", "fig_2_15_velocity", "fig_2_16_alpha")} | {REPRODUCTION}
+    simulation = (
+        {"results/simulation/perch_initiation.parquet", "results/simulation/pitch_up.parquet"}
+        | {f"results/figures/{f}.png" for f in ("fig_2_14_position", "fig_2_15_velocity", "fig_2_16_alpha")}
+        | {REPRODUCTION}
+    )
     assert pending(built) == simulation
     _write_config(built, TINY_CONFIG)
     assert_nothing_to_do(built)
@@ -449,9 +503,7 @@ def test_trim_and_simulation_settings_rerun_only_their_stages(built: Path) -> No
         ("spam_m", 2.0, ["spam_m", "Additional properties"]),
     ],
 )
-def test_bad_config_fails_before_any_job(
-    tmp_path: Path, key: str, value: object, words: list[str]
-) -> None:
+def test_bad_config_fails_before_any_job(tmp_path: Path, key: str, value: object, words: list[str]) -> None:
     bad = {**TINY_CONFIG, "wing_study": {**TINY_CONFIG["wing_study"], key: value}}
     assert_fails_before_any_job(_copy_workflow(tmp_path / "bad", bad), words)
 
@@ -471,15 +523,21 @@ TIMINGS = "results/timings/"
 
 def _artifact_bytes(workdir: Path) -> dict[str, bytes]:
     """Every file under results/ that a rule reads or the study reports (not the logs or timings)."""
-    return {p.relative_to(workdir).as_posix(): p.read_bytes() for p in sorted((workdir / "results").rglob("*"))
-            if p.is_file() and not p.relative_to(workdir).as_posix().startswith(("results/logs/", TIMINGS))}
+    return {
+        p.relative_to(workdir).as_posix(): p.read_bytes()
+        for p in sorted((workdir / "results").rglob("*"))
+        if p.is_file() and not p.relative_to(workdir).as_posix().startswith(("results/logs/", TIMINGS))
+    }
 
 
 def test_a_forced_rerun_writes_the_same_bytes_and_replans_nothing(built: Path) -> None:
     import json
 
-    forced = [f"results/trajectories/{TRAJECTORY_CASES[0]}.parquet",
-              f"results/trajectories/round1/{ROUND1_CASES[0]}.parquet", AERO_TABLES["tail"]]
+    forced = [
+        f"results/trajectories/{TRAJECTORY_CASES[0]}.parquet",
+        f"results/trajectories/round1/{ROUND1_CASES[0]}.parquet",
+        AERO_TABLES["tail"],
+    ]
     before = _artifact_bytes(built)
     mtimes = {rel: (built / rel).stat().st_mtime_ns for rel in forced}
     smk(built, *forced, "-j2", "--forcerun", *forced)
@@ -497,8 +555,11 @@ def test_a_forced_rerun_writes_the_same_bytes_and_replans_nothing(built: Path) -
 
 def test_a_new_shard_count_gives_the_same_table_bytes(built: Path) -> None:
     before = _artifact_bytes(built)
-    aero = {**TINY_CONFIG["aero"], "wingbody": {**TINY_CONFIG["aero"]["wingbody"], "shards": 3},
-            "tail": {**TINY_CONFIG["aero"]["tail"], "shards": 1}}
+    aero = {
+        **TINY_CONFIG["aero"],
+        "wingbody": {**TINY_CONFIG["aero"]["wingbody"], "shards": 3},
+        "tail": {**TINY_CONFIG["aero"]["tail"], "shards": 1},
+    }
     _write_config(built, {**TINY_CONFIG, "aero": aero})
     smk(built, *AERO_TABLES.values(), "-j2")
     after = _artifact_bytes(built)

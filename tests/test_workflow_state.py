@@ -6,6 +6,7 @@ import base64
 from pathlib import Path
 
 from perchpipe.tools import workflow_state as ws
+
 DRY_RUN = """\
 Building DAG of jobs...
 Job stats:
@@ -42,16 +43,22 @@ def test_parse_dry_run_and_the_first_round_of_a_recovery() -> None:
         ("trajectory_round1", ("results/trajectories/round1/a.parquet", "results/timings/trajectories/round1/a.json")),
     ]
     assert [j.waits_for_another_job for j in jobs] == [False, True]
-    targets = ["results/trajectories/round1/a.parquet", "results/polars/wing_tip.parquet", "results/not/planned.parquet"]
+    targets = [
+        "results/trajectories/round1/a.parquet",
+        "results/polars/wing_tip.parquet",
+        "results/not/planned.parquet",
+    ]
     assert ws.independent_targets(jobs, targets) == ["results/polars/wing_tip.parquet"]
 
 
 def test_summary_states_and_recovery_targets(tmp_path: Path) -> None:
-    text = ("output_file\tdate\trule\tlog-file(s)\tstatus\tplan\n"
-            "results/a.parquet\t-\tr\tresults/logs/a.log\tmissing\tno update\n"
-            "results/b.parquet\t-\tr\t-\tmissing\tupdate pending\n"
-            "results/c.parquet\tMon\tr\t-\tok\tno update\n"
-            "results/d.parquet\tMon\tr\t-\tparams changed\tupdate pending\n")
+    text = (
+        "output_file\tdate\trule\tlog-file(s)\tstatus\tplan\n"
+        "results/a.parquet\t-\tr\tresults/logs/a.log\tmissing\tno update\n"
+        "results/b.parquet\t-\tr\t-\tmissing\tupdate pending\n"
+        "results/c.parquet\tMon\tr\t-\tok\tno update\n"
+        "results/d.parquet\tMon\tr\t-\tparams changed\tupdate pending\n"
+    )
     rows = ws.parse_summary(text)
     assert [r.state for r in rows] == ["lost", "missing", "up to date", "pending"]
     assert rows[0].log_files == ("results/logs/a.log",)
@@ -68,7 +75,7 @@ def test_long_incomplete_markers_are_split_into_at_directories(tmp_path: Path) -
     """Snakemake splits a marker name longer than a file name may be into '@'-prefixed parts."""
     path = "results/trajectories/" + "x" * 300 + ".parquet"
     encoded = base64.urlsafe_b64encode(path.encode()).decode()
-    parts = [encoded[i:i + 254] for i in range(0, len(encoded), 254)]
+    parts = [encoded[i : i + 254] for i in range(0, len(encoded), 254)]
     marker = tmp_path / ".snakemake" / "incomplete" / Path(*["@" + p for p in parts[:-1]], parts[-1])
     marker.parent.mkdir(parents=True)
     marker.write_text("{}")

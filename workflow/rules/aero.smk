@@ -14,10 +14,13 @@ AERO_FIGURES = {
 AERO_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=list(AERO_FIGURES))
 
 CODE_HASH["aero_table_shard"] = code_hash(
-    ["tools.io", "aero.geometry", "aero.liftingline", "aero.polars", "aircraft.airframe", "aero.aerotable"], "aero_table_shard.py"
+    ["tools.io", "aero.geometry", "aero.liftingline", "aero.polars", "aircraft.airframe", "aero.aerotable"],
+    "aero_table_shard.py",
 )
 CODE_HASH["aero_table_gather"] = code_hash(["tools.io", "aero.aerotable"], "aero_table_gather.py")
-CODE_HASH["figures_aero"] = code_hash(["tools.io", "report.plots", "aircraft.airframe", "aero.geometry"], "figures_aero.py")
+CODE_HASH["figures_aero"] = code_hash(
+    ["tools.io", "report.plots", "aircraft.airframe", "aero.geometry"], "figures_aero.py"
+)
 
 
 rule aero_table_shard:
@@ -25,18 +28,18 @@ rule aero_table_shard:
         unpack(aero_polar_inputs),
     output:
         "results/aero/shards/{component}_{scatteritem}.parquet",
-    params:
-        cfg=aero_cfg,
-        geometry=aero_geometry,
-        code=CODE_HASH["aero_table_shard"],
     log:
         "results/logs/aero/{component}_{scatteritem}.log",
     wildcard_constraints:
         component="|".join(AERO_COMPONENTS),
         scatteritem=r"\d+-of-\d+",
-    threads: 1
     conda:
         "../envs/perchpipe.yaml"
+    threads: 1
+    params:
+        cfg=aero_cfg,
+        geometry=aero_geometry,
+        code=CODE_HASH["aero_table_shard"],
     script:
         "../scripts/aero_table_shard.py"
 
@@ -46,17 +49,17 @@ rule aero_table_gather:
         aero_shards,
     output:
         "results/aero/{component}.parquet",
-    params:
-        cfg=aero_cfg,
-        geometry=aero_geometry,
-        code=CODE_HASH["aero_table_gather"],
     log:
         "results/logs/aero/{component}_gather.log",
     wildcard_constraints:
         component="|".join(AERO_COMPONENTS),
-    threads: 1
     conda:
         "../envs/perchpipe.yaml"
+    threads: 1
+    params:
+        cfg=aero_cfg,
+        geometry=aero_geometry,
+        code=CODE_HASH["aero_table_gather"],
     script:
         "../scripts/aero_table_gather.py"
 
@@ -71,15 +74,15 @@ rule figures_aero:
             category="Chapter 2: ARES-C aerodynamics, trim and stability",
             subcategory="Aerodynamic database",
         ),
-    params:
-        aircraft=aircraft_slice,
-        code=CODE_HASH["figures_aero"],
     log:
         "results/logs/figures/{fig}.log",
     wildcard_constraints:
         fig="|".join(AERO_FIGURES),
-    threads: 1
     conda:
         "../envs/perchpipe.yaml"
+    threads: 1
+    params:
+        aircraft=aircraft_slice,
+        code=CODE_HASH["figures_aero"],
     script:
         "../scripts/figures_aero.py"

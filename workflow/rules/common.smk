@@ -41,9 +41,7 @@ def check_config(cfg):
     """Cross-field checks the JSON schema cannot express; fail before any job runs."""
     sweep = cfg["wing_study"]["sweep_a"]
     if sweep["stop"] < sweep["start"]:
-        raise ValueError(
-            f"config wing_study.sweep_a: stop ({sweep['stop']}) is below start ({sweep['start']})"
-        )
+        raise ValueError(f"config wing_study.sweep_a: stop ({sweep['stop']}) is below start ({sweep['start']})")
 
 
 # ---------------------------------------------------------------------------- wing study
@@ -56,10 +54,7 @@ def wing_study_cfg(wildcards):
 
 def wing_figure_inputs(wildcards):
     """Named Parquet inputs of one wing-study figure: {product: path}."""
-    return {
-        product: f"results/wing_study/{product}.parquet"
-        for product in WING_FIGURES[wildcards.fig]
-    }
+    return {product: f"results/wing_study/{product}.parquet" for product in WING_FIGURES[wildcards.fig]}
 
 
 # ---------------------------------------------------------------------------- airfoil polars
@@ -116,7 +111,9 @@ import perchpipe.aircraft.airframe
 
 # Read strictly (a duplicate key or a syntax error names the file and line) and validate the
 # aircraft before any job runs (every problem at once, each naming the file and key).
-AIRCRAFT = perchpipe.aircraft.airframe.read_aircraft_file(Path(workflow.basedir) / config["aircraft"], name=config["aircraft"])
+AIRCRAFT = perchpipe.aircraft.airframe.read_aircraft_file(
+    Path(workflow.basedir) / config["aircraft"], name=config["aircraft"]
+)
 
 # Airfoil keys each aero component lofts (the wing's stations; the tail's one airfoil).
 AERO_AIRFOILS = {
@@ -132,9 +129,13 @@ def check_aero_config(cfg):
     for component, names in AERO_AIRFOILS.items():
         missing = [n for n in names if n not in cfg["airfoils"]]
         if missing:
-            raise ValueError(f"aircraft {cfg['aircraft']}: airfoil(s) {missing} of the {component} have no entry in config airfoils")
-    for component, axes in (("wingbody", ("alpha_deg", "incidence_deg", "flaperon_deg", "boom_deg")),
-                            ("tail", ("alpha_deg", "elevator_deg"))):
+            raise ValueError(
+                f"aircraft {cfg['aircraft']}: airfoil(s) {missing} of the {component} have no entry in config airfoils"
+            )
+    for component, axes in (
+        ("wingbody", ("alpha_deg", "incidence_deg", "flaperon_deg", "boom_deg")),
+        ("tail", ("alpha_deg", "elevator_deg")),
+    ):
         for axis in axes:
             try:
                 perchpipe.aero.aerotable.grid_values(cfg["aero"][component][axis])
@@ -189,4 +190,6 @@ def check_simulation_config(cfg):
             f"{sim['t_start_s']}, {sim['t_end_s']}, {sim['t_final_s']}"
         )
     if sim["output_step_s"] > sim["t_final_s"]:
-        raise ValueError(f"config simulation.output_step_s ({sim['output_step_s']}) exceeds t_final_s ({sim['t_final_s']})")
+        raise ValueError(
+            f"config simulation.output_step_s ({sim['output_step_s']}) exceeds t_final_s ({sim['t_final_s']})"
+        )

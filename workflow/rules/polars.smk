@@ -20,18 +20,18 @@ rule airfoil_polars:
         polar_inputs,
     output:
         "results/polars/{airfoil}.parquet",
+    log:
+        "results/logs/airfoil_polars/{airfoil}.log",
+    wildcard_constraints:
+        airfoil="|".join(AIRFOILS),
+    conda:
+        "../envs/perchpipe.yaml"
+    threads: 1
     params:
         cfg=polar_cfg,
         code=CODE_HASH["airfoil_polars"],
         # a new NeuralFoil/AeroSandbox release can change the numbers: rerun on a version change
         tools=tool_versions("neuralfoil", "aerosandbox"),
-    log:
-        "results/logs/airfoil_polars/{airfoil}.log",
-    wildcard_constraints:
-        airfoil="|".join(AIRFOILS),
-    threads: 1
-    conda:
-        "../envs/perchpipe.yaml"
     script:
         "../scripts/airfoil_polars.py"
 
@@ -46,12 +46,12 @@ rule figures_polars:
             category="Chapter 2: ARES-C aerodynamics, trim and stability",
             subcategory="Airfoil polars",
         ),
-    params:
-        code=CODE_HASH["figures_polars"],
     log:
         "results/logs/figures/fig_2_3_section_lift.log",
-    threads: 1
     conda:
         "../envs/perchpipe.yaml"
+    threads: 1
+    params:
+        code=CODE_HASH["figures_polars"],
     script:
         "../scripts/figures_polars.py"

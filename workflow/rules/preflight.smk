@@ -13,9 +13,7 @@ from pathlib import Path
 _SRC = Path(workflow.basedir) / "src"
 if (_SRC / "perchpipe" / "__init__.py").is_file():
     sys.path.insert(0, str(_SRC))
-    os.environ.update(
-        PYTHONPATH=os.pathsep.join(p for p in (str(_SRC), os.getenv("PYTHONPATH", "")) if p)
-    )
+    os.environ.update(PYTHONPATH=os.pathsep.join(p for p in (str(_SRC), os.getenv("PYTHONPATH", "")) if p))
 
 import perchpipe.tools.preflight
 from perchpipe.tools.strict_yaml import load_yaml as _load_yaml
@@ -24,9 +22,7 @@ CONFIG_SCHEMA = Path(workflow.basedir) / "workflow" / "schemas" / "config.schema
 
 # config/config.yaml and every --configfile (Snakemake has parsed the latter already; a syntax
 # error there stops it before this file with its own message: `perchpipe check` names the line)
-perchpipe.tools.preflight.check_config_files(
-    ["config/config.yaml", *workflow.config_settings.configfiles]
-)
+perchpipe.tools.preflight.check_config_files(["config/config.yaml", *workflow.config_settings.configfiles])
 
 
 def check_config_strict(cfg):

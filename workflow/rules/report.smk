@@ -24,12 +24,12 @@ rule reproduction:
             caption="../report/reproduction.rst",
             category="Reproduction: dissertation against this run",
         ),
-    params:
-        code=CODE_HASH["reproduction"],
     log:
         "results/logs/reproduction/reproduction.log",
-    threads: 1
     conda:
         "../envs/perchpipe.yaml"
+    threads: 1
+    params:
+        code=CODE_HASH["reproduction"],
     script:
         "../scripts/reproduction.py"

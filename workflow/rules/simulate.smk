@@ -19,7 +19,16 @@ SIMULATION_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=SIMULATION_F
 
 CODE_HASH["figures_trim"] = code_hash(["tools.io", "report.plots"], "figures_simulate.py")
 CODE_HASH["simulate"] = code_hash(
-    ["tools.io", "aircraft.airframe", "aero.aerotable", "flight.dynamics", "flight.trim", "flight.simulate", "aero.geometry"], "simulate.py"
+    [
+        "tools.io",
+        "aircraft.airframe",
+        "aero.aerotable",
+        "flight.dynamics",
+        "flight.trim",
+        "flight.simulate",
+        "aero.geometry",
+    ],
+    "simulate.py",
 )
 CODE_HASH["figures_simulate"] = code_hash(["tools.io", "report.plots"], "figures_simulate.py")
 
@@ -34,15 +43,15 @@ rule figures_trim:
             category="Chapter 2: ARES-C aerodynamics, trim and stability",
             subcategory="Trim and maneuvers",
         ),
-    params:
-        code=CODE_HASH["figures_trim"],
     log:
         "results/logs/figures/{fig}.log",
     wildcard_constraints:
         fig="|".join(TRIM_FIGURES),
-    threads: 1
     conda:
         "../envs/perchpipe.yaml"
+    threads: 1
+    params:
+        code=CODE_HASH["figures_trim"],
     script:
         "../scripts/figures_simulate.py"
 
@@ -54,17 +63,17 @@ rule simulate:
         maneuvers="results/trim/maneuvers.parquet",
     output:
         "results/simulation/{case}.parquet",
-    params:
-        cfg=lambda wildcards: perchpipe.tools.io.canonical(config["simulation"]),
-        aircraft=aircraft_slice,
-        code=CODE_HASH["simulate"],
     log:
         "results/logs/simulation/{case}.log",
     wildcard_constraints:
         case="|".join(SIMULATION_CASES),
-    threads: 1
     conda:
         "../envs/perchpipe.yaml"
+    threads: 1
+    params:
+        cfg=lambda wildcards: perchpipe.tools.io.canonical(config["simulation"]),
+        aircraft=aircraft_slice,
+        code=CODE_HASH["simulate"],
     script:
         "../scripts/simulate.py"
 
@@ -79,14 +88,14 @@ rule figures_simulate:
             category="Chapter 2: ARES-C aerodynamics, trim and stability",
             subcategory="Trim and maneuvers",
         ),
-    params:
-        code=CODE_HASH["figures_simulate"],
     log:
         "results/logs/figures/{fig}.log",
     wildcard_constraints:
         fig="|".join(SIMULATION_FIGURES),
-    threads: 1
     conda:
         "../envs/perchpipe.yaml"
+    threads: 1
+    params:
+        code=CODE_HASH["figures_simulate"],
     script:
         "../scripts/figures_simulate.py"

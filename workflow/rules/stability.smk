@@ -13,7 +13,16 @@ STABILITY_FIGURES = {
 STABILITY_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=list(STABILITY_FIGURES))
 
 CODE_HASH["stability"] = code_hash(
-    ["tools.io", "aircraft.airframe", "aero.aerotable", "flight.dynamics", "flight.trim", "flight.stability", "aero.geometry"], "stability.py"
+    [
+        "tools.io",
+        "aircraft.airframe",
+        "aero.aerotable",
+        "flight.dynamics",
+        "flight.trim",
+        "flight.stability",
+        "aero.geometry",
+    ],
+    "stability.py",
 )
 CODE_HASH["figures_stability"] = code_hash(["tools.io", "report.plots"], "figures_stability.py")
 
@@ -27,15 +36,15 @@ rule stability:
     output:
         eigenvalues="results/stability/eigenvalues.parquet",
         plants="results/stability/plants.parquet",
+    log:
+        "results/logs/stability/stability.log",
+    conda:
+        "../envs/perchpipe.yaml"
+    threads: 1
     params:
         cfg=lambda wildcards: config_slice("fd_step_deg", "fd_speed_step", section="stability"),
         aircraft=aircraft_slice,
         code=CODE_HASH["stability"],
-    log:
-        "results/logs/stability/stability.log",
-    threads: 1
-    conda:
-        "../envs/perchpipe.yaml"
     script:
         "../scripts/stability.py"
 
@@ -50,15 +59,15 @@ rule figures_stability:
             category="Chapter 2: ARES-C aerodynamics, trim and stability",
             subcategory="Stability",
         ),
-    params:
-        cfg=lambda wildcards: config_slice("figure_flaperon_deg", section="stability"),
-        code=CODE_HASH["figures_stability"],
     log:
         "results/logs/figures/{fig}.log",
     wildcard_constraints:
         fig="|".join(STABILITY_FIGURES),
-    threads: 1
     conda:
         "../envs/perchpipe.yaml"
+    threads: 1
+    params:
+        cfg=lambda wildcards: config_slice("figure_flaperon_deg", section="stability"),
+        code=CODE_HASH["figures_stability"],
     script:
         "../scripts/figures_stability.py"

@@ -24,8 +24,18 @@ TRAJECTORY_FIGURES = perchpipe.report.plots.TRAJECTORY_FIGURES
 TRAJECTORY_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=TRAJECTORY_FIGURES)
 
 CODE_HASH["trajectory"] = code_hash(
-    ["tools.io", "aircraft.airframe", "aero.aerotable", "flight.dynamics", "aero.stall", "flight.perching", "ocp.optimize", "ocp.optimize_aircraft", "stages.trajectory",
-     "aero.geometry"],
+    [
+        "tools.io",
+        "aircraft.airframe",
+        "aero.aerotable",
+        "flight.dynamics",
+        "aero.stall",
+        "flight.perching",
+        "ocp.optimize",
+        "ocp.optimize_aircraft",
+        "stages.trajectory",
+        "aero.geometry",
+    ],
     "trajectory.py",
 )
 CODE_HASH["figures_trajectory"] = code_hash(["tools.io", "report.plots"], "figures_trajectory.py")
@@ -41,6 +51,16 @@ rule trajectory:
     output:
         "results/trajectories/{case}.parquet",
         timings="results/timings/trajectories/{case}.json",
+    log:
+        "results/logs/trajectories/{case}.log",
+    wildcard_constraints:
+        case="|".join(TRAJECTORY_CASES),
+    conda:
+        "../envs/perchpipe.yaml"
+    threads: 1
+    resources:
+        runtime=30,
+        mem_mb=2000,
     params:
         case=lambda wildcards: perchpipe.tools.io.canonical(vars(TRAJECTORY_CASES[wildcards.case])),
         # only what this case's solve depends on: adding a case to a sweep reruns that case
@@ -50,16 +70,6 @@ rule trajectory:
         ),
         aircraft=aircraft_slice,
         code=CODE_HASH["trajectory"],
-    log:
-        "results/logs/trajectories/{case}.log",
-    wildcard_constraints:
-        case="|".join(TRAJECTORY_CASES),
-    resources:
-        runtime=30,
-        mem_mb=2000,
-    threads: 1
-    conda:
-        "../envs/perchpipe.yaml"
     script:
         "../scripts/trajectory.py"
 
@@ -94,14 +104,14 @@ rule trajectory_summary:
             caption="../report/orderings.rst",
             category="Chapter 3: perching trajectories",
         ),
+    log:
+        "results/logs/trajectories/summary.log",
+    conda:
+        "../envs/perchpipe.yaml"
+    threads: 1
     params:
         cfg=lambda wildcards: perchpipe.tools.io.canonical(config["trajectories"]),
         code=CODE_HASH["trajectory"],
-    log:
-        "results/logs/trajectories/summary.log",
-    threads: 1
-    conda:
-        "../envs/perchpipe.yaml"
     script:
         "../scripts/trajectory_summary.py"
 
@@ -116,14 +126,14 @@ rule figures_trajectory:
             caption="../report/figures_trajectory.rst",
             category="Chapter 3: perching trajectories",
         ),
-    params:
-        code=CODE_HASH["figures_trajectory"],
     log:
         "results/logs/figures/{fig}.log",
     wildcard_constraints:
         fig="|".join(TRAJECTORY_FIGURES),
-    threads: 1
     conda:
         "../envs/perchpipe.yaml"
+    threads: 1
+    params:
+        code=CODE_HASH["figures_trajectory"],
     script:
         "../scripts/figures_trajectory.py"

@@ -3,7 +3,10 @@
 # rule trim_sweep  results/trim/{sweep,maneuvers}.parquet
 
 TRIM_OUTPUTS = ["results/trim/sweep.parquet", "results/trim/maneuvers.parquet"]
-CODE_HASH["trim_sweep"] = code_hash(["tools.io", "aircraft.airframe", "aero.aerotable", "flight.dynamics", "flight.trim", "aero.geometry"], "trim_sweep.py")
+CODE_HASH["trim_sweep"] = code_hash(
+    ["tools.io", "aircraft.airframe", "aero.aerotable", "flight.dynamics", "flight.trim", "aero.geometry"],
+    "trim_sweep.py",
+)
 
 
 rule trim_sweep:
@@ -13,14 +16,14 @@ rule trim_sweep:
     output:
         sweep="results/trim/sweep.parquet",
         maneuvers="results/trim/maneuvers.parquet",
+    log:
+        "results/logs/trim/trim_sweep.log",
+    conda:
+        "../envs/perchpipe.yaml"
+    threads: 1
     params:
         cfg=lambda wildcards: perchpipe.tools.io.canonical(config["trim"]),
         aircraft=aircraft_slice,
         code=CODE_HASH["trim_sweep"],
-    log:
-        "results/logs/trim/trim_sweep.log",
-    threads: 1
-    conda:
-        "../envs/perchpipe.yaml"
     script:
         "../scripts/trim_sweep.py"

@@ -30,23 +30,25 @@ WING_FIGURES = {
 WING_STUDY_OUTPUTS = expand("results/wing_study/{product}.parquet", product=WING_STUDY_PRODUCTS)
 WING_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=list(WING_FIGURES))
 
-CODE_HASH["wing_study"] = code_hash(["tools.io", "aero.geometry", "aero.liftingline", "aero.wingstudy"], "wing_study.py")
+CODE_HASH["wing_study"] = code_hash(
+    ["tools.io", "aero.geometry", "aero.liftingline", "aero.wingstudy"], "wing_study.py"
+)
 CODE_HASH["figures_wing_study"] = code_hash(["tools.io", "report.plots"], "figures_wing_study.py")
 
 
 rule wing_study:
     output:
         "results/wing_study/{product}.parquet",
-    params:
-        cfg=wing_study_cfg,
-        code=CODE_HASH["wing_study"],
     log:
         "results/logs/wing_study/{product}.log",
     wildcard_constraints:
         product="|".join(WING_STUDY_PRODUCTS),
-    threads: 1
     conda:
         "../envs/perchpipe.yaml"
+    threads: 1
+    params:
+        cfg=wing_study_cfg,
+        code=CODE_HASH["wing_study"],
     script:
         "../scripts/wing_study.py"
 
@@ -60,14 +62,14 @@ rule figures_wing_study:
             caption="../report/figures_wing_study.rst",
             category="Chapter 1: gull-wing lifting-line study",
         ),
-    params:
-        code=CODE_HASH["figures_wing_study"],
     log:
         "results/logs/figures/{fig}.log",
     wildcard_constraints:
         fig="|".join(WING_FIGURES),
-    threads: 1
     conda:
         "../envs/perchpipe.yaml"
+    threads: 1
+    params:
+        code=CODE_HASH["figures_wing_study"],
     script:
         "../scripts/figures_wing_study.py"

@@ -14,7 +14,9 @@ snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 with open(snakemake.log[0], "w", encoding="utf-8") as log:
     with contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
         logging.basicConfig(
-            stream=log, level=logging.INFO, force=True,
+            stream=log,
+            level=logging.INFO,
+            force=True,
             format="%(asctime)s %(levelname)s %(name)s: %(message)s",
         )
         logging.captureWarnings(True)

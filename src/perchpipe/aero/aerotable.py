@@ -32,10 +32,10 @@ from numpy.typing import NDArray
 from scipy.interpolate import RegularGridInterpolator
 from scipy.sparse.linalg import spsolve
 
-from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.aero import liftingline
-from perchpipe.tools.io import Progress, configure_job_log, read_parquet, write_parquet
 from perchpipe.aero.polars import PolarTable
+from perchpipe.aircraft import airframe as ac_mod
+from perchpipe.tools.io import Progress, configure_job_log, read_parquet, write_parquet
 
 FloatArray = NDArray[np.float64]
 log = logging.getLogger("perchpipe.aero.aerotable")
@@ -83,6 +83,7 @@ def shard_slice(total: int, index: int, count: int) -> slice:
 
 # --- section tables --------------------------------------------------------------
 
+
 def reynolds_numbers(chord_m: FloatArray, cfg: Mapping[str, Any]) -> FloatArray:
     return float(cfg["rho_kgpm3"]) * float(cfg["reference_speed_mps"]) * chord_m / float(cfg["viscosity_pas"])
 
@@ -118,6 +119,7 @@ def section_tables(
 
 
 # --- downwash at the tail ----------------------------------------------------------
+
 
 def _segment(p, a, b):
     """Velocity at points p (P, 3) from unit segments a->b (H, 3): (P, H, 3)."""
@@ -176,13 +178,18 @@ def tail_downwash_matrix(
         normal = np.array([-np.sin(a), 0.0, np.cos(a)])
         for j, (xt, zt) in enumerate(zip(tail_x_m, tail_z_m)):
             p = np.stack([np.full(n_points, xt), y_pts, np.full(n_points, zt)], axis=1)
-            v = _segment(p, edges[:-1], edges[1:]) + _leg(p, edges[1:], d, core_m**2) - _leg(p, edges[:-1], d, core_m**2)
+            v = (
+                _segment(p, edges[:-1], edges[1:])
+                + _leg(p, edges[1:], d, core_m**2)
+                - _leg(p, edges[:-1], d, core_m**2)
+            )
             per_panel = -np.mean(v @ normal, axis=0)  # (H,) downwash per unit Γ/U
             W[i, j] = per_panel @ interp
     return W
 
 
 # --- table computation ---------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class ComponentSetup:
@@ -196,8 +203,11 @@ class ComponentSetup:
 
 
 def setup(
-    component: str, wing: ac_mod.WingSpec | None, tail: ac_mod.TailSpec,
-    polars: Mapping[str, PolarTable], cfg: Mapping[str, Any],
+    component: str,
+    wing: ac_mod.WingSpec | None,
+    tail: ac_mod.TailSpec,
+    polars: Mapping[str, PolarTable],
+    cfg: Mapping[str, Any],
 ) -> ComponentSetup:
     """Factor the component's lifting-line system and loft its section polars.
 
@@ -227,7 +237,9 @@ def _solver_options(cfg: Mapping[str, Any]) -> dict[str, Any]:
 def wingbody_cases(cfg: Mapping[str, Any]) -> tuple[FloatArray, FloatArray, FloatArray]:
     """All (α, i_w, δa) combinations, flattened in C order."""
     g = cfg["wingbody"]
-    mesh = np.meshgrid(grid_values(g["alpha_deg"]), grid_values(g["incidence_deg"]), grid_values(g["flaperon_deg"]), indexing="ij")
+    mesh = np.meshgrid(
+        grid_values(g["alpha_deg"]), grid_values(g["incidence_deg"]), grid_values(g["flaperon_deg"]), indexing="ij"
+    )
     return tuple(x.ravel() for x in mesh)  # type: ignore[return-value]
 
 
@@ -247,17 +259,26 @@ def _solve_chunked(s: ComponentSetup, alpha_deg, variant, twist, cfg) -> lifting
     progress = Progress(log, f"{'wing-body' if s.wing is not None else 'tail'} lifting-line cases", alpha_deg.size)
     for start in range(0, alpha_deg.size, CHUNK_CASES):
         sl = slice(start, start + CHUNK_CASES)
-        parts.append(s.system.solve_sections(
-            np.radians(alpha_deg[sl]), s.tables, variant[sl],
-            extra_twist_rad=None if twist is None else twist[sl], **_solver_options(cfg),
-        ))
+        parts.append(
+            s.system.solve_sections(
+                np.radians(alpha_deg[sl]),
+                s.tables,
+                variant[sl],
+                extra_twist_rad=None if twist is None else twist[sl],
+                **_solver_options(cfg),
+            )
+        )
         progress.update(parts[-1].CL.shape[0])
     if len(parts) == 1:
         return parts[0]
     fields = {}
     for name in liftingline.LiftingLineResult.__dataclass_fields__:
         first = getattr(parts[0], name)
-        per_case = isinstance(first, np.ndarray) and first.shape[:1] == (min(CHUNK_CASES, alpha_deg.size),) and name not in ("y", "chord_m", "x_qc_m")
+        per_case = (
+            isinstance(first, np.ndarray)
+            and first.shape[:1] == (min(CHUNK_CASES, alpha_deg.size),)
+            and name not in ("y", "chord_m", "x_qc_m")
+        )
         fields[name] = np.concatenate([getattr(p, name) for p in parts]) if per_case else first
     return liftingline.LiftingLineResult(**fields)
 
@@ -285,18 +306,28 @@ def compute_wingbody(s: ComponentSetup, cfg: Mapping[str, Any], rows: slice = sl
     CL_body, CD_body, CM_body = s.system.integrate(res.cl, res.cd, res.cm, stations=body)
     eps_body = np.einsum("nbm,nm->nb", W[ia], np.where(body[None, :], G, 0.0))
     n, nb = alpha.size, boom.size
-    frame = pd.DataFrame({
-        "alpha_deg": np.repeat(alpha, nb), "incidence_deg": np.repeat(inc, nb),
-        "flaperon_deg": np.repeat(flap, nb), "boom_deg": np.tile(boom, n),
-        "CL": np.repeat(res.CL, nb), "CD": np.repeat(res.CD, nb), "CDi": np.repeat(res.CDi, nb),
-        "CM_nose": np.repeat(res.CM, nb), "x_cp_m": np.repeat(res.x_cp, nb),
-        "downwash_tail_deg": np.degrees(eps_t).ravel(),
-        "CL_body": np.repeat(CL_body, nb), "CD_body": np.repeat(CD_body, nb),
-        "CM_nose_body": np.repeat(CM_body, nb), "downwash_body_deg": np.degrees(eps_body).ravel(),
-        "converged": np.repeat(res.converged, nb), "iterations": np.repeat(res.iterations, nb),
-        "residual_rad": np.repeat(res.residual_rad, nb),
-        "in_polar_range": np.repeat(res.in_polar_range, nb),
-    })
+    frame = pd.DataFrame(
+        {
+            "alpha_deg": np.repeat(alpha, nb),
+            "incidence_deg": np.repeat(inc, nb),
+            "flaperon_deg": np.repeat(flap, nb),
+            "boom_deg": np.tile(boom, n),
+            "CL": np.repeat(res.CL, nb),
+            "CD": np.repeat(res.CD, nb),
+            "CDi": np.repeat(res.CDi, nb),
+            "CM_nose": np.repeat(res.CM, nb),
+            "x_cp_m": np.repeat(res.x_cp, nb),
+            "downwash_tail_deg": np.degrees(eps_t).ravel(),
+            "CL_body": np.repeat(CL_body, nb),
+            "CD_body": np.repeat(CD_body, nb),
+            "CM_nose_body": np.repeat(CM_body, nb),
+            "downwash_body_deg": np.degrees(eps_body).ravel(),
+            "converged": np.repeat(res.converged, nb),
+            "iterations": np.repeat(res.iterations, nb),
+            "residual_rad": np.repeat(res.residual_rad, nb),
+            "in_polar_range": np.repeat(res.in_polar_range, nb),
+        }
+    )
     return frame
 
 
@@ -308,23 +339,39 @@ def compute_tail(s: ComponentSetup, cfg: Mapping[str, Any], rows: slice = slice(
     k = s.tail.pitch_factor
     x_qc = float(s.system.planform.x_qc(0.0))
     cm_c4 = res.CM + res.CL * x_qc / res.mac  # moment moved from the root LE to the quarter chord
-    return pd.DataFrame({
-        "alpha_tail_deg": alpha, "elevator_deg": elev,
-        "CL": k * res.CL, "CL_flat": res.CL, "CD": res.CD, "CDi": res.CDi, "CM_c4": k * cm_c4,
-        "converged": res.converged, "iterations": res.iterations, "residual_rad": res.residual_rad,
-        "in_polar_range": res.in_polar_range,
-    })
+    return pd.DataFrame(
+        {
+            "alpha_tail_deg": alpha,
+            "elevator_deg": elev,
+            "CL": k * res.CL,
+            "CL_flat": res.CL,
+            "CD": res.CD,
+            "CDi": res.CDi,
+            "CM_c4": k * cm_c4,
+            "converged": res.converged,
+            "iterations": res.iterations,
+            "residual_rad": res.residual_rad,
+            "in_polar_range": res.in_polar_range,
+        }
+    )
 
 
 # --- stage entry points -----------------------------------------------------------------
+
 
 def _load_polars(paths: Mapping[str, str]) -> dict[str, PolarTable]:
     return {name: PolarTable.from_frame(read_parquet(path, expected="polars")[0], name) for name, path in paths.items()}
 
 
 def run_shard(
-    *, component: str, scatteritem: str, cfg: Mapping[str, Any], geometry: Mapping[str, Any],
-    polars: Mapping[str, str], output: str, log_path: str | None = None,
+    *,
+    component: str,
+    scatteritem: str,
+    cfg: Mapping[str, Any],
+    geometry: Mapping[str, Any],
+    polars: Mapping[str, str],
+    output: str,
+    log_path: str | None = None,
 ) -> pd.DataFrame:
     """Compute one shard of ``component`` ("wingbody" or "tail") and write it atomically.
 
@@ -343,12 +390,19 @@ def run_shard(
     frame = (compute_wingbody if component == "wingbody" else compute_tail)(s, cfg, rows)
     bad = int((~frame["converged"]).sum())
     log.info("%s shard %d/%d: %d cases, %d not converged", component, index + 1, count, rows.stop - rows.start, bad)
-    write_parquet(frame, output, artifact=f"aero/{component}_shard", config_slice={"aero": cfg, "geometry": geometry},
-                  extra={"shard": index, "shards": count})
+    write_parquet(
+        frame,
+        output,
+        artifact=f"aero/{component}_shard",
+        config_slice={"aero": cfg, "geometry": geometry},
+        extra={"shard": index, "shards": count},
+    )
     return frame
 
 
-def gather(*, component: str, inputs: Sequence[str], cfg: Mapping[str, Any], geometry: Mapping[str, Any], output: str) -> pd.DataFrame:
+def gather(
+    *, component: str, inputs: Sequence[str], cfg: Mapping[str, Any], geometry: Mapping[str, Any], output: str
+) -> pd.DataFrame:
     """Concatenate shards, check the grid is complete and unique, and write the table."""
     frames = [read_parquet(p, expected=f"aero/{component}_shard")[0] for p in inputs]
     table = pd.concat(frames, ignore_index=True)
@@ -367,11 +421,17 @@ def gather(*, component: str, inputs: Sequence[str], cfg: Mapping[str, Any], geo
         )
     not_converged = int((~table["converged"]).sum())
     extra = {
-        "axes": axes, "rows": len(table), "not_converged": not_converged,
-        "coefficients": ("wing-body: S, mac, C_M about the nose (*_body: the centre body's share, the stations "
-                         "that do not rotate with i_w); tail: true tail area, C_M about its quarter chord"),
+        "axes": axes,
+        "rows": len(table),
+        "not_converged": not_converged,
+        "coefficients": (
+            "wing-body: S, mac, C_M about the nose (*_body: the centre body's share, the stations "
+            "that do not rotate with i_w); tail: true tail area, C_M about its quarter chord"
+        ),
     }
-    write_parquet(table, output, artifact=f"aero/{component}", config_slice={"aero": cfg, "geometry": geometry}, extra=extra)
+    write_parquet(
+        table, output, artifact=f"aero/{component}", config_slice={"aero": cfg, "geometry": geometry}, extra=extra
+    )
     return table
 
 
@@ -406,10 +466,16 @@ class GridFunction:
         # Spline methods solve for coefficients; the default iterative solver stops at ~1e-6,
         # so grid values would not be reproduced exactly. A direct sparse solve does.
         extra = {"solver": spsolve} if method in ("cubic", "quintic") else {}
-        too_short = [i for i, a in enumerate(self.axes) if 1 < a.size < {"cubic": 4, "quintic": 6, "pchip": 4}.get(method, 2)]
+        too_short = [
+            i for i, a in enumerate(self.axes) if 1 < a.size < {"cubic": 4, "quintic": 6, "pchip": 4}.get(method, 2)
+        ]
         if too_short:
-            raise ValueError(f"method {method!r} needs more grid points on axes {too_short} (sizes {[a.size for a in self.axes]})")
-        self._f = RegularGridInterpolator(self.axes, self.values, method=method, bounds_error=False, fill_value=None, **extra)
+            raise ValueError(
+                f"method {method!r} needs more grid points on axes {too_short} (sizes {[a.size for a in self.axes]})"
+            )
+        self._f = RegularGridInterpolator(
+            self.axes, self.values, method=method, bounds_error=False, fill_value=None, **extra
+        )
 
     def _multilinear(self, pts: FloatArray) -> FloatArray:
         """Multilinear interpolation, continued linearly beyond the grid."""
@@ -476,9 +542,14 @@ def _linear_along_first_axis(x: FloatArray, values: FloatArray, x_new: FloatArra
     return lo + (hi - lo) * t
 
 
-def continue_incidence(alpha_deg: FloatArray, incidence_deg: FloatArray, totals: FloatArray, body: FloatArray,
-                       step_deg: float = 5.0, follows: Mapping[int, int] | None = None,
-                       ) -> tuple[FloatArray, FloatArray, FloatArray]:
+def continue_incidence(
+    alpha_deg: FloatArray,
+    incidence_deg: FloatArray,
+    totals: FloatArray,
+    body: FloatArray,
+    step_deg: float = 5.0,
+    follows: Mapping[int, int] | None = None,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     """The wing-body table continued beyond its wing-incidence axis, so that Table 3.1's
     i_w = ±90° reads bounded, physical attached loads (spec §3.2: attached coefficients
     extend linearly in each surface's own angle; the blend weights them out in separated flow).
@@ -532,9 +603,11 @@ def continue_incidence(alpha_deg: FloatArray, incidence_deg: FloatArray, totals:
         held = np.repeat(np.take(body, [edge], axis=2), delta.size, axis=2)
         ends.append((incidence_deg[edge] + delta, shifted + held, held))
     (lo_axis, lo_total, lo_body), (hi_axis, hi_total, hi_body) = ends
-    return (np.concatenate([lo_axis[::-1], incidence_deg, hi_axis]),
-            np.concatenate([lo_total[:, :, ::-1], totals, hi_total], axis=2),
-            np.concatenate([lo_body[:, :, ::-1], body, hi_body], axis=2))
+    return (
+        np.concatenate([lo_axis[::-1], incidence_deg, hi_axis]),
+        np.concatenate([lo_total[:, :, ::-1], totals, hi_total], axis=2),
+        np.concatenate([lo_body[:, :, ::-1], body, hi_body], axis=2),
+    )
 
 
 @dataclass(frozen=True)
@@ -546,7 +619,7 @@ class AeroDatabase:
     meta: Mapping[str, Any]
 
     @classmethod
-    def from_parquet(cls, wingbody_path: str, tail_path: str) -> "AeroDatabase":
+    def from_parquet(cls, wingbody_path: str, tail_path: str) -> AeroDatabase:
         wb, wb_meta = read_parquet(wingbody_path, expected="aero/wingbody")
         tl, tl_meta = read_parquet(tail_path, expected="aero/tail")
         return cls(wb, tl, {"wingbody": wb_meta, "tail": tl_meta})
@@ -561,13 +634,16 @@ class AeroDatabase:
             raise ValueError(f"unknown component {component!r}; expected 'wb' or 'tail'")
         missing = sorted(set(BODY_SHARE.values()) - set(self.wingbody.columns))
         if missing:
-            raise ValueError(f"the wing-body table lacks the body-share columns {missing}: it was written by an "
-                             "older perchpipe; rerun the aero stage (snakemake -j2 results/aero/wingbody.parquet)")
+            raise ValueError(
+                f"the wing-body table lacks the body-share columns {missing}: it was written by an "
+                "older perchpipe; rerun the aero stage (snakemake -j2 results/aero/wingbody.parquet)"
+            )
         wholes, shares = list(BODY_SHARE), list(BODY_SHARE.values())
         axes, values = _grid(self.wingbody, WINGBODY_AXES, wholes + shares)
         downwash, lift = wholes.index("downwash_tail_deg"), wholes.index("CL")
-        axes[1], total_values, body_values = continue_incidence(axes[0], axes[1], values[:len(wholes)],
-                                                                values[len(wholes):], follows={downwash: lift})
+        axes[1], total_values, body_values = continue_incidence(
+            axes[0], axes[1], values[: len(wholes)], values[len(wholes) :], follows={downwash: lift}
+        )
         # in the order of WINGBODY_COLUMNS (the body's downwash only feeds the rule)
         continued = dict(zip(wholes + shares, [*total_values, *body_values]))
         return axes, np.stack([continued[c] for c in WINGBODY_COLUMNS])
@@ -611,7 +687,9 @@ def _pad_linearly(axes: Sequence[FloatArray], values: FloatArray) -> tuple[list[
         below = [first - (first * 0 + (second - first)) * n for n in _PAD_STEPS[::-1]]
         above = [last + (last - before) * n for n in _PAD_STEPS]
         values = np.concatenate([*below, values, *above], axis=ax)
-        out_axes.append(np.concatenate([a[0] - lo_step * np.array(_PAD_STEPS[::-1]), a, a[-1] + hi_step * np.array(_PAD_STEPS)]))
+        out_axes.append(
+            np.concatenate([a[0] - lo_step * np.array(_PAD_STEPS[::-1]), a, a[-1] + hi_step * np.array(_PAD_STEPS)])
+        )
     return out_axes, values
 
 
@@ -640,23 +718,28 @@ def tensor_spline_coefficients(axes: Sequence[FloatArray], values: FloatArray) -
     return knots, coefficients
 
 
-def spline_derivative_first_axis(knots: Sequence[Sequence[float]], coefficients: FloatArray,
-                                 ) -> tuple[list[list[float]], FloatArray]:
+def spline_derivative_first_axis(
+    knots: Sequence[Sequence[float]],
+    coefficients: FloatArray,
+) -> tuple[list[list[float]], FloatArray]:
     """Knots and coefficients of ∂S/∂x_1 of the tensor spline S (``coefficients``: outputs
     first, then one axis per knot vector): degree one lower along the first axis, with
     d_i = k (c_{i+1} − c_i) / (t_{i+k+1} − t_{i+1}) (de Boor, *A Practical Guide to Splines*, X (15))."""
     t = np.asarray(knots[0], dtype=float)
     c = np.asarray(coefficients, dtype=float)
     n, k = c.shape[1], SPLINE_DEGREE
-    span = (t[k + 1:n + k] - t[1:n]).reshape((1, n - 1) + (1,) * (c.ndim - 2))
+    span = (t[k + 1 : n + k] - t[1:n]).reshape((1, n - 1) + (1,) * (c.ndim - 2))
     with np.errstate(divide="ignore", invalid="ignore"):
         d = np.where(span > 0.0, k * np.diff(c, axis=1) / np.where(span > 0.0, span, 1.0), 0.0)
     return [list(t[1:-1]), *[list(kn) for kn in knots[1:]]], d
 
 
-def casadi_interpolants(database: "AeroDatabase", method: str = "bspline",
-                        fixed: Mapping[str, float] | None = None,
-                        components: tuple[str, ...] = ("wb", "tail")) -> dict[str, Any]:
+def casadi_interpolants(
+    database: AeroDatabase,
+    method: str = "bspline",
+    fixed: Mapping[str, float] | None = None,
+    components: tuple[str, ...] = ("wb", "tail"),
+) -> dict[str, Any]:
     """CasADi Functions of the tables for direct collocation (exact derivatives).
 
     ``wb(α, i_w, δa, θ_b) ->`` the outputs of :data:`WINGBODY_COLUMNS` (C_L, C_D, C_M_nose, ε_deg,
@@ -695,7 +778,9 @@ def casadi_interpolants(database: "AeroDatabase", method: str = "bspline",
             if axis_name in fixed:
                 hits = np.flatnonzero(np.isclose(axes[k], fixed[axis_name], atol=1e-9))
                 if hits.size != 1:
-                    raise ValueError(f"fixed {axis_name}={fixed[axis_name]} is not a node of the {name} grid {axes[k].tolist()}")
+                    raise ValueError(
+                        f"fixed {axis_name}={fixed[axis_name]} is not a node of the {name} grid {axes[k].tolist()}"
+                    )
                 index.append(int(hits[0]))
             else:
                 index.append(slice(None))
@@ -707,11 +792,14 @@ def casadi_interpolants(database: "AeroDatabase", method: str = "bspline",
             knots, coefficients = tensor_spline_coefficients(sub_axes, values)
             x = ca.MX.sym("x", len(axes))
             # beyond the padding the lookup is held constant (a B-spline outside its knots is not defined)
-            xs = ca.fmin(ca.fmax(ca.vertcat(*[x[k] for k in free]), ca.DM([a[0] for a in sub_axes])),
-                         ca.DM([a[-1] for a in sub_axes]))
+            xs = ca.fmin(
+                ca.fmax(ca.vertcat(*[x[k] for k in free]), ca.DM([a[0] for a in sub_axes])),
+                ca.DM([a[-1] for a in sub_axes]),
+            )
             z = ca.MX.sym("z", len(sub_axes))
-            spline = ca.bspline(z, ca.DM(coefficients.ravel(order="F")), knots, [SPLINE_DEGREE] * len(sub_axes),
-                                values.shape[0], {})
+            spline = ca.bspline(
+                z, ca.DM(coefficients.ravel(order="F")), knots, [SPLINE_DEGREE] * len(sub_axes), values.shape[0], {}
+            )
             # never_inline: an SX-expanded NLP calls the spline (and its derivative splines) as
             # one node, as it would CasADi's interpolant; a BSpline node has no SX form
             lookup = ca.Function(f"{name}_bspline", [z], [spline], {"never_inline": True})
@@ -720,11 +808,22 @@ def casadi_interpolants(database: "AeroDatabase", method: str = "bspline",
                 # the α-derivative of the one output the EOM differentiate (dε/dα, dC_L,t/dα_t),
                 # exactly, instead of two more lookups of every output at α ± 0.5°
                 column = columns.index(SLOPE_COLUMNS[name])
-                knots_d, slope_coefficients = spline_derivative_first_axis(knots, coefficients[column:column + 1])
-                slope = ca.Function(f"{name}_slope_bspline", [z], [
-                    ca.bspline(z, ca.DM(slope_coefficients.ravel(order="F")), knots_d,
-                               [SPLINE_DEGREE - 1] + [SPLINE_DEGREE] * (len(sub_axes) - 1), 1, {})],
-                    {"never_inline": True})
+                knots_d, slope_coefficients = spline_derivative_first_axis(knots, coefficients[column : column + 1])
+                slope = ca.Function(
+                    f"{name}_slope_bspline",
+                    [z],
+                    [
+                        ca.bspline(
+                            z,
+                            ca.DM(slope_coefficients.ravel(order="F")),
+                            knots_d,
+                            [SPLINE_DEGREE - 1] + [SPLINE_DEGREE] * (len(sub_axes) - 1),
+                            1,
+                            {},
+                        )
+                    ],
+                    {"never_inline": True},
+                )
                 # zero beyond the padding, where the lookup is held constant
                 inside = ca.logic_and(ca.ge(x[0], sub_axes[0][0]), ca.le(x[0], sub_axes[0][-1]))
                 out[f"{name}_slope"] = ca.Function(f"{name}_slope", [x], [inside * slope(xs)])

@@ -18,9 +18,9 @@ airfoils to spanwise stations; sections between stations are lofted linearly.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -213,6 +213,7 @@ class Planform:
 
 # --- builders ---------------------------------------------------------------
 
+
 def elliptic(span: float, aspect_ratio: float, *, name: str = "elliptic") -> Planform:
     """Unswept elliptic wing: c = c0 √(1 − (2y/b)²), c0 = 4b/(π AR); straight quarter-chord line."""
     semispan = 0.5 * span
@@ -271,7 +272,9 @@ def gull_arc_semispan(a: float, semispan: float) -> float:
 
     def arc_minus_target(y0p: float) -> float:
         _, slope = _gull_curve(a, y0p)
-        length, _ = quad(lambda y: np.sqrt(1.0 + slope(np.array(y)) ** 2), 0.0, y0p, epsabs=1e-13, epsrel=1e-13, limit=200)
+        length, _ = quad(
+            lambda y: np.sqrt(1.0 + slope(np.array(y)) ** 2), 0.0, y0p, epsabs=1e-13, epsrel=1e-13, limit=200
+        )
         return length - semispan
 
     return float(brentq(arc_minus_target, 1e-3 * semispan, semispan, xtol=1e-14, rtol=1e-14))

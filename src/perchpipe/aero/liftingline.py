@@ -189,14 +189,25 @@ class LiftingLineSystem:
         cl_wind = G * (2.0 * self.planform.semispan / self.chord_m)[None, :]
         ones = np.ones(alpha.shape, dtype=bool)
         return self._loads(
-            alpha, G, eps, alpha_eff, cl_wind, None, None, ones, np.zeros(alpha.shape, dtype=int),
-            ones, rho_kgpm3, speed_mps, scalar,
+            alpha,
+            G,
+            eps,
+            alpha_eff,
+            cl_wind,
+            None,
+            None,
+            ones,
+            np.zeros(alpha.shape, dtype=int),
+            ones,
+            rho_kgpm3,
+            speed_mps,
+            scalar,
         )
 
     def solve_sections(
         self,
         alpha_rad: ArrayLike,
-        tables: "SectionTables",
+        tables: SectionTables,
         variant: ArrayLike | None = None,
         *,
         extra_twist_rad: ArrayLike | None = None,
@@ -270,12 +281,25 @@ class LiftingLineSystem:
         cl_w = G * (2.0 * self.planform.semispan / self.chord_m)[None, :]
         in_range = np.all((alpha_eff >= tables.alpha_rad[0]) & (alpha_eff <= tables.alpha_rad[-1]), axis=1)
         return self._loads(
-            alpha, G, eps, alpha_eff, cl_w, cd_w, cm_w, converged, iterations, in_range,
-            rho_kgpm3, speed_mps, scalar, residual,
+            alpha,
+            G,
+            eps,
+            alpha_eff,
+            cl_w,
+            cd_w,
+            cm_w,
+            converged,
+            iterations,
+            in_range,
+            rho_kgpm3,
+            speed_mps,
+            scalar,
+            residual,
         )
 
-    def integrate(self, cl: FloatArray, cd: FloatArray, cm: FloatArray | None = None,
-                  stations: NDArray[np.bool_] | None = None) -> tuple[FloatArray, FloatArray, FloatArray]:
+    def integrate(
+        self, cl: FloatArray, cd: FloatArray, cm: FloatArray | None = None, stations: NDArray[np.bool_] | None = None
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """C_L, C_D and C_M (about x = 0, on S and c̄) of the section coefficients ``cl``, ``cd``
         (freestream frame) and ``cm`` (quarter chord), (n, m): eqs. 33–38, integrated in φ
         (dy = y0 sin φ dφ, exact for the sine series, spec §1.11). ``stations`` (m,) keeps only
@@ -293,8 +317,21 @@ class LiftingLineSystem:
         return CL, CD, CM
 
     def _loads(
-        self, alpha, G, eps, alpha_eff, cl_wind, cd_wind, cm, converged, iterations, in_range,
-        rho_kgpm3, speed_mps, scalar, residual=None,
+        self,
+        alpha,
+        G,
+        eps,
+        alpha_eff,
+        cl_wind,
+        cd_wind,
+        cm,
+        converged,
+        iterations,
+        in_range,
+        rho_kgpm3,
+        speed_mps,
+        scalar,
+        residual=None,
     ) -> LiftingLineResult:
         """Rotate section forces into the freestream frame (eq. 30) and integrate (eqs. 33–38)."""
         cos_e, sin_e = np.cos(eps), np.sin(eps)
@@ -312,21 +349,42 @@ class LiftingLineSystem:
             e = np.where(CDi > 0.0, CL**2 / (np.pi * self.planform.aspect_ratio * CDi), np.nan)
         q = 0.5 * rho_kgpm3 * speed_mps**2
         arrays = dict(
-            alpha_rad=alpha, CL=CL, CDi=CDi, CD=CD, e=e, CM=CM, x_cp=x_cp,
-            lift_N=q * S * CL, drag_N=q * S * CD,
-            gamma=G * self.planform.semispan, downwash_rad=eps, alpha_eff_rad=alpha_eff, cl=cl, cd=cd,
+            alpha_rad=alpha,
+            CL=CL,
+            CDi=CDi,
+            CD=CD,
+            e=e,
+            CM=CM,
+            x_cp=x_cp,
+            lift_N=q * S * CL,
+            drag_N=q * S * CD,
+            gamma=G * self.planform.semispan,
+            downwash_rad=eps,
+            alpha_eff_rad=alpha_eff,
+            cl=cl,
+            cd=cd,
             cm=np.zeros_like(cl) if cm is None else cm,
-            lift_per_span_Npm=q * cl * self.chord_m, drag_per_span_Npm=q * cd * self.chord_m,
-            converged=converged, iterations=iterations, in_polar_range=in_range,
+            lift_per_span_Npm=q * cl * self.chord_m,
+            drag_per_span_Npm=q * cd * self.chord_m,
+            converged=converged,
+            iterations=iterations,
+            in_polar_range=in_range,
             residual_rad=np.zeros(alpha.shape) if residual is None else residual,
         )
         if scalar:
             arrays = {k: v[0] for k, v in arrays.items()}
         return LiftingLineResult(
             **arrays,
-            y=self.y, chord_m=self.chord_m, x_qc_m=self.x_qc_m,
-            x_cg=self.x_cg, S=S, mac=mac, span=self.planform.span,
-            aspect_ratio=self.planform.aspect_ratio, rho_kgpm3=rho_kgpm3, speed_mps=speed_mps,
+            y=self.y,
+            chord_m=self.chord_m,
+            x_qc_m=self.x_qc_m,
+            x_cg=self.x_cg,
+            S=S,
+            mac=mac,
+            span=self.planform.span,
+            aspect_ratio=self.planform.aspect_ratio,
+            rho_kgpm3=rho_kgpm3,
+            speed_mps=speed_mps,
         )
 
 

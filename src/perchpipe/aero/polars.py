@@ -103,15 +103,20 @@ def _read_text(path: Path, error: type[_FileFormatError], what: str) -> str:
     except FileNotFoundError:
         raise FileNotFoundError(f"{path}: {what} not found") from None
     if data.startswith(b"PAR1"):
-        raise error(path, 1, f"a Parquet file, not a {what} (XFOIL polar output or CSV text); a polar artifact "
-                             "of results/polars/ is an output, not an input")
+        raise error(
+            path,
+            1,
+            f"a Parquet file, not a {what} (XFOIL polar output or CSV text); a polar artifact "
+            "of results/polars/ is an output, not an input",
+        )
     data = data.removeprefix(codecs.BOM_UTF8)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         line_start = data.rfind(b"\n", 0, exc.start) + 1
         raise error(
-            path, data.count(b"\n", 0, exc.start) + 1,
+            path,
+            data.count(b"\n", 0, exc.start) + 1,
             f"not UTF-8 text: byte 0x{data[exc.start]:02x} at column {exc.start - line_start + 1} "
             "(save the file as UTF-8)",
         ) from None
@@ -189,8 +194,7 @@ class PolarTable:
             arr = np.array(value, dtype=float)
             if arr.shape != shape:
                 raise ValueError(
-                    f"PolarTable {self.name!r}: {key} has shape {arr.shape}, expected "
-                    f"(n_flap, n_Re, n_alpha) = {shape}"
+                    f"PolarTable {self.name!r}: {key} has shape {arr.shape}, expected (n_flap, n_Re, n_alpha) = {shape}"
                 )
             if not np.all(np.isfinite(arr)):
                 raise ValueError(f"PolarTable {self.name!r}: {key} has non-finite values")
@@ -251,8 +255,14 @@ class PolarTable:
             return frame[col].to_numpy(dtype=float).reshape(shape)
 
         return cls(
-            name=name, alpha_deg=alphas, flap_deg=flaps, reynolds=res,
-            cl=grid("cl"), cd=grid("cd"), cm=grid("cm"), source=source,
+            name=name,
+            alpha_deg=alphas,
+            flap_deg=flaps,
+            reynolds=res,
+            cl=grid("cl"),
+            cd=grid("cd"),
+            cm=grid("cm"),
+            source=source,
             confidence=grid("confidence") if has_conf else None,
         )
 
@@ -260,11 +270,17 @@ class PolarTable:
         """Long form, one row per (flap, Re, alpha), sorted so: columns :data:`COLUMNS`."""
         f, r, a = np.meshgrid(self.flap_deg, self.reynolds, self.alpha_deg, indexing="ij")
         conf = self.confidence if self.confidence is not None else np.full(self.shape, np.nan)
-        return pd.DataFrame({
-            "alpha_deg": a.ravel(), "flap_deg": f.ravel(), "Re": r.ravel(),
-            "cl": self.cl.ravel(), "cd": self.cd.ravel(), "cm": self.cm.ravel(),
-            "confidence": conf.ravel(),
-        })
+        return pd.DataFrame(
+            {
+                "alpha_deg": a.ravel(),
+                "flap_deg": f.ravel(),
+                "Re": r.ravel(),
+                "cl": self.cl.ravel(),
+                "cd": self.cd.ravel(),
+                "cm": self.cm.ravel(),
+                "confidence": conf.ravel(),
+            }
+        )
 
     # ------------------------------------------------------------------ interpolation
 
@@ -292,9 +308,7 @@ class PolarTable:
                 out += (s[:, fi, ri, a0] * (1.0 - wa) + s[:, fi, ri, a1] * wa) * w
         return out
 
-    def curves(
-        self, flap_deg: float, reynolds: Any, alpha_deg: Any
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def curves(self, flap_deg: float, reynolds: Any, alpha_deg: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``cl, cd, cm`` at one flap deflection, each ``(ns, na_out)`` for ``reynolds (ns,)`` x ``alpha_deg (na_out,)``.
 
         Linear interpolation in flap deflection, in log(Re) and in alpha. Flap and Re outside
@@ -310,16 +324,18 @@ class PolarTable:
         cl, cd, cm = self._interp(np.float64(flap_deg), re_arr, a_arr)
         return cl, cd, cm
 
-    def evaluate(
-        self, flap_deg: Any, reynolds: Any, alpha_deg: Any
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def evaluate(self, flap_deg: Any, reynolds: Any, alpha_deg: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``cl, cd, cm`` at the points given by broadcasting the three arguments (same rules as :meth:`curves`)."""
         cl, cd, cm = self._interp(flap_deg, reynolds, alpha_deg)
         return cl, cd, cm
 
     def reference_reynolds(self) -> float:
         """Geometric mean of the table's Re range (the single Re, possibly NaN, if there is one)."""
-        return float(math.sqrt(self.reynolds[0] * self.reynolds[-1])) if self.reynolds.size > 1 else float(self.reynolds[0])
+        return (
+            float(math.sqrt(self.reynolds[0] * self.reynolds[-1]))
+            if self.reynolds.size > 1
+            else float(self.reynolds[0])
+        )
 
     def linear_fit(
         self,
@@ -408,8 +424,7 @@ def alpha_grid(spec: Mapping[str, Any]) -> np.ndarray:
     n = (stop - start) / step
     if abs(n - round(n)) > 1e-9 * max(1.0, n):
         raise ValueError(
-            f"polar_grid.alpha_deg: stop - start = {stop - start:g} is not a whole multiple of "
-            f"step = {step:g}"
+            f"polar_grid.alpha_deg: stop - start = {stop - start:g} is not a whole multiple of step = {step:g}"
         )
     return start + step * np.arange(int(round(n)) + 1)
 
@@ -466,13 +481,16 @@ def read_coordinates(path: PathLike) -> tuple[str, np.ndarray]:
     first_line, c0, c1 = rows[0]
     if c0 > 1.5 and c1 > 1.5:  # Lednicer: point counts
         if c0 != int(c0) or c1 != int(c1):
-            raise CoordinateFileError(path, first_line, f"Lednicer point counts must be whole numbers, got {c0:g}, {c1:g}")
+            raise CoordinateFileError(
+                path, first_line, f"Lednicer point counts must be whole numbers, got {c0:g}, {c1:g}"
+            )
         n_up, n_lo = int(c0), int(c1)
         pts = rows[1:]
         if len(pts) != n_up + n_lo:
             where = pts[-1][0] if pts else first_line
             raise CoordinateFileError(
-                path, where,
+                path,
+                where,
                 f"Lednicer header (line {first_line}) announces {n_up} + {n_lo} points, the file has {len(pts)}",
             )
         upper = np.array([(x, y) for _, x, y in pts[:n_up]])
@@ -555,8 +573,11 @@ def neuralfoil_polar(
         for i, delta in enumerate(flaps):
             deflected = base.add_control_surface(deflection=float(delta), hinge_point_x=float(hinge_x_over_c))
             aero = nf.get_aero_from_airfoil(
-                deflected, alpha=a_grid.ravel(), Re=re_grid.ravel(),
-                n_crit=float(n_crit), model_size=model_size,
+                deflected,
+                alpha=a_grid.ravel(),
+                Re=re_grid.ravel(),
+                n_crit=float(n_crit),
+                model_size=model_size,
             )
             for key in out:
                 out[key][i] = np.asarray(aero[key], dtype=float).reshape(re_grid.shape)
@@ -566,8 +587,13 @@ def neuralfoil_polar(
     )
     return PolarTable(
         name=Path(airfoil).stem if is_coordinate_path(airfoil) else airfoil,
-        alpha_deg=alpha, flap_deg=flaps, reynolds=res,
-        cl=out["CL"], cd=out["CD"], cm=out["CM"], confidence=out["analysis_confidence"],
+        alpha_deg=alpha,
+        flap_deg=flaps,
+        reynolds=res,
+        cl=out["CL"],
+        cd=out["CD"],
+        cm=out["CM"],
+        confidence=out["analysis_confidence"],
         source=source,
     )
 
@@ -631,7 +657,8 @@ def read_polar_file(path: PathLike, *, reynolds: float | None = None) -> PolarTa
     if "alpha_deg" in lines[first - 1] and "," in lines[first - 1]:
         return _read_csv(path, lines, reynolds, cut)
     raise PolarFileError(
-        path, first,
+        path,
+        first,
         f"unknown polar format (suffix {path.suffix or 'none'!r}): expected an XFOIL polar "
         "(.pol/.txt, header with 'Re = ... e 6' and an 'alpha CL CD ... CM' table) or a CSV with "
         "columns alpha_deg, cl, cd, cm",
@@ -670,9 +697,12 @@ def _check_cut(path: Path, lineno: int, token: str, column: str, above: Sequence
         return  # not a numeric column: no precision to compare
     digits = {_decimals(t) for t in above}
     if len(digits) == 1 and (not token or _decimals(token) < (want := digits.pop())):
-        found = "is empty" if not token else f"{token!r} has {_decimals(token)} decimals where the rows above have {want}"
+        found = (
+            "is empty" if not token else f"{token!r} has {_decimals(token)} decimals where the rows above have {want}"
+        )
         raise PolarFileError(
-            path, lineno,
+            path,
+            lineno,
             f"truncated file: the last line has no final newline and its last field (column {column}) {found}: "
             "the row was cut inside that field (if the value is complete, end the file with a newline)",
         )
@@ -695,7 +725,8 @@ def _read_xfoil(path: Path, lines: list[str], cut: int = 0) -> PolarTable:
     re_value = float(m.group(1)) * 10.0 ** int(m.group(2))
     if not re_value > 0:
         raise PolarFileError(
-            path, head_text[: m.start()].count("\n") + 1,
+            path,
+            head_text[: m.start()].count("\n") + 1,
             f"Re = {re_value:g}: an inviscid polar has no drag; give a viscous polar",
         )
     names = lines[header - 1].split()
@@ -714,7 +745,8 @@ def _read_xfoil(path: Path, lines: list[str], cut: int = 0) -> PolarTable:
     n_fields = len(rules)
     if n_fields <= max(cols.values()):
         raise PolarFileError(
-            path, header + 1,
+            path,
+            header + 1,
             f"the dashed line rules {n_fields} columns, but the header names {len(names)} ({' '.join(names)})",
         )
     labels = names if len(names) == n_fields else [f"{i + 1}" for i in range(n_fields)]
@@ -735,16 +767,21 @@ def _read_xfoil(path: Path, lines: list[str], cut: int = 0) -> PolarTable:
         final = lineno == cut
         if len(fields) != n_fields:
             raise PolarFileError(
-                path, lineno,
+                path,
+                lineno,
                 f"expected {n_fields} fields ({' '.join(labels)}) as in the table header, got {len(fields)}: {line!r}"
                 + (" (the file ends inside this row: it is truncated)" if final else ""),
             )
         if layout and (edges := _right_edges(raw)) != layout:
             k = next(i for i, (e, want) in enumerate(zip(edges, layout)) if e != want)
-            why = ("the file ends inside this field: it is truncated" if final and k == n_fields - 1 else
-                   "XFOIL writes fixed-width columns: the row is cut short or edited out of alignment")
+            why = (
+                "the file ends inside this field: it is truncated"
+                if final and k == n_fields - 1
+                else "XFOIL writes fixed-width columns: the row is cut short or edited out of alignment"
+            )
             raise PolarFileError(
-                path, lineno,
+                path,
+                lineno,
                 f"field {labels[k]} ({fields[k]!r}) ends at character {edges[k]}, but the table's column ends at "
                 f"character {layout[k]} (as on line {data_lines[0]}): {why}",
             )
@@ -754,14 +791,18 @@ def _read_xfoil(path: Path, lines: list[str], cut: int = 0) -> PolarTable:
         alpha = _number(path, lineno, fields[cols["alpha"]], "alpha")
         if alphas and not alpha > alphas[-1]:
             raise PolarFileError(
-                path, lineno, f"alpha {alpha:g} does not increase (previous {alphas[-1]:g}): alpha must be strictly increasing"
+                path,
+                lineno,
+                f"alpha {alpha:g} does not increase (previous {alphas[-1]:g}): alpha must be strictly increasing",
             )
         alphas.append(alpha)
         for key, label in (("cl", "CL"), ("cd", "CD"), ("cm", "CM")):
             data[key].append(_number(path, lineno, fields[cols[key]], label))
         last_line = lineno
     if len(alphas) < 2:
-        raise PolarFileError(path, last_line, f"{len(alphas)} data row(s) after the table header: need at least two angles")
+        raise PolarFileError(
+            path, last_line, f"{len(alphas)} data row(s) after the table header: need at least two angles"
+        )
     bad = [i for i, v in enumerate(data["cd"]) if v < 0]
     if bad:
         raise PolarFileError(path, data_lines[bad[0]], f"negative drag coefficient CD = {data['cd'][bad[0]]:g}")
@@ -770,8 +811,13 @@ def _read_xfoil(path: Path, lines: list[str], cut: int = 0) -> PolarTable:
     ncrit = _XFOIL_NCRIT.search(head_text)
     shape = (1, 1, len(alphas))
     return PolarTable(
-        name=name, alpha_deg=np.array(alphas), flap_deg=np.array([0.0]), reynolds=np.array([re_value]),
-        cl=np.reshape(data["cl"], shape), cd=np.reshape(data["cd"], shape), cm=np.reshape(data["cm"], shape),
+        name=name,
+        alpha_deg=np.array(alphas),
+        flap_deg=np.array([0.0]),
+        reynolds=np.array([re_value]),
+        cl=np.reshape(data["cl"], shape),
+        cd=np.reshape(data["cd"], shape),
+        cm=np.reshape(data["cm"], shape),
         source=f"XFOIL polar file {path} (Re {re_value:.4g}" + (f", Ncrit {ncrit.group(1)}" if ncrit else "") + ")",
     )
 
@@ -782,7 +828,9 @@ _CSV_OPTIONAL = ("flap_deg", "re", "confidence")
 
 def _read_csv(path: Path, lines: list[str], reynolds: float | None, cut: int = 0) -> PolarTable:
     """A CSV polar; ``cut`` as for :func:`_read_xfoil`."""
-    numbered = [(i, line) for i, line in enumerate(lines, start=1) if line.strip() and not line.lstrip().startswith("#")]
+    numbered = [
+        (i, line) for i, line in enumerate(lines, start=1) if line.strip() and not line.lstrip().startswith("#")
+    ]
     if not numbered:
         raise PolarFileError(path, 1, "empty file: only comments, no header or data")
     header_line, header_text = numbered[0]
@@ -792,7 +840,8 @@ def _read_csv(path: Path, lines: list[str], reynolds: float | None, cut: int = 0
     if missing:
         tabs = " (the header is tab-separated: a CSV polar must be comma-separated)" if "\t" in header_text else ""
         raise PolarFileError(
-            path, header_line,
+            path,
+            header_line,
             f"missing column(s) {', '.join(missing)} in the header (found {', '.join(header)}; "
             f"required {', '.join(_CSV_REQUIRED)}, optional flap_deg, Re, confidence){tabs}",
         )
@@ -818,9 +867,16 @@ def _read_csv(path: Path, lines: list[str], reynolds: float | None, cut: int = 0
         fields = [f.strip() for f in next(csv.reader([text]))]
         final = lineno == cut
         if len(fields) != len(header):
-            hint = (" (a trailing comma?)" if len(fields) > len(header) and not any(fields[len(header):]) else
-                    " (the file ends inside this row: it is truncated)" if final else "")
-            raise PolarFileError(path, lineno, f"expected {len(header)} fields (as in the header), got {len(fields)}{hint}")
+            hint = (
+                " (a trailing comma?)"
+                if len(fields) > len(header) and not any(fields[len(header) :])
+                else " (the file ends inside this row: it is truncated)"
+                if final
+                else ""
+            )
+            raise PolarFileError(
+                path, lineno, f"expected {len(header)} fields (as in the header), got {len(fields)}{hint}"
+            )
         if final:
             _check_cut(path, lineno, fields[-1], header[-1], last_fields)
         last_fields.append(fields[-1])
@@ -835,7 +891,8 @@ def _read_csv(path: Path, lines: list[str], reynolds: float | None, cut: int = 0
         block = blocks.setdefault(key, {"line": lineno, "alpha": [], "cl": [], "cd": [], "cm": [], "confidence": []})
         if block["alpha"] and not row["alpha_deg"] > block["alpha"][-1]:
             raise PolarFileError(
-                path, lineno,
+                path,
+                lineno,
                 f"alpha_deg {row['alpha_deg']:g} does not increase within the block {bname(key)} "
                 f"(previous {block['alpha'][-1]:g}): alpha must be strictly increasing in each block",
             )
@@ -849,7 +906,8 @@ def _read_csv(path: Path, lines: list[str], reynolds: float | None, cut: int = 0
         for r in res:
             if (f, r) not in blocks:
                 raise PolarFileError(
-                    path, header_line,
+                    path,
+                    header_line,
                     f"incomplete grid: no rows for {bname((f, r))} (every flap_deg x Re "
                     f"combination must be present; flap_deg {flaps}, Re {res})",
                 )
@@ -857,7 +915,8 @@ def _read_csv(path: Path, lines: list[str], reynolds: float | None, cut: int = 0
     for key, block in blocks.items():
         if block["alpha"] != ref["alpha"]:
             raise PolarFileError(
-                path, block["line"],
+                path,
+                block["line"],
                 f"incomplete grid: block {bname(key)} has alpha_deg {_short(block['alpha'])}, "
                 f"block {bname(ref_key)} (line {ref['line']}) has {_short(ref['alpha'])}; "
                 "every block must have the same angles",
@@ -872,8 +931,14 @@ def _read_csv(path: Path, lines: list[str], reynolds: float | None, cut: int = 0
     conf = grid("confidence") if "confidence" in idx else None
     reynolds_out = np.array(res) if "re" in idx else np.array([default_re])
     return PolarTable(
-        name=path.stem, alpha_deg=np.array(ref["alpha"]), flap_deg=np.array(flaps), reynolds=reynolds_out,
-        cl=grid("cl"), cd=grid("cd"), cm=grid("cm"), confidence=conf,
+        name=path.stem,
+        alpha_deg=np.array(ref["alpha"]),
+        flap_deg=np.array(flaps),
+        reynolds=reynolds_out,
+        cl=grid("cl"),
+        cd=grid("cd"),
+        cm=grid("cm"),
+        confidence=conf,
         source=f"CSV polar file {path}",
     )
 
@@ -944,8 +1009,16 @@ def summary(table: PolarTable) -> pd.DataFrame:
     for r in table.reynolds:
         clmax, a_clmax = table.cl_max(flap, r)
         slope, a0 = table.linear_fit((lo, hi), flap, r) if lo < hi else (math.nan, math.nan)
-        rows.append({"flap_deg": flap, "Re": r, "cl_max": clmax, "alpha_cl_max_deg": a_clmax,
-                     "lift_slope_per_rad": slope, "alpha_zero_lift_deg": a0})
+        rows.append(
+            {
+                "flap_deg": flap,
+                "Re": r,
+                "cl_max": clmax,
+                "alpha_cl_max_deg": a_clmax,
+                "lift_slope_per_rad": slope,
+                "alpha_zero_lift_deg": a0,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -972,7 +1045,7 @@ def run(*, airfoil: str, cfg: Mapping[str, Any], output: str, log: str | None = 
         "name": table.name,
         "grid": {"n_flap": nf_, "n_Re": nr_, "n_alpha": na_},
         "units": "alpha_deg, flap_deg in degrees (flap positive trailing edge down); Re on the chord; "
-                 "cl, cd, cm about the quarter chord, cm positive nose up; confidence 0..1 (NaN: not estimated)",
+        "cl, cd, cm about the quarter chord, cm positive nose up; confidence 0..1 (NaN: not estimated)",
         "alpha_extrapolation": "none: PolarTable.curves clamps alpha to the table's range",
         "summary": [
             {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in row.items()}
@@ -983,14 +1056,20 @@ def run(*, airfoil: str, cfg: Mapping[str, Any], output: str, log: str | None = 
     logger.info("airfoil %s: %s", airfoil, table.source)
     logger.info("grid: %d flap x %d Re x %d alpha (%g..%g deg)", nf_, nr_, na_, table.alpha_deg[0], table.alpha_deg[-1])
     with pd.option_context("display.width", 140, "display.max_columns", 20):
-        logger.info("summary at flap %g deg:\n%s", summ["flap_deg"].iloc[0], summ.to_string(index=False, float_format="%.4g"))
+        logger.info(
+            "summary at flap %g deg:\n%s", summ["flap_deg"].iloc[0], summ.to_string(index=False, float_format="%.4g")
+        )
     if table.confidence is not None:
         conf = table.confidence
         logger.info(
             "NeuralFoil analysis_confidence: min %.3g, median %.3g; %.1f %% of points below 0.5",
-            conf.min(), np.median(conf), 100.0 * np.mean(conf < 0.5),
+            conf.min(),
+            np.median(conf),
+            100.0 * np.mean(conf < 0.5),
         )
     if nf_ == 1:
-        logger.warning("the polar has one flap deflection (%g deg): flap deflections will not change it", table.flap_deg[0])
+        logger.warning(
+            "the polar has one flap deflection (%g deg): flap deflections will not change it", table.flap_deg[0]
+        )
     logger.info("wrote %s: %d rows", output, len(df))
     return table

@@ -21,8 +21,15 @@ from typing import Any
 import numpy as np
 
 NUMPY = SimpleNamespace(
-    sin=np.sin, cos=np.cos, atan=np.arctan, abs=np.abs, where=np.where, exp=np.exp,
-    fmin=np.minimum, fmax=np.maximum, radians=np.radians,
+    sin=np.sin,
+    cos=np.cos,
+    atan=np.arctan,
+    abs=np.abs,
+    where=np.where,
+    exp=np.exp,
+    fmin=np.minimum,
+    fmax=np.maximum,
+    radians=np.radians,
 )
 
 
@@ -30,8 +37,15 @@ def _casadi_backend() -> SimpleNamespace:
     import casadi as ca
 
     return SimpleNamespace(
-        sin=ca.sin, cos=ca.cos, atan=ca.atan, abs=ca.fabs, where=ca.if_else, exp=ca.exp,
-        fmin=ca.fmin, fmax=ca.fmax, radians=lambda d: d * np.pi / 180.0,
+        sin=ca.sin,
+        cos=ca.cos,
+        atan=ca.atan,
+        abs=ca.fabs,
+        where=ca.if_else,
+        exp=ca.exp,
+        fmin=ca.fmin,
+        fmax=ca.fmax,
+        radians=lambda d: d * np.pi / 180.0,
     )
 
 
@@ -109,7 +123,9 @@ def steady_mixing(alpha: Any, model: StallModel, xp: Any = NUMPY) -> Any:
     return xp.where(a_deg < model.alpha_attached_deg, 1.0, xp.where(a_deg > model.alpha_separated_deg, 0.0, middle))
 
 
-def mixing_rate(p: Any, alpha: Any, alpha_dot: Any, speed: Any, chord: float, model: StallModel, xp: Any = NUMPY) -> Any:
+def mixing_rate(
+    p: Any, alpha: Any, alpha_dot: Any, speed: Any, chord: float, model: StallModel, xp: Any = NUMPY
+) -> Any:
     """ṗ from eq. 13: (p0(α − τ2 α̇) − p)/τ1, with τ_i = τ̂_i c/V (any consistent time unit)."""
     tau1 = model.tau1_chords * chord / speed
     tau2 = model.tau2_chords * chord / speed

@@ -24,9 +24,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from perchpipe.aero import geometry
-
-from perchpipe.aero import liftingline
+from perchpipe.aero import geometry, liftingline
 from perchpipe.tools.io import configure_job_log, write_parquet
 
 FAMILIES = ("constant_span", "constant_arc_length")
@@ -59,15 +57,22 @@ def _sweep_values(sweep: Mapping[str, Any]) -> np.ndarray:
 
 def _wing(cfg: Mapping[str, Any], a: float, family: str, twist_max_deg: float = 0.0) -> geometry.Planform:
     return geometry.gull(
-        float(a), family, span=float(cfg["span_m"]), aspect_ratio=float(cfg["aspect_ratio"]),
+        float(a),
+        family,
+        span=float(cfg["span_m"]),
+        aspect_ratio=float(cfg["aspect_ratio"]),
         twist_max_deg=twist_max_deg,
     )
 
 
 def _solve(cfg: Mapping[str, Any], wing: geometry.Planform) -> liftingline.LiftingLineResult:
     return liftingline.solve(
-        wing, np.radians(float(cfg["alpha_deg"])), m=int(cfg["m"]), M=int(cfg["M"]),
-        rho_kgpm3=float(cfg["rho_kgpm3"]), speed_mps=float(cfg["speed_mps"]),
+        wing,
+        np.radians(float(cfg["alpha_deg"])),
+        m=int(cfg["m"]),
+        M=int(cfg["M"]),
+        rho_kgpm3=float(cfg["rho_kgpm3"]),
+        speed_mps=float(cfg["speed_mps"]),
     )
 
 
@@ -78,12 +83,24 @@ def wing_summary(cfg: Mapping[str, Any], a_values: np.ndarray) -> pd.DataFrame:
         for a in a_values:
             wing = _wing(cfg, a, family)
             res = _solve(cfg, wing)
-            rows.append({
-                "family": family, "a": float(a), "span_m": wing.span, "area_m2": res.S,
-                "aspect_ratio": res.aspect_ratio, "mac_m": res.mac,
-                "lift_N": res.lift_N, "drag_N": res.drag_N, "lift_to_drag": res.lift_N / res.drag_N,
-                "CL": res.CL, "CDi": res.CDi, "e": res.e, "x_cp_m": res.x_cp, "x_cg_m": res.x_cg,
-            })
+            rows.append(
+                {
+                    "family": family,
+                    "a": float(a),
+                    "span_m": wing.span,
+                    "area_m2": res.S,
+                    "aspect_ratio": res.aspect_ratio,
+                    "mac_m": res.mac,
+                    "lift_N": res.lift_N,
+                    "drag_N": res.drag_N,
+                    "lift_to_drag": res.lift_N / res.drag_N,
+                    "CL": res.CL,
+                    "CDi": res.CDi,
+                    "e": res.e,
+                    "x_cp_m": res.x_cp,
+                    "x_cg_m": res.x_cg,
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -91,13 +108,14 @@ def table_1_1(cfg: Mapping[str, Any]) -> pd.DataFrame:
     """Table 1.1 with published values, relative differences and a verdict per row."""
     df = wing_summary(cfg, np.asarray(cfg["table_a"], dtype=float))
     published = [
-        PUBLISHED_TABLE_1_1.get(round(a, 10), {}).get(fam, (np.nan,) * 3)
-        for fam, a in zip(df["family"], df["a"])
+        PUBLISHED_TABLE_1_1.get(round(a, 10), {}).get(fam, (np.nan,) * 3) for fam, a in zip(df["family"], df["a"])
     ]
     pub = np.array(published, dtype=float)
     same_conditions = bool(
-        np.isclose(float(cfg["span_m"]), 2.0) and np.isclose(float(cfg["aspect_ratio"]), 10.0)
-        and np.isclose(float(cfg["alpha_deg"]), 3.0) and np.isclose(float(cfg["rho_kgpm3"]), 1.225)
+        np.isclose(float(cfg["span_m"]), 2.0)
+        and np.isclose(float(cfg["aspect_ratio"]), 10.0)
+        and np.isclose(float(cfg["alpha_deg"]), 3.0)
+        and np.isclose(float(cfg["rho_kgpm3"]), 1.225)
         and np.isclose(float(cfg["speed_mps"]), 1.0)
     )
     verdicts = np.full(len(df), "no published value", dtype=object)
@@ -105,9 +123,7 @@ def table_1_1(cfg: Mapping[str, Any]) -> pd.DataFrame:
         df[f"published_{key}"] = pub[:, i]
         df[f"rel_diff_{key}"] = df[key] / pub[:, i] - 1.0
     has_pub = np.isfinite(pub[:, 0])
-    within = np.all(
-        [np.abs(df[f"rel_diff_{k}"]) <= tol for k, tol in REPRODUCED_REL_TOL.items()], axis=0
-    )
+    within = np.all([np.abs(df[f"rel_diff_{k}"]) <= tol for k, tol in REPRODUCED_REL_TOL.items()], axis=0)
     if not same_conditions:
         verdicts[has_pub] = "published value at other flow conditions (span 2 m, AR 10, 3°, 1.225 kg/m³, 1 m/s)"
     else:
@@ -124,12 +140,24 @@ def distributions(cfg: Mapping[str, Any]) -> pd.DataFrame:
     for family in FAMILIES:
         for a in np.asarray(cfg["distribution_a"], dtype=float):
             res = _solve(cfg, _wing(cfg, a, family))
-            frames.append(pd.DataFrame({
-                "family": family, "a": float(a), "y_m": res.y, "x_qc_m": res.x_qc_m, "chord_m": res.chord_m,
-                "circulation_m2ps": res.gamma * speed, "downwash_deg": np.degrees(res.downwash_rad),
-                "alpha_eff_deg": np.degrees(res.alpha_eff_rad), "cl": res.cl, "cd": res.cd,
-                "lift_per_span_Npm": res.lift_per_span_Npm, "drag_per_span_Npm": res.drag_per_span_Npm,
-            }))
+            frames.append(
+                pd.DataFrame(
+                    {
+                        "family": family,
+                        "a": float(a),
+                        "y_m": res.y,
+                        "x_qc_m": res.x_qc_m,
+                        "chord_m": res.chord_m,
+                        "circulation_m2ps": res.gamma * speed,
+                        "downwash_deg": np.degrees(res.downwash_rad),
+                        "alpha_eff_deg": np.degrees(res.alpha_eff_rad),
+                        "cl": res.cl,
+                        "cd": res.cd,
+                        "lift_per_span_Npm": res.lift_per_span_Npm,
+                        "drag_per_span_Npm": res.drag_per_span_Npm,
+                    }
+                )
+            )
     return pd.concat(frames, ignore_index=True)
 
 
@@ -142,10 +170,19 @@ def planforms(cfg: Mapping[str, Any], n: int = 201) -> pd.DataFrame:
             wing = _wing(cfg, a, family)
             y = wing.semispan * np.cos(phi)
             x, c = wing.x_qc(y), wing.c(y)
-            frames.append(pd.DataFrame({
-                "family": family, "a": float(a), "y_m": y, "x_qc_m": x,
-                "x_le_m": x - 0.25 * c, "x_te_m": x + 0.75 * c, "x_cg_m": wing.x_cg,
-            }))
+            frames.append(
+                pd.DataFrame(
+                    {
+                        "family": family,
+                        "a": float(a),
+                        "y_m": y,
+                        "x_qc_m": x,
+                        "x_le_m": x - 0.25 * c,
+                        "x_te_m": x + 0.75 * c,
+                        "x_cg_m": wing.x_cg,
+                    }
+                )
+            )
     return pd.concat(frames, ignore_index=True)
 
 
@@ -156,11 +193,17 @@ def cp_shift(cfg: Mapping[str, Any]) -> pd.DataFrame:
     for a in _sweep_values(cfg["sweep_a"]):
         plain = _solve(cfg, _wing(cfg, a, "constant_span"))
         twisted = _solve(cfg, _wing(cfg, a, "constant_span", twist))
-        rows.append({
-            "a": float(a), "x_cp_untwisted_m": plain.x_cp, "x_cp_twisted_m": twisted.x_cp,
-            "x_cg_m": plain.x_cg, "x_cg_twisted_m": twisted.x_cg,
-            "lift_untwisted_N": plain.lift_N, "lift_twisted_N": twisted.lift_N,
-        })
+        rows.append(
+            {
+                "a": float(a),
+                "x_cp_untwisted_m": plain.x_cp,
+                "x_cp_twisted_m": twisted.x_cp,
+                "x_cg_m": plain.x_cg,
+                "x_cg_twisted_m": twisted.x_cg,
+                "lift_untwisted_N": plain.lift_N,
+                "lift_twisted_N": twisted.lift_N,
+            }
+        )
     df = pd.DataFrame(rows)
     root_chord = 8.0 * 0.5 * float(cfg["span_m"]) / (np.pi * float(cfg["aspect_ratio"]))
     straight = df["x_cp_untwisted_m"].iloc[int(np.argmin(np.abs(df["a"])))]

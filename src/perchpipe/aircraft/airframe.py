@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from perchpipe.aircraft.schema import AircraftError, validate
 from perchpipe.aero.geometry import Planform
+from perchpipe.aircraft.schema import AircraftError, validate
 from perchpipe.tools.strict_yaml import YAMLFileError, load_yaml
 
 FloatArray = NDArray[np.float64]
@@ -100,9 +100,13 @@ def _spec(cls: Any, section: Mapping[str, Any], **given: Any) -> Any:
 
 
 def _wing(w: Mapping[str, Any]) -> WingSpec:
-    return _spec(WingSpec, w, flaperon_inner_y_m=float(w["flaperon"]["inner_y_m"]),
-                 flaperon_outer_y_m=float(w["flaperon"]["outer_y_m"]),
-                 airfoil_stations=tuple(sorted((float(v), str(k)) for k, v in w["airfoils"].items())))
+    return _spec(
+        WingSpec,
+        w,
+        flaperon_inner_y_m=float(w["flaperon"]["inner_y_m"]),
+        flaperon_outer_y_m=float(w["flaperon"]["outer_y_m"]),
+        airfoil_stations=tuple(sorted((float(v), str(k)) for k, v in w["airfoils"].items())),
+    )
 
 
 def _tail(t: Mapping[str, Any]) -> TailSpec:
@@ -159,13 +163,16 @@ def load_aircraft(path: str | Path, *, name: str | None = None) -> Aircraft:
 
 # --- geometry -----------------------------------------------------------------
 
+
 def wing_chord(wing: WingSpec, y: ArrayLike) -> FloatArray:
     """Chord of the blended wing-body: body chord, a linear blend, then the tapered panel."""
     eta = np.abs(np.asarray(y, dtype=float))
     y_body, y_blend = wing.center_body_semispan_m - wing.transition_m, wing.center_body_semispan_m
     semispan = 0.5 * wing.span_m
     panel = wing.root_chord_m + (wing.tip_chord_m - wing.root_chord_m) * (eta - y_blend) / (semispan - y_blend)
-    blend = wing.center_body_chord_m + (wing.root_chord_m - wing.center_body_chord_m) * (eta - y_body) / wing.transition_m
+    blend = (
+        wing.center_body_chord_m + (wing.root_chord_m - wing.center_body_chord_m) * (eta - y_body) / wing.transition_m
+    )
     return np.where(eta <= y_body, wing.center_body_chord_m, np.where(eta <= y_blend, blend, panel))
 
 
@@ -218,6 +225,7 @@ def tail_position(tail: TailSpec, boom_rad: ArrayLike) -> tuple[FloatArray, Floa
 
 # --- mass properties -----------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class MassProperties:
     """c.g. (x aft, z up) and pitch inertia about the c.g., with their boom-angle derivatives."""
@@ -254,10 +262,10 @@ def mass_properties(aircraft: Aircraft, boom_rad: ArrayLike, body_cg_x_m: float,
     z_cg = sum(m * z for m, _, z, _, _ in pts) / M
     dx_cg = sum(m * dx for m, _, _, dx, _ in pts) / M
     dz_cg = sum(m * dz for m, _, _, _, dz in pts) / M
-    Iy = ms.body_iy_kgm2 + ms.boom_mass_kg * L**2 / 12.0 + sum(
-        m * ((x - x_cg) ** 2 + (z - z_cg) ** 2) for m, x, z, _, _ in pts
+    Iy = (
+        ms.body_iy_kgm2
+        + ms.boom_mass_kg * L**2 / 12.0
+        + sum(m * ((x - x_cg) ** 2 + (z - z_cg) ** 2) for m, x, z, _, _ in pts)
     )
-    dIy = sum(
-        m * 2.0 * ((x - x_cg) * (dx - dx_cg) + (z - z_cg) * (dz - dz_cg)) for m, x, z, dx, dz in pts
-    )
+    dIy = sum(m * 2.0 * ((x - x_cg) * (dx - dx_cg) + (z - z_cg) * (dz - dz_cg)) for m, x, z, dx, dz in pts)
     return MassProperties(x_cg, z_cg, Iy, dIy, dx_cg, dz_cg)

@@ -29,8 +29,16 @@ from jsonschema import Draft202012Validator
 
 from perchpipe.tools.strict_yaml import loads_yaml
 
-__all__ = ["SCHEMA_RESOURCE", "AircraftError", "StrictValidator", "cross_field_errors", "dotted", "schema",
-           "schema_errors", "validate"]
+__all__ = [
+    "SCHEMA_RESOURCE",
+    "AircraftError",
+    "StrictValidator",
+    "cross_field_errors",
+    "dotted",
+    "schema",
+    "schema_errors",
+    "validate",
+]
 
 #: The schema inside the package (``importlib.resources.files("perchpipe") / SCHEMA_RESOURCE``).
 SCHEMA_RESOURCE = "schemas/aircraft.schema.yaml"
@@ -132,14 +140,24 @@ def _wing_errors(w: Mapping[str, Any]) -> Iterable[Problem]:
     if not body < semi:
         yield ("wing", "center_body_semispan_m"), f"{body} m must be less than the semispan span_m/2 = {semi:g} m"
     if not w["transition_m"] < body:
-        yield ("wing", "transition_m"), (f"{w['transition_m']} m must be less than center_body_semispan_m = {body} m "
-                                         "(the blend ends at the body's edge)")
+        yield (
+            ("wing", "transition_m"),
+            (
+                f"{w['transition_m']} m must be less than center_body_semispan_m = {body} m "
+                "(the blend ends at the body's edge)"
+            ),
+        )
     inner, outer = w["flaperon"]["inner_y_m"], w["flaperon"]["outer_y_m"]
     if not inner < outer:
         yield ("wing", "flaperon"), f"inner_y_m = {inner} m must be less than outer_y_m = {outer} m"
     if not body <= inner:
-        yield ("wing", "flaperon", "inner_y_m"), (f"{inner} m is inside the centre body (|y| < center_body_semispan_m "
-                                                  f"= {body} m); the flaperons are on the outboard panels")
+        yield (
+            ("wing", "flaperon", "inner_y_m"),
+            (
+                f"{inner} m is inside the centre body (|y| < center_body_semispan_m "
+                f"= {body} m); the flaperons are on the outboard panels"
+            ),
+        )
     if not outer <= semi:
         yield ("wing", "flaperon", "outer_y_m"), f"{outer} m is beyond the semispan span_m/2 = {semi:g} m"
     at: dict[float, str] = {}
@@ -151,8 +169,7 @@ def _wing_errors(w: Mapping[str, Any]) -> Iterable[Problem]:
         at.setdefault(y, name)
 
 
-def cross_field_errors(data: Mapping[str, Any], section: str | None = None,
-                       skip: Iterable[str] = ()) -> list[Problem]:
+def cross_field_errors(data: Mapping[str, Any], section: str | None = None, skip: Iterable[str] = ()) -> list[Problem]:
     """Checks across keys of an aircraft mapping (or of its ``section``), sorted: airfoil
     stations and flaperons inside the semispan, the centre body inside the span, every limits
     pair ordered (lo < hi), every nominal value inside its limits, tail and boom lighter than the

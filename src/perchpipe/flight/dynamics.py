@@ -23,9 +23,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.aero import stall
 from perchpipe.aero.aerotable import BODY_OUTPUTS, AeroDatabase, GridFunction
+from perchpipe.aircraft import airframe as ac_mod
 
 FloatArray = NDArray[np.float64]
 
@@ -42,7 +42,7 @@ class Controls:
     thrust_N: float = 0.0
     boom_rate_radps: float = 0.0
 
-    def with_(self, **changes: float) -> "Controls":
+    def with_(self, **changes: float) -> Controls:
         return replace(self, **changes)
 
 
@@ -94,22 +94,41 @@ class AircraftModel:
 
     @classmethod
     def build(
-        cls, aircraft: ac_mod.Aircraft, database: AeroDatabase, *, body_cg_x_m: float | None = None,
-        rho_kgpm3: float = 1.225, method: str = "linear",
-    ) -> "AircraftModel":
+        cls,
+        aircraft: ac_mod.Aircraft,
+        database: AeroDatabase,
+        *,
+        body_cg_x_m: float | None = None,
+        rho_kgpm3: float = 1.225,
+        method: str = "linear",
+    ) -> AircraftModel:
         """Model with the body c.g. at ``body_cg_x_m``; ``None`` places it for the static margin."""
         wing = ac_mod.wing_planform(aircraft.wing)
         f = database.interpolants(method)
         wb = database.wingbody
-        bounds = {"alpha": (float(wb.alpha_deg.min()), float(wb.alpha_deg.max())),
-                  "alpha_tail": (float(database.tail.alpha_tail_deg.min()), float(database.tail.alpha_tail_deg.max())),
-                  "incidence": (float(wb.incidence_deg.min()), float(wb.incidence_deg.max())),
-                  "boom": (float(wb.boom_deg.min()), float(wb.boom_deg.max()))}
+        bounds = {
+            "alpha": (float(wb.alpha_deg.min()), float(wb.alpha_deg.max())),
+            "alpha_tail": (float(database.tail.alpha_tail_deg.min()), float(database.tail.alpha_tail_deg.max())),
+            "incidence": (float(wb.incidence_deg.min()), float(wb.incidence_deg.max())),
+            "boom": (float(wb.boom_deg.min()), float(wb.boom_deg.max())),
+        }
         a = np.array([0.0, 4.0])
         nominal = aircraft.nominal
-        cla = float(np.diff(f["wb_CL"](a, nominal["incidence_deg"], nominal["flaperon_deg"], nominal["boom_deg"]))[0] / np.radians(4.0))
-        model = cls(aircraft, f, bounds, wing.area, wing.mean_aerodynamic_chord,
-                    ac_mod.tail_planform(aircraft.tail).mean_aerodynamic_chord, cla, 0.0, rho_kgpm3)
+        cla = float(
+            np.diff(f["wb_CL"](a, nominal["incidence_deg"], nominal["flaperon_deg"], nominal["boom_deg"]))[0]
+            / np.radians(4.0)
+        )
+        model = cls(
+            aircraft,
+            f,
+            bounds,
+            wing.area,
+            wing.mean_aerodynamic_chord,
+            ac_mod.tail_planform(aircraft.tail).mean_aerodynamic_chord,
+            cla,
+            0.0,
+            rho_kgpm3,
+        )
         y = np.linspace(0.0, aircraft.wing.center_body_semispan_m, 2001)
         body = 2.0 * np.trapezoid(ac_mod.wing_chord(aircraft.wing, y), y)
         model = replace(model, body_area_fraction=float(body / wing.area))
@@ -122,7 +141,12 @@ class AircraftModel:
 
 
 def loads(
-    model: AircraftModel, V: ArrayLike, alpha: ArrayLike, q: ArrayLike, alpha_dot: ArrayLike, c: Controls,
+    model: AircraftModel,
+    V: ArrayLike,
+    alpha: ArrayLike,
+    q: ArrayLike,
+    alpha_dot: ArrayLike,
+    c: Controls,
     separation: Separation | None = None,
 ) -> Loads:
     """Lift, drag (wind axes) and pitching moment about the c.g. (nose-up) at (V, α, q, α̇).
@@ -139,7 +163,7 @@ def loads(
     CL_wb, CD_wb, CM_nose = wb[0, ..., 0], wb[0, ..., 1], wb[0, ..., 2]
     body_share = tuple(wb[0, ..., k] for k in BODY_OUTPUTS)
     eps = np.radians(wb[0, ..., 3])
-    deps = (wb[1, ..., 3] - wb[2, ..., 3])  # per degree = per radian for an angle ratio
+    deps = wb[1, ..., 3] - wb[2, ..., 3]  # per degree = per radian for an angle ratio
 
     mp = model.mass(c.boom_rad)
     x_t, z_t = ac_mod.tail_position(ac.tail, c.boom_rad)
@@ -153,7 +177,8 @@ def loads(
     alpha_wing = alpha + c.incidence_rad
     if separation is not None:
         CL_wb, CD_wb, CM_nose, CL_t, CD_t, CM_t = _blend_separated(
-            model, alpha, alpha_wing, a_t, separation, (CL_wb, CD_wb, CM_nose), body_share, (CL_t, CD_t, CM_t))
+            model, alpha, alpha_wing, a_t, separation, (CL_wb, CD_wb, CM_nose), body_share, (CL_t, CD_t, CM_t)
+        )
 
     Q = 0.5 * model.rho_kgpm3 * V**2
     S, mac = model.S, model.mac
@@ -174,8 +199,14 @@ def loads(
     # Moments about the c.g.: wing-body loads are referred to the nose (x = 0, z = 0).
     r_nose = (mp.x_cg_m, mp.z_cg_m)  # (r_x forward, r_z down) of the nose from the c.g.
     r_tail = (-(x_t - mp.x_cg_m), -(z_t - mp.z_cg_m))
-    M = (Q * S * mac * (CM_nose + dCM_q) + r_nose[1] * fx_wb - r_nose[0] * fz_wb
-         + Q * S * k_t * model.tail_mac * CM_t + r_tail[1] * fx_t - r_tail[0] * fz_t)
+    M = (
+        Q * S * mac * (CM_nose + dCM_q)
+        + r_nose[1] * fx_wb
+        - r_nose[0] * fz_wb
+        + Q * S * k_t * model.tail_mac * CM_t
+        + r_tail[1] * fx_t
+        - r_tail[0] * fz_t
+    )
     fx, fz = fx_wb + fx_t, fz_wb + fz_t
     lift, drag = fx * sa - fz * ca, -fx * ca - fz * sa
     lo, hi = model.bounds["alpha"]
@@ -226,9 +257,13 @@ def place_body_cg(model: AircraftModel) -> float:
     """
     ac = model.aircraft
     nom = ac.nominal
-    c = Controls(flaperon_rad=np.radians(nom["flaperon_deg"]), incidence_rad=np.radians(nom["incidence_deg"]),
-                 boom_rad=np.radians(nom["boom_deg"]), tail_incidence_rad=np.radians(nom["tail_incidence_deg"]),
-                 elevator_rad=np.radians(nom["elevator_deg"]))
+    c = Controls(
+        flaperon_rad=np.radians(nom["flaperon_deg"]),
+        incidence_rad=np.radians(nom["incidence_deg"]),
+        boom_rad=np.radians(nom["boom_deg"]),
+        tail_incidence_rad=np.radians(nom["tail_incidence_deg"]),
+        elevator_rad=np.radians(nom["elevator_deg"]),
+    )
     trial = replace(model, body_cg_x_m=ac.wing.quarter_chord_x_m)
     alpha = np.radians([1.5, 2.5])
     ld = loads(trial, 10.0, alpha, 0.0, 0.0, c)

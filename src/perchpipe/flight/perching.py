@@ -57,15 +57,20 @@ class Scales:
     time_s: float  # √(l/g)
 
     @classmethod
-    def of(cls, model: AircraftModel) -> "Scales":
+    def of(cls, model: AircraftModel) -> Scales:
         l = 2.0 * model.aircraft.mass_kg / (model.rho_kgpm3 * model.S)
         g = model.aircraft.gravity_mps2
         return cls(l, float(np.sqrt(g * l)), float(np.sqrt(l / g)))
 
 
 def _controls(c: PerchControls, weight_N: float) -> Controls:
-    return Controls(elevator_rad=c.elevator_rad, incidence_rad=c.incidence_rad, boom_rad=c.boom_rad,
-                    tail_incidence_rad=c.tail_incidence_rad, thrust_N=c.thrust_to_weight * weight_N)
+    return Controls(
+        elevator_rad=c.elevator_rad,
+        incidence_rad=c.incidence_rad,
+        boom_rad=c.boom_rad,
+        tail_incidence_rad=c.tail_incidence_rad,
+        thrust_N=c.thrust_to_weight * weight_N,
+    )
 
 
 def surface_chords(model: AircraftModel) -> tuple[float, float, float]:
@@ -108,19 +113,22 @@ def perching_rhs(model: AircraftModel, stall_model: stall.StallModel, state: Arr
         float(stall.mixing_rate(p, a, ad, V, chord / sc.length_m, stall_model))
         for p, a, ad, chord in zip((pb, pw, pt), angles, rates, chords)
     ]
-    return np.array([
-        T * np.cos(alpha) - CD * V**2 - np.sin(gamma),
-        float(gdot),
-        kappa * CM * V**2 - Iy_dot_over_Iy * q,
-        q,
-        V * np.cos(gamma),
-        V * np.sin(gamma),
-        *p_dot,
-    ])
+    return np.array(
+        [
+            T * np.cos(alpha) - CD * V**2 - np.sin(gamma),
+            float(gdot),
+            kappa * CM * V**2 - Iy_dot_over_Iy * q,
+            q,
+            V * np.cos(gamma),
+            V * np.sin(gamma),
+            *p_dot,
+        ]
+    )
 
 
-def steady_mixing_states(model: AircraftModel, stall_model: stall.StallModel, alpha_rad: float,
-                         c: PerchControls, V: float = 1.0) -> tuple[float, float, float]:
+def steady_mixing_states(
+    model: AircraftModel, stall_model: stall.StallModel, alpha_rad: float, c: PerchControls, V: float = 1.0
+) -> tuple[float, float, float]:
     """p0 of each surface at α with no rates: the mixing states of a steady flight condition."""
     ld = loads(model, V * Scales.of(model).speed_mps, alpha_rad, 0.0, 0.0, _controls(c, model.aircraft.weight_N))
     angles = (alpha_rad, alpha_rad + c.incidence_rad, float(ld.alpha_tail_rad))
@@ -128,12 +136,25 @@ def steady_mixing_states(model: AircraftModel, stall_model: stall.StallModel, al
 
 
 #: Order of the symbolic controls: T/W, i_w, θ_b, θ_t, δe (rad), then the three morphing rates.
-CONTROLS = ("thrust_to_weight", "incidence_rad", "boom_rad", "tail_incidence_rad", "elevator_rad",
-            "incidence_rate", "boom_rate", "tail_incidence_rate")
+CONTROLS = (
+    "thrust_to_weight",
+    "incidence_rad",
+    "boom_rad",
+    "tail_incidence_rad",
+    "elevator_rad",
+    "incidence_rate",
+    "boom_rate",
+    "tail_incidence_rate",
+)
 
 
-def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolants: dict, flaperon_rad: float = 0.0,
-                 with_coefficients: bool = False):
+def symbolic_rhs(
+    model: AircraftModel,
+    stall_model: stall.StallModel,
+    interpolants: dict,
+    flaperon_rad: float = 0.0,
+    with_coefficients: bool = False,
+):
     """CasADi twin of :func:`perching_rhs`: a Function ``f(x[9], u[8]) -> ẋ[9]`` for collocation.
 
     ``with_coefficients`` adds a second output ``[C_L, C_D, C_M, α_tail]`` (the blended loads at
@@ -184,7 +205,11 @@ def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolan
     k_t = ac.tail.efficiency * ac.tail.area_m2 / S
     fb, fw = model.body_area_fraction, 1.0 - model.body_area_fraction
     wing = ac.wing
-    c_body, c_wing, x_c4 = wing.center_body_chord_m, 0.5 * (wing.root_chord_m + wing.tip_chord_m), wing.quarter_chord_x_m
+    c_body, c_wing, x_c4 = (
+        wing.center_body_chord_m,
+        0.5 * (wing.root_chord_m + wing.tip_chord_m),
+        wing.quarter_chord_x_m,
+    )
     ca_, sa_ = ca.cos(alpha), ca.sin(alpha)
 
     def plate(a, chord, fraction):
@@ -192,8 +217,10 @@ def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolan
         return fraction * cl, fraction * cd, fraction * (cm * chord - x_c4 * (cl * ca_ + cd * sa_)) / mac
 
     body, wings = plate(alpha, c_body, fb), plate(alpha + inc, c_wing, fw)
-    CL_wb, CD_wb, CM_nose = (pb * att_body + (1 - pb) * b + pw * (att - att_body) + (1 - pw) * w
-                             for att, att_body, b, w in zip((CL_att, CD_att, CM_att), body_att, body, wings))
+    CL_wb, CD_wb, CM_nose = (
+        pb * att_body + (1 - pb) * b + pw * (att - att_body) + (1 - pw) * w
+        for att, att_body, b, w in zip((CL_att, CD_att, CM_att), body_att, body, wings)
+    )
 
     def coefficients(alpha_dot_d):
         a_t = alpha + tinc - (eps - deps * alpha_dot_d * arm / V_d) + q_d * arm / V_d
@@ -215,8 +242,13 @@ def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolan
         fx_t = k_t * (-CD_t * ca.cos(flow) + CL_t * ca.sin(flow))
         fz_t = k_t * (-CD_t * ca.sin(flow) - CL_t * ca.cos(flow))
         rx_t, rz_t = -(x_t - mp.x_cg_m), -(z_t - mp.z_cg_m)
-        cm = (CM_nose + dCM_q + (mp.z_cg_m * fx_wb - mp.x_cg_m * fz_wb) / mac
-              + k_t * model.tail_mac / mac * CM_t + (rz_t * fx_t - rx_t * fz_t) / mac)
+        cm = (
+            CM_nose
+            + dCM_q
+            + (mp.z_cg_m * fx_wb - mp.x_cg_m * fz_wb) / mac
+            + k_t * model.tail_mac / mac * CM_t
+            + (rz_t * fx_t - rx_t * fz_t) / mac
+        )
         fx, fz = fx_wb + fx_t, fz_wb + fz_t
         return fx * sa_ - fz * ca_, -fx * ca_ - fz * sa_, cm, a_t
 
@@ -233,14 +265,21 @@ def symbolic_rhs(model: AircraftModel, stall_model: stall.StallModel, interpolan
     chords = surface_chords(model)
     angles = (alpha, alpha + inc, a_t)
     rates = (alpha_dot, alpha_dot + inc_rate, alpha_dot + tinc_rate)
-    p_dot = [stall.mixing_rate(p, a, ad, V, chord / sc.length_m, stall_model, xp)
-             for p, a, ad, chord in zip((pb, pw, pt), angles, rates, chords)]
+    p_dot = [
+        stall.mixing_rate(p, a, ad, V, chord / sc.length_m, stall_model, xp)
+        for p, a, ad, chord in zip((pb, pw, pt), angles, rates, chords)
+    ]
     xdot = ca.vertcat(
         T * ca.cos(alpha) - CD * V**2 - ca.sin(gamma),
         T * ca.sin(alpha) / V + CL * V - ca.cos(gamma) / V,
         kappa * CM * V**2 - mp.dIy_dboom_kgm2 * _boom_rate / mp.Iy_kgm2 * q,
-        q, V * ca.cos(gamma), V * ca.sin(gamma), *p_dot,
+        q,
+        V * ca.cos(gamma),
+        V * ca.sin(gamma),
+        *p_dot,
     )
     if with_coefficients:
-        return ca.Function("perching_rhs", [x, u], [xdot, ca.vertcat(CL, CD, CM, a_t)], ["x", "u"], ["xdot", "coefficients"])
+        return ca.Function(
+            "perching_rhs", [x, u], [xdot, ca.vertcat(CL, CD, CM, a_t)], ["x", "u"], ["xdot", "coefficients"]
+        )
     return ca.Function("perching_rhs", [x, u], [xdot], ["x", "u"], ["xdot"])

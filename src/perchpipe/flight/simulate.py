@@ -40,8 +40,8 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 from scipy.interpolate import PchipInterpolator
 
-from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.aero.aerotable import AeroDatabase
+from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.flight.dynamics import AircraftModel, Controls, body_rhs, body_state, loads
 from perchpipe.tools.io import configure_job_log, read_parquet, write_parquet
 
@@ -104,7 +104,11 @@ class TrimSchedule:
     def channels(self, t: float, side: int = 1) -> tuple[list[float], float]:
         """Channel values and the boom rate at t; ``side`` = +1 (−1): the limit from the right (left)."""
         s = self.s_of(t)
-        inside = (self.t_start_s < t < self.t_end_s) or (side > 0 and t == self.t_start_s) or (side < 0 and t == self.t_end_s)
+        inside = (
+            (self.t_start_s < t < self.t_end_s)
+            or (side > 0 and t == self.t_start_s)
+            or (side < 0 and t == self.t_end_s)
+        )
         knots = self._knot_list
         i = bisect.bisect_right(knots, s) - 1 if side > 0 else bisect.bisect_left(knots, s) - 1
         i = min(max(i, 0), len(knots) - 2)
@@ -123,7 +127,11 @@ class TrimSchedule:
 
 
 def schedule_from_trim(
-    maneuver_frame: pd.DataFrame, t_start_s: float, t_end_s: float, *, interpolation: str = "linear",
+    maneuver_frame: pd.DataFrame,
+    t_start_s: float,
+    t_end_s: float,
+    *,
+    interpolation: str = "linear",
 ) -> TrimSchedule:
     """Open-loop command of one maneuver from its trim sequence (rows of ``trim/maneuvers``).
 
@@ -142,13 +150,18 @@ def schedule_from_trim(
     if "status" in frame:
         bad = frame[frame["status"] != "trimmed"]
         if len(bad):
-            raise ValueError(f"maneuver {name!r}: untrimmed points in the sequence at s = {bad['s'].round(4).tolist()} "
-                             f"(status {sorted(set(bad['status']))}); the command is undefined there")
+            raise ValueError(
+                f"maneuver {name!r}: untrimmed points in the sequence at s = {bad['s'].round(4).tolist()} "
+                f"(status {sorted(set(bad['status']))}); the command is undefined there"
+            )
     s = frame["s"].to_numpy(dtype=float)
     if s.size < 2 or np.any(np.diff(s) <= 0) or s[0] != 0.0 or s[-1] != 1.0:
-        raise ValueError(f"maneuver {name!r}: s must increase strictly from 0 to 1 over at least two rows, got {s.tolist()}")
-    values = np.column_stack([np.radians(frame[col].to_numpy(float)) if deg else frame[col].to_numpy(float)
-                              for _, col, deg in CHANNELS])
+        raise ValueError(
+            f"maneuver {name!r}: s must increase strictly from 0 to 1 over at least two rows, got {s.tolist()}"
+        )
+    values = np.column_stack(
+        [np.radians(frame[col].to_numpy(float)) if deg else frame[col].to_numpy(float) for _, col, deg in CHANNELS]
+    )
     if not np.all(np.isfinite(values)):
         raise ValueError(f"maneuver {name!r}: non-finite command values in the trim sequence")
     if interpolation == "pchip":
@@ -223,31 +236,52 @@ class SimulationResult:
 
     def frame(self) -> pd.DataFrame:
         """The time histories as the artifact's table (angles in degrees)."""
-        out = {"t_s": self.t_s, "x_m": self.x, "h_m": self.h, "V_mps": self.V,
-               "alpha_deg": np.degrees(self.alpha), "gamma_deg": np.degrees(self.gamma),
-               "theta_deg": np.degrees(self.theta), "q_degps": np.degrees(self.q),
-               "u_mps": self.u, "w_mps": self.w}
+        out = {
+            "t_s": self.t_s,
+            "x_m": self.x,
+            "h_m": self.h,
+            "V_mps": self.V,
+            "alpha_deg": np.degrees(self.alpha),
+            "gamma_deg": np.degrees(self.gamma),
+            "theta_deg": np.degrees(self.theta),
+            "q_degps": np.degrees(self.q),
+            "u_mps": self.u,
+            "w_mps": self.w,
+        }
         for name, col, deg in CHANNELS:
             out[col] = np.degrees(self.controls[name]) if deg else self.controls[name]
         out["boom_rate_degps"] = np.degrees(self.controls["boom_rate_radps"])
-        out.update({"alpha_tail_deg": np.degrees(self.alpha_tail_rad), "lift_N": self.lift_N, "drag_N": self.drag_N,
-                    "moment_Nm": self.moment_Nm, "in_database": self.in_database})
+        out.update(
+            {
+                "alpha_tail_deg": np.degrees(self.alpha_tail_rad),
+                "lift_N": self.lift_N,
+                "drag_N": self.drag_N,
+                "moment_Nm": self.moment_Nm,
+                "in_database": self.in_database,
+            }
+        )
         return pd.DataFrame(out)
 
     def summary(self) -> dict[str, Any]:
         a = np.degrees(self.alpha)
         ok = len(self.t_s) > 0
         return {
-            "status": self.status, "success": self.success, "message": self.message, "nfev": int(self.nfev),
-            "method": self.method, "left_database": bool(self.left_database),
-            "t_left_database_s": self.t_left_database_s, "t_reached_s": float(self.t_reached_s),
+            "status": self.status,
+            "success": self.success,
+            "message": self.message,
+            "nfev": int(self.nfev),
+            "method": self.method,
+            "left_database": bool(self.left_database),
+            "t_left_database_s": self.t_left_database_s,
+            "t_reached_s": float(self.t_reached_s),
             "samples_outside_database": int(np.count_nonzero(~self.in_database)),
             "peak_alpha_deg": float(a.max()) if ok else None,
             "t_peak_alpha_s": float(self.t_s[int(np.argmax(a))]) if ok else None,
             "final_alpha_deg": float(a[-1]) if ok else None,
             "final_V_mps": float(self.V[-1]) if ok else None,
             "final_gamma_deg": float(np.degrees(self.gamma[-1])) if ok else None,
-            "wall_time_s": float(self.wall_time_s), "integration_time_s": float(self.integration_time_s),
+            "wall_time_s": float(self.wall_time_s),
+            "integration_time_s": float(self.integration_time_s),
         }
 
 
@@ -381,8 +415,17 @@ def simulate(
         t_eval = wanted if wanted.size and wanted[-1] == b else np.append(wanted, b)  # b: the next piece's start
         t_int = time.perf_counter()
         try:
-            sol = solve_ivp(rhs, (a, b), y, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
-                            max_step=max_step_s, events=[ev_database, ev_diverged, ev_budget])
+            sol = solve_ivp(
+                rhs,
+                (a, b),
+                y,
+                method=method,
+                t_eval=t_eval,
+                rtol=rtol,
+                atol=atol,
+                max_step=max_step_s,
+                events=[ev_database, ev_diverged, ev_budget],
+            )
         except Exception as exc:  # noqa: BLE001 - a model failure is a recorded status
             status, message = ERROR, f"{type(exc).__name__} in [{a:g}, {b:g}] s: {exc}"
             break
@@ -409,9 +452,11 @@ def simulate(
         else:
             t_reached, ye = float(sol.t_events[1][0]), sol.y_events[1][0]
             status = DIVERGED
-            message = (f"diverged at t = {t_reached:.6g} s: V = {math.hypot(ye[0], ye[1]):.4g} m/s, "
-                       f"α = {math.degrees(math.atan2(ye[1], ye[0])):.4g}° (limits V ≥ {min_speed_mps:g} m/s, "
-                       f"|α| ≤ {max_abs_alpha_deg:g}°)")
+            message = (
+                f"diverged at t = {t_reached:.6g} s: V = {math.hypot(ye[0], ye[1]):.4g} m/s, "
+                f"α = {math.degrees(math.atan2(ye[1], ye[0])):.4g}° (limits V ≥ {min_speed_mps:g} m/s, "
+                f"|α| ≤ {max_abs_alpha_deg:g}°)"
+            )
     if status == COMPLETED:
         message = "integrated to t_final"
     t_all = np.concatenate(ts) if ts else np.zeros(0)
@@ -438,12 +483,32 @@ def simulate(
     left = bool(leave_times) or bool(np.any(~inside))
     t_left = min(leave_times) if leave_times else (float(t_all[np.argmax(~inside)]) if np.any(~inside) else None)
     result = SimulationResult(
-        t_all, y_all, ctrl, at, lift, drag, mom, inside, status, message, nfev, method, left, t_left,
-        t_reached, float(t_final_s), time.perf_counter() - wall0, integration_s,
+        t_all,
+        y_all,
+        ctrl,
+        at,
+        lift,
+        drag,
+        mom,
+        inside,
+        status,
+        message,
+        nfev,
+        method,
+        left,
+        t_left,
+        t_reached,
+        float(t_final_s),
+        time.perf_counter() - wall0,
+        integration_s,
     )
     if left:
-        log.warning("simulation left the aero database's range at t = %.4g s (%d of %d samples outside)",
-                    t_left, int(np.count_nonzero(~inside)), inside.size)
+        log.warning(
+            "simulation left the aero database's range at t = %.4g s (%d of %d samples outside)",
+            t_left,
+            int(np.count_nonzero(~inside)),
+            inside.size,
+        )
     return result
 
 
@@ -453,8 +518,15 @@ def simulate(
 
 
 def run(
-    *, cfg: Mapping[str, Any], aircraft: Mapping[str, Any], wingbody: str, tail: str, maneuvers: str,
-    output: str, log: str | None = None, case: str,
+    *,
+    cfg: Mapping[str, Any],
+    aircraft: Mapping[str, Any],
+    wingbody: str,
+    tail: str,
+    maneuvers: str,
+    output: str,
+    log: str | None = None,
+    case: str,
 ) -> SimulationResult:
     """Entry point of rule simulate: simulate maneuver ``case`` and write ``output``.
 
@@ -468,32 +540,69 @@ def run(
     sequence = frame[frame["maneuver"] == case]
     body_cg = meta.get("extra", {}).get("body_cg_x_m")
     # The trim sequence is a trim for the c.g. it was computed with: use that one.
-    model = AircraftModel.build(ac_mod.aircraft_from_mapping(aircraft), AeroDatabase.from_parquet(wingbody, tail),
-                                body_cg_x_m=body_cg)
+    model = AircraftModel.build(
+        ac_mod.aircraft_from_mapping(aircraft), AeroDatabase.from_parquet(wingbody, tail), body_cg_x_m=body_cg
+    )
     try:
-        sched = schedule_from_trim(sequence, float(cfg["t_start_s"]), float(cfg["t_end_s"]),
-                                   interpolation=str(cfg.get("interpolation", "linear")))
+        sched = schedule_from_trim(
+            sequence,
+            float(cfg["t_start_s"]),
+            float(cfg["t_end_s"]),
+            interpolation=str(cfg.get("interpolation", "linear")),
+        )
     except ValueError as exc:
         x0 = np.full(6, np.nan)
         result = _empty_result(INVALID, str(exc), str(cfg["method"]), float(cfg["t_final_s"]))
         logging.getLogger(__name__).error("case %s not simulated: %s", case, exc)
     else:
         x0 = trim_initial_state(sequence)
-        result = simulate(model, sched, x0, float(cfg["t_final_s"]), method=str(cfg["method"]), rtol=float(cfg["rtol"]),
-                          atol=float(cfg["atol"]), max_step_s=float(cfg.get("max_step_s", math.inf)),
-                          output_step_s=float(cfg["output_step_s"]))
+        result = simulate(
+            model,
+            sched,
+            x0,
+            float(cfg["t_final_s"]),
+            method=str(cfg["method"]),
+            rtol=float(cfg["rtol"]),
+            atol=float(cfg["atol"]),
+            max_step_s=float(cfg.get("max_step_s", math.inf)),
+            output_step_s=float(cfg["output_step_s"]),
+        )
     summary = result.summary()
     logging.getLogger(__name__).info("case %s: %s", case, summary)
-    extra = {**{k: v for k, v in summary.items() if k not in ("wall_time_s", "integration_time_s")},
-             "case": case, "body_cg_x_m": model.body_cg_x_m,
-             "initial_state": [float(v) for v in x0] if np.all(np.isfinite(x0)) else None}
-    write_parquet(result.frame(), output, artifact="simulation",
-                  config_slice={"simulation": cfg, "aircraft": aircraft, "case": case}, extra=extra)
+    extra = {
+        **{k: v for k, v in summary.items() if k not in ("wall_time_s", "integration_time_s")},
+        "case": case,
+        "body_cg_x_m": model.body_cg_x_m,
+        "initial_state": [float(v) for v in x0] if np.all(np.isfinite(x0)) else None,
+    }
+    write_parquet(
+        result.frame(),
+        output,
+        artifact="simulation",
+        config_slice={"simulation": cfg, "aircraft": aircraft, "case": case},
+        extra=extra,
+    )
     return result
 
 
 def _empty_result(status: str, message: str, method: str, t_final_s: float) -> SimulationResult:
     empty = np.zeros(0)
     controls = {name: empty for name, _, _ in CHANNELS} | {"boom_rate_radps": empty}
-    return SimulationResult(empty, np.zeros((0, 6)), controls, empty, empty, empty, empty, np.zeros(0, dtype=bool),
-                            status, message, 0, method, False, None, 0.0, t_final_s)
+    return SimulationResult(
+        empty,
+        np.zeros((0, 6)),
+        controls,
+        empty,
+        empty,
+        empty,
+        empty,
+        np.zeros(0, dtype=bool),
+        status,
+        message,
+        0,
+        method,
+        False,
+        None,
+        0.0,
+        t_final_s,
+    )

@@ -32,8 +32,8 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
-from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.aero.aerotable import AeroDatabase
+from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.flight.dynamics import AircraftModel, Controls, body_rhs, body_state, loads
 from perchpipe.tools.io import configure_job_log, read_parquet, write_parquet
 
@@ -45,23 +45,65 @@ TRIMMED = "trimmed"
 DEFAULT_STEP_DEG = 0.01
 DEFAULT_SPEED_STEP = 0.01
 # The nondimensional derivatives, in the column order of plants.parquet.
-DERIVATIVES = ("CL", "CD", "Cm", "CL_alpha", "CD_alpha", "Cm_alpha", "CL_q", "Cm_q", "CL_alphadot",
-               "Cm_alphadot", "CL_de", "CD_de", "Cm_de", "CL_u", "CD_u", "Cm_u")
-DATCOM = ("CL_q_datcom", "Cm_q_datcom", "CL_alphadot_datcom", "Cm_alphadot_datcom", "deps_dalpha_datcom",
-          "deps_dalpha_db", "CL_alpha_wing", "CL_alpha_tail", "tail_volume", "tail_arm_m", "x_w_m")
-DIMENSIONAL = ("X_u", "X_alpha", "Z_u", "Z_alpha", "Z_alphadot", "Z_q", "M_u", "M_alpha", "M_alphadot", "M_q",
-               "X_de", "Z_de", "M_de")
+DERIVATIVES = (
+    "CL",
+    "CD",
+    "Cm",
+    "CL_alpha",
+    "CD_alpha",
+    "Cm_alpha",
+    "CL_q",
+    "Cm_q",
+    "CL_alphadot",
+    "Cm_alphadot",
+    "CL_de",
+    "CD_de",
+    "Cm_de",
+    "CL_u",
+    "CD_u",
+    "Cm_u",
+)
+DATCOM = (
+    "CL_q_datcom",
+    "Cm_q_datcom",
+    "CL_alphadot_datcom",
+    "Cm_alphadot_datcom",
+    "deps_dalpha_datcom",
+    "deps_dalpha_db",
+    "CL_alpha_wing",
+    "CL_alpha_tail",
+    "tail_volume",
+    "tail_arm_m",
+    "x_w_m",
+)
+DIMENSIONAL = (
+    "X_u",
+    "X_alpha",
+    "Z_u",
+    "Z_alpha",
+    "Z_alphadot",
+    "Z_q",
+    "M_u",
+    "M_alpha",
+    "M_alphadot",
+    "M_q",
+    "X_de",
+    "Z_de",
+    "M_de",
+)
 EIGEN_COLUMNS = ("mode", "family", "real_per_s", "imag_radps", "wn_radps", "zeta", "period_s", "t_half_s", "t_double_s")
 
 
 def controls_of(trim_row: Mapping[str, Any]) -> Controls:
     """The trimmed controls and morph state of a trim row (degrees in the row)."""
-    return Controls(elevator_rad=np.radians(float(trim_row["elevator_deg"])),
-                    flaperon_rad=np.radians(float(trim_row["flaperon_deg"])),
-                    incidence_rad=np.radians(float(trim_row["incidence_deg"])),
-                    boom_rad=np.radians(float(trim_row["boom_deg"])),
-                    tail_incidence_rad=np.radians(float(trim_row["tail_incidence_deg"])),
-                    thrust_N=float(trim_row["thrust_N"]))
+    return Controls(
+        elevator_rad=np.radians(float(trim_row["elevator_deg"])),
+        flaperon_rad=np.radians(float(trim_row["flaperon_deg"])),
+        incidence_rad=np.radians(float(trim_row["incidence_deg"])),
+        boom_rad=np.radians(float(trim_row["boom_deg"])),
+        tail_incidence_rad=np.radians(float(trim_row["tail_incidence_deg"])),
+        thrust_N=float(trim_row["thrust_N"]),
+    )
 
 
 def _gamma(trim_row: Mapping[str, Any]) -> float:
@@ -69,7 +111,10 @@ def _gamma(trim_row: Mapping[str, Any]) -> float:
 
 
 def stability_derivatives(
-    model: AircraftModel, trim_row: Mapping[str, Any], *, step_deg: float = DEFAULT_STEP_DEG,
+    model: AircraftModel,
+    trim_row: Mapping[str, Any],
+    *,
+    step_deg: float = DEFAULT_STEP_DEG,
     speed_step: float = DEFAULT_SPEED_STEP,
 ) -> dict[str, float]:
     """Nondimensional derivatives at a trim point (per rad; rates per c̄/(2V)) and Datcom values.
@@ -99,7 +144,11 @@ def stability_derivatives(
     Qs = np.array([0.0, 0.0, 0.0, 0.0, 0.0, dq, -dq, 0.0, 0.0])
     ADs = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, dad, -dad])
     ld = loads(model, Vs, As, Qs, ADs, c)
-    coef = {"CL": np.asarray(ld.CL, dtype=float), "CD": np.asarray(ld.CD, dtype=float), "Cm": np.asarray(ld.CM, dtype=float)}
+    coef = {
+        "CL": np.asarray(ld.CL, dtype=float),
+        "CD": np.asarray(ld.CD, dtype=float),
+        "Cm": np.asarray(ld.CM, dtype=float),
+    }
     up = loads(model, V, alpha, 0.0, 0.0, c.with_(elevator_rad=c.elevator_rad + h))
     dn = loads(model, V, alpha, 0.0, 0.0, c.with_(elevator_rad=c.elevator_rad - h))
     rate = mac / (2.0 * V)  # q̂ = q c̄/(2V)
@@ -122,7 +171,9 @@ def stability_derivatives(
     at_deg = float(np.degrees(ld.alpha_tail_rad[0]))
     de_deg = float(trim_row["elevator_deg"])
     a_t = float(f["tail_CL"](at_deg + dh, de_deg) - f["tail_CL"](at_deg - dh, de_deg)) / (2.0 * h)
-    deps_db = float(f["wb_downwash_tail_deg"](a_deg + dh, inc, flap, boom) - f["wb_downwash_tail_deg"](a_deg - dh, inc, flap, boom)) / (2.0 * dh)
+    deps_db = float(
+        f["wb_downwash_tail_deg"](a_deg + dh, inc, flap, boom) - f["wb_downwash_tail_deg"](a_deg - dh, inc, flap, boom)
+    ) / (2.0 * dh)
     aspect = ac_mod.wing_planform(ac.wing).aspect_ratio
     deps = 2.0 * a_w / (np.pi * aspect)
     eta = ac.tail.efficiency
@@ -134,14 +185,22 @@ def stability_derivatives(
         "Cm_q_datcom": -tail_term * arm / mac * 1.1,
         "CL_alphadot_datcom": tail_term * deps,
         "Cm_alphadot_datcom": -tail_term * arm / mac * deps,
-        "deps_dalpha_datcom": deps, "deps_dalpha_db": deps_db,
-        "CL_alpha_wing": a_w, "CL_alpha_tail": a_t, "tail_volume": V_H, "tail_arm_m": arm, "x_w_m": x_w,
+        "deps_dalpha_datcom": deps,
+        "deps_dalpha_db": deps_db,
+        "CL_alpha_wing": a_w,
+        "CL_alpha_tail": a_t,
+        "tail_volume": V_H,
+        "tail_arm_m": arm,
+        "x_w_m": x_w,
     }
     return out
 
 
 def dimensional_derivatives(
-    model: AircraftModel, trim_row: Mapping[str, Any], derivs: Mapping[str, float] | None = None, **kw: float,
+    model: AircraftModel,
+    trim_row: Mapping[str, Any],
+    derivs: Mapping[str, float] | None = None,
+    **kw: float,
 ) -> dict[str, float]:
     """Nelson's dimensional derivatives (spec §2.5 list; X, Z per unit mass, M per I_y), thrust fixed."""
     d = derivs if derivs is not None else stability_derivatives(model, trim_row, **kw)
@@ -168,24 +227,33 @@ def dimensional_derivatives(
     }
 
 
-def plant_from_dimensional(D: Mapping[str, float], V: float, gamma_rad: float, g: float) -> tuple[FloatArray, FloatArray]:
+def plant_from_dimensional(
+    D: Mapping[str, float], V: float, gamma_rad: float, g: float
+) -> tuple[FloatArray, FloatArray]:
     """Eq. 17: (A, B) in [Δu, Δα, q, Δθ] from the dimensional derivatives; Θ0 = γ0 (stability axes)."""
     den = V - D["Z_alphadot"]
     cg, sg = g * np.cos(gamma_rad), g * np.sin(gamma_rad)
     Mad = D["M_alphadot"]
-    A = np.array([
-        [D["X_u"], D["X_alpha"], 0.0, -cg],
-        [D["Z_u"] / den, D["Z_alpha"] / den, (V + D["Z_q"]) / den, -sg / den],
-        [D["M_u"] + Mad * D["Z_u"] / den, D["M_alpha"] + Mad * D["Z_alpha"] / den,
-         D["M_q"] + Mad * (V + D["Z_q"]) / den, -Mad * sg / den],
-        [0.0, 0.0, 1.0, 0.0],
-    ])
+    A = np.array(
+        [
+            [D["X_u"], D["X_alpha"], 0.0, -cg],
+            [D["Z_u"] / den, D["Z_alpha"] / den, (V + D["Z_q"]) / den, -sg / den],
+            [
+                D["M_u"] + Mad * D["Z_u"] / den,
+                D["M_alpha"] + Mad * D["Z_alpha"] / den,
+                D["M_q"] + Mad * (V + D["Z_q"]) / den,
+                -Mad * sg / den,
+            ],
+            [0.0, 0.0, 1.0, 0.0],
+        ]
+    )
     B = np.array([D["X_de"], D["Z_de"] / den, D["M_de"] + Mad * D["Z_de"] / den, 0.0])
     return A, B
 
 
-def plant(model: AircraftModel, trim_row: Mapping[str, Any], derivs: Mapping[str, float] | None = None,
-          **kw: float) -> tuple[FloatArray, FloatArray]:
+def plant(
+    model: AircraftModel, trim_row: Mapping[str, Any], derivs: Mapping[str, float] | None = None, **kw: float
+) -> tuple[FloatArray, FloatArray]:
     """Eq. 17 plant (A 4×4, B 4) at a trim point, state [Δu (m/s), Δα (rad), q (rad/s), Δθ (rad)], input δe (rad)."""
     D = dimensional_derivatives(model, trim_row, derivs, **kw)
     return plant_from_dimensional(D, float(trim_row["V_mps"]), _gamma(trim_row), model.aircraft.gravity_mps2)
@@ -229,7 +297,11 @@ def _record(mode: str, family: str, lam: complex) -> dict[str, Any]:
     re, im = float(lam.real), float(lam.imag)
     wn = float(abs(lam))
     return {
-        "mode": mode, "family": family, "real_per_s": re, "imag_radps": im, "wn_radps": wn,
+        "mode": mode,
+        "family": family,
+        "real_per_s": re,
+        "imag_radps": im,
+        "wn_radps": wn,
         "zeta": -re / wn if wn > 0 else np.nan,
         "period_s": 2.0 * np.pi / abs(im) if im != 0.0 else np.nan,
         "t_half_s": np.log(2.0) / -re if re < 0 else np.nan,
@@ -296,12 +368,33 @@ def _nan_records(n: int = 4) -> list[dict[str, Any]]:
     return [{"mode": None, "family": None} | {k: np.nan for k in EIGEN_COLUMNS[2:]} for _ in range(n)]
 
 
-ID_COLUMNS = ("source", "maneuver", "s", "alpha_deg", "flaperon_deg", "incidence_deg", "boom_deg",
-              "tail_incidence_deg", "gamma_deg", "elevator_deg", "V_mps", "thrust_N", "x_cg_m", "status", "in_database")
+ID_COLUMNS = (
+    "source",
+    "maneuver",
+    "s",
+    "alpha_deg",
+    "flaperon_deg",
+    "incidence_deg",
+    "boom_deg",
+    "tail_incidence_deg",
+    "gamma_deg",
+    "elevator_deg",
+    "V_mps",
+    "thrust_N",
+    "x_cg_m",
+    "status",
+    "in_database",
+)
 
 
-def analyse(model: AircraftModel, trim: pd.DataFrame, *, step_deg: float = DEFAULT_STEP_DEG,
-            speed_step: float = DEFAULT_SPEED_STEP, check_eom: bool = True) -> tuple[pd.DataFrame, pd.DataFrame]:
+def analyse(
+    model: AircraftModel,
+    trim: pd.DataFrame,
+    *,
+    step_deg: float = DEFAULT_STEP_DEG,
+    speed_step: float = DEFAULT_SPEED_STEP,
+    check_eom: bool = True,
+) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(plants, eigenvalues) for every row of ``trim`` (columns of the trim artifacts plus
     ``source``, ``maneuver``, ``s``); rows not trimmed get NaN entries and keep their status.
 
@@ -352,12 +445,19 @@ def trim_frame(sweep: pd.DataFrame, maneuvers: pd.DataFrame) -> pd.DataFrame:
 def summary(eig: pd.DataFrame) -> dict[str, Any]:
     """Mode counts and the short-period / phugoid ranges, for the artifact's metadata and the log."""
     ok = eig.dropna(subset=["mode"])
-    out: dict[str, Any] = {"modes": {str(k): int(v) for k, v in ok.groupby("point")["mode"].agg(lambda m: "+".join(sorted(set(m)))).value_counts().items()}}
+    out: dict[str, Any] = {
+        "modes": {
+            str(k): int(v)
+            for k, v in ok.groupby("point")["mode"].agg(lambda m: "+".join(sorted(set(m)))).value_counts().items()
+        }
+    }
     for mode in ("short_period", "phugoid"):
         sub = ok[(ok["mode"] == mode) & (ok["imag_radps"] > 0)]
         if len(sub):
-            out[mode] = {"wn_radps": [float(sub.wn_radps.min()), float(sub.wn_radps.max())],
-                         "zeta": [float(sub.zeta.min()), float(sub.zeta.max())]}
+            out[mode] = {
+                "wn_radps": [float(sub.wn_radps.min()), float(sub.wn_radps.max())],
+                "zeta": [float(sub.zeta.min()), float(sub.zeta.max())],
+            }
     out["unstable_points"] = int(ok[ok["real_per_s"] > 0]["point"].nunique())
     return out
 
@@ -367,12 +467,24 @@ def check_summary(plants: pd.DataFrame) -> dict[str, float]:
     ok = plants.dropna(subset=["eom_eigenvalue_error"])
     if ok.empty:
         return {}
-    return {"max_entry_error": float(ok["eom_entry_error"].max()), "max_eigenvalue_error": float(ok["eom_eigenvalue_error"].max()),
-            "points_eigenvalue_error_over_2pct": int((ok["eom_eigenvalue_error"] > 0.02).sum())}
+    return {
+        "max_entry_error": float(ok["eom_entry_error"].max()),
+        "max_eigenvalue_error": float(ok["eom_eigenvalue_error"].max()),
+        "points_eigenvalue_error_over_2pct": int((ok["eom_eigenvalue_error"] > 0.02).sum()),
+    }
 
 
-def run(*, cfg: Mapping[str, Any], aircraft: Mapping[str, Any], wingbody: str, tail: str, sweep: str,
-        maneuvers: str, outputs: Mapping[str, str], log: str | None = None) -> None:
+def run(
+    *,
+    cfg: Mapping[str, Any],
+    aircraft: Mapping[str, Any],
+    wingbody: str,
+    tail: str,
+    sweep: str,
+    maneuvers: str,
+    outputs: Mapping[str, str],
+    log: str | None = None,
+) -> None:
     """Entry point of rule stability: writes ``outputs['eigenvalues']`` and ``outputs['plants']``."""
     configure_job_log(log)
     model = AircraftModel.build(ac_mod.aircraft_from_mapping(aircraft), AeroDatabase.from_parquet(wingbody, tail))
@@ -381,13 +493,21 @@ def run(*, cfg: Mapping[str, Any], aircraft: Mapping[str, Any], wingbody: str, t
     for name, meta in (("sweep", sw_meta), ("maneuvers", mv_meta)):
         cg = (meta.get("extra") or {}).get("body_cg_x_m")
         if cg is not None and abs(cg - model.body_cg_x_m) > 1e-9:
-            raise ValueError(f"{name}: trimmed with body c.g. {cg} m, but this model places it at {model.body_cg_x_m} m "
-                             "(aircraft or database differ from the trim stage's)")
+            raise ValueError(
+                f"{name}: trimmed with body c.g. {cg} m, but this model places it at {model.body_cg_x_m} m "
+                "(aircraft or database differ from the trim stage's)"
+            )
     trim = trim_frame(sw, mv)
-    plants, eig = analyse(model, trim, step_deg=float(cfg.get("fd_step_deg", DEFAULT_STEP_DEG)),
-                          speed_step=float(cfg.get("fd_speed_step", DEFAULT_SPEED_STEP)))
+    plants, eig = analyse(
+        model,
+        trim,
+        step_deg=float(cfg.get("fd_step_deg", DEFAULT_STEP_DEG)),
+        speed_step=float(cfg.get("fd_speed_step", DEFAULT_SPEED_STEP)),
+    )
     info = summary(eig) | {"plant_vs_eom": check_summary(plants)}
-    _log.info("stability at %d trim points (%d trimmed): %s", len(plants), int((plants["status"] == TRIMMED).sum()), info)
+    _log.info(
+        "stability at %d trim points (%d trimmed): %s", len(plants), int((plants["status"] == TRIMMED).sum()), info
+    )
     slice_ = {"stability": cfg, "aircraft": aircraft}
     extra = {"body_cg_x_m": model.body_cg_x_m, "state": list(STATE), "input": "elevator_rad", "summary": info}
     write_parquet(eig, outputs["eigenvalues"], artifact="stability/eigenvalues", config_slice=slice_, extra=extra)

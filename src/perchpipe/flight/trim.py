@@ -19,8 +19,8 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
-from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.aero.aerotable import AeroDatabase, grid_values
+from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.flight.dynamics import AircraftModel, Controls, loads
 from perchpipe.tools.io import configure_job_log, write_parquet
 
@@ -44,7 +44,10 @@ def trim_points(
     """Trim every point (arrays of equal length); returns one row per point with its status."""
     ac = model.aircraft
     lim = elevator_limits_rad or tuple(np.radians(ac.limits["elevator_deg"]))
-    arrays = [np.atleast_1d(np.asarray(x, dtype=float)) for x in (alpha_rad, flaperon_rad, incidence_rad, boom_rad, tail_incidence_rad)]
+    arrays = [
+        np.atleast_1d(np.asarray(x, dtype=float))
+        for x in (alpha_rad, flaperon_rad, incidence_rad, boom_rad, tail_incidence_rad)
+    ]
     alpha, flap, inc, boom, tinc = np.broadcast_arrays(*arrays)
     n = alpha.size
     grid = np.linspace(lim[0], lim[1], n_grid)
@@ -53,7 +56,13 @@ def trim_points(
         out = np.empty(de.shape)
         # One model evaluation per point (the morph state is scalar in Controls), vectorised over δe.
         for k, i in enumerate(idx):
-            c = Controls(elevator_rad=0.0, flaperon_rad=flap[i], incidence_rad=inc[i], boom_rad=boom[i], tail_incidence_rad=tinc[i])
+            c = Controls(
+                elevator_rad=0.0,
+                flaperon_rad=flap[i],
+                incidence_rad=inc[i],
+                boom_rad=boom[i],
+                tail_incidence_rad=tinc[i],
+            )
             out[k] = _cm_over_elevator(model, alpha[i], c, de[k])
         return out
 
@@ -81,7 +90,9 @@ def trim_points(
     theta = alpha + gamma_rad
     rows = []
     for i in range(n):
-        c = Controls(elevator_rad=de[i], flaperon_rad=flap[i], incidence_rad=inc[i], boom_rad=boom[i], tail_incidence_rad=tinc[i])
+        c = Controls(
+            elevator_rad=de[i], flaperon_rad=flap[i], incidence_rad=inc[i], boom_rad=boom[i], tail_incidence_rad=tinc[i]
+        )
         unit = loads(model, 1.0, alpha[i], 0.0, 0.0, c)  # coefficients; forces at V = 1 m/s
         rows.append((float(unit.CL), float(unit.CD), float(unit.alpha_tail_rad), bool(unit.in_database)))
     CL, CD, alpha_t, inside = (np.array(v) for v in zip(*rows))
@@ -92,13 +103,28 @@ def trim_points(
     L, D = Q * model.S * CL, Q * model.S * CD
     T = D * np.cos(alpha) - L * np.sin(alpha) + W * np.sin(theta)
     status = np.where(~has_root, ELEVATOR_LIMIT, np.where(np.isfinite(V), TRIMMED, NO_LIFT))
-    return pd.DataFrame({
-        "alpha_deg": np.degrees(alpha), "flaperon_deg": np.degrees(flap), "incidence_deg": np.degrees(inc),
-        "boom_deg": np.degrees(boom), "tail_incidence_deg": np.degrees(tinc), "gamma_deg": np.degrees(gamma_rad) + 0 * alpha,
-        "elevator_deg": np.degrees(de), "V_mps": V, "thrust_N": T, "thrust_to_weight": T / W, "power_W": T * V,
-        "CL": CL, "CD": CD, "alpha_tail_deg": np.degrees(alpha_t), "cm_residual": cm_residual,
-        "x_cg_m": model.mass(boom).x_cg_m, "status": status, "in_database": inside,
-    })
+    return pd.DataFrame(
+        {
+            "alpha_deg": np.degrees(alpha),
+            "flaperon_deg": np.degrees(flap),
+            "incidence_deg": np.degrees(inc),
+            "boom_deg": np.degrees(boom),
+            "tail_incidence_deg": np.degrees(tinc),
+            "gamma_deg": np.degrees(gamma_rad) + 0 * alpha,
+            "elevator_deg": np.degrees(de),
+            "V_mps": V,
+            "thrust_N": T,
+            "thrust_to_weight": T / W,
+            "power_W": T * V,
+            "CL": CL,
+            "CD": CD,
+            "alpha_tail_deg": np.degrees(alpha_t),
+            "cm_residual": cm_residual,
+            "x_cg_m": model.mass(boom).x_cg_m,
+            "status": status,
+            "in_database": inside,
+        }
+    )
 
 
 def _cm_over_elevator(model: AircraftModel, alpha: float, c: Controls, de: FloatArray) -> FloatArray:
@@ -129,8 +155,14 @@ def sweep(model: AircraftModel, cfg: Mapping[str, Any]) -> pd.DataFrame:
     """Fig 2.9: trim over α and flaperon in the nominal morph state."""
     nom = model.aircraft.nominal
     a, fl = np.meshgrid(grid_values(cfg["alpha_deg"]), np.asarray(cfg["flaperon_deg"], dtype=float), indexing="ij")
-    return trim_points(model, np.radians(a.ravel()), np.radians(fl.ravel()), np.radians(nom["incidence_deg"]),
-                       np.radians(nom["boom_deg"]), np.radians(nom["tail_incidence_deg"]))
+    return trim_points(
+        model,
+        np.radians(a.ravel()),
+        np.radians(fl.ravel()),
+        np.radians(nom["incidence_deg"]),
+        np.radians(nom["boom_deg"]),
+        np.radians(nom["tail_incidence_deg"]),
+    )
 
 
 def maneuvers(model: AircraftModel, cfg: Mapping[str, Mapping[str, Sequence[float]]], n_steps: int) -> pd.DataFrame:
@@ -164,15 +196,31 @@ def optimum_alphas(sweep_frame: pd.DataFrame) -> dict[str, dict[str, float]]:
     return out
 
 
-def run(*, cfg: Mapping[str, Any], aircraft: Mapping[str, Any], wingbody: str, tail: str,
-        outputs: Mapping[str, str], log: str | None = None) -> None:
+def run(
+    *,
+    cfg: Mapping[str, Any],
+    aircraft: Mapping[str, Any],
+    wingbody: str,
+    tail: str,
+    outputs: Mapping[str, str],
+    log: str | None = None,
+) -> None:
     """Entry point of rule trim_sweep: writes ``outputs['sweep']`` and ``outputs['maneuvers']``."""
     configure_job_log(log)
     model = AircraftModel.build(ac_mod.aircraft_from_mapping(aircraft), AeroDatabase.from_parquet(wingbody, tail))
     sw = sweep(model, cfg["sweep"])
     mv = maneuvers(model, cfg["maneuvers"], int(cfg["maneuver_steps"]))
-    extra = {"optimum": optimum_alphas(sw), "body_cg_x_m": model.body_cg_x_m,
-             "statuses": {k: int(v) for k, v in sw["status"].value_counts().items()}}
+    extra = {
+        "optimum": optimum_alphas(sw),
+        "body_cg_x_m": model.body_cg_x_m,
+        "statuses": {k: int(v) for k, v in sw["status"].value_counts().items()},
+    }
     slice_ = {"trim": cfg, "aircraft": aircraft}
     write_parquet(sw, outputs["sweep"], artifact="trim/sweep", config_slice=slice_, extra=extra)
-    write_parquet(mv, outputs["maneuvers"], artifact="trim/maneuvers", config_slice=slice_, extra={"body_cg_x_m": model.body_cg_x_m})
+    write_parquet(
+        mv,
+        outputs["maneuvers"],
+        artifact="trim/maneuvers",
+        config_slice=slice_,
+        extra={"body_cg_x_m": model.body_cg_x_m},
+    )

@@ -50,6 +50,7 @@ from scipy.interpolate import PchipInterpolator
 from scipy.optimize import dual_annealing, minimize
 
 from perchpipe.aero import stall
+
 FloatArray = NDArray[np.float64]
 
 
@@ -171,7 +172,9 @@ def solve_opti(opti: Any) -> tuple[Any, SolverRecord]:
     g = np.array(sol.value(opti.g)).ravel()
     lbg, ubg = np.array(sol.value(opti.lbg)).ravel(), np.array(sol.value(opti.ubg)).ravel()
     violation = float(np.max(np.maximum(lbg - g, 0.0) + np.maximum(g - ubg, 0.0), initial=0.0))
-    return sol, SolverRecord(str(stats.get("return_status", "unknown")), int(stats.get("iter_count", -1)), wall, violation)
+    return sol, SolverRecord(
+        str(stats.get("return_status", "unknown")), int(stats.get("iter_count", -1)), wall, violation
+    )
 
 
 def graded_mesh(n_intervals: int, grading: float) -> FloatArray:
@@ -192,7 +195,11 @@ def _hermite_simpson_control_fn(t_nodes: FloatArray, u_nodes: FloatArray, u_mid:
         k = int(np.clip(np.searchsorted(t_nodes, t, side="right") - 1, 0, t_nodes.size - 2))
         hk = t_nodes[k + 1] - t_nodes[k]
         s = (t - t_nodes[k]) / hk
-        u = (2 * (s - 0.5) * (s - 1)) * u_nodes[k] + (-4 * s * (s - 1)) * u_mid[k] + (2 * s * (s - 0.5)) * u_nodes[k + 1]
+        u = (
+            (2 * (s - 0.5) * (s - 1)) * u_nodes[k]
+            + (-4 * s * (s - 1)) * u_mid[k]
+            + (2 * s * (s - 0.5)) * u_nodes[k + 1]
+        )
         return float(u[0]), float(u[1])
 
     return fn
@@ -202,8 +209,14 @@ class _Collocation:
     """Hermite–Simpson NLP built once; V0 and V_f are parameters so a V0 scan or a continuation
     re-uses the solver (the NLP is otherwise that of ``problem``)."""
 
-    def __init__(self, problem: ClimbProblem, n_intervals: int, grading: float, ipopt_options: Mapping[str, Any] | None,
-                 smoothing: float = 0.0):
+    def __init__(
+        self,
+        problem: ClimbProblem,
+        n_intervals: int,
+        grading: float,
+        ipopt_options: Mapping[str, Any] | None,
+        smoothing: float = 0.0,
+    ):
         import casadi as ca
 
         self.ca, self.problem, self.N = ca, problem, n_intervals
@@ -251,11 +264,28 @@ class _Collocation:
         dA = A[:, 1:] - A[:, :N]
         self.penalty = smoothing * ca.sum2(dA**2 / ca.DM(dtau).T)
         opti.minimize(X[3, N] + self.penalty)
-        options = {"expand": True, "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
-                   "ipopt.max_iter": 1000, "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-7,
-                   **(ipopt_options or {})}
+        options = {
+            "expand": True,
+            "print_time": False,
+            "ipopt.print_level": 0,
+            "ipopt.sb": "yes",
+            "ipopt.max_iter": 1000,
+            "ipopt.tol": 1e-9,
+            "ipopt.acceptable_tol": 1e-7,
+            **(ipopt_options or {}),
+        }
         opti.solver("ipopt", options)
-        self.opti, self.X, self.Xm, self.A, self.Am, self.T, self.Tm, self.tf, self.Vf = opti, X, Xm, A, Am, T, Tm, tf, Vf
+        self.opti, self.X, self.Xm, self.A, self.Am, self.T, self.Tm, self.tf, self.Vf = (
+            opti,
+            X,
+            Xm,
+            A,
+            Am,
+            T,
+            Tm,
+            tf,
+            Vf,
+        )
         self.V0 = V0
         self.with_thrust = with_thrust
 
@@ -285,9 +315,18 @@ class _Collocation:
         self.opti.set_value(self.V0, self.problem.V0 if V0 is None else V0)
         sol, rec = solve_opti(self.opti)
         val = lambda v: np.atleast_2d(np.array(sol.value(v), dtype=float))  # noqa: E731
-        out = {"status": rec.status, "iterations": rec.iterations,
-               "wall": rec.wall_time_s, "violation": rec.violation, "X": val(self.X), "Xm": val(self.Xm), "A": val(self.A),
-               "tf": float(sol.value(self.tf)), "Vf": Vf, "penalty": float(sol.value(self.penalty))}
+        out = {
+            "status": rec.status,
+            "iterations": rec.iterations,
+            "wall": rec.wall_time_s,
+            "violation": rec.violation,
+            "X": val(self.X),
+            "Xm": val(self.Xm),
+            "A": val(self.A),
+            "tf": float(sol.value(self.tf)),
+            "Vf": Vf,
+            "penalty": float(sol.value(self.penalty)),
+        }
         out["T"] = val(self.T) if self.with_thrust else np.zeros((1, self.N + 1))
         out["Am"] = 0.5 * (out["A"][:, :-1] + out["A"][:, 1:])
         out["Tm"] = 0.5 * (out["T"][:, :-1] + out["T"][:, 1:])
@@ -306,8 +345,9 @@ class _Collocation:
         return tau2, states, controls
 
 
-def _cold_guesses(problem: ClimbProblem, Vf: float, n: int = 201,
-                  n_laws: int = 3) -> list[tuple[str, FloatArray, FloatArray, FloatArray, float]]:
+def _cold_guesses(
+    problem: ClimbProblem, Vf: float, n: int = 201, n_laws: int = 3
+) -> list[tuple[str, FloatArray, FloatArray, FloatArray, float]]:
     """Initial guesses (label, τ, states, controls, t_f) from simulating simple feedback laws
     (T = T_max/2), stopped at V = V_f.
 
@@ -345,29 +385,61 @@ def _cold_guesses(problem: ClimbProblem, Vf: float, n: int = 201,
             sw.terminal, sw.direction = True, 1.0
             events.append(sw)
         opts = {"rtol": 1e-8, "atol": 1e-10, "dense_output": True}
-        pieces = [(solve_ivp(lambda t, x: point_mass_rhs(x, law(x), aero), (0.0, 20.0), [problem.V0, 0.0, 0.0, 0.0],
-                             events=events, **opts), law)]
+        pieces = [
+            (
+                solve_ivp(
+                    lambda t, x: point_mass_rhs(x, law(x), aero),
+                    (0.0, 20.0),
+                    [problem.V0, 0.0, 0.0, 0.0],
+                    events=events,
+                    **opts,
+                ),
+                law,
+            )
+        ]
         first = pieces[0][0]
         if then is not None and first.t_events[1].size and first.t[-1] < 20.0:
-            pieces.append((solve_ivp(lambda t, x: point_mass_rhs(x, then(x), aero), (first.t[-1], 20.0), first.y[:, -1],
-                                     events=stop, **opts), then))
+            pieces.append(
+                (
+                    solve_ivp(
+                        lambda t, x: point_mass_rhs(x, then(x), aero),
+                        (first.t[-1], 20.0),
+                        first.y[:, -1],
+                        events=stop,
+                        **opts,
+                    ),
+                    then,
+                )
+            )
         tf = float(pieces[-1][0].t[-1])
         t = np.linspace(0.0, 1.0, n) * tf
         k = (t > first.t[-1]).astype(int) if len(pieces) > 1 else np.zeros(n, dtype=int)
-        states = np.where(k[:, None] == 0, first.sol(np.minimum(t, first.t[-1])).T,
-                          pieces[-1][0].sol(np.maximum(t, pieces[-1][0].t[0])).T)
+        states = np.where(
+            k[:, None] == 0,
+            first.sol(np.minimum(t, first.t[-1])).T,
+            pieces[-1][0].sol(np.maximum(t, pieces[-1][0].t[0])).T,
+        )
         controls = np.array([pieces[ki][1](x) for ki, x in zip(k, states)])
         return t / tf, states, controls, tf
 
-    laws = (("hold", lambda: simulate(hold)),
-            ("switch30", lambda: simulate(high_lift, high_drag, np.radians(30.0))),
-            ("switch50", lambda: simulate(high_lift, high_drag, np.radians(50.0))))
+    laws = (
+        ("hold", lambda: simulate(hold)),
+        ("switch30", lambda: simulate(high_lift, high_drag, np.radians(30.0))),
+        ("switch50", lambda: simulate(high_lift, high_drag, np.radians(50.0))),
+    )
     return [(label, *make()) for label, make in laws[:n_laws]]
 
 
-def climb_collocation(problem: ClimbProblem, *, n_intervals: int = 60, mesh_grading: float = 0.5,
-                      guess: TrajectoryResult | None = None, control_smoothing: float = 1e-3, n_starts: int = 1,
-                      ipopt_options: Mapping[str, Any] | None = None) -> TrajectoryResult:
+def climb_collocation(
+    problem: ClimbProblem,
+    *,
+    n_intervals: int = 60,
+    mesh_grading: float = 0.5,
+    guess: TrajectoryResult | None = None,
+    control_smoothing: float = 1e-3,
+    n_starts: int = 1,
+    ipopt_options: Mapping[str, Any] | None = None,
+) -> TrajectoryResult:
     """Hermite–Simpson collocation of the climb phase (CasADi Opti + IPOPT, exact Hessian, free t_f).
 
     Mesh graded toward the final low-speed flare (:func:`graded_mesh`); controls piecewise
@@ -381,7 +453,11 @@ def climb_collocation(problem: ClimbProblem, *, n_intervals: int = 60, mesh_grad
     start = time.perf_counter()
     nlp = _Collocation(problem, n_intervals, mesh_grading, ipopt_options, control_smoothing)
     build = time.perf_counter() - start
-    inits = [_init_from(guess)] if guess is not None else [g[1:] for g in _cold_guesses(problem, problem.Vf, n_laws=n_starts)]
+    inits = (
+        [_init_from(guess)]
+        if guess is not None
+        else [g[1:] for g in _cold_guesses(problem, problem.Vf, n_laws=n_starts)]
+    )
     runs: list[dict[str, Any]] = []
     for init in inits:
         nlp.set_initial(*init)
@@ -396,29 +472,70 @@ def _init_from(guess: TrajectoryResult) -> tuple[FloatArray, FloatArray, FloatAr
     return guess.t / guess.t_final, guess.states - np.r_[0.0, 0.0, guess.states[0, 2:]], guess.controls, guess.t_final
 
 
-def _collocation_result(nlp: _Collocation, s: Mapping[str, Any], runs: Sequence[Mapping[str, Any]], *, wall: float,
-                        build: float, extra: Mapping[str, Any] | None = None) -> TrajectoryResult:
+def _collocation_result(
+    nlp: _Collocation,
+    s: Mapping[str, Any],
+    runs: Sequence[Mapping[str, Any]],
+    *,
+    wall: float,
+    build: float,
+    extra: Mapping[str, Any] | None = None,
+) -> TrajectoryResult:
     """The :class:`TrajectoryResult` of run ``s`` of ``nlp`` (iterations summed over ``runs``)."""
     tau2, states, controls = nlp.interleaved(s)
     t = tau2 * s["tf"]
-    ctrl_fn = _hermite_simpson_control_fn(nlp.tau * s["tf"], np.vstack([s["A"], s["T"]]).T, np.vstack([s["Am"], s["Tm"]]).T)
+    ctrl_fn = _hermite_simpson_control_fn(
+        nlp.tau * s["tf"], np.vstack([s["A"], s["T"]]).T, np.vstack([s["Am"], s["Tm"]]).T
+    )
     climb = float(states[-1, 3])
     states = states - np.array([0.0, 0.0, states[-1, 2], states[-1, 3]])
     return TrajectoryResult(
-        method="collocation", success=bool(s["ok"]), status=s["status"], undershoot=climb, t_final=s["tf"], t=t,
-        states=states, controls=controls, iterations=int(sum(r["iterations"] for r in runs)),
-        wall_time_s=wall, constraint_violation=s["violation"], control_fn=ctrl_fn,
-        extra={"n_intervals": nlp.N, "mesh_grading": nlp.grading, "build_time_s": build,
-               "control_smoothing": nlp.smoothing, "smoothing_penalty": s["penalty"],
-               "objective": climb + s["penalty"], "transcription": "hermite-simpson, piecewise-linear controls",
-               "starts": [{"status": r["status"], "iterations": r["iterations"], "wall_time_s": r["wall"],
-                           "climb": float(r["X"][3, -1]), "penalty": r["penalty"]} for r in runs],
-               **(extra or {})},
+        method="collocation",
+        success=bool(s["ok"]),
+        status=s["status"],
+        undershoot=climb,
+        t_final=s["tf"],
+        t=t,
+        states=states,
+        controls=controls,
+        iterations=int(sum(r["iterations"] for r in runs)),
+        wall_time_s=wall,
+        constraint_violation=s["violation"],
+        control_fn=ctrl_fn,
+        extra={
+            "n_intervals": nlp.N,
+            "mesh_grading": nlp.grading,
+            "build_time_s": build,
+            "control_smoothing": nlp.smoothing,
+            "smoothing_penalty": s["penalty"],
+            "objective": climb + s["penalty"],
+            "transcription": "hermite-simpson, piecewise-linear controls",
+            "starts": [
+                {
+                    "status": r["status"],
+                    "iterations": r["iterations"],
+                    "wall_time_s": r["wall"],
+                    "climb": float(r["X"][3, -1]),
+                    "penalty": r["penalty"],
+                }
+                for r in runs
+            ],
+            **(extra or {}),
+        },
     )
 
 
-def _simulate(problem: ClimbProblem, t_final: float, control_fn, *, rtol: float = 1e-10, atol: float | None = None,
-              method: str = "RK45", dense: bool = False, t_eval: FloatArray | None = None):
+def _simulate(
+    problem: ClimbProblem,
+    t_final: float,
+    control_fn,
+    *,
+    rtol: float = 1e-10,
+    atol: float | None = None,
+    method: str = "RK45",
+    dense: bool = False,
+    t_eval: FloatArray | None = None,
+):
     """Integrate the EOM from (V0, 0, 0, 0) under ``control_fn(t) -> (α, T)``; stops if V → 0."""
     aero = problem.aero
 
@@ -427,8 +544,17 @@ def _simulate(problem: ClimbProblem, t_final: float, control_fn, *, rtol: float 
 
     stop = lambda t, x: x[0] - 1e-4  # noqa: E731  V -> 0: the model is singular there
     stop.terminal = True
-    return solve_ivp(rhs, (0.0, t_final), [problem.V0, 0.0, 0.0, 0.0], method=method, rtol=rtol,
-                     atol=rtol * 1e-2 if atol is None else atol, events=stop, dense_output=dense, t_eval=t_eval)
+    return solve_ivp(
+        rhs,
+        (0.0, t_final),
+        [problem.V0, 0.0, 0.0, 0.0],
+        method=method,
+        rtol=rtol,
+        atol=rtol * 1e-2 if atol is None else atol,
+        events=stop,
+        dense_output=dense,
+        t_eval=t_eval,
+    )
 
 
 def _pchip_controls(tau_nodes: FloatArray, tf: float, alpha: FloatArray, thrust: FloatArray):
@@ -437,10 +563,21 @@ def _pchip_controls(tau_nodes: FloatArray, tf: float, alpha: FloatArray, thrust:
     return lambda t: (float(a(t)), float(T(t)))  # noqa: E731
 
 
-def climb_shooting(problem: ClimbProblem, *, n_nodes: int = 16, node_grading: float = 0.5,
-                   guess: TrajectoryResult | None = None, annealing: bool = False, seed: int = 0,
-                   annealing_maxiter: int = 50, rtol: float = 1e-10, fd_step: float = 1e-6,
-                   n_path: int = 20, maxiter: int = 200, control_smoothing: float = 1e-3) -> TrajectoryResult:
+def climb_shooting(
+    problem: ClimbProblem,
+    *,
+    n_nodes: int = 16,
+    node_grading: float = 0.5,
+    guess: TrajectoryResult | None = None,
+    annealing: bool = False,
+    seed: int = 0,
+    annealing_maxiter: int = 50,
+    rtol: float = 1e-10,
+    fd_step: float = 1e-6,
+    n_path: int = 20,
+    maxiter: int = 200,
+    control_smoothing: float = 1e-3,
+) -> TrajectoryResult:
     """Direct single shooting (the dissertation's method): PCHIP controls, [SA +] SLSQP, RK45.
 
     Decision vector z = [t_f, α nodes (, T nodes)] on normalised time τ = t/t_f, nodes graded
@@ -462,20 +599,24 @@ def climb_shooting(problem: ClimbProblem, *, n_nodes: int = 16, node_grading: fl
         return control_smoothing * float(np.trapezoid(d**2, tau_quad))
 
     def unpack(z):
-        alpha = z[1:1 + n_nodes]
-        thrust = z[1 + n_nodes:] if with_thrust else np.zeros(n_nodes)
+        alpha = z[1 : 1 + n_nodes]
+        thrust = z[1 + n_nodes :] if with_thrust else np.zeros(n_nodes)
         return z[0], alpha, thrust
 
     def outputs(z) -> FloatArray:
         """[h_f, V_f − V_f*, θ_f − lo, hi − θ_f, h(path)...]; a run that stops early is penalised."""
         tf, alpha, thrust = unpack(z)
-        sol = _simulate(problem, tf, _pchip_controls(tau, tf, alpha, thrust), rtol=rtol, t_eval=np.append(tau_path * tf, tf))
+        sol = _simulate(
+            problem, tf, _pchip_controls(tau, tf, alpha, thrust), rtol=rtol, t_eval=np.append(tau_path * tf, tf)
+        )
         if sol.status != 0 or sol.t.size < n_path + 1:
             return np.concatenate([[10.0, -1.0, -1.0, -1.0], -np.ones(n_path)])
         xf = sol.y[:, -1]
         theta = alpha[-1] + xf[1]
         lo, hi = problem.final_pitch_rad
-        return np.concatenate([[xf[3] + smoothing_penalty(alpha), xf[0] - problem.Vf, theta - lo, hi - theta], sol.y[3, :-1]])
+        return np.concatenate(
+            [[xf[3] + smoothing_penalty(alpha), xf[0] - problem.Vf, theta - lo, hi - theta], sol.y[3, :-1]]
+        )
 
     cache: dict[str, Any] = {"z": None, "zJ": None}
 
@@ -506,21 +647,33 @@ def climb_shooting(problem: ClimbProblem, *, n_nodes: int = 16, node_grading: fl
             a_nodes, t_nodes = np.interp(tau, tg, guess.controls[:, 0]), np.interp(tau, tg, guess.controls[:, 1])
         z0 = np.concatenate([[guess.t_final], a_nodes] + ([t_nodes] if with_thrust else []))
     else:
-        z0 = np.concatenate([[1.5], np.full(n_nodes, min(np.radians(15.0), amax))] + ([np.full(n_nodes, 0.5 * tmax)] if with_thrust else []))
+        z0 = np.concatenate(
+            [[1.5], np.full(n_nodes, min(np.radians(15.0), amax))]
+            + ([np.full(n_nodes, 0.5 * tmax)] if with_thrust else [])
+        )
     z0 = np.clip(z0, [b[0] for b in bounds], [b[1] for b in bounds])
     start = time.perf_counter()
     nit = 0
     if annealing:
+
         def penalty(z):
             f = outputs(z)
             return f[0] + 100.0 * (abs(f[1]) + np.sum(np.maximum(-f[2:], 0.0)))
 
         sa = dual_annealing(penalty, bounds, x0=z0, seed=seed, maxiter=annealing_maxiter, no_local_search=True)
         z0, nit = sa.x, int(sa.nit)
-    res = minimize(lambda z: value(z)[0], z0, jac=lambda z: jac(z)[0], method="SLSQP", bounds=bounds,
-                   constraints=[{"type": "eq", "fun": lambda z: value(z)[1:2], "jac": lambda z: jac(z)[1:2]},
-                                {"type": "ineq", "fun": lambda z: value(z)[2:], "jac": lambda z: jac(z)[2:]}],
-                   options={"maxiter": maxiter, "ftol": 1e-12})
+    res = minimize(
+        lambda z: value(z)[0],
+        z0,
+        jac=lambda z: jac(z)[0],
+        method="SLSQP",
+        bounds=bounds,
+        constraints=[
+            {"type": "eq", "fun": lambda z: value(z)[1:2], "jac": lambda z: jac(z)[1:2]},
+            {"type": "ineq", "fun": lambda z: value(z)[2:], "jac": lambda z: jac(z)[2:]},
+        ],
+        options={"maxiter": maxiter, "ftol": 1e-12},
+    )
     wall = time.perf_counter() - start
     tf, alpha, thrust = unpack(res.x)
     ctrl = _pchip_controls(tau, tf, alpha, thrust)
@@ -533,12 +686,31 @@ def climb_shooting(problem: ClimbProblem, *, n_nodes: int = 16, node_grading: fl
     f = outputs(res.x)
     violation = float(max(abs(f[1]), np.max(np.maximum(-f[2:], 0.0))))
     return TrajectoryResult(
-        method="shooting", success=bool(res.success) and violation < 1e-6, status=str(res.message),
-        undershoot=climb, t_final=float(tf), t=sol.t, states=states, controls=controls,
-        iterations=int(res.nit) + nit, wall_time_s=wall, constraint_violation=violation, control_fn=ctrl,
-        extra={"n_nodes": n_nodes, "node_grading": node_grading, "control_smoothing": control_smoothing,
-               "smoothing_penalty": smoothing_penalty(alpha), "objective": climb + smoothing_penalty(alpha), "tau_nodes": tau, "alpha_nodes": alpha,
-               "thrust_nodes": thrust, "annealing": annealing, "seed": seed, "rtol": rtol},
+        method="shooting",
+        success=bool(res.success) and violation < 1e-6,
+        status=str(res.message),
+        undershoot=climb,
+        t_final=float(tf),
+        t=sol.t,
+        states=states,
+        controls=controls,
+        iterations=int(res.nit) + nit,
+        wall_time_s=wall,
+        constraint_violation=violation,
+        control_fn=ctrl,
+        extra={
+            "n_nodes": n_nodes,
+            "node_grading": node_grading,
+            "control_smoothing": control_smoothing,
+            "smoothing_penalty": smoothing_penalty(alpha),
+            "objective": climb + smoothing_penalty(alpha),
+            "tau_nodes": tau,
+            "alpha_nodes": alpha,
+            "thrust_nodes": thrust,
+            "annealing": annealing,
+            "seed": seed,
+            "rtol": rtol,
+        },
     )
 
 
@@ -553,25 +725,45 @@ class Resimulation:
     completed: bool  # the integration reached t_f (V stayed positive)
 
 
-def resimulate(problem: ClimbProblem, result: TrajectoryResult, *, rtol: float = 1e-11, method: str = "DOP853") -> Resimulation:
+def resimulate(
+    problem: ClimbProblem, result: TrajectoryResult, *, rtol: float = 1e-11, method: str = "DOP853"
+) -> Resimulation:
     """Integrate the optimum's own control history (``result.control_fn``; linear interpolation
     of the samples if absent) with an adaptive RK method and compare the final state."""
     ctrl = result.control_fn
     if ctrl is None:
-        ctrl = lambda t: (float(np.interp(t, result.t, result.controls[:, 0])),  # noqa: E731
-                          float(np.interp(t, result.t, result.controls[:, 1])))
+        ctrl = lambda t: (
+            float(np.interp(t, result.t, result.controls[:, 0])),  # noqa: E731
+            float(np.interp(t, result.t, result.controls[:, 1])),
+        )
     sol = _simulate(problem, result.t_final, ctrl, rtol=rtol, method=method)
     sim = sol.y[:, -1].copy()
     ref = result.states[-1].copy()
     ref[2:] -= result.states[0, 2:]
     defect = np.abs(sim - ref)
-    return Resimulation(final_state=sim, optimizer_final_state=ref, defect=defect, defect_max=float(defect.max()),
-                        completed=bool(sol.status == 0))
+    return Resimulation(
+        final_state=sim,
+        optimizer_final_state=ref,
+        defect=defect,
+        defect_max=float(defect.max()),
+        completed=bool(sol.status == 0),
+    )
 
 
 #: Columns of the J(V0) table of :func:`climb_best` (one row per start speed).
-SCAN_COLUMNS = ("V0", "undershoot", "objective", "status", "success", "t_final", "iterations", "wall_time_s",
-                "constraint_violation", "winner", "n_candidates")
+SCAN_COLUMNS = (
+    "V0",
+    "undershoot",
+    "objective",
+    "status",
+    "success",
+    "t_final",
+    "iterations",
+    "wall_time_s",
+    "constraint_violation",
+    "winner",
+    "n_candidates",
+)
 #: Largest constraint violation of a warm start that is kept as a candidate without re-solving.
 FEASIBLE_TOL = 1e-7
 
@@ -593,10 +785,18 @@ def _start_speed(result: TrajectoryResult) -> float:
     return float(result.states[0, 0])
 
 
-def climb_best(problem: ClimbProblem, V0_values: Sequence[float], *,
-               warm_starts: Sequence[TrajectoryResult] = (), n_starts: int = 3, neighbours: bool = True,
-               n_intervals: int = 60, mesh_grading: float = 0.5, control_smoothing: float = 1e-3,
-               ipopt_options: Mapping[str, Any] | None = None) -> ClimbScan:
+def climb_best(
+    problem: ClimbProblem,
+    V0_values: Sequence[float],
+    *,
+    warm_starts: Sequence[TrajectoryResult] = (),
+    n_starts: int = 3,
+    neighbours: bool = True,
+    n_intervals: int = 60,
+    mesh_grading: float = 0.5,
+    control_smoothing: float = 1e-3,
+    ipopt_options: Mapping[str, Any] | None = None,
+) -> ClimbScan:
     """Robust point-mass climb over a scan of start speeds (spec §3.4: J(V0) is flat and multimodal).
 
     One Hermite–Simpson NLP (:func:`climb_collocation`'s transcription, V0 a parameter) is
@@ -658,10 +858,15 @@ def climb_best(problem: ClimbProblem, V0_values: Sequence[float], *,
             init = _init_from(w)
             nlp.set_initial(*init)
             objective, violation = nlp.initial_point(problem.Vf, V0)
-            in_bounds = (np.all(np.abs(w.controls[:, 0]) <= problem.alpha_max_rad + FEASIBLE_TOL)
-                         and np.all(w.controls[:, 1] <= problem.thrust_max + FEASIBLE_TOL))
-            same_mesh = (w.method == "collocation" and w.extra.get("n_intervals") == nlp.N
-                         and w.extra.get("mesh_grading") == nlp.grading and w.states.shape[0] == 2 * nlp.N + 1)
+            in_bounds = np.all(np.abs(w.controls[:, 0]) <= problem.alpha_max_rad + FEASIBLE_TOL) and np.all(
+                w.controls[:, 1] <= problem.thrust_max + FEASIBLE_TOL
+            )
+            same_mesh = (
+                w.method == "collocation"
+                and w.extra.get("n_intervals") == nlp.N
+                and w.extra.get("mesh_grading") == nlp.grading
+                and w.states.shape[0] == 2 * nlp.N + 1
+            )
             if w.success and same_mesh and in_bounds and violation <= FEASIBLE_TOL:  # feasible here: kept as it is
                 cands[V0].append((f"warm:{wl}:as-is", _run_from_result(w, nlp, objective, violation)))
             run(V0, f"warm:{wl}", init)
@@ -680,15 +885,32 @@ def climb_best(problem: ClimbProblem, V0_values: Sequence[float], *,
     for V0 in V0s:
         c = best_run[V0] or min(cands[V0], key=lambda c: c[1]["violation"])
         runs = [r for _, r in cands[V0]]
-        res = _collocation_result(nlp, c[1], runs, wall=float(sum(r["wall"] for r in runs)), build=build,
-                                  extra={"problem": label, "winner": c[0], "V0": V0})
+        res = _collocation_result(
+            nlp,
+            c[1],
+            runs,
+            wall=float(sum(r["wall"] for r in runs)),
+            build=build,
+            extra={"problem": label, "winner": c[0], "V0": V0},
+        )
         res = replace(res, success=best_run[V0] is not None)
         if res.success:
             optima[V0] = res
-        rows.append({"V0": V0, "undershoot": res.undershoot, "objective": res.extra["objective"], "status": res.status,
-                     "success": res.success, "t_final": res.t_final, "iterations": res.iterations,
-                     "wall_time_s": res.wall_time_s, "constraint_violation": res.constraint_violation,
-                     "winner": c[0], "n_candidates": len(runs)})
+        rows.append(
+            {
+                "V0": V0,
+                "undershoot": res.undershoot,
+                "objective": res.extra["objective"],
+                "status": res.status,
+                "success": res.success,
+                "t_final": res.t_final,
+                "iterations": res.iterations,
+                "wall_time_s": res.wall_time_s,
+                "constraint_violation": res.constraint_violation,
+                "winner": c[0],
+                "n_candidates": len(runs),
+            }
+        )
         cands[V0] = [(n, r) for n, r in cands[V0] if r is c[1]]  # free the losers
     ok_rows = [r for r in rows if r["success"]]
     if ok_rows:
@@ -696,9 +918,14 @@ def climb_best(problem: ClimbProblem, V0_values: Sequence[float], *,
     else:
         V0 = min(rows, key=lambda r: r["constraint_violation"])["V0"]
         c = min(cands[V0], key=lambda c: c[1]["violation"])
-        best = _collocation_result(nlp, c[1], [c[1]], wall=0.0, build=build, extra={"problem": label, "winner": c[0], "V0": V0})
-    best = replace(best, wall_time_s=time.perf_counter() - start,
-                   extra={**best.extra, "scan_wall_time_s": time.perf_counter() - start})
+        best = _collocation_result(
+            nlp, c[1], [c[1]], wall=0.0, build=build, extra={"problem": label, "winner": c[0], "V0": V0}
+        )
+    best = replace(
+        best,
+        wall_time_s=time.perf_counter() - start,
+        extra={**best.extra, "scan_wall_time_s": time.perf_counter() - start},
+    )
     return ClimbScan(best, rows, optima)
 
 
@@ -709,9 +936,22 @@ def _run_from_result(w: TrajectoryResult, nlp: _Collocation, objective: float, v
     X[2:] -= w.states[0, 2:, None]
     Xm[2:] -= w.states[0, 2:, None]
     A, T = w.controls[0::2, 0][None, :], w.controls[0::2, 1][None, :]
-    return {"status": w.status, "iterations": 0, "wall": 0.0, "violation": violation, "X": X, "Xm": Xm,
-            "A": A, "T": T, "Am": 0.5 * (A[:, :-1] + A[:, 1:]), "Tm": 0.5 * (T[:, :-1] + T[:, 1:]),
-            "tf": w.t_final, "Vf": nlp.problem.Vf, "penalty": objective - float(X[3, N]), "ok": True}
+    return {
+        "status": w.status,
+        "iterations": 0,
+        "wall": 0.0,
+        "violation": violation,
+        "X": X,
+        "Xm": Xm,
+        "A": A,
+        "T": T,
+        "Am": 0.5 * (A[:, :-1] + A[:, 1:]),
+        "Tm": 0.5 * (T[:, :-1] + T[:, 1:]),
+        "tf": w.t_final,
+        "Vf": nlp.problem.Vf,
+        "penalty": objective - float(X[3, N]),
+        "ok": True,
+    }
 
 
 def climb_nested(problems: Sequence[ClimbProblem], V0_values: Sequence[float], **kwargs: Any) -> list[ClimbScan]:
@@ -728,10 +968,12 @@ def climb_nested(problems: Sequence[ClimbProblem], V0_values: Sequence[float], *
     if not problems:
         raise ValueError("climb_nested: no problems")
     for a, b in zip(problems[:-1], problems[1:]):
-        same = (a.aero == b.aero and a.Vf == b.Vf and a.final_pitch_rad == b.final_pitch_rad)
+        same = a.aero == b.aero and a.Vf == b.Vf and a.final_pitch_rad == b.final_pitch_rad
         if not same or b.alpha_max_rad < a.alpha_max_rad or b.thrust_max < a.thrust_max:
-            raise ValueError(f"climb_nested: {_problem_label(b)} does not contain {_problem_label(a)} "
-                             "(same aero, V_f and pitch bounds, α_max and T_max non-decreasing required)")
+            raise ValueError(
+                f"climb_nested: {_problem_label(b)} does not contain {_problem_label(a)} "
+                "(same aero, V_f and pitch bounds, α_max and T_max non-decreasing required)"
+            )
     warm = list(kwargs.pop("warm_starts", ()))
     scans: list[ClimbScan] = []
     for p in problems:
@@ -766,9 +1008,16 @@ class OpenLoopRun:
     i_min_speed: int
 
 
-def vary_start_speed(problem: ClimbProblem, result: TrajectoryResult, factors: Sequence[float] = (0.9, 1.0, 1.1), *,
-                     t_cap_factor: float = 1.6, V_stop: float = 1e-3, rtol: float = 1e-10,
-                     n_samples: int = 400) -> list[OpenLoopRun]:
+def vary_start_speed(
+    problem: ClimbProblem,
+    result: TrajectoryResult,
+    factors: Sequence[float] = (0.9, 1.0, 1.1),
+    *,
+    t_cap_factor: float = 1.6,
+    V_stop: float = 1e-3,
+    rtol: float = 1e-10,
+    n_samples: int = 400,
+) -> list[OpenLoopRun]:
     """Fig. 3.8 (spec §3.5): the optimum's open-loop control history α(t), T(t) flown from
     V0 = factor · V* (V* the optimum's start speed), same start point, γ0 = 0.
 
@@ -784,8 +1033,10 @@ def vary_start_speed(problem: ClimbProblem, result: TrajectoryResult, factors: S
         raise ValueError(f"vary_start_speed: factors {factors} must be positive")
     ctrl = result.control_fn
     if ctrl is None:
-        ctrl = lambda t: (float(np.interp(t, result.t, result.controls[:, 0])),  # noqa: E731
-                          float(np.interp(t, result.t, result.controls[:, 1])))
+        ctrl = lambda t: (
+            float(np.interp(t, result.t, result.controls[:, 0])),  # noqa: E731
+            float(np.interp(t, result.t, result.controls[:, 1])),
+        )
     tf = float(result.t_final)
     u_final = ctrl(tf)
     aero = problem.aero
@@ -799,14 +1050,31 @@ def vary_start_speed(problem: ClimbProblem, result: TrajectoryResult, factors: S
     V_star = float(result.states[0, 0])
     runs = []
     for f in factors:
-        sol = solve_ivp(rhs, (0.0, t_cap_factor * tf), [f * V_star, 0.0, x0, h0], method="RK45", rtol=rtol,
-                        atol=rtol * 1e-2, events=stop, dense_output=True)
+        sol = solve_ivp(
+            rhs,
+            (0.0, t_cap_factor * tf),
+            [f * V_star, 0.0, x0, h0],
+            method="RK45",
+            rtol=rtol,
+            atol=rtol * 1e-2,
+            events=stop,
+            dense_output=True,
+        )
         t_end = float(sol.t[-1])
         t = np.union1d(np.linspace(0.0, t_end, n_samples), [min(tf, t_end)])
         states = sol.sol(t).T
         at_tf = sol.sol(tf) if t_end >= tf else np.full(4, np.nan)
-        runs.append(OpenLoopRun(factor=f, V0=f * V_star, t=t, states=states, end="V=0" if sol.status == 1 else "time cap",
-                                state_at_t_final=np.asarray(at_tf, dtype=float), i_min_speed=int(np.argmin(states[:, 0]))))
+        runs.append(
+            OpenLoopRun(
+                factor=f,
+                V0=f * V_star,
+                t=t,
+                states=states,
+                end="V=0" if sol.status == 1 else "time cap",
+                state_at_t_final=np.asarray(at_tf, dtype=float),
+                i_min_speed=int(np.argmin(states[:, 0])),
+            )
+        )
     return runs
 
 
@@ -816,8 +1084,13 @@ def fit_point_mass_aero(alpha_rad: Any, CL: Any, CD: Any, stall_model: stall.Sta
     alpha, CL, CD = (np.asarray(v, dtype=float) for v in (alpha_rad, CL, CD))
     slope, intercept = np.polyfit(alpha, CL, 1)
     K, cd0 = np.polyfit(CL**2, CD, 1)
-    return PointMassAero(lift_slope_per_rad=float(slope), alpha_zero_lift_rad=float(-intercept / slope),
-                         cd0=float(cd0), induced_factor=float(K), stall_model=stall_model or _smooth_stall())
+    return PointMassAero(
+        lift_slope_per_rad=float(slope),
+        alpha_zero_lift_rad=float(-intercept / slope),
+        cd0=float(cd0),
+        induced_factor=float(K),
+        stall_model=stall_model or _smooth_stall(),
+    )
 
 
 def point_mass_cruise(aero: PointMassAero, alpha_rad: float, thrust_max: float) -> tuple[float, float]:
@@ -829,9 +1102,16 @@ def point_mass_cruise(aero: PointMassAero, alpha_rad: float, thrust_max: float) 
     return float(np.sqrt(V2)), float(cd * V2 / np.cos(alpha_rad))
 
 
-def dive_collocation(problem: ClimbProblem, cruise_alpha_rad: float, *, n_intervals: int = 30,
-                     control_smoothing: float = 1e-3, ipopt_options: Mapping[str, Any] | None = None,
-                     start: str = "trim", max_time: float = 4.0) -> TrajectoryResult:
+def dive_collocation(
+    problem: ClimbProblem,
+    cruise_alpha_rad: float,
+    *,
+    n_intervals: int = 30,
+    control_smoothing: float = 1e-3,
+    ipopt_options: Mapping[str, Any] | None = None,
+    start: str = "trim",
+    max_time: float = 4.0,
+) -> TrajectoryResult:
     """Point-mass dive phase (spec §3.4): to the climb's start (V = problem.V0, γ = 0) with the
     least altitude change |h_f| (Fig. 3.13), in at most ``max_time``. ``start="cruise"``: from
     level cruise at ``cruise_alpha_rad``; ``"trim"``: from level, unaccelerated flight at any
@@ -880,15 +1160,36 @@ def dive_collocation(problem: ClimbProblem, cruise_alpha_rad: float, *, n_interv
     opti.subject_to(drop >= -X[3, N])
     penalty = control_smoothing * ca.sumsqr(A[:, 1:] - A[:, :N]) * N
     opti.minimize(drop + penalty)
-    opti.solver("ipopt", {"expand": True, "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
-                          "ipopt.max_iter": 2000, "ipopt.tol": 1e-9, **(ipopt_options or {})})
+    opti.solver(
+        "ipopt",
+        {
+            "expand": True,
+            "print_time": False,
+            "ipopt.print_level": 0,
+            "ipopt.sb": "yes",
+            "ipopt.max_iter": 2000,
+            "ipopt.tol": 1e-9,
+            **(ipopt_options or {}),
+        },
+    )
     tau = np.linspace(0.0, 1.0, N + 1)
     tf_g = min(3.0, 0.75 * max_time)
     V_g = Vc + (problem.V0 - Vc) * tau
-    opti.set_initial(X, np.vstack([V_g, -0.3 * np.sin(np.pi * tau), 0.5 * (Vc + problem.V0) * tf_g * tau,
-                                   -0.5 * max(problem.V0**2 - Vc**2, 0.0) * tau]))
-    opti.set_initial(Xm, np.vstack([0.5 * (V_g[:-1] + V_g[1:]), -0.3 * np.sin(np.pi * (tau[:-1] + 0.5 / N)),
-                                    np.zeros(N), np.zeros(N)]))
+    opti.set_initial(
+        X,
+        np.vstack(
+            [
+                V_g,
+                -0.3 * np.sin(np.pi * tau),
+                0.5 * (Vc + problem.V0) * tf_g * tau,
+                -0.5 * max(problem.V0**2 - Vc**2, 0.0) * tau,
+            ]
+        ),
+    )
+    opti.set_initial(
+        Xm,
+        np.vstack([0.5 * (V_g[:-1] + V_g[1:]), -0.3 * np.sin(np.pi * (tau[:-1] + 0.5 / N)), np.zeros(N), np.zeros(N)]),
+    )
     opti.set_initial(A, np.full((1, N + 1), cruise_alpha_rad))
     if problem.thrust_max > 0:
         opti.set_initial(T, np.full((1, N + 1), min(Tc, problem.thrust_max)))
@@ -904,8 +1205,16 @@ def dive_collocation(problem: ClimbProblem, cruise_alpha_rad: float, *, n_interv
     controls[0::2, 1], controls[1::2, 1] = Tv.ravel(), 0.5 * (Tv[0, :-1] + Tv[0, 1:])
     tfv = float(sol.value(tf))
     return TrajectoryResult(
-        method="collocation", success=rec.ok, status=rec.status,
-        undershoot=float(abs(Xv[3, -1])), t_final=tfv, t=np.linspace(0.0, tfv, 2 * N + 1), states=states,
-        controls=controls, iterations=rec.iterations, wall_time_s=time.perf_counter() - t_start,
+        method="collocation",
+        success=rec.ok,
+        status=rec.status,
+        undershoot=float(abs(Xv[3, -1])),
+        t_final=tfv,
+        t=np.linspace(0.0, tfv, 2 * N + 1),
+        states=states,
+        controls=controls,
+        iterations=rec.iterations,
+        wall_time_s=time.perf_counter() - t_start,
         constraint_violation=rec.violation,
-        extra={"phase": "dive", "cruise_speed": Vc, "cruise_thrust": Tc, "n_intervals": N, "start": start})
+        extra={"phase": "dive", "cruise_speed": Vc, "cruise_thrust": Tc, "n_intervals": N, "start": start},
+    )

@@ -47,8 +47,8 @@ from scipy.optimize import root
 
 from perchpipe.aero import stall
 from perchpipe.flight.dynamics import AircraftModel
+from perchpipe.flight.perching import CONTROLS, PerchControls, Scales, perching_rhs, steady_mixing_states
 from perchpipe.ocp.optimize import SolverRecord, graded_mesh, solve_opti
-from perchpipe.flight.perching import CONTROLS, STATE, PerchControls, Scales, perching_rhs, steady_mixing_states
 
 FloatArray = NDArray[np.float64]
 _log = logging.getLogger(__name__)
@@ -56,8 +56,12 @@ _log = logging.getLogger(__name__)
 CONFIGURATIONS = ("conventional", "morphing")
 #: actuator angles that each configuration moves (names of :class:`PerchControls` fields)
 ACTUATORS = {"conventional": ("elevator_rad",), "morphing": ("incidence_rad", "boom_rad", "tail_incidence_rad")}
-_LIMIT_KEYS = {"elevator_rad": "elevator", "incidence_rad": "incidence", "boom_rad": "boom",
-               "tail_incidence_rad": "tail_incidence"}
+_LIMIT_KEYS = {
+    "elevator_rad": "elevator",
+    "incidence_rad": "incidence",
+    "boom_rad": "boom",
+    "tail_incidence_rad": "tail_incidence",
+}
 _RATE_OF = {"incidence_rad": "incidence_rate", "boom_rad": "boom_rate", "tail_incidence_rad": "tail_incidence_rate"}
 
 
@@ -97,8 +101,15 @@ class AircraftProblem:
         return ACTUATORS[self.configuration]
 
     @classmethod
-    def from_aircraft(cls, model: AircraftModel, configuration: str, thrust_max: float, *,
-                      within_database: bool = False, **kwargs: Any) -> "AircraftProblem":
+    def from_aircraft(
+        cls,
+        model: AircraftModel,
+        configuration: str,
+        thrust_max: float,
+        *,
+        within_database: bool = False,
+        **kwargs: Any,
+    ) -> AircraftProblem:
         """Ranges and rate limits from the aircraft file (Table 3.1), the fixed angles from its
         cruise (nominal) configuration, δe = 0 for the morphing aircraft.
 
@@ -112,9 +123,12 @@ class AircraftProblem:
         ac = model.aircraft
         sc = Scales.of(model)
         nom, lim = ac.nominal, ac.limits
-        fixed = PerchControls(incidence_rad=np.radians(nom["incidence_deg"]), boom_rad=np.radians(nom["boom_deg"]),
-                              tail_incidence_rad=np.radians(nom["tail_incidence_deg"]),
-                              elevator_rad=np.radians(nom["elevator_deg"]) if configuration == "conventional" else 0.0)
+        fixed = PerchControls(
+            incidence_rad=np.radians(nom["incidence_deg"]),
+            boom_rad=np.radians(nom["boom_deg"]),
+            tail_incidence_rad=np.radians(nom["tail_incidence_deg"]),
+            elevator_rad=np.radians(nom["elevator_deg"]) if configuration == "conventional" else 0.0,
+        )
         ranges = {n: tuple(np.radians(lim[f"{k}_deg"])) for n, k in _LIMIT_KEYS.items()}
         for name in ("incidence_rad", "boom_rad"):
             key = _LIMIT_KEYS[name]
@@ -122,12 +136,19 @@ class AircraftProblem:
                 lo, hi = np.radians(model.bounds[key])
                 ranges[name] = (max(ranges[name][0], float(lo)), min(ranges[name][1], float(hi)))
         rates = {n: float(np.radians(lim["rate_dps"][k]) * sc.time_s) for n, k in _LIMIT_KEYS.items()}
-        return cls(configuration=configuration, thrust_max=float(thrust_max), fixed=fixed, ranges=ranges, rates=rates,
-                   **kwargs)
+        return cls(
+            configuration=configuration, thrust_max=float(thrust_max), fixed=fixed, ranges=ranges, rates=rates, **kwargs
+        )
 
 
-def interpolants_for(database: Any, problem: AircraftProblem, method: str = "bspline", *,
-                     free_elevator: bool = False, components: tuple[str, ...] = ("wb", "tail")) -> dict[str, Any]:
+def interpolants_for(
+    database: Any,
+    problem: AircraftProblem,
+    method: str = "bspline",
+    *,
+    free_elevator: bool = False,
+    components: tuple[str, ...] = ("wb", "tail"),
+) -> dict[str, Any]:
     """CasADi table lookups sliced at the angles the configuration holds fixed (flaperon 0; for
     the conventional aircraft also i_w and θ_b; for the morphing aircraft δe): fewer spline
     dimensions, a much cheaper Hessian. ``free_elevator`` keeps the tail's δe axis (the
@@ -177,8 +198,9 @@ def cruise_trim(model: AircraftModel, problem: AircraftProblem, alpha_rad: float
 
     sol = root(residual, [1.2, 0.05, getattr(base, trim_name)], method="hybr", options={"xtol": 1e-12})
     r = float(np.max(np.abs(residual(sol.x))))
-    return CruiseState(alpha_rad, float(sol.x[0]), float(sol.x[1]), controls(sol.x), state(sol.x), r,
-                       bool(sol.success and r < 1e-8))
+    return CruiseState(
+        alpha_rad, float(sol.x[0]), float(sol.x[1]), controls(sol.x), state(sol.x), r, bool(sol.success and r < 1e-8)
+    )
 
 
 @dataclass(frozen=True)
@@ -305,9 +327,20 @@ def exponential_mixing(p_start: Any, p0_start: Any, p0_end: Any, tau: Any, h: An
 class _Segment:
     """Hermite–Simpson variables and defect constraints of one phase on normalised time."""
 
-    def __init__(self, opti, ca, rhs, problem: AircraftProblem, tau: FloatArray, vmin: float,
-                 smoothing: float, tau1_hat: FloatArray | None = None, tf_max: float = 40.0,
-                 start_thrust_max: float | None = None, mixing_midpoint: bool = False):
+    def __init__(
+        self,
+        opti,
+        ca,
+        rhs,
+        problem: AircraftProblem,
+        tau: FloatArray,
+        vmin: float,
+        smoothing: float,
+        tau1_hat: FloatArray | None = None,
+        tf_max: float = 40.0,
+        start_thrust_max: float | None = None,
+        mixing_midpoint: bool = False,
+    ):
         N, na = len(tau) - 1, len(problem.actuators)
         self.nx, self.nu, self.N = 9 + na, 1 + na, N
         self.tau = np.asarray(tau, dtype=float)
@@ -362,7 +395,9 @@ class _Segment:
         opti.set_initial(self.W, np.array([np.interp(self.tau, tau_g, controls_g[:, i]) for i in range(self.nu)]))
         opti.set_initial(self.tf, tf_g)
 
-    def trajectory(self, sol, phase: str, problem: AircraftProblem, rec: SolverRecord, cost: float) -> AircraftTrajectory:
+    def trajectory(
+        self, sol, phase: str, problem: AircraftProblem, rec: SolverRecord, cost: float
+    ) -> AircraftTrajectory:
         N = self.N
         Z, Zm = np.array(sol.value(self.Z)), np.array(sol.value(self.Zm))
         W = np.atleast_2d(np.array(sol.value(self.W)))
@@ -374,12 +409,25 @@ class _Segment:
         controls[0::2], controls[1::2] = W.T, 0.5 * (W[:, :-1] + W[:, 1:]).T
         tf = float(sol.value(self.tf))
         return AircraftTrajectory(
-            phase=phase, configuration=problem.configuration,
-            success=rec.ok, status=rec.status, cost=cost,
-            t_final=tf, t=tau2 * tf, states=states, controls=controls, actuators=problem.actuators,
-            iterations=rec.iterations, wall_time_s=rec.wall_time_s, constraint_violation=rec.violation,
-            extra={"n_intervals": N, "smoothing_penalty": float(sol.value(self.penalty)),
-                   "transcription": "hermite-simpson, piecewise-linear controls"})
+            phase=phase,
+            configuration=problem.configuration,
+            success=rec.ok,
+            status=rec.status,
+            cost=cost,
+            t_final=tf,
+            t=tau2 * tf,
+            states=states,
+            controls=controls,
+            actuators=problem.actuators,
+            iterations=rec.iterations,
+            wall_time_s=rec.wall_time_s,
+            constraint_violation=rec.violation,
+            extra={
+                "n_intervals": N,
+                "smoothing_penalty": float(sol.value(self.penalty)),
+                "transcription": "hermite-simpson, piecewise-linear controls",
+            },
+        )
 
 
 @dataclass(frozen=True)
@@ -406,7 +454,9 @@ class PerchResult:
         return self.climb.success and self.dive.success
 
 
-def _climb_guess(problem: AircraftProblem, cruise: CruiseState, n: int = 101) -> tuple[FloatArray, FloatArray, FloatArray, float]:
+def _climb_guess(
+    problem: AircraftProblem, cruise: CruiseState, n: int = 101
+) -> tuple[FloatArray, FloatArray, FloatArray, float]:
     """A pull-up shape: speed bleeding to V_f while γ and θ rise to about 70°, attached flow,
     actuators at their cruise values, full thrust. IPOPT only needs the topology."""
     tau = np.linspace(0.0, 1.0, n)
@@ -439,7 +489,7 @@ def _dive_guess(problem: AircraftProblem, cruise: CruiseState, bottom: FloatArra
     # ∫ V sin γ dt = −drop with γ = γ_d sin(πτ): mean of V sin(πτ) ≈ 2/π V̄
     gamma_d = -float(np.arcsin(min(0.9, drop / (tf * 2.0 / np.pi * V.mean()))))
     gamma = gamma_d * np.sin(np.pi * tau)
-    alpha = (cruise.alpha_rad + (bottom[3] - bottom[1] - cruise.alpha_rad) * tau)
+    alpha = cruise.alpha_rad + (bottom[3] - bottom[1] - cruise.alpha_rad) * tau
     theta = alpha + gamma
     states = x0[None, :] + (bottom - x0)[None, :] * tau[:, None]
     states[:, 0], states[:, 1], states[:, 3] = V, gamma, theta
@@ -467,8 +517,16 @@ def _solve(opti, segments, phases, problem, costs) -> list[AircraftTrajectory]:
 def _opti_options(ipopt_options: Mapping[str, Any] | None) -> dict[str, Any]:
     # expand: the MX graph (B-spline lookups inside a mapped EOM) rewritten as one SX graph;
     # IPOPT's iterations then cost 3-6x less (bench_trajectories measures it)
-    return {"expand": True, "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.max_iter": 3000,
-            "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6, **(ipopt_options or {})}
+    return {
+        "expand": True,
+        "print_time": False,
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "ipopt.max_iter": 3000,
+        "ipopt.tol": 1e-8,
+        "ipopt.acceptable_tol": 1e-6,
+        **(ipopt_options or {}),
+    }
 
 
 #: IPOPT options for a solve that starts from an optimum (a nested case's, or the same case's
@@ -476,8 +534,7 @@ def _opti_options(ipopt_options: Mapping[str, Any] | None) -> dict[str, Any]:
 #: is, instead of pushing it 0.01 into the interior under μ = 0.1 and letting the iterates leave
 #: its basin. Measured on the morphing T/W 0.25 case from the T/W 0.1 optimum (1.310 l, a
 #: feasible point): 1.157 l in 168 iterations with these, 1.333 l in 135 with IPOPT's defaults.
-WARM_START_IPOPT_OPTIONS: dict[str, float] = {"ipopt.mu_init": 1e-4, "ipopt.bound_push": 1e-6,
-                                              "ipopt.bound_frac": 1e-6}
+WARM_START_IPOPT_OPTIONS: dict[str, float] = {"ipopt.mu_init": 1e-4, "ipopt.bound_push": 1e-6, "ipopt.bound_frac": 1e-6}
 #: A barrier start between IPOPT's defaults (μ_init 0.1, bound push 0.01) and the warm one, for
 #: a guess that is not a feasible point (another c.g.'s optimum): it moves the iterates off the
 #: guess, but less far. Measured from the neutral c.g.'s optimum (joint NLP, default mesh):
@@ -492,9 +549,12 @@ GUESS_IPOPT_OPTIONS: dict[str, float] = {"ipopt.mu_init": 1e-3, "ipopt.bound_pus
 ELEVATOR_TO_TAIL_INCIDENCE = 0.6
 
 
-def guess_from(other: AircraftTrajectory, problem: AircraftProblem, cruise: CruiseState,
-               elevator_to_tail_incidence: float = ELEVATOR_TO_TAIL_INCIDENCE,
-               ) -> tuple[FloatArray, FloatArray, FloatArray, float]:
+def guess_from(
+    other: AircraftTrajectory,
+    problem: AircraftProblem,
+    cruise: CruiseState,
+    elevator_to_tail_incidence: float = ELEVATOR_TO_TAIL_INCIDENCE,
+) -> tuple[FloatArray, FloatArray, FloatArray, float]:
     """An initial guess for ``problem`` from another configuration's optimum (e.g. the
     conventional climb for the morphing one): flight states copied; an actuator the other
     configuration did not move starts at its cruise value, except that the tail incidence
@@ -521,10 +581,19 @@ def guess_from(other: AircraftTrajectory, problem: AircraftProblem, cruise: Crui
     return tau, states, controls, other.t_final
 
 
-def climb(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState, *,
-          n_intervals: int = 40, mesh_grading: float = 0.5, control_smoothing: float = 1e-3,
-          guess: tuple[FloatArray, FloatArray, FloatArray, float] | None = None,
-          ipopt_options: Mapping[str, Any] | None = None, mixing_transcription: str = "exponential") -> AircraftTrajectory:
+def climb(
+    model: AircraftModel,
+    problem: AircraftProblem,
+    interpolants: Mapping[str, Any],
+    cruise: CruiseState,
+    *,
+    n_intervals: int = 40,
+    mesh_grading: float = 0.5,
+    control_smoothing: float = 1e-3,
+    guess: tuple[FloatArray, FloatArray, FloatArray, float] | None = None,
+    ipopt_options: Mapping[str, Any] | None = None,
+    mixing_transcription: str = "exponential",
+) -> AircraftTrajectory:
     """Climb phase (spec §3.4): from the lowest point to the perch, minimum undershoot.
 
     At the start γ = 0 and V0 ∈ ``problem.V0_bounds``; θ0, q0, the mixing states and the
@@ -542,8 +611,16 @@ def climb(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
     rhs = symbolic_rhs(model, problem.stall_model, interpolants)
     rhs_c = symbolic_rhs(model, problem.stall_model, interpolants, with_coefficients=True)
     opti = ca.Opti()
-    cl = _Segment(opti, ca, rhs, problem, graded_mesh(n_intervals, mesh_grading), 0.5 * min(problem.Vf, 0.1),
-                  control_smoothing, _tau1_hat(model, problem, mixing_transcription))
+    cl = _Segment(
+        opti,
+        ca,
+        rhs,
+        problem,
+        graded_mesh(n_intervals, mesh_grading),
+        0.5 * min(problem.Vf, 0.1),
+        control_smoothing,
+        _tau1_hat(model, problem, mixing_transcription),
+    )
     Z, W = cl.Z, cl.W
     opti.subject_to(Z[1, 0] == 0.0)
     opti.subject_to(Z[4, 0] == 0.0)
@@ -569,12 +646,24 @@ def climb(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
     return replace(r, states=states, wall_time_s=time.perf_counter() - start, extra={**r.extra, "build_time_s": build})
 
 
-def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState,
-         climb_result: AircraftTrajectory, *, n_intervals: int = 30, control_smoothing: float = 1e-3,
-         mixing_tolerance: float = 1e-3, soft_weight: float = 100.0, dive_grading: float = 0.5,
-         exact: bool = True, ipopt_options: Mapping[str, Any] | None = None,
-         mixing_transcription: str = "exponential", dive_start: str = "trim",
-         dive_max_time: float = 4.0) -> AircraftTrajectory:
+def dive(
+    model: AircraftModel,
+    problem: AircraftProblem,
+    interpolants: Mapping[str, Any],
+    cruise: CruiseState,
+    climb_result: AircraftTrajectory,
+    *,
+    n_intervals: int = 30,
+    control_smoothing: float = 1e-3,
+    mixing_tolerance: float = 1e-3,
+    soft_weight: float = 100.0,
+    dive_grading: float = 0.5,
+    exact: bool = True,
+    ipopt_options: Mapping[str, Any] | None = None,
+    mixing_transcription: str = "exponential",
+    dive_start: str = "trim",
+    dive_max_time: float = 4.0,
+) -> AircraftTrajectory:
     """Dive phase (spec §3.4): from ``cruise`` to exactly the climb's initial state (V, γ = 0,
     q, θ, configuration, throttle), minimising the altitude change |h_f|.
 
@@ -599,9 +688,19 @@ def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[s
 
     def solve(soft: bool, guess):
         opti = ca.Opti()
-        dv = _Segment(opti, ca, rhs, problem, graded_mesh(n_intervals, dive_grading), 0.2, control_smoothing,
-                      _tau1_hat(model, problem, mixing_transcription), dive_max_time, cruise.thrust_to_weight,
-                      mixing_midpoint=True)
+        dv = _Segment(
+            opti,
+            ca,
+            rhs,
+            problem,
+            graded_mesh(n_intervals, dive_grading),
+            0.2,
+            control_smoothing,
+            _tau1_hat(model, problem, mixing_transcription),
+            dive_max_time,
+            cruise.thrust_to_weight,
+            mixing_midpoint=True,
+        )
         _constrain_dive_start(opti, dv, cruise, problem, dive_start)
         opti.subject_to(dv.Z[4:6, 0] == 0.0)
         drop = opti.variable()
@@ -625,22 +724,49 @@ def dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[s
     if not exact:
         states = first.states.copy()
         states[:, 4:6] += target[4:6] - states[-1, 4:6]
-        return replace(first, states=states, success=False, wall_time_s=time.perf_counter() - start,
-                       extra={**first.extra, "stage": "soft", "junction_miss": (first.states[-1] - target).tolist()})
+        return replace(
+            first,
+            states=states,
+            success=False,
+            wall_time_s=time.perf_counter() - start,
+            extra={**first.extra, "stage": "soft", "junction_miss": (first.states[-1] - target).tolist()},
+        )
     r = solve(False, (first.t / first.t_final, first.states, first.controls, first.t_final))
     states = r.states.copy()
     states[:, 4:6] += target[4:6] - states[-1, 4:6]
-    return replace(r, states=states, wall_time_s=time.perf_counter() - start,
-                 iterations=r.iterations + first.iterations,
-                 extra={**r.extra, "soft_stage": {"status": first.status, "iterations": first.iterations,
-                                               "junction_miss": (first.states[-1] - target).tolist()}})
+    return replace(
+        r,
+        states=states,
+        wall_time_s=time.perf_counter() - start,
+        iterations=r.iterations + first.iterations,
+        extra={
+            **r.extra,
+            "soft_stage": {
+                "status": first.status,
+                "iterations": first.iterations,
+                "junction_miss": (first.states[-1] - target).tolist(),
+            },
+        },
+    )
 
 
-def perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState, *,
-          n_dive: int = 30, n_climb: int = 40, dive_max_iter: int = 300, method: str = "joint",
-          dive_weight: float = 1e-2, joint_ipopt_options: Mapping[str, Any] | None = None,
-          dive_start: str = "trim", dive_max_time: float = 4.0, dive_grading: float = 0.5,
-          **kwargs: Any) -> PerchResult:
+def perch(
+    model: AircraftModel,
+    problem: AircraftProblem,
+    interpolants: Mapping[str, Any],
+    cruise: CruiseState,
+    *,
+    n_dive: int = 30,
+    n_climb: int = 40,
+    dive_max_iter: int = 300,
+    method: str = "joint",
+    dive_weight: float = 1e-2,
+    joint_ipopt_options: Mapping[str, Any] | None = None,
+    dive_start: str = "trim",
+    dive_max_time: float = 4.0,
+    dive_grading: float = 0.5,
+    **kwargs: Any,
+) -> PerchResult:
     """One perching manoeuvre from cruise to the perch (spec §3.4).
 
     ``method="sequential"`` is the dissertation's order: the climb for minimum undershoot, then
@@ -655,30 +781,73 @@ def perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
     if method not in ("joint", "sequential"):
         raise ValueError(f"method must be 'joint' or 'sequential', got {method!r}")
     c = climb(model, problem, interpolants, cruise, n_intervals=n_climb, **kwargs)
-    _log.info("%s climb alone: %s, undershoot %.4f, %d iterations, %.1f s", problem.configuration, c.status, c.cost,
-              c.iterations, c.wall_time_s)
+    _log.info(
+        "%s climb alone: %s, undershoot %.4f, %d iterations, %.1f s",
+        problem.configuration,
+        c.status,
+        c.cost,
+        c.iterations,
+        c.wall_time_s,
+    )
     if not c.success:
-        d = replace(c, phase="dive", success=False, status="not_attempted", cost=float("nan"), iterations=0,
-                  wall_time_s=0.0, t=c.t[:1] * 0, states=c.states[:1], controls=c.controls[:1])
+        d = replace(
+            c,
+            phase="dive",
+            success=False,
+            status="not_attempted",
+            cost=float("nan"),
+            iterations=0,
+            wall_time_s=0.0,
+            t=c.t[:1] * 0,
+            states=c.states[:1],
+            controls=c.controls[:1],
+        )
         return PerchResult(d, c, cruise, method="sequential", climb_only=c)
     # the dive is the secondary objective: its iterations are capped (a failed dive is recorded)
-    dive_kw = {"n_intervals": n_dive, "control_smoothing": kwargs.get("control_smoothing", 1e-3),
-               "mixing_transcription": kwargs.get("mixing_transcription", "exponential"),
-               "dive_start": dive_start, "dive_max_time": dive_max_time, "dive_grading": dive_grading,
-               "ipopt_options": {"ipopt.max_iter": dive_max_iter, **(kwargs.get("ipopt_options") or {})}}
+    dive_kw = {
+        "n_intervals": n_dive,
+        "control_smoothing": kwargs.get("control_smoothing", 1e-3),
+        "mixing_transcription": kwargs.get("mixing_transcription", "exponential"),
+        "dive_start": dive_start,
+        "dive_max_time": dive_max_time,
+        "dive_grading": dive_grading,
+        "ipopt_options": {"ipopt.max_iter": dive_max_iter, **(kwargs.get("ipopt_options") or {})},
+    }
     joint_status = "not_attempted"
     if method == "joint":
         soft = dive(model, problem, interpolants, cruise, c, exact=False, **dive_kw)
-        _log.info("%s soft dive: %s, %d iterations, %.1f s", problem.configuration, soft.status, soft.iterations,
-                  soft.wall_time_s)
-        j = perch_joint(model, problem, interpolants, cruise, PerchResult(soft, c, cruise), n_dive=n_dive,
-                        n_climb=n_climb, dive_weight=dive_weight,
-                        control_smoothing=kwargs.get("control_smoothing", 1e-3),
-                        mixing_transcription=kwargs.get("mixing_transcription", "exponential"),
-                        dive_start=dive_start, dive_max_time=dive_max_time, dive_grading=dive_grading,
-                        ipopt_options={**(kwargs.get("ipopt_options") or {}), **(joint_ipopt_options or {})})
-        _log.info("%s joint: %s, undershoot %.4f, dive altitude %.4f, %d iterations, %.1f s", problem.configuration,
-                  j.climb.status, j.undershoot, j.dive_altitude, j.climb.iterations, j.climb.wall_time_s)
+        _log.info(
+            "%s soft dive: %s, %d iterations, %.1f s",
+            problem.configuration,
+            soft.status,
+            soft.iterations,
+            soft.wall_time_s,
+        )
+        j = perch_joint(
+            model,
+            problem,
+            interpolants,
+            cruise,
+            PerchResult(soft, c, cruise),
+            n_dive=n_dive,
+            n_climb=n_climb,
+            dive_weight=dive_weight,
+            control_smoothing=kwargs.get("control_smoothing", 1e-3),
+            mixing_transcription=kwargs.get("mixing_transcription", "exponential"),
+            dive_start=dive_start,
+            dive_max_time=dive_max_time,
+            dive_grading=dive_grading,
+            ipopt_options={**(kwargs.get("ipopt_options") or {}), **(joint_ipopt_options or {})},
+        )
+        _log.info(
+            "%s joint: %s, undershoot %.4f, dive altitude %.4f, %d iterations, %.1f s",
+            problem.configuration,
+            j.climb.status,
+            j.undershoot,
+            j.dive_altitude,
+            j.climb.iterations,
+            j.climb.wall_time_s,
+        )
         if j.success:
             return replace(j, climb_only=c)
         joint_status = j.climb.status
@@ -687,12 +856,27 @@ def perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[
     return PerchResult(d, c, cruise, method="sequential", climb_only=c, joint_status=joint_status)
 
 
-def perch_joint(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any], cruise: CruiseState,
-                guess: PerchResult, *, n_dive: int = 40, n_climb: int = 40, dive_weight: float = 1e-2,
-                control_smoothing: float = 1e-3, mesh_grading: float = 0.5, dive_grading: float = 0.5,
-                ipopt_options: Mapping[str, Any] | None = None, mixing_transcription: str = "exponential",
-                dive_start: str = "trim", dive_max_time: float = 4.0, dive_mesh: FloatArray | None = None,
-                climb_mesh: FloatArray | None = None, undershoot_cap: float | None = None) -> PerchResult:
+def perch_joint(
+    model: AircraftModel,
+    problem: AircraftProblem,
+    interpolants: Mapping[str, Any],
+    cruise: CruiseState,
+    guess: PerchResult,
+    *,
+    n_dive: int = 40,
+    n_climb: int = 40,
+    dive_weight: float = 1e-2,
+    control_smoothing: float = 1e-3,
+    mesh_grading: float = 0.5,
+    dive_grading: float = 0.5,
+    ipopt_options: Mapping[str, Any] | None = None,
+    mixing_transcription: str = "exponential",
+    dive_start: str = "trim",
+    dive_max_time: float = 4.0,
+    dive_mesh: FloatArray | None = None,
+    climb_mesh: FloatArray | None = None,
+    undershoot_cap: float | None = None,
+) -> PerchResult:
     """Dive and climb as one NLP (spec §3.4: "solve both phases jointly"), from the dive's start
     to the perch, the phases joined at the lowest point (γ = 0, every state continuous).
     With ``undershoot_cap`` the cost is the dive altitude alone, subject to undershoot ≤ cap
@@ -721,8 +905,19 @@ def perch_joint(model: AircraftModel, problem: AircraftProblem, interpolants: Ma
     tau1_hat = _tau1_hat(model, problem, mixing_transcription)
     dive_mesh = graded_mesh(n_dive, dive_grading) if dive_mesh is None else dive_mesh
     climb_mesh = graded_mesh(n_climb, mesh_grading) if climb_mesh is None else climb_mesh
-    dv = _Segment(opti, ca, rhs, problem, dive_mesh, 0.2, control_smoothing, tau1_hat, dive_max_time,
-                  cruise.thrust_to_weight, mixing_midpoint=True)
+    dv = _Segment(
+        opti,
+        ca,
+        rhs,
+        problem,
+        dive_mesh,
+        0.2,
+        control_smoothing,
+        tau1_hat,
+        dive_max_time,
+        cruise.thrust_to_weight,
+        mixing_midpoint=True,
+    )
     cl = _Segment(opti, ca, rhs, problem, climb_mesh, 0.5 * min(problem.Vf, 0.1), control_smoothing, tau1_hat)
     _constrain_dive_start(opti, dv, cruise, problem, dive_start)
     opti.subject_to(dv.Z[:, -1] == cl.Z[:, 0])
@@ -754,15 +949,33 @@ def perch_joint(model: AircraftModel, problem: AircraftProblem, interpolants: Ma
     for r in (d, c):
         states = r.states.copy()
         states[:, 4:6] -= perch_xy
-        out.append(replace(r, states=states, wall_time_s=wall,
-                           extra={**r.extra, "method": "joint", "build_time_s": build, "dive_weight": dive_weight,
-                                  "undershoot_cap": undershoot_cap}))
+        out.append(
+            replace(
+                r,
+                states=states,
+                wall_time_s=wall,
+                extra={
+                    **r.extra,
+                    "method": "joint",
+                    "build_time_s": build,
+                    "dive_weight": dive_weight,
+                    "undershoot_cap": undershoot_cap,
+                },
+            )
+        )
     return PerchResult(out[0], out[1], cruise, method="joint")
 
 
-def lexicographic_dive(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any],
-                       cruise: CruiseState, result: PerchResult, *, tolerance: float = 1e-3,
-                       **joint_kwargs: Any) -> tuple[PerchResult, dict[str, Any]]:
+def lexicographic_dive(
+    model: AircraftModel,
+    problem: AircraftProblem,
+    interpolants: Mapping[str, Any],
+    cruise: CruiseState,
+    result: PerchResult,
+    *,
+    tolerance: float = 1e-3,
+    **joint_kwargs: Any,
+) -> tuple[PerchResult, dict[str, Any]]:
     """The dissertation's priority exactly (spec §3.4: the undershoot first, then the distance
     from cruise): from the joint optimum ``result``, the least dive altitude with the undershoot
     held within ``tolerance`` (l) of its optimum, on ``result``'s meshes, started where it is
@@ -774,17 +987,38 @@ def lexicographic_dive(model: AircraftModel, problem: AircraftProblem, interpola
     cap = result.undershoot + tolerance
     options = {**WARM_START_IPOPT_OPTIONS, **(joint_kwargs.pop("ipopt_options", None) or {})}
     meshes = {"dive_mesh": _node_mesh(result.dive), "climb_mesh": _node_mesh(result.climb)}
-    second = perch_joint(model, problem, interpolants, cruise, result, **{**joint_kwargs, **meshes},
-                         undershoot_cap=cap, ipopt_options=options)
+    second = perch_joint(
+        model,
+        problem,
+        interpolants,
+        cruise,
+        result,
+        **{**joint_kwargs, **meshes},
+        undershoot_cap=cap,
+        ipopt_options=options,
+    )
     used = bool(second.success and second.dive_altitude < result.dive_altitude - 1e-6)
-    record = {"tolerance": tolerance, "undershoot_cap": cap, "status": second.climb.status,
-              "iterations": second.climb.iterations, "wall_time_s": second.climb.wall_time_s,
-              "weighted": {"undershoot": result.undershoot, "dive_altitude": result.dive_altitude},
-              "lexicographic": {"undershoot": second.undershoot, "dive_altitude": second.dive_altitude},
-              "used": used}
-    _log.info("%s lexicographic dive: %s, dive altitude %.4f -> %.4f (undershoot %.4f -> %.4f), %d iterations, %.1f s",
-              problem.configuration, second.climb.status, result.dive_altitude, second.dive_altitude,
-              result.undershoot, second.undershoot, second.climb.iterations, second.climb.wall_time_s)
+    record = {
+        "tolerance": tolerance,
+        "undershoot_cap": cap,
+        "status": second.climb.status,
+        "iterations": second.climb.iterations,
+        "wall_time_s": second.climb.wall_time_s,
+        "weighted": {"undershoot": result.undershoot, "dive_altitude": result.dive_altitude},
+        "lexicographic": {"undershoot": second.undershoot, "dive_altitude": second.dive_altitude},
+        "used": used,
+    }
+    _log.info(
+        "%s lexicographic dive: %s, dive altitude %.4f -> %.4f (undershoot %.4f -> %.4f), %d iterations, %.1f s",
+        problem.configuration,
+        second.climb.status,
+        result.dive_altitude,
+        second.dive_altitude,
+        result.undershoot,
+        second.undershoot,
+        second.climb.iterations,
+        second.climb.wall_time_s,
+    )
     if not used:
         return result, record
     keep: dict[str, Any] = {}
@@ -795,13 +1029,23 @@ def lexicographic_dive(model: AircraftModel, problem: AircraftProblem, interpola
         entry = {**_mesh_entry(refinement["meshes"][-1]["pass"], second, dd, dc), "stage": "lexicographic"}
         tolerance_pair = tuple(refinement["tolerance"])
         met = all(defect_ratio(d, tolerance_pair).max() <= 1.0 for d in (dd, dc))  # refine_mesh's test
-        note = refinement["note"] if met == refinement["met"] else (
-            refinement["note"] + ("; " if refinement["note"] else "") +
-            f"the lexicographic optimum {'meets' if met else 'does not meet'} the tolerance on the final mesh")
+        note = (
+            refinement["note"]
+            if met == refinement["met"]
+            else (
+                refinement["note"]
+                + ("; " if refinement["note"] else "")
+                + f"the lexicographic optimum {'meets' if met else 'does not meet'} the tolerance on the final mesh"
+            )
+        )
         keep["mesh_refinement"] = {**refinement, "met": met, "note": note, "meshes": [*refinement["meshes"], entry]}
-    return replace(second, dive=replace(second.dive, extra={**second.dive.extra, **keep}),
-                   climb=replace(second.climb, extra={**second.climb.extra, **keep}),
-                   climb_only=result.climb_only, joint_status=result.joint_status), record
+    return replace(
+        second,
+        dive=replace(second.dive, extra={**second.dive.extra, **keep}),
+        climb=replace(second.climb, extra={**second.climb.extra, **keep}),
+        climb_only=result.climb_only,
+        joint_status=result.joint_status,
+    ), record
 
 
 DIVE_STARTS = ("trim", "cruise")
@@ -839,8 +1083,9 @@ class Resimulation:
     completed: bool
 
 
-def _controlled_rhs(model: AircraftModel, problem: AircraftProblem, result: AircraftTrajectory,
-                    interpolants: Mapping[str, Any]) -> Any:
+def _controlled_rhs(
+    model: AircraftModel, problem: AircraftProblem, result: AircraftTrajectory, interpolants: Mapping[str, Any]
+) -> Any:
     """d/dt of a phase's state (flight states and actuator angles) under its optimum's
     piecewise-linear controls, with the NLP's own tables evaluated numerically: the right-hand
     side that :func:`resimulate` and :func:`local_defects` integrate."""
@@ -859,24 +1104,39 @@ def _controlled_rhs(model: AircraftModel, problem: AircraftProblem, result: Airc
     return rhs
 
 
-def resimulate(model: AircraftModel, problem: AircraftProblem, result: AircraftTrajectory,
-               interpolants: Mapping[str, Any], *, rtol: float = 1e-9, method: str = "RK45") -> Resimulation:
+def resimulate(
+    model: AircraftModel,
+    problem: AircraftProblem,
+    result: AircraftTrajectory,
+    interpolants: Mapping[str, Any],
+    *,
+    rtol: float = 1e-9,
+    method: str = "RK45",
+) -> Resimulation:
     """Integrate the EOM (the NLP's own tables, evaluated numerically) under the optimum's
     controls with adaptive RK: the defect is the transcription error of the collocation.
     Actuator angles are integrated from their piecewise-linear rates, as in the NLP."""
     rhs = _controlled_rhs(model, problem, result, interpolants)
     stop = lambda t, y: y[0] - 1e-3  # noqa: E731
     stop.terminal = True
-    sol = solve_ivp(rhs, (0.0, result.t_final), result.states[0], method=method, rtol=rtol, atol=rtol * 1e-2,
-                    events=stop)
+    sol = solve_ivp(
+        rhs, (0.0, result.t_final), result.states[0], method=method, rtol=rtol, atol=rtol * 1e-2, events=stop
+    )
     sim = sol.y[:, -1]
     ref = result.states[-1]
     defect = np.abs(sim - ref)
     return Resimulation(sim, ref.copy(), defect, float(defect[:6].max()), bool(sol.status == 0))
 
 
-def local_defects(model: AircraftModel, problem: AircraftProblem, result: AircraftTrajectory,
-                  interpolants: Mapping[str, Any], *, rtol: float = 1e-9, method: str = "RK45") -> FloatArray:
+def local_defects(
+    model: AircraftModel,
+    problem: AircraftProblem,
+    result: AircraftTrajectory,
+    interpolants: Mapping[str, Any],
+    *,
+    rtol: float = 1e-9,
+    method: str = "RK45",
+) -> FloatArray:
     """Per-interval transcription error: RK from each mesh node under the optimum's controls to
     the next node, minus the collocated state there; shape (intervals, states).
 
@@ -899,8 +1159,9 @@ def defect_ratio(defects: FloatArray, tolerance: tuple[float, float]) -> FloatAr
     return np.maximum(defects[:, :6].max(axis=1) / tolerance[0], defects[:, 6:9].max(axis=1) / tolerance[1])
 
 
-def refine_mesh(tau: FloatArray, defects: FloatArray, tolerance: tuple[float, float],
-                target: float = 0.5) -> FloatArray | None:
+def refine_mesh(
+    tau: FloatArray, defects: FloatArray, tolerance: tuple[float, float], target: float = 0.5
+) -> FloatArray | None:
     """The mesh with every interval above ``target`` × tolerance (:func:`defect_ratio`) split at
     its midpoint; None if every interval is within the tolerance itself.
 
@@ -925,16 +1186,32 @@ def _node_mesh(r: AircraftTrajectory) -> FloatArray:
 
 def _mesh_entry(n_pass: int, r: PerchResult, dive_defects: FloatArray, climb_defects: FloatArray) -> dict[str, Any]:
     """One mesh of the refinement record: its intervals, optimum and per-interval defects."""
-    return {"pass": n_pass, "n_dive": int(dive_defects.shape[0]), "n_climb": int(climb_defects.shape[0]),
-            "undershoot": r.undershoot, "dive_altitude": r.dive_altitude, "status": r.climb.status,
-            "iterations": r.climb.iterations, "dive_defect": _phase_defect(dive_defects),
-            "climb_defect": _phase_defect(climb_defects)}
+    return {
+        "pass": n_pass,
+        "n_dive": int(dive_defects.shape[0]),
+        "n_climb": int(climb_defects.shape[0]),
+        "undershoot": r.undershoot,
+        "dive_altitude": r.dive_altitude,
+        "status": r.climb.status,
+        "iterations": r.climb.iterations,
+        "dive_defect": _phase_defect(dive_defects),
+        "climb_defect": _phase_defect(climb_defects),
+    }
 
 
-def refine_perch(model: AircraftModel, problem: AircraftProblem, interpolants: Mapping[str, Any],
-                 cruise: CruiseState, result: PerchResult, *, tolerance: tuple[float, float] = (1e-2, 5e-2),
-                 max_passes: int = 2, max_intervals: int = 160, basin_tolerance: float = 5e-3,
-                 **joint_kwargs: Any) -> PerchResult:
+def refine_perch(
+    model: AircraftModel,
+    problem: AircraftProblem,
+    interpolants: Mapping[str, Any],
+    cruise: CruiseState,
+    result: PerchResult,
+    *,
+    tolerance: tuple[float, float] = (1e-2, 5e-2),
+    max_passes: int = 2,
+    max_intervals: int = 160,
+    basin_tolerance: float = 5e-3,
+    **joint_kwargs: Any,
+) -> PerchResult:
     """Mesh refinement of a joint optimum on its per-interval defects (Betts' scheme, simplified).
 
     Each pass measures :func:`local_defects` of both phases, splits the intervals above
@@ -968,22 +1245,44 @@ def refine_perch(model: AircraftModel, problem: AircraftProblem, interpolants: M
             note = f"tolerance not met: the next mesh would exceed {max_intervals} intervals"
             break
         options = {**WARM_START_IPOPT_OPTIONS, **(joint_kwargs.get("ipopt_options") or {})}
-        trial = perch_joint(model, problem, interpolants, cruise, best, dive_mesh=meshes[0], climb_mesh=meshes[1],
-                            **{**joint_kwargs, "ipopt_options": options})
-        _log.info("%s mesh refinement pass %d: %d + %d intervals, %s, undershoot %.4f, %d iterations, %.1f s",
-                  problem.configuration, n_pass + 1, meshes[0].size - 1, meshes[1].size - 1, trial.climb.status,
-                  trial.undershoot, trial.climb.iterations, trial.climb.wall_time_s)
+        trial = perch_joint(
+            model,
+            problem,
+            interpolants,
+            cruise,
+            best,
+            dive_mesh=meshes[0],
+            climb_mesh=meshes[1],
+            **{**joint_kwargs, "ipopt_options": options},
+        )
+        _log.info(
+            "%s mesh refinement pass %d: %d + %d intervals, %s, undershoot %.4f, %d iterations, %.1f s",
+            problem.configuration,
+            n_pass + 1,
+            meshes[0].size - 1,
+            meshes[1].size - 1,
+            trial.climb.status,
+            trial.undershoot,
+            trial.climb.iterations,
+            trial.climb.wall_time_s,
+        )
         if not trial.success:
             note = f"refinement pass {n_pass + 1} failed ({trial.climb.status}); the previous mesh's optimum is kept"
             break
         if cost(trial) > cost(best) + basin_tolerance:
             # a finer mesh only moves an optimum slightly; a jump up is another basin of this
             # non-convex NLP, and the coarser optimum is the better answer
-            note = (f"refinement pass {n_pass + 1} fell into another optimum (cost {cost(trial):.4f} against "
-                    f"{cost(best):.4f}); the previous mesh's optimum is kept")
+            note = (
+                f"refinement pass {n_pass + 1} fell into another optimum (cost {cost(trial):.4f} against "
+                f"{cost(best):.4f}); the previous mesh's optimum is kept"
+            )
             break
         best = trial
     record = {"tolerance": list(tolerance), "met": met, "note": note, "meshes": history}
-    return replace(best, dive=replace(best.dive, extra={**best.dive.extra, "mesh_refinement": record}),
-                   climb=replace(best.climb, extra={**best.climb.extra, "mesh_refinement": record}),
-                   climb_only=result.climb_only, joint_status=result.joint_status)
+    return replace(
+        best,
+        dive=replace(best.dive, extra={**best.dive.extra, "mesh_refinement": record}),
+        climb=replace(best.climb, extra={**best.climb.extra, "mesh_refinement": record}),
+        climb_only=result.climb_only,
+        joint_status=result.joint_status,
+    )

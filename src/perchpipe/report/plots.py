@@ -82,13 +82,19 @@ def table_figure(table: pd.DataFrame) -> plt.Figure:
     """Table 1.1 as an image: ours beside the dissertation's, with the verdict of each row."""
     rows = []
     for _, r in table.iterrows():
-        rows.append([
-            r["family"].replace("_", " "), f"{r['a']:g}",
-            f"{r['lift_N']:.4f}", f"{r['published_lift_N']:.4f}" if np.isfinite(r["published_lift_N"]) else "—",
-            f"{r['drag_N']:.4e}", f"{r['published_drag_N']:.4e}" if np.isfinite(r["published_drag_N"]) else "—",
-            f"{r['lift_to_drag']:.1f}", f"{r['published_lift_to_drag']:.1f}" if np.isfinite(r["published_lift_to_drag"]) else "—",
-            r["verdict"].split(":")[0],
-        ])
+        rows.append(
+            [
+                r["family"].replace("_", " "),
+                f"{r['a']:g}",
+                f"{r['lift_N']:.4f}",
+                f"{r['published_lift_N']:.4f}" if np.isfinite(r["published_lift_N"]) else "—",
+                f"{r['drag_N']:.4e}",
+                f"{r['published_drag_N']:.4e}" if np.isfinite(r["published_drag_N"]) else "—",
+                f"{r['lift_to_drag']:.1f}",
+                f"{r['published_lift_to_drag']:.1f}" if np.isfinite(r["published_lift_to_drag"]) else "—",
+                r["verdict"].split(":")[0],
+            ]
+        )
     cols = ["wings", "a", "L (N)", "L pub.", "D (N)", "D pub.", "L/D", "L/D pub.", "verdict"]
     fig, ax = plt.subplots(figsize=(11, 0.45 * len(rows) + 1.0))
     ax.axis("off")
@@ -201,9 +207,11 @@ def render_polar_figure(*, inputs: Mapping[str, str], output: str) -> None:
 
 # --- Chapter 2: aircraft and aerodynamic database ---------------------------------------
 
+
 def aircraft_figure(aircraft_def: Mapping[str, Any], states: Mapping[str, Mapping[str, float]]) -> plt.Figure:
     """Top and side views of the ARES-C in each morph state (boom, tail incidence, wing incidence)."""
     from perchpipe.aircraft import airframe as ac_mod
+
     ac = ac_mod.aircraft_from_mapping(aircraft_def)
     wing, tail = ac.wing, ac.tail
     fig, (top, side) = plt.subplots(2, 1, figsize=(8, 8), gridspec_kw={"height_ratios": [1.6, 1]})
@@ -223,17 +231,29 @@ def aircraft_figure(aircraft_def: Mapping[str, Any], states: Mapping[str, Mappin
         boom = np.radians(st["boom_deg"])
         xt, zt = ac_mod.tail_position(tail, boom)
         top.plot([0, 0], [tail.hinge_x_m, float(xt)], color=color, lw=2)
-        top.add_patch(plt.Rectangle((-half, float(xt) - 0.25 * tail_chord), 2 * half, tail_chord, fill=False, ec=color, label=label))
+        top.add_patch(
+            plt.Rectangle(
+                (-half, float(xt) - 0.25 * tail_chord), 2 * half, tail_chord, fill=False, ec=color, label=label
+            )
+        )
         # Side view: body as a thick chord line, outboard wing chord rotated by i_w, boom, tail.
         side.plot([0, wing.center_body_chord_m], [0, 0], color="k", lw=6, solid_capstyle="round", alpha=0.3)
         inc = np.radians(st.get("incidence_deg", 0.0))
         xc = wing.quarter_chord_x_m
-        side.plot([xc - 0.25 * wing.root_chord_m * np.cos(inc), xc + 0.75 * wing.root_chord_m * np.cos(inc)],
-                  [0.25 * wing.root_chord_m * np.sin(inc), -0.75 * wing.root_chord_m * np.sin(inc)], color=color, lw=1.5)
+        side.plot(
+            [xc - 0.25 * wing.root_chord_m * np.cos(inc), xc + 0.75 * wing.root_chord_m * np.cos(inc)],
+            [0.25 * wing.root_chord_m * np.sin(inc), -0.75 * wing.root_chord_m * np.sin(inc)],
+            color=color,
+            lw=1.5,
+        )
         side.plot([tail.hinge_x_m, float(xt)], [tail.hinge_z_m, float(zt)], color=color, lw=2, label=label)
         ti = np.radians(st.get("tail_incidence_deg", 0.0))
-        side.plot([float(xt) - 0.25 * tail_chord * np.cos(ti), float(xt) + 0.75 * tail_chord * np.cos(ti)],
-                  [float(zt) + 0.25 * tail_chord * np.sin(ti), float(zt) - 0.75 * tail_chord * np.sin(ti)], color=color, lw=3)
+        side.plot(
+            [float(xt) - 0.25 * tail_chord * np.cos(ti), float(xt) + 0.75 * tail_chord * np.cos(ti)],
+            [float(zt) + 0.25 * tail_chord * np.sin(ti), float(zt) - 0.75 * tail_chord * np.sin(ti)],
+            color=color,
+            lw=3,
+        )
     top.invert_yaxis()
     top.set_aspect("equal")
     top.set_xlabel("y, m")
@@ -269,12 +289,20 @@ def wingbody_loads_figure(wb: pd.DataFrame) -> plt.Figure:
     """Fig 2.8: wing-body C_L, C_D, C_M (about the nose) against α for several i_w; downwash at the tail."""
     fig, axes = plt.subplots(2, 2, figsize=(11, 8))
     boom0 = float(np.unique(wb["boom_deg"])[0])
-    base = wb[(wb["flaperon_deg"] == 0.0) & (wb["boom_deg"] == boom0)] if (wb["flaperon_deg"] == 0.0).any() else wb[wb["boom_deg"] == boom0]
+    base = (
+        wb[(wb["flaperon_deg"] == 0.0) & (wb["boom_deg"] == boom0)]
+        if (wb["flaperon_deg"] == 0.0).any()
+        else wb[wb["boom_deg"] == boom0]
+    )
     for inc in np.unique(base["incidence_deg"]):
         g = base[base["incidence_deg"] == inc].sort_values("alpha_deg")
         for ax, col in zip(axes.flat[:3], ("CL", "CD", "CM_nose")):
             ax.plot(g["alpha_deg"], g[col], label=f"$i_w$ = {inc:g}°")
-    sub = wb[(wb["incidence_deg"] == 0.0) & (wb["flaperon_deg"] == 0.0)] if ((wb["incidence_deg"] == 0.0) & (wb["flaperon_deg"] == 0.0)).any() else wb
+    sub = (
+        wb[(wb["incidence_deg"] == 0.0) & (wb["flaperon_deg"] == 0.0)]
+        if ((wb["incidence_deg"] == 0.0) & (wb["flaperon_deg"] == 0.0)).any()
+        else wb
+    )
     for boom in np.unique(sub["boom_deg"]):
         g = sub[sub["boom_deg"] == boom].sort_values("alpha_deg")
         axes[1, 1].plot(g["alpha_deg"], g["downwash_tail_deg"], label=f"θ_b = {boom:g}°")
@@ -290,10 +318,21 @@ def wingbody_loads_figure(wb: pd.DataFrame) -> plt.Figure:
 AERO_FIGURES: dict[str, Callable[..., plt.Figure]] = {
     "fig_2_7_tail_loads": lambda d, ac: tail_loads_figure(d["tail"]),
     "fig_2_8_wingbody_loads": lambda d, ac: wingbody_loads_figure(d["wingbody"]),
-    "fig_2_2_aircraft": lambda d, ac: aircraft_figure(ac, {
-        "cruise (θ_b −15°, θ_t 0°)": {"boom_deg": ac["nominal"]["boom_deg"], "tail_incidence_deg": ac["nominal"]["tail_incidence_deg"], "incidence_deg": 0.0},
-        "perch initiation (θ_b +45°, i_w −5°)": {"boom_deg": 45.0, "tail_incidence_deg": 0.0, "incidence_deg": -5.0},
-    }),
+    "fig_2_2_aircraft": lambda d, ac: aircraft_figure(
+        ac,
+        {
+            "cruise (θ_b −15°, θ_t 0°)": {
+                "boom_deg": ac["nominal"]["boom_deg"],
+                "tail_incidence_deg": ac["nominal"]["tail_incidence_deg"],
+                "incidence_deg": 0.0,
+            },
+            "perch initiation (θ_b +45°, i_w −5°)": {
+                "boom_deg": 45.0,
+                "tail_incidence_deg": 0.0,
+                "incidence_deg": -5.0,
+            },
+        },
+    ),
 }
 
 
@@ -314,16 +353,42 @@ def _mode_marker(mode: str) -> str:
     return _MODE_MARKERS.get(mode, "D")
 
 
-def _root_locus(ax: plt.Axes, eig: pd.DataFrame, color_by: str, cmap: str, vmin: float, vmax: float,
-                label_prefix: str = "", labels: bool = True) -> Any:
+def _root_locus(
+    ax: plt.Axes,
+    eig: pd.DataFrame,
+    color_by: str,
+    cmap: str,
+    vmin: float,
+    vmax: float,
+    label_prefix: str = "",
+    labels: bool = True,
+) -> Any:
     """Scatter the roots coloured by ``color_by``, one marker per mode (o short period, s phugoid, ^ v real)."""
     sc = None
     for mode, g in eig.groupby("mode", sort=True):
-        sc = ax.scatter(g["real_per_s"], g["imag_radps"], c=g[color_by], cmap=cmap, vmin=vmin, vmax=vmax,
-                        marker=_mode_marker(mode), s=22, edgecolors="k", linewidths=0.3)
+        sc = ax.scatter(
+            g["real_per_s"],
+            g["imag_radps"],
+            c=g[color_by],
+            cmap=cmap,
+            vmin=vmin,
+            vmax=vmax,
+            marker=_mode_marker(mode),
+            s=22,
+            edgecolors="k",
+            linewidths=0.3,
+        )
         if labels:  # legend entry in a neutral colour: the colour encodes ``color_by``
-            ax.scatter([], [], marker=_mode_marker(mode), s=22, color=plt.get_cmap(cmap)(0.6), edgecolors="k",
-                       linewidths=0.3, label=f"{label_prefix}{mode.replace('_', ' ')}")
+            ax.scatter(
+                [],
+                [],
+                marker=_mode_marker(mode),
+                s=22,
+                color=plt.get_cmap(cmap)(0.6),
+                edgecolors="k",
+                linewidths=0.3,
+                label=f"{label_prefix}{mode.replace('_', ' ')}",
+            )
     ax.axvline(0.0, color="k", lw=0.8)
     ax.axhline(0.0, color="k", lw=0.5)
     ax.set_xlabel("Real part, 1/s")
@@ -346,8 +411,10 @@ def eigenvalues_alpha_figure(eig: pd.DataFrame, flaperon_deg: float) -> plt.Figu
     sweep = eig[(eig["source"] == "sweep") & eig["mode"].notna()]
     available = np.unique(sweep["flaperon_deg"])
     if not np.isclose(available, flaperon_deg).any():
-        raise ValueError(f"Fig 2.10: no trimmed sweep point at flaperon {flaperon_deg:g} deg "
-                         f"(config stability.figure_flaperon_deg); the sweep has {available.tolist()}")
+        raise ValueError(
+            f"Fig 2.10: no trimmed sweep point at flaperon {flaperon_deg:g} deg "
+            f"(config stability.figure_flaperon_deg); the sweep has {available.tolist()}"
+        )
     sub = sweep[np.isclose(sweep["flaperon_deg"], flaperon_deg)]
     lo, hi = float(sub["alpha_deg"].min()), float(sub["alpha_deg"].max())
     fig, (ax_all, ax_zoom) = plt.subplots(1, 2, figsize=(12, 5), layout="constrained")
@@ -359,9 +426,15 @@ def eigenvalues_alpha_figure(eig: pd.DataFrame, flaperon_deg: float) -> plt.Figu
     _zoom_limits(ax_zoom, slow)
     ax_zoom.set_title("Near the origin: phugoid")
     fig.colorbar(sc, ax=[ax_all, ax_zoom], label="Trim angle of attack α, deg")
-    n_out = int(eig[(eig["source"] == "sweep") & eig["mode"].isna() & np.isclose(eig["flaperon_deg"], flaperon_deg)]["point"].nunique())
-    fig.suptitle("Fig. 2.10: longitudinal eigenvalues over the trim sweep (o short period, s phugoid, ^ v real)"
-                 + (f"; {n_out} untrimmable point(s) omitted" if n_out else ""))
+    n_out = int(
+        eig[(eig["source"] == "sweep") & eig["mode"].isna() & np.isclose(eig["flaperon_deg"], flaperon_deg)][
+            "point"
+        ].nunique()
+    )
+    fig.suptitle(
+        "Fig. 2.10: longitudinal eigenvalues over the trim sweep (o short period, s phugoid, ^ v real)"
+        + (f"; {n_out} untrimmable point(s) omitted" if n_out else "")
+    )
     return fig
 
 
@@ -409,7 +482,9 @@ def render_stability_figure(*, name: str, inputs: Mapping[str, str], output: str
     elif name == "fig_2_13_eigenvalues_maneuvers":
         fig = eigenvalues_maneuvers_figure(frames["eigenvalues"], frames["plants"])
     else:
-        raise ValueError(f"unknown stability figure {name!r}; expected fig_2_10_eigenvalues_alpha or fig_2_13_eigenvalues_maneuvers")
+        raise ValueError(
+            f"unknown stability figure {name!r}; expected fig_2_10_eigenvalues_alpha or fig_2_13_eigenvalues_maneuvers"
+        )
     _save(fig, output)
 
 
@@ -425,8 +500,13 @@ def _maneuver_label(name: str) -> str:
 def trim_sweep_figure(sweep: pd.DataFrame, optimum: Mapping[str, Mapping[str, float]]) -> plt.Figure:
     """Fig 2.9: trim δe, V, T, T/W and power against α for each flaperon; optimum α marked."""
     fig, axes = plt.subplots(2, 3, figsize=(13, 7.5))
-    panels = (("elevator_deg", "Trim ruddervator δe, deg"), ("V_mps", "Trim speed V, m/s"), ("thrust_N", "Trim thrust T, N"),
-              ("thrust_to_weight", "Thrust-to-weight T/W"), ("power_W", "Trim power T·V, W"))
+    panels = (
+        ("elevator_deg", "Trim ruddervator δe, deg"),
+        ("V_mps", "Trim speed V, m/s"),
+        ("thrust_N", "Trim thrust T, N"),
+        ("thrust_to_weight", "Thrust-to-weight T/W"),
+        ("power_W", "Trim power T·V, W"),
+    )
     ok = sweep[sweep["status"] == "trimmed"]
     for i, (flap, g) in enumerate(ok.groupby("flaperon_deg", sort=True)):
         g = g.sort_values("alpha_deg")
@@ -436,8 +516,10 @@ def trim_sweep_figure(sweep: pd.DataFrame, optimum: Mapping[str, Mapping[str, fl
         best = optimum.get(f"{flap:g}")
         if best is None:
             continue
-        for key, cols, marker in (("alpha_min_thrust_deg", ("thrust_N", "thrust_to_weight"), "o"),
-                                  ("alpha_min_power_deg", ("power_W",), "s")):
+        for key, cols, marker in (
+            ("alpha_min_thrust_deg", ("thrust_N", "thrust_to_weight"), "o"),
+            ("alpha_min_power_deg", ("power_W",), "s"),
+        ):
             row = g.iloc[int(np.argmin(np.abs(g["alpha_deg"].to_numpy() - best[key])))]
             for ax, (col, _) in zip(axes.flat, panels):
                 if col in cols:
@@ -456,12 +538,16 @@ def trim_sweep_figure(sweep: pd.DataFrame, optimum: Mapping[str, Mapping[str, fl
     note.axis("off")
     lines = ["Optimum angles of attack", "(○ minimum thrust, □ minimum power)", ""]
     for flap, best in sorted(optimum.items(), key=lambda kv: float(kv[0])):
-        lines.append(f"δa = {flap}°:  α(T min) = {best['alpha_min_thrust_deg']:.1f}°,  "
-                     f"α(P min) = {best['alpha_min_power_deg']:.1f}°,  T/W min = {best['min_thrust_to_weight']:.3f}")
+        lines.append(
+            f"δa = {flap}°:  α(T min) = {best['alpha_min_thrust_deg']:.1f}°,  "
+            f"α(P min) = {best['alpha_min_power_deg']:.1f}°,  T/W min = {best['min_thrust_to_weight']:.3f}"
+        )
     untrimmed = sweep[sweep["status"] != "trimmed"]
     if len(untrimmed):
         lines += ["", f"{len(untrimmed)} point(s) not trimmed (not drawn):"]
-        lines += [f"  α = {r.alpha_deg:g}°, δa = {r.flaperon_deg:g}°: {r.status}" for r in untrimmed.head(6).itertuples()]
+        lines += [
+            f"  α = {r.alpha_deg:g}°, δa = {r.flaperon_deg:g}°: {r.status}" for r in untrimmed.head(6).itertuples()
+        ]
     note.text(0.0, 1.0, "\n".join(lines), va="top", fontsize=9, family="monospace")
     fig.suptitle("Trim in straight and level flight against α and flaperon (nominal morph state)")
     fig.tight_layout()
@@ -470,9 +556,13 @@ def trim_sweep_figure(sweep: pd.DataFrame, optimum: Mapping[str, Mapping[str, fl
 
 def maneuver_schedules_figure(mv: pd.DataFrame) -> plt.Figure:
     """Fig 2.11: the commanded morphing parameters along the schedule parameter s."""
-    cols = (("alpha_deg", "Fuselage α, deg"), ("incidence_deg", "Wing incidence $i_w$, deg"),
-            ("boom_deg", "Tail boom θ_b, deg (down +)"), ("tail_incidence_deg", "Tail incidence θ_t, deg"),
-            ("flaperon_deg", "Flaperon δa, deg"))
+    cols = (
+        ("alpha_deg", "Fuselage α, deg"),
+        ("incidence_deg", "Wing incidence $i_w$, deg"),
+        ("boom_deg", "Tail boom θ_b, deg (down +)"),
+        ("tail_incidence_deg", "Tail incidence θ_t, deg"),
+        ("flaperon_deg", "Flaperon δa, deg"),
+    )
     fig, axes = plt.subplots(1, len(cols), figsize=(16, 3.6))
     for i, (name, g) in enumerate(mv.groupby("maneuver", sort=False)):
         g = g.sort_values("s")
@@ -549,8 +639,12 @@ def simulation_position_figure(runs: Mapping[str, tuple[pd.DataFrame, Mapping[st
 
 
 def _time_history_figure(
-    runs: Mapping[str, tuple[pd.DataFrame, Mapping[str, Any]]], columns: tuple[str, str], ylabels: tuple[str, str],
-    title: str, label: Callable[[str, Mapping[str, Any]], str], mark_outside: tuple[bool, bool],
+    runs: Mapping[str, tuple[pd.DataFrame, Mapping[str, Any]]],
+    columns: tuple[str, str],
+    ylabels: tuple[str, str],
+    title: str,
+    label: Callable[[str, Mapping[str, Any]], str],
+    mark_outside: tuple[bool, bool],
 ) -> plt.Figure:
     """Two stacked time histories of every run, with the command window shaded."""
     fig, axes = plt.subplots(2, 1, figsize=(10, 6.5), sharex=True)
@@ -572,8 +666,14 @@ def _time_history_figure(
 
 def simulation_velocity_figure(runs: Mapping[str, tuple[pd.DataFrame, Mapping[str, Any]]]) -> plt.Figure:
     """Fig 2.15: airspeed and flight-path angle against time."""
-    return _time_history_figure(runs, ("V_mps", "gamma_deg"), ("Airspeed V, m/s", "Flight-path angle γ, deg"),
-                                "Speed and flight-path angle during the maneuvers", _run_label, (True, True))
+    return _time_history_figure(
+        runs,
+        ("V_mps", "gamma_deg"),
+        ("Airspeed V, m/s", "Flight-path angle γ, deg"),
+        "Speed and flight-path angle during the maneuvers",
+        _run_label,
+        (True, True),
+    )
 
 
 def _alpha_label(name: str, meta: Mapping[str, Any]) -> str:
@@ -586,8 +686,14 @@ def _alpha_label(name: str, meta: Mapping[str, Any]) -> str:
 
 def simulation_alpha_figure(runs: Mapping[str, tuple[pd.DataFrame, Mapping[str, Any]]]) -> plt.Figure:
     """Fig 2.16: angle of attack against time, with the commanded ruddervator."""
-    return _time_history_figure(runs, ("alpha_deg", "elevator_deg"), ("Angle of attack α, deg", "Commanded ruddervator δe, deg"),
-                                "Angle of attack and the open-loop ruddervator command", _alpha_label, (True, False))
+    return _time_history_figure(
+        runs,
+        ("alpha_deg", "elevator_deg"),
+        ("Angle of attack α, deg", "Commanded ruddervator δe, deg"),
+        "Angle of attack and the open-loop ruddervator command",
+        _alpha_label,
+        (True, False),
+    )
 
 
 TRIM_FIGURES: dict[str, Callable[[Mapping[str, tuple[pd.DataFrame, Mapping[str, Any]]]], plt.Figure]] = {
@@ -696,7 +802,9 @@ class TrajectoryArtifacts:
 
         mask = s["kind"].isin(kinds)
         if sweep == "alpha_max":
-            mask &= near("thrust_to_weight") & near("final_speed") & ((s["kind"] == "point_mass") | (s["cg"] == "neutral"))
+            mask &= (
+                near("thrust_to_weight") & near("final_speed") & ((s["kind"] == "point_mass") | (s["cg"] == "neutral"))
+            )
             order = s["alpha_max_deg"].astype(float)
         elif sweep == "thrust":
             mask &= near("alpha_max_deg") & near("final_speed") & ((s["kind"] == "point_mass") | (s["cg"] == "neutral"))
@@ -749,8 +857,9 @@ def _no_cases(ax: plt.Axes) -> None:
     ax.text(0.5, 0.5, _NO_CASES, transform=ax.transAxes, ha="center", va="center", fontsize=11, color="0.3")
 
 
-def draw_attitude(ax: plt.Axes, part: pd.DataFrame, *, length: float, color: Any,
-                  samples: int = ATTITUDE_SAMPLES) -> None:
+def draw_attitude(
+    ax: plt.Axes, part: pd.DataFrame, *, length: float, color: Any, samples: int = ATTITUDE_SAMPLES
+) -> None:
     """Draw the aircraft's attitude along a trajectory (Figs 3.15, 3.20, 3.22).
 
     At ``samples`` points evenly spaced in arc length along (x, h), a segment of ``length``
@@ -769,13 +878,22 @@ def draw_attitude(ax: plt.Axes, part: pd.DataFrame, *, length: float, color: Any
     centre = np.column_stack([np.interp(at, s, x), np.interp(at, s, h)])
     th = np.interp(at, s, np.unwrap(theta))
     half = 0.5 * length * np.column_stack([np.cos(th), np.sin(th)])
-    ax.add_collection(LineCollection(np.stack([centre - half, centre + half], axis=1), colors=[color],
-                                     linewidths=2.5, capstyle="round", zorder=4))
+    ax.add_collection(
+        LineCollection(
+            np.stack([centre - half, centre + half], axis=1), colors=[color], linewidths=2.5, capstyle="round", zorder=4
+        )
+    )
     ax.plot(*(centre + half).T, ".", color=color, ms=5, zorder=5)
 
 
-def trajectory_xh_axes(ax: plt.Axes, cases: Sequence[TrajectoryCase], sweep: str, *,
-                       phases: Sequence[str] = ("climb",), attitude: bool = False) -> None:
+def trajectory_xh_axes(
+    ax: plt.Axes,
+    cases: Sequence[TrajectoryCase],
+    sweep: str,
+    *,
+    phases: Sequence[str] = ("climb",),
+    attitude: bool = False,
+) -> None:
     """Altitude against distance of each case, equal scales, the perch at the origin.
 
     Shared by Figs 3.9, 3.11, 3.13-3.16, 3.18, 3.20 and 3.22. With both phases, an open circle
@@ -795,8 +913,15 @@ def trajectory_xh_axes(ax: plt.Axes, cases: Sequence[TrajectoryCase], sweep: str
         dive_failed = "dive" in phases and "phase" in part and not bool(row.get("dive_success", True))
         if dive_failed:  # an unconverged dive is IPOPT's last iterate, not a trajectory: dotted
             dv = part[part["phase"] == "dive"]
-            ax.plot(dv["x"], dv["h"], color=style["color"], ls=":", lw=1.0, alpha=0.7,
-                    label=f"{style['label']}: dive not solved ({row.get('dive_status')})")
+            ax.plot(
+                dv["x"],
+                dv["h"],
+                color=style["color"],
+                ls=":",
+                lw=1.0,
+                alpha=0.7,
+                label=f"{style['label']}: dive not solved ({row.get('dive_status')})",
+            )
             rest = part[part["phase"] != "dive"]
             ax.plot(rest["x"], rest["h"], **style)
         else:
@@ -816,8 +941,14 @@ def trajectory_xh_axes(ax: plt.Axes, cases: Sequence[TrajectoryCase], sweep: str
     ax.legend(fontsize=8)
 
 
-def trajectory_xh_figure(cases: Sequence[TrajectoryCase], sweep: str, title: str, *,
-                         phases: Sequence[str] = ("climb",), attitude: bool = False) -> plt.Figure:
+def trajectory_xh_figure(
+    cases: Sequence[TrajectoryCase],
+    sweep: str,
+    title: str,
+    *,
+    phases: Sequence[str] = ("climb",),
+    attitude: bool = False,
+) -> plt.Figure:
     """One x–h panel (Figs 3.9, 3.11, 3.13-3.16, 3.18, 3.20, 3.22): see :func:`trajectory_xh_axes`."""
     fig, ax = plt.subplots(figsize=(10, 5))
     trajectory_xh_axes(ax, cases, sweep, phases=phases, attitude=attitude)
@@ -825,8 +956,14 @@ def trajectory_xh_figure(cases: Sequence[TrajectoryCase], sweep: str, title: str
     return fig
 
 
-def trajectory_history_figure(cases: Sequence[TrajectoryCase], sweep: str,
-                              panels: Sequence[tuple[str, str, bool]], title: str, *, phase: str = "climb") -> plt.Figure:
+def trajectory_history_figure(
+    cases: Sequence[TrajectoryCase],
+    sweep: str,
+    panels: Sequence[tuple[str, str, bool]],
+    title: str,
+    *,
+    phase: str = "climb",
+) -> plt.Figure:
     """Stacked time histories of one phase (Figs 3.10, 3.12, 3.17, 3.19, 3.21).
 
     ``panels`` are ``(column, y label, in degrees)``; time is counted from the start of
@@ -906,8 +1043,9 @@ def fig_3_8(family: Sequence[Mapping[str, Any]], title: str) -> plt.Figure:
         f = float(run["factor"])
         ls = "-" if np.isclose(f, 1.0) else "--"
         name = "V*" if np.isclose(f, 1.0) else f"{f:g} V*"
-        line, = ax.plot(x, h, ls=ls, lw=1.6, color=f"C{i}",
-                        label=f"V0 = {name} = {float(run['V0']):.3g} (ends: {run['end']})")
+        (line,) = ax.plot(
+            x, h, ls=ls, lw=1.6, color=f"C{i}", label=f"V0 = {name} = {float(run['V0']):.3g} (ends: {run['end']})"
+        )
         k = int(run["i_min_speed"])
         ax.plot(x[k], h[k], "v", color=line.get_color(), ms=7)
         ax.plot(x[0], h[0], "o", mfc="none", color=line.get_color(), ms=6)
@@ -928,14 +1066,19 @@ def _fig_3_8_from(d: TrajectoryArtifacts) -> plt.Figure:
     name = cases[0][0]["name"]
     extra = read_parquet(d.paths[name], expected="trajectories/case")[1].get("extra", {})
     if "start_speed_family" not in extra:
-        raise ValueError(f"Fig. 3.8: case file {d.paths[name]} has no start_speed_family metadata (written by an "
-                         "older perchpipe.stages.trajectory; re-run rule trajectory)")
+        raise ValueError(
+            f"Fig. 3.8: case file {d.paths[name]} has no start_speed_family metadata (written by an "
+            "older perchpipe.stages.trajectory; re-run rule trajectory)"
+        )
     return fig_3_8(extra["start_speed_family"], title)
 
 
 _ALPHA_PANEL = ("alpha_rad", "Angle of attack α, deg", True)
-_MORPH_PANELS = (("incidence_rad", "Wing incidence $i_w$, deg", True), ("boom_rad", "Tail boom θ_b, deg", True),
-                 ("tail_incidence_rad", "Tail incidence θ_t, deg", True))
+_MORPH_PANELS = (
+    ("incidence_rad", "Wing incidence $i_w$, deg", True),
+    ("boom_rad", "Tail boom θ_b, deg", True),
+    ("tail_incidence_rad", "Tail incidence θ_t, deg", True),
+)
 _FULL = ("dive", "climb")
 
 
@@ -946,52 +1089,101 @@ def _baseline_text(b: Mapping[str, float]) -> str:
 #: Renderer of each Chapter 3 figure (the figure number is in each title).
 _TRAJECTORY_RENDERERS: dict[str, Callable[[TrajectoryArtifacts], plt.Figure]] = {
     "fig_3_3_conventional_alpha_max": lambda d: trajectory_xh_figure(
-        d.select("conventional", "alpha_max"), "alpha_max",
+        d.select("conventional", "alpha_max"),
+        "alpha_max",
         f"Fig. 3.3: full perching trajectories of the conventional aircraft, several α_max "
-        f"(T/W_max = {d.baseline['thrust_to_weight']:g}, c.g. neutral; ○ bottom of the dive)", phases=_FULL, attitude=True),
+        f"(T/W_max = {d.baseline['thrust_to_weight']:g}, c.g. neutral; ○ bottom of the dive)",
+        phases=_FULL,
+        attitude=True,
+    ),
     "fig_3_8_point_mass_start_speed": _fig_3_8_from,
     "fig_3_9_point_mass_alpha_max": lambda d: trajectory_xh_figure(
-        d.select("point_mass", "alpha_max"), "alpha_max",
-        f"Fig. 3.9: point-mass climbs for several α_max (T/W_max = {d.baseline['thrust_to_weight']:g})"),
+        d.select("point_mass", "alpha_max"),
+        "alpha_max",
+        f"Fig. 3.9: point-mass climbs for several α_max (T/W_max = {d.baseline['thrust_to_weight']:g})",
+    ),
     "fig_3_10_point_mass_alpha_max_histories": lambda d: trajectory_history_figure(
-        d.select("point_mass", "alpha_max"), "alpha_max", [_ALPHA_PANEL],
-        "Fig. 3.10: angle of attack during the point-mass climbs, several α_max"),
+        d.select("point_mass", "alpha_max"),
+        "alpha_max",
+        [_ALPHA_PANEL],
+        "Fig. 3.10: angle of attack during the point-mass climbs, several α_max",
+    ),
     "fig_3_11_point_mass_thrust": lambda d: trajectory_xh_figure(
-        d.select("point_mass", "thrust"), "thrust",
-        f"Fig. 3.11: point-mass climbs for several T/W_max (α_max = {d.baseline['alpha_max_deg']:g}°)"),
+        d.select("point_mass", "thrust"),
+        "thrust",
+        f"Fig. 3.11: point-mass climbs for several T/W_max (α_max = {d.baseline['alpha_max_deg']:g}°)",
+    ),
     "fig_3_12_point_mass_thrust_histories": lambda d: trajectory_history_figure(
-        d.select("point_mass", "thrust"), "thrust", [_ALPHA_PANEL, ("thrust_to_weight", "Thrust-to-weight T/W", False)],
-        "Fig. 3.12: angle of attack and thrust during the point-mass climbs, several T/W_max"),
+        d.select("point_mass", "thrust"),
+        "thrust",
+        [_ALPHA_PANEL, ("thrust_to_weight", "Thrust-to-weight T/W", False)],
+        "Fig. 3.12: angle of attack and thrust during the point-mass climbs, several T/W_max",
+    ),
     "fig_3_13_point_mass_full": lambda d: trajectory_xh_figure(
-        d.select("point_mass", "thrust"), "thrust",
-        "Fig. 3.13: full point-mass trajectories, dive and climb (○ bottom of the dive)", phases=_FULL),
+        d.select("point_mass", "thrust"),
+        "thrust",
+        "Fig. 3.13: full point-mass trajectories, dive and climb (○ bottom of the dive)",
+        phases=_FULL,
+    ),
     "fig_3_14_conventional_thrust": lambda d: trajectory_xh_figure(
-        d.select("conventional", "thrust"), "thrust", "Fig. 3.14: conventional aircraft climbs, several T/W_max (c.g. neutral)"),
+        d.select("conventional", "thrust"),
+        "thrust",
+        "Fig. 3.14: conventional aircraft climbs, several T/W_max (c.g. neutral)",
+    ),
     "fig_3_15_conventional_full": lambda d: trajectory_xh_figure(
-        d.select("conventional", "thrust"), "thrust",
-        "Fig. 3.15: conventional aircraft, full trajectories with attitude (○ bottom of the dive)", phases=_FULL, attitude=True),
+        d.select("conventional", "thrust"),
+        "thrust",
+        "Fig. 3.15: conventional aircraft, full trajectories with attitude (○ bottom of the dive)",
+        phases=_FULL,
+        attitude=True,
+    ),
     "fig_3_16_conventional_cg": lambda d: trajectory_xh_figure(
-        d.select("conventional", "cg"), "cg", f"Fig. 3.16: conventional aircraft climbs, c.g. positions ({_baseline_text(d.baseline)})"),
+        d.select("conventional", "cg"),
+        "cg",
+        f"Fig. 3.16: conventional aircraft climbs, c.g. positions ({_baseline_text(d.baseline)})",
+    ),
     "fig_3_17_conventional_cg_histories": lambda d: trajectory_history_figure(
-        d.select("conventional", "cg"), "cg", [("elevator_rad", "Elevator δe, deg", True), _ALPHA_PANEL],
-        "Fig. 3.17: elevator and angle of attack during the conventional climbs, c.g. positions"),
+        d.select("conventional", "cg"),
+        "cg",
+        [("elevator_rad", "Elevator δe, deg", True), _ALPHA_PANEL],
+        "Fig. 3.17: elevator and angle of attack during the conventional climbs, c.g. positions",
+    ),
     "fig_3_18_morphing_cg": lambda d: trajectory_xh_figure(
-        d.select("morphing", "cg"), "cg", f"Fig. 3.18: morphing aircraft climbs, c.g. positions ({_baseline_text(d.baseline)})"),
+        d.select("morphing", "cg"),
+        "cg",
+        f"Fig. 3.18: morphing aircraft climbs, c.g. positions ({_baseline_text(d.baseline)})",
+    ),
     "fig_3_19_morphing_climb_histories": lambda d: trajectory_history_figure(
-        d.select("morphing", "cg"), "cg", _MORPH_PANELS, "Fig. 3.19: morphing parameters during the climb, c.g. positions"),
+        d.select("morphing", "cg"),
+        "cg",
+        _MORPH_PANELS,
+        "Fig. 3.19: morphing parameters during the climb, c.g. positions",
+    ),
     "fig_3_20_morphing_full": lambda d: trajectory_xh_figure(
-        d.select("morphing", "thrust"), "thrust",
-        "Fig. 3.20: morphing aircraft, full trajectories with attitude (○ bottom of the dive)", phases=_FULL, attitude=True),
+        d.select("morphing", "thrust"),
+        "thrust",
+        "Fig. 3.20: morphing aircraft, full trajectories with attitude (○ bottom of the dive)",
+        phases=_FULL,
+        attitude=True,
+    ),
     "fig_3_21_morphing_dive_histories": lambda d: trajectory_history_figure(
-        d.select("morphing", "thrust"), "thrust", _MORPH_PANELS,
-        "Fig. 3.21: morphing parameters during the dive, several T/W_max (c.g. neutral)", phase="dive"),
+        d.select("morphing", "thrust"),
+        "thrust",
+        _MORPH_PANELS,
+        "Fig. 3.21: morphing parameters during the dive, several T/W_max (c.g. neutral)",
+        phase="dive",
+    ),
     "fig_3_22_fixed_vs_morphing": lambda d: trajectory_xh_figure(
-        d.select(("conventional", "morphing"), "baseline"), "baseline",
-        f"Fig. 3.22: conventional and morphing aircraft, c.g. neutral ({_baseline_text(d.baseline)})", phases=_FULL,
-        attitude=True),
+        d.select(("conventional", "morphing"), "baseline"),
+        "baseline",
+        f"Fig. 3.22: conventional and morphing aircraft, c.g. neutral ({_baseline_text(d.baseline)})",
+        phases=_FULL,
+        attitude=True,
+    ),
     "fig_3_23_elevator_authority": lambda d: elevator_authority_figure(
         d.select(("conventional", "morphing"), "baseline"),
-        "Fig. 3.23: pitching moment available from the elevator, conventional and morphing, c.g. neutral"),
+        "Fig. 3.23: pitching moment available from the elevator, conventional and morphing, c.g. neutral",
+    ),
 }
 
 #: Names of the Chapter 3 figures (results/figures/{name}.png), Figs 3.3 and 3.8-3.23.

@@ -82,7 +82,9 @@ ARTIFACTS: dict[str, str] = {
     "orderings": "results/trajectories/orderings.parquet",
 }
 #: Input key -> artifact kind its file must carry (``results/<kind>.parquet``; ``simulation_*``: simulation).
-ARTIFACT_KINDS: dict[str, str] = {key: path.removeprefix("results/").removesuffix(".parquet") for key, path in ARTIFACTS.items()}
+ARTIFACT_KINDS: dict[str, str] = {
+    key: path.removeprefix("results/").removesuffix(".parquet") for key, path in ARTIFACTS.items()
+}
 #: Input key -> path of the shipped reference tables.
 REFERENCES: dict[str, str] = {
     "published": "resources/dissertation/published.csv",
@@ -96,14 +98,28 @@ MANEUVERS: tuple[str, str] = ("perch_initiation", "pitch_up")
 OUTPUT = "results/reproduction.md"
 
 REPRODUCED, DIFFERS, NOT_REPRODUCIBLE, NOT_COMPUTED, NOT_CHECKED = (
-    "reproduced", "differs", "not reproducible", "not computed", "not checked")
+    "reproduced",
+    "differs",
+    "not reproducible",
+    "not computed",
+    "not checked",
+)
 VERDICTS: tuple[str, ...] = (REPRODUCED, DIFFERS, NOT_REPRODUCIBLE, NOT_COMPUTED, NOT_CHECKED)
 #: How a published number is compared with ours (column ``tolerance_kind`` of published.csv).
 TOLERANCE_KINDS = ("rel", "abs", "range", "at_least", "covers", "equal_range", "not_given", "condition")
 CHECKS = ("artifact", "orderings", "summary", "none")
 
-_PUBLISHED_COLUMNS = ("id", "chapter", "item", "published", "published_max", "unit", "tolerance_kind", "tolerance",
-                      "source")
+_PUBLISHED_COLUMNS = (
+    "id",
+    "chapter",
+    "item",
+    "published",
+    "published_max",
+    "unit",
+    "tolerance_kind",
+    "tolerance",
+    "source",
+)
 _CLAIM_COLUMNS = ("id", "chapter", "figure", "statement", "source", "check", "threshold", "criterion")
 _CHAPTER_TITLES = {
     1: "Chapter 1: gull-wing lifting-line study",
@@ -166,12 +182,16 @@ class Inputs:
         paths = {str(k): str(v) for k, v in inputs.items()}
         missing = [k for k in (*ARTIFACTS, *REFERENCES) if k not in paths]
         if missing:
-            raise ValueError(f"reproduction: missing input(s) {', '.join(missing)} (only the simulation of a "
-                             "maneuver the config does not define may be absent)")
+            raise ValueError(
+                f"reproduction: missing input(s) {', '.join(missing)} (only the simulation of a "
+                "maneuver the config does not define may be absent)"
+            )
         allowed = {*ARTIFACTS, *REFERENCES, *(f"{SIMULATION_PREFIX}{m}" for m in MANEUVERS)}
         unknown = sorted(set(paths) - allowed)
         if unknown:
-            raise ValueError(f"reproduction: unknown input(s) {', '.join(unknown)}; expected {', '.join(sorted(allowed))}")
+            raise ValueError(
+                f"reproduction: unknown input(s) {', '.join(unknown)}; expected {', '.join(sorted(allowed))}"
+            )
         absent = [f"{k} = {p}" for k, p in paths.items() if not Path(p).is_file()]
         if absent:
             raise FileNotFoundError(f"reproduction: input file(s) not found: {'; '.join(absent)}")
@@ -198,8 +218,14 @@ class Inputs:
             digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()[:12]
             return [key, f"`{path}`", "reference table (input data)", "—", "—", f"sha256 {digest}"]
         art = self.artifact(key)
-        return [key, f"`{path}`", str(art.meta["artifact"]), str(art.meta["perchpipe_version"]),
-                str(art.meta["schema_version"]), config_hash(art.config)]
+        return [
+            key,
+            f"`{path}`",
+            str(art.meta["artifact"]),
+            str(art.meta["perchpipe_version"]),
+            str(art.meta["schema_version"]),
+            config_hash(art.config),
+        ]
 
 
 @dataclass(frozen=True)
@@ -261,11 +287,20 @@ class Reference:
         for i, r in _read_csv(published_csv, _PUBLISHED_COLUMNS).iterrows():
             where = f"{published_csv}:{int(i) + 2}"
             if r["tolerance_kind"] not in TOLERANCE_KINDS:
-                raise ValueError(f"{where}: tolerance_kind {r['tolerance_kind']!r} is not one of {', '.join(TOLERANCE_KINDS)}")
+                raise ValueError(
+                    f"{where}: tolerance_kind {r['tolerance_kind']!r} is not one of {', '.join(TOLERANCE_KINDS)}"
+                )
             self.published[r["id"]] = Published(
-                r["id"], int(r["chapter"]), r["item"], _optional_float(r["published"], where),
-                _optional_float(r["published_max"], where), r["unit"], r["tolerance_kind"],
-                _optional_float(r["tolerance"], where), r["source"])
+                r["id"],
+                int(r["chapter"]),
+                r["item"],
+                _optional_float(r["published"], where),
+                _optional_float(r["published_max"], where),
+                r["unit"],
+                r["tolerance_kind"],
+                _optional_float(r["tolerance"], where),
+                r["source"],
+            )
         self.claims: dict[str, Claim] = {}
         for i, r in _read_csv(claims_csv, _CLAIM_COLUMNS).iterrows():
             where = f"{claims_csv}:{int(i) + 2}"
@@ -273,8 +308,16 @@ class Reference:
                 raise ValueError(f"{where}: check {r['check']!r} is not one of {', '.join(CHECKS)}")
             if r["check"] in ("artifact", "summary") and r["id"] not in _EVALUATORS:
                 raise ValueError(f"{where}: no evaluator for claim {r['id']!r} (check = {r['check']})")
-            self.claims[r["id"]] = Claim(r["id"], int(r["chapter"]), r["figure"], r["statement"], r["source"],
-                                         r["check"], _optional_float(r["threshold"], where), r["criterion"])
+            self.claims[r["id"]] = Claim(
+                r["id"],
+                int(r["chapter"]),
+                r["figure"],
+                r["statement"],
+                r["source"],
+                r["check"],
+                _optional_float(r["threshold"], where),
+                r["criterion"],
+            )
 
     def value(self, rid: str) -> Published:
         try:
@@ -359,7 +402,9 @@ def _tolerance_text(p: Published) -> str:
     return "—"
 
 
-def _compare(p: Published, ours: float | tuple[float, float], published: float | None = None) -> tuple[float | None, bool]:
+def _compare(
+    p: Published, ours: float | tuple[float, float], published: float | None = None
+) -> tuple[float | None, bool]:
     """Relative difference and whether ``ours`` is within ``p``'s tolerance.
 
     ``published`` overrides ``p.value`` (for values the artifact carries). The relative
@@ -394,17 +439,35 @@ def _compare(p: Published, ours: float | tuple[float, float], published: float |
     raise ValueError(f"published value {p.id}: tolerance_kind {p.kind!r} cannot be compared")
 
 
-def _value_row(p: Published, ours: float | tuple[float, float], ours_text: str, *, published: float | None = None,
-               reason: Callable[[], str] | None = None, rid: str | None = None, item: str | None = None) -> Row:
+def _value_row(
+    p: Published,
+    ours: float | tuple[float, float],
+    ours_text: str,
+    *,
+    published: float | None = None,
+    reason: Callable[[], str] | None = None,
+    rid: str | None = None,
+    item: str | None = None,
+) -> Row:
     """A row comparing ``ours`` with published value ``p``; ``reason()`` is asked only if it differs."""
     rel, ok = _compare(p, ours, published)
-    return Row(rid or p.id, item or p.item, p.source, _published_text(p, published), ours_text, rel,
-               _tolerance_text(p), REPRODUCED if ok else DIFFERS, "" if ok else (reason() if reason else ""))
+    return Row(
+        rid or p.id,
+        item or p.item,
+        p.source,
+        _published_text(p, published),
+        ours_text,
+        rel,
+        _tolerance_text(p),
+        REPRODUCED if ok else DIFFERS,
+        "" if ok else (reason() if reason else ""),
+    )
 
 
 def _missing_row(p: Published, why: str, rid: str | None = None, item: str | None = None) -> Row:
-    return Row(rid or p.id, item or p.item, p.source, _published_text(p), "—", None, _tolerance_text(p),
-               NOT_COMPUTED, why)
+    return Row(
+        rid or p.id, item or p.item, p.source, _published_text(p), "—", None, _tolerance_text(p), NOT_COMPUTED, why
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -430,6 +493,7 @@ def _evaluator(cid: str) -> Callable[[Evaluator], Evaluator]:
     def register(fn: Evaluator) -> Evaluator:
         _EVALUATORS[cid] = fn
         return fn
+
     return register
 
 
@@ -442,13 +506,31 @@ def _claim_row(claim: Claim, outcome: Outcome) -> Row:
         verdict, reason = REPRODUCED, ""
     else:
         verdict, reason = DIFFERS, outcome.reason or "the artifacts' numbers do not satisfy the criterion"
-    return Row(claim.id, claim.statement, f"{claim.figure}; {claim.source}", "claimed", ours, None,
-               claim.criterion, verdict, reason)
+    return Row(
+        claim.id,
+        claim.statement,
+        f"{claim.figure}; {claim.source}",
+        "claimed",
+        ours,
+        None,
+        claim.criterion,
+        verdict,
+        reason,
+    )
 
 
 def _unchecked_row(claim: Claim) -> Row:
-    return Row(claim.id, claim.statement, f"{claim.figure}; {claim.source}", "claimed", "—", None, claim.criterion,
-               NOT_CHECKED, f"no artifact column measures it; see {claim.figure}")
+    return Row(
+        claim.id,
+        claim.statement,
+        f"{claim.figure}; {claim.source}",
+        "claimed",
+        "—",
+        None,
+        claim.criterion,
+        NOT_CHECKED,
+        f"no artifact column measures it; see {claim.figure}",
+    )
 
 
 def _evaluate(inputs: Inputs, claim: Claim) -> Row:
@@ -514,9 +596,11 @@ def _circulation_centre(inputs: Inputs, claim: Claim) -> Outcome:
     share0 = c0 / float(g0["circulation_m2ps"].mean())
     share1 = c1 / float(g1["circulation_m2ps"].mean())
     evidence = f"Γ(y = 0): a = 0 {_g(c0)}, a = {amax:g} {_g(c1)} m²/s (ratio {ratio:.4f})"
-    reason = (f"the root circulation falls by {1 - ratio:.1%}; relative to the mean circulation it rises by "
-              f"{share1 / share0 - 1:+.1%}, so the loading does move inboard, but the validated kernel lowers the "
-              "total (spec equations.md §1.10)")
+    reason = (
+        f"the root circulation falls by {1 - ratio:.1%}; relative to the mean circulation it rises by "
+        f"{share1 / share0 - 1:+.1%}, so the loading does move inboard, but the validated kernel lowers the "
+        "total (spec equations.md §1.10)"
+    )
     return Outcome(ratio > (claim.threshold or 1.0), evidence, reason)
 
 
@@ -527,8 +611,10 @@ def _circulation_tips(inputs: Inputs, claim: Claim) -> Outcome:
         return Outcome(None, _NEEDS_DIST)
     amax, g0, g1 = ends
     c0, c1 = _at_eta(g0, 0.9, "circulation_m2ps"), _at_eta(g1, 0.9, "circulation_m2ps")
-    return Outcome(c1 / c0 < (claim.threshold or 1.0),
-                   f"Γ(|y| = 0.9 y0): a = 0 {_g(c0)}, a = {amax:g} {_g(c1)} m²/s (ratio {c1 / c0:.4f})")
+    return Outcome(
+        c1 / c0 < (claim.threshold or 1.0),
+        f"Γ(|y| = 0.9 y0): a = 0 {_g(c0)}, a = {amax:g} {_g(c1)} m²/s (ratio {c1 / c0:.4f})",
+    )
 
 
 @_evaluator("fig_1_5.downwash_uniform")
@@ -539,9 +625,10 @@ def _downwash_uniform(inputs: Inputs, claim: Claim) -> Outcome:
     g = by_a[0.0]
     inner = g[g["y_m"].abs() <= 0.9 * g["y_m"].abs().max()]["downwash_deg"].astype(float)
     cv = float(inner.std() / inner.mean())
-    return Outcome(cv < (claim.threshold or 0.0),
-                   f"a = 0: downwash {_g(inner.min())} … {_g(inner.max())}° over |y| ≤ 0.9 y0 (coefficient of "
-                   f"variation {cv:.4f})")
+    return Outcome(
+        cv < (claim.threshold or 0.0),
+        f"a = 0: downwash {_g(inner.min())} … {_g(inner.max())}° over |y| ≤ 0.9 y0 (coefficient of variation {cv:.4f})",
+    )
 
 
 @_evaluator("fig_1_5.downwash_shift")
@@ -552,8 +639,9 @@ def _downwash_shift(inputs: Inputs, claim: Claim) -> Outcome:
     amax, g0, g1 = ends
     r0, r1 = _at_eta(g0, 0.0, "downwash_deg"), _at_eta(g1, 0.0, "downwash_deg")
     t0, t1 = _at_eta(g0, 0.9, "downwash_deg"), _at_eta(g1, 0.9, "downwash_deg")
-    return Outcome(r1 > r0 and t1 < t0,
-                   f"ε(0): {_g(r0)} → {_g(r1)}°; ε(0.9 y0): {_g(t0)} → {_g(t1)}° (a = 0 → {amax:g})")
+    return Outcome(
+        r1 > r0 and t1 < t0, f"ε(0): {_g(r0)} → {_g(r1)}°; ε(0.9 y0): {_g(t0)} → {_g(t1)}° (a = 0 → {amax:g})"
+    )
 
 
 @_evaluator("fig_1_6.lift_elliptic")
@@ -578,9 +666,11 @@ def _lift_centre_forward(inputs: Inputs, claim: Claim) -> Outcome:
         return Outcome(None, _NEEDS_SWEEP)
     r0, r1 = ends
     x0, x1 = float(r0["x_cp_m"]), float(r1["x_cp_m"])
-    reason = (f"with the validated kernel the aft-swept tips carry relatively more load, so the untwisted c.p. moves "
-              f"aft by {x1 - x0:.4f} m ({(x1 - x0) / _root_chord(inputs):.1%} of c0); only twist moves it forward "
-              "(Fig. 1.9; spec equations.md §1.10)")
+    reason = (
+        f"with the validated kernel the aft-swept tips carry relatively more load, so the untwisted c.p. moves "
+        f"aft by {x1 - x0:.4f} m ({(x1 - x0) / _root_chord(inputs):.1%} of c0); only twist moves it forward "
+        "(Fig. 1.9; spec equations.md §1.10)"
+    )
     return Outcome(x1 < x0, f"x_cp: a = 0 {_g(x0)} m, a = {float(r1['a']):g} {_g(x1)} m", reason)
 
 
@@ -608,8 +698,10 @@ def _arc_costs_more(inputs: Inputs, claim: Claim) -> Outcome:
     if arc is None or span is None:
         return Outcome(None, _NEEDS_SWEEP)
     d_arc, d_span = arc[2] - arc[1], span[2] - span[1]
-    return Outcome(d_arc < d_span, f"L/D change from a = 0 to a = {arc[0]:g}: constant arc length {d_arc:+.4g}, "
-                                   f"constant span {d_span:+.4g}")
+    return Outcome(
+        d_arc < d_span,
+        f"L/D change from a = 0 to a = {arc[0]:g}: constant arc length {d_arc:+.4g}, constant span {d_span:+.4g}",
+    )
 
 
 @_evaluator("table_1_1.drag_peak_constant_span")
@@ -623,11 +715,15 @@ def _drag_peak(inputs: Inputs, claim: Claim) -> Outcome:
     rise0, rise1 = drag[k] / drag[0] - 1, drag[k] / drag[-1] - 1
     thr = claim.threshold or 0.0
     holds = 0 < k < len(drag) - 1 and rise0 > thr and rise1 > thr
-    evidence = (f"largest drag {_g(drag[k])} N at a = {a[k]:g}; D(a = {a[0]:g}) = {_g(drag[0])} N, "
-                f"D(a = {a[-1]:g}) = {_g(drag[-1])} N")
+    evidence = (
+        f"largest drag {_g(drag[k])} N at a = {a[k]:g}; D(a = {a[0]:g}) = {_g(drag[0])} N, "
+        f"D(a = {a[-1]:g}) = {_g(drag[-1])} N"
+    )
     if 0 < k < len(drag) - 1:
-        reason = (f"our drag peaks at a = {a[k]:g}, only {rise0:.2%} above a = {a[0]:g}, and falls "
-                  f"{1 - drag[-1] / drag[k]:.1%} by a = {a[-1]:g}")
+        reason = (
+            f"our drag peaks at a = {a[k]:g}, only {rise0:.2%} above a = {a[0]:g}, and falls "
+            f"{1 - drag[-1] / drag[k]:.1%} by a = {a[-1]:g}"
+        )
     else:
         reason = f"our drag is largest at the end a = {a[k]:g} of the range"
     pub = _family(inputs.artifact("table_1_1").frame, "constant_span")
@@ -635,8 +731,10 @@ def _drag_peak(inputs: Inputs, claim: Claim) -> Outcome:
         pub = pub[pub["published_drag_N"].notna()]
         j = int(np.argmax(pub["published_drag_N"].to_numpy()))
         p0 = float(pub["published_drag_N"].iloc[0])
-        reason += (f"; the published table peaks at a = {float(pub['a'].iloc[j]):g}, "
-                   f"{float(pub['published_drag_N'].iloc[j]) / p0 - 1:.1%} above a = {float(pub['a'].iloc[0]):g}")
+        reason += (
+            f"; the published table peaks at a = {float(pub['a'].iloc[j]):g}, "
+            f"{float(pub['published_drag_N'].iloc[j]) / p0 - 1:.1%} above a = {float(pub['a'].iloc[0]):g}"
+        )
     return Outcome(holds, evidence, reason + " (spec equations.md §1.10)")
 
 
@@ -657,9 +755,11 @@ def _ld_falls_span(inputs: Inputs, claim: Claim) -> Outcome:
     if ld is None or lift is None or drag is None:
         return Outcome(None, _NEEDS_SWEEP)
     a, v0, v1 = ld
-    reason = (f"at constant span our drag falls faster than the lift ({drag[2] / drag[1] - 1:+.1%} against "
-              f"{lift[2] / lift[1] - 1:+.1%} from a = 0 to {a:g}), so L/D rises; the published a > 0 rows have both "
-              "rising (spec equations.md §1.10)")
+    reason = (
+        f"at constant span our drag falls faster than the lift ({drag[2] / drag[1] - 1:+.1%} against "
+        f"{lift[2] / lift[1] - 1:+.1%} from a = 0 to {a:g}), so L/D rises; the published a > 0 rows have both "
+        "rising (spec equations.md §1.10)"
+    )
     return Outcome(v1 < v0, f"L/D at constant span: a = 0 {_g(v0)}, a = {a:g} {_g(v1)}", reason)
 
 
@@ -668,9 +768,10 @@ def _cg_fixed(inputs: Inputs, claim: Claim) -> Outcome:
     cp = inputs.artifact("cp_shift").frame
     x = np.concatenate([cp["x_cg_m"].to_numpy(float), cp["x_cg_twisted_m"].to_numpy(float)])
     spread = float(x.max() - x.min())
-    return Outcome(spread < (claim.threshold or 0.0),
-                   f"x_cg = {_g(float(np.mean(x)), 6)} m, spread {spread:.2e} m over a = "
-                   f"{cp['a'].min():g} … {cp['a'].max():g}")
+    return Outcome(
+        spread < (claim.threshold or 0.0),
+        f"x_cg = {_g(float(np.mean(x)), 6)} m, spread {spread:.2e} m over a = {cp['a'].min():g} … {cp['a'].max():g}",
+    )
 
 
 @_evaluator("fig_1_9.twist_moves_cp_forward")
@@ -682,9 +783,11 @@ def _twist_cp_forward(inputs: Inputs, claim: Claim) -> Outcome:
     forward = bool((pos["x_cp_twisted_m"] < pos["x_cp_untwisted_m"]).all())
     dcg = float((cp["x_cg_twisted_m"] - cp["x_cg_m"]).abs().max())
     last = pos.loc[pos["a"].astype(float).idxmax()]
-    return Outcome(forward and dcg < (claim.threshold or 0.0),
-                   f"a = {float(last['a']):g}: x_cp {_g(float(last['x_cp_untwisted_m']))} → "
-                   f"{_g(float(last['x_cp_twisted_m']))} m with twist; largest c.g. change {dcg:.2e} m")
+    return Outcome(
+        forward and dcg < (claim.threshold or 0.0),
+        f"a = {float(last['a']):g}: x_cp {_g(float(last['x_cp_untwisted_m']))} → "
+        f"{_g(float(last['x_cp_twisted_m']))} m with twist; largest c.g. change {dcg:.2e} m",
+    )
 
 
 # ---- Chapter 2 helpers
@@ -730,8 +833,10 @@ def _more_elevator(inputs: Inputs, claim: Claim) -> Outcome:
         g = g.sort_values("alpha_deg")
         lo, hi = g.iloc[0], g.iloc[-1]
         holds &= abs(float(hi["elevator_deg"])) > abs(float(lo["elevator_deg"]))
-        parts.append(f"δa = {flap:g}°: δe {float(lo['elevator_deg']):+.2f}° at α = {float(lo['alpha_deg']):g}°, "
-                     f"{float(hi['elevator_deg']):+.2f}° at α = {float(hi['alpha_deg']):g}°")
+        parts.append(
+            f"δa = {flap:g}°: δe {float(lo['elevator_deg']):+.2f}° at α = {float(lo['alpha_deg']):g}°, "
+            f"{float(hi['elevator_deg']):+.2f}° at α = {float(hi['alpha_deg']):g}°"
+        )
     if not parts:
         return Outcome(None, "no trimmed point in the sweep")
     return Outcome(holds, "; ".join(parts))
@@ -763,13 +868,12 @@ def _oscillatory(pts: Mapping[float, pd.DataFrame]) -> str:
         return "the short period has two real roots at every trimmed α"
     if len(osc) == len(pts):
         return "the short period is oscillatory at every trimmed α"
-    where = (f"α ≤ {osc[-1]:g}°" if osc == sorted(pts)[:len(osc)] else f"α = {', '.join(f'{a:g}' for a in osc)}°")
+    where = f"α ≤ {osc[-1]:g}°" if osc == sorted(pts)[: len(osc)] else f"α = {', '.join(f'{a:g}' for a in osc)}°"
     return f"the short period is oscillatory only at {where} and splits into two real roots elsewhere"
 
 
 def _no_fig_2_10(inputs: Inputs) -> str:
-    return (f"config trim.sweep.flaperon_deg has no trimmed {_fig_2_10_flaperon(inputs):g}° setting "
-            "(Fig. 2.10's)")
+    return f"config trim.sweep.flaperon_deg has no trimmed {_fig_2_10_flaperon(inputs):g}° setting (Fig. 2.10's)"
 
 
 @_evaluator("fig_2_10.two_complex_pairs")
@@ -780,8 +884,10 @@ def _two_complex_pairs(inputs: Inputs, claim: Claim) -> Outcome:
     both = [a for a, g in pts.items() if _complex(g, "short_period") and _complex(g, "phugoid")]
     frac = len(both) / len(pts)
     alphas = sorted(pts)
-    evidence = (f"{len(both)} of {len(pts)} trimmed points (α = {alphas[0]:g} … {alphas[-1]:g}°, δa = "
-                f"{_fig_2_10_flaperon(inputs):g}°) have both pairs ({frac:.0%})")
+    evidence = (
+        f"{len(both)} of {len(pts)} trimmed points (α = {alphas[0]:g} … {alphas[-1]:g}°, δa = "
+        f"{_fig_2_10_flaperon(inputs):g}°) have both pairs ({frac:.0%})"
+    )
     reason = _oscillatory(pts) + " (README, stability)"
     return Outcome(frac > (claim.threshold or 0.0), evidence, reason)
 
@@ -791,12 +897,15 @@ def _sp_less_stable(inputs: Inputs, claim: Claim) -> Outcome:
     pts = _fig_2_10_points(inputs)
     if pts is None:
         return Outcome(None, _no_fig_2_10(inputs))
+
     def least(g: pd.DataFrame) -> float:
         return float(g[g["family"] == "short_period"]["real_per_s"].astype(float).max())
+
     lo, hi = min(pts), max(pts)
     r_lo, r_hi = least(pts[lo]), least(pts[hi])
-    return Outcome(r_hi > r_lo, f"least-stable short-period root {_g(r_lo)} /s at α = {lo:g}°, {_g(r_hi)} /s at "
-                                f"α = {hi:g}°")
+    return Outcome(
+        r_hi > r_lo, f"least-stable short-period root {_g(r_lo)} /s at α = {lo:g}°, {_g(r_hi)} /s at α = {hi:g}°"
+    )
 
 
 @_evaluator("fig_2_10.negative_alpha_no_oscillation")
@@ -809,8 +918,7 @@ def _negative_alpha(inputs: Inputs, claim: Claim) -> Outcome:
         return Outcome(None, "the Fig. 2.10 sweep has no trimmed α < 0 (config trim.sweep.alpha_deg)")
     osc = sorted(a for a, g in neg.items() if _complex(g, "short_period"))
     real = sorted(a for a, g in neg.items() if g["mode"].isin(["real_fast", "real_slow"]).any())
-    evidence = (f"complex short-period pair at {len(osc)} of {len(neg)} trimmed α < 0; real roots at {len(real)} "
-                "of them")
+    evidence = f"complex short-period pair at {len(osc)} of {len(neg)} trimmed α < 0; real roots at {len(real)} of them"
     reason = _oscillatory(pts) + "; the dissertation has it oscillatory at positive α (README, stability)"
     return Outcome(not osc, evidence, reason)
 
@@ -844,11 +952,14 @@ def _pitch_up_more_elevator(inputs: Inputs, claim: Claim) -> Outcome:
     both = _both_schedules(inputs)
     if isinstance(both, str):
         return Outcome(None, both)
-    perch, pitch = (abs(float(_trimmed(g)["elevator_deg"].iloc[-1]) - float(_trimmed(g)["elevator_deg"].iloc[0]))
-                    for g in both)
+    perch, pitch = (
+        abs(float(_trimmed(g)["elevator_deg"].iloc[-1]) - float(_trimmed(g)["elevator_deg"].iloc[0])) for g in both
+    )
     ratio = pitch / perch if perch > 0 else math.inf
-    return Outcome(ratio > (claim.threshold or 0.0),
-                   f"trim δe change: perch initiation {perch:.2f}°, pitch-up {pitch:.2f}° (ratio {_g(ratio, 3)})")
+    return Outcome(
+        ratio > (claim.threshold or 0.0),
+        f"trim δe change: perch initiation {perch:.2f}°, pitch-up {pitch:.2f}° (ratio {_g(ratio, 3)})",
+    )
 
 
 def _plant_ends(inputs: Inputs, maneuver: str) -> tuple[pd.Series, pd.Series] | None:
@@ -880,9 +991,11 @@ def _perch_damping(inputs: Inputs, claim: Claim) -> Outcome:
     z0, z1 = float(r0["sp_zeta"]), float(r1["sp_zeta"])
     l0, l1 = float(r0["tail_arm_m"]), float(r1["tail_arm_m"])
     b0, b1 = float(r0["boom_deg"]), float(r1["boom_deg"])
-    reason = (f"with our boom-down-positive convention the configured schedule θ_b = {b0:g}° → {b1:g}° lengthens the "
-              f"tail arm ({l0:.3f} → {l1:.3f} m) instead of shortening it, so the damping rises (README, trim and "
-              "stability)")
+    reason = (
+        f"with our boom-down-positive convention the configured schedule θ_b = {b0:g}° → {b1:g}° lengthens the "
+        f"tail arm ({l0:.3f} → {l1:.3f} m) instead of shortening it, so the damping rises (README, trim and "
+        "stability)"
+    )
     return Outcome(z1 < z0, f"short-period ζ {z0:.3f} → {z1:.3f}; tail arm {l0:.3f} → {l1:.3f} m", reason)
 
 
@@ -930,8 +1043,10 @@ def _pitch_up_damped(inputs: Inputs, claim: Claim) -> Outcome:
         return Outcome(None, sims)
     (perch, t_end), (pitch, _) = (_gamma_swing(a) for a in sims)
     evidence = f"γ peak to peak after t = {t_end:g} s: perch initiation {perch:.2f}°, pitch-up {pitch:.2f}°"
-    reason = (f"our pitch-up keeps a lightly damped phugoid (γ swings {pitch:.1f}° peak to peak after the command, "
-              f"against {perch:.1f}° for the perch initiation; README, maneuver simulation)")
+    reason = (
+        f"our pitch-up keeps a lightly damped phugoid (γ swings {pitch:.1f}° peak to peak after the command, "
+        f"against {perch:.1f}° for the perch initiation; README, maneuver simulation)"
+    )
     return Outcome(pitch < perch, evidence, reason)
 
 
@@ -945,8 +1060,19 @@ def _at(df: pd.DataFrame, **values: float) -> pd.DataFrame:
     return df[mask]
 
 
-_SUMMARY_READ = ("name", "kind", "cg", "thrust_to_weight", "alpha_max_deg", "final_speed", "undershoot", "climb_time",
-                 "dive_altitude", "success", "climb_only_undershoot")
+_SUMMARY_READ = (
+    "name",
+    "kind",
+    "cg",
+    "thrust_to_weight",
+    "alpha_max_deg",
+    "final_speed",
+    "undershoot",
+    "climb_time",
+    "dive_altitude",
+    "success",
+    "climb_only_undershoot",
+)
 
 
 def _solved(inputs: Inputs) -> tuple[pd.DataFrame, dict[str, float]]:
@@ -969,21 +1095,28 @@ def _pairs(a: pd.DataFrame, b: pd.DataFrame) -> list[tuple[float, float, float]]
     """(T/W, undershoot of a, undershoot of b) at every T/W both frames have."""
     out = []
     for T in sorted(set(a["thrust_to_weight"].astype(float)) & set(b["thrust_to_weight"].astype(float))):
-        out.append((T, float(_at(a, thrust_to_weight=T)["undershoot"].iloc[0]),
-                    float(_at(b, thrust_to_weight=T)["undershoot"].iloc[0])))
+        out.append(
+            (
+                T,
+                float(_at(a, thrust_to_weight=T)["undershoot"].iloc[0]),
+                float(_at(b, thrust_to_weight=T)["undershoot"].iloc[0]),
+            )
+        )
     return out
 
 
 @_evaluator("summary.lower_alpha_max_longer")
 def _lower_alpha_longer(inputs: Inputs, claim: Claim) -> Outcome:
     df, base = _solved(inputs)
-    pm = _at(df[df["kind"] == "point_mass"], thrust_to_weight=base["thrust_to_weight"],
-             final_speed=base["final_speed"]).sort_values("alpha_max_deg")
+    pm = _at(
+        df[df["kind"] == "point_mass"], thrust_to_weight=base["thrust_to_weight"], final_speed=base["final_speed"]
+    ).sort_values("alpha_max_deg")
     if len(pm) < 2:
         return Outcome(None, "needs two solved point-mass α_max cases (config trajectories.point_mass.alpha_max_deg)")
     t = pm["climb_time"].to_numpy(float)
-    evidence = (f"α_max {', '.join(f'{a:g}' for a in pm['alpha_max_deg'])}: climb time "
-                f"{', '.join(_g(x) for x in t)} √(l/g)")
+    evidence = (
+        f"α_max {', '.join(f'{a:g}' for a in pm['alpha_max_deg'])}: climb time {', '.join(_g(x) for x in t)} √(l/g)"
+    )
     return Outcome(bool(np.all(np.diff(t) <= (claim.threshold or 0.0))), evidence)
 
 
@@ -994,8 +1127,9 @@ def _extents(inputs: Inputs, claim: Claim) -> Outcome:
         return Outcome(None, "no solved trajectory case (config trajectories)")
     j = df["undershoot"].astype(float)
     k = claim.threshold or 10.0
-    return Outcome(bool(((j > 1 / k) & (j < k)).all()),
-                   f"undershoot of {len(j)} solved cases: {_g(j.min())} … {_g(j.max())} l")
+    return Outcome(
+        bool(((j > 1 / k) & (j < k)).all()), f"undershoot of {len(j)} solved cases: {_g(j.min())} … {_g(j.max())} l"
+    )
 
 
 @_evaluator("summary.conventional_larger_than_point_mass")
@@ -1006,8 +1140,10 @@ def _conventional_larger(inputs: Inputs, claim: Claim) -> Outcome:
     pairs = _pairs(_neutral(df, "conventional", base), _neutral(df, "point_mass", base))
     if not pairs:
         return Outcome(None, "no T/W with both a solved conventional (neutral c.g.) and a point-mass case")
-    return Outcome(all(c > p for _, c, p in pairs),
-                   "; ".join(f"T/W {T:g}: conventional {_g(c)}, point mass {_g(p)} l" for T, c, p in pairs))
+    return Outcome(
+        all(c > p for _, c, p in pairs),
+        "; ".join(f"T/W {T:g}: conventional {_g(c)}, point mass {_g(p)} l" for T, c, p in pairs),
+    )
 
 
 @_evaluator("summary.morphing_tighter")
@@ -1018,42 +1154,57 @@ def _morphing_tighter(inputs: Inputs, claim: Claim) -> Outcome:
     pairs = _pairs(_neutral(df, "morphing", base), _neutral(df, "conventional", base))
     if not pairs:
         return Outcome(None, "no T/W with both a solved morphing and a conventional case (neutral c.g.)")
-    return Outcome(all(m < c for _, m, c in pairs),
-                   "; ".join(f"T/W {T:g}: morphing {_g(m)}, conventional {_g(c)} l" for T, m, c in pairs))
+    return Outcome(
+        all(m < c for _, m, c in pairs),
+        "; ".join(f"T/W {T:g}: morphing {_g(m)}, conventional {_g(c)} l" for T, m, c in pairs),
+    )
 
 
 def _ordering_reason(inputs: Inputs, cid: str) -> str:
     """Why an orderings claim fails (README, Chapter 3), with its numbers from the summary."""
     df, base = _solved(inputs)
     if cid in ("point_mass_thrust", "point_mass_alpha_max", "conventional_thrust", "morphing_thrust"):
-        return ("the feasible sets are nested along this sweep, so a rise marks a local optimum of the optimiser, "
-                "not a physical effect (orderings caption)")
+        return (
+            "the feasible sets are nested along this sweep, so a rise marks a local optimum of the optimiser, "
+            "not a physical effect (orderings caption)"
+        )
     if cid == "point_mass_morphing_conventional":
         above = [T for T, pm, mo in _pairs(_neutral(df, "point_mass", base), _neutral(df, "morphing", base)) if pm > mo]
         where = f" at T/W {', '.join(f'{T:g}' for T in above)}" if above else ""
-        return (f"the point mass lands above the morphing aircraft{where}: its polar is the least-squares fit to the "
-                "trimmed attached sweep plus the flat plate, not the aircraft's full polar with its tilted wings', "
-                "tail's and body's separated drag, so the two are different aerodynamics (README, Chapter 3)")
+        return (
+            f"the point mass lands above the morphing aircraft{where}: its polar is the least-squares fit to the "
+            "trimmed attached sweep plus the flat plate, not the aircraft's full polar with its tilted wings', "
+            "tail's and body's separated drag, so the two are different aerodynamics (README, Chapter 3)"
+        )
     if cid == "morphing_cg_insensitive":
-        return ("the morphing NLP is the most multimodal of the study and its c.g. cases are not nested, so no "
-                "construction makes their comparison global (README, Chapter 3)")
+        return (
+            "the morphing NLP is the most multimodal of the study and its c.g. cases are not nested, so no "
+            "construction makes their comparison global (README, Chapter 3)"
+        )
     if cid == "no_dive_at_high_thrust":
         traj = inputs.artifact("summary").config["trajectories"]
         high = df[df["thrust_to_weight"].astype(float) >= 0.25 - 1e-9]
-        dives = ", ".join(f"{r.name} {_g(float(r.dive_altitude), 3)} l" for r in high.itertuples()
-                          if float(r.dive_altitude) >= 0.05)
+        dives = ", ".join(
+            f"{r.name} {_g(float(r.dive_altitude), 3)} l" for r in high.itertuples() if float(r.dive_altitude) >= 0.05
+        )
         if traj.get("dive_priority", "weighted") == "lexicographic":
-            return (f"{dives or 'a case'} dives even with the undershoot held within "
-                    f"{_g(traj.get('lexicographic_tolerance', 1e-3))} l of its optimum: the climb's best start is "
-                    "not reached from a level trim without losing height (README, Chapter 3)")
-        return (f"{dives or 'a case'} dives: the joint cost weighs the dive altitude at dive_weight = "
-                f"{_g(traj.get('dive_weight'))} of the undershoot, and that dive buys undershoot; "
-                "dive_priority: lexicographic implements the dissertation's order (README, Chapter 3)")
+            return (
+                f"{dives or 'a case'} dives even with the undershoot held within "
+                f"{_g(traj.get('lexicographic_tolerance', 1e-3))} l of its optimum: the climb's best start is "
+                "not reached from a level trim without losing height (README, Chapter 3)"
+            )
+        return (
+            f"{dives or 'a case'} dives: the joint cost weighs the dive altitude at dive_weight = "
+            f"{_g(traj.get('dive_weight'))} of the undershoot, and that dive buys undershoot; "
+            "dive_priority: lexicographic implements the dissertation's order (README, Chapter 3)"
+        )
     if cid == "morphing_keeps_authority":
-        return ("our conventional optimum rarely saturates its elevator (it pitches with thrust and α, not at the "
-                "δe limits), while the morphing optima swing the tail through stall late in the climb (boom down, "
-                "tail incidence toward -60°: its mixing state falls to 0 and the elevator acts neither way; "
-                "Fig. 3.23; README, Chapter 3)")
+        return (
+            "our conventional optimum rarely saturates its elevator (it pitches with thrust and α, not at the "
+            "δe limits), while the morphing optima swing the tail through stall late in the climb (boom down, "
+            "tail incidence toward -60°: its mixing state falls to 0 and the elevator acts neither way; "
+            "Fig. 3.23; README, Chapter 3)"
+        )
     return "the optimum found does not satisfy the ordering"
 
 
@@ -1091,20 +1242,39 @@ def _chapter_1(inputs: Inputs, ref: Reference) -> Section:
                 pub = r.get(f"published_{q}")
                 ours = float(r[q])
                 if _isnan(pub):
-                    rows.append(Row(rid, item, p.source, "not given", _unit(_g(ours), p.unit), None, _tolerance_text(p),
-                                    NOT_REPRODUCIBLE, f"the dissertation's Table 1.1 has no row a = {a:g}"))
+                    rows.append(
+                        Row(
+                            rid,
+                            item,
+                            p.source,
+                            "not given",
+                            _unit(_g(ours), p.unit),
+                            None,
+                            _tolerance_text(p),
+                            NOT_REPRODUCIBLE,
+                            f"the dissertation's Table 1.1 has no row a = {a:g}",
+                        )
+                    )
                     continue
 
                 def reason(r: pd.Series = r, zero: pd.DataFrame = zero, a: float = a) -> str:
                     text = "not reproducible with the validated kernel: the published a > 0 rows have the drag rising with curvature"
                     if len(zero) and not _isnan(zero["published_drag_N"].iloc[0]) and a > 0:
                         z = zero.iloc[0]
-                        text += (f" (D(a = {a:g})/D(0): published {float(r['published_drag_N']) / float(z['published_drag_N']):.3f}, "
-                                 f"ours {float(r['drag_N']) / float(z['drag_N']):.3f})")
-                    return text + "; the vortex-lattice check on the same curved wing agrees with our solver (README; spec equations.md §1.10)"
+                        text += (
+                            f" (D(a = {a:g})/D(0): published {float(r['published_drag_N']) / float(z['published_drag_N']):.3f}, "
+                            f"ours {float(r['drag_N']) / float(z['drag_N']):.3f})"
+                        )
+                    return (
+                        text
+                        + "; the vortex-lattice check on the same curved wing agrees with our solver (README; spec equations.md §1.10)"
+                    )
 
-                rows.append(_value_row(p, ours, _unit(_g(ours), p.unit), published=float(pub), reason=reason, rid=rid,
-                                       item=item))
+                rows.append(
+                    _value_row(
+                        p, ours, _unit(_g(ours), p.unit), published=float(pub), reason=reason, rid=rid, item=item
+                    )
+                )
     sec.blocks.append(("Table 1.1: gull wings (AR 10, α = 3°)", rows))
 
     cp = inputs.artifact("cp_shift")
@@ -1113,8 +1283,19 @@ def _chapter_1(inputs: Inputs, ref: Reference) -> Section:
     shift = cp.frame[cp.frame["a"].astype(float) > 0]
     cp_rows: list[Row] = []
     if _isnan(pub):
-        cp_rows.append(Row(p.id, p.item, p.source, "not given", "—", None, _tolerance_text(p), NOT_REPRODUCIBLE,
-                           "the artifact carries no published value"))
+        cp_rows.append(
+            Row(
+                p.id,
+                p.item,
+                p.source,
+                "not given",
+                "—",
+                None,
+                _tolerance_text(p),
+                NOT_REPRODUCIBLE,
+                "the artifact carries no published value",
+            )
+        )
     elif shift.empty:
         cp_rows.append(_missing_row(p, _NEEDS_SWEEP))
     else:
@@ -1123,12 +1304,17 @@ def _chapter_1(inputs: Inputs, ref: Reference) -> Section:
         twist = cp.config.get("twist_max_deg")
 
         def cp_reason() -> str:
-            return (f"not reproduced (spec equations.md §1.10): with θ_max = {_g(twist)}° the twisted c.p. at a = "
-                    f"{float(best['a']):g} lies {ours:.1%} of c0 ahead of the untwisted one and "
-                    f"{float(best['cp_shift_twisted_root_chords']):.1%} ahead of the straight wing's")
+            return (
+                f"not reproduced (spec equations.md §1.10): with θ_max = {_g(twist)}° the twisted c.p. at a = "
+                f"{float(best['a']):g} lies {ours:.1%} of c0 ahead of the untwisted one and "
+                f"{float(best['cp_shift_twisted_root_chords']):.1%} ahead of the straight wing's"
+            )
 
-        cp_rows.append(_value_row(p, ours, f"{_g(ours, 3)} root chords (a = {float(best['a']):g})", published=float(pub),
-                                  reason=cp_reason))
+        cp_rows.append(
+            _value_row(
+                p, ours, f"{_g(ours, 3)} root chords (a = {float(best['a']):g})", published=float(pub), reason=cp_reason
+            )
+        )
     claims = [_evaluate(inputs, c) for c in ref.claims_of(1)]
     sec.blocks.append(("Figs 1.3–1.9 and the text: trends", cp_rows + claims))
     return sec
@@ -1141,33 +1327,60 @@ def _axis_range(frame: pd.DataFrame, column: str) -> tuple[float, float, int]:
 
 def _chapter_2(inputs: Inputs, ref: Reference) -> Section:
     sims = [f"{SIMULATION_PREFIX}{m}" for m in MANEUVERS if f"{SIMULATION_PREFIX}{m}" in inputs.paths]
-    sec = Section(2, ["wingbody", "tail", "trim_sweep", "trim_maneuvers", "eigenvalues", "plants", *sims,
-                      "published", "claims"])
+    sec = Section(
+        2, ["wingbody", "tail", "trim_sweep", "trim_maneuvers", "eigenvalues", "plants", *sims, "published", "claims"]
+    )
     wb, tail = inputs.artifact("wingbody").frame, inputs.artifact("tail").frame
     rows: list[Row] = []
-    axes = {"alpha_deg": ("wingbody", wb, "alpha_deg"), "incidence_deg": ("wingbody", wb, "incidence_deg"),
-            "boom_deg": ("wingbody", wb, "boom_deg"), "flaperon_deg": ("wingbody", wb, "flaperon_deg"),
-            "elevator_deg": ("tail", tail, "elevator_deg")}
+    axes = {
+        "alpha_deg": ("wingbody", wb, "alpha_deg"),
+        "incidence_deg": ("wingbody", wb, "incidence_deg"),
+        "boom_deg": ("wingbody", wb, "boom_deg"),
+        "flaperon_deg": ("wingbody", wb, "flaperon_deg"),
+        "elevator_deg": ("tail", tail, "elevator_deg"),
+    }
     for axis in ("alpha_deg", "incidence_deg", "boom_deg", "tail_incidence_deg", "flaperon_deg", "elevator_deg"):
         p = ref.value(f"table_2_1.{axis}")
         if axis == "tail_incidence_deg":
             lo, hi, n = _axis_range(tail, "alpha_tail_deg")
-            rows.append(Row(p.id, p.item, p.source, _published_text(p), f"not a table axis (tail α_t {lo:g} … {hi:g}°)",
-                            None, _tolerance_text(p), DIFFERS,
-                            f"θ_t is not a table axis: the tail table runs over the tail's own angle of attack "
-                            f"α + θ_t − ε ({lo:g} … {hi:g}°, {n} values), and the lookup continues it linearly beyond "
-                            "(README, aero database)"))
+            rows.append(
+                Row(
+                    p.id,
+                    p.item,
+                    p.source,
+                    _published_text(p),
+                    f"not a table axis (tail α_t {lo:g} … {hi:g}°)",
+                    None,
+                    _tolerance_text(p),
+                    DIFFERS,
+                    f"θ_t is not a table axis: the tail table runs over the tail's own angle of attack "
+                    f"α + θ_t − ε ({lo:g} … {hi:g}°, {n} values), and the lookup continues it linearly beyond "
+                    "(README, aero database)",
+                )
+            )
             continue
         component, frame, column = axes[axis]
         lo, hi, n = _axis_range(frame, column)
-        rows.append(_value_row(p, (lo, hi), f"{lo:g} … {hi:g} deg ({n} values)",
-                               reason=lambda c=component, a=axis, lo=lo, hi=hi: (
-                                   f"the configured grid ({lo:g} … {hi:g}°) does not span the published range "
-                                   f"(config aero.{c}.{a})")))
+        rows.append(
+            _value_row(
+                p,
+                (lo, hi),
+                f"{lo:g} … {hi:g} deg ({n} values)",
+                reason=lambda c=component, a=axis, lo=lo, hi=hi: (
+                    f"the configured grid ({lo:g} … {hi:g}°) does not span the published range (config aero.{c}.{a})"
+                ),
+            )
+        )
     p = ref.value("aero.combinations")
     n_wb, n_tail = len(wb), len(tail)
-    rows.append(_value_row(p, float(n_wb + n_tail), f"{n_wb + n_tail:,} rows (wing-body {n_wb:,} + tail {n_tail:,})",
-                           reason=lambda: "the configured grids (config aero) are coarser than the dissertation's"))
+    rows.append(
+        _value_row(
+            p,
+            float(n_wb + n_tail),
+            f"{n_wb + n_tail:,} rows (wing-body {n_wb:,} + tail {n_tail:,})",
+            reason=lambda: "the configured grids (config aero) are coarser than the dissertation's",
+        )
+    )
     sec.blocks.append(("Table 2.1: the aerodynamic database", rows))
 
     # trim
@@ -1182,12 +1395,19 @@ def _chapter_2(inputs: Inputs, ref: Reference) -> Section:
         tw = trimmed["thrust_to_weight"].astype(float)
         best = trimmed.loc[tw.idxmin()]
         positive = trimmed[trimmed["alpha_deg"].astype(float) >= 0]["thrust_to_weight"].astype(float)
-        rows.append(_value_row(
-            p, float(tw.median()), f"{_g(tw.median(), 3)} (median of {len(tw)} points; {_g(tw.min(), 3)} … {_g(tw.max(), 3)})",
-            reason=lambda: (f"the stand-in aircraft (config/aircraft/ares_c.yaml; spec equations.md §2.1 [A]) is cleaner "
-                            f"than ARES: its trim T/W is {_g(positive.min(), 3)} … {_g(positive.max(), 3)} for α ≥ 0 and "
-                            f"at least {_g(tw.min(), 3)} (α = {float(best['alpha_deg']):g}°, δa = "
-                            f"{float(best['flaperon_deg']):g}°), the same order as the published {_g(p.value)}")))
+        rows.append(
+            _value_row(
+                p,
+                float(tw.median()),
+                f"{_g(tw.median(), 3)} (median of {len(tw)} points; {_g(tw.min(), 3)} … {_g(tw.max(), 3)})",
+                reason=lambda: (
+                    f"the stand-in aircraft (config/aircraft/ares_c.yaml; spec equations.md §2.1 [A]) is cleaner "
+                    f"than ARES: its trim T/W is {_g(positive.min(), 3)} … {_g(positive.max(), 3)} for α ≥ 0 and "
+                    f"at least {_g(tw.min(), 3)} (α = {float(best['alpha_deg']):g}°, δa = "
+                    f"{float(best['flaperon_deg']):g}°), the same order as the published {_g(p.value)}"
+                ),
+            )
+        )
     p = ref.value("fig_2_9.alpha_min_thrust_deg")
     pos = {f: v for f, v in optimum.items() if f > 0 and not _isnan(v.get("alpha_min_thrust_deg"))}
     if not pos:
@@ -1198,24 +1418,61 @@ def _chapter_2(inputs: Inputs, ref: Reference) -> Section:
         worst = max(compared, key=lambda c: (not c[0][1], abs(c[0][0] or 0.0)))
         text = ", ".join(f"{a:g}° (δa = {f:g}°)" for f, a in results)
         ok = all(c[0][1] for c in compared)
-        rows.append(Row(p.id, p.item, p.source, _published_text(p), text, worst[0][0], _tolerance_text(p),
-                        REPRODUCED if ok else DIFFERS,
-                        "" if ok else f"the sweep's minimum-thrust α is {worst[2]:g}° at δa = {worst[1]:g}°"))
+        rows.append(
+            Row(
+                p.id,
+                p.item,
+                p.source,
+                _published_text(p),
+                text,
+                worst[0][0],
+                _tolerance_text(p),
+                REPRODUCED if ok else DIFFERS,
+                "" if ok else f"the sweep's minimum-thrust α is {worst[2]:g}° at δa = {worst[1]:g}°",
+            )
+        )
     p = ref.value("fig_2_9.alpha_min_power_deg")
-    power = ", ".join(f"{float(v['alpha_min_power_deg']):g}° (δa = {f:g}°)" for f, v in sorted(optimum.items())
-                      if not _isnan(v.get("alpha_min_power_deg")))
-    rows.append(Row(p.id, p.item, p.source, "not given", power or "—", None, "—", NOT_REPRODUCIBLE,
-                    "the dissertation's range is lost in the OCR text"))
+    power = ", ".join(
+        f"{float(v['alpha_min_power_deg']):g}° (δa = {f:g}°)"
+        for f, v in sorted(optimum.items())
+        if not _isnan(v.get("alpha_min_power_deg"))
+    )
+    rows.append(
+        Row(
+            p.id,
+            p.item,
+            p.source,
+            "not given",
+            power or "—",
+            None,
+            "—",
+            NOT_REPRODUCIBLE,
+            "the dissertation's range is lost in the OCR text",
+        )
+    )
     rows += [_evaluate(inputs, c) for c in ref.claims_of(2, "fig_2_9.") + ref.claims_of(2, "fig_2_12.")]
     sec.blocks.append(("Trim (Figs 2.9, 2.11, 2.12)", rows))
 
     # stability
     rows = [_evaluate(inputs, c) for c in ref.claims_of(2, "fig_2_10.") + ref.claims_of(2, "fig_2_13.")]
     p = ref.value("fig_2_10.eigenvalues")
-    rows.append(Row(p.id, p.item, p.source, "not given", "see the table below", None, "—", NOT_REPRODUCIBLE,
-                    "Fig. 2.10 plots the eigenvalues; the text gives no numbers"))
+    rows.append(
+        Row(
+            p.id,
+            p.item,
+            p.source,
+            "not given",
+            "see the table below",
+            None,
+            "—",
+            NOT_REPRODUCIBLE,
+            "Fig. 2.10 plots the eigenvalues; the text gives no numbers",
+        )
+    )
     sec.blocks.append(("Stability (Figs 2.10, 2.13)", rows))
-    sec.blocks.append(("Our eigenvalues at the trim optimum points (no published numbers)", _eigen_table(inputs, ref, optimum)))
+    sec.blocks.append(
+        ("Our eigenvalues at the trim optimum points (no published numbers)", _eigen_table(inputs, ref, optimum))
+    )
 
     # simulation
     rows = []
@@ -1228,28 +1485,49 @@ def _chapter_2(inputs: Inputs, ref: Reference) -> Section:
                 continue
             e = art.extra
             if not e.get("success"):
-                rows.append(Row(p.id, p.item, p.source, _published_text(p), "—", None, _tolerance_text(p), DIFFERS,
-                                f"the simulation ended {e.get('status')}: {e.get('message')}"))
+                rows.append(
+                    Row(
+                        p.id,
+                        p.item,
+                        p.source,
+                        _published_text(p),
+                        "—",
+                        None,
+                        _tolerance_text(p),
+                        DIFFERS,
+                        f"the simulation ended {e.get('status')}: {e.get('message')}",
+                    )
+                )
                 continue
             ours = float(e[what])
-            text = (f"{ours:.2f}° at t = {_g(e.get('t_peak_alpha_s'), 3)} s" if what == "peak_alpha_deg"
-                    else f"{ours:.2f}° at t = {_g(e.get('t_reached_s'), 3)} s")
+            text = (
+                f"{ours:.2f}° at t = {_g(e.get('t_peak_alpha_s'), 3)} s"
+                if what == "peak_alpha_deg"
+                else f"{ours:.2f}° at t = {_g(e.get('t_reached_s'), 3)} s"
+            )
             swing, t_end = _gamma_swing(art)
 
-            def sim_reason(what: str = what, e: Mapping[str, Any] = e, swing: float = swing, t_end: float = t_end,
-                           m: str = m) -> str:
+            def sim_reason(
+                what: str = what, e: Mapping[str, Any] = e, swing: float = swing, t_end: float = t_end, m: str = m
+            ) -> str:
                 if what == "peak_alpha_deg":
                     steady = ref.value(f"fig_2_16.{m}.final_alpha_deg").value
                     pub = ref.value(f"fig_2_16.{m}.peak_alpha_deg").value
-                    return (f"our α overshoots its final value by {float(e['peak_alpha_deg']) - float(e['final_alpha_deg']):.2f}° "
-                            f"(published: {_g((pub or 0.0) - (steady or 0.0), 3)}° over {_g(steady)}°); after the command "
-                            f"ends at t = {t_end:g} s the phugoid swings γ by {swing:.1f}° peak to peak (README, maneuver simulation)")
-                return (f"at t = {_g(e.get('t_reached_s'), 3)} s the lightly damped phugoid is still swinging (γ "
-                        f"{swing:.1f}° peak to peak after the command ends)")
+                    return (
+                        f"our α overshoots its final value by {float(e['peak_alpha_deg']) - float(e['final_alpha_deg']):.2f}° "
+                        f"(published: {_g((pub or 0.0) - (steady or 0.0), 3)}° over {_g(steady)}°); after the command "
+                        f"ends at t = {t_end:g} s the phugoid swings γ by {swing:.1f}° peak to peak (README, maneuver simulation)"
+                    )
+                return (
+                    f"at t = {_g(e.get('t_reached_s'), 3)} s the lightly damped phugoid is still swinging (γ "
+                    f"{swing:.1f}° peak to peak after the command ends)"
+                )
 
             rows.append(_value_row(p, ours, text, reason=sim_reason))
-    rows += [_evaluate(inputs, c) for c in ref.claims_of(2, "fig_2_14.") + ref.claims_of(2, "fig_2_15.")
-             + ref.claims_of(2, "fig_2_16.")]
+    rows += [
+        _evaluate(inputs, c)
+        for c in ref.claims_of(2, "fig_2_14.") + ref.claims_of(2, "fig_2_15.") + ref.claims_of(2, "fig_2_16.")
+    ]
     sec.blocks.append(("Maneuver simulation (Figs 2.14–2.16)", rows))
     return sec
 
@@ -1261,8 +1539,19 @@ def _eigen_table(inputs: Inputs, ref: Reference, optimum: Mapping[float, Mapping
         return f"Not computed: {_no_fig_2_10(inputs)}."
     ev = inputs.artifact("eigenvalues").frame
     sweep = ev[(ev["source"] == "sweep") & np.isclose(ev["flaperon_deg"].astype(float), flap)]
-    lines = [["trim point", "α (deg)", "V (m/s)", "mode", "eigenvalue (1/s)", "ω_n (rad/s)", "ζ", "period (s)",
-              "t½ / t×2 (s)"]]
+    lines = [
+        [
+            "trim point",
+            "α (deg)",
+            "V (m/s)",
+            "mode",
+            "eigenvalue (1/s)",
+            "ω_n (rad/s)",
+            "ζ",
+            "period (s)",
+            "t½ / t×2 (s)",
+        ]
+    ]
     for label, key in (("minimum thrust", "alpha_min_thrust_deg"), ("minimum power", "alpha_min_power_deg")):
         alpha = opt.get(key)
         if _isnan(alpha):
@@ -1278,8 +1567,19 @@ def _eigen_table(inputs: Inputs, ref: Reference, optimum: Mapping[float, Mapping
             eig = f"{float(r.real_per_s):.4g} ± {im:.4g}i" if im > 0 else f"{float(r.real_per_s):.4g}"
             half = r.t_half_s if not _isnan(r.t_half_s) else r.t_double_s
             tag = "" if _isnan(half) else (" (×2)" if _isnan(r.t_half_s) else "")
-            lines.append([f"{label}, δa = {flap:g}°", f"{float(alpha):g}", _g(r.V_mps, 4), str(r.mode), eig,
-                          _g(r.wn_radps, 4), _g(r.zeta, 3), _g(r.period_s, 4), _g(half, 3) + tag])
+            lines.append(
+                [
+                    f"{label}, δa = {flap:g}°",
+                    f"{float(alpha):g}",
+                    _g(r.V_mps, 4),
+                    str(r.mode),
+                    eig,
+                    _g(r.wn_radps, 4),
+                    _g(r.zeta, 3),
+                    _g(r.period_s, 4),
+                    _g(half, 3) + tag,
+                ]
+            )
     if len(lines) == 1:
         return "Not computed: the trim optimum points have no eigenvalues (untrimmed)."
     return _markdown_table(lines)
@@ -1305,9 +1605,11 @@ def _chapter_3(inputs: Inputs, ref: Reference) -> Section:
 
             def limit_reason(control: str = control, what: str = what, text: str = text, p: Published = p) -> str:
                 if (control, what) == ("tail_incidence", "nominal"):
-                    return (f"the published nominal θ_t = {_g(p.value)}° would stall the tail in cruise under our "
-                            "convention (θ_t from the fuselage axis, the tail sees α + θ_t − ε), so the cruise tail is "
-                            f"aligned with the fuselage: θ_t = {text} (config/aircraft/ares_c.yaml; README)")
+                    return (
+                        f"the published nominal θ_t = {_g(p.value)}° would stall the tail in cruise under our "
+                        "convention (θ_t from the fuselage axis, the tail sees α + θ_t − ε), so the cruise tail is "
+                        f"aligned with the fuselage: θ_t = {text} (config/aircraft/ares_c.yaml; README)"
+                    )
                 return f"config/aircraft/ares_c.yaml sets {text}"
 
             rows.append(_value_row(p, ours, text, reason=limit_reason))
@@ -1318,21 +1620,49 @@ def _chapter_3(inputs: Inputs, ref: Reference) -> Section:
     rows = []
     for r in orderings.itertuples():
         cid = f"orderings.{r.claim}"
-        claim = known.pop(cid, None) or Claim(cid, 3, "—", str(r.statement), "orderings.parquet (no citation in "
-                                              f"{ref.claims_csv})", "orderings", None, "orderings.parquet")
+        claim = known.pop(cid, None) or Claim(
+            cid,
+            3,
+            "—",
+            str(r.statement),
+            f"orderings.parquet (no citation in {ref.claims_csv})",
+            "orderings",
+            None,
+            "orderings.parquet",
+        )
         holds = None if _isnan(r.holds) else bool(r.holds)
-        outcome = Outcome(holds, str(r.evidence),
-                          _ordering_reason(inputs, str(r.claim)) if holds is False else
-                          ("" if holds else "orderings.parquet leaves it empty: a case it needs is not in config "
-                                            "trajectories or did not solve (see the summary)"))
+        outcome = Outcome(
+            holds,
+            str(r.evidence),
+            _ordering_reason(inputs, str(r.claim))
+            if holds is False
+            else (
+                ""
+                if holds
+                else "orderings.parquet leaves it empty: a case it needs is not in config "
+                "trajectories or did not solve (see the summary)"
+            ),
+        )
         row = _claim_row(claim, outcome)
         if holds is None:
-            row = Row(row.id, row.item, row.source, row.published, row.ours, None, row.tolerance, NOT_COMPUTED,
-                      outcome.reason)
+            row = Row(
+                row.id, row.item, row.source, row.published, row.ours, None, row.tolerance, NOT_COMPUTED, outcome.reason
+            )
         rows.append(row)
     for claim in known.values():
-        rows.append(Row(claim.id, claim.statement, f"{claim.figure}; {claim.source}", "claimed", "—", None,
-                        claim.criterion, NOT_COMPUTED, "orderings.parquet has no such claim"))
+        rows.append(
+            Row(
+                claim.id,
+                claim.statement,
+                f"{claim.figure}; {claim.source}",
+                "claimed",
+                "—",
+                None,
+                claim.criterion,
+                NOT_COMPUTED,
+                "orderings.parquet has no such claim",
+            )
+        )
     rows += [_evaluate(inputs, c) for c in ref.claims_of(3, "summary.") + ref.claims_of(3, "none.")]
     sec.blocks.append(("The dissertation's qualitative claims (spec equations.md §3.5)", rows))
     sec.blocks.append(("Per-case summary (`results/trajectories/summary.parquet`)", _summary_table(inputs)))
@@ -1345,15 +1675,43 @@ def _summary_table(inputs: Inputs) -> str:
     if df.empty:
         return "No trajectory case in this study (config trajectories)."
     units = s.extra.get("units", {})
-    lines = [["case", "kind", "c.g.", "T/W", "α_max (deg)", "V_f", f"undershoot ({units.get('undershoot', 'l')})",
-              "undershoot (m)", f"climb alone ({units.get('climb_only_undershoot', 'l')})",
-              f"dive altitude ({units.get('dive_altitude', 'l')})", f"V0 ({units.get('start_speed', '')})".replace(" ()", ""),
-              "status (climb / dive)", "start", "resim. defect"]]
+    lines = [
+        [
+            "case",
+            "kind",
+            "c.g.",
+            "T/W",
+            "α_max (deg)",
+            "V_f",
+            f"undershoot ({units.get('undershoot', 'l')})",
+            "undershoot (m)",
+            f"climb alone ({units.get('climb_only_undershoot', 'l')})",
+            f"dive altitude ({units.get('dive_altitude', 'l')})",
+            f"V0 ({units.get('start_speed', '')})".replace(" ()", ""),
+            "status (climb / dive)",
+            "start",
+            "resim. defect",
+        ]
+    ]
     for r in df.itertuples():
-        lines.append([str(r.name), str(r.kind), str(r.cg), _g(r.thrust_to_weight), _g(r.alpha_max_deg), _g(r.final_speed),
-                      _g(r.undershoot), _g(r.undershoot_m), _g(getattr(r, "climb_only_undershoot", None)),
-                      _g(r.dive_altitude, 3), _g(r.start_speed, 3), f"{r.status} / {r.dive_status}",
-                      "—" if _isnan(getattr(r, "start", None)) else str(r.start), _g(r.resimulation_defect, 2)])
+        lines.append(
+            [
+                str(r.name),
+                str(r.kind),
+                str(r.cg),
+                _g(r.thrust_to_weight),
+                _g(r.alpha_max_deg),
+                _g(r.final_speed),
+                _g(r.undershoot),
+                _g(r.undershoot_m),
+                _g(getattr(r, "climb_only_undershoot", None)),
+                _g(r.dive_altitude, 3),
+                _g(r.start_speed, 3),
+                f"{r.status} / {r.dive_status}",
+                "—" if _isnan(getattr(r, "start", None)) else str(r.start),
+                _g(r.resimulation_defect, 2),
+            ]
+        )
     return _markdown_table(lines)
 
 
@@ -1374,10 +1732,23 @@ def _markdown_table(lines: Sequence[Sequence[Any]]) -> str:
 
 
 def _rows_table(rows: Sequence[Row]) -> str:
-    lines: list[list[Any]] = [["id", "item", "source", "published", "ours", "rel. diff", "tolerance", "verdict", "reason"]]
+    lines: list[list[Any]] = [
+        ["id", "item", "source", "published", "ours", "rel. diff", "tolerance", "verdict", "reason"]
+    ]
     for r in rows:
-        lines.append([f"`{r.id}`", r.item, r.source, r.published, r.ours, _pct(r.rel_diff), r.tolerance,
-                      f"**{r.verdict}**", r.reason or "—"])
+        lines.append(
+            [
+                f"`{r.id}`",
+                r.item,
+                r.source,
+                r.published,
+                r.ours,
+                _pct(r.rel_diff),
+                r.tolerance,
+                f"**{r.verdict}**",
+                r.reason or "—",
+            ]
+        )
     return _markdown_table(lines)
 
 
@@ -1415,8 +1786,15 @@ def render(sections: Sequence[Section], inputs: Inputs, ref: Reference) -> str:
     out += [_markdown_table(lines), ""]
     for sec in sections:
         out += [f"## {_CHAPTER_TITLES[sec.chapter]}", "", "Sources:", ""]
-        out += [_markdown_table([["input", "path", "artifact", "perchpipe", "schema", "config slice hash"],
-                                 *(inputs.provenance(k) for k in sec.sources)]), ""]
+        out += [
+            _markdown_table(
+                [
+                    ["input", "path", "artifact", "perchpipe", "schema", "config slice hash"],
+                    *(inputs.provenance(k) for k in sec.sources),
+                ]
+            ),
+            "",
+        ]
         for title, block in sec.blocks:
             out += [f"### {title}", ""]
             out += [_rows_table(block) if isinstance(block, list) else block, ""]

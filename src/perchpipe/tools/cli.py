@@ -35,6 +35,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
 from perchpipe import __version__
+
 if TYPE_CHECKING:  # heavy imports stay lazy at run time (fast -h and show)
     import pandas as pd
 
@@ -132,8 +133,12 @@ def _non_negative_int(value: Any) -> int:
 #: config's 0.5), and station counts whose m x M influence matrices stay below 1 GiB of memory
 #: (measured: m 2001, M 4001 take 0.85 GiB and 10 s; ``-m 100000`` asked for 74.5 GiB).
 WING_RANGES: dict[str, tuple[float, float]] = {
-    "alpha_deg": (-20.0, 20.0), "twist_deg": (-20.0, 20.0), "gull_a": (-0.5, 0.5), "sweep_deg": (-60.0, 60.0),
-    "m": (3, 2001), "M": (3, 4001),
+    "alpha_deg": (-20.0, 20.0),
+    "twist_deg": (-20.0, 20.0),
+    "gull_a": (-0.5, 0.5),
+    "sweep_deg": (-60.0, 60.0),
+    "m": (3, 2001),
+    "M": (3, 4001),
 }
 
 
@@ -445,7 +450,9 @@ def _wing_settings(args: argparse.Namespace) -> dict[str, Any]:
             given[key] = value
     planform = given.get("planform")
     if planform is None:
-        raise UsageError("no planform given: use --planform {" + ",".join(PLANFORMS) + "} or a 'planform' key in --yaml")
+        raise UsageError(
+            "no planform given: use --planform {" + ",".join(PLANFORMS) + "} or a 'planform' key in --yaml"
+        )
     accepted = set(PLANFORM_KEYS[planform]) | {"planform", "alpha_deg", "m", "M", "rho_kgpm3", "speed_mps", "polar"}
     if given.get("polar") is not None:
         accepted |= set(_POLAR_KEYS)
@@ -472,6 +479,7 @@ def _wing_settings(args: argparse.Namespace) -> dict[str, Any]:
 def _planform(settings: Mapping[str, Any]) -> Planform:
     """Build the :class:`perchpipe.aero.geometry.Planform` the settings describe."""
     from perchpipe.aero import geometry
+
     kind = settings["planform"]
     span, aspect_ratio = settings["span_m"], settings.get("aspect_ratio")
     if kind == "elliptic":
@@ -485,7 +493,10 @@ def _planform(settings: Mapping[str, Any]) -> Planform:
             root_chord = 2.0 * span / (aspect_ratio * (1.0 + taper))
         return geometry.trapezoidal(span, root_chord, taper, settings["sweep_deg"])
     return geometry.gull(
-        settings["gull_a"], settings["family"], span=span, aspect_ratio=aspect_ratio,
+        settings["gull_a"],
+        settings["family"],
+        span=span,
+        aspect_ratio=aspect_ratio,
         twist_max_deg=settings["twist_deg"],
     )
 
@@ -508,11 +519,13 @@ def _section_tables(
     import numpy as np
 
     from perchpipe.aero import aerotable
+
     lo, hi, step = float(table.alpha_deg[0]), float(table.alpha_deg[-1]), 0.25
     n = int(math.floor((hi - lo) / step + 1e-9))
     cfg = {
         "section_alpha_deg": {"start": lo, "stop": lo + n * step, "step": step},
-        "rho_kgpm3": settings["rho_kgpm3"], "reference_speed_mps": settings["speed_mps"],
+        "rho_kgpm3": settings["rho_kgpm3"],
+        "reference_speed_mps": settings["speed_mps"],
         "viscosity_pas": settings["viscosity_pas"],
     }
     flapped = np.full(system.m, settings["flap_deg"] != 0.0)
@@ -534,13 +547,25 @@ def _distributions(
 
     frames = []
     for i, alpha in enumerate(alpha_deg):
-        frames.append(pd.DataFrame({
-            "alpha_deg": float(alpha), "y_m": result.y, "chord_m": result.chord_m, "x_qc_m": result.x_qc_m,
-            "twist_deg": np.degrees(system.twist_rad), "cl": result.cl[i], "cd": result.cd[i], "cm": result.cm[i],
-            "circulation_m2ps": result.gamma[i] * speed, "downwash_deg": np.degrees(result.downwash_rad[i]),
-            "alpha_eff_deg": np.degrees(result.alpha_eff_rad[i]),
-            "lift_per_span_Npm": result.lift_per_span_Npm[i], "drag_per_span_Npm": result.drag_per_span_Npm[i],
-        }))
+        frames.append(
+            pd.DataFrame(
+                {
+                    "alpha_deg": float(alpha),
+                    "y_m": result.y,
+                    "chord_m": result.chord_m,
+                    "x_qc_m": result.x_qc_m,
+                    "twist_deg": np.degrees(system.twist_rad),
+                    "cl": result.cl[i],
+                    "cd": result.cd[i],
+                    "cm": result.cm[i],
+                    "circulation_m2ps": result.gamma[i] * speed,
+                    "downwash_deg": np.degrees(result.downwash_rad[i]),
+                    "alpha_eff_deg": np.degrees(result.alpha_eff_rad[i]),
+                    "lift_per_span_Npm": result.lift_per_span_Npm[i],
+                    "drag_per_span_Npm": result.drag_per_span_Npm[i],
+                }
+            )
+        )
     return pd.concat(frames, ignore_index=True)
 
 
@@ -549,9 +574,7 @@ def cmd_wing(args: argparse.Namespace) -> int:
     import numpy as np
     import pandas as pd
 
-    from perchpipe.aero import geometry
-
-    from perchpipe.aero import liftingline
+    from perchpipe.aero import geometry, liftingline
     from perchpipe.tools.io import atomic_path, write_parquet
 
     settings = _wing_settings(args)
@@ -571,20 +594,33 @@ def cmd_wing(args: argparse.Namespace) -> int:
             raise UsageError(f"invalid planform: {exc}") from None
         if polar is None:
             sections = "thin-airfoil sections (lift slope 2*pi, zero-lift angle 0)"
-            result = system.solve(np.radians(alpha_deg), rho_kgpm3=settings["rho_kgpm3"], speed_mps=settings["speed_mps"])
+            result = system.solve(
+                np.radians(alpha_deg), rho_kgpm3=settings["rho_kgpm3"], speed_mps=settings["speed_mps"]
+            )
         else:
             tables, sections = _section_tables(system, polar, settings)
             result = system.solve_sections(
-                np.radians(alpha_deg), tables, max_iter=300,
-                rho_kgpm3=settings["rho_kgpm3"], speed_mps=settings["speed_mps"],
+                np.radians(alpha_deg),
+                tables,
+                max_iter=300,
+                rho_kgpm3=settings["rho_kgpm3"],
+                speed_mps=settings["speed_mps"],
             )
     for message in dict.fromkeys(_one_line(str(w.message)) for w in caught):
         print(f"{PROG}: warning: {message}", file=sys.stderr)
 
-    loads = pd.DataFrame({
-        "alpha_deg": alpha_deg, "CL": result.CL, "CDi": result.CDi, "e": result.e, "CM": result.CM,
-        "x_cp_m": result.x_cp, "lift_N": result.lift_N, "drag_N": result.drag_N,
-    })
+    loads = pd.DataFrame(
+        {
+            "alpha_deg": alpha_deg,
+            "CL": result.CL,
+            "CDi": result.CDi,
+            "e": result.e,
+            "CM": result.CM,
+            "x_cp_m": result.x_cp,
+            "lift_N": result.lift_N,
+            "drag_N": result.drag_N,
+        }
+    )
     if settings["polar"] is not None:
         loads.insert(3, "CD", result.CD)
         loads["converged"] = result.converged
@@ -593,19 +629,30 @@ def cmd_wing(args: argparse.Namespace) -> int:
         f"{planform.name} wing: span {result.span:.6g} m, area {result.S:.6g} m2, aspect ratio "
         f"{result.aspect_ratio:.6g}, mac {result.mac:.6g} m, x_cg {result.x_cg:.6g} m; m = {system.m}, M = {system.M}"
     )
-    print(f"{sections}; rho {settings['rho_kgpm3']:g} kg/m3, U {settings['speed_mps']:g} m/s; CM about x = 0, nose-up positive")
+    print(
+        f"{sections}; rho {settings['rho_kgpm3']:g} kg/m3, U {settings['speed_mps']:g} m/s; CM about x = 0, nose-up positive"
+    )
     print(loads.to_string(index=False, float_format=lambda v: f"{v + 0.0:.6g}"))  # + 0.0: no "-0"
     if settings["polar"] is not None and not bool(np.all(result.converged)):
-        print(f"{PROG}: warning: the section iteration did not converge at some angles (converged = False)", file=sys.stderr)
+        print(
+            f"{PROG}: warning: the section iteration did not converge at some angles (converged = False)",
+            file=sys.stderr,
+        )
 
     if output is not None:
         frame = _distributions(result, system, alpha_deg, settings["speed_mps"])
         try:
             if output.suffix.lower() == ".parquet":
                 write_parquet(
-                    frame, output, artifact="cli/wing_distributions", config_slice=settings,
-                    extra={"sections": sections, "loads": json.loads(loads.to_json(orient="records", double_precision=15)),
-                           "units": "SI; angles in degrees where the column says _deg"},
+                    frame,
+                    output,
+                    artifact="cli/wing_distributions",
+                    config_slice=settings,
+                    extra={
+                        "sections": sections,
+                        "loads": json.loads(loads.to_json(orient="records", double_precision=15)),
+                        "units": "SI; angles in degrees where the column says _deg",
+                    },
                 )
             else:
                 with atomic_path(output) as tmp:
@@ -634,20 +681,31 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     show = sub.add_parser(
-        "show", help="schema, provenance and first rows of a Parquet artifact",
+        "show",
+        help="schema, provenance and first rows of a Parquet artifact",
         description="Print a perchpipe Parquet artifact's columns and dtypes (units are in the names), "
         "its provenance record (artifact kind, perchpipe version, code hash, the config slice that "
         "produced it, extra records such as solver statuses) and its first rows.",
     )
-    show.add_argument("file", metavar="FILE.parquet", help="a perchpipe artifact, e.g. results/wing_study/table_1_1.parquet")
-    show.add_argument("--rows", "-n", type=_argtype(_non_negative_int, "rows"), default=5, metavar="N",
-                      help="number of rows to print (default 5; 0 for none)")
-    show.add_argument("--json", action="store_true",
-                      help="print everything (full metadata, first N rows) as one JSON document")
+    show.add_argument(
+        "file", metavar="FILE.parquet", help="a perchpipe artifact, e.g. results/wing_study/table_1_1.parquet"
+    )
+    show.add_argument(
+        "--rows",
+        "-n",
+        type=_argtype(_non_negative_int, "rows"),
+        default=5,
+        metavar="N",
+        help="number of rows to print (default 5; 0 for none)",
+    )
+    show.add_argument(
+        "--json", action="store_true", help="print everything (full metadata, first N rows) as one JSON document"
+    )
     show.set_defaults(func=cmd_show)
 
     wing = sub.add_parser(
-        "wing", help="one lifting-line analysis of a planform (CL, CDi, e, CM per alpha)",
+        "wing",
+        help="one lifting-line analysis of a planform (CL, CDi, e, CM per alpha)",
         description="Solve the extended (modified Weissinger) lifting line of spec Chapter 1 for one planform "
         "at one or several angles of attack and print the integrated loads. Without --polar the sections "
         "are thin-airfoil ones (lift slope 2*pi, zero-lift angle 0), as in the library. Every option can "
@@ -660,41 +718,103 @@ def build_parser() -> argparse.ArgumentParser:
         "Example: perchpipe wing --planform gull --gull-a 0.1 --alpha-deg 3",
     )
     geo = wing.add_argument_group("planform")
-    geo.add_argument("--planform", type=_argtype(_planform_name, "planform"), metavar="{" + ",".join(PLANFORMS) + "}",
-                     help="planform family (required, here or in --yaml)")
+    geo.add_argument(
+        "--planform",
+        type=_argtype(_planform_name, "planform"),
+        metavar="{" + ",".join(PLANFORMS) + "}",
+        help="planform family (required, here or in --yaml)",
+    )
     geo.add_argument("--span-m", type=_argtype(_positive_float, "span"), help="projected span b, m (default 2)")
-    geo.add_argument("--aspect-ratio", type=_argtype(_positive_float, "aspect ratio"), help="aspect ratio b^2/S (default 10)")
-    geo.add_argument("--root-chord-m", type=_argtype(_positive_float, "root chord"),
-                     help="trapezoidal only: root chord, m (instead of --aspect-ratio)")
-    geo.add_argument("--taper", type=_argtype(_positive_float, "taper"), help="trapezoidal only: taper ratio c_tip/c_root (default 1)")
-    geo.add_argument("--sweep-deg", type=_argtype(WING_KEYS["sweep_deg"][0], "sweep"),
-                     help="rectangular/trapezoidal: quarter-chord sweep, deg, aft positive, -60 to 60 (default 0)")
-    geo.add_argument("--gull-a", type=_argtype(WING_KEYS["gull_a"][0], "gull a"),
-                     help="gull only: curvature parameter a, -0.5 to 0.5 (default 0: straight elliptic wing)")
-    geo.add_argument("--family", type=_argtype(_family, "family"), metavar="{" + ",".join(GULL_FAMILIES) + "}",
-                     help="gull only: keep the span or the arc length of the curve (default constant_span)")
-    geo.add_argument("--twist-deg", type=_argtype(WING_KEYS["twist_deg"][0], "twist"),
-                     help="gull only: maximum twist theta_max, deg, -20 to 20 (default 0)")
+    geo.add_argument(
+        "--aspect-ratio", type=_argtype(_positive_float, "aspect ratio"), help="aspect ratio b^2/S (default 10)"
+    )
+    geo.add_argument(
+        "--root-chord-m",
+        type=_argtype(_positive_float, "root chord"),
+        help="trapezoidal only: root chord, m (instead of --aspect-ratio)",
+    )
+    geo.add_argument(
+        "--taper",
+        type=_argtype(_positive_float, "taper"),
+        help="trapezoidal only: taper ratio c_tip/c_root (default 1)",
+    )
+    geo.add_argument(
+        "--sweep-deg",
+        type=_argtype(WING_KEYS["sweep_deg"][0], "sweep"),
+        help="rectangular/trapezoidal: quarter-chord sweep, deg, aft positive, -60 to 60 (default 0)",
+    )
+    geo.add_argument(
+        "--gull-a",
+        type=_argtype(WING_KEYS["gull_a"][0], "gull a"),
+        help="gull only: curvature parameter a, -0.5 to 0.5 (default 0: straight elliptic wing)",
+    )
+    geo.add_argument(
+        "--family",
+        type=_argtype(_family, "family"),
+        metavar="{" + ",".join(GULL_FAMILIES) + "}",
+        help="gull only: keep the span or the arc length of the curve (default constant_span)",
+    )
+    geo.add_argument(
+        "--twist-deg",
+        type=_argtype(WING_KEYS["twist_deg"][0], "twist"),
+        help="gull only: maximum twist theta_max, deg, -20 to 20 (default 0)",
+    )
     flow = wing.add_argument_group("flow and solver")
-    flow.add_argument("--alpha-deg", type=_argtype(_angle, "angle"), nargs="+", metavar="ALPHA",
-                      help="angle(s) of attack, deg, -20 to 20 (default 3)")
-    flow.add_argument("-m", "--stations", dest="m", metavar="N", type=_argtype(WING_KEYS["m"][0], "stations"),
-                      help="Multhopp stations m, 3 to 2001 (default 101)")
-    flow.add_argument("-M", "--trapezoid-points", dest="M", metavar="N", type=_argtype(WING_KEYS["M"][0], "points"),
-                      help="trapezoid-rule points M, 3 to 4001 (default: m)")
-    flow.add_argument("--rho-kgpm3", type=_argtype(_positive_float, "density"), help="air density, kg/m^3 (default 1.225)")
-    flow.add_argument("--speed-mps", type=_argtype(_positive_float, "speed"),
-                      help="freestream speed, m/s (default 1; sets the forces and, with --polar, the Reynolds numbers)")
-    flow.add_argument("--polar", metavar="POLAR.parquet",
-                      help="section polar artifact (results/polars/<airfoil>.parquet) for every station; "
-                      "solves the nonlinear section iteration")
-    flow.add_argument("--flap-deg", type=_argtype(_float, "flap"), help="with --polar: flap deflection on every station, deg (default 0)")
-    flow.add_argument("--viscosity-pas", type=_argtype(_positive_float, "viscosity"),
-                      help="with --polar: dynamic viscosity for the Reynolds numbers, Pa s (default 1.81e-5)")
+    flow.add_argument(
+        "--alpha-deg",
+        type=_argtype(_angle, "angle"),
+        nargs="+",
+        metavar="ALPHA",
+        help="angle(s) of attack, deg, -20 to 20 (default 3)",
+    )
+    flow.add_argument(
+        "-m",
+        "--stations",
+        dest="m",
+        metavar="N",
+        type=_argtype(WING_KEYS["m"][0], "stations"),
+        help="Multhopp stations m, 3 to 2001 (default 101)",
+    )
+    flow.add_argument(
+        "-M",
+        "--trapezoid-points",
+        dest="M",
+        metavar="N",
+        type=_argtype(WING_KEYS["M"][0], "points"),
+        help="trapezoid-rule points M, 3 to 4001 (default: m)",
+    )
+    flow.add_argument(
+        "--rho-kgpm3", type=_argtype(_positive_float, "density"), help="air density, kg/m^3 (default 1.225)"
+    )
+    flow.add_argument(
+        "--speed-mps",
+        type=_argtype(_positive_float, "speed"),
+        help="freestream speed, m/s (default 1; sets the forces and, with --polar, the Reynolds numbers)",
+    )
+    flow.add_argument(
+        "--polar",
+        metavar="POLAR.parquet",
+        help="section polar artifact (results/polars/<airfoil>.parquet) for every station; "
+        "solves the nonlinear section iteration",
+    )
+    flow.add_argument(
+        "--flap-deg",
+        type=_argtype(_float, "flap"),
+        help="with --polar: flap deflection on every station, deg (default 0)",
+    )
+    flow.add_argument(
+        "--viscosity-pas",
+        type=_argtype(_positive_float, "viscosity"),
+        help="with --polar: dynamic viscosity for the Reynolds numbers, Pa s (default 1.81e-5)",
+    )
     io_group = wing.add_argument_group("input and output")
     io_group.add_argument("--yaml", metavar="FILE", help="YAML mapping with any of the keys above")
-    io_group.add_argument("--output", "-o", metavar="FILE.parquet|.csv",
-                          help="write the spanwise distributions (y_m, chord_m, cl, circulation_m2ps, downwash_deg, ...)")
+    io_group.add_argument(
+        "--output",
+        "-o",
+        metavar="FILE.parquet|.csv",
+        help="write the spanwise distributions (y_m, chord_m, cl, circulation_m2ps, downwash_deg, ...)",
+    )
     wing.set_defaults(func=cmd_wing)
 
     add_commands(sub, _argtype(_positive_int, "jobs"))

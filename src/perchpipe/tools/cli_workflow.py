@@ -63,8 +63,8 @@ def snakemake_error(stderr: str) -> str:
     for index, line in enumerate(lines):  # e.g. "WorkflowError:" or "ConfigError in file ...:"
         if re.match(r"[A-Za-z_.]*(Error|Exception)\b", line):
             block = [line.strip()]
-            for more in lines[index + 1:]:  # the message runs to the next blank line or traceback
-                if not more.strip() or more.strip().startswith("File \""):
+            for more in lines[index + 1 :]:  # the message runs to the next blank line or traceback
+                if not more.strip() or more.strip().startswith('File "'):
                     break
                 block.append(more.strip())
             text = " ".join(block)
@@ -120,12 +120,16 @@ def _print_extras(state: WorkflowState) -> None:
     block("incomplete (a killed job's output; the next run reruns it, profile rerun-incomplete):", state.incomplete)
     if state.locks:
         if state.live_pids:
-            owner = f"held by a live Snakemake process here (pid {', '.join(map(str, state.live_pids))}); do not --unlock"
+            owner = (
+                f"held by a live Snakemake process here (pid {', '.join(map(str, state.live_pids))}); do not --unlock"
+            )
         else:
             owner = "stale: no Snakemake process runs here (a killed run left it); `perchpipe recover` removes it"
         block(f"lock ({owner}):", state.locks)
-    block("temporary files of interrupted writes (never read by a rule; `perchpipe recover` removes them):",
-          state.temporary)
+    block(
+        "temporary files of interrupted writes (never read by a rule; `perchpipe recover` removes them):",
+        state.temporary,
+    )
     block("files under results/ that no rule of the plan makes (an earlier config's outputs?):", state.untracked)
 
 
@@ -145,8 +149,10 @@ def verdict(state: WorkflowState) -> str:
     if pending:
         missing = sum(r.state == "missing" for r in pending)
         rules = sorted({r.rule for r in pending})
-        parts.append(f"{len(pending)} of {len(rows)} outputs need a run{f' ({missing} missing)' if missing else ''} "
-                     f"in rule{'s' if len(rules) != 1 else ''} {', '.join(rules)}")
+        parts.append(
+            f"{len(pending)} of {len(rows)} outputs need a run{f' ({missing} missing)' if missing else ''} "
+            f"in rule{'s' if len(rules) != 1 else ''} {', '.join(rules)}"
+        )
     if state.lost:
         parts.append(f"{len(state.lost)} output(s) lost (missing from the plan)")
     if state.incomplete:
@@ -155,9 +161,15 @@ def verdict(state: WorkflowState) -> str:
         parts.append("a stale lock")
     if state.temporary:
         parts.append(f"{len(state.temporary)} temporary file(s) of interrupted writes")
-    advice = ("run `perchpipe recover` (rebuilds only what was lost, then shows what else is out of date)"
-              if state.lost or state.incomplete or state.stale_locks or state.temporary or
-              any(r.state == "missing" for r in rows) else "run `snakemake` to update")
+    advice = (
+        "run `perchpipe recover` (rebuilds only what was lost, then shows what else is out of date)"
+        if state.lost
+        or state.incomplete
+        or state.stale_locks
+        or state.temporary
+        or any(r.state == "missing" for r in rows)
+        else "run `snakemake` to update"
+    )
     return f"verdict: {'; '.join(parts)}; {advice}"
 
 
@@ -193,8 +205,10 @@ def _clear_leftovers(directory: Path, state: WorkflowState, extra: Sequence[str]
     """Refuse a live run; remove a stale lock and the temporary files of interrupted writes."""
     usage, failed = _errors()
     if state.live_pids:
-        raise usage(f"a Snakemake run is live in {directory} (pid {', '.join(map(str, state.live_pids))}): "
-                    "wait for it or stop it first; nothing was changed")
+        raise usage(
+            f"a Snakemake run is live in {directory} (pid {', '.join(map(str, state.live_pids))}): "
+            "wait for it or stop it first; nothing was changed"
+        )
     if state.locks:
         proc = _run(directory, "--unlock", *extra)
         if proc.returncode != 0:
@@ -253,7 +267,9 @@ def cmd_update(args: argparse.Namespace) -> int:
         ready = [job.outputs[0] for job in plan if not job.waits_for_another_job]
         if not ready or set(ready) == previous:
             raise failed(f"no progress in round {round_}: the plan still holds {', '.join(j.outputs[0] for j in plan)}")
-        _build(directory, extra, args.jobs, ready, f"round {round_}: jobs out of date by themselves ({len(plan)} planned)")
+        _build(
+            directory, extra, args.jobs, ready, f"round {round_}: jobs out of date by themselves ({len(plan)} planned)"
+        )
         previous = set(ready)
     print(verdict(workflow_state.inspect(directory, _summary(directory, extra))))
     return 0
@@ -288,25 +304,33 @@ _COMMANDS: dict[str, tuple[str, str, bool]] = {
         "Run 'snakemake --summary' in the workflow directory and print, per rule, each output and whether it is up "
         "to date, pending (Snakemake would remake it, with its reason), missing, or lost (missing, and the plan "
         "does not rebuild it); then incomplete outputs, locks, temporary files of interrupted writes and files "
-        "under results/ that no rule makes; then a one-line verdict.", False),
+        "under results/ that no rule makes; then a one-line verdict.",
+        False,
+    ),
     "recover": (
         "after a kill or a deleted file: rebuild only what was lost",
         "Refuse if a Snakemake run is live here; otherwise remove a stale lock and temporary files of interrupted "
         "writes, rebuild every missing or incomplete output by itself, upstream first ('snakemake <files>', so "
         "that a rebuilt file identical to the lost one reruns nothing downstream), and print what is still out "
-        "of date.", True),
+        "of date.",
+        True,
+    ),
     "update": (
         "bring the workflow up to date stage by stage: what comes back identical reruns nothing",
         "Like 'snakemake', but in rounds: each round runs only the jobs that are out of date for a reason of "
         "their own (a missing output, changed params, code or input set, a changed input), then plans again. A "
         "job whose inputs were rebuilt byte-identical (a new shard count, a rebuilt table) then drops out of the "
         "plan instead of rerunning, as it would in one plain run. Costs a plan per round and no overlap of jobs "
-        "across rounds. Removes a stale lock first.", True),
+        "across rounds. Removes a stale lock first.",
+        True,
+    ),
     "check": (
         "check the config and every file it names, without running a job",
         "Read config/config.yaml and each --configfile strictly (a YAML syntax error or a duplicate key names the "
         "file and line), then let the workflow validate the merged config: the schema with strict types, every "
-        "file it names, the aircraft file. Prints the first problem and exits 2.", False),
+        "file it names, the aircraft file. Prints the first problem and exits 2.",
+        False,
+    ),
 }
 
 
@@ -315,19 +339,26 @@ def add_commands(sub: argparse._SubParsersAction, argtype_jobs: object) -> None:
     functions = {"status": cmd_status, "recover": cmd_recover, "update": cmd_update, "check": cmd_check}
     parsers = {}
     for name, (help_text, description, jobs) in _COMMANDS.items():
-        parser = sub.add_parser(name, help=help_text,
-                                description=description + " Arguments after '--' go to snakemake.")
-        parser.add_argument("--directory", "-d", default=".", metavar="DIR",
-                            help="workflow directory (default: the current one)")
+        parser = sub.add_parser(
+            name, help=help_text, description=description + " Arguments after '--' go to snakemake."
+        )
+        parser.add_argument(
+            "--directory", "-d", default=".", metavar="DIR", help="workflow directory (default: the current one)"
+        )
         if jobs:
-            parser.add_argument("--jobs", "-j", type=argtype_jobs, default=2, metavar="N",
-                                help="parallel jobs (default 2)")
+            parser.add_argument(
+                "--jobs", "-j", type=argtype_jobs, default=2, metavar="N", help="parallel jobs (default 2)"
+            )
         parsers[name] = parser
-    parsers["status"].add_argument("--brief", action="store_true",
-                                   help="only the per-rule counts, the extras and the verdict")
-    parsers["recover"].add_argument("--dry-run", "-n", action="store_true", help="say what would be done, change nothing")
-    parsers["check"].add_argument("--configfile", action="append", metavar="FILE",
-                                  help="a config file merged over config.yaml")
+    parsers["status"].add_argument(
+        "--brief", action="store_true", help="only the per-rule counts, the extras and the verdict"
+    )
+    parsers["recover"].add_argument(
+        "--dry-run", "-n", action="store_true", help="say what would be done, change nothing"
+    )
+    parsers["check"].add_argument(
+        "--configfile", action="append", metavar="FILE", help="a config file merged over config.yaml"
+    )
     for name, parser in parsers.items():  # the remainder last, after every option
         parser.add_argument("snakemake_args", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
         parser.set_defaults(func=functions[name])

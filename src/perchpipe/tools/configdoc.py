@@ -90,8 +90,15 @@ RULE_GRAPH: dict[str, tuple[str, ...]] = {
     "airfoil_polars": ("figures_polars", "aero_table_shard"),
     "figures_polars": (),
     "aero_table_shard": ("aero_table_gather",),
-    "aero_table_gather": ("figures_aero", "trim_sweep", "stability", "simulate", "trajectory", "trajectory_round1",
-                          "reproduction"),
+    "aero_table_gather": (
+        "figures_aero",
+        "trim_sweep",
+        "stability",
+        "simulate",
+        "trajectory",
+        "trajectory_round1",
+        "reproduction",
+    ),
     "figures_aero": (),
     "trim_sweep": ("figures_trim", "stability", "simulate", "trajectory", "trajectory_round1", "reproduction"),
     "figures_trim": (),
@@ -134,8 +141,9 @@ KEY_NOTES: dict[str, KeyNote] = {
         "(comments aside) reruns nothing. `wing` and `tail` reach the aero tables, the whole file the "
         "rest (see [The aircraft file](#the-aircraft-file))."
     ),
-    "aero": KeyNote("`aero.wingbody.*` reaches only the wing-body jobs, `aero.tail.*` only the tail jobs; the "
-                    "other keys both."),
+    "aero": KeyNote(
+        "`aero.wingbody.*` reaches only the wing-body jobs, `aero.tail.*` only the tail jobs; the other keys both."
+    ),
     "aero.wingbody": KeyNote("", jobs="wing-body jobs"),
     "aero.tail": KeyNote("", jobs="tail jobs"),
     "aero.wingbody.shards": KeyNote(
@@ -316,8 +324,20 @@ def _num(x: Any) -> str:
 
 
 def _interval(node: Mapping[str, Any]) -> str:
-    lo = ("[", node["minimum"]) if "minimum" in node else ("(", node["exclusiveMinimum"]) if "exclusiveMinimum" in node else None
-    hi = ("]", node["maximum"]) if "maximum" in node else (")", node["exclusiveMaximum"]) if "exclusiveMaximum" in node else None
+    lo = (
+        ("[", node["minimum"])
+        if "minimum" in node
+        else ("(", node["exclusiveMinimum"])
+        if "exclusiveMinimum" in node
+        else None
+    )
+    hi = (
+        ("]", node["maximum"])
+        if "maximum" in node
+        else (")", node["exclusiveMaximum"])
+        if "exclusiveMaximum" in node
+        else None
+    )
     if lo and hi:
         return f"{lo[0]}{_num(lo[1])}, {_num(hi[1])}{hi[0]}"
     if lo:
@@ -382,7 +402,7 @@ def _allowed(node: Mapping[str, Any]) -> str:
         cond = (rule.get("if") or {}).get("properties") or {}
         then = (rule.get("then") or {}).get("required") or []
         if len(cond) == 1 and then:
-            (key, spec), = cond.items()
+            ((key, spec),) = cond.items()
             if "const" in spec:
                 parts.append(f"`{'`, `'.join(then)}` required when `{key}` is `{spec['const']}`")
     return "; ".join(parts)
@@ -598,8 +618,9 @@ def consumers(path: Sequence[str], uses: Mapping[str, list[Use]]) -> list[tuple[
         return [(rule, only) for rule in override]
     found = []
     for rule, rule_uses in uses.items():
-        hits = [u for u in rule_uses if u.section == path[0]
-                and (u.keys is None or len(path) == 1 or path[1] in u.keys)]
+        hits = [
+            u for u in rule_uses if u.section == path[0] and (u.keys is None or len(path) == 1 or path[1] in u.keys)
+        ]
         if not hits:
             continue
         jobs: set[str] = set()
@@ -638,9 +659,13 @@ def _in_pipeline_order(rules: Sequence[str] | set[str]) -> list[str]:
 
 def aircraft_consumers(top_key: str, uses: Mapping[str, list[Use]]) -> list[str]:
     """Rules whose params carry the top-level key ``top_key`` of the aircraft file."""
-    return _in_pipeline_order([rule for rule, rule_uses in uses.items()
-                               if any(u.section == "aircraft" and (u.keys is None or top_key in u.keys)
-                                      for u in rule_uses)])
+    return _in_pipeline_order(
+        [
+            rule
+            for rule, rule_uses in uses.items()
+            if any(u.section == "aircraft" and (u.keys is None or top_key in u.keys) for u in rule_uses)
+        ]
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -663,8 +688,9 @@ def _invalid_configs(config: Mapping[str, Any]) -> list[tuple[str, str, dict[str
     bad = copy.deepcopy(dict(config))
     value = yaml.safe_load("1e-8")  # YAML 1.1: no dot, no exponent sign -> a string
     bad.setdefault("simulation", {})["rtol"] = value
-    out.append(("A float written without a point (YAML 1.1 reads `1e-8` as a string)",
-                "simulation:\n  rtol: 1e-8", bad, None))
+    out.append(
+        ("A float written without a point (YAML 1.1 reads `1e-8` as a string)", "simulation:\n  rtol: 1e-8", bad, None)
+    )
     bad = copy.deepcopy(dict(config))
     bad.setdefault("wing_study", {})["m"] = 2
     out.append(("A value out of range", "wing_study:\n  m: 2", bad, None))
@@ -672,13 +698,20 @@ def _invalid_configs(config: Mapping[str, Any]) -> list[tuple[str, str, dict[str
     stab = dict(bad.get("stability") or {})
     stab["fd_step"] = stab.pop("fd_step_deg", 0.01)
     bad["stability"] = stab
-    out.append(("A misspelt key (the message then also prints the section's whole schema, cut here)",
-                "stability:\n  fd_step: 0.01", bad, 2))
+    out.append(
+        (
+            "A misspelt key (the message then also prints the section's whole schema, cut here)",
+            "stability:\n  fd_step: 0.01",
+            bad,
+            2,
+        )
+    )
     return out
 
 
-def validation_examples(root: Path | str | None = None, schema_path: Path | str | None = None,
-                        config: Mapping[str, Any] | None = None) -> list[Example]:
+def validation_examples(
+    root: Path | str | None = None, schema_path: Path | str | None = None, config: Mapping[str, Any] | None = None
+) -> list[Example]:
     """Invalid edits of the default config run through ``snakemake.utils.validate`` -- the
     function the Snakefile calls -- with the message it raises (``str`` of its WorkflowError)."""
     from snakemake.utils import validate
@@ -779,10 +812,13 @@ def _config_cell(key: SchemaKey, config: Mapping[str, Any], default: tuple[bool,
     return _code(_flow(value))
 
 
-def _section_rows(keys: list[SchemaKey], config: Mapping[str, Any], comments: Mapping[str, Comment],
-                  uses: Mapping[str, list[Use]]) -> list[str]:
-    rows = ["| key | type | allowed | default | config.yaml | unit | description | used by |",
-            "|---|---|---|---|---|---|---|---|"]
+def _section_rows(
+    keys: list[SchemaKey], config: Mapping[str, Any], comments: Mapping[str, Comment], uses: Mapping[str, list[Use]]
+) -> list[str]:
+    rows = [
+        "| key | type | allowed | default | config.yaml | unit | description | used by |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     units: dict[tuple[str, ...], str] = {}
     defaults: dict[tuple[str, ...], tuple[bool, Any, bool]] = {}
     for key in keys:
@@ -802,27 +838,41 @@ def _section_rows(keys: list[SchemaKey], config: Mapping[str, Any], comments: Ma
         note = KEY_NOTES.get(key.dotted)
         if note is not None and note.note:
             description = f"{description} {note.note}".strip()
-        rows.append("| " + " | ".join(_cell(c) for c in (
-            f"`{key.dotted}`",
-            _type_of(key.node),
-            _allowed(key.node),
-            _default_cell(key, default),
-            _config_cell(key, config, default),
-            unit,
-            description,
-            _fmt_consumers(consumers(key.path, uses)) or "none",
-        )) + " |")
+        rows.append(
+            "| "
+            + " | ".join(
+                _cell(c)
+                for c in (
+                    f"`{key.dotted}`",
+                    _type_of(key.node),
+                    _allowed(key.node),
+                    _default_cell(key, default),
+                    _config_cell(key, config, default),
+                    unit,
+                    description,
+                    _fmt_consumers(consumers(key.path, uses)) or "none",
+                )
+            )
+            + " |"
+        )
     return rows
 
 
 def _replaced_mappings(keys: Sequence[SchemaKey]) -> list[str]:
     """Keys whose value is a mapping of user-chosen names with a default (replaced as a whole)."""
-    return [k.dotted for k in keys if "default" in k.node and isinstance(k.node.get("additionalProperties"), Mapping)
-            and not k.node.get("properties") and "<name>" not in k.path]
+    return [
+        k.dotted
+        for k in keys
+        if "default" in k.node
+        and isinstance(k.node.get("additionalProperties"), Mapping)
+        and not k.node.get("properties")
+        and "<name>" not in k.path
+    ]
 
 
-def render(root: Path | str | None = None, *, schema_path: Path | str | None = None,
-           config_path: Path | str | None = None) -> str:
+def render(
+    root: Path | str | None = None, *, schema_path: Path | str | None = None, config_path: Path | str | None = None
+) -> str:
     """The text of config/README.md for the repository ``root`` (optionally another schema or
     config file, e.g. a modified copy)."""
     root = Path(root) if root is not None else repo_root()
@@ -835,7 +885,9 @@ def render(root: Path | str | None = None, *, schema_path: Path | str | None = N
     keys = list(iter_keys(schema))
     sections = [k.path[0] for k in keys if len(k.path) == 1]
     examples = validation_examples(root, schema_path, config)
-    aircraft_path = str(config.get("aircraft") or (schema.get("properties", {}).get("aircraft") or {}).get("default", ""))
+    aircraft_path = str(
+        config.get("aircraft") or (schema.get("properties", {}).get("aircraft") or {}).get("default", "")
+    )
 
     out: list[str] = []
     add = out.append
@@ -843,34 +895,44 @@ def render(root: Path | str | None = None, *, schema_path: Path | str | None = N
     add("")
     add("# Configuration reference")
     add("")
-    add(f"> Generated by `{COMMAND}`; do not edit. Built from `{SCHEMA}` (types, ranges, defaults, "
+    add(
+        f"> Generated by `{COMMAND}`; do not edit. Built from `{SCHEMA}` (types, ranges, defaults, "
         f"descriptions), the values in `{CONFIG}` and the params of the rules in `{RULES}/`; "
-        f"`{COMMAND} --check` exits 1 if this file is out of date.")
+        f"`{COMMAND} --check` exits 1 if this file is out of date."
+    )
     add("")
     add(" ".join(str(schema.get("description", "")).split()))
     add("")
     add("## Editing the config")
     add("")
-    add(f"* Edit `{CONFIG}`. A key you leave out takes the schema default (the **default** column below). "
+    add(
+        f"* Edit `{CONFIG}`. A key you leave out takes the schema default (the **default** column below). "
         f"A mapping of names you choose ({_codes(_replaced_mappings(keys))}) replaces its default as a whole; "
-        "an object with fixed keys (such as `wing_study`) keeps the defaults of the keys you leave out.")
-    add(f"* `snakemake --configfile my.yaml` merges `my.yaml` into `{CONFIG}` key by key, recursively: the keys "
+        "an object with fixed keys (such as `wing_study`) keeps the defaults of the keys you leave out."
+    )
+    add(
+        f"* `snakemake --configfile my.yaml` merges `my.yaml` into `{CONFIG}` key by key, recursively: the keys "
         "it sets win and all others keep their values (so a mapping such as `airfoils` in `my.yaml` adds "
-        "entries to the one in `config.yaml` rather than replacing it).")
-    add("* Write floats with a digit after the point and a signed exponent: `1.0e+6`, not `1e6` "
-        "(YAML 1.1 reads `1e6` as a string, and the validator rejects it; example 1 below).")
+        "entries to the one in `config.yaml` rather than replacing it)."
+    )
+    add(
+        "* Write floats with a digit after the point and a signed exponent: `1.0e+6`, not `1e6` "
+        "(YAML 1.1 reads `1e6` as a string, and the validator rejects it; example 1 below)."
+    )
     add("* Run `snakemake -n` to see what the edit reruns, then `snakemake -j2`.")
     add("")
     add("## Validation")
     add("")
     line = _validate_line(root)
-    add(f"The Snakefile (line {line}) calls `validate(config, \"{SCHEMA}\")` "
+    add(
+        f'The Snakefile (line {line}) calls `validate(config, "{SCHEMA}")` '
         "(`snakemake.utils.validate`, which also fills in the defaults) before any job runs. An invalid value "
-        f"stops Snakemake (exit status 1, no job started) with `WorkflowError in file \"<workflow>/Snakefile\", "
+        f'stops Snakemake (exit status 1, no job started) with `WorkflowError in file "<workflow>/Snakefile", '
         f"line {line}:` followed by the validator's message: the line after `ValidationError:` says what is wrong, "
         "`Failed validating ... in schema[...]` quotes the schema entry it broke, and `On instance[...]` names "
         "the key. These are the real messages of three edits of the default config, made by running them "
-        "through that function when this file was generated:")
+        "through that function when this file was generated:"
+    )
     add("")
     for number, example in enumerate(examples, start=1):
         add(f"{number}. {example.title}:")
@@ -883,23 +945,29 @@ def render(root: Path | str | None = None, *, schema_path: Path | str | None = N
         out.extend(f"   {line}".rstrip() for line in _shown_message(example).splitlines())
         add("   ```")
         add("")
-    add("Checks the schema cannot express run next, still before any job, and raise a `ValueError` that names "
-        "the key (functions of `workflow/rules/common.smk`):")
+    add(
+        "Checks the schema cannot express run next, still before any job, and raise a `ValueError` that names "
+        "the key (functions of `workflow/rules/common.smk`):"
+    )
     add("")
     for name, doc in _cross_checks(root):
         add(f"* `{name}`: {doc}")
-    add("* the aircraft file: `perchpipe.aircraft.airframe.aircraft_from_mapping` (the message names the file and key);")
+    add(
+        "* the aircraft file: `perchpipe.aircraft.airframe.aircraft_from_mapping` (the message names the file and key);"
+    )
     add("* the trajectory cases: `perchpipe.stages.trajectory.cases` (the message names the case).")
     add("")
     add("## What reruns after an edit")
     add("")
-    add("Every job receives exactly the config it uses as Snakemake `params`, in canonical form (keys sorted, "
+    add(
+        "Every job receives exactly the config it uses as Snakemake `params`, in canonical form (keys sorted, "
         "numbers as floats, so `2` and `2.0` are the same value), and `params` is one of the `rerun-triggers` "
         "of `profiles/default/config.yaml`. A changed value therefore reruns the jobs whose params carry it "
         "(the **used by** column; `rule (jobs only)` where only some jobs of a rule read it) and then every "
         "rule that reads their outputs, directly or not (table below). Reformatting the file, reordering keys "
         "or writing out a default reruns nothing. `snakemake -n` lists the jobs an edit would rerun, each with "
-        "its reason, before you run anything.")
+        "its reason, before you run anything."
+    )
     add("")
     add("| rule | rules that read its outputs, directly or not |")
     add("|---|---|")
@@ -908,12 +976,14 @@ def render(root: Path | str | None = None, *, schema_path: Path | str | None = N
     add("")
     add("## Keys")
     add("")
-    add("Paths are dotted; `<name>` stands for any key of a mapping whose keys you choose (an airfoil, a "
+    add(
+        "Paths are dotted; `<name>` stands for any key of a mapping whose keys you choose (an airfoil, a "
         "maneuver). **default** is the schema's, used when the key is left out (*parent's*: the key has no "
         "default of its own but its parent's default sets it; give the parent and you must give the key). "
         "**config.yaml** is the value the default study sets. Ranges: `[a, b]` closed, `(a, b)` open. Units "
         "come from the key's name or its schema description; a unit or description marked "
-        f"{FROM_COMMENT} is the inline comment of `{CONFIG}`, where the schema states none.")
+        f"{FROM_COMMENT} is the inline comment of `{CONFIG}`, where the schema states none."
+    )
     add("")
     for section in sections:
         section_keys = [k for k in keys if k.path[0] == section]
@@ -942,8 +1012,11 @@ def _aircraft_section(root: Path, rel: str, uses: Mapping[str, list[Use]]) -> li
     comments = read_comments(path)
     top_keys = [str(k) for k in data]
     readers = {k: aircraft_consumers(k, uses) for k in top_keys}
-    everyone = [r for r in _in_pipeline_order({r for rs in readers.values() for r in rs})
-                if all(r in rs for rs in readers.values())]
+    everyone = [
+        r
+        for r in _in_pipeline_order({r for rs in readers.values() for r in rs})
+        if all(r in rs for rs in readers.values())
+    ]
     partial = {k: [r for r in rs if r not in everyone] for k, rs in readers.items()}
     partial_keys = [k for k in top_keys if partial[k]]
     partial_rules = _in_pipeline_order({r for k in partial_keys for r in partial[k]})
@@ -953,13 +1026,15 @@ def _aircraft_section(root: Path, rel: str, uses: Mapping[str, list[Use]]) -> li
             break
         header.append(raw[2:] if raw.startswith("# ") else raw[1:])
     lines = ["## The aircraft file", ""]
-    lines.append(f"`{rel}` (the file the `aircraft` key names) is checked while the workflow is parsed, before "
-                 "any job runs, by `perchpipe.aircraft.airframe.aircraft_from_mapping`: against its schema "
-                 f"`{AIRCRAFT_SCHEMA}` (types, ranges, required keys; an unknown key is an error), then across "
-                 "keys (airfoil stations and flaperons inside the semispan, the centre body inside the span, "
-                 "every `limits` pair ordered, every `nominal` value inside its limits, tail and boom lighter "
-                 "than the aircraft). Every problem is reported at once, a line `<file>: <dotted key>: <reason>` "
-                 "each, and stops the workflow. Its header:")
+    lines.append(
+        f"`{rel}` (the file the `aircraft` key names) is checked while the workflow is parsed, before "
+        "any job runs, by `perchpipe.aircraft.airframe.aircraft_from_mapping`: against its schema "
+        f"`{AIRCRAFT_SCHEMA}` (types, ranges, required keys; an unknown key is an error), then across "
+        "keys (airfoil stations and flaperons inside the semispan, the centre body inside the span, "
+        "every `limits` pair ordered, every `nominal` value inside its limits, tail and boom lighter "
+        "than the aircraft). Every problem is reported at once, a line `<file>: <dotted key>: <reason>` "
+        "each, and stops the workflow. Its header:"
+    )
     lines.append("")
     lines.append("```text")
     lines.extend(header)
@@ -967,17 +1042,27 @@ def _aircraft_section(root: Path, rel: str, uses: Mapping[str, list[Use]]) -> li
     lines.append("")
     sentence = f"The jobs of {_codes(everyone)} receive the whole file as params"
     if partial_keys:
-        sentence += (f"; those of {_codes(partial_rules)} (the aero tables) only "
-                     f"{' and '.join(f'`{k}`' for k in partial_keys)}")
+        sentence += (
+            f"; those of {_codes(partial_rules)} (the aero tables) only {' and '.join(f'`{k}`' for k in partial_keys)}"
+        )
     after = downstream(everyone + partial_rules)
     lines.append(sentence + (f"; downstream of them: {_codes(after)}." if after else "."))
-    lines.append("So an edit of " + (f"{' or '.join(f'`{k}`' for k in partial_keys)} reruns the aero tables "
-                                     "and everything after them, an edit of any other key " if partial_keys else "a key ")
-                 + f"reruns {_codes(everyone)} and what follows them.")
+    lines.append(
+        "So an edit of "
+        + (
+            f"{' or '.join(f'`{k}`' for k in partial_keys)} reruns the aero tables "
+            "and everything after them, an edit of any other key "
+            if partial_keys
+            else "a key "
+        )
+        + f"reruns {_codes(everyone)} and what follows them."
+    )
     lines.append("")
-    lines.append("Its keys, with type, allowed values, unit and description from the schema and the comments "
-                 "written beside or above them in the file (`[A]` marks an assumed value, as the header says); "
-                 "every key is required:")
+    lines.append(
+        "Its keys, with type, allowed values, unit and description from the schema and the comments "
+        "written beside or above them in the file (`[A]` marks an assumed value, as the header says); "
+        "every key is required:"
+    )
     lines.append("")
     lines.append("| key | type | allowed | value | unit | description | comment | used by |")
     lines.append("|---|---|---|---|---|---|---|---|")
@@ -998,8 +1083,14 @@ def _aircraft_section(root: Path, rel: str, uses: Mapping[str, list[Use]]) -> li
         node, parent = _aircraft_schema_node(key_path)
         unit = units[key_path] = unit_of(SchemaKey(key_path, node, True, parent), units.get(key_path[:-1], ""))
         described = " ".join(str(node.get("description", "")).split())
-        lines.append("| " + " | ".join(_cell(c) for c in (
-            f"`{dotted}`", _type_of(node), _allowed(node), value_cell, unit, described, text, used)) + " |")
+        lines.append(
+            "| "
+            + " | ".join(
+                _cell(c)
+                for c in (f"`{dotted}`", _type_of(node), _allowed(node), value_cell, unit, described, text, used)
+            )
+            + " |"
+        )
     lines.append("")
     return lines
 
@@ -1053,12 +1144,17 @@ def write(root: Path | str | None = None) -> Path:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
-        prog=COMMAND, description=f"Generate {OUTPUT}, the configuration reference, from {SCHEMA}.")
-    parser.add_argument("--check", action="store_true",
-                        help=f"do not write; exit 1 with a one-line message if {OUTPUT} is out of date")
-    parser.add_argument("--root", type=Path, default=None,
-                        help="repository root (default: the current directory if it holds the schema, "
-                             "else this source checkout)")
+        prog=COMMAND, description=f"Generate {OUTPUT}, the configuration reference, from {SCHEMA}."
+    )
+    parser.add_argument(
+        "--check", action="store_true", help=f"do not write; exit 1 with a one-line message if {OUTPUT} is out of date"
+    )
+    parser.add_argument(
+        "--root",
+        type=Path,
+        default=None,
+        help="repository root (default: the current directory if it holds the schema, else this source checkout)",
+    )
     args = parser.parse_args(argv)
     if args.check:
         problem = check(args.root)

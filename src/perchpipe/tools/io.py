@@ -26,6 +26,7 @@ import numpy as np
 import pandas as pd
 
 from perchpipe import __version__
+
 __all__ = [
     "METADATA_KEY",
     "ArtifactKindError",
@@ -153,9 +154,7 @@ def atomic_path(path: PathLike) -> Iterator[Path]:
     target = Path(path)
     directory = target.parent
     directory.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(
-        dir=directory, prefix=f".{target.name}.", suffix=f".tmp{target.suffix}"
-    )
+    fd, tmp_name = tempfile.mkstemp(dir=directory, prefix=f".{target.name}.", suffix=f".tmp{target.suffix}")
     os.close(fd)
     tmp = Path(tmp_name)
     try:
@@ -244,13 +243,13 @@ def _kind_matches(found: str, kind: str) -> bool:
 def _expected_kinds(path: Path, expected: str | Iterable[str]) -> tuple[str, ...]:
     kinds = (expected,) if isinstance(expected, str) else tuple(expected)
     if not kinds or not all(isinstance(k, str) and k for k in kinds):
-        raise TypeError(f"read_parquet({path}): expected must be a non-empty kind string or a tuple of them, got {expected!r}")
+        raise TypeError(
+            f"read_parquet({path}): expected must be a non-empty kind string or a tuple of them, got {expected!r}"
+        )
     return kinds
 
 
-def read_parquet(
-    path: PathLike, *, expected: str | Iterable[str] | None = None
-) -> tuple[pd.DataFrame, dict[str, Any]]:
+def read_parquet(path: PathLike, *, expected: str | Iterable[str] | None = None) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Read a perchpipe Parquet artifact: return ``(frame, metadata)``.
 
     Raises ``FileNotFoundError`` if ``path`` does not exist and ``ValueError`` (naming the file)
@@ -275,8 +274,7 @@ def read_parquet(
     raw = (table.schema.metadata or {}).get(METADATA_KEY)
     if raw is None:
         raise ValueError(
-            f"{path}: not a perchpipe artifact (no {METADATA_KEY.decode()!r} key in the Parquet "
-            "schema metadata)"
+            f"{path}: not a perchpipe artifact (no {METADATA_KEY.decode()!r} key in the Parquet schema metadata)"
         )
     try:
         meta = json.loads(raw)
@@ -284,8 +282,7 @@ def read_parquet(
         raise ValueError(f"{path}: corrupt perchpipe metadata (invalid JSON: {exc})") from exc
     if not isinstance(meta, dict) or any(key not in meta for key in _REQUIRED_META):
         raise ValueError(
-            f"{path}: corrupt perchpipe metadata (expected a JSON object with keys "
-            f"{', '.join(_REQUIRED_META)})"
+            f"{path}: corrupt perchpipe metadata (expected a JSON object with keys {', '.join(_REQUIRED_META)})"
         )
     if kinds is not None and not any(_kind_matches(str(meta["artifact"]), k) for k in kinds):
         raise ArtifactKindError(path, kinds, str(meta["artifact"]))
@@ -366,8 +363,9 @@ class Progress:
     elapsed, ETA`` is logged at the first update, then at most every ``every_s`` seconds, and
     always at the last one. ``clock`` is injectable for tests."""
 
-    def __init__(self, logger: Any, label: str, total: int, *, unit: str = "cases", every_s: float = 10.0,
-                 clock: Any = None) -> None:
+    def __init__(
+        self, logger: Any, label: str, total: int, *, unit: str = "cases", every_s: float = 10.0, clock: Any = None
+    ) -> None:
         import time
 
         self.logger, self.label, self.total, self.unit, self.every_s = logger, label, int(total), unit, float(every_s)
@@ -381,8 +379,10 @@ class Progress:
         rate = self.done / elapsed
         pct = 100.0 * self.done / self.total if self.total else 100.0
         eta = (self.total - self.done) / rate if rate > 0 else float("inf")
-        return (f"{self.label}: {self.done}/{self.total} {self.unit} ({pct:.0f} %), {rate:.3g} {self.unit}/s, "
-                f"elapsed {_duration(elapsed)}, ETA {_duration(eta)}")
+        return (
+            f"{self.label}: {self.done}/{self.total} {self.unit} ({pct:.0f} %), {rate:.3g} {self.unit}/s, "
+            f"elapsed {_duration(elapsed)}, ETA {_duration(eta)}"
+        )
 
     def update(self, n: int = 1) -> None:
         self.done += int(n)

@@ -63,8 +63,10 @@ class _StrictLoader(yaml.SafeLoader):
             except TypeError:  # an unhashable key: the safe loader reports it below
                 continue
             if first is not None:
-                raise _DuplicateKey(problem=f"duplicate key {key!r} (first defined on line {first + 1})",
-                                    problem_mark=key_node.start_mark)
+                raise _DuplicateKey(
+                    problem=f"duplicate key {key!r} (first defined on line {first + 1})",
+                    problem_mark=key_node.start_mark,
+                )
             seen[key] = key_node.start_mark.line
         return super().construct_mapping(node, deep=deep)
 
@@ -124,6 +126,9 @@ def load_yaml(path: str | Path, *, name: str | None = None) -> dict[Any, Any]:
         text = data.decode("utf-8")
     except UnicodeDecodeError as err:
         column = err.start - data.rfind(b"\n", 0, err.start)
-        raise YAMLFileError(shown, data.count(b"\n", 0, err.start) + 1,
-                            f"not UTF-8 text: byte 0x{data[err.start]:02x} at column {column} (save the file as UTF-8)") from None
+        raise YAMLFileError(
+            shown,
+            data.count(b"\n", 0, err.start) + 1,
+            f"not UTF-8 text: byte 0x{data[err.start]:02x} at column {column} (save the file as UTF-8)",
+        ) from None
     return loads_yaml(text, shown)

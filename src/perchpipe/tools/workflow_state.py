@@ -90,12 +90,15 @@ def parse_summary(text: str) -> list[SummaryRow]:
         raise ValueError(f"unexpected snakemake --summary columns: {header}") from None
     i_log = header.index("log-file(s)") if "log-file(s)" in header else None
     rows = []
-    for row in lines[header_at + 1:]:
+    for row in lines[header_at + 1 :]:
         if len(row) < len(header):
             continue
         logs = () if i_log is None else tuple(f for f in row[i_log].strip().split(",") if f.strip() not in ("", "-"))
-        rows.append(SummaryRow(row[0], row[i_rule].strip(), row[i_status].strip(), row[i_plan].strip(),
-                               tuple(f.strip() for f in logs)))
+        rows.append(
+            SummaryRow(
+                row[0], row[i_rule].strip(), row[i_status].strip(), row[i_plan].strip(), tuple(f.strip() for f in logs)
+            )
+        )
     return rows
 
 
@@ -156,8 +159,13 @@ def leftover_temporary_files(directory: Path | str, results: str = "results") ->
     return sorted(str(p.relative_to(root)) for p in base.rglob(".*.tmp*") if p.is_file())
 
 
-def untracked_results(directory: Path | str, rows: Sequence[SummaryRow], results: str = "results",
-                      *, ignore: Sequence[str] = ("report.html",)) -> list[str]:
+def untracked_results(
+    directory: Path | str,
+    rows: Sequence[SummaryRow],
+    results: str = "results",
+    *,
+    ignore: Sequence[str] = ("report.html",),
+) -> list[str]:
     """Files under ``results`` that are neither an output nor a log of the plan (``rows``), nor a
     leftover temporary file, nor in ``ignore``: outputs of an earlier config, which no rule
     refreshes any more."""
@@ -198,8 +206,12 @@ class WorkflowState:
 
     @property
     def up_to_date(self) -> bool:
-        return (all(r.state == "up to date" for r in self.rows) and not self.incomplete
-                and not self.locks and not self.temporary)
+        return (
+            all(r.state == "up to date" for r in self.rows)
+            and not self.incomplete
+            and not self.locks
+            and not self.temporary
+        )
 
 
 def inspect(directory: Path | str, rows: Sequence[SummaryRow], *, exclude_pids: Iterable[int] = ()) -> WorkflowState:
@@ -251,7 +263,12 @@ def parse_dry_run(text: str) -> list[PlannedJob]:
 
     for line in text.splitlines():
         head = line.split()
-        if len(head) == 2 and head[0] in ("rule", "localrule", "checkpoint") and line.endswith(":") and not line[0].isspace():
+        if (
+            len(head) == 2
+            and head[0] in ("rule", "localrule", "checkpoint")
+            and line.endswith(":")
+            and not line[0].isspace()
+        ):
             flush()
             rule, outputs, reason = head[1].rstrip(":"), (), ""
         elif rule is not None and line.startswith("    output: "):
