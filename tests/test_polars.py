@@ -1,4 +1,6 @@
-"""Tests of perchpipe.aero.polars: polar files, NeuralFoil polars against thin-airfoil theory, interpolation.
+"""Tests of the section polars: polar files, NeuralFoil polars against thin-airfoil theory, interpolation.
+
+Modules: perchpipe.aero.polars, polar_files, airfoils, neuralfoil, polar_names; perchpipe.stages.polars.
 
 References: thin-airfoil theory (lift slope 2π per radian; Glauert's flap effectiveness
 dcl/dδ = 2(π − θh + sin θh), cos θh = 1 − 2 x_h/c), and values written into the test files here.
@@ -14,7 +16,11 @@ import pandas as pd
 import pytest
 import yaml
 
+from perchpipe.aero import airfoils as AF
+from perchpipe.aero import neuralfoil as NF
+from perchpipe.aero import polar_files as PF
 from perchpipe.aero import polars as P
+from perchpipe.stages import polars as SP
 from perchpipe.tools.io import read_parquet
 
 REPO = Path(__file__).resolve().parents[1]
@@ -84,7 +90,7 @@ def _csv_text(df: pd.DataFrame) -> str:
 
 def test_xfoil_file_round_trip(tmp_path: Path) -> None:
     path = _write(tmp_path / "naca2412_re1e6.pol", XFOIL_TEXT)
-    table = P.read_polar_file(path)
+    table = PF.read_polar_file(path)
     assert table.shape == (1, 1, 6)
     assert table.name == "NACA 2412"
     np.testing.assert_array_equal(table.alpha_deg, XFOIL_ALPHA)
@@ -108,7 +114,7 @@ def test_csv_file_round_trip(tmp_path: Path) -> None:
     shuffled = df.sample(frac=1.0, random_state=3)  # blocks interleaved; alpha order kept per block
     shuffled = shuffled.sort_values("alpha_deg", kind="stable")
     path = _write(tmp_path / "thin.csv", "# a thin-airfoil-like polar\n" + _csv_text(shuffled))
-    table = P.read_polar_file(path)
+    table = PF.read_polar_file(path)
     assert table.shape == (2, 2, 4)
     np.testing.assert_array_equal(table.flap_deg, [0.0, 10.0])
     np.testing.assert_array_equal(table.reynolds, [1.0e5, 4.0e5])
@@ -127,11 +133,11 @@ def test_csv_file_round_trip(tmp_path: Path) -> None:
 def test_csv_without_flap_and_re(tmp_path: Path) -> None:
     text = "alpha_deg,cl,cd,cm,cdp\n-2,-0.2,0.01,-0.05,0.004\n0,0.0,0.009,-0.05,0.003\n2,0.22,0.01,-0.05,0.004\n"
     path = _write(tmp_path / "plain.csv", text)
-    table = P.read_polar_file(path)
+    table = PF.read_polar_file(path)
     assert table.shape == (1, 1, 3)
     assert np.isnan(table.reynolds[0])  # Reynolds-independent
     np.testing.assert_allclose(table.curves(5.0, [1e5, 1e6], [1.0])[0], [[0.11], [0.11]])
-    assert P.read_polar_file(path, reynolds=3.0e5).reynolds.tolist() == [3.0e5]
+    assert PF.read_polar_file(path, reynolds=3.0e5).reynolds.tolist() == [3.0e5]
     # round trip through the frame keeps the NaN Re
     back = P.PolarTable.from_frame(table.to_frame(), "plain")
     assert np.isnan(back.reynolds[0]) and back.confidence is None
@@ -139,7 +145,7 @@ def test_csv_without_flap_and_re(tmp_path: Path) -> None:
 
 def test_shipped_sample_polar() -> None:
     """resources/polars/thin_plate_sample.csv (README example) is thin-airfoil theory, exactly."""
-    table = P.read_polar_file(REPO / "resources" / "polars" / "thin_plate_sample.csv")
+    table = PF.read_polar_file(REPO / "resources" / "polars" / "thin_plate_sample.csv")
     assert table.shape == (3, 1, 11)
     slope, alpha0 = table.linear_fit((-2.0, 6.0), 0.0)
     assert slope == pytest.approx(2 * math.pi, rel=1e-5)
@@ -209,8 +215,8 @@ GOOD_CSV = (
 )
 def test_malformed_polar_files(tmp_path: Path, name: str, text: str, line: int, words: list[str]) -> None:
     path = _write(tmp_path / name, text)
-    with pytest.raises(P.PolarFileError) as info:
-        P.read_polar_file(path)
+    with pytest.raises(PF.PolarFileError) as info:
+        PF.read_polar_file(path)
     message = str(info.value)
     assert message.startswith(f"{path}:{line}: "), message
     assert info.value.line == line and info.value.path == str(path)
@@ -257,7 +263,7 @@ def test_xfoil_699_layout_variants_are_read(tmp_path: Path) -> None:
     ):
         path = tmp_path / f"{name}.pol"
         path.write_bytes(text.encode("utf-8"))
-        table = P.read_polar_file(path)
+        table = PF.read_polar_file(path)
         np.testing.assert_array_equal(table.cm[0, 0], [-0.0530, -0.0540, -0.0545, -0.0541], err_msg=name)
         assert table.name == "NACA 2412" and table.reynolds.tolist() == [1.0e6]
 
@@ -281,8 +287,8 @@ def test_xfoil_699_layout_variants_are_read(tmp_path: Path) -> None:
 )
 def test_xfoil_row_cut_inside_a_field_is_rejected(tmp_path: Path, text: str, words: list[str]) -> None:
     path = _write(tmp_path / "cut.pol", text)
-    with pytest.raises(P.PolarFileError) as info:
-        P.read_polar_file(path)
+    with pytest.raises(PF.PolarFileError) as info:
+        PF.read_polar_file(path)
     message = str(info.value)
     assert message.startswith(f"{path}:{text.count(chr(10)) + 1}: "), message  # the last line: the cut row
     for word in words:
@@ -299,8 +305,8 @@ def test_xfoil_row_cut_inside_a_field_is_rejected(tmp_path: Path, text: str, wor
 )
 def test_xfoil_every_row_has_the_header_fields_and_layout(tmp_path: Path, old: str, new: str, words: list[str]) -> None:
     path = _write(tmp_path / "rows.pol", XFOIL_699.replace(old, new, 1))
-    with pytest.raises(P.PolarFileError, match=rf"^{path}:15: ") as info:
-        P.read_polar_file(path)
+    with pytest.raises(PF.PolarFileError, match=rf"^{path}:15: ") as info:
+        PF.read_polar_file(path)
     for word in words:
         assert word in str(info.value), info.value
 
@@ -309,26 +315,26 @@ def test_free_format_xfoil_table_cut_at_the_end(tmp_path: Path) -> None:
     """Tab-separated rows have no column positions: a cut last field shows in its precision."""
     lines = XFOIL_699.split("\n")
     tabbed = "\n".join("\t".join(line.split()) if n > 12 and line else line for n, line in enumerate(lines, 1))
-    assert P.read_polar_file(_write(tmp_path / "tabs.pol", tabbed)).cm[0, 0, -1] == -0.0541
+    assert PF.read_polar_file(_write(tmp_path / "tabs.pol", tabbed)).cm[0, 0, -1] == -0.0541
     path = _write(tmp_path / "tabs_cut.pol", tabbed.rstrip("\n")[:-3])
     with pytest.raises(
-        P.PolarFileError,
+        PF.PolarFileError,
         match=rf"^{path}:16: truncated file: .* '1.0' has 1 decimals where the rows "
         "above have 4",
     ):
-        P.read_polar_file(path)
+        PF.read_polar_file(path)
 
 
 def test_csv_with_a_byte_order_mark(tmp_path: Path) -> None:
     """Excel's "CSV UTF-8" starts with a BOM: read like the same file without it (was: missing alpha_deg)."""
     path = tmp_path / "bom.csv"
     path.write_bytes(("\ufeff" + GOOD_CSV).encode("utf-8"))
-    table = P.read_polar_file(path)
+    table = PF.read_polar_file(path)
     assert table.shape == (1, 2, 2)
-    np.testing.assert_array_equal(table.cl, P.read_polar_file(_write(tmp_path / "plain.csv", GOOD_CSV)).cl)
+    np.testing.assert_array_equal(table.cl, PF.read_polar_file(_write(tmp_path / "plain.csv", GOOD_CSV)).cl)
     crlf = tmp_path / "crlf.csv"
     crlf.write_bytes(("\ufeff" + GOOD_CSV).replace("\n", "\r\n").encode("utf-8"))
-    np.testing.assert_array_equal(P.read_polar_file(crlf).cl, table.cl)
+    np.testing.assert_array_equal(PF.read_polar_file(crlf).cl, table.cl)
 
 
 FIXED_CSV = "alpha_deg,cl,cd,cm\n-2,-0.2000,0.0100,-0.0500\n0,0.0000,0.0090,-0.0510\n2,0.2200,0.0100,-0.0541\n"
@@ -352,18 +358,18 @@ FIXED_CSV = "alpha_deg,cl,cd,cm\n-2,-0.2000,0.0100,-0.0500\n0,0.0000,0.0090,-0.0
 )
 def test_csv_rows_cut_or_malformed(tmp_path: Path, text: str, line: int, words: list[str]) -> None:
     path = _write(tmp_path / "polar.csv", text)
-    with pytest.raises(P.PolarFileError, match=rf"^{path}:{line}: ") as info:
-        P.read_polar_file(path)
+    with pytest.raises(PF.PolarFileError, match=rf"^{path}:{line}: ") as info:
+        PF.read_polar_file(path)
     for word in words:
         assert word in str(info.value), info.value
 
 
 def test_csv_complete_without_final_newline(tmp_path: Path) -> None:
     """No final newline alone is fine: the last value keeps its column's precision, or ends with a newline."""
-    assert P.read_polar_file(_write(tmp_path / "a.csv", FIXED_CSV.rstrip("\n"))).cm[0, 0, -1] == -0.0541
-    assert P.read_polar_file(_write(tmp_path / "b.csv", FIXED_CSV[:-3] + "\n")).cm[0, 0, -1] == -0.05
+    assert PF.read_polar_file(_write(tmp_path / "a.csv", FIXED_CSV.rstrip("\n"))).cm[0, 0, -1] == -0.0541
+    assert PF.read_polar_file(_write(tmp_path / "b.csv", FIXED_CSV[:-3] + "\n")).cm[0, 0, -1] == -0.05
     # trailing commas on every line: an unnamed empty column, ignored
-    assert P.read_polar_file(_write(tmp_path / "c.csv", FIXED_CSV.replace("\n", ",\n"))).shape == (1, 1, 3)
+    assert PF.read_polar_file(_write(tmp_path / "c.csv", FIXED_CSV.replace("\n", ",\n"))).shape == (1, 1, 3)
 
 
 @pytest.mark.parametrize("suffix", [".csv", ".pol", ".dat"])
@@ -377,9 +383,9 @@ def test_non_utf8_bytes_name_their_line(tmp_path: Path, suffix: str) -> None:
     path = tmp_path / f"latin1{suffix}"
     path.write_bytes(text.encode("latin-1"))
     line, column, byte = {".csv": (1, 12, "0xb0"), ".pol": (4, 40, "0xe9"), ".dat": (1, 14, "0xe9")}[suffix]
-    error = P.CoordinateFileError if suffix == ".dat" else P.PolarFileError
+    error = AF.CoordinateFileError if suffix == ".dat" else PF.PolarFileError
     with pytest.raises(error, match=rf"^{path}:{line}: not UTF-8 text: byte {byte} at column {column}"):
-        (P.read_coordinates if suffix == ".dat" else P.read_polar_file)(path)
+        (AF.read_coordinates if suffix == ".dat" else PF.read_polar_file)(path)
 
 
 _HEXAGON = [(1.0, 0.0), (0.5, 0.05), (0.0, 0.0), (0.5, -0.05), (1.0, -0.001), (0.75, -0.03)]
@@ -389,7 +395,7 @@ def test_dat_file_with_a_byte_order_mark(tmp_path: Path) -> None:
     path = tmp_path / "bom.dat"
     body = "MY FOIL\r\n" + "\r\n".join(f"{x:g} {y:g}" for x, y in _HEXAGON) + "\r\n"
     path.write_bytes(("\ufeff" + body).encode("utf-8"))
-    name, coords = P.read_coordinates(path)
+    name, coords = AF.read_coordinates(path)
     assert name == "MY FOIL"  # was "\ufeffMY FOIL"
     np.testing.assert_array_equal(coords, _HEXAGON)
 
@@ -419,28 +425,28 @@ def test_dat_files_selig_and_lednicer(tmp_path: Path) -> None:
         + "\n".join(_selig_lines(lower))
         + "\n",
     )
-    name_s, xy_s = P.read_coordinates(selig)
-    name_l, xy_l = P.read_coordinates(lednicer)
+    name_s, xy_s = AF.read_coordinates(selig)
+    name_l, xy_l = AF.read_coordinates(lednicer)
     assert name_s == "NACA 2412 (Selig)" and name_l == "NACA 2412 (Lednicer)"
     np.testing.assert_allclose(xy_s, coords)
     np.testing.assert_allclose(xy_l, coords)
     # a NeuralFoil polar from the file equals the one by name
     grid = {"alpha_deg": [0.0, 4.0], "flap_deg": [0.0], "reynolds": [1.0e6]}
-    by_file = P.neuralfoil_polar(str(lednicer), **grid)
-    by_name = P.neuralfoil_polar("naca2412", **grid)
+    by_file = NF.neuralfoil_polar(str(lednicer), **grid)
+    by_name = NF.neuralfoil_polar("naca2412", **grid)
     np.testing.assert_allclose(by_file.cl, by_name.cl, atol=2e-3)
     assert "foil_lednicer.dat" in by_file.source
 
 
 def test_malformed_dat_file(tmp_path: Path) -> None:
     path = _write(tmp_path / "bad.dat", "MY FOIL\n1.0 0.0\n0.5 0.05\n0.0 oops\n0.5 -0.05\n1.0 0.0\n")
-    with pytest.raises(P.CoordinateFileError, match=rf"^{path}:4: expected two numbers"):
-        P.read_coordinates(path)
+    with pytest.raises(AF.CoordinateFileError, match=rf"^{path}:4: expected two numbers"):
+        AF.read_coordinates(path)
     led = _write(tmp_path / "led.dat", "MY FOIL\n4. 4.\n0 0\n0.5 0.05\n1 0\n\n0 0\n0.5 -0.05\n1 0\n")
-    with pytest.raises(P.CoordinateFileError, match=r"led.dat:9: Lednicer header \(line 2\) announces 4 \+ 4"):
-        P.read_coordinates(led)
+    with pytest.raises(AF.CoordinateFileError, match=r"led.dat:9: Lednicer header \(line 2\) announces 4 \+ 4"):
+        AF.read_coordinates(led)
     with pytest.raises(ValueError, match="not in the UIUC airfoil database"):
-        P.load_airfoil("no_such_airfoil_xyz")
+        AF.load_airfoil("no_such_airfoil_xyz")
 
 
 # ---------------------------------------------------------------------------- NeuralFoil physics
@@ -448,7 +454,7 @@ def test_malformed_dat_file(tmp_path: Path) -> None:
 
 @pytest.fixture(scope="module")
 def naca2412() -> P.PolarTable:
-    return P.neuralfoil_polar(
+    return NF.neuralfoil_polar(
         "naca2412",
         alpha_deg=P.alpha_grid({"start": -20.0, "stop": 25.0, "step": 0.5}),
         flap_deg=[-10.0, -5.0, 0.0, 5.0, 10.0],
@@ -458,7 +464,7 @@ def naca2412() -> P.PolarTable:
 
 @pytest.fixture(scope="module")
 def e387() -> P.PolarTable:
-    return P.neuralfoil_polar(
+    return NF.neuralfoil_polar(
         "e387",
         alpha_deg=P.alpha_grid({"start": -20.0, "stop": 25.0, "step": 0.5}),
         flap_deg=[0.0],
@@ -601,7 +607,7 @@ def test_run_writes_artifact(tmp_path: Path) -> None:
     }
     cfg = {"airfoil": {"source": "neuralfoil", "name": "sd7037", "hinge_x_over_c": 0.75}, "polar_grid": grid}
     out, log = tmp_path / "polars" / "wing_tip.parquet", tmp_path / "wing_tip.log"
-    P.run(airfoil="wing_tip", cfg=cfg, output=str(out), log=str(log))
+    SP.run(airfoil="wing_tip", cfg=cfg, output=str(out), log=str(log))
     df, meta = read_parquet(out)
     assert list(df.columns) == list(P.COLUMNS) and len(df) == 3 * 2 * 7
     assert df["confidence"].between(0, 1).all()
@@ -617,7 +623,7 @@ def test_run_writes_artifact(tmp_path: Path) -> None:
     # a file polar through the same entry point
     csv_path = _write(tmp_path / "thin.csv", _csv_text(_thin_airfoil_grid()))
     out2 = tmp_path / "polars" / "user.parquet"
-    P.run(airfoil="user", cfg={"airfoil": {"source": "file", "path": str(csv_path)}}, output=str(out2), log=None)
+    SP.run(airfoil="user", cfg={"airfoil": {"source": "file", "path": str(csv_path)}}, output=str(out2), log=None)
     df2, meta2 = read_parquet(out2)
     assert meta2["extra"]["source"] == "file" and len(meta2["extra"]["sha256"]) == 64
     np.testing.assert_array_equal(
@@ -663,5 +669,5 @@ def test_schema_defaults_and_wrong_source() -> None:
 def test_a_parquet_file_given_as_a_polar_file_says_so(tmp_path) -> None:
     path = tmp_path / "wing_tip.parquet"
     pd.DataFrame({"alpha_deg": [0.0, 1.0]}).to_parquet(path)
-    with pytest.raises(P.PolarFileError, match=r"wing_tip.parquet:1: a Parquet file, not a polar file"):
-        P.read_polar_file(path)
+    with pytest.raises(PF.PolarFileError, match=r"wing_tip.parquet:1: a Parquet file, not a polar file"):
+        PF.read_polar_file(path)

@@ -62,10 +62,10 @@ def wing_figure_inputs(wildcards):
 
 def check_polar_config(cfg):
     """Cross-field checks of airfoils/polar_grid (alpha grid, increasing lists, file paths)."""
-    import perchpipe.aero.polars
+    import perchpipe.aero.polar_names
 
     grid = cfg["polar_grid"]
-    perchpipe.aero.polars.alpha_grid(grid["alpha_deg"])  # raises ValueError naming the key
+    perchpipe.aero.polar_names.check_alpha_grid(grid["alpha_deg"])  # raises ValueError naming the key
     for key in ("flap_deg", "reynolds"):
         values = grid[key]
         if any(b <= a for a, b in zip(values, values[1:])):
@@ -87,9 +87,9 @@ def polar_inputs(wildcards):
     entry = config["airfoils"][wildcards.airfoil]
     if entry["source"] == "file":
         return [entry["path"]]
-    import perchpipe.aero.polars
+    import perchpipe.aero.polar_names
 
-    return [entry["name"]] if perchpipe.aero.polars.is_coordinate_path(entry["name"]) else []
+    return [entry["name"]] if perchpipe.aero.polar_names.is_coordinate_path(entry["name"]) else []
 
 
 def tool_versions(*dists):

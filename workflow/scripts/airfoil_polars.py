@@ -1,8 +1,8 @@
-"""Adapter of rule airfoil_polars: Snakemake job -> perchpipe.aero.polars.run (all logic lives there)."""
+"""Adapter of rule airfoil_polars: Snakemake job -> perchpipe.stages.polars.run (all logic lives there)."""
 
 from pathlib import Path
 
-from perchpipe.aero.polars import run
+from perchpipe.stages.polars import run
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 

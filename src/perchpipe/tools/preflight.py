@@ -163,7 +163,7 @@ def _file_problem(path: Path) -> str | None:
 def check_named_files(cfg: Mapping[str, Any], schema: Mapping[str, Any], *, base_dir: Path | str) -> None:
     """Check every file the config names (:func:`named_files`) against ``base_dir``; raise
     :class:`ConfigError` listing each problem with its key and path."""
-    from perchpipe.aero.polars import is_coordinate_path
+    from perchpipe.aero.polar_names import is_coordinate_path
 
     base = Path(base_dir)
     problems = []
