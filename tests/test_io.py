@@ -186,7 +186,7 @@ def _reproduction(f: dict[str, str]) -> None:
 
 
 def _plots(call: str, f: dict[str, str]) -> None:
-    from perchpipe.report import plots
+    from perchpipe.stages import figures as plots
 
     out = f"{f['root']}/fig.png"
     {
@@ -216,9 +216,9 @@ def _aerotable(call: str, f: dict[str, str]) -> None:
 
 
 def _trajectory_summary(f: dict[str, str]) -> None:
-    from perchpipe.stages import trajectory
+    from perchpipe.stages.trajectory import summary as tr_summary
 
-    trajectory.summary(inputs=[f["polar"]], cfg={}, output=f"{f['root']}/summary.parquet")
+    tr_summary.summary(inputs=[f["polar"]], cfg={}, output=f"{f['root']}/summary.parquet")
 
 
 # (loader, expected kind, found kind); the polar file stands for "a file of the wrong kind"

@@ -11,7 +11,9 @@ import pytest
 from perchpipe.aero import stall
 from perchpipe.flight import dynamics, perching, trim
 from perchpipe.ocp import optimize_aircraft as oa
-from perchpipe.stages import trajectory
+from perchpipe.stages.trajectory import cases as tr_cases
+from perchpipe.stages.trajectory import frames as tr_frames
+from perchpipe.stages.trajectory import solve as tr_solve
 
 
 @pytest.fixture(scope="module")
@@ -168,7 +170,7 @@ def test_resimulation_reproduces_the_collocated_climb(conventional, model):
 def test_elevator_authority_matches_the_numpy_loads(conventional, model):
     problem, ip, _, result = conventional
     r = result.climb
-    auth = trajectory.elevator_authority(model, problem, ip, r)
+    auth = tr_solve.elevator_authority(model, problem, ip, r)
     sc = perching.Scales.of(model)
     k = 0  # the bottom of the climb: attached flow
     c = r.perch_controls(k, problem.fixed)
@@ -195,10 +197,10 @@ def test_contradictory_bounds_fail_naming_the_case():
         "aircraft": {"cg_static_margin": {"neutral": 0.0}},
     }
     with pytest.raises(ValueError, match="trajectory case bad_case:.*V0_bounds"):
-        trajectory.validate_case(trajectory.Case("bad_case", "point_mass", 0.1, 60.0, 0.1), cfg)
+        tr_cases.validate_case(tr_cases.Case("bad_case", "point_mass", 0.1, 60.0, 0.1), cfg)
     cfg["V0_bounds"] = [0.5, 3.0]
     with pytest.raises(ValueError, match="trajectory case aft:.*cg 'aft'"):
-        trajectory.validate_case(trajectory.Case("aft", "conventional", 0.1, 60.0, 0.1, "aft"), cfg)
+        tr_cases.validate_case(tr_cases.Case("aft", "conventional", 0.1, 60.0, 0.1, "aft"), cfg)
     with pytest.raises(ValueError, match="V0_bounds"):
         oa.AircraftProblem(
             configuration="morphing",
@@ -220,7 +222,7 @@ def test_a_worse_solve_falls_back_to_the_nested_optimum_as_is(conventional, mode
     problem, ip, cruise, result = conventional
     sc = perching.Scales.of(model)
     auth = {
-        ph: trajectory.elevator_authority(model, problem, ip, r)
+        ph: tr_solve.elevator_authority(model, problem, ip, r)
         for ph, r in (("dive", result.dive), ("climb", result.climb))
     }
     path = tmp_path / "lower.parquet"
@@ -234,24 +236,23 @@ def test_a_worse_solve_falls_back_to_the_nested_optimum_as_is(conventional, mode
         "dive_altitude": result.dive_altitude,
     }
     write_parquet(
-        trajectory._frame_aircraft(result, sc, auth),
+        tr_frames._frame_aircraft(result, sc, auth),
         str(path),
         artifact="trajectories/case",
         config_slice={},
         extra={"record": record},
     )
-    case = trajectory.Case("higher", "conventional", 0.2, 60.0, 0.1)
+    case = tr_cases.Case("higher", "conventional", 0.2, 60.0, 0.1)
     worse = replace(result, climb=replace(result.climb, cost=result.undershoot + 0.1))
     loaded = [(str(path), *read_parquet(path))]
-    best, start = trajectory._no_worse_than_nested(worse, "cold", case, problem, cruise, loaded, logging.getLogger())
+    best, start = tr_solve._no_worse_than_nested(worse, "cold", case, problem, cruise, loaded, logging.getLogger())
     assert start == f"as is from {path}"
     assert best.success and best.undershoot == pytest.approx(result.undershoot)
     assert best.climb.status.startswith("nested optimum, as is")
     np.testing.assert_allclose(best.climb.states[:, :9], result.climb.states[:, :9], atol=1e-12)
     better = replace(result, climb=replace(result.climb, cost=result.undershoot - 0.1))
     assert (
-        trajectory._no_worse_than_nested(better, "cold", case, problem, cruise, loaded, logging.getLogger())[1]
-        == "cold"
+        tr_solve._no_worse_than_nested(better, "cold", case, problem, cruise, loaded, logging.getLogger())[1] == "cold"
     )
 
 

@@ -16,8 +16,11 @@ import pandas as pd
 import pytest
 
 from perchpipe.ocp import optimize
-from perchpipe.report import plots
-from perchpipe.stages import trajectory
+from perchpipe.report.figures import ch3, names, style
+from perchpipe.stages import figures
+from perchpipe.stages.trajectory import cases as tr_cases
+from perchpipe.stages.trajectory import solve as tr_solve
+from perchpipe.stages.trajectory import summary as tr_summary
 from perchpipe.tools.io import write_parquet
 
 CFG = {
@@ -37,7 +40,7 @@ CFG = {
     "V0_bounds": [0.3, 3.0],
 }
 FAILED = {"point_mass_T0p25_a60_vf0p1", "conventional_T0p1_a60_vf0p1_unstable", "morphing_T0p05_a60_vf0p1_neutral"}
-SUMMARY_COLUMNS = trajectory.SUMMARY_COLUMNS
+SUMMARY_COLUMNS = tr_summary.SUMMARY_COLUMNS
 EXPECTED_FIGURES = [
     "fig_3_3_conventional_alpha_max",
     "fig_3_8_point_mass_start_speed",
@@ -65,10 +68,10 @@ def start_speed_family() -> list[dict]:
     problem = optimize.ClimbProblem(V0=2.2, Vf=0.1, thrust_max=0.1, aero=optimize.point_mass_aero())
     climb = optimize.climb_best(problem, [2.2], n_intervals=20, neighbours=False).best
     assert climb.success, climb.status
-    return trajectory.start_speed_family(problem, climb)
+    return tr_solve.start_speed_family(problem, climb)
 
 
-def case_frame(c: trajectory.Case, k: int) -> pd.DataFrame:
+def case_frame(c: tr_cases.Case, k: int) -> pd.DataFrame:
     """A dive from altitude down to (x_c, h_c) then a climb to the perch at the origin."""
     n = 21
     s = np.linspace(0.0, 1.0, n)
@@ -111,10 +114,10 @@ def case_frame(c: trajectory.Case, k: int) -> pd.DataFrame:
     return frame.assign(t_s=frame["t"] * 0.3, V_mps=frame["V"] * 3.0, x_m=frame["x"] * 0.9, h_m=frame["h"] * 0.9)
 
 
-def write_study(root: Path, kinds: tuple[str, ...] = trajectory.KINDS) -> tuple[str, list[str]]:
+def write_study(root: Path, kinds: tuple[str, ...] = tr_cases.KINDS) -> tuple[str, list[str]]:
     """Case files and summary of the cases of ``kinds``; returns (summary path, case paths)."""
     rows, paths = [], []
-    for k, c in enumerate(trajectory.cases(CFG).values()):
+    for k, c in enumerate(tr_cases.cases(CFG).values()):
         if c.kind not in kinds:
             continue
         ok = c.name not in FAILED
@@ -172,23 +175,23 @@ def assert_png(path: Path) -> None:
 
 
 def test_figure_names():
-    assert plots.TRAJECTORY_FIGURES == EXPECTED_FIGURES
+    assert names.TRAJECTORY_FIGURES == EXPECTED_FIGURES
 
 
 @pytest.mark.parametrize("fig", EXPECTED_FIGURES)
 def test_every_figure_renders(study, tmp_path, fig):
     summary, cases = study
     out = tmp_path / "figures" / f"{fig}.png"
-    plots.trajectory_figure(fig, summary=summary, cases=cases, output=str(out))
+    figures.trajectory_figure(fig, summary=summary, cases=cases, output=str(out))
     assert_png(out)
     assert [p.name for p in out.parent.iterdir()] == [out.name]  # atomic: no temporary file left
 
 
 def test_sweeps_select_about_the_baseline(study):
     """A case is in every sweep it belongs to, whatever its summary group."""
-    data = plots.TrajectoryArtifacts(*study)
+    data = figures.TrajectoryArtifacts(*study)
 
-    def names(cases: list[plots.TrajectoryCase]) -> list[str]:
+    def names(cases: list[ch3.TrajectoryCase]) -> list[str]:
         return [row["name"] for row, _ in cases]
 
     thrust = names(data.select("point_mass", "thrust"))
@@ -213,7 +216,7 @@ def test_unsolved_cases_are_labelled():
             "status": "Infeasible_Problem_Detected",
         }
     )
-    style = plots._case_style(0, row, "thrust")
+    style = ch3._case_style(0, row, "thrust")
     assert style["label"] == "T/W_max = 0.05 (not solved: Infeasible_Problem_Detected)"
     assert style["ls"] == "--"
 
@@ -221,7 +224,7 @@ def test_unsolved_cases_are_labelled():
 def test_unknown_figure_raises(study, tmp_path):
     summary, cases = study
     with pytest.raises(ValueError, match="fig_3_99_nothing"):
-        plots.trajectory_figure("fig_3_99_nothing", summary=summary, cases=cases, output=str(tmp_path / "x.png"))
+        figures.trajectory_figure("fig_3_99_nothing", summary=summary, cases=cases, output=str(tmp_path / "x.png"))
     assert not (tmp_path / "x.png").exists()
 
 
@@ -231,22 +234,22 @@ def test_unknown_figure_raises(study, tmp_path):
 def test_empty_selection_still_writes_a_figure(tmp_path, fig):
     summary, cases = write_study(tmp_path / "reduced", kinds=("point_mass",))
     out = tmp_path / f"{fig}.png"
-    plots.trajectory_figure(fig, summary=summary, cases=cases, output=str(out))
+    figures.trajectory_figure(fig, summary=summary, cases=cases, output=str(out))
     assert out.is_file() and out.stat().st_size > 1_000
 
 
 def test_fig_3_8_family_and_figure(tmp_path):
     family = start_speed_family()
-    assert [r["factor"] for r in family] == list(trajectory.FIG_3_8_FACTORS)
+    assert [r["factor"] for r in family] == list(tr_solve.FIG_3_8_FACTORS)
     for r in family:
         assert len(r["t"]) == len(r["x"]) == len(r["h"]) == len(r["V"])
         assert r["V"][0] == pytest.approx(r["V0"])
         assert r["end"] in {"V=0", "time cap"}
-    fig = plots.fig_3_8(family, "Fig. 3.8 test")
+    fig = ch3.fig_3_8(family, "Fig. 3.8 test")
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert any(label.startswith("V0 = V* =") for label in labels) and "perch" in labels
     out = tmp_path / "fig_3_8.png"
-    plots._save(fig, out)
+    style.save_figure(fig, out)
     assert_png(out)
 
 
@@ -262,6 +265,6 @@ def test_fig_3_8_needs_the_family_metadata(tmp_path):
         extra={"record": meta["extra"]["record"]},
     )
     with pytest.raises(ValueError, match="no start_speed_family"):
-        plots.trajectory_figure(
+        figures.trajectory_figure(
             "fig_3_8_point_mass_start_speed", summary=summary, cases=cases, output=str(tmp_path / "f.png")
         )

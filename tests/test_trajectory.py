@@ -7,7 +7,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from perchpipe.stages import trajectory
+from perchpipe.stages.trajectory import cases as tr_cases
+from perchpipe.stages.trajectory import claims as tr_claims
+from perchpipe.stages.trajectory import frames as tr_frames
+from perchpipe.stages.trajectory import run as tr_run
+from perchpipe.stages.trajectory import solve as tr_solve
+from perchpipe.stages.trajectory import summary as tr_summary
+from perchpipe.stages.trajectory import wiring as tr_wiring
 
 BASELINE = {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.1}
 
@@ -51,7 +57,7 @@ def _study(override=None):
 
 
 def _holds(frame):
-    claims = trajectory.orderings(frame, BASELINE)
+    claims = tr_claims.orderings(frame, BASELINE)
     assert claims["claim"].is_unique
     return dict(zip(claims["claim"], claims["holds"])), claims
 
@@ -96,11 +102,11 @@ def test_authority_fraction_is_the_time_share_with_both_directions():
     t = np.linspace(0.0, 10.0, 1001)
     up = np.where(t < 4.0, 0.2, 0.01)  # up authority lost after 40 % of the time
     down = np.full_like(t, -0.3)
-    assert trajectory.authority_both_fraction(t, up, down) == pytest.approx(0.4, abs=2e-3)
+    assert tr_frames.authority_both_fraction(t, up, down) == pytest.approx(0.4, abs=2e-3)
     down = np.where(t > 9.0, 0.0, -0.3)  # and the down authority in the last 10 %
-    assert trajectory.authority_both_fraction(t, up, down) == pytest.approx(0.4, abs=2e-3)
-    assert trajectory.authority_both_fraction(t, np.full_like(t, 0.2), np.full_like(t, -0.3)) == pytest.approx(1.0)
-    assert np.isnan(trajectory.authority_both_fraction(t, np.zeros_like(t), down))  # no authority at cruise
+    assert tr_frames.authority_both_fraction(t, up, down) == pytest.approx(0.4, abs=2e-3)
+    assert tr_frames.authority_both_fraction(t, np.full_like(t, 0.2), np.full_like(t, -0.3)) == pytest.approx(1.0)
+    assert np.isnan(tr_frames.authority_both_fraction(t, np.zeros_like(t), down))  # no authority at cruise
 
 
 STUDY_CFG = {
@@ -124,8 +130,8 @@ STUDY_CFG = {
 
 
 def test_nested_predecessors_chain_the_sweeps_without_cycles():
-    cs = trajectory.cases(STUDY_CFG)
-    pred = {name: trajectory.nested_predecessors(c, cs) for name, c in cs.items()}
+    cs = tr_cases.cases(STUDY_CFG)
+    pred = {name: tr_wiring.nested_predecessors(c, cs) for name, c in cs.items()}
     # point mass: the baseline follows both sweeps; the sweep ends have one predecessor or none
     assert pred["point_mass_T0p1_a60_vf0p1"] == ["point_mass_T0_a60_vf0p1", "point_mass_T0p1_a30_vf0p1"]
     assert pred["point_mass_T0_a60_vf0p1"] == [] and pred["point_mass_T0p1_a30_vf0p1"] == []
@@ -151,7 +157,7 @@ def test_nested_predecessors_chain_the_sweeps_without_cycles():
     assert pred["conventional_T0p1_a45_vf0p1_neutral"] == ["conventional_T0p05_a60_vf0p1_neutral"]
     assert pred["conventional_T0p05_a60_vf0p1_neutral"] == []
     roles = {
-        name: [trajectory.start_role(cs[name], vars(cs[p])) for p in pred[name]]
+        name: [tr_solve.start_role(cs[name], vars(cs[p])) for p in pred[name]]
         for name in (
             "conventional_T0p1_a60_vf0p1_neutral",
             "morphing_T0p1_a60_vf0p1_stable",
@@ -164,12 +170,12 @@ def test_nested_predecessors_chain_the_sweeps_without_cycles():
         "conventional_T0p1_a45_vf0p1_neutral": ["sibling"],
     }
     # rule trajectory's inputs: the tables, the trim sweep and those optima as warm starts
-    inputs = trajectory.rule_inputs("morphing_T0p1_a60_vf0p1_stable", cs)
+    inputs = tr_wiring.rule_inputs("morphing_T0p1_a60_vf0p1_stable", cs)
     assert inputs["warm_starts"] == [
         f"results/trajectories/{p}.parquet" for p in pred["morphing_T0p1_a60_vf0p1_stable"]
     ]
     assert {"wingbody", "tail", "trim_sweep"} <= set(inputs)
-    assert "warm_starts" not in trajectory.rule_inputs("point_mass_T0_a60_vf0p1", cs)
+    assert "warm_starts" not in tr_wiring.rule_inputs("point_mass_T0_a60_vf0p1", cs)
     # every predecessor is a case of the study and the graph is acyclic (Snakemake needs a DAG)
     seen: dict[str, int] = {}
 
@@ -194,11 +200,11 @@ def test_point_mass_optimum_round_trips_through_its_case_frame():
     small = optimize.ClimbProblem(V0=2.0, Vf=0.1, alpha_max_rad=np.radians(30.0), aero=aero)
     r = optimize.climb_collocation(small, n_intervals=20)
     assert r.success
-    frame = trajectory._frame_point_mass(None, r, Scales(length_m=1.0, speed_mps=1.0, time_s=1.0))
-    g = trajectory.climb_guess_from_frame(frame, 20)
+    frame = tr_frames._frame_point_mass(None, r, Scales(length_m=1.0, speed_mps=1.0, time_s=1.0))
+    g = tr_solve.climb_guess_from_frame(frame, 20)
     np.testing.assert_allclose(g.states, r.states, atol=1e-12)
     np.testing.assert_allclose(g.controls, r.controls, atol=1e-12)
-    assert trajectory.climb_guess_from_frame(frame, 25) is None  # another mesh: not a warm start
+    assert tr_solve.climb_guess_from_frame(frame, 25) is None  # another mesh: not a warm start
     big = optimize.ClimbProblem(V0=2.0, Vf=0.1, alpha_max_rad=np.radians(60.0), aero=aero)
     scan = optimize.climb_best(big, [2.0], warm_starts=[g], n_starts=1, n_intervals=20)
     assert scan.best.success
@@ -216,19 +222,19 @@ def test_case_settings_exclude_the_sweeps():
         "n_intervals": {"point_mass": 60, "climb": 40, "dive": 40},
         "V0_bounds": [0.3, 3.0],
     }
-    cs = trajectory.cases(base)
-    before = {name: trajectory.case_settings(base, c) for name, c in cs.items()}
+    cs = tr_cases.cases(base)
+    before = {name: tr_cases.case_settings(base, c) for name, c in cs.items()}
     grown = copy.deepcopy(base)
     grown["point_mass"]["thrust_to_weight"] = [*grown["point_mass"]["thrust_to_weight"], 0.75]
     grown["aircraft"]["thrust_to_weight"] = [*grown["aircraft"]["thrust_to_weight"], 0.75]
     grown["aircraft"]["cg_static_margin"] = {**grown["aircraft"]["cg_static_margin"], "far_aft": -0.2}
-    grown_cases = trajectory.cases(grown)
+    grown_cases = tr_cases.cases(grown)
     assert set(grown_cases) > set(cs)
     for name, c in cs.items():
-        assert trajectory.case_settings(grown, c) == before[name], name
+        assert tr_cases.case_settings(grown, c) == before[name], name
     finer = copy.deepcopy(base)
     finer["n_intervals"]["climb"] = 60
-    assert all(trajectory.case_settings(finer, c) != before[name] for name, c in cs.items())
+    assert all(tr_cases.case_settings(finer, c) != before[name] for name, c in cs.items())
 
 
 @pytest.mark.parametrize(
@@ -251,13 +257,13 @@ def test_case_settings_exclude_the_sweeps():
     ],
 )
 def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold_path, expected, to_beat):
-    """Which solves :func:`trajectory.best_start` runs for each role of warm start and
+    """Which solves :func:`tr_solve.best_start` runs for each role of warm start and
     ``cold_path`` setting (solves faked: only the policy is under test)."""
     from types import SimpleNamespace
 
     from perchpipe.ocp import optimize_aircraft
 
-    case = trajectory.Case(
+    case = tr_cases.Case(
         name="x", kind=kind, group="g", thrust_to_weight=0.1, alpha_max_deg=60.0, final_speed=0.1, cg=cg
     )
     records = {
@@ -290,10 +296,10 @@ def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold
         return fake(undershoot=2.0)
 
     monkeypatch.setattr(
-        trajectory, "read_parquet", lambda path, expected=None: (path, {"extra": {"record": records[path]}})
+        tr_solve, "read_parquet", lambda path, expected=None: (path, {"extra": {"record": records[path]}})
     )
-    monkeypatch.setattr(trajectory, "perch_guess_from_frame", lambda frame, problem, cruise: frame.split(".")[0])
-    monkeypatch.setattr(trajectory, "_no_worse_than_nested", lambda best, start, *a: (best, start))
+    monkeypatch.setattr(tr_solve, "perch_guess_from_frame", lambda frame, problem, cruise: frame.split(".")[0])
+    monkeypatch.setattr(tr_solve, "_no_worse_than_nested", lambda best, start, *a: (best, start))
     monkeypatch.setattr(optimize_aircraft, "perch_joint", perch_joint)
     monkeypatch.setattr(optimize_aircraft, "perch", perch)
     # the morphing cold path first solves its conventional twin's climb: stubbed too
@@ -310,9 +316,9 @@ def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold
     }
     problem = SimpleNamespace(fixed=SimpleNamespace())
     model = SimpleNamespace(aircraft=SimpleNamespace(nominal={"elevator_deg": 0.0}))
-    monkeypatch.setattr(trajectory, "replace", lambda obj, **kw: obj)
+    monkeypatch.setattr(tr_solve, "replace", lambda obj, **kw: obj)
     incumbent = None if to_beat is None else SimpleNamespace(success=True, undershoot=to_beat, dive_altitude=0.0)
-    best, start = trajectory.best_start(case, cfg, model, problem, {}, None, None, 0.0, paths, to_beat=incumbent)
+    best, start = tr_solve.best_start(case, cfg, model, problem, {}, None, None, 0.0, paths, to_beat=incumbent)
     assert ran == expected
     assert start == ("cold" if expected[-1] == "cold" and best.undershoot == 2.0 else f"warm start from {paths[0]}")
 
@@ -328,17 +334,17 @@ def test_second_round_inputs_form_an_acyclic_gauss_seidel_sweep():
     cfg["aircraft"]["cg"] = ["stable", "neutral", "unstable"]
     cfg["aircraft"]["cg_static_margin"] = {"stable": 0.1, "neutral": 0.0, "unstable": -0.05}
     cfg["aircraft"]["thrust_to_weight"] = [0.05, 0.1, 0.25]
-    cs = trajectory.cases(cfg)
-    final, r1 = trajectory.case_output, lambda n: trajectory.case_output(n, "round1")
+    cs = tr_cases.cases(cfg)
+    final, r1 = tr_wiring.case_output, lambda n: tr_wiring.case_output(n, "round1")
     conv = {cg: f"conventional_T0p1_a60_vf0p1_{cg}" for cg in ("stable", "neutral", "unstable")}
-    assert trajectory.cg_group(cs[conv["stable"]], cs) == [conv["neutral"], conv["stable"], conv["unstable"]]
-    assert trajectory.cg_group(cs["conventional_T0p05_a60_vf0p1_neutral"], cs) == []
-    assert trajectory.cg_group(cs["point_mass_T0p1_a60_vf0p1"], cs) == []
-    assert set(trajectory.round1_cases(cs, True)) == {
+    assert tr_wiring.cg_group(cs[conv["stable"]], cs) == [conv["neutral"], conv["stable"], conv["unstable"]]
+    assert tr_wiring.cg_group(cs["conventional_T0p05_a60_vf0p1_neutral"], cs) == []
+    assert tr_wiring.cg_group(cs["point_mass_T0p1_a60_vf0p1"], cs) == []
+    assert set(tr_wiring.round1_cases(cs, True)) == {
         f"{k}_T0p1_a60_vf0p1_{cg}" for k in ("conventional", "morphing") for cg in ("stable", "neutral", "unstable")
     }
-    assert trajectory.round1_cases(cs, False) == []
-    inputs = lambda name, **kw: trajectory.rule_inputs(name, cs, second_round=True, **kw)  # noqa: E731
+    assert tr_wiring.round1_cases(cs, False) == []
+    inputs = lambda name, **kw: tr_wiring.rule_inputs(name, cs, second_round=True, **kw)  # noqa: E731
     # round 1: as without the round, but the neutral c.g.'s start is its round-1 optimum
     assert inputs(conv["stable"], stage="round1")["warm_starts"] == [r1(conv["neutral"])]
     assert inputs(conv["neutral"], stage="round1")["warm_starts"] == [
@@ -356,16 +362,16 @@ def test_second_round_inputs_form_an_acyclic_gauss_seidel_sweep():
     # the next T/W reads the neutral c.g.'s final optimum; without the round nothing changes
     assert inputs("conventional_T0p25_a60_vf0p1_neutral")["warm_starts"] == [final(conv["neutral"])]
     for name in cs:
-        if not trajectory.cg_group(cs[name], cs):
-            assert inputs(name) == trajectory.rule_inputs(name, cs)
+        if not tr_wiring.cg_group(cs[name], cs):
+            assert inputs(name) == tr_wiring.rule_inputs(name, cs)
     with pytest.raises(ValueError, match="no first round"):
-        trajectory.rule_inputs(conv["stable"], cs, stage="round1")
+        tr_wiring.rule_inputs(conv["stable"], cs, stage="round1")
     # the artifacts' graph (Snakemake's DAG) is acyclic
     needs = {}
     for name in cs:
-        for stage in ("final", "round1") if trajectory.cg_group(cs[name], cs) else ("final",):
+        for stage in ("final", "round1") if tr_wiring.cg_group(cs[name], cs) else ("final",):
             ins = inputs(name, stage=stage)
-            needs[trajectory.case_output(name, stage)] = ins.get("warm_starts", []) + (
+            needs[tr_wiring.case_output(name, stage)] = ins.get("warm_starts", []) + (
                 [ins["previous"]] if "previous" in ins else []
             )
     assert all(set(v) <= set(needs) for v in needs.values())
@@ -393,7 +399,7 @@ def test_second_round_inputs_form_an_acyclic_gauss_seidel_sweep():
     ],
 )
 def test_second_round_keeps_round_one_unless_beaten(monkeypatch, candidate, refined, kept):
-    """:func:`trajectory.solve_aircraft_case` with an incumbent (round 1's record): only the
+    """:func:`tr_solve.solve_aircraft_case` with an incumbent (round 1's record): only the
     warm starts, no cold path, refinement only near the incumbent, and None (keep round 1)
     unless the refined optimum beats it (solves faked: the policy is under test)."""
     from types import SimpleNamespace
@@ -432,12 +438,12 @@ def test_second_round_keeps_round_one_unless_beaten(monkeypatch, candidate, refi
         calls.append(("refine",))
         return fake(refined)
 
-    monkeypatch.setattr(trajectory, "best_start", best_start)
+    monkeypatch.setattr(tr_solve, "best_start", best_start)
     monkeypatch.setattr(optimize_aircraft, "refine_perch", refine)
-    case = trajectory.Case(name="x", kind="conventional", thrust_to_weight=0.1, alpha_max_deg=60.0, final_speed=0.1)
+    case = tr_cases.Case(name="x", kind="conventional", thrust_to_weight=0.1, alpha_max_deg=60.0, final_speed=0.1)
     cfg = {"n_intervals": {"dive": 4, "climb": 4}, "control_smoothing": 1e-3}
     incumbent = {"undershoot": 1.0, "success": True, "dive_success": True, "dive_altitude": 0.0}
-    res, start = trajectory.solve_aircraft_case(case, cfg, None, None, {}, None, None, 0.0, ["x"], incumbent=incumbent)
+    res, start = tr_solve.solve_aircraft_case(case, cfg, None, None, {}, None, None, 0.0, ["x"], incumbent=incumbent)
     assert (res is None) == kept
     assert calls[0] == ("start", "never")
     assert (("refine",) in calls) == (refined is not None)
@@ -445,9 +451,7 @@ def test_second_round_keeps_round_one_unless_beaten(monkeypatch, candidate, refi
         assert res.undershoot == refined
     # no start left to try: nothing runs at all
     calls.clear()
-    assert (
-        trajectory.solve_aircraft_case(case, cfg, None, None, {}, None, None, 0.0, [], incumbent=incumbent)[0] is None
-    )
+    assert tr_solve.solve_aircraft_case(case, cfg, None, None, {}, None, None, 0.0, [], incumbent=incumbent)[0] is None
     assert calls == []
 
 
@@ -463,7 +467,7 @@ def test_split_timings_takes_every_computer_time_out_of_a_record():
         "start_speed_scan": [{"V0": 1.8, "wall_time_s": 0.1}, {"V0": 2.4, "wall_time_s": 0.2}],
         "lexicographic": {"status": "ok", "wall_time_s": 0.5, "weighted": {"undershoot": 1.0}},
     }
-    kept, times = trajectory.split_timings(record)
+    kept, times = tr_run.split_timings(record)
     assert kept == {
         "undershoot": 1.0,
         "climb_time": 2.5,
@@ -477,7 +481,7 @@ def test_split_timings_takes_every_computer_time_out_of_a_record():
         "start_speed_scan[1].wall_time_s": 0.2,
         "lexicographic.wall_time_s": 0.5,
     }
-    assert not [c for c in trajectory.SUMMARY_COLUMNS if trajectory.is_timing(c)]
+    assert not [c for c in tr_summary.SUMMARY_COLUMNS if tr_run.is_timing(c)]
 
 
 def test_case_artifact_carries_no_wall_time_and_has_the_same_bytes_on_a_second_run(tmp_path):
@@ -526,12 +530,12 @@ def test_case_artifact_carries_no_wall_time_and_has_the_same_bytes_on_a_second_r
     study = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml").read_text())["trajectories"]
     study["point_mass"]["start_speeds"] = [1.8, 2.4]
     study["n_intervals"] = {"point_mass": 20, "climb": 12, "dive": 8}
-    case = trajectory.cases(study)["point_mass_T0p1_a60_vf0p1"]
-    cfg = trajectory.case_settings(study, case)
+    case = tr_cases.cases(study)["point_mass_T0p1_a60_vf0p1"]
+    cfg = tr_cases.case_settings(study, case)
     outputs = []
     for run in (1, 2):
         out, times = tmp_path / "case.parquet", tmp_path / "timings" / f"case_{run}.json"  # the record names its path
-        record = trajectory.run_case(
+        record = tr_run.run_case(
             case=vars(case),
             cfg=cfg,
             aircraft=ARES,
@@ -554,4 +558,4 @@ def test_case_artifact_carries_no_wall_time_and_has_the_same_bytes_on_a_second_r
             return set(obj) | set().union(*(keys(v) for v in obj.values()))
         return set().union(*(keys(v) for v in obj)) if isinstance(obj, list) else set()
 
-    assert not [k for k in keys(meta) if trajectory.is_timing(k) or "wall" in k]
+    assert not [k for k in keys(meta) if tr_run.is_timing(k) or "wall" in k]

@@ -1,7 +1,7 @@
 # Stage: perching trajectory optimisation (Chapter 3, spec §3).
 #
 # rule trajectory          results/trajectories/{case}.parquet, one job per case of
-#                          perchpipe.stages.trajectory.cases(config["trajectories"]): dive + climb time
+#                          perchpipe.stages.trajectory.cases.cases(config["trajectories"]): dive + climb time
 #                          histories, solver record in the metadata (a failed case is written too)
 # rule trajectory_round1   results/trajectories/round1/{case}.parquet: with
 #                          trajectories.aircraft.cg_second_round, the first round of the cases
@@ -13,14 +13,15 @@
 #                          results/trajectories/orderings.parquet: the dissertation's claims checked
 # rule figures_trajectory  results/figures/fig_3_*.png
 
-import perchpipe.report.plots
-import perchpipe.stages.trajectory
+import perchpipe.report.figures.names
+import perchpipe.stages.trajectory.cases
+import perchpipe.stages.trajectory.wiring
 
-TRAJECTORY_CASES = perchpipe.stages.trajectory.cases(config["trajectories"])
+TRAJECTORY_CASES = perchpipe.stages.trajectory.cases.cases(config["trajectories"])
 TRAJECTORY_OUTPUTS = expand("results/trajectories/{case}.parquet", case=list(TRAJECTORY_CASES))
 TRAJECTORY_SECOND_ROUND = bool(config["trajectories"]["aircraft"]["cg_second_round"])
-TRAJECTORY_ROUND1_CASES = perchpipe.stages.trajectory.round1_cases(TRAJECTORY_CASES, TRAJECTORY_SECOND_ROUND)
-TRAJECTORY_FIGURES = perchpipe.report.plots.TRAJECTORY_FIGURES
+TRAJECTORY_ROUND1_CASES = perchpipe.stages.trajectory.wiring.round1_cases(TRAJECTORY_CASES, TRAJECTORY_SECOND_ROUND)
+TRAJECTORY_FIGURES = perchpipe.report.figures.names.TRAJECTORY_FIGURES
 TRAJECTORY_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=TRAJECTORY_FIGURES)
 
 CODE_HASH["trajectory"] = code_hash(
@@ -38,13 +39,13 @@ CODE_HASH["trajectory"] = code_hash(
     ],
     "trajectory.py",
 )
-CODE_HASH["figures_trajectory"] = code_hash(["tools.io", "report.plots"], "figures_trajectory.py")
+CODE_HASH["figures_trajectory"] = code_hash(["tools.io", "report.figures", "stages.figures"], "figures_trajectory.py")
 
 
 rule trajectory:
     input:
         unpack(
-            lambda wildcards: perchpipe.stages.trajectory.rule_inputs(
+            lambda wildcards: perchpipe.stages.trajectory.wiring.rule_inputs(
                 wildcards.case, TRAJECTORY_CASES, second_round=TRAJECTORY_SECOND_ROUND
             )
         ),
@@ -66,7 +67,7 @@ rule trajectory:
         # only what this case's solve depends on: adding a case to a sweep reruns that case
         # (and, through their warm-start inputs, its nested successors), not the study
         cfg=lambda wildcards: perchpipe.tools.io.canonical(
-            perchpipe.stages.trajectory.case_settings(config["trajectories"], TRAJECTORY_CASES[wildcards.case])
+            perchpipe.stages.trajectory.cases.case_settings(config["trajectories"], TRAJECTORY_CASES[wildcards.case])
         ),
         aircraft=aircraft_slice,
         code=CODE_HASH["trajectory"],
@@ -77,7 +78,7 @@ rule trajectory:
 use rule trajectory as trajectory_round1 with:
     input:
         unpack(
-            lambda wildcards: perchpipe.stages.trajectory.rule_inputs(
+            lambda wildcards: perchpipe.stages.trajectory.wiring.rule_inputs(
                 wildcards.case, TRAJECTORY_CASES, stage="round1", second_round=TRAJECTORY_SECOND_ROUND
             )
         ),

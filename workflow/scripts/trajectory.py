@@ -1,8 +1,8 @@
-"""Adapter of rules trajectory and trajectory_round1: Snakemake job -> perchpipe.stages.trajectory.run_case."""
+"""Adapter of rules trajectory and trajectory_round1: Snakemake job -> perchpipe.stages.trajectory.run.run_case."""
 
 from pathlib import Path
 
-from perchpipe.stages.trajectory import run_case
+from perchpipe.stages.trajectory.run import run_case
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 

@@ -1,8 +1,8 @@
-"""Adapter of rule trajectory_summary: Snakemake job -> perchpipe.stages.trajectory.summary."""
+"""Adapter of rule trajectory_summary: Snakemake job -> perchpipe.stages.trajectory.summary.summary."""
 
 from pathlib import Path
 
-from perchpipe.stages.trajectory import summary
+from perchpipe.stages.trajectory.summary import summary
 from perchpipe.tools.io import configure_job_log
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive

@@ -1,0 +1,528 @@
+"""The trajectory stage's solver-facing functions: problems, warm starts read back from case
+frames, which start wins (:func:`best_start`) and the aircraft case's solve with its refinement."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from perchpipe.aero.aerotable import AeroDatabase
+from perchpipe.flight.dynamics import AircraftModel
+from perchpipe.ocp import optimize, optimize_aircraft
+from perchpipe.stages.trajectory.cases import Case
+from perchpipe.tools.io import Progress, read_parquet
+
+
+def elevator_authority(
+    model: AircraftModel,
+    problem: optimize_aircraft.AircraftProblem,
+    interpolants: Mapping[str, Any],
+    r: optimize_aircraft.AircraftTrajectory,
+) -> dict[str, np.ndarray]:
+    """ΔC_M available from full up and full down elevator along a trajectory (Fig. 3.23): the
+    pitching moment at each sample with δe at its limits minus the moment with the trajectory's
+    own δe, every other state and control unchanged. ``interpolants`` must keep the tail's δe
+    axis (``interpolants_for(..., free_elevator=True)``)."""
+    import casadi as ca
+
+    from perchpipe.flight.perching import symbolic_rhs
+
+    f = symbolic_rhs(model, problem.stall_model, interpolants, with_coefficients=True)
+    lo, hi = np.radians(model.aircraft.limits["elevator_deg"])
+    n = r.states.shape[0]
+    u = np.array(optimize_aircraft.full_controls(ca, problem, ca.DM(r.states.T), ca.DM(r.controls.T)))
+    fm = f.map(n)
+
+    def cm(elev):
+        uu = u.copy()
+        if elev is not None:
+            uu[4, :] = elev
+        return np.array(fm(r.states[:, :9].T, uu)[1])[2]
+
+    nominal = cm(None)
+    return {"CM": nominal, "dCM_up": cm(lo) - nominal, "dCM_down": cm(hi) - nominal}
+
+
+def perch_guess_from_frame(
+    frame: pd.DataFrame, problem: optimize_aircraft.AircraftProblem, cruise: optimize_aircraft.CruiseState
+) -> optimize_aircraft.PerchResult | None:
+    """A warm start for :func:`optimize_aircraft.perch_joint` from another case's time histories
+    (its Parquet frame): e.g. the optimum at a lower T/W, which is a feasible point of a
+    problem with more thrust (nested feasible sets). Actuator rates are the frame's
+    ``*_rate`` columns (differentiated angles for a frame without them, or where a conventional
+    optimum's elevator is mapped onto the tail incidence). None if the frame lacks a dive or a
+    climb phase."""
+    phases = {}
+    from_conventional = problem.configuration == "morphing" and np.ptp(frame["elevator_rad"].to_numpy(dtype=float)) > 0
+    for phase in ("dive", "climb"):
+        part = frame[frame["phase"] == phase]
+        if len(part) < 3:
+            return None
+        t = part["t"].to_numpy(dtype=float)
+        t = t - t[0]
+        angles = [part[name].to_numpy(dtype=float) for name in problem.actuators]
+        if from_conventional:
+            # a conventional optimum: the tail incidence takes over the elevator's pitch command,
+            # scaled by the flap effectiveness (as optimize_aircraft.guess_from)
+            de = frame["elevator_rad"].to_numpy(dtype=float)
+            j = problem.actuators.index("tail_incidence_rad")
+            angles[j] = np.clip(
+                cruise.controls.tail_incidence_rad
+                + optimize_aircraft.ELEVATOR_TO_TAIL_INCIDENCE * (part["elevator_rad"].to_numpy(dtype=float) - de[0]),
+                *problem.ranges["tail_incidence_rad"],
+            )
+        states = np.column_stack(
+            [
+                part[c].to_numpy(dtype=float)
+                for c in ("V", "gamma_rad", "q", "theta_rad", "x", "h", "p_body", "p_wing", "p_tail")
+            ]
+            + angles
+        )
+        thrust = np.clip(part["thrust_to_weight"].to_numpy(dtype=float), 0.0, problem.thrust_max)
+        if phase == "dive":  # the dive's start may hold the cruise's thrust (optimize_aircraft._Segment)
+            thrust[0] = np.clip(part["thrust_to_weight"].iloc[0], 0.0, max(problem.thrust_max, cruise.thrust_to_weight))
+        # the optimum's own rate controls where the frame has them (older frames: differentiated)
+        rates = [
+            part[n.replace("_rad", "_rate")].to_numpy(dtype=float)
+            if n.replace("_rad", "_rate") in part and not (from_conventional and n == "tail_incidence_rad")
+            else np.gradient(a, t)
+            for a, n in zip(angles, problem.actuators)
+        ]
+        rates = [np.clip(r, -problem.rates[n], problem.rates[n]) for r, n in zip(rates, problem.actuators)]
+        phases[phase] = optimize_aircraft.AircraftTrajectory(
+            phase=phase,
+            configuration=problem.configuration,
+            success=True,
+            status="guess",
+            cost=float("nan"),
+            t_final=float(t[-1]),
+            t=t,
+            states=states,
+            controls=np.column_stack([thrust] + rates),
+            actuators=problem.actuators,
+            iterations=0,
+            wall_time_s=0.0,
+            constraint_violation=float("nan"),
+        )
+    return optimize_aircraft.PerchResult(phases["dive"], phases["climb"], cruise, method="guess")
+
+
+def better_perch(a: Any, b: Any, *, undershoot_tolerance: float = 1e-4, dive_tolerance: float = 0.0) -> bool:
+    """Whether perch ``a`` beats ``b`` (:class:`optimize_aircraft.PerchResult`, or anything with
+    its ``success``, ``undershoot`` and ``dive_altitude``): success first, then the undershoot
+    (the dissertation's priority, spec §3.4), then, within ``undershoot_tolerance`` (l), a dive
+    altitude lower by more than ``dive_tolerance`` (l)."""
+    if a.success != b.success:
+        return a.success
+    if abs(a.undershoot - b.undershoot) > undershoot_tolerance:
+        return a.undershoot < b.undershoot
+    return a.dive_altitude < b.dive_altitude - dive_tolerance
+
+
+#: the kinds of warm start of an aircraft case, in the order they are tried
+START_ROLES = ("nested", "sibling", "twin")
+
+
+def start_role(case: Case, record: Mapping[str, Any]) -> str:
+    """How the optimum in ``record`` (a case file's record) relates to ``case``: ``nested``, the
+    same configuration and c.g. with bounds no wider (a feasible point,
+    :func:`nested_predecessors`); ``sibling``, the same configuration at another c.g. or with
+    a tighter bound (a guess); ``twin``, the other configuration."""
+    if record["kind"] != case.kind:
+        return "twin"
+    if record.get("cg") != case.cg or record.get("final_speed", case.final_speed) != case.final_speed:
+        return "sibling"
+    within = all(record.get(k, getattr(case, k)) <= getattr(case, k) for k in ("thrust_to_weight", "alpha_max_deg"))
+    return "nested" if within else "sibling"
+
+
+#: Start-speed factors of Fig. 3.8 (V0 / V*, V* the optimum's start speed).
+FIG_3_8_FACTORS = (0.9, 1.0, 1.1)
+
+
+def start_speed_family(
+    problem: optimize.ClimbProblem, climb: optimize.TrajectoryResult, factors: tuple[float, ...] = FIG_3_8_FACTORS
+) -> list[dict[str, Any]]:
+    """Fig. 3.8 data (spec §3.5): the climb optimum's open-loop controls flown from V0 = factor · V*
+    (:func:`perchpipe.ocp.optimize.vary_start_speed`), as JSON-ready records for the case metadata:
+    factor, V0, end, i_min_speed and the histories t, V, x, h (perch frame, nondimensional)."""
+    return [
+        {
+            "factor": r.factor,
+            "V0": r.V0,
+            "end": r.end,
+            "i_min_speed": r.i_min_speed,
+            **{k: r.states[:, i].tolist() for i, k in ((0, "V"), (2, "x"), (3, "h"))},
+            "t": r.t.tolist(),
+        }
+        for r in optimize.vary_start_speed(problem, climb, factors)
+    ]
+
+
+def point_mass_problem(c: Case, aero: optimize.PointMassAero, V0: float) -> optimize.ClimbProblem:
+    """The point-mass climb problem of case ``c`` from start speed ``V0``."""
+    return optimize.ClimbProblem(
+        V0=float(V0),
+        Vf=c.final_speed,
+        alpha_max_rad=float(np.radians(c.alpha_max_deg)),
+        thrust_max=c.thrust_to_weight,
+        aero=aero,
+    )
+
+
+def climb_guess_from_frame(
+    frame: pd.DataFrame, n_intervals: int, mesh_grading: float = 0.5
+) -> optimize.TrajectoryResult | None:
+    """A point-mass climb optimum read back from its case frame (the ``climb`` rows, which are
+    the collocation's own interleaved samples), as a warm start for
+    :func:`perchpipe.ocp.optimize.climb_best`; None if the frame holds no climb on that mesh."""
+    part = frame[frame["phase"] == "climb"] if "phase" in frame else frame
+    if len(part) != 2 * n_intervals + 1:
+        return None
+    t = part["t"].to_numpy(dtype=float)
+    t = t - t[0]
+    states = np.column_stack([part[c].to_numpy(dtype=float) for c in ("V", "gamma_rad", "x", "h")])
+    controls = np.column_stack([part[c].to_numpy(dtype=float) for c in ("alpha_rad", "thrust_to_weight")])
+    return optimize.TrajectoryResult(
+        method="collocation",
+        success=True,
+        status="guess",
+        undershoot=float(-states[0, 3]),
+        t_final=float(t[-1]),
+        t=t,
+        states=states,
+        controls=controls,
+        iterations=0,
+        wall_time_s=0.0,
+        constraint_violation=0.0,
+        extra={"n_intervals": n_intervals, "mesh_grading": mesh_grading, "problem": "nested case"},
+    )
+
+
+def _joint_settings(cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """Keyword arguments of :func:`optimize_aircraft.perch_joint` from the config."""
+    return {
+        "dive_weight": float(cfg.get("dive_weight", 1e-2)),
+        "control_smoothing": float(cfg["control_smoothing"]),
+        "mixing_transcription": str(cfg.get("mixing_transcription", "exponential")),
+        "dive_start": str(cfg.get("dive_start", "trim")),
+        "dive_max_time": float(cfg.get("dive_max_time", 4.0)),
+        "dive_grading": float(cfg.get("dive_grading", 0.5)),
+    }
+
+
+def _refinement_settings(cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """Keyword arguments of :func:`optimize_aircraft.refine_perch` from ``mesh_refinement``."""
+    mr = cfg.get("mesh_refinement", {})
+    return {
+        "tolerance": tuple(float(t) for t in mr.get("tolerance", (1e-2, 5e-2))),
+        "max_passes": int(mr.get("max_passes", 3)),
+        "max_intervals": int(mr.get("max_intervals", 160)),
+    }
+
+
+def solve_aircraft_case(
+    c: Case,
+    cfg: Mapping[str, Any],
+    model: AircraftModel,
+    problem: optimize_aircraft.AircraftProblem,
+    ip: Mapping[str, Any],
+    cruise: optimize_aircraft.CruiseState,
+    db: AeroDatabase,
+    cruise_alpha: float,
+    warm_starts: Sequence[str] = (),
+    logger: logging.Logger | None = None,
+    incumbent: Mapping[str, Any] | None = None,
+) -> tuple[optimize_aircraft.PerchResult | None, str]:
+    """The perch of an aircraft case (:func:`best_start`), its meshes then refined until every
+    interval meets the per-interval tolerance (``mesh_refinement``,
+    :func:`optimize_aircraft.refine_perch`), then, with ``dive_priority: lexicographic``, its
+    dive shortened with the undershoot held (:func:`optimize_aircraft.lexicographic_dive`). A
+    nested optimum kept as it is was refined in its own case and is not solved again.
+
+    With an ``incumbent`` (the record of this case's round-1 optimum, the second round of
+    :func:`rule_inputs`) only ``warm_starts`` run, no cold path, and the result is None unless
+    it beats the incumbent (:func:`better_perch`, after refinement); a start that ends more
+    than :data:`ROUND2_REFINE_MARGIN` above it is not refined."""
+    log = logger or logging.getLogger(__name__)
+    held = None if incumbent is None else _record_as_perch(incumbent)
+    if held is not None and not warm_starts:
+        return None, "none"
+    best, start = best_start(
+        c,
+        cfg,
+        model,
+        problem,
+        ip,
+        cruise,
+        db,
+        cruise_alpha,
+        warm_starts,
+        log,
+        cold_path=None if held is None else "never",
+        to_beat=held,
+    )
+    if held is not None:
+        if best is None or not best.success or best.undershoot > held.undershoot + ROUND2_REFINE_MARGIN:
+            log.info(
+                "%s: round 2: no start within %.3g l of round 1's %.4f l", c.name, ROUND2_REFINE_MARGIN, held.undershoot
+            )
+            return None, start
+    refinement = _refinement_settings(cfg)
+    if refinement["max_passes"] > 0 and best.success and best.method == "joint" and not start.startswith("as is"):
+        best = optimize_aircraft.refine_perch(
+            model,
+            problem,
+            ip,
+            cruise,
+            best,
+            **refinement,
+            ipopt_options={"ipopt.max_iter": int(cfg.get("joint_max_iter", 1000))},
+            **_joint_settings(cfg),
+        )
+        rec = best.climb.extra["mesh_refinement"]
+        last = rec["meshes"][-1]
+        log.info(
+            "%s: mesh refinement %s after %d passes (%d + %d intervals; dive defect %.3g / %.3g, climb %.3g / %.3g)%s",
+            c.name,
+            "met" if rec["met"] else "NOT met",
+            last["pass"],
+            last["n_dive"],
+            last["n_climb"],
+            last["dive_defect"]["flight"],
+            last["dive_defect"]["mixing"],
+            last["climb_defect"]["flight"],
+            last["climb_defect"]["mixing"],
+            f": {rec['note']}" if rec["note"] else "",
+        )
+    if (
+        cfg.get("dive_priority", "weighted") == "lexicographic"
+        and best.success
+        and best.method == "joint"
+        and not start.startswith("as is")
+    ):
+        best, lex = optimize_aircraft.lexicographic_dive(
+            model,
+            problem,
+            ip,
+            cruise,
+            best,
+            tolerance=float(cfg.get("lexicographic_tolerance", 1e-3)),
+            ipopt_options={"ipopt.max_iter": int(cfg.get("joint_max_iter", 1000))},
+            **_joint_settings(cfg),
+        )
+        best = replace(best, climb=replace(best.climb, extra={**best.climb.extra, "lexicographic": lex}))
+    # a tie keeps round 1: its file, as it is
+    if held is not None and not better_perch(best, held, dive_tolerance=ROUND2_DIVE_TIE):
+        log.info(
+            "%s: round 2: %.4f l after refinement, round 1's %.4f l kept", c.name, best.undershoot, held.undershoot
+        )
+        return None, start
+    return best, start
+
+
+#: the second round refines a start's optimum only if it ends within this of round 1's (l):
+#: refinement moves an undershoot by about 1e-3 l (the meshes' defects)
+ROUND2_REFINE_MARGIN = 5e-3
+
+
+#: a second-round optimum within better_perch's undershoot tolerance of round 1's must also dive
+#: this much less (l) to replace it: a tie keeps round 1
+ROUND2_DIVE_TIE = 1e-3
+
+
+def _record_as_perch(record: Mapping[str, Any]) -> SimpleNamespace:
+    """A case record's optimum as far as :func:`better_perch` reads it."""
+    J = record.get("undershoot")
+    return SimpleNamespace(
+        success=bool(record.get("success") and record.get("dive_success")),
+        undershoot=float("inf") if J is None else float(J),
+        dive_altitude=float(record.get("dive_altitude") or 0.0),
+    )
+
+
+def best_start(
+    c: Case,
+    cfg: Mapping[str, Any],
+    model: AircraftModel,
+    problem: optimize_aircraft.AircraftProblem,
+    ip: Mapping[str, Any],
+    cruise: optimize_aircraft.CruiseState,
+    db: AeroDatabase,
+    cruise_alpha: float,
+    warm_starts: Sequence[str] = (),
+    logger: logging.Logger | None = None,
+    cold_path: str | None = None,
+    to_beat: Any | None = None,
+) -> tuple[optimize_aircraft.PerchResult | None, str]:
+    """The perch of an aircraft case on the configured meshes, and which start won.
+
+    With ``method: joint`` the joint NLP is first started from each of ``warm_starts`` (the
+    optima of :func:`nested_predecessors`, in the order of :data:`START_ROLES`). A nested
+    optimum (same configuration and c.g., a bound widened) is a feasible point, and the solve
+    starts where it is (:data:`optimize_aircraft.WARM_START_IPOPT_OPTIONS`); once one has
+    solved, the other starts are skipped. The neutral c.g.'s optimum (for a stable or unstable
+    c.g.) and a morphing case's conventional twin are only guesses of the right shape (the twin
+    is skipped once the neutral c.g.'s start solved: it won neither of the two morphing cases
+    measured, 1.266 against 1.208 l and 1.2105 l both). From the neutral c.g.'s optimum the
+    NLP runs twice, from an intermediate barrier start (:data:`optimize_aircraft.GUESS_IPOPT_OPTIONS`)
+    and from the warm one: no one start wins every case (morphing stable c.g. 1.065 against
+    1.195 l, morphing unstable 1.174 against 1.081 l). From the twin, IPOPT's default start.
+
+    The cold path, :func:`optimize_aircraft.perch` (the climb alone, the soft dive, then the
+    joint NLP, 600-760 iterations for a morphing case), runs by ``cold_path``: ``unsolved``
+    (the default) only when no start solved (beside a solved start it won none of the
+    conventional c.g. cases measured: 1.3637 against 1.3637 l, 1.498 against 1.322 l);
+    ``always``; the argument ``cold_path`` overrides it, and ``"never"`` (the second round)
+    returns None if no start solved. With ``to_beat`` (the second round's incumbent, as
+    :func:`better_perch` reads it) a sibling's warm barrier start runs first and the
+    intermediate one only if the warm one beat neither ``to_beat`` nor the best so far: on the
+    default study this skipped 5 of 12 round-2 solves (134 s of job time) and changed no
+    optimum. The best result by :func:`better_perch` is returned,
+    never worse than a nested optimum (:func:`_no_worse_than_nested`). The joint NLP's
+    iterations are capped by ``joint_max_iter`` (a capped solve is a recorded failure).
+    """
+    log = logger or logging.getLogger(__name__)
+    n = cfg["n_intervals"]
+    joint = cfg.get("method", "joint") == "joint"
+    options = {"ipopt.max_iter": int(cfg.get("joint_max_iter", 1000))}
+    warm_options = {**optimize_aircraft.WARM_START_IPOPT_OPTIONS, **options}
+    # a nested optimum is a feasible point: start where it is. Another c.g.'s optimum is a
+    # guess, and no one barrier start wins every case (optimize_aircraft.GUESS_IPOPT_OPTIONS):
+    # the intermediate one and the warm one both run. The twin: IPOPT's default.
+    attempts_of_role = {
+        "nested": [("warm", warm_options)],
+        "sibling": [("intermediate", {**optimize_aircraft.GUESS_IPOPT_OPTIONS, **options}), ("warm", warm_options)],
+        "twin": [("default", options)],
+    }
+    if to_beat is not None:
+        attempts_of_role["sibling"].reverse()
+    kw = {"n_dive": int(n["dive"]), "n_climb": int(n["climb"]), **_joint_settings(cfg)}
+    best: optimize_aircraft.PerchResult | None = None
+    start, best_role = "none", None
+    loaded = [(path, *read_parquet(path, expected="trajectories/case")) for path in warm_starts]
+    # nested predecessors first: once one of them solves, the other starts are skipped
+    loaded.sort(key=lambda item: START_ROLES.index(start_role(c, item[2]["extra"]["record"])))
+    progress = Progress(
+        log, f"{c.name} starts", (len(loaded) if joint else 0) + 1, unit="solves (at most)", every_s=0.0
+    )
+    for path, frame, meta in loaded if joint else ():
+        role = start_role(c, meta["extra"]["record"])
+        solved = best is not None and best.success
+        if solved and (best_role == "nested" or (role == "twin" and best_role == "sibling")):
+            break  # a nested optimum bounds the case; a same-configuration one beat the twin in 2 of 2
+        g = perch_guess_from_frame(frame, problem, cruise)
+        if g is None:
+            progress.update()
+            continue
+        improved = False
+        for k, (barrier, ipopt_options) in enumerate(attempts_of_role[role]):
+            # the second round: the warm barrier start first, the next one only if it did not
+            # improve on the better of round 1 and the best so far
+            bar = to_beat if best is None or to_beat is None or better_perch(to_beat, best) else best
+            if k > 0 and to_beat is not None and improved:
+                break
+            w = optimize_aircraft.perch_joint(model, problem, ip, cruise, g, ipopt_options=ipopt_options, **kw)
+            log.info(
+                "%s: joint from %s (%s, %s barrier start): %s, undershoot %.4f, %d iterations, %.1f s",
+                c.name,
+                path,
+                role,
+                barrier,
+                w.climb.status,
+                w.undershoot,
+                w.climb.iterations,
+                w.climb.wall_time_s,
+            )
+            improved = bar is not None and better_perch(w, bar)
+            if best is None or better_perch(w, best):
+                best, start, best_role = w, f"warm start from {path}", role
+        progress.update()
+    mode = cold_path or str(cfg.get("cold_path", "unsolved"))
+    solved = best is not None and best.success
+    if mode == "never":
+        return best, start
+    if solved and mode == "unsolved":
+        return _no_worse_than_nested(best, start, c, problem, cruise, loaded, log)
+    guess = None
+    if c.kind == "morphing":
+        # the morphing NLP from a cold guess stalls in IPOPT's restoration; the conventional
+        # optimum of the same aircraft (coarse mesh) is a guess of the right topology
+        conv = replace(
+            problem,
+            configuration="conventional",
+            fixed=replace(problem.fixed, elevator_rad=float(np.radians(model.aircraft.nominal["elevator_deg"]))),
+        )
+        conv_cruise = optimize_aircraft.cruise_trim(model, conv, cruise_alpha)
+        first = optimize_aircraft.climb(
+            model,
+            conv,
+            optimize_aircraft.interpolants_for(db, conv),
+            conv_cruise,
+            n_intervals=max(10, int(n["climb"]) // 2),
+            control_smoothing=float(cfg["control_smoothing"]),
+            mixing_transcription=kw["mixing_transcription"],
+        )
+        log.info("%s: conventional warm start %s (%.1f s)", c.name, first.status, first.wall_time_s)
+        guess = optimize_aircraft.guess_from(first, problem, cruise)
+    res = optimize_aircraft.perch(
+        model,
+        problem,
+        ip,
+        cruise,
+        guess=guess,
+        method=str(cfg.get("method", "joint")),
+        joint_ipopt_options=options,
+        **kw,
+    )
+    progress.update()
+    if best is None or better_perch(res, best):
+        best, start = res, "cold"
+    return _no_worse_than_nested(best, start, c, problem, cruise, loaded, log)
+
+
+def _no_worse_than_nested(
+    best: optimize_aircraft.PerchResult,
+    start: str,
+    c: Case,
+    problem: optimize_aircraft.AircraftProblem,
+    cruise: optimize_aircraft.CruiseState,
+    warm_starts: Sequence[tuple[str, pd.DataFrame, Mapping[str, Any]]],
+    log: logging.Logger,
+) -> tuple[optimize_aircraft.PerchResult, str]:
+    """If a nested predecessor's optimum beats every solve of this case, return it as it is.
+
+    It is a feasible point here (the same model, mesh and cruise; only a thrust or α bound
+    widened), so the case's optimum is at least that good: IPOPT started from it but wandered
+    off or hit its iteration cap. Its status says so (``nested optimum, as is``)."""
+    for path, frame, meta in warm_starts:  # (path, frame, metadata) of each predecessor
+        rec = meta["extra"]["record"]
+        if (
+            start_role(c, rec) != "nested"
+            or not rec.get("success")
+            or not rec.get("dive_success")
+            or rec.get("undershoot") is None
+        ):
+            continue
+        if best.success and rec["undershoot"] >= best.undershoot - 1e-6:
+            continue
+        g = perch_guess_from_frame(frame, problem, cruise)
+        if g is None:
+            continue
+        status = f"nested optimum, as is ({rec['name']})"
+        d = replace(g.dive, success=True, status=status, cost=float(rec["dive_altitude"]))
+        cl = replace(g.climb, success=True, status=status, cost=float(rec["undershoot"]))
+        log.info(
+            "%s: every solve ended above the nested optimum of %s (%.4f l): kept as is",
+            c.name,
+            rec["name"],
+            rec["undershoot"],
+        )
+        best, start = optimize_aircraft.PerchResult(d, cl, cruise, method="joint"), f"as is from {path}"
+    return best, start
