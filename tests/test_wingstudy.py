@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from perchpipe.aero import wingstudy
+from perchpipe.stages import wing_study
 from perchpipe.tools.io import read_parquet
 
 CFG = dict(
@@ -25,7 +26,7 @@ CFG = dict(
 
 def test_table_1_1_artifact(tmp_path):
     out = tmp_path / "table_1_1.parquet"
-    wingstudy.run(product="table_1_1", cfg=CFG, output=str(out))
+    wing_study.run(product="table_1_1", cfg=CFG, output=str(out))
     df, meta = read_parquet(out)
     assert meta["config"]["alpha_deg"] == 3.0
     straight = df[df["a"] == 0.0]
@@ -41,12 +42,12 @@ def test_table_1_1_artifact(tmp_path):
 
 
 def test_table_verdict_refuses_other_flow_conditions():
-    df = wingstudy.table_1_1({**CFG, "alpha_deg": 5.0})
+    df = wingstudy.table_1_1(wing_study.settings({**CFG, "alpha_deg": 5.0}))
     assert not (df["verdict"] == "reproduced").any()
 
 
 def test_cp_shift_twist_moves_cp_forward_cg_fixed():
-    df = wingstudy.cp_shift(CFG)
+    df = wingstudy.cp_shift(wing_study.settings(CFG))
     assert np.all(df["x_cp_twisted_m"].iloc[1:] < df["x_cp_untwisted_m"].iloc[1:])
     np.testing.assert_allclose(df["x_cg_m"], df["x_cg_m"].iloc[0], rtol=1e-9)
     np.testing.assert_allclose(df["x_cg_twisted_m"], df["x_cg_m"], rtol=1e-9)
@@ -54,7 +55,7 @@ def test_cp_shift_twist_moves_cp_forward_cg_fixed():
 
 
 def test_distributions_cover_both_families():
-    df = wingstudy.distributions(CFG)
+    df = wingstudy.distributions(wing_study.settings(CFG))
     assert set(df["family"]) == set(wingstudy.FAMILIES)
     straight = df[(df["family"] == "constant_span") & (df["a"] == 0.0)]
     # Straight elliptic wing: the downwash is nearly constant (Prandtl, Munk) over the inner span.
@@ -66,4 +67,4 @@ def test_distributions_cover_both_families():
 
 def test_unknown_product_is_rejected(tmp_path):
     with pytest.raises(ValueError, match="unknown wing-study product"):
-        wingstudy.run(product="table_9", cfg=CFG, output=str(tmp_path / "x.parquet"))
+        wing_study.run(product="table_9", cfg=CFG, output=str(tmp_path / "x.parquet"))

@@ -1,8 +1,8 @@
-"""Adapter of rule wing_study: Snakemake job -> perchpipe.aero.wingstudy.run (all logic lives there)."""
+"""Adapter of rule wing_study: Snakemake job -> perchpipe.stages.wing_study.run (all logic lives there)."""
 
 from pathlib import Path
 
-from perchpipe.aero.wingstudy import run
+from perchpipe.stages.wing_study import run
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 

@@ -1,35 +1,28 @@
-"""Chapter 1 gull-wing study: Table 1.1, spanwise distributions, c.p. shift (spec §1.9–§1.10).
+"""Chapter 1 gull-wing study (Ch. 1, (1.40)–(1.41)): Table 1.1, spanwise distributions, c.p. shift.
 
-Entry point for the ``wing_study`` rule: :func:`run` computes one product and
-writes it as a Parquet artifact. Products:
+Products, each a frame computed from a :class:`WingStudySettings` (the ``wing_study`` stage,
+:mod:`perchpipe.stages.wing_study`, builds it from the config and writes the artifacts):
 
 * ``table_1_1``: L, D, L/D for both gull families at the configured curvatures,
   with the dissertation's published values beside ours;
 * ``sweep``: the same quantities over a fine sweep of the curvature ``a``;
 * ``distributions``: spanwise Γ, downwash, lift and drag per length (Figs 1.4–1.7);
 * ``planforms``: leading/trailing-edge outlines for the planform pictures (Figs 1.3, 1.8);
-* ``cp_shift``: c.p. of untwisted and twisted constant-span wings and the c.g. (Fig 1.9).
-
-Config keys (all in ``config["wing_study"]``): ``span_m``, ``aspect_ratio``,
-``alpha_deg``, ``rho_kgpm3``, ``speed_mps``, ``m``, ``M``, ``table_a``,
-``sweep_a`` ({start, stop, num}), ``distribution_a``, ``twist_max_deg``.
+* ``cp_shift``: c.p. of untwisted and twisted constant-span wings and the c.g. (Fig. 1.9).
 """
 
 from __future__ import annotations
 
-import logging
-from collections.abc import Mapping
-from typing import Any
+import dataclasses
 
 import numpy as np
 import pandas as pd
 
 from perchpipe.aero import geometry, liftingline
-from perchpipe.tools.io import configure_job_log, write_parquet
 
 FAMILIES = ("constant_span", "constant_arc_length")
 
-#: Table 1.1 of the dissertation [spec §1.10, seed L693-698]: a -> family -> (L N, D N, L/D).
+#: Table 1.1 of the dissertation: a -> family -> (L N, D N, L/D).
 PUBLISHED_TABLE_1_1: dict[float, dict[str, tuple[float, float, float]]] = {
     0.0: {"constant_span": (0.0645, 5.436e-4, 118.6), "constant_arc_length": (0.0645, 5.436e-4, 118.6)},
     0.1: {"constant_span": (0.0695, 6.296e-4, 110.3), "constant_arc_length": (0.063, 7.287e-4, 86.45)},
@@ -39,44 +32,60 @@ PUBLISHED_TABLE_1_1: dict[float, dict[str, tuple[float, float, float]]] = {
 #: Tolerances for calling a published row reproduced (the issue's a = 0 targets).
 REPRODUCED_REL_TOL = {"lift_N": 0.01, "drag_N": 0.01, "lift_to_drag": 0.005}
 
-#: Text's claim for Fig. 1.9 [seed L744-747]: twist of 5° shifts the c.p. forward by 18 % of c0.
+#: The text's claim for Fig. 1.9: a twist of 5° shifts the c.p. forward by 18 % of c0.
 PUBLISHED_CP_SHIFT_ROOT_CHORD = 0.18
 
 DIFFERS_NOTE = (
     "differs: not reproducible with the validated kernel. The published a > 0 rows have drag rising "
     "with curvature in both families; the lifting line, checked against a vortex lattice on the same "
-    "curved wing, gives it falling (README, spec equations.md §1.10)"
+    "curved wing, gives it falling (docs/methods/ch1-lifting-line.md, Table 1.1)"
 )
 
-log = logging.getLogger("perchpipe.aero.wingstudy")
+
+@dataclasses.dataclass(frozen=True)
+class WingStudySettings:
+    """The study's wing, flow and curvature values (``config["wing_study"]``); angles in degrees."""
+
+    span_m: float
+    aspect_ratio: float
+    alpha_deg: float
+    rho_kgpm3: float
+    speed_mps: float
+    m: int
+    M: int
+    table_a: tuple[float, ...]
+    sweep_a: tuple[float, float, int]  # numpy.linspace(start, stop, num)
+    distribution_a: tuple[float, ...]
+    twist_max_deg: float
+
+    def sweep_values(self) -> np.ndarray:
+        """The curvatures a of the sweep."""
+        start, stop, num = self.sweep_a
+        return np.linspace(start, stop, num)
 
 
-def _sweep_values(sweep: Mapping[str, Any]) -> np.ndarray:
-    return np.linspace(float(sweep["start"]), float(sweep["stop"]), int(sweep["num"]))
-
-
-def _wing(cfg: Mapping[str, Any], a: float, family: str, twist_max_deg: float = 0.0) -> geometry.Planform:
+def _wing(cfg: WingStudySettings, a: float, family: str, twist_max_deg: float = 0.0) -> geometry.Planform:
     return geometry.gull(
         float(a),
         family,
-        span=float(cfg["span_m"]),
-        aspect_ratio=float(cfg["aspect_ratio"]),
+        span=cfg.span_m,
+        aspect_ratio=cfg.aspect_ratio,
         twist_max_deg=twist_max_deg,
     )
 
 
-def _solve(cfg: Mapping[str, Any], wing: geometry.Planform) -> liftingline.LiftingLineResult:
+def _solve(cfg: WingStudySettings, wing: geometry.Planform) -> liftingline.LiftingLineResult:
     return liftingline.solve(
         wing,
-        np.radians(float(cfg["alpha_deg"])),
-        m=int(cfg["m"]),
-        M=int(cfg["M"]),
-        rho_kgpm3=float(cfg["rho_kgpm3"]),
-        speed_mps=float(cfg["speed_mps"]),
+        np.radians(cfg.alpha_deg),
+        m=cfg.m,
+        M=cfg.M,
+        rho_kgpm3=cfg.rho_kgpm3,
+        speed_mps=cfg.speed_mps,
     )
 
 
-def wing_summary(cfg: Mapping[str, Any], a_values: np.ndarray) -> pd.DataFrame:
+def wing_summary(cfg: WingStudySettings, a_values: np.ndarray) -> pd.DataFrame:
     """One row per (family, a): integrated loads of the untwisted gull wing."""
     rows = []
     for family in FAMILIES:
@@ -104,19 +113,19 @@ def wing_summary(cfg: Mapping[str, Any], a_values: np.ndarray) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def table_1_1(cfg: Mapping[str, Any]) -> pd.DataFrame:
+def table_1_1(cfg: WingStudySettings) -> pd.DataFrame:
     """Table 1.1 with published values, relative differences and a verdict per row."""
-    df = wing_summary(cfg, np.asarray(cfg["table_a"], dtype=float))
+    df = wing_summary(cfg, np.asarray(cfg.table_a, dtype=float))
     published = [
         PUBLISHED_TABLE_1_1.get(round(a, 10), {}).get(fam, (np.nan,) * 3) for fam, a in zip(df["family"], df["a"])
     ]
     pub = np.array(published, dtype=float)
     same_conditions = bool(
-        np.isclose(float(cfg["span_m"]), 2.0)
-        and np.isclose(float(cfg["aspect_ratio"]), 10.0)
-        and np.isclose(float(cfg["alpha_deg"]), 3.0)
-        and np.isclose(float(cfg["rho_kgpm3"]), 1.225)
-        and np.isclose(float(cfg["speed_mps"]), 1.0)
+        np.isclose(cfg.span_m, 2.0)
+        and np.isclose(cfg.aspect_ratio, 10.0)
+        and np.isclose(cfg.alpha_deg, 3.0)
+        and np.isclose(cfg.rho_kgpm3, 1.225)
+        and np.isclose(cfg.speed_mps, 1.0)
     )
     verdicts = np.full(len(df), "no published value", dtype=object)
     for i, key in enumerate(("lift_N", "drag_N", "lift_to_drag")):
@@ -133,12 +142,12 @@ def table_1_1(cfg: Mapping[str, Any]) -> pd.DataFrame:
     return df
 
 
-def distributions(cfg: Mapping[str, Any]) -> pd.DataFrame:
+def distributions(cfg: WingStudySettings) -> pd.DataFrame:
     """Spanwise loads at the Multhopp stations for each (family, a) in ``distribution_a``."""
     frames = []
-    speed = float(cfg["speed_mps"])
+    speed = cfg.speed_mps
     for family in FAMILIES:
-        for a in np.asarray(cfg["distribution_a"], dtype=float):
+        for a in np.asarray(cfg.distribution_a, dtype=float):
             res = _solve(cfg, _wing(cfg, a, family))
             frames.append(
                 pd.DataFrame(
@@ -161,12 +170,12 @@ def distributions(cfg: Mapping[str, Any]) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
-def planforms(cfg: Mapping[str, Any], n: int = 201) -> pd.DataFrame:
+def planforms(cfg: WingStudySettings, n: int = 201) -> pd.DataFrame:
     """Leading- and trailing-edge outlines (tip to tip, tips included) for Figs 1.3 and 1.8."""
     frames = []
     phi = np.linspace(0.0, np.pi, n)
     for family in FAMILIES:
-        for a in np.asarray(cfg["distribution_a"], dtype=float):
+        for a in np.asarray(cfg.distribution_a, dtype=float):
             wing = _wing(cfg, a, family)
             y = wing.semispan * np.cos(phi)
             x, c = wing.x_qc(y), wing.c(y)
@@ -186,11 +195,11 @@ def planforms(cfg: Mapping[str, Any], n: int = 201) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
-def cp_shift(cfg: Mapping[str, Any]) -> pd.DataFrame:
+def cp_shift(cfg: WingStudySettings) -> pd.DataFrame:
     """c.p. of untwisted and twisted constant-span gull wings and the c.g. over the a sweep (Fig 1.9)."""
-    twist = float(cfg["twist_max_deg"])
+    twist = cfg.twist_max_deg
     rows = []
-    for a in _sweep_values(cfg["sweep_a"]):
+    for a in cfg.sweep_values():
         plain = _solve(cfg, _wing(cfg, a, "constant_span"))
         twisted = _solve(cfg, _wing(cfg, a, "constant_span", twist))
         rows.append(
@@ -205,35 +214,23 @@ def cp_shift(cfg: Mapping[str, Any]) -> pd.DataFrame:
             }
         )
     df = pd.DataFrame(rows)
-    root_chord = 8.0 * 0.5 * float(cfg["span_m"]) / (np.pi * float(cfg["aspect_ratio"]))
+    root_chord = 8.0 * 0.5 * cfg.span_m / (np.pi * cfg.aspect_ratio)
     straight = df["x_cp_untwisted_m"].iloc[int(np.argmin(np.abs(df["a"])))]
     df["cp_shift_twisted_root_chords"] = (straight - df["x_cp_twisted_m"]) / root_chord
     df["cp_shift_by_twist_root_chords"] = (df["x_cp_untwisted_m"] - df["x_cp_twisted_m"]) / root_chord
     return df
 
 
+def sweep(cfg: WingStudySettings) -> pd.DataFrame:
+    """Integrated loads of both families over the sweep of a."""
+    return wing_summary(cfg, cfg.sweep_values())
+
+
+#: The study's products by name: product -> function of the settings.
 PRODUCTS = {
     "table_1_1": table_1_1,
-    "sweep": lambda cfg: wing_summary(cfg, _sweep_values(cfg["sweep_a"])),
+    "sweep": sweep,
     "distributions": distributions,
     "planforms": planforms,
     "cp_shift": cp_shift,
 }
-
-
-def run(*, product: str, cfg: Mapping[str, Any], output: str, log: str | None = None) -> pd.DataFrame:
-    """Compute one wing-study ``product`` from its config slice and write it to ``output``."""
-    if product not in PRODUCTS:
-        raise ValueError(f"unknown wing-study product {product!r}; expected one of {sorted(PRODUCTS)}")
-    configure_job_log(log)
-    df = PRODUCTS[product](cfg)
-    extra: dict[str, Any] = {"units": "SI; angles in degrees where the column says _deg"}
-    if product == "table_1_1":
-        extra["published_source"] = "Wickenheiser dissertation Table 1.1 (seed L693-698)"
-        extra["reproduced_rel_tol"] = REPRODUCED_REL_TOL
-    if product == "cp_shift":
-        extra["published_cp_shift_root_chords"] = PUBLISHED_CP_SHIFT_ROOT_CHORD
-        extra["published_cp_shift_note"] = "text claims 18 % of root chord with 5° twist; not reproduced (spec §1.10)"
-    write_parquet(df, output, artifact=f"wing_study/{product}", config_slice=cfg, extra=extra)
-    logging.getLogger("perchpipe.aero.wingstudy").info("wrote %s: %d rows", output, len(df))
-    return df
