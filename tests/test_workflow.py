@@ -180,7 +180,7 @@ DOWNSTREAM |= {f"results/trajectories/round1/{c}.parquet" for c in ROUND1_CASES}
 DOWNSTREAM |= {f"results/timings/trajectories/{c}.json" for c in TRAJECTORY_CASES}
 DOWNSTREAM |= {f"results/timings/trajectories/round1/{c}.json" for c in ROUND1_CASES}
 TRAJECTORY_FIGS = {
-    f"results/figures/{f}.png" for f in __import__("perchpipe.report.plots").report.plots.TRAJECTORY_FIGURES
+    f"results/figures/{f}.png" for f in __import__("perchpipe.report.figures.names", fromlist=["_"]).TRAJECTORY_FIGURES
 }
 DOWNSTREAM |= TRAJECTORY_FIGS
 # the reproduction report reads every stage's artifacts (not the figures)

@@ -1,8 +1,8 @@
-"""Adapter of rule figures_aero: Snakemake job -> perchpipe.report.plots.render_aero_figure."""
+"""Adapter of rule figures_aero: Snakemake job -> perchpipe.stages.figures.render_aero_figure."""
 
 from pathlib import Path
 
-from perchpipe.report.plots import render_aero_figure
+from perchpipe.stages.figures import render_aero_figure
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 

@@ -1,4 +1,4 @@
-"""Adapter of rule figures_polars: Snakemake job -> perchpipe.report.plots.render_polar_figure."""
+"""Adapter of rule figures_polars: Snakemake job -> perchpipe.stages.figures.render_polar_figure."""
 
 import contextlib
 import logging
@@ -7,7 +7,7 @@ import traceback
 
 os.environ.setdefault("MPLBACKEND", "Agg")  # no screen: render to files only
 
-from perchpipe.report.plots import render_polar_figure  # noqa: E402
+from perchpipe.stages.figures import render_polar_figure  # noqa: E402
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 

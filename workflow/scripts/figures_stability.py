@@ -1,8 +1,8 @@
-"""Adapter of rule figures_stability: Snakemake job -> perchpipe.report.plots.render_stability_figure."""
+"""Adapter of rule figures_stability: Snakemake job -> perchpipe.stages.figures.render_stability_figure."""
 
 from pathlib import Path
 
-from perchpipe.report.plots import render_stability_figure
+from perchpipe.stages.figures import render_stability_figure
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 

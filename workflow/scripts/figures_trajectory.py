@@ -1,8 +1,8 @@
-"""Adapter of rule figures_trajectory: Snakemake job -> perchpipe.report.plots.trajectory_figure."""
+"""Adapter of rule figures_trajectory: Snakemake job -> perchpipe.stages.figures.trajectory_figure."""
 
 from pathlib import Path
 
-from perchpipe.report.plots import trajectory_figure
+from perchpipe.stages.figures import trajectory_figure
 from perchpipe.tools.io import configure_job_log
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
