@@ -305,17 +305,17 @@ def bench_trim() -> None:
     from perchpipe.aircraft import airframe as ac
     from perchpipe.flight import trim
     from perchpipe.flight.dynamics import AircraftModel
+    from perchpipe.stages.trim import settings as trim_settings
 
     print("\n== trim (default config, one core) ==")
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     aircraft_def = yaml.safe_load((ROOT / cfg["aircraft"]).read_text())
     paths = [str(ROOT / "results" / "aero" / f"{c}.parquet") for c in ("wingbody", "tail")]
     model = AircraftModel.build(ac.aircraft_from_mapping(aircraft_def), AeroDatabase.from_parquet(*paths))
-    t_sweep = median_time(lambda: trim.sweep(model, cfg["trim"]["sweep"]), repeat=5)
-    n_sweep = len(trim.sweep(model, cfg["trim"]["sweep"]))
-    t_man = median_time(
-        lambda: trim.maneuvers(model, cfg["trim"]["maneuvers"], cfg["trim"]["maneuver_steps"]), repeat=5
-    )
+    ts = trim_settings(cfg["trim"])
+    t_sweep = median_time(lambda: trim.sweep(model, ts.sweep_alpha_deg, ts.sweep_flaperon_deg), repeat=5)
+    n_sweep = len(trim.sweep(model, ts.sweep_alpha_deg, ts.sweep_flaperon_deg))
+    t_man = median_time(lambda: trim.maneuvers(model, ts.maneuvers, ts.maneuver_steps), repeat=5)
     print(
         f"sweep: {n_sweep} points in {t_sweep:5.3f} s ({1e3 * t_sweep / n_sweep:4.2f} ms/point, target <= 1 s); "
         f"maneuvers: {2 * cfg['trim']['maneuver_steps']} points in {t_man:5.3f} s"

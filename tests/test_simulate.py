@@ -13,6 +13,7 @@ import pytest
 from scipy.integrate import cumulative_trapezoid
 
 from perchpipe.flight import dynamics, simulate, trim
+from perchpipe.stages.trim import schedules as trim_schedules
 from perchpipe.tools.io import read_parquet, write_parquet
 
 SCHEDULES = {  # the default config's maneuvers (spec §2.6)
@@ -29,7 +30,7 @@ T_START, T_END, T_FINAL = 10.0, 30.0, 40.0
 
 @pytest.fixture(scope="module")
 def sequences(model):
-    return trim.maneuvers(model, SCHEDULES, 21)
+    return trim.maneuvers(model, trim_schedules(SCHEDULES), 21)
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from perchpipe.aero.aerotable import grid_values
 from perchpipe.flight import dynamics, stability, trim
+from perchpipe.stages.trim import schedules as trim_schedules
 from perchpipe.tools.io import read_parquet, write_parquet
 
 BOOM = np.radians(-15.0)
@@ -276,7 +278,7 @@ def test_perch_initiation_short_period_damping_falls(model):
             "tail_incidence_deg": [0.0, 0.0],
         }
     }
-    frame = trim.maneuvers(model, cfg, 11)
+    frame = trim.maneuvers(model, trim_schedules(cfg), 11)
     assert (frame.status == trim.TRIMMED).all()
     zetas, arms = [], []
     for row in frame.to_dict("records"):
@@ -303,10 +305,10 @@ def test_run_writes_every_trim_point(model, synthetic_database, tmp_path):
     paths = {k: str(tmp_path / f"{k}.parquet") for k in ("wingbody", "tail", "sweep", "maneuvers")}
     write_parquet(database.wingbody, paths["wingbody"], artifact="aero/wingbody", config_slice={})
     write_parquet(database.tail, paths["tail"], artifact="aero/tail", config_slice={})
-    sweep = trim.sweep(model, {"alpha_deg": {"start": -2.0, "stop": 10.0, "step": 3.0}, "flaperon_deg": [0.0, 5.0]})
+    sweep = trim.sweep(model, grid_values({"start": -2.0, "stop": 10.0, "step": 3.0}), [0.0, 5.0])
     sweep.loc[0, "status"] = trim.ELEVATOR_LIMIT  # as if the ruddervator had saturated
     cfg = {"pitch_up": {"alpha_deg": [0.0, 5.0], "boom_deg": [45.0, 45.0]}}
-    mv = trim.maneuvers(model, cfg, 5)
+    mv = trim.maneuvers(model, trim_schedules(cfg), 5)
     extra = {"body_cg_x_m": model.body_cg_x_m}
     write_parquet(sweep, paths["sweep"], artifact="trim/sweep", config_slice={}, extra=extra)
     write_parquet(mv, paths["maneuvers"], artifact="trim/maneuvers", config_slice={}, extra=extra)

@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from perchpipe.aero.aerotable import grid_values
 from perchpipe.flight import dynamics, trim
+from perchpipe.stages.trim import schedules as trim_schedules
 
 
 def test_static_margin_is_placed(model):
@@ -66,7 +68,7 @@ def test_untrimmable_points_are_recorded_with_a_status(model):
 
 def test_cruise_thrust_and_minimum_thrust_angle(model):
     """Spec §2.6: T/W about 1/10 (ours is cleaner: 0.03-0.15 accepted) and minimum thrust near α = 3-4°."""
-    sweep = trim.sweep(model, {"alpha_deg": {"start": -2.0, "stop": 10.0, "step": 0.5}, "flaperon_deg": [0.0, 5.0]})
+    sweep = trim.sweep(model, grid_values({"start": -2.0, "stop": 10.0, "step": 0.5}), [0.0, 5.0])
     ok = sweep[sweep.status == trim.TRIMMED]
     cruise = ok[(ok.alpha_deg >= 2) & (ok.alpha_deg <= 6)]
     assert cruise.thrust_to_weight.between(0.03, 0.15).all()
@@ -86,7 +88,7 @@ def test_pitch_up_needs_more_ruddervator_and_slows_more_than_perch_initiation(mo
         },
         "pitch_up": {"alpha_deg": [0.0, 5.0], "boom_deg": [45.0, 45.0], "tail_incidence_deg": [0.0, 0.0]},
     }
-    mv = trim.maneuvers(model, schedules, 11)
+    mv = trim.maneuvers(model, trim_schedules(schedules), 11)
     assert (mv.status == trim.TRIMMED).all()
     end = mv[mv.s == 1.0].set_index("maneuver")
     start = mv[mv.s == 0.0].set_index("maneuver")

@@ -1,8 +1,8 @@
-"""Adapter of rule trim_sweep: Snakemake job -> perchpipe.flight.trim.run."""
+"""Adapter of rule trim_sweep: Snakemake job -> perchpipe.stages.trim.run."""
 
 from pathlib import Path
 
-from perchpipe.flight.trim import run
+from perchpipe.stages.trim import run
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 

@@ -1,28 +1,27 @@
-"""Trim of the ARES-C in straight flight (spec §2.4, eqs. 11–16): the triangular solve.
+"""Trim of the ARES-C in straight flight, (2.11)–(2.16): the triangular solve.
 
 With α, δa and the morphing parameters (i_w, θ_b, θ_t) given and γ = 0 (θ = α):
 
-1. eq. 14, C_M(α, δe) = 0 for the ruddervator δe (independent of V: q = 0, loads ∝ Q);
-2. eq. 15, −D sin α − L cos α + W cos θ = 0 for the speed V;
-3. eq. 16, T − D cos α + L sin α − W sin θ = 0 for the thrust T.
+1. (2.14), C_M(α, δe) = 0 for the ruddervator δe (independent of V: q = 0, loads ∝ Q);
+2. (2.15), −D sin α − L cos α + W cos θ = 0 for the speed V;
+3. (2.16), T − D cos α + L sin α − W sin θ = 0 for the thrust T.
 
 Every point is solved at once (vectorised over a δe grid, then refined by secant steps); a
-point that cannot be trimmed keeps its row with a ``status`` saying why.
+point that cannot be trimmed keeps its row with a ``status`` saying why. The ``trim_sweep`` stage
+(:mod:`perchpipe.stages.trim`) runs the sweep of Fig. 2.9 and the schedules of Figs 2.11–2.12.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from typing import Any
+import dataclasses
+from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
-from perchpipe.aero.aerotable import AeroDatabase, grid_values
 from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.flight.dynamics import AircraftModel, Controls, loads
-from perchpipe.tools.io import configure_job_log, write_parquet
 
 FloatArray = NDArray[np.float64]
 
@@ -86,7 +85,7 @@ def trim_points(
     de = np.where(has_root, de, grid[best])
     cm_residual = cm(idx, de[:, None])[:, 0]
 
-    W, g = ac.weight_N, ac.gravity_mps2
+    W = ac.weight_N
     theta = alpha + gamma_rad
     rows = []
     for i in range(n):
@@ -151,10 +150,10 @@ def _cm_over_elevator(model: AircraftModel, alpha: float, c: Controls, de: Float
     return float(base.CM) - tail_cm(0.0) + tail_cm(de_deg)
 
 
-def sweep(model: AircraftModel, cfg: Mapping[str, Any]) -> pd.DataFrame:
-    """Fig 2.9: trim over α and flaperon in the nominal morph state."""
+def sweep(model: AircraftModel, alpha_deg: Sequence[float], flaperon_deg: Sequence[float]) -> pd.DataFrame:
+    """Fig. 2.9: trim over every (α, flaperon) pair of the two grids (degrees) in the nominal morph state."""
     nom = model.aircraft.nominal
-    a, fl = np.meshgrid(grid_values(cfg["alpha_deg"]), np.asarray(cfg["flaperon_deg"], dtype=float), indexing="ij")
+    a, fl = np.meshgrid(np.asarray(alpha_deg, dtype=float), np.asarray(flaperon_deg, dtype=float), indexing="ij")
     return trim_points(
         model,
         np.radians(a.ravel()),
@@ -165,19 +164,38 @@ def sweep(model: AircraftModel, cfg: Mapping[str, Any]) -> pd.DataFrame:
     )
 
 
-def maneuvers(model: AircraftModel, cfg: Mapping[str, Mapping[str, Sequence[float]]], n_steps: int) -> pd.DataFrame:
-    """Figs 2.11–2.12: trim along each morphing schedule, parameters linear in s ∈ [0, 1]."""
+#: The trimmed parameters of a morphing schedule, in the order :func:`trim_points` takes them.
+SCHEDULE_KEYS = ("alpha_deg", "flaperon_deg", "incidence_deg", "boom_deg", "tail_incidence_deg")
+
+
+@dataclasses.dataclass(frozen=True)
+class ManeuverSchedule:
+    """A morphing schedule of Fig. 2.11: each parameter linear in s ∈ [0, 1] from ``(start, end)`` (degrees).
+
+    A parameter left as None stays at the aircraft's nominal value (0 if it has none).
+    """
+
+    name: str
+    alpha_deg: tuple[float, float]
+    flaperon_deg: tuple[float, float] | None = None
+    incidence_deg: tuple[float, float] | None = None
+    boom_deg: tuple[float, float] | None = None
+    tail_incidence_deg: tuple[float, float] | None = None
+
+
+def maneuvers(model: AircraftModel, schedules: Sequence[ManeuverSchedule], n_steps: int) -> pd.DataFrame:
+    """Figs 2.11–2.12: trim at ``n_steps`` points along each morphing schedule."""
     nom = model.aircraft.nominal
     frames = []
     s = np.linspace(0.0, 1.0, n_steps)
-    keys = ("alpha_deg", "flaperon_deg", "incidence_deg", "boom_deg", "tail_incidence_deg")
-    for name, sched in cfg.items():
+    for sched in schedules:
         values = {}
-        for key in keys:
-            start, stop = sched.get(key, [nom.get(key, 0.0)] * 2) if key != "alpha_deg" else sched[key]
+        for key in SCHEDULE_KEYS:
+            pair = getattr(sched, key)
+            start, stop = pair if pair is not None else [nom.get(key, 0.0)] * 2
             values[key] = np.radians(start + (stop - start) * s)
-        frame = trim_points(model, *(values[k] for k in keys))
-        frame.insert(0, "maneuver", name)
+        frame = trim_points(model, *(values[k] for k in SCHEDULE_KEYS))
+        frame.insert(0, "maneuver", sched.name)
         frame.insert(1, "s", s)
         frames.append(frame)
     return pd.concat(frames, ignore_index=True)
@@ -194,33 +212,3 @@ def optimum_alphas(sweep_frame: pd.DataFrame) -> dict[str, dict[str, float]]:
             "min_thrust_to_weight": float(g["thrust_to_weight"].min()),
         }
     return out
-
-
-def run(
-    *,
-    cfg: Mapping[str, Any],
-    aircraft: Mapping[str, Any],
-    wingbody: str,
-    tail: str,
-    outputs: Mapping[str, str],
-    log: str | None = None,
-) -> None:
-    """Entry point of rule trim_sweep: writes ``outputs['sweep']`` and ``outputs['maneuvers']``."""
-    configure_job_log(log)
-    model = AircraftModel.build(ac_mod.aircraft_from_mapping(aircraft), AeroDatabase.from_parquet(wingbody, tail))
-    sw = sweep(model, cfg["sweep"])
-    mv = maneuvers(model, cfg["maneuvers"], int(cfg["maneuver_steps"]))
-    extra = {
-        "optimum": optimum_alphas(sw),
-        "body_cg_x_m": model.body_cg_x_m,
-        "statuses": {k: int(v) for k, v in sw["status"].value_counts().items()},
-    }
-    slice_ = {"trim": cfg, "aircraft": aircraft}
-    write_parquet(sw, outputs["sweep"], artifact="trim/sweep", config_slice=slice_, extra=extra)
-    write_parquet(
-        mv,
-        outputs["maneuvers"],
-        artifact="trim/maneuvers",
-        config_slice=slice_,
-        extra={"body_cg_x_m": model.body_cg_x_m},
-    )
