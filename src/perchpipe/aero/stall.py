@@ -1,75 +1,34 @@
-"""Post-stall and dynamic-stall aerodynamics (spec §3.2, eqs. 10–15).
+"""Post-stall and dynamic-stall aerodynamics (eqs. (3.10)–(3.15)).
 
 * Fully separated flat-plate coefficients, behind one switch (``StallModel.flat_plate``):
-  ``"dissertation"`` C_L = 1.1 sin 2α, C_D = 0.9 (1 − cos 2α) (eqs. 10–11), or ``"classic"``
+  ``"dissertation"`` C_L = 1.1 sin 2α, C_D = 0.9 (1 − cos 2α) ((3.10)–(3.11)), or ``"classic"``
   C_L = 2 sin α cos α, C_D = 2 sin²α. Centre of pressure (x_cp/c)_sep = 0.04095|α| + 0.0857 aft
-  of the quarter chord (eq. 12), so C_m,c/4 = −(x_cp/c) C_N.
-* Goman–Khrabrov mixing state p (1 attached, 0 separated), eq. 13:
-  τ1 ṗ + p = p0(α − τ2 α̇), with τ_i = τ̂_i c/V; steady function p0 of eq. 14.
-* Blending, eq. 15: C = C_att p + C_sep (1 − p).
+  of the quarter chord ((3.12)), so C_m,c/4 = −(x_cp/c) C_N.
+* Goman–Khrabrov mixing state p (1 attached, 0 separated), (3.13):
+  τ1 ṗ + p = p0(α − τ2 α̇), with τ_i = τ̂_i c/V; steady function p0 of (3.14).
+* Blending, (3.15): C = C_att p + C_sep (1 − p).
 
-Every function takes a backend ``xp`` (:data:`NUMPY` or :data:`CASADI`) so the same
-expressions serve simulation (arrays) and direct collocation (CasADi symbols).
+Every function takes a backend ``xp`` (:data:`perchpipe.backend.NUMPY` or ``CASADI``) so the
+same expressions serve simulation (arrays) and direct collocation (CasADi symbols).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 
-NUMPY = SimpleNamespace(
-    sin=np.sin,
-    cos=np.cos,
-    atan=np.arctan,
-    abs=np.abs,
-    where=np.where,
-    exp=np.exp,
-    fmin=np.minimum,
-    fmax=np.maximum,
-    radians=np.radians,
-)
-
-
-def _casadi_backend() -> SimpleNamespace:
-    import casadi as ca
-
-    return SimpleNamespace(
-        sin=ca.sin,
-        cos=ca.cos,
-        atan=ca.atan,
-        abs=ca.fabs,
-        where=ca.if_else,
-        exp=ca.exp,
-        fmin=ca.fmin,
-        fmax=ca.fmax,
-        radians=lambda d: d * np.pi / 180.0,
-    )
-
-
-class _Lazy:
-    """CasADi backend built on first use (keeps ``import perchpipe.aero.stall`` light)."""
-
-    _ns: SimpleNamespace | None = None
-
-    def __getattr__(self, name: str) -> Any:
-        if _Lazy._ns is None:
-            _Lazy._ns = _casadi_backend()
-        return getattr(_Lazy._ns, name)
-
-
-CASADI = _Lazy()
+from perchpipe.backend import CASADI, NUMPY  # noqa: F401  (re-exported: stall.NUMPY, stall.CASADI)
 
 
 @dataclass(frozen=True)
 class StallModel:
-    """Parameters of the separated-flow and mixing model (defaults: spec §3.2 recommendations)."""
+    """Parameters of the separated-flow and mixing model (defaults: Chapter 3 and docs/methods/ch3-perching.md)."""
 
     flat_plate: str = "dissertation"  # or "classic"
-    p0_form: str = "atan"  # eq. 14 as read ("atan"), "continuous" (renormalised), "smooth" (logistic)
-    k_p_per_deg: float = 0.7071  # slope inside the atan (unreadable in the OCR, spec §3.2)
+    p0_form: str = "atan"  # (3.14) as read ("atan"), "continuous" (renormalised), "smooth" (logistic)
+    k_p_per_deg: float = 0.7071  # slope inside the atan (unreadable in the OCR of (3.14))
     alpha_attached_deg: float = 4.0
     alpha_center_deg: float = 16.0
     alpha_separated_deg: float = 37.0
@@ -104,18 +63,18 @@ def separated_coefficients(alpha: Any, model: StallModel, xp: Any = NUMPY) -> tu
 
 
 def steady_mixing(alpha: Any, model: StallModel, xp: Any = NUMPY) -> Any:
-    """p0(α), eq. 14: 1 below α_attached, 0 beyond α_separated, an arctangent between."""
+    """p0(α), (3.14): 1 below α_attached, 0 beyond α_separated, an arctangent between."""
     a_deg = xp.abs(alpha) * (180.0 / np.pi)
     k = model.k_p_per_deg
     if model.p0_form == "smooth":
         # Logistic surrogate for gradient-based optimisers: same centre and the same slope there
-        # as eq. 14 (k_s/4 = 0.3326 k_p), infinitely differentiable (eq. 14 has kinks at 4°, 37°).
+        # as (3.14) (k_s/4 = 0.3326 k_p), infinitely differentiable ((3.14) has kinks at 4°, 37°).
         k_s = 4.0 * model.p0_amplitude * k
         a_smooth = ((alpha * (180.0 / np.pi)) ** 2 + 1e-6) ** 0.5  # |α| in deg, smooth at 0
         return 1.0 / (1.0 + xp.exp(k_s * (a_smooth - model.alpha_center_deg)))
     if model.p0_form == "atan":
         middle = 0.5 - model.p0_amplitude * xp.atan(k * (a_deg - model.alpha_center_deg))
-    else:  # renormalised so that it is exactly 1 and 0 at the ends (spec §3.2 [A])
+    else:  # renormalised so that it is exactly 1 and 0 at the ends ([A], docs/methods/ch3-perching.md)
         lo = np.arctan(k * (model.alpha_center_deg - model.alpha_separated_deg))
         hi = np.arctan(k * (model.alpha_center_deg - model.alpha_attached_deg))
         middle = (xp.atan(k * (model.alpha_center_deg - a_deg)) - lo) / (hi - lo)
@@ -126,12 +85,12 @@ def steady_mixing(alpha: Any, model: StallModel, xp: Any = NUMPY) -> Any:
 def mixing_rate(
     p: Any, alpha: Any, alpha_dot: Any, speed: Any, chord: float, model: StallModel, xp: Any = NUMPY
 ) -> Any:
-    """ṗ from eq. 13: (p0(α − τ2 α̇) − p)/τ1, with τ_i = τ̂_i c/V (any consistent time unit)."""
+    """ṗ from (3.13): (p0(α − τ2 α̇) − p)/τ1, with τ_i = τ̂_i c/V (any consistent time unit)."""
     tau1 = model.tau1_chords * chord / speed
     tau2 = model.tau2_chords * chord / speed
     return (steady_mixing(alpha - tau2 * alpha_dot, model, xp) - p) / tau1
 
 
 def blend(attached: Any, separated: Any, p: Any) -> Any:
-    """Eq. 15: C = C_att p + C_sep (1 − p)."""
+    """(3.15): C = C_att p + C_sep (1 − p)."""
     return attached * p + separated * (1.0 - p)
