@@ -181,7 +181,7 @@ def bench_simulation() -> None:
 
     from perchpipe.aero.aerotable import AeroDatabase
     from perchpipe.aircraft import airframe as ac
-    from perchpipe.flight import simulate
+    from perchpipe.flight import command, simulate
     from perchpipe.flight.dynamics import AircraftModel, body_rhs
     from perchpipe.tools.io import read_parquet
 
@@ -204,10 +204,10 @@ def bench_simulation() -> None:
     )
     for name in frame["maneuver"].unique():
         seq = frame[frame["maneuver"] == name]
-        sched = simulate.schedule_from_trim(
+        sched = command.schedule_from_trim(
             seq, sim["t_start_s"], sim["t_end_s"], interpolation=sim.get("interpolation", "linear")
         )
-        x0 = simulate.trim_initial_state(seq)
+        x0 = command.trim_initial_state(seq)
         y, c = x0.copy(), sched(0.5 * (sim["t_start_s"] + sim["t_end_s"]))
         t_rhs = median_time(lambda: body_rhs(model, y, c), repeat=7, number=200)
         for method in ("RK45", "DOP853"):

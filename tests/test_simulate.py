@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
 
-from perchpipe.flight import dynamics, simulate, trim
+from perchpipe.flight import command, dynamics, simulate, trim
+from perchpipe.stages import simulate as simulate_stage
 from perchpipe.stages.trim import schedules as trim_schedules
 from perchpipe.tools.io import read_parquet, write_parquet
 
@@ -39,8 +40,8 @@ def runs(model, sequences):
     out = {}
     for name in SCHEDULES:
         seq = sequences[sequences.maneuver == name]
-        sched = simulate.schedule_from_trim(seq, T_START, T_END)
-        out[name] = (sched, simulate.simulate(model, sched, simulate.trim_initial_state(seq), T_FINAL))
+        sched = command.schedule_from_trim(seq, T_START, T_END)
+        out[name] = (sched, simulate.simulate(model, sched, command.trim_initial_state(seq), T_FINAL))
     return out
 
 
@@ -60,8 +61,8 @@ def _trim_controls(row) -> dynamics.Controls:
 
 def test_schedule_plays_the_trim_sequence_in_time(sequences):
     seq = sequences[sequences.maneuver == "perch_initiation"].reset_index(drop=True)
-    for interpolation in simulate.INTERPOLATIONS:
-        sched = simulate.schedule_from_trim(seq, T_START, T_END, interpolation=interpolation)
+    for interpolation in command.INTERPOLATIONS:
+        sched = command.schedule_from_trim(seq, T_START, T_END, interpolation=interpolation)
         first, last = seq.iloc[0], seq.iloc[-1]
         for t, row in (
             (0.0, first),
@@ -79,13 +80,13 @@ def test_schedule_plays_the_trim_sequence_in_time(sequences):
         assert sched(5.0).boom_rate_radps == 0.0 and sched(35.0).boom_rate_radps == 0.0
         assert sched(T_START, side=-1).boom_rate_radps == 0.0 and sched(T_START, side=1).boom_rate_radps != 0.0
     # halfway between two knots, linear interpolation is the mean of the neighbours
-    lin = simulate.schedule_from_trim(seq, T_START, T_END)
+    lin = command.schedule_from_trim(seq, T_START, T_END)
     mid = lin(T_START + 20 * 0.5 * (seq.s[3] + seq.s[4]))
     assert math.degrees(mid.elevator_rad) == pytest.approx(0.5 * (seq.elevator_deg[3] + seq.elevator_deg[4]), abs=1e-12)
     bad = seq.copy()
     bad.loc[3, "status"] = trim.ELEVATOR_LIMIT
     with pytest.raises(ValueError, match="untrimmed points"):
-        simulate.schedule_from_trim(bad, T_START, T_END)
+        command.schedule_from_trim(bad, T_START, T_END)
 
 
 # ---------------------------------------------------------------------------- physics checks
@@ -97,7 +98,7 @@ def test_trimmed_state_stays_trimmed_for_60_s(model, alpha_deg, boom_deg):
     row = trim.trim_points(model, math.radians(alpha_deg), 0.0, 0.0, math.radians(boom_deg), 0.0).iloc[0]
     assert row.status == trim.TRIMMED
     x0 = dynamics.body_state(row.V_mps, math.radians(alpha_deg), 0.0, math.radians(alpha_deg))
-    r = simulate.simulate(model, simulate.constant_schedule(_trim_controls(row)), x0, 60.0, output_step_s=0.5)
+    r = simulate.simulate(model, command.constant_schedule(_trim_controls(row)), x0, 60.0, output_step_s=0.5)
     assert r.success and not r.left_database
     drift = {
         "V_mps": np.abs(r.V - row.V_mps).max(),
@@ -157,7 +158,7 @@ def test_energy_bookkeeping_along_the_maneuver(model, runs, name):
 def test_rk45_and_dop853_agree(model, sequences, runs):
     seq = sequences[sequences.maneuver == "perch_initiation"]
     sched, ref = runs["perch_initiation"]
-    other = simulate.simulate(model, sched, simulate.trim_initial_state(seq), T_FINAL, method="DOP853")
+    other = simulate.simulate(model, sched, command.trim_initial_state(seq), T_FINAL, method="DOP853")
     assert other.success
     np.testing.assert_allclose(other.state[:, :4], ref.state[:, :4], atol=1e-5)
 
@@ -194,7 +195,7 @@ def test_leaving_the_database_is_reported(model):
     row = trim.trim_points(model, math.radians(3.0), 0.0, 0.0, math.radians(-15.0), 0.0).iloc[0]
     c = _trim_controls(row).with_(elevator_rad=math.radians(-20.0))
     x0 = dynamics.body_state(row.V_mps, math.radians(3.0), 0.0, math.radians(3.0))
-    r = simulate.simulate(model, simulate.constant_schedule(c), x0, 5.0, rtol=1e-6, atol=1e-6)
+    r = simulate.simulate(model, command.constant_schedule(c), x0, 5.0, rtol=1e-6, atol=1e-6)
     assert r.left_database
     assert r.t_left_database_s is not None and 0.0 < r.t_left_database_s < 5.0
     assert not r.in_database.all() and r.in_database[0]
@@ -210,8 +211,8 @@ def test_leaving_the_database_is_reported(model):
 
 def test_failed_integrations_are_recorded_not_raised(model, sequences):
     seq = sequences[sequences.maneuver == "pitch_up"]
-    sched = simulate.schedule_from_trim(seq, 1.0, 3.0)
-    x0 = simulate.trim_initial_state(seq)
+    sched = command.schedule_from_trim(seq, 1.0, 3.0)
+    x0 = command.trim_initial_state(seq)
     # a tiny step with a small right-hand-side budget
     r = simulate.simulate(model, sched, x0, 4.0, max_step_s=1e-4, max_nfev=500)
     assert not r.success and r.status == simulate.BUDGET and "max_nfev = 500" in r.message
@@ -262,7 +263,7 @@ def test_run_writes_the_case_artifact(model, synthetic_database, sequences, tmp_
         "interpolation": "linear",
     }
     out = tmp_path / "sim" / "pitch_up.parquet"
-    simulate.run(
+    simulate_stage.run(
         cfg=cfg,
         aircraft=ARES,
         wingbody=paths["wingbody"],
@@ -284,7 +285,7 @@ def test_run_writes_the_case_artifact(model, synthetic_database, sequences, tmp_
     broken = sequences.copy()
     broken.loc[broken.index[broken.maneuver == "pitch_up"][3], "status"] = trim.NO_LIFT
     write_parquet(broken, paths["maneuvers"], artifact="trim/maneuvers", config_slice={})
-    simulate.run(
+    simulate_stage.run(
         cfg=cfg,
         aircraft=ARES,
         wingbody=paths["wingbody"],
@@ -296,7 +297,7 @@ def test_run_writes_the_case_artifact(model, synthetic_database, sequences, tmp_
     frame, meta = read_parquet(out)
     assert len(frame) == 0 and meta["extra"]["status"] == simulate.INVALID and "untrimmed" in meta["extra"]["message"]
     with pytest.raises(ValueError, match="no maneuver 'loop'"):
-        simulate.run(
+        simulate_stage.run(
             cfg=cfg,
             aircraft=ARES,
             wingbody=paths["wingbody"],

@@ -16,6 +16,7 @@ import pytest
 
 from perchpipe.aero.aerotable import grid_values
 from perchpipe.flight import dynamics, stability, trim
+from perchpipe.stages import stability as stability_stage
 from perchpipe.stages.trim import schedules as trim_schedules
 from perchpipe.tools.io import read_parquet, write_parquet
 
@@ -313,7 +314,7 @@ def test_run_writes_every_trim_point(model, synthetic_database, tmp_path):
     write_parquet(sweep, paths["sweep"], artifact="trim/sweep", config_slice={}, extra=extra)
     write_parquet(mv, paths["maneuvers"], artifact="trim/maneuvers", config_slice={}, extra=extra)
     outputs = {"eigenvalues": str(tmp_path / "eig.parquet"), "plants": str(tmp_path / "plants.parquet")}
-    stability.run(
+    stability_stage.run(
         cfg={"fd_step_deg": 0.01, "fd_speed_step": 0.01},
         aircraft=ARES,
         wingbody=paths["wingbody"],
@@ -344,8 +345,8 @@ def test_run_writes_every_trim_point(model, synthetic_database, tmp_path):
     # a trim artifact from a different c.g. placement is refused, naming the cause
     write_parquet(mv, paths["maneuvers"], artifact="trim/maneuvers", config_slice={}, extra={"body_cg_x_m": 0.0})
     with pytest.raises(ValueError, match="body c.g."):
-        stability.run(
-            cfg={},
+        stability_stage.run(
+            cfg={"fd_step_deg": 0.01, "fd_speed_step": 0.01},
             aircraft=ARES,
             wingbody=paths["wingbody"],
             tail=paths["tail"],

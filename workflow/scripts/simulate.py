@@ -1,8 +1,8 @@
-"""Adapter of rule simulate: Snakemake job -> perchpipe.flight.simulate.run."""
+"""Adapter of rule simulate: Snakemake job -> perchpipe.stages.simulate.run."""
 
 from pathlib import Path
 
-from perchpipe.flight.simulate import run
+from perchpipe.stages.simulate import run
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 

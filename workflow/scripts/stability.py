@@ -1,8 +1,8 @@
-"""Adapter of rule stability: Snakemake job -> perchpipe.flight.stability.run."""
+"""Adapter of rule stability: Snakemake job -> perchpipe.stages.stability.run."""
 
 from pathlib import Path
 
-from perchpipe.flight.stability import run
+from perchpipe.stages.stability import run
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 

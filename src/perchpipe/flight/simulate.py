@@ -1,23 +1,15 @@
-"""3-DOF simulation of the commanded maneuvers (spec §2.3, §2.6; Figs 2.14–2.16).
+"""3-DOF simulation of the commanded maneuvers (Ch. 2 §6; Figs 2.14–2.16).
 
-The open-loop command of a maneuver is its quasi-static trim sequence (``results/trim/
-maneuvers.parquet``): elevator, flaperon, wing incidence, boom angle, tail incidence and thrust
-as functions of the schedule parameter s ∈ [0, 1], played out in time with
-
-    s(t) = clip((t − t_start) / (t_end − t_start), 0, 1),
-
-so the command is constant before t_start and after t_end. Between the trim points it is
-interpolated in s (linear, or PCHIP); the boom rate θ̇_b that drives the morphing inertia term
-−İ_y q / I_y of :func:`perchpipe.flight.dynamics.body_rhs` is the derivative of that interpolant (zero
-outside the window).
-
-:func:`simulate` integrates :func:`perchpipe.flight.dynamics.body_rhs` with ``scipy.integrate.
-solve_ivp`` (RK45 or DOP853), one call per piece of the command between its breakpoints (window
-ends and trim knots), so the adaptive step never straddles a kink of the command. It never
-raises on a numerical failure. The returned :class:`SimulationResult` carries:
+:func:`simulate` integrates the equations of motion (2.5)–(2.10)
+(:func:`perchpipe.flight.dynamics.body_rhs`) with ``scipy.integrate.solve_ivp`` (RK45 or
+DOP853) under a command (:mod:`perchpipe.flight.command`), one call per piece of the command
+between its breakpoints (window ends and trim knots), so the adaptive step never straddles a kink
+of the command. It never raises on a numerical failure. The returned :class:`SimulationResult`
+carries:
 
 * a ``status``: ``completed``, ``failed``, ``diverged``, ``budget_exhausted`` or ``error``
-  (:func:`run` adds ``invalid_command`` for a trim sequence with untrimmed points);
+  (the ``simulate`` stage, :mod:`perchpipe.stages.simulate`, adds ``invalid_command`` for a trim
+  sequence with untrimmed points);
 * the solver's message and ``nfev``, the right-hand sides the solver asked for;
 * whether and when the state first left the aero database's range, from a ``solve_ivp`` event
   located on the dense output. Leaving means fuselage α outside the wing-body table or tail α
@@ -26,165 +18,27 @@ raises on a numerical failure. The returned :class:`SimulationResult` carries:
 
 from __future__ import annotations
 
-import bisect
 import logging
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
-from scipy.interpolate import PchipInterpolator
 
-from perchpipe.aero.aerotable import AeroDatabase
-from perchpipe.aircraft import airframe as ac_mod
-from perchpipe.flight.dynamics import AircraftModel, Controls, body_rhs, body_state, loads
-from perchpipe.tools.io import configure_job_log, read_parquet, write_parquet
+from perchpipe.flight.command import CHANNELS, TrimSchedule
+from perchpipe.flight.dynamics import AircraftModel, Controls, body_rhs, loads
 
 FloatArray = NDArray[np.float64]
 log = logging.getLogger(__name__)
 
 METHODS = ("RK45", "DOP853")
-INTERPOLATIONS = ("linear", "pchip")
 COMPLETED, FAILED, DIVERGED, BUDGET, ERROR = "completed", "failed", "diverged", "budget_exhausted", "error"
-INVALID = "invalid_command"  # the trim sequence cannot be commanded (written by run, never by simulate)
-
-#: Commanded channels: (Controls field, trim-frame column, degrees -> radians?)
-CHANNELS: tuple[tuple[str, str, bool], ...] = (
-    ("elevator_rad", "elevator_deg", True),
-    ("flaperon_rad", "flaperon_deg", True),
-    ("incidence_rad", "incidence_deg", True),
-    ("boom_rad", "boom_deg", True),
-    ("tail_incidence_rad", "tail_incidence_deg", True),
-    ("thrust_N", "thrust_N", False),
-)
-_BOOM = 3  # index of boom_rad in CHANNELS
-
-
-# ------------------------------------------------------------------------------------------
-# the open-loop command
-# ------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, eq=False)
-class TrimSchedule:
-    """Command t -> :class:`Controls` from a trim sequence over s ∈ [0, 1] (see module doc).
-
-    ``coeffs[k, i, j]`` is the s^(3−k) coefficient of channel j on knot interval i (local
-    variable s − knots[i]); linear interpolation has k = 0, 1 zero.
-    """
-
-    t_start_s: float
-    t_end_s: float
-    knots: FloatArray
-    coeffs: FloatArray
-    interpolation: str = "linear"
-    name: str = ""
-    _knot_list: list[float] = field(init=False, repr=False)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "_knot_list", [float(k) for k in self.knots])
-
-    @property
-    def duration_s(self) -> float:
-        return self.t_end_s - self.t_start_s
-
-    @property
-    def breakpoints(self) -> tuple[float, ...]:
-        """Times where the command is not smooth: the window ends and the trim knots."""
-        return tuple(self.t_start_s + s * self.duration_s for s in self._knot_list)
-
-    def s_of(self, t: float) -> float:
-        return min(max((float(t) - self.t_start_s) / self.duration_s, 0.0), 1.0)
-
-    def channels(self, t: float, side: int = 1) -> tuple[list[float], float]:
-        """Channel values and the boom rate at t; ``side`` = +1 (−1): the limit from the right (left)."""
-        s = self.s_of(t)
-        inside = (
-            (self.t_start_s < t < self.t_end_s)
-            or (side > 0 and t == self.t_start_s)
-            or (side < 0 and t == self.t_end_s)
-        )
-        knots = self._knot_list
-        i = bisect.bisect_right(knots, s) - 1 if side > 0 else bisect.bisect_left(knots, s) - 1
-        i = min(max(i, 0), len(knots) - 2)
-        ds = s - knots[i]
-        c = self.coeffs[:, i, :]
-        values = (((c[0] * ds + c[1]) * ds + c[2]) * ds + c[3]).tolist()
-        rate = 0.0
-        if inside:
-            cb = c[:, _BOOM]
-            rate = float((3.0 * cb[0] * ds + 2.0 * cb[1]) * ds + cb[2]) / self.duration_s
-        return values, rate
-
-    def __call__(self, t: float, side: int = 1) -> Controls:
-        values, rate = self.channels(t, side)
-        return Controls(*values, boom_rate_radps=rate)
-
-
-def schedule_from_trim(
-    maneuver_frame: pd.DataFrame,
-    t_start_s: float,
-    t_end_s: float,
-    *,
-    interpolation: str = "linear",
-) -> TrimSchedule:
-    """Open-loop command of one maneuver from its trim sequence (rows of ``trim/maneuvers``).
-
-    Needs the columns ``s`` and those of :data:`CHANNELS`; every row must be trimmed (a command
-    through an untrimmed point is undefined, so it is refused with the offending rows named).
-    """
-    if not t_end_s > t_start_s:
-        raise ValueError(f"schedule_from_trim: t_end_s ({t_end_s}) must exceed t_start_s ({t_start_s})")
-    if interpolation not in INTERPOLATIONS:
-        raise ValueError(f"schedule_from_trim: interpolation {interpolation!r} is not one of {INTERPOLATIONS}")
-    missing = [c for c in ("s", *(col for _, col, _ in CHANNELS)) if c not in maneuver_frame]
-    if missing:
-        raise ValueError(f"schedule_from_trim: trim frame lacks column(s) {missing}")
-    frame = maneuver_frame.sort_values("s")
-    name = str(frame["maneuver"].iloc[0]) if "maneuver" in frame and len(frame) else ""
-    if "status" in frame:
-        bad = frame[frame["status"] != "trimmed"]
-        if len(bad):
-            raise ValueError(
-                f"maneuver {name!r}: untrimmed points in the sequence at s = {bad['s'].round(4).tolist()} "
-                f"(status {sorted(set(bad['status']))}); the command is undefined there"
-            )
-    s = frame["s"].to_numpy(dtype=float)
-    if s.size < 2 or np.any(np.diff(s) <= 0) or s[0] != 0.0 or s[-1] != 1.0:
-        raise ValueError(
-            f"maneuver {name!r}: s must increase strictly from 0 to 1 over at least two rows, got {s.tolist()}"
-        )
-    values = np.column_stack(
-        [np.radians(frame[col].to_numpy(float)) if deg else frame[col].to_numpy(float) for _, col, deg in CHANNELS]
-    )
-    if not np.all(np.isfinite(values)):
-        raise ValueError(f"maneuver {name!r}: non-finite command values in the trim sequence")
-    if interpolation == "pchip":
-        coeffs = PchipInterpolator(s, values, axis=0).c  # (4, n-1, channels)
-    else:
-        slope = np.diff(values, axis=0) / np.diff(s)[:, None]
-        zeros = np.zeros_like(slope)
-        coeffs = np.stack([zeros, zeros, slope, values[:-1]])
-    return TrimSchedule(float(t_start_s), float(t_end_s), s, np.ascontiguousarray(coeffs), interpolation, name)
-
-
-def trim_initial_state(maneuver_frame: pd.DataFrame) -> FloatArray:
-    """[u, w, q, θ, x, h] of the first trim point: body_state(V0, α0, 0, α0) (level flight)."""
-    first = maneuver_frame.sort_values("s").iloc[0]
-    alpha = math.radians(float(first["alpha_deg"]))
-    theta = alpha + math.radians(float(first.get("gamma_deg", 0.0)))
-    return body_state(float(first["V_mps"]), alpha, 0.0, theta)
-
-
-def constant_schedule(controls: Controls) -> Callable[[float], Controls]:
-    """Command that holds ``controls`` (no boom motion)."""
-    held = controls.with_(boom_rate_radps=0.0)
-    return lambda t: held
+INVALID = "invalid_command"  # the trim sequence cannot be commanded (written by the stage, never by simulate)
 
 
 # ------------------------------------------------------------------------------------------
@@ -512,80 +366,8 @@ def simulate(
     return result
 
 
-# ------------------------------------------------------------------------------------------
-# workflow entry point
-# ------------------------------------------------------------------------------------------
-
-
-def run(
-    *,
-    cfg: Mapping[str, Any],
-    aircraft: Mapping[str, Any],
-    wingbody: str,
-    tail: str,
-    maneuvers: str,
-    output: str,
-    log: str | None = None,
-    case: str,
-) -> SimulationResult:
-    """Entry point of rule simulate: simulate maneuver ``case`` and write ``output``.
-
-    A trim sequence that cannot be commanded (untrimmed points) is written as an empty history
-    with status ``invalid_command`` and the reason, so the figures and the metadata say so.
-    """
-    configure_job_log(log)
-    frame, meta = read_parquet(maneuvers, expected="trim/maneuvers")
-    if case not in set(frame["maneuver"]):
-        raise ValueError(f"{maneuvers}: no maneuver {case!r} (has {sorted(set(frame['maneuver']))})")
-    sequence = frame[frame["maneuver"] == case]
-    body_cg = meta.get("extra", {}).get("body_cg_x_m")
-    # The trim sequence is a trim for the c.g. it was computed with: use that one.
-    model = AircraftModel.build(
-        ac_mod.aircraft_from_mapping(aircraft), AeroDatabase.from_parquet(wingbody, tail), body_cg_x_m=body_cg
-    )
-    try:
-        sched = schedule_from_trim(
-            sequence,
-            float(cfg["t_start_s"]),
-            float(cfg["t_end_s"]),
-            interpolation=str(cfg.get("interpolation", "linear")),
-        )
-    except ValueError as exc:
-        x0 = np.full(6, np.nan)
-        result = _empty_result(INVALID, str(exc), str(cfg["method"]), float(cfg["t_final_s"]))
-        logging.getLogger(__name__).error("case %s not simulated: %s", case, exc)
-    else:
-        x0 = trim_initial_state(sequence)
-        result = simulate(
-            model,
-            sched,
-            x0,
-            float(cfg["t_final_s"]),
-            method=str(cfg["method"]),
-            rtol=float(cfg["rtol"]),
-            atol=float(cfg["atol"]),
-            max_step_s=float(cfg.get("max_step_s", math.inf)),
-            output_step_s=float(cfg["output_step_s"]),
-        )
-    summary = result.summary()
-    logging.getLogger(__name__).info("case %s: %s", case, summary)
-    extra = {
-        **{k: v for k, v in summary.items() if k not in ("wall_time_s", "integration_time_s")},
-        "case": case,
-        "body_cg_x_m": model.body_cg_x_m,
-        "initial_state": [float(v) for v in x0] if np.all(np.isfinite(x0)) else None,
-    }
-    write_parquet(
-        result.frame(),
-        output,
-        artifact="simulation",
-        config_slice={"simulation": cfg, "aircraft": aircraft, "case": case},
-        extra=extra,
-    )
-    return result
-
-
-def _empty_result(status: str, message: str, method: str, t_final_s: float) -> SimulationResult:
+def empty_result(status: str, message: str, method: str, t_final_s: float) -> SimulationResult:
+    """A run that never started (no samples): its status and the reason."""
     empty = np.zeros(0)
     controls = {name: empty for name, _, _ in CHANNELS} | {"boom_rate_radps": empty}
     return SimulationResult(

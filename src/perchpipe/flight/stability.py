@@ -1,4 +1,4 @@
-"""Linear longitudinal stability of the ARES-C at its trim points (spec §2.5, Eq. 17).
+"""Linear longitudinal stability of the ARES-C at its trim points, (2.17).
 
 At each trim point (``perchpipe.flight.trim``):
 
@@ -6,9 +6,9 @@ At each trim point (``perchpipe.flight.trim``):
    (:func:`perchpipe.flight.dynamics.loads`) by central finite differences, C_Lα, C_Dα, C_mα, C_Lq, C_mq,
    C_Lα̇, C_mα̇, C_Lδe, C_Dδe, C_mδe and the speed derivatives C_Xu = V ∂C_X/∂V (zero while the
    database is frozen at one Reynolds number). Rates are nondimensionalised with c̄/(2V). Beside
-   them, the Datcom tail-volume values of spec §2.5 with the boom-dependent arm l_t = x_tail − x_cg.
-2. :func:`plant`: Eq. 17 in stability axes, state [Δu, Δα, q, Δθ] (Δu the speed perturbation),
-   input δe, from Nelson's dimensional derivatives, thrust fixed (∂T/∂u = 0). Θ0 in Eq. 17 is the
+   them, the Datcom tail-volume values (Ch. 2 §5) with the boom-dependent arm l_t = x_tail − x_cg.
+2. :func:`plant`: (2.17) in stability axes, state [Δu, Δα, q, Δθ] (Δu the speed perturbation),
+   input δe, from Nelson's dimensional derivatives, thrust fixed (∂T/∂u = 0). Θ0 in (2.17) is the
    pitch of the *stability* x axis, i.e. the flight-path angle γ0 (0 in level trim), not the body
    attitude θ0 = α0 + γ0: differentiating the body-axis EOM gives ∂V̇/∂θ = −g cos(θ0 − α0).
 3. :func:`modes`: eigenvalues labelled ``short_period`` / ``phugoid`` (two complex pairs: the faster
@@ -19,12 +19,11 @@ At each trim point (``perchpipe.flight.trim``):
 4. :func:`eom_jacobian` / :func:`plant_check`: the plant against a numerical Jacobian of the
    nonlinear EOM (:func:`perchpipe.flight.dynamics.body_rhs`), stored with every plant.
 
-:func:`run` is the entry point of rule ``stability``.
+The ``stability`` stage (:mod:`perchpipe.stages.stability`) runs :func:`analyse` over both trim artifacts.
 """
 
 from __future__ import annotations
 
-import logging
 from collections.abc import Mapping
 from typing import Any
 
@@ -32,13 +31,10 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
-from perchpipe.aero.aerotable import AeroDatabase
 from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.flight.dynamics import AircraftModel, Controls, body_rhs, body_state, loads
-from perchpipe.tools.io import configure_job_log, read_parquet, write_parquet
 
 FloatArray = NDArray[np.float64]
-_log = logging.getLogger(__name__)
 
 STATE = ("u", "alpha", "q", "theta")
 TRIMMED = "trimmed"
@@ -163,7 +159,7 @@ def stability_derivatives(
         out[f"{k}_de"] = float((np.asarray(getattr(up, attr)) - np.asarray(getattr(dn, attr))) / (2.0 * h))
     out = {k: out[k] for k in DERIVATIVES} | {"CD_q": out["CD_q"], "CD_alphadot": out["CD_alphadot"]}
 
-    # Datcom tail-volume relations (spec §2.5), slopes read from the database at this point.
+    # Datcom tail-volume relations (Ch. 2 §5), slopes read from the database at this point.
     a_deg = float(trim_row["alpha_deg"])
     inc, flap, boom = (float(trim_row[k]) for k in ("incidence_deg", "flaperon_deg", "boom_deg"))
     dh = np.degrees(h)
@@ -202,7 +198,7 @@ def dimensional_derivatives(
     derivs: Mapping[str, float] | None = None,
     **kw: float,
 ) -> dict[str, float]:
-    """Nelson's dimensional derivatives (spec §2.5 list; X, Z per unit mass, M per I_y), thrust fixed."""
+    """Nelson's dimensional derivatives (Ch. 2 §5 list; X, Z per unit mass, M per I_y), thrust fixed."""
     d = derivs if derivs is not None else stability_derivatives(model, trim_row, **kw)
     V = float(trim_row["V_mps"])
     m = model.aircraft.mass_kg
@@ -230,7 +226,7 @@ def dimensional_derivatives(
 def plant_from_dimensional(
     D: Mapping[str, float], V: float, gamma_rad: float, g: float
 ) -> tuple[FloatArray, FloatArray]:
-    """Eq. 17: (A, B) in [Δu, Δα, q, Δθ] from the dimensional derivatives; Θ0 = γ0 (stability axes)."""
+    """(2.17): (A, B) in [Δu, Δα, q, Δθ] from the dimensional derivatives; Θ0 = γ0 (stability axes)."""
     den = V - D["Z_alphadot"]
     cg, sg = g * np.cos(gamma_rad), g * np.sin(gamma_rad)
     Mad = D["M_alphadot"]
@@ -254,17 +250,17 @@ def plant_from_dimensional(
 def plant(
     model: AircraftModel, trim_row: Mapping[str, Any], derivs: Mapping[str, float] | None = None, **kw: float
 ) -> tuple[FloatArray, FloatArray]:
-    """Eq. 17 plant (A 4×4, B 4) at a trim point, state [Δu (m/s), Δα (rad), q (rad/s), Δθ (rad)], input δe (rad)."""
+    """(2.17) plant (A 4×4, B 4) at a trim point, state [Δu (m/s), Δα (rad), q (rad/s), Δθ (rad)], input δe (rad)."""
     D = dimensional_derivatives(model, trim_row, derivs, **kw)
     return plant_from_dimensional(D, float(trim_row["V_mps"]), _gamma(trim_row), model.aircraft.gravity_mps2)
 
 
 def eom_jacobian(model: AircraftModel, trim_row: Mapping[str, Any], rel: float = 1e-5) -> FloatArray:
-    """Numerical Jacobian of :func:`perchpipe.flight.dynamics.body_rhs` at the trim point, in Eq. 17's state.
+    """Numerical Jacobian of :func:`perchpipe.flight.dynamics.body_rhs` at the trim point, in (2.17)'s state.
 
     Central differences in [u, w, q, θ], transformed to [V, α, q, θ] with the kinematic Jacobian T
     of (V, α) = (√(u² + w²), atan(w/u)): at an equilibrium Δẏ = T J T⁻¹ Δy. A check on the plant
-    (it keeps what Eq. 17 drops: X_q, X_α̇ and the exact α̇ coupling), stored beside it.
+    (it keeps what (2.17) drops: X_q, X_α̇ and the exact α̇ coupling), stored beside it.
     """
     c = controls_of(trim_row)
     V, a = float(trim_row["V_mps"]), np.radians(float(trim_row["alpha_deg"]))
@@ -310,7 +306,7 @@ def _record(mode: str, family: str, lam: complex) -> dict[str, Any]:
 
 
 def modes(A: FloatArray, *, V: float | None = None, imag_tol: float = 1e-9) -> list[dict[str, Any]]:
-    """Eigenvalues of the Eq. 17 matrix ``A`` as records (one per eigenvalue; conjugates share a label).
+    """Eigenvalues of the (2.17) matrix ``A`` as records (one per eigenvalue; conjugates share a label).
 
     ``mode``: with two complex pairs the faster is ``short_period`` and the other ``phugoid``. A
     lone pair is the short period if its eigenvector is α-dominated, |Δα| > |Δu|/V (the phugoid
@@ -472,43 +468,3 @@ def check_summary(plants: pd.DataFrame) -> dict[str, float]:
         "max_eigenvalue_error": float(ok["eom_eigenvalue_error"].max()),
         "points_eigenvalue_error_over_2pct": int((ok["eom_eigenvalue_error"] > 0.02).sum()),
     }
-
-
-def run(
-    *,
-    cfg: Mapping[str, Any],
-    aircraft: Mapping[str, Any],
-    wingbody: str,
-    tail: str,
-    sweep: str,
-    maneuvers: str,
-    outputs: Mapping[str, str],
-    log: str | None = None,
-) -> None:
-    """Entry point of rule stability: writes ``outputs['eigenvalues']`` and ``outputs['plants']``."""
-    configure_job_log(log)
-    model = AircraftModel.build(ac_mod.aircraft_from_mapping(aircraft), AeroDatabase.from_parquet(wingbody, tail))
-    sw, sw_meta = read_parquet(sweep, expected="trim/sweep")
-    mv, mv_meta = read_parquet(maneuvers, expected="trim/maneuvers")
-    for name, meta in (("sweep", sw_meta), ("maneuvers", mv_meta)):
-        cg = (meta.get("extra") or {}).get("body_cg_x_m")
-        if cg is not None and abs(cg - model.body_cg_x_m) > 1e-9:
-            raise ValueError(
-                f"{name}: trimmed with body c.g. {cg} m, but this model places it at {model.body_cg_x_m} m "
-                "(aircraft or database differ from the trim stage's)"
-            )
-    trim = trim_frame(sw, mv)
-    plants, eig = analyse(
-        model,
-        trim,
-        step_deg=float(cfg.get("fd_step_deg", DEFAULT_STEP_DEG)),
-        speed_step=float(cfg.get("fd_speed_step", DEFAULT_SPEED_STEP)),
-    )
-    info = summary(eig) | {"plant_vs_eom": check_summary(plants)}
-    _log.info(
-        "stability at %d trim points (%d trimmed): %s", len(plants), int((plants["status"] == TRIMMED).sum()), info
-    )
-    slice_ = {"stability": cfg, "aircraft": aircraft}
-    extra = {"body_cg_x_m": model.body_cg_x_m, "state": list(STATE), "input": "elevator_rad", "summary": info}
-    write_parquet(eig, outputs["eigenvalues"], artifact="stability/eigenvalues", config_slice=slice_, extra=extra)
-    write_parquet(plants, outputs["plants"], artifact="stability/plants", config_slice=slice_, extra=extra)
