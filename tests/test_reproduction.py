@@ -1,4 +1,4 @@
-"""The reproduction report (perchpipe.report.reproduction, rule reproduction).
+"""The reproduction report (perchpipe.report.reproduction, perchpipe.stages.reproduction, rule reproduction).
 
 Unit tests build results/reproduction.md from small synthetic artifacts (written with
 perchpipe.tools.io.write_parquet) and the shipped reference tables: the report's numbers follow the
@@ -19,7 +19,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from perchpipe.report import reproduction
+from perchpipe.report.reproduction import render
+from perchpipe.stages import reproduction
 from perchpipe.tools.io import write_parquet
 
 REPO = Path(__file__).resolve().parents[1]
@@ -299,7 +300,7 @@ def write_artifacts(
     tw_scale: float = 1.0,
 ) -> dict[str, str]:
     """Synthetic artifacts under ``root`` (the workflow layout) and the shipped reference tables;
-    returns the input mapping of perchpipe.report.reproduction.build."""
+    returns the input mapping of perchpipe.stages.reproduction.build."""
     inputs = reproduction.standard_inputs(maneuvers, root)
     wing_cfg = {"twist_max_deg": 5.0}
     frames: dict[str, tuple[pd.DataFrame, str, dict[str, Any], dict[str, Any]]] = {
@@ -398,7 +399,7 @@ def test_build_from_synthetic_artifacts(tmp_path: Path) -> None:
     text = reproduction.build(inputs, out)
     assert out.read_text(encoding="utf-8") == text
     assert not [p for p in out.parent.iterdir() if p.name.startswith(".")]  # atomic write left nothing behind
-    for title in reproduction._CHAPTER_TITLES.values():
+    for title in render.CHAPTER_TITLES.values():
         assert f"## {title}" in text
     # each section names its artifacts with version and config hash
     assert f"| table_1_1 | `{inputs['table_1_1']}` | wing_study/table_1_1 | " in text
@@ -512,7 +513,7 @@ from test_workflow import built, smk, workdir  # noqa: E402,F401
 def test_workflow_writes_the_report_and_the_html_report_holds_every_figure(built: Path) -> None:
     report = built / "results" / "reproduction.md"
     text = report.read_text(encoding="utf-8")
-    for title in reproduction._CHAPTER_TITLES.values():
+    for title in render.CHAPTER_TITLES.values():
         assert f"## {title}" in text
     assert verdict(text, "table_1_1.constant_span.a0.lift_N") in ("reproduced", "differs")
     assert (built / "results" / "logs" / "reproduction" / "reproduction.log").is_file()

@@ -1,8 +1,8 @@
-"""Adapter of rule reproduction: Snakemake job -> perchpipe.report.reproduction.run (all logic lives there)."""
+"""Adapter of rule reproduction: Snakemake job -> perchpipe.stages.reproduction.run."""
 
 from pathlib import Path
 
-from perchpipe.report.reproduction import run
+from perchpipe.stages.reproduction import run
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 
