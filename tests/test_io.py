@@ -1,10 +1,9 @@
-"""Tests of perchpipe.tools.io: Parquet artifacts with provenance, atomic writes, canonical config, code hash."""
+"""Tests of perchpipe.tools.io: Parquet artifacts with provenance, atomic writes, canonical config."""
 
 from __future__ import annotations
 
 import json
 import os
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -132,7 +131,7 @@ def _polar_artifact(path: Path) -> str:
 @pytest.fixture(scope="module")
 def stage_files(synthetic_database, tmp_path_factory) -> dict[str, str]:
     """A polar artifact, the aero tables, and every reproduction input pointing at the polar."""
-    from perchpipe.report import reproduction
+    from perchpipe.stages import reproduction
 
     root = tmp_path_factory.mktemp("kinds")
     database, _ = synthetic_database
@@ -153,7 +152,7 @@ def stage_files(synthetic_database, tmp_path_factory) -> dict[str, str]:
 def _stability(f: dict[str, str], **inputs: str) -> None:
     from test_aerotable import ARES
 
-    from perchpipe.flight import stability
+    from perchpipe.stages import stability
 
     files = {"wingbody": f["wingbody"], "tail": f["tail"], "sweep": f["polar"], "maneuvers": f["polar"], **inputs}
     stability.run(
@@ -164,7 +163,7 @@ def _stability(f: dict[str, str], **inputs: str) -> None:
 def _simulate(f: dict[str, str]) -> None:
     from test_aerotable import ARES
 
-    from perchpipe.flight import simulate
+    from perchpipe.stages import simulate
 
     simulate.run(
         cfg={},
@@ -178,7 +177,7 @@ def _simulate(f: dict[str, str]) -> None:
 
 
 def _reproduction(f: dict[str, str]) -> None:
-    from perchpipe.report import reproduction
+    from perchpipe.stages import reproduction
 
     paths = {k: v for k, v in ((k.partition(":")[2], v) for k, v in f.items()) if k}
     refs = {k: str(Path(f["repo"]) / p) for k, p in reproduction.REFERENCES.items()}
@@ -204,14 +203,15 @@ def _plots(call: str, f: dict[str, str]) -> None:
 
 
 def _aerotable(call: str, f: dict[str, str]) -> None:
-    from perchpipe.aero import aerotable
+    from perchpipe.aero import database
+    from perchpipe.stages import aero as aerotable
 
     {
         "polars": lambda: aerotable._load_polars({"wing_root": f["tail"]}),
         "gather": lambda: aerotable.gather(
             component="tail", inputs=[f["polar"]], cfg={}, geometry={}, output=f"{f['root']}/g.parquet"
         ),
-        "database": lambda: aerotable.AeroDatabase.from_parquet(f["polar"], f["tail"]),
+        "database": lambda: database.AeroDatabase.from_parquet(f["polar"], f["tail"]),
     }[call]()
 
 
@@ -387,79 +387,6 @@ def test_canonical_rejects_non_data() -> None:
     with pytest.raises(ValueError):
         pio.canonical({"x": float("nan")})
     json.loads(pio.canonical_json({"x": [1, {"y": None}]}))
-
-
-# ---------------------------------------------------------------------------- code hash
-
-
-@pytest.fixture()
-def fake_package(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    """A copy of perchpipe.tools.io placed in a scratch package, so code_hash looks at scratch files."""
-    pkg = tmp_path / "perchpipe"
-    pkg.mkdir()
-    shutil.copy(pio.__file__, pkg / "io.py")
-    (pkg / "alpha.py").write_text("X = 1\n")
-    (pkg / "beta.py").write_text("Y = 2\n")
-    (pkg / "sub").mkdir()
-    (pkg / "sub" / "__init__.py").write_text("")
-    (pkg / "sub" / "k.py").write_text("K = 3\n")
-    monkeypatch.setattr(pio, "__file__", str(pkg / "tools" / "io.py"))  # io lives in perchpipe/tools/
-    return pkg
-
-
-def test_code_hash_format_and_order_independence(fake_package: Path) -> None:
-    h = pio.code_hash(["alpha", "beta"])
-    assert len(h) == 16 and int(h, 16) >= 0
-    assert pio.code_hash(["beta", "alpha"]) == h
-    assert pio.code_hash(iter(["alpha", "beta"])) == h
-    assert pio.code_hash(["alpha"]) != h
-
-
-def test_code_hash_changes_with_content(fake_package: Path) -> None:
-    h = pio.code_hash(["alpha", "beta"])
-    (fake_package / "beta.py").write_text("Y = 3\n")
-    assert pio.code_hash(["alpha", "beta"]) != h
-    (fake_package / "beta.py").write_text("Y = 2\n")
-    assert pio.code_hash(["alpha", "beta"]) == h
-
-
-def test_code_hash_ignores_touch(fake_package: Path) -> None:
-    h = pio.code_hash(["alpha", "beta"])
-    st = (fake_package / "alpha.py").stat()
-    os.utime(fake_package / "alpha.py", (st.st_atime + 1000, st.st_mtime + 1000))
-    assert pio.code_hash(["alpha", "beta"]) == h
-
-
-def test_code_hash_distinguishes_module_boundaries(fake_package: Path) -> None:
-    (fake_package / "gamma.py").write_text("X = 1\nY = 2\n")
-    (fake_package / "delta.py").write_text("")
-    assert pio.code_hash(["alpha", "beta"]) != pio.code_hash(["gamma", "delta"])
-
-
-def test_code_hash_subpackage_and_extra_files(fake_package: Path, tmp_path: Path) -> None:
-    h = pio.code_hash(["sub"])
-    (fake_package / "sub" / "k.py").write_text("K = 4\n")
-    assert pio.code_hash(["sub"]) != h
-    script = tmp_path / "adapter.py"
-    script.write_text("print('a')\n")
-    h1 = pio.code_hash(["alpha"], extra_files=[script])
-    assert h1 != pio.code_hash(["alpha"])
-    os.utime(script, (1, 1))
-    assert pio.code_hash(["alpha"], extra_files=[script]) == h1
-    script.write_text("print('b')\n")
-    assert pio.code_hash(["alpha"], extra_files=[script]) != h1
-
-
-def test_code_hash_missing_module(fake_package: Path) -> None:
-    with pytest.raises(FileNotFoundError, match="nosuchmodule"):
-        pio.code_hash(["nosuchmodule"])
-    with pytest.raises(TypeError):
-        pio.code_hash("alpha")
-
-
-def test_code_hash_of_real_package() -> None:
-    assert pio.code_hash(["tools.io"]) == pio.code_hash(["tools.io"])
-    assert len(pio.code_hash(["tools.io"])) == 16
 
 
 def test_progress_lines_carry_rate_and_eta() -> None:

@@ -13,15 +13,6 @@ AERO_FIGURES = {
 }
 AERO_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=list(AERO_FIGURES))
 
-CODE_HASH["aero_table_shard"] = code_hash(
-    ["tools.io", "aero.geometry", "aero.liftingline", "aero.polars", "aircraft.airframe", "aero.aerotable"],
-    "aero_table_shard.py",
-)
-CODE_HASH["aero_table_gather"] = code_hash(["tools.io", "aero.aerotable"], "aero_table_gather.py")
-CODE_HASH["figures_aero"] = code_hash(
-    ["tools.io", "report.plots", "aircraft.airframe", "aero.geometry"], "figures_aero.py"
-)
-
 
 rule aero_table_shard:
     input:
@@ -39,7 +30,7 @@ rule aero_table_shard:
     params:
         cfg=aero_cfg,
         geometry=aero_geometry,
-        code=CODE_HASH["aero_table_shard"],
+        code=code_hash("aero_table_shard.py"),
     script:
         "../scripts/aero_table_shard.py"
 
@@ -59,7 +50,7 @@ rule aero_table_gather:
     params:
         cfg=aero_cfg,
         geometry=aero_geometry,
-        code=CODE_HASH["aero_table_gather"],
+        code=code_hash("aero_table_gather.py"),
     script:
         "../scripts/aero_table_gather.py"
 
@@ -83,6 +74,6 @@ rule figures_aero:
     threads: 1
     params:
         aircraft=aircraft_slice,
-        code=CODE_HASH["figures_aero"],
+        code=code_hash("figures_aero.py"),
     script:
         "../scripts/figures_aero.py"

@@ -2,20 +2,23 @@
 #
 # How reruns are decided (see also profiles/default/config.yaml):
 #   * every job gets, as `params.cfg`, exactly the config slice it uses, in canonical form
-#     (perchpipe.tools.io.canonical: keys sorted, every number a float), so only a real change of a
+#     (perchpipe.tools.canonical: keys sorted, every number a float), so only a real change of a
 #     value it uses changes the params Snakemake records, and reruns it;
-#   * every job gets, as `params.code`, a content hash of the perchpipe modules it runs plus its
-#     adapter script, so a real code edit reruns the stage and a `touch` (or a git checkout that
+#   * every job gets, as `params.code`, a content hash of its adapter script and of every perchpipe
+#     module the script imports, transitively (perchpipe.tools.codehash, which parses the sources
+#     and imports none), so a real code edit reruns the stage and a `touch` (or a git checkout that
 #     leaves the bytes alone) reruns nothing.
+#
+# Only the standard library, pyyaml and jsonschema are imported here and by the stage files when
+# the workflow is parsed (`snakemake --lint` runs where Snakemake alone is installed); the
+# scientific stack is imported by the jobs.
 
 from pathlib import Path
 
-import perchpipe.tools.io
+import perchpipe.tools.canonical
+import perchpipe.tools.codehash
 
 SCRIPTS = Path(workflow.basedir) / "workflow" / "scripts"
-
-# Code hash per rule name, filled in by the stage files.
-CODE_HASH = {}
 
 
 def config_slice(*keys, section=None):
@@ -29,12 +32,13 @@ def config_slice(*keys, section=None):
     if missing:
         where = "config" if section is None else f"config[{section!r}]"
         raise KeyError(f"{where} has no key(s) {', '.join(missing)}")
-    return perchpipe.tools.io.canonical({key: source[key] for key in keys})
+    return perchpipe.tools.canonical.canonical({key: source[key] for key in keys})
 
 
-def code_hash(modules, adapter):
-    """Content hash of the perchpipe `modules` a rule runs and of its adapter script."""
-    return perchpipe.tools.io.code_hash(modules, extra_files=[SCRIPTS / adapter])
+def code_hash(adapter):
+    """Content hash of the adapter script `adapter` (workflow/scripts/) and of every perchpipe
+    module it imports, transitively."""
+    return perchpipe.tools.codehash.script_code_hash(SCRIPTS / adapter)
 
 
 def check_config(cfg):
@@ -79,7 +83,7 @@ def polar_cfg(wildcards):
         cfg = {"airfoil": entry, "polar_grid": config["polar_grid"]}
     else:  # a file polar uses neither the grid nor the hinge line
         cfg = {"airfoil": {k: v for k, v in entry.items() if k != "hinge_x_over_c"}}
-    return perchpipe.tools.io.canonical(cfg)
+    return perchpipe.tools.canonical.canonical(cfg)
 
 
 def polar_inputs(wildcards):
@@ -124,7 +128,7 @@ AERO_AIRFOILS = {
 
 def check_aero_config(cfg):
     """The database's airfoils must have polar jobs; grids must be whole numbers of steps."""
-    import perchpipe.aero.aerotable
+    import perchpipe.aero.tables
 
     for component, names in AERO_AIRFOILS.items():
         missing = [n for n in names if n not in cfg["airfoils"]]
@@ -138,10 +142,10 @@ def check_aero_config(cfg):
     ):
         for axis in axes:
             try:
-                perchpipe.aero.aerotable.grid_values(cfg["aero"][component][axis])
+                perchpipe.aero.tables.grid_values(cfg["aero"][component][axis])
             except ValueError as exc:
                 raise ValueError(f"config aero.{component}.{axis}: {exc}") from None
-    perchpipe.aero.aerotable.grid_values(cfg["aero"]["section_alpha_deg"])
+    perchpipe.aero.tables.grid_values(cfg["aero"]["section_alpha_deg"])
 
 
 def aero_cfg(wildcards):
@@ -150,13 +154,13 @@ def aero_cfg(wildcards):
     aero = config["aero"]
     shared = {k: v for k, v in aero.items() if k not in ("wingbody", "tail")}
     grid = {k: v for k, v in aero[wildcards.component].items() if k != "shards"}
-    return perchpipe.tools.io.canonical({**shared, wildcards.component: grid})
+    return perchpipe.tools.canonical.canonical({**shared, wildcards.component: grid})
 
 
 def aero_geometry(wildcards):
     """Aircraft sections a component's table depends on: the tail always, the wing for the wing-body."""
     keys = ("wing", "tail") if wildcards.component == "wingbody" else ("tail",)
-    return perchpipe.tools.io.canonical({k: AIRCRAFT[k] for k in keys})
+    return perchpipe.tools.canonical.canonical({k: AIRCRAFT[k] for k in keys})
 
 
 def aero_polar_inputs(wildcards):
@@ -175,7 +179,7 @@ def aero_figure_inputs(wildcards):
 
 
 def aircraft_slice(wildcards):
-    return perchpipe.tools.io.canonical(AIRCRAFT)
+    return perchpipe.tools.canonical.canonical(AIRCRAFT)
 
 
 # ---------------------------------------------------------------------------- simulation

@@ -11,10 +11,6 @@ POLAR_FIGURES = ["fig_2_3_section_lift"]
 POLAR_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=POLAR_FIGURES)
 
 
-CODE_HASH["airfoil_polars"] = code_hash(["tools.io", "aero.polars"], "airfoil_polars.py")
-CODE_HASH["figures_polars"] = code_hash(["tools.io", "report.plots"], "figures_polars.py")
-
-
 rule airfoil_polars:
     input:
         polar_inputs,
@@ -29,7 +25,7 @@ rule airfoil_polars:
     threads: 1
     params:
         cfg=polar_cfg,
-        code=CODE_HASH["airfoil_polars"],
+        code=code_hash("airfoil_polars.py"),
         # a new NeuralFoil/AeroSandbox release can change the numbers: rerun on a version change
         tools=tool_versions("neuralfoil", "aerosandbox"),
     script:
@@ -52,6 +48,6 @@ rule figures_polars:
         "../envs/perchpipe.yaml"
     threads: 1
     params:
-        code=CODE_HASH["figures_polars"],
+        code=code_hash("figures_polars.py"),
     script:
         "../scripts/figures_polars.py"

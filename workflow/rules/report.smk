@@ -5,14 +5,12 @@
 #                    verdict; published values the artifacts do not carry come from the shipped
 #                    reference tables resources/dissertation/{published,claims}.csv
 
-import perchpipe.report.reproduction
+import perchpipe.stages.reproduction_paths
 
 # Every artifact the report reads (the simulations of the dissertation's maneuvers that the
 # config defines) and the reference tables: a change of any of them rebuilds the report.
-REPRODUCTION_INPUTS = perchpipe.report.reproduction.standard_inputs(maneuvers=SIMULATION_CASES)
-REPRODUCTION_OUTPUT = perchpipe.report.reproduction.OUTPUT
-
-CODE_HASH["reproduction"] = code_hash(["tools.io", "report.reproduction"], "reproduction.py")
+REPRODUCTION_INPUTS = perchpipe.stages.reproduction_paths.standard_inputs(maneuvers=SIMULATION_CASES)
+REPRODUCTION_OUTPUT = perchpipe.stages.reproduction_paths.OUTPUT
 
 
 rule reproduction:
@@ -30,6 +28,6 @@ rule reproduction:
         "../envs/perchpipe.yaml"
     threads: 1
     params:
-        code=CODE_HASH["reproduction"],
+        code=code_hash("reproduction.py"),
     script:
         "../scripts/reproduction.py"

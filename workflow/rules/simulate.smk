@@ -17,21 +17,6 @@ SIMULATION_OUTPUTS = expand("results/simulation/{case}.parquet", case=SIMULATION
 SIMULATION_FIGURES = ["fig_2_14_position", "fig_2_15_velocity", "fig_2_16_alpha"]
 SIMULATION_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=SIMULATION_FIGURES)
 
-CODE_HASH["figures_trim"] = code_hash(["tools.io", "report.plots"], "figures_simulate.py")
-CODE_HASH["simulate"] = code_hash(
-    [
-        "tools.io",
-        "aircraft.airframe",
-        "aero.aerotable",
-        "flight.dynamics",
-        "flight.trim",
-        "flight.simulate",
-        "aero.geometry",
-    ],
-    "simulate.py",
-)
-CODE_HASH["figures_simulate"] = code_hash(["tools.io", "report.plots"], "figures_simulate.py")
-
 
 rule figures_trim:
     input:
@@ -51,7 +36,7 @@ rule figures_trim:
         "../envs/perchpipe.yaml"
     threads: 1
     params:
-        code=CODE_HASH["figures_trim"],
+        code=code_hash("figures_simulate.py"),
     script:
         "../scripts/figures_simulate.py"
 
@@ -71,9 +56,9 @@ rule simulate:
         "../envs/perchpipe.yaml"
     threads: 1
     params:
-        cfg=lambda wildcards: perchpipe.tools.io.canonical(config["simulation"]),
+        cfg=lambda wildcards: perchpipe.tools.canonical.canonical(config["simulation"]),
         aircraft=aircraft_slice,
-        code=CODE_HASH["simulate"],
+        code=code_hash("simulate.py"),
     script:
         "../scripts/simulate.py"
 
@@ -96,6 +81,6 @@ rule figures_simulate:
         "../envs/perchpipe.yaml"
     threads: 1
     params:
-        code=CODE_HASH["figures_simulate"],
+        code=code_hash("figures_simulate.py"),
     script:
         "../scripts/figures_simulate.py"

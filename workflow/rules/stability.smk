@@ -12,20 +12,6 @@ STABILITY_FIGURES = {
 }
 STABILITY_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=list(STABILITY_FIGURES))
 
-CODE_HASH["stability"] = code_hash(
-    [
-        "tools.io",
-        "aircraft.airframe",
-        "aero.aerotable",
-        "flight.dynamics",
-        "flight.trim",
-        "flight.stability",
-        "aero.geometry",
-    ],
-    "stability.py",
-)
-CODE_HASH["figures_stability"] = code_hash(["tools.io", "report.plots"], "figures_stability.py")
-
 
 rule stability:
     input:
@@ -44,7 +30,7 @@ rule stability:
     params:
         cfg=lambda wildcards: config_slice("fd_step_deg", "fd_speed_step", section="stability"),
         aircraft=aircraft_slice,
-        code=CODE_HASH["stability"],
+        code=code_hash("stability.py"),
     script:
         "../scripts/stability.py"
 
@@ -68,6 +54,6 @@ rule figures_stability:
     threads: 1
     params:
         cfg=lambda wildcards: config_slice("figure_flaperon_deg", section="stability"),
-        code=CODE_HASH["figures_stability"],
+        code=code_hash("figures_stability.py"),
     script:
         "../scripts/figures_stability.py"

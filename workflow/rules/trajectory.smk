@@ -24,23 +24,6 @@ TRAJECTORY_ROUND1_CASES = perchpipe.stages.trajectory.wiring.round1_cases(TRAJEC
 TRAJECTORY_FIGURES = perchpipe.report.figures.names.TRAJECTORY_FIGURES
 TRAJECTORY_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=TRAJECTORY_FIGURES)
 
-CODE_HASH["trajectory"] = code_hash(
-    [
-        "tools.io",
-        "aircraft.airframe",
-        "aero.aerotable",
-        "flight.dynamics",
-        "aero.stall",
-        "flight.perching",
-        "ocp.optimize",
-        "ocp.optimize_aircraft",
-        "stages.trajectory",
-        "aero.geometry",
-    ],
-    "trajectory.py",
-)
-CODE_HASH["figures_trajectory"] = code_hash(["tools.io", "report.figures", "stages.figures"], "figures_trajectory.py")
-
 
 rule trajectory:
     input:
@@ -63,14 +46,14 @@ rule trajectory:
         runtime=30,
         mem_mb=2000,
     params:
-        case=lambda wildcards: perchpipe.tools.io.canonical(vars(TRAJECTORY_CASES[wildcards.case])),
+        case=lambda wildcards: perchpipe.tools.canonical.canonical(vars(TRAJECTORY_CASES[wildcards.case])),
         # only what this case's solve depends on: adding a case to a sweep reruns that case
         # (and, through their warm-start inputs, its nested successors), not the study
-        cfg=lambda wildcards: perchpipe.tools.io.canonical(
+        cfg=lambda wildcards: perchpipe.tools.canonical.canonical(
             perchpipe.stages.trajectory.cases.case_settings(config["trajectories"], TRAJECTORY_CASES[wildcards.case])
         ),
         aircraft=aircraft_slice,
-        code=CODE_HASH["trajectory"],
+        code=code_hash("trajectory.py"),
     script:
         "../scripts/trajectory.py"
 
@@ -111,8 +94,8 @@ rule trajectory_summary:
         "../envs/perchpipe.yaml"
     threads: 1
     params:
-        cfg=lambda wildcards: perchpipe.tools.io.canonical(config["trajectories"]),
-        code=CODE_HASH["trajectory"],
+        cfg=lambda wildcards: perchpipe.tools.canonical.canonical(config["trajectories"]),
+        code=code_hash("trajectory_summary.py"),
     script:
         "../scripts/trajectory_summary.py"
 
@@ -135,6 +118,6 @@ rule figures_trajectory:
         "../envs/perchpipe.yaml"
     threads: 1
     params:
-        code=CODE_HASH["figures_trajectory"],
+        code=code_hash("figures_trajectory.py"),
     script:
         "../scripts/figures_trajectory.py"

@@ -3,10 +3,6 @@
 # rule trim_sweep  results/trim/{sweep,maneuvers}.parquet
 
 TRIM_OUTPUTS = ["results/trim/sweep.parquet", "results/trim/maneuvers.parquet"]
-CODE_HASH["trim_sweep"] = code_hash(
-    ["tools.io", "aircraft.airframe", "aero.aerotable", "flight.dynamics", "flight.trim", "aero.geometry"],
-    "trim_sweep.py",
-)
 
 
 rule trim_sweep:
@@ -22,8 +18,8 @@ rule trim_sweep:
         "../envs/perchpipe.yaml"
     threads: 1
     params:
-        cfg=lambda wildcards: perchpipe.tools.io.canonical(config["trim"]),
+        cfg=lambda wildcards: perchpipe.tools.canonical.canonical(config["trim"]),
         aircraft=aircraft_slice,
-        code=CODE_HASH["trim_sweep"],
+        code=code_hash("trim_sweep.py"),
     script:
         "../scripts/trim_sweep.py"

@@ -30,11 +30,6 @@ WING_FIGURES = {
 WING_STUDY_OUTPUTS = expand("results/wing_study/{product}.parquet", product=WING_STUDY_PRODUCTS)
 WING_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=list(WING_FIGURES))
 
-CODE_HASH["wing_study"] = code_hash(
-    ["tools.io", "aero.geometry", "aero.liftingline", "aero.wingstudy"], "wing_study.py"
-)
-CODE_HASH["figures_wing_study"] = code_hash(["tools.io", "report.plots"], "figures_wing_study.py")
-
 
 rule wing_study:
     output:
@@ -48,7 +43,7 @@ rule wing_study:
     threads: 1
     params:
         cfg=wing_study_cfg,
-        code=CODE_HASH["wing_study"],
+        code=code_hash("wing_study.py"),
     script:
         "../scripts/wing_study.py"
 
@@ -70,6 +65,6 @@ rule figures_wing_study:
         "../envs/perchpipe.yaml"
     threads: 1
     params:
-        code=CODE_HASH["figures_wing_study"],
+        code=code_hash("figures_wing_study.py"),
     script:
         "../scripts/figures_wing_study.py"

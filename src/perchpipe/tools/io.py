@@ -1,4 +1,4 @@
-"""Artifact I/O: atomic Parquet files that carry their provenance, canonical config slices, code hashes.
+"""Artifact I/O: atomic Parquet files that carry their provenance (canonical config slices: tools.canonical).
 
 Every table perchpipe produces is a Parquet file whose Arrow schema metadata holds, under the key
 ``b"perchpipe"``, a JSON object::
@@ -12,7 +12,6 @@ The files open with plain ``pandas.read_parquet``; :func:`read_parquet` also ret
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import json
 import math
 import numbers
@@ -22,10 +21,10 @@ from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pandas as pd
 
 from perchpipe import __version__
+from perchpipe.tools.canonical import canonical, canonical_json, json_data
 
 __all__ = [
     "METADATA_KEY",
@@ -33,7 +32,6 @@ __all__ = [
     "atomic_path",
     "canonical",
     "canonical_json",
-    "code_hash",
     "configure_job_log",
     "read_parquet",
     "write_parquet",
@@ -45,78 +43,6 @@ METADATA_KEY = b"perchpipe"
 _REQUIRED_META = ("artifact", "schema_version", "perchpipe_version", "config", "extra")
 
 PathLike = str | os.PathLike[str]
-
-
-# --------------------------------------------------------------------------------------------
-# canonical config form
-# --------------------------------------------------------------------------------------------
-
-
-def canonical(obj: Any) -> Any:
-    """Return the canonical JSON-able form of a config slice.
-
-    * mappings become plain dicts with their keys sorted (recursively); keys must be strings;
-    * lists and tuples become lists;
-    * every real number except ``bool`` becomes a ``float`` (so ``1`` and ``1.0`` are equal,
-      and a value's type does not depend on how it was spelled in YAML); NaN and infinities are
-      rejected because JSON cannot hold them;
-    * ``str``, ``bool`` and ``None`` are kept.
-
-    Anything else raises ``TypeError``: a config slice is data, not objects.
-    """
-    return _canonical(obj, "config")
-
-
-def _canonical(obj: Any, where: str) -> Any:
-    if obj is None or isinstance(obj, (bool, str)):
-        return obj
-    if isinstance(obj, np.bool_):  # not a bool subclass: keep it a bool
-        return bool(obj)
-    if isinstance(obj, numbers.Real):
-        value = float(obj)
-        if not math.isfinite(value):
-            raise ValueError(f"{where}: non-finite number {obj!r} has no canonical JSON form")
-        return value
-    if isinstance(obj, Mapping):
-        out: dict[str, Any] = {}
-        for key in obj:
-            if not isinstance(key, str):
-                raise TypeError(f"{where}: mapping key {key!r} is not a string")
-            out[key] = _canonical(obj[key], f"{where}.{key}")
-        return {key: out[key] for key in sorted(out)}
-    if isinstance(obj, (list, tuple)):
-        return [_canonical(item, f"{where}[{i}]") for i, item in enumerate(obj)]
-    raise TypeError(f"{where}: value {obj!r} of type {type(obj).__name__} is not JSON config data")
-
-
-def canonical_json(obj: Any) -> str:
-    """Canonical JSON text of ``obj``: :func:`canonical` form, sorted keys, no whitespace."""
-    return json.dumps(canonical(obj), sort_keys=True, separators=(",", ":"), allow_nan=False)
-
-
-def _jsonable(obj: Any, where: str) -> Any:
-    """JSON-able form of free-form metadata (``extra``): like :func:`canonical` but keeps ints."""
-    if obj is None or isinstance(obj, (bool, str)):
-        return obj
-    if isinstance(obj, np.generic):  # numpy scalar
-        return _jsonable(obj.item(), where)
-    if isinstance(obj, numbers.Integral):
-        return int(obj)
-    if isinstance(obj, numbers.Real):
-        value = float(obj)
-        if not math.isfinite(value):
-            raise ValueError(f"{where}: non-finite number {obj!r} cannot be stored as JSON")
-        return value
-    if isinstance(obj, Mapping):
-        out = {}
-        for key in obj:
-            if not isinstance(key, str):
-                raise TypeError(f"{where}: mapping key {key!r} is not a string")
-            out[key] = _jsonable(obj[key], f"{where}.{key}")
-        return {key: out[key] for key in sorted(out)}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(item, f"{where}[{i}]") for i, item in enumerate(obj)]
-    raise TypeError(f"{where}: value {obj!r} of type {type(obj).__name__} is not JSON data")
 
 
 # --------------------------------------------------------------------------------------------
@@ -208,7 +134,7 @@ def write_parquet(
         "schema_version": int(schema_version),
         "perchpipe_version": __version__,
         "config": canonical(config_slice),
-        "extra": _jsonable(dict(extra or {}), "extra"),
+        "extra": json_data(dict(extra or {}), "extra"),
     }
     table = pa.Table.from_pandas(df)
     metadata = dict(table.schema.metadata or {})
@@ -287,58 +213,6 @@ def read_parquet(path: PathLike, *, expected: str | Iterable[str] | None = None)
     if kinds is not None and not any(_kind_matches(str(meta["artifact"]), k) for k in kinds):
         raise ArtifactKindError(path, kinds, str(meta["artifact"]))
     return table.to_pandas(), meta
-
-
-# --------------------------------------------------------------------------------------------
-# code hashes
-# --------------------------------------------------------------------------------------------
-
-
-def _module_files(package_dir: Path, name: str) -> list[tuple[str, Path]]:
-    rel = Path(*name.split("."))
-    module = package_dir / rel.with_suffix(".py")
-    if module.is_file():
-        return [(name, module)]
-    package = package_dir / rel
-    if (package / "__init__.py").is_file():
-        return [
-            (f"{name}/{p.relative_to(package).as_posix()}", p)
-            for p in sorted(package.rglob("*.py"))
-            if "__pycache__" not in p.parts
-        ]
-    raise FileNotFoundError(
-        f"code_hash: perchpipe has no module {name!r} (looked for {module} and {package}/__init__.py)"
-    )
-
-
-def code_hash(module_names: Iterable[str], *, extra_files: Iterable[PathLike] = ()) -> str:
-    """Content hash (first 16 hex digits of a sha256) of perchpipe submodules' source files.
-
-    ``module_names`` are names relative to the package (``"io"``, ``"liftingline"``; a dotted name
-    or a subpackage hashes all its ``.py`` files). The files are found beside this module and read,
-    never imported; only their names and bytes count, so ``touch`` leaves the hash unchanged and a
-    real edit changes it. The order of the names does not matter. ``extra_files`` adds further
-    files (e.g. the workflow adapter script of a rule), keyed by their base name.
-    """
-    if isinstance(module_names, str):
-        raise TypeError("code_hash expects an iterable of module names, not a single string")
-    package_dir = Path(__file__).resolve().parents[1]  # src/perchpipe
-    entries: dict[str, Path] = {}
-    for name in module_names:
-        for key, file in _module_files(package_dir, name):
-            entries[f"perchpipe/{key}"] = file
-    for extra in extra_files:
-        file = Path(extra)
-        if not file.is_file():
-            raise FileNotFoundError(f"code_hash: no such file {file}")
-        entries[f"extra/{file.name}"] = file
-    digest = hashlib.sha256()
-    for key in sorted(entries):
-        content = entries[key].read_bytes()
-        digest.update(key.encode("utf-8") + b"\0")
-        digest.update(str(len(content)).encode("ascii") + b"\0")
-        digest.update(content)
-    return digest.hexdigest()[:16]
 
 
 def configure_job_log(path: PathLike | None) -> None:

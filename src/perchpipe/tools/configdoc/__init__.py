@@ -192,7 +192,7 @@ def repo_root() -> Path:
     cwd = Path.cwd()
     if (cwd / SCHEMA).is_file():
         return cwd
-    return Path(__file__).resolve().parents[3]
+    return Path(__file__).resolve().parents[4]
 
 
 def _load_yaml(path: Path) -> Any:
@@ -1165,7 +1165,3 @@ def main(argv: Sequence[str] | None = None) -> int:
     target = write(args.root)
     print(f"wrote {target}")
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
