@@ -11,5 +11,6 @@ render_aero_figure(
     inputs=dict(snakemake.input),
     aircraft=snakemake.params.aircraft,
     output=snakemake.output[0],
+    log=snakemake.log[0],
 )
-Path(snakemake.log[0]).touch(exist_ok=True)
+Path(snakemake.log[0]).touch(exist_ok=True)  # the log exists even if nothing was logged

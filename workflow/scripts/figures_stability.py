@@ -11,5 +11,6 @@ render_stability_figure(
     inputs=dict(snakemake.input),
     output=snakemake.output[0],
     flaperon_deg=snakemake.params.cfg["figure_flaperon_deg"],
+    log=snakemake.log[0],
 )
-Path(snakemake.log[0]).touch(exist_ok=True)
+Path(snakemake.log[0]).touch(exist_ok=True)  # the log exists even if nothing was logged

@@ -4,7 +4,7 @@ The figures themselves live in :mod:`perchpipe.report.figures` (one module per c
 draw frames; this module is the one that reads Parquet artifacts for them. One entry point per
 rule family: :func:`render_wing_figure`, :func:`render_polar_figure`, :func:`render_aero_figure`,
 :func:`render_stability_figure`, :func:`render_trim_or_simulation_figure` and
-:func:`trajectory_figure`.
+:func:`trajectory_figure`; each takes the job's ``log`` file, which receives perchpipe's log records.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from perchpipe.report.figures.ch2_flight import (
 from perchpipe.report.figures.ch3 import TRAJECTORY_RENDERERS, TrajectoryCase, select_cases
 from perchpipe.report.figures.names import TRAJECTORY_FIGURES
 from perchpipe.report.figures.style import save_figure
-from perchpipe.tools.io import read_parquet
+from perchpipe.tools.io import configure_job_log, read_parquet
 
 __all__ = [
     "AERO_FIGURES",
@@ -49,19 +49,21 @@ __all__ = [
 _log = logging.getLogger(__name__)
 
 
-def render_wing_figure(*, name: str, inputs: Mapping[str, str], output: str) -> None:
+def render_wing_figure(*, name: str, inputs: Mapping[str, str], output: str, log: str | None = None) -> None:
     """Render wing-study figure ``name`` (Figs 1.3-1.9, Table 1.1) from the artifacts ``inputs`` ({product: path})."""
+    configure_job_log(log)
     if name not in WING_FIGURES:
         raise ValueError(f"unknown wing-study figure {name!r}; expected one of {sorted(WING_FIGURES)}")
     frames = {product: read_parquet(path, expected=f"wing_study/{product}")[0] for product, path in inputs.items()}
     save_figure(WING_FIGURES[name](frames), output)
 
 
-def render_polar_figure(*, inputs: Mapping[str, str], output: str) -> None:
+def render_polar_figure(*, inputs: Mapping[str, str], output: str, log: str | None = None) -> None:
     """Render Fig. 2.3 from the polar artifacts in ``inputs`` ({airfoil key: path}).
 
     Legend labels are ``"<key>: <airfoil name>"`` from each artifact's metadata.
     """
+    configure_job_log(log)
     frames = {}
     for key, path in inputs.items():
         df, meta = read_parquet(path, expected="polars")
@@ -70,16 +72,22 @@ def render_polar_figure(*, inputs: Mapping[str, str], output: str) -> None:
     save_figure(section_lift_figure(frames), output)
 
 
-def render_aero_figure(*, name: str, inputs: Mapping[str, str], aircraft: Mapping[str, Any], output: str) -> None:
+def render_aero_figure(
+    *, name: str, inputs: Mapping[str, str], aircraft: Mapping[str, Any], output: str, log: str | None = None
+) -> None:
     """Render Fig. 2.2, 2.7 or 2.8 (``name``) from the aero artifacts (``inputs``) and the aircraft definition."""
+    configure_job_log(log)
     if name not in AERO_FIGURES:
         raise ValueError(f"unknown aero figure {name!r}; expected one of {sorted(AERO_FIGURES)}")
     frames = {k: read_parquet(p, expected=f"aero/{k}")[0] for k, p in inputs.items()}
     save_figure(AERO_FIGURES[name](frames, aircraft), output)
 
 
-def render_stability_figure(*, name: str, inputs: Mapping[str, str], output: str, flaperon_deg: float = 5.0) -> None:
+def render_stability_figure(
+    *, name: str, inputs: Mapping[str, str], output: str, flaperon_deg: float = 5.0, log: str | None = None
+) -> None:
     """Render Fig. 2.10 or 2.13 (``name``) from the stability artifacts (``inputs``: eigenvalues, plants)."""
+    configure_job_log(log)
     frames = {k: read_parquet(p, expected=f"stability/{k}")[0] for k, p in inputs.items()}
     if name == "fig_2_10_eigenvalues_alpha":
         fig = eigenvalues_alpha_figure(frames["eigenvalues"], flaperon_deg)
@@ -107,8 +115,11 @@ def render_simulation_figure(*, name: str, inputs: Mapping[str, str], output: st
     save_figure(SIMULATION_FIGURES[name](frames), output)
 
 
-def render_trim_or_simulation_figure(*, name: str, inputs: Mapping[str, str], output: str) -> None:
+def render_trim_or_simulation_figure(
+    *, name: str, inputs: Mapping[str, str], output: str, log: str | None = None
+) -> None:
     """Entry point of rules figures_trim and figures_simulate: a trim figure by name, else a simulation figure."""
+    configure_job_log(log)
     render = render_trim_figure if name in TRIM_FIGURES else render_simulation_figure
     render(name=name, inputs=inputs, output=output)
 
@@ -167,13 +178,14 @@ class TrajectoryArtifacts:
         return [(row, self.frame(row["name"])) for _, row in sub[~missing].iterrows()]
 
 
-def trajectory_figure(fig: str, *, summary: str, cases: list[str], output: str) -> None:
+def trajectory_figure(fig: str, *, summary: str, cases: list[str], output: str, log: str | None = None) -> None:
     """Render Chapter 3 figure ``fig`` (Figs 3.3, 3.8-3.23, one of :data:`TRAJECTORY_FIGURES`) to ``output``.
 
     ``summary`` is results/trajectories/summary.parquet, ``cases`` the case files
     (results/trajectories/{name}.parquet). A figure whose sweep has no case in the config is
     drawn empty with a note; unsolved cases are drawn grey and dashed.
     """
+    configure_job_log(log)
     if fig not in TRAJECTORY_RENDERERS:
         raise ValueError(f"unknown trajectory figure {fig!r}; expected one of {TRAJECTORY_FIGURES}")
     save_figure(TRAJECTORY_RENDERERS[fig](TrajectoryArtifacts(summary, cases)), output)
