@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from vortex_lattice import solve_lattice
 
-from perchpipe.aero import geometry, liftingline
+from perchpipe.aero import geometry, liftingline, vortex
 
 ALPHA = np.radians(3.0)
 
@@ -103,7 +103,7 @@ def test_multhopp_closed_form_equals_series():
     k = np.arange(1, m + 1)
     series = np.einsum("k,kn,kv->vn", k, np.sin(np.outer(k, phi)), np.sin(np.outer(k, phi))) / (m + 1)
     series /= np.sin(phi)[:, None]
-    np.testing.assert_allclose(liftingline.multhopp_downwash_matrix(m), series, atol=1e-12)
+    np.testing.assert_allclose(vortex.multhopp_downwash_matrix(m), series, atol=1e-12)
 
 
 def test_batch_equals_individual_solves():

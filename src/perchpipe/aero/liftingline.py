@@ -1,9 +1,10 @@
-"""Extended (modified Weissinger) lifting-line method (spec §1.2–§1.8).
+"""Extended (modified Weissinger) lifting-line method, Ch. 1 (1.1)–(1.39): the solver.
 
 The wing's bound vortex lies on an arbitrary planar quarter-chord curve and
 sheds a flat semi-infinite wake; the Pistolesi–Weissinger condition is applied
 at the 3/4-chord points. The circulation is a Multhopp sine series of ``m``
-terms and the regular integrals use a trapezoid rule of ``M`` interior points.
+terms and the regular integrals use a trapezoid rule of ``M`` interior points;
+the kernels and the influence matrix are in :mod:`perchpipe.aero.vortex`.
 
 Usage::
 
@@ -31,6 +32,7 @@ from scipy.linalg import lu_factor, lu_solve
 from scipy.ndimage import uniform_filter1d
 
 from perchpipe.aero.geometry import Planform
+from perchpipe.aero.vortex import weissinger_matrix
 
 FloatArray = NDArray[np.float64]
 
@@ -41,35 +43,16 @@ __all__ = [
     "ResolutionWarning",
     "build",
     "solve",
-    "multhopp_downwash_matrix",
 ]
 
 #: Above this spanwise resolution (see :attr:`LiftingLineSystem.resolution`) the
-#: trapezoid rule no longer resolves the bound-vortex kernel and C_L falls
-#: short: measured on elliptic wings, 0.36 gives −0.13 %, 0.6 gives −3 %.
+#: trapezoid rule no longer resolves the bound-vortex kernel and C_L falls short
+#: (the threshold is measured on elliptic wings: docs/decisions.md).
 MAX_RESOLUTION = 0.35
 
 
 class ResolutionWarning(RuntimeWarning):
     """The Multhopp spacing is too coarse for the local chord (increase m and M)."""
-
-
-def multhopp_downwash_matrix(m: int) -> FloatArray:
-    """Multhopp's closed form T⁽¹⁾ of spec §1.6 eq. 24 (m × m).
-
-    T⁽¹⁾·G is the first (Glauert) term of eq. 11 at the control points; half of
-    it is the Munk downwash angle at the lifting line (eq. 29).
-    """
-    nu = np.arange(1, m + 1)
-    phi = nu * np.pi / (m + 1)
-    cos_phi, sin_phi = np.cos(phi), np.sin(phi)
-    diff = nu[:, None] - nu[None, :]
-    odd = (diff % 2) != 0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        off = -(1.0 / (m + 1)) * sin_phi[None, :] / (cos_phi[None, :] - cos_phi[:, None]) ** 2
-    t1 = np.where(odd, off, 0.0)
-    t1[np.diag_indices(m)] = (m + 1) / (4.0 * sin_phi)
-    return t1
 
 
 @dataclass(frozen=True)
@@ -79,7 +62,7 @@ class LiftingLineResult:
     Spanwise arrays are ``(n, m)`` (or ``(m,)`` for a scalar ``alpha_rad``),
     at the Multhopp control points ``y`` ordered from the right tip to the
     left tip. Section coefficients ``cl``/``cd`` are in the freestream (xz)
-    frame after the eq. 30 rotation, referred to the local chord; ``cm`` is the section
+    frame after the (1.30) rotation, referred to the local chord; ``cm`` is the section
     moment about the quarter chord (zero for the linear sections of :meth:`solve`).
     Moments are about the planform origin (x = 0), nose-up positive. ``converged``,
     ``iterations``, ``residual_rad`` (last change of α_eff) and ``in_polar_range`` report the
@@ -122,7 +105,7 @@ class LiftingLineResult:
 
 @dataclass(frozen=True, eq=False)
 class LiftingLineSystem:
-    """The factored modified-Weissinger system of one planform (spec §1.6 eq. 25)."""
+    """The factored modified-Weissinger system of one planform, (1.25)."""
 
     planform: Planform
     m: int
@@ -144,7 +127,7 @@ class LiftingLineSystem:
     resolution: float
 
     def rhs(self, alpha_rad: ArrayLike, extra_twist_rad: ArrayLike | None = None) -> FloatArray:
-        """Right-hand sides (m, n): eq. 26, with the real-airfoil correction eq. 27.
+        """Right-hand sides (m, n): (1.26), with the real-airfoil correction (1.27).
 
         α_ν → (C_lα,ν/2π)(α + θ_ν + Δθ_ν − α_0L,ν); for ideal sections this is α + θ_ν.
         ``extra_twist_rad`` (n, m) or (m,) adds incidence changes per case.
@@ -179,12 +162,12 @@ class LiftingLineSystem:
         """Loads at every angle of attack in ``alpha_rad`` (one triangular solve for all).
 
         Sections are the planform's linear ones (ideal, or slope and zero-lift angle through
-        eq. 27); section lift is Kutta–Joukowski, c_l = 2Γ/(U c), without profile drag.
+        (1.27)); section lift is Kutta–Joukowski, c_l = 2Γ/(U c), without profile drag.
         """
         scalar = np.ndim(alpha_rad) == 0
         alpha = np.atleast_1d(np.asarray(alpha_rad, dtype=float))
         G = np.ascontiguousarray(self.circulation(self.rhs(alpha, extra_twist_rad)).T)  # (n, m)
-        eps = G @ self.induced.T  # Munk downwash, eq. 29
+        eps = G @ self.induced.T  # Munk downwash, (1.29)
         alpha_eff = self.geometric_incidence(alpha, extra_twist_rad) - eps
         cl_wind = G * (2.0 * self.planform.semispan / self.chord_m)[None, :]
         ones = np.ones(alpha.shape, dtype=bool)
@@ -218,7 +201,7 @@ class LiftingLineSystem:
         rho_kgpm3: float = 1.225,
         speed_mps: float = 1.0,
     ) -> LiftingLineResult:
-        """Loads with tabulated (nonlinear) section polars: eq. 27 iterated (spec §1.6, §3.1).
+        """Loads with tabulated (nonlinear) section polars: (1.27) iterated at every station.
 
         Each iteration linearises every station's polar at its current effective angle,
         c_l ≈ a (α − α_0L) with a the local slope (at least ``min_slope_per_rad``, so stalled
@@ -227,7 +210,7 @@ class LiftingLineSystem:
         converged when no station's α_eff moves by more than ``tol_rad``; cases that do not
         within ``max_iter`` are returned with ``converged = False``, never silently.
         Section lift is Kutta–Joukowski from the converged Γ; profile drag and the quarter-chord
-        moment are the polar's c_d, c_m at the converged α_eff; all rotated by eq. 30.
+        moment are the polar's c_d, c_m at the converged α_eff; all rotated by (1.30).
 
         ``variant`` (n,) selects, per case, the table variant (e.g. a flap deflection).
         """
@@ -255,7 +238,7 @@ class LiftingLineSystem:
             a_eff = alpha_eff[active]
             cl_p, slope = tables.lift_and_slope(a_eff, variant[active])
             slope = np.maximum(slope, min_slope_per_rad)
-            rhs = (slope * (geo[active] - a_eff) + cl_p) / (2.0 * np.pi)  # eq. 27 with a, α_0L local
+            rhs = (slope * (geo[active] - a_eff) + cl_p) / (2.0 * np.pi)  # (1.27) with a, α_0L local
             G_act = _rows_times(rhs, inverse)
             new = geo[active] - _rows_times(G_act, self.induced)
             step = np.max(np.abs(new - a_eff), axis=1)
@@ -274,10 +257,9 @@ class LiftingLineSystem:
         eps = geo - alpha_eff
         _, cd_w, cm_w = tables.evaluate(alpha_eff, variant)
         # Section lift from the circulation (Kutta–Joukowski), not c_l(α_eff) from the polar:
-        # with Munk's ε the polar value is inconsistent with the Weissinger circulation (4.5 %
-        # high on the ideal elliptic AR 10 wing, 18 % on a rectangular AR 6 wing with
-        # a0 = 0.9·2π), whereas Γ is what the vortex-lattice check validates. Profile drag and
-        # the section moment come from the polar at α_eff.
+        # with Munk's ε the polar value is inconsistent with the Weissinger circulation (measured:
+        # docs/decisions.md), whereas Γ is what the vortex-lattice check validates. Profile drag
+        # and the section moment come from the polar at α_eff.
         cl_w = G * (2.0 * self.planform.semispan / self.chord_m)[None, :]
         in_range = np.all((alpha_eff >= tables.alpha_rad[0]) & (alpha_eff <= tables.alpha_rad[-1]), axis=1)
         return self._loads(
@@ -301,8 +283,8 @@ class LiftingLineSystem:
         self, cl: FloatArray, cd: FloatArray, cm: FloatArray | None = None, stations: NDArray[np.bool_] | None = None
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """C_L, C_D and C_M (about x = 0, on S and c̄) of the section coefficients ``cl``, ``cd``
-        (freestream frame) and ``cm`` (quarter chord), (n, m): eqs. 33–38, integrated in φ
-        (dy = y0 sin φ dφ, exact for the sine series, spec §1.11). ``stations`` (m,) keeps only
+        (freestream frame) and ``cm`` (quarter chord), (n, m): (1.31)–(1.38), integrated in φ
+        (dy = y0 sin φ dφ, exact for the sine series). ``stations`` (m,) keeps only
         those stations: the share of the loads one part of the span carries (the shares of
         complementary masks add up to the whole)."""
         w = self.span_weights_m * self.chord_m
@@ -312,7 +294,7 @@ class LiftingLineSystem:
         CL = _rows_dot(cl, w) / S
         CD = _rows_dot(cd, w) / S
         CM = -_rows_dot(cl, w * self.x_qc_m) / (S * mac)
-        if cm is not None:  # section moments about the quarter chord, eq. 37 plus c_m c² terms
+        if cm is not None:  # section moments about the quarter chord, (1.37) plus c_m c² terms
             CM = CM + _rows_dot(cm, w * self.chord_m) / (S * mac)
         return CL, CD, CM
 
@@ -333,7 +315,7 @@ class LiftingLineSystem:
         scalar,
         residual=None,
     ) -> LiftingLineResult:
-        """Rotate section forces into the freestream frame (eq. 30) and integrate (eqs. 33–38)."""
+        """Rotate section forces into the freestream frame (1.30) and integrate ((1.31)–(1.38))."""
         cos_e, sin_e = np.cos(eps), np.sin(eps)
         cl = cl_wind * cos_e
         cdi = cl_wind * sin_e
@@ -415,7 +397,7 @@ class SectionTables:
                 raise ValueError(f"SectionTables: {name} must be (variants, stations, {a.size}), got {arr.shape}")
             if not np.all(np.isfinite(arr)):
                 raise ValueError(f"SectionTables: {name} has non-finite values")
-        # The local slope that linearises eq. 27 is taken from c_l averaged over ±1°: the raw
+        # The local slope that linearises (1.27) is taken from c_l averaged over ±1°: the raw
         # gradient of tabulated (e.g. NeuralFoil) polars is noisy near stall and makes the
         # fixed-point iteration cycle between table cells.
         half = max(1, int(round(np.radians(1.0) / step[0])))
@@ -459,60 +441,20 @@ def _rows_dot(a: FloatArray, w: FloatArray) -> FloatArray:
 
 
 def build(planform: Planform, *, m: int = 101, M: int = 101) -> LiftingLineSystem:
-    """Assemble and LU-factor the modified-Weissinger matrix (spec §1.6 eqs. 23–25).
+    """Assemble (:func:`perchpipe.aero.vortex.weissinger_matrix`, (1.23)–(1.25)) and LU-factor ``planform``'s system.
 
-    Kernels (eq. 13), with A = ξ(η) − ξ(η̄) + ½, B = y0/c(η), ξ = x̄/c(η)::
-
-        P = [A/√(A² + B²(η−η̄)²) − 1]/(η − η̄),   R = (A + ξ′(η̄)(η̄ − η))/(A² + B²(η−η̄)²)^{3/2}
-
-    with the coincident-point limits P = 0, R = 4 (needed when nodes coincide,
-    e.g. m = M). Trapezoid nodes include both tips for the P term.
+    Warns (:class:`ResolutionWarning`) when the Multhopp spacing is too coarse for the local chord.
     """
     if m < 3 or M < 3:
         raise ValueError(f"need m >= 3 and M >= 3 (got m={m}, M={M})")
     y0 = planform.semispan
-    k = np.arange(1, m + 1)
-    phi = k * np.pi / (m + 1)  # control points = Multhopp points (eq. 16)
-    eta = np.cos(phi)
-    y = y0 * eta
-    chord = planform.c(y)
-    x_ctrl = planform.x_qc(y)
-
-    phi_mu = np.arange(M + 2) * np.pi / (M + 1)  # trapezoid nodes incl. both tips (eq. 22)
-    eta_mu = np.cos(phi_mu)
-    eta_mu[0], eta_mu[-1] = 1.0, -1.0
-    y_mu = y0 * eta_mu
-    x_mu = planform.x_qc(y_mu)
-    slope_mu = planform.slope(y_mu)
-
-    # Interpolation functions f_n, h_n (eqs. 17–19) at the trapezoid nodes: (M+2, m).
-    sin_k_phin = np.sin(np.outer(k, phi))  # [k, n]
-    scale = 2.0 / (m + 1)
-    F = scale * np.sin(np.outer(phi_mu, k)) @ sin_k_phin
-    H = scale * np.cos(np.outer(phi_mu, k)) @ (k[:, None] * sin_k_phin)
-
-    B = y0 / chord  # (m,)
-    d_eta = eta[:, None] - eta_mu[None, :]  # (m, M+2)
-    A_k = (x_ctrl[:, None] - x_mu[None, :]) / chord[:, None] + 0.5
-    xi_prime = slope_mu[None, :] * B[:, None]  # ξ′(η̄) = (y0/c(η)) x̄′(ȳ)
-    rho2 = A_k**2 + (B[:, None] * d_eta) ** 2
-    coincident = np.abs(d_eta) < 1e-12
-    with np.errstate(divide="ignore", invalid="ignore"):
-        P = (A_k / np.sqrt(rho2) - 1.0) / d_eta
-        R = (A_k - xi_prime * d_eta) / rho2**1.5
-    P = np.where(coincident, 0.0, P)
-    R = np.where(coincident, 4.0, R)
-
-    trap = np.ones(M + 2)
-    trap[[0, -1]] = 0.5
-    t1 = multhopp_downwash_matrix(m)
-    inv = 1.0 / (4.0 * (M + 1))
-    matrix = t1 - inv * (P * trap) @ H + inv * (B**2)[:, None] * ((R * np.sin(phi_mu)) @ F)
+    discrete = weissinger_matrix(planform, m, M)
+    phi, y, matrix = discrete.phi, discrete.y_m, discrete.matrix
     if not np.all(np.isfinite(matrix)):
         raise FloatingPointError(f"{planform.name}: influence matrix has non-finite entries")
     # Local node spacing in η measured in semichords: the kernel R peaks over
     # ~c/y0 in η, so spacing coarser than that under-integrates it.
-    resolution = float(np.max(B * np.sin(phi) * np.pi / (min(m, M) + 1)))
+    resolution = float(np.max(discrete.b * np.sin(phi) * np.pi / (min(m, M) + 1)))
     if resolution > MAX_RESOLUTION:
         warnings.warn(
             f"{planform.name}: spanwise resolution {resolution:.2f} > {MAX_RESOLUTION} "
@@ -528,14 +470,14 @@ def build(planform: Planform, *, m: int = 101, M: int = 101) -> LiftingLineSyste
         M=M,
         phi=phi,
         y=y,
-        chord_m=chord,
-        x_qc_m=x_ctrl,
+        chord_m=discrete.chord_m,
+        x_qc_m=discrete.x_qc_m,
         twist_rad=planform.theta(y),
         lift_slope=planform.section_lift_slope(y),
         alpha_zero_lift_rad=planform.section_alpha_zero_lift(y),
         matrix=matrix,
         lu=lu_factor(matrix, check_finite=False),
-        induced=0.5 * t1,
+        induced=0.5 * discrete.t1,
         span_weights_m=(np.pi / (m + 1)) * y0 * np.sin(phi),
         S=planform.area,
         mac=planform.mean_aerodynamic_chord,
