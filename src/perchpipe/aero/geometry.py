@@ -1,4 +1,4 @@
-"""Wing planforms for the lifting-line solver (spec §1.1, §1.10).
+"""Wing planforms for the lifting-line solver (Ch. 1 §2; the gull wing of (1.40)–(1.41)).
 
 A :class:`Planform` is a planar wing described by vectorised callables of the
 spanwise coordinate ``y`` (metres, ``-semispan <= y <= semispan``):
@@ -10,7 +10,7 @@ spanwise coordinate ``y`` (metres, ``-semispan <= y <= semispan``):
 * ``quarter_chord_slope(y)``: dx/dy of the quarter-chord curve (optional:
   a central difference of ``quarter_chord_x`` is used when omitted).
 
-Section properties for the real-airfoil correction (spec §1.6 eq. 27) are the
+Section properties for the real-airfoil correction (1.27) are the
 optional callables ``lift_slope(y)`` (per rad, default 2π) and
 ``alpha_zero_lift(y)`` (rad, default 0). ``airfoil_stations`` assigns named
 airfoils to spanwise stations; sections between stations are lofted linearly.
@@ -29,7 +29,7 @@ from scipy.optimize import brentq
 
 SpanFunction = Callable[[NDArray[np.float64]], ArrayLike]
 
-#: k = sqrt(3/7) keeps the gull wing's c.g. fixed for every curvature (spec §1.10).
+#: k = sqrt(3/7) keeps the gull wing's c.g. fixed for every curvature (Ch. 1, (1.40)).
 GULL_K = float(np.sqrt(3.0 / 7.0))
 
 _GAUSS_NODES = 256
@@ -171,7 +171,7 @@ class Planform:
 
     @property
     def mean_aerodynamic_chord(self) -> float:
-        """c̄ = (1/S) ∫ c² dy, m (spec §1.8)."""
+        """c̄ = (1/S) ∫ c² dy, m (Ch. 1, with (1.31)–(1.38))."""
         y, dy = _half_span_nodes(self.semispan)
         return float(np.sum(self.c(y) ** 2 * dy) / self.area)
 
@@ -181,10 +181,10 @@ class Planform:
 
     @property
     def x_cg(self) -> float:
-        """Centre of gravity of a constant-density wing, m (spec §1.8 eq. 39).
+        """Centre of gravity of a constant-density wing, m (1.39).
 
-        Mass per span ∝ c², section centroid at mid-chord x_c/4 + c/4 (spec
-        §1.8: the OCR loses the centroid; mid-chord is the uniform plate's).
+        Mass per span ∝ c², section centroid at mid-chord x_c/4 + c/4 (the
+        OCR loses the centroid; mid-chord is the uniform plate's).
         """
         y, dy = _half_span_nodes(self.semispan)
         c = self.c(y)
@@ -266,7 +266,7 @@ def _gull_curve(a: float, semispan: float) -> tuple[SpanFunction, SpanFunction]:
 
 
 def gull_arc_semispan(a: float, semispan: float) -> float:
-    """Semispan y0′ whose gull curve (scaled by y0′) has arc length ``semispan`` (spec §1.10)."""
+    """Semispan y0′ whose gull curve (scaled by y0′) has arc length ``semispan`` (Ch. 1, (1.41))."""
     if a == 0.0:
         return semispan
 
@@ -288,7 +288,7 @@ def gull(
     aspect_ratio: float = 10.0,
     twist_max_deg: float = 0.0,
 ) -> Planform:
-    """Gull wing of the Chapter 1 study (spec §1.10 eqs. 40–41).
+    """Gull wing of the Chapter 1 study, (1.40)–(1.41).
 
     ``a`` is the curvature parameter (a = 0: straight elliptic wing). The chord
     is elliptic with the root chord c0 = 8 y0/(π AR) of the straight wing.
