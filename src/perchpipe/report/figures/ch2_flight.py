@@ -78,7 +78,7 @@ def _zoom_limits(ax: plt.Axes, roots: pd.DataFrame) -> None:
 
 
 def eigenvalues_alpha_figure(eig: pd.DataFrame, flaperon_deg: float) -> plt.Figure:
-    """Fig 2.10: eigenvalues of the Eq. 17 plant over the trim sweep in α at one flaperon setting."""
+    """Fig 2.10: eigenvalues of the eq. (2.17) plant over the trim sweep in α at one flaperon setting."""
     sweep = eig[(eig["source"] == "sweep") & eig["mode"].notna()]
     available = np.unique(sweep["flaperon_deg"])
     if not np.isclose(available, flaperon_deg).any():

@@ -84,7 +84,7 @@ def _circulation_centre(inputs: ReportInputs, claim: Claim) -> Outcome:
     reason = (
         f"the root circulation falls by {1 - ratio:.1%}; relative to the mean circulation it rises by "
         f"{share1 / share0 - 1:+.1%}, so the loading does move inboard, but the validated kernel lowers the "
-        "total (spec equations.md §1.10)"
+        "total (docs/methods/ch1-lifting-line.md)"
     )
     return Outcome(ratio > (claim.threshold or 1.0), evidence, reason)
 
@@ -155,7 +155,7 @@ def _lift_centre_forward(inputs: ReportInputs, claim: Claim) -> Outcome:
     reason = (
         f"with the validated kernel the aft-swept tips carry relatively more load, so the untwisted c.p. moves "
         f"aft by {x1 - x0:.4f} m ({(x1 - x0) / _root_chord(inputs):.1%} of c0); only twist moves it forward "
-        "(Fig. 1.9; spec equations.md §1.10)"
+        "(Fig. 1.9; docs/methods/ch1-lifting-line.md)"
     )
     return Outcome(x1 < x0, f"x_cp: a = 0 {fmt(x0)} m, a = {float(r1['a']):g} {fmt(x1)} m", reason)
 
@@ -221,7 +221,7 @@ def _drag_peak(inputs: ReportInputs, claim: Claim) -> Outcome:
             f"; the published table peaks at a = {float(pub['a'].iloc[j]):g}, "
             f"{float(pub['published_drag_N'].iloc[j]) / p0 - 1:.1%} above a = {float(pub['a'].iloc[0]):g}"
         )
-    return Outcome(holds, evidence, reason + " (spec equations.md §1.10)")
+    return Outcome(holds, evidence, reason + " (docs/methods/ch1-lifting-line.md)")
 
 
 @evaluator("conclusion.lift_falls")
@@ -244,7 +244,7 @@ def _ld_falls_span(inputs: ReportInputs, claim: Claim) -> Outcome:
     reason = (
         f"at constant span our drag falls faster than the lift ({drag[2] / drag[1] - 1:+.1%} against "
         f"{lift[2] / lift[1] - 1:+.1%} from a = 0 to {a:g}), so L/D rises; the published a > 0 rows have both "
-        "rising (spec equations.md §1.10)"
+        "rising (docs/methods/ch1-lifting-line.md)"
     )
     return Outcome(v1 < v0, f"L/D at constant span: a = 0 {fmt(v0)}, a = {a:g} {fmt(v1)}", reason)
 
@@ -321,7 +321,7 @@ def chapter_1(inputs: ReportInputs, ref: Reference) -> Section:
                         )
                     return text + (
                         "; the vortex-lattice check on the same curved wing agrees with our solver "
-                        "(README; spec equations.md §1.10)"
+                        "(README; docs/methods/ch1-lifting-line.md)"
                     )
 
                 rows.append(
@@ -359,8 +359,8 @@ def chapter_1(inputs: ReportInputs, ref: Reference) -> Section:
 
         def cp_reason() -> str:
             return (
-                f"not reproduced (spec equations.md §1.10): with θ_max = {fmt(twist)}° the twisted c.p. at a = "
-                f"{float(best['a']):g} lies {ours:.1%} of c0 ahead of the untwisted one and "
+                f"not reproduced (docs/methods/ch1-lifting-line.md): with θ_max = {fmt(twist)}° the twisted c.p. "
+                f"at a = {float(best['a']):g} lies {ours:.1%} of c0 ahead of the untwisted one and "
                 f"{float(best['cp_shift_twisted_root_chords']):.1%} ahead of the straight wing's"
             )
 

@@ -260,7 +260,7 @@ def chapter_3(inputs: ReportInputs, ref: Reference) -> Section:
             )
         )
     rows += [evaluate(inputs, c) for c in ref.claims_of(3, "summary.") + ref.claims_of(3, "none.")]
-    sec.blocks.append(("The dissertation's qualitative claims (spec equations.md §3.5)", rows))
+    sec.blocks.append(("The dissertation's qualitative claims (docs/methods/ch3-perching.md)", rows))
     sec.blocks.append(("Per-case summary (`results/trajectories/summary.parquet`)", _summary_table(inputs)))
     return sec
 

@@ -114,7 +114,7 @@ def chapter_2(inputs: ReportInputs, ref: Reference) -> Section:
                 float(tw.median()),
                 f"{fmt(tw.median(), 3)} (median of {len(tw)} points; {fmt(tw.min(), 3)} … {fmt(tw.max(), 3)})",
                 reason=lambda: (
-                    f"the stand-in aircraft (config/aircraft/ares_c.yaml; spec equations.md §2.1 [A]) is cleaner "
+                    f"the stand-in aircraft (config/aircraft/ares_c.yaml; docs/methods/ch2-aircraft.md [A]) is cleaner "
                     f"than ARES: its trim T/W is {fmt(positive.min(), 3)} … {fmt(positive.max(), 3)} for α ≥ 0 and "
                     f"at least {fmt(tw.min(), 3)} (α = {float(best['alpha_deg']):g}°, δa = "
                     f"{float(best['flaperon_deg']):g}°), the same order as the published {fmt(p.value)}"
