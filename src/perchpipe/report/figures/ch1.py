@@ -15,6 +15,7 @@ from perchpipe.report.figures.style import plt
 
 
 def _curves(df: pd.DataFrame, family: str) -> list[tuple[float, pd.DataFrame]]:
+    """(a, rows sorted by y) for each curvature factor of one wing family."""
     sub = df[df["family"] == family]
     return [(a, g.sort_values("y_m")) for a, g in sub.groupby("a", sort=True)]
 
@@ -92,10 +93,12 @@ def table_figure(table: pd.DataFrame) -> plt.Figure:
 
 
 def _planforms(family: str, title: str) -> Callable[[Mapping[str, pd.DataFrame]], plt.Figure]:
+    """Renderer of the planforms of one family."""
     return lambda d: planform_figure(d["planforms"], family, title)
 
 
 def _distribution(column: str, ylabel: str, title: str) -> Callable[[Mapping[str, pd.DataFrame]], plt.Figure]:
+    """Renderer of one spanwise distribution."""
     return lambda d: distribution_figure(d["distributions"], column, ylabel, title)
 
 

@@ -21,6 +21,7 @@ _MODE_MARKERS = {"short_period": "o", "phugoid": "s", "real_fast": "^", "real_sl
 
 
 def _mode_marker(mode: str) -> str:
+    """Marker of a mode (o short period, s phugoid, ^ v real roots; D otherwise)."""
     return _MODE_MARKERS.get(mode, "D")
 
 
@@ -68,6 +69,7 @@ def _root_locus(
 
 
 def _zoom_limits(ax: plt.Axes, roots: pd.DataFrame) -> None:
+    """Axis limits framing ``roots`` (with the imaginary axis) for the zoomed panel."""
     if roots.empty:
         return
     re, im = roots["real_per_s"], roots["imag_radps"]
@@ -151,6 +153,7 @@ _MANEUVER_LABEL = {"perch_initiation": "perch initiation", "pitch_up": "pitch-up
 
 
 def _maneuver_label(name: str) -> str:
+    """Legend text of a maneuver name."""
     return _MANEUVER_LABEL.get(name, name.replace("_", " "))
 
 
@@ -266,12 +269,14 @@ def _run_label(name: str, meta: Mapping[str, Any]) -> str:
 
 
 def _window(ax: plt.Axes, meta: Mapping[str, Any]) -> None:
+    """Shade the command window of the simulation config in ``meta``."""
     cfg = meta.get("config", {}).get("simulation", {})
     if "t_start_s" in cfg and "t_end_s" in cfg:
         ax.axvspan(cfg["t_start_s"], cfg["t_end_s"], color="0.9", zorder=0)
 
 
 def _outside(ax: plt.Axes, df: pd.DataFrame, xcol: str, ycol: str) -> None:
+    """Mark in red the points outside the aero database."""
     out = ~df["in_database"].astype(bool)
     if out.any():
         ax.plot(df[xcol][out], df[ycol][out], ".", color="red", ms=3, zorder=5)
@@ -334,6 +339,7 @@ def simulation_velocity_figure(runs: Mapping[str, tuple[pd.DataFrame, Mapping[st
 
 
 def _alpha_label(name: str, meta: Mapping[str, Any]) -> str:
+    """Legend label of Fig. 2.16: the run's label with its peak and final α."""
     label = _run_label(name, meta)
     extra = meta.get("extra", {})
     if extra.get("peak_alpha_deg") is not None:

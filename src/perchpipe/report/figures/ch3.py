@@ -117,6 +117,7 @@ def _phases(frame: pd.DataFrame, phases: Sequence[str]) -> pd.DataFrame:
 
 
 def _no_cases(ax: plt.Axes) -> None:
+    """Write the no-cases note in the middle of ``ax``."""
     ax.text(0.5, 0.5, _NO_CASES, transform=ax.transAxes, ha="center", va="center", fontsize=11, color="0.3")
 
 
@@ -346,6 +347,7 @@ _FULL = ("dive", "climb")
 
 
 def _baseline_text(b: Mapping[str, float]) -> str:
+    """The baseline (T/W_max, α_max, V_f) as title text."""
     return f"T/W_max = {b['thrust_to_weight']:g}, α_max = {b['alpha_max_deg']:g}°, V_f = {b['final_speed']:g}"
 
 

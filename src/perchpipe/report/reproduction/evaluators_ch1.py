@@ -28,6 +28,7 @@ __all__ = ["chapter_1"]
 
 
 def _family(frame: pd.DataFrame, family: str) -> pd.DataFrame:
+    """Rows of one wing family, by curvature factor a."""
     return frame[frame["family"] == family].sort_values("a")
 
 
@@ -45,11 +46,13 @@ _NEEDS_DIST = "needs a = 0 and some a > 0 in config wing_study.distribution_a"
 
 
 def _spanwise(inputs: ReportInputs, family: str = "constant_span") -> dict[float, pd.DataFrame]:
+    """Spanwise distributions of one family by curvature factor a, each sorted by y."""
     d = inputs.artifact("distributions").frame
     return {float(a): g.sort_values("y_m") for a, g in _family(d, family).groupby("a")}
 
 
 def _at_eta(g: pd.DataFrame, eta: float, column: str) -> float:
+    """``column`` at the station of the right half-wing nearest η = y/y0."""
     y0 = float(g["y_m"].abs().max())
     right = g[g["y_m"] >= 0]
     i = int(np.argmin(np.abs(right["y_m"].to_numpy() / y0 - eta)))
@@ -57,6 +60,7 @@ def _at_eta(g: pd.DataFrame, eta: float, column: str) -> float:
 
 
 def _dist_ends(inputs: ReportInputs) -> tuple[float, pd.DataFrame, pd.DataFrame] | None:
+    """(largest a, distributions at a = 0, at the largest a), or None without both."""
     by_a = _spanwise(inputs)
     if 0.0 not in by_a or max(by_a) <= 0:
         return None
@@ -161,6 +165,7 @@ def _lift_centre_forward(inputs: ReportInputs, claim: Claim) -> Outcome:
 
 
 def _sweep_change(inputs: ReportInputs, family: str, column: str) -> tuple[float, float, float] | None:
+    """(largest a, ``column`` at a = 0, at the largest a) of one family's sweep, or None."""
     ends = _ends(_family(inputs.artifact("wing_sweep").frame, family))
     if ends is None:
         return None
@@ -277,6 +282,7 @@ def _twist_cp_forward(inputs: ReportInputs, claim: Claim) -> Outcome:
 
 
 def chapter_1(inputs: ReportInputs, ref: Reference) -> Section:
+    """Chapter 1 of the report: Table 1.1 row by row, Fig. 1.9's c.p. shift and the claims of Figs 1.4-1.9."""
     sec = Section(1, ["table_1_1", "wing_sweep", "distributions", "cp_shift", "published", "claims"])
     table = inputs.artifact("table_1_1").frame
     rows: list[Row] = []

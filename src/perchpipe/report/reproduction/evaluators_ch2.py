@@ -17,16 +17,19 @@ __all__ = ["fig_2_10_flaperon", "gamma_swing", "no_fig_2_10", "trimmed_rows"]
 
 
 def trimmed_rows(frame: pd.DataFrame) -> pd.DataFrame:
+    """Rows of a trim frame that trimmed."""
     return frame[frame["status"] == "trimmed"]
 
 
 def _schedule(inputs: ReportInputs, maneuver: str) -> pd.DataFrame | None:
+    """The trim schedule of ``maneuver`` by s, or None if it has fewer than two points."""
     m = inputs.artifact("trim_maneuvers").frame
     g = m[m["maneuver"] == maneuver].sort_values("s")
     return g if len(g) >= 2 else None
 
 
 def _both_schedules(inputs: ReportInputs) -> tuple[pd.DataFrame, pd.DataFrame] | str:
+    """The two dissertation maneuvers' schedules, or the reason one is missing."""
     out = {name: _schedule(inputs, name) for name in MANEUVERS}
     missing = [n for n, g in out.items() if g is None]
     if missing:
@@ -66,6 +69,7 @@ def _more_elevator(inputs: ReportInputs, claim: Claim) -> Outcome:
 
 
 def fig_2_10_flaperon(inputs: ReportInputs) -> float:
+    """Flaperon setting of Fig. 2.10's sweep (published.csv row fig_2_10.flaperon_deg)."""
     return float(inputs.reference.value("fig_2_10.flaperon_deg").value or 0.0)
 
 
@@ -81,6 +85,7 @@ def _fig_2_10_points(inputs: ReportInputs) -> dict[float, pd.DataFrame] | None:
 
 
 def _complex(g: pd.DataFrame, mode: str) -> bool:
+    """Whether ``mode`` has a complex root at this trim point."""
     return bool(((g["mode"] == mode) & (g["imag_radps"].astype(float).abs() > 0)).any())
 
 
@@ -96,6 +101,7 @@ def _oscillatory(pts: Mapping[float, pd.DataFrame]) -> str:
 
 
 def no_fig_2_10(inputs: ReportInputs) -> str:
+    """Why the Fig. 2.10 rows are not computed: the sweep has no trimmed point at its flaperon."""
     return f"config trim.sweep.flaperon_deg has no trimmed {fig_2_10_flaperon(inputs):g}° setting (Fig. 2.10's)"
 
 
@@ -189,6 +195,7 @@ def _pitch_up_more_elevator(inputs: ReportInputs, claim: Claim) -> Outcome:
 
 
 def _plant_ends(inputs: ReportInputs, maneuver: str) -> tuple[pd.Series, pd.Series] | None:
+    """Trimmed plants at the start and end of ``maneuver``'s schedule, or None."""
     pl = inputs.artifact("plants").frame
     g = trimmed_rows(pl[pl["maneuver"] == maneuver]).sort_values("s")
     return (g.iloc[0], g.iloc[-1]) if len(g) >= 2 else None
@@ -233,6 +240,7 @@ def gamma_swing(art: Artifact) -> tuple[float, float]:
 
 
 def _simulations(inputs: ReportInputs) -> tuple[Artifact, Artifact] | str:
+    """The simulations of both dissertation maneuvers, or the reason one is missing."""
     sims = {m: inputs.simulation(m) for m in MANEUVERS}
     missing = [m for m, a in sims.items() if a is None]
     if missing:

@@ -27,6 +27,7 @@ __all__ = ["chapter_3"]
 
 
 def _at(df: pd.DataFrame, **values: float) -> pd.DataFrame:
+    """Rows of ``df`` whose columns equal ``values`` (to np.isclose)."""
     mask = np.ones(len(df), dtype=bool)
     for key, v in values.items():
         mask &= np.isclose(df[key].astype(float).to_numpy(), v)
@@ -49,6 +50,7 @@ _SUMMARY_READ = (
 
 
 def _solved(inputs: ReportInputs) -> tuple[pd.DataFrame, dict[str, float]]:
+    """The solved cases of the summary and the sweeps' baseline (config trajectories.baseline)."""
     art = inputs.artifact("summary")
     df = art.frame
     if df.empty:  # no case configured: an empty frame with the columns the checks read
@@ -60,6 +62,7 @@ def _solved(inputs: ReportInputs) -> tuple[pd.DataFrame, dict[str, float]]:
 
 
 def _neutral(df: pd.DataFrame, kind: str, base: Mapping[str, float]) -> pd.DataFrame:
+    """Cases of ``kind`` at the baseline α_max and final speed (aircraft at the neutral c.g.)."""
     sel = df[(df["kind"] == kind) & ((df["kind"] == "point_mass") | (df["cg"] == "neutral"))]
     return _at(sel, alpha_max_deg=base["alpha_max_deg"], final_speed=base["final_speed"])
 
@@ -182,6 +185,7 @@ def _ordering_reason(inputs: ReportInputs, cid: str) -> str:
 
 
 def chapter_3(inputs: ReportInputs, ref: Reference) -> Section:
+    """Chapter 3 of the report: Table 3.1, the orderings and summary claims, and the per-case table."""
     sec = Section(3, ["summary", "orderings", "trim_sweep", "published", "claims"])
     aircraft = inputs.artifact("trim_sweep").config["aircraft"]
     limits, nominal = aircraft["limits"], aircraft["nominal"]
@@ -266,6 +270,7 @@ def chapter_3(inputs: ReportInputs, ref: Reference) -> Section:
 
 
 def _summary_table(inputs: ReportInputs) -> str:
+    """The per-case Markdown table of the trajectory summary."""
     s = inputs.artifact("summary")
     df = s.frame
     if df.empty:

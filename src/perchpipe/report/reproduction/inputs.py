@@ -29,10 +29,12 @@ class Artifact:
 
     @property
     def config(self) -> Mapping[str, Any]:
+        """The config slice the artifact was computed from."""
         return self.meta["config"]
 
     @property
     def extra(self) -> Mapping[str, Any]:
+        """The artifact's extra metadata (e.g. the trim optimum, a simulation's outcome)."""
         return self.meta["extra"]
 
 

@@ -61,6 +61,7 @@ class Claim:
 
 
 def _optional_float(text: str, where: str) -> float | None:
+    """A number from a CSV cell (None for an empty cell); ``where`` names the file and line on error."""
     text = text.strip()
     if not text:
         return None
@@ -71,6 +72,7 @@ def _optional_float(text: str, where: str) -> float | None:
 
 
 def _read_csv(path: str, columns: Sequence[str]) -> pd.DataFrame:
+    """A reference table as text columns, checked for its ``columns`` and unique ids."""
     frame = pd.read_csv(path, dtype=str, keep_default_na=False)
     missing = [c for c in columns if c not in frame.columns]
     if missing:
@@ -123,10 +125,12 @@ class Reference:
             )
 
     def value(self, rid: str) -> Published:
+        """The published value of row ``rid`` (a KeyError naming the file when absent)."""
         try:
             return self.published[rid]
         except KeyError:
             raise KeyError(f"{self.published_csv}: no row with id {rid!r}") from None
 
     def claims_of(self, chapter: int, prefix: str = "") -> list[Claim]:
+        """The claims of ``chapter`` whose id starts with ``prefix``, in file order."""
         return [c for c in self.claims.values() if c.chapter == chapter and c.id.startswith(prefix)]

@@ -20,10 +20,12 @@ CHAPTER_TITLES = {
 
 
 def _cell(text: Any) -> str:
+    """A table cell's text with Markdown's pipe escaped and newlines folded."""
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
 def markdown_table(lines: Sequence[Sequence[Any]]) -> str:
+    """A Markdown table from ``lines`` (the first is the header)."""
     head, *body = lines
     out = ["| " + " | ".join(_cell(c) for c in head) + " |", "|" + "---|" * len(head)]
     out += ["| " + " | ".join(_cell(c) for c in row) + " |" for row in body]
@@ -31,6 +33,7 @@ def markdown_table(lines: Sequence[Sequence[Any]]) -> str:
 
 
 def _rows_table(rows: Sequence[Row]) -> str:
+    """The Markdown table of report rows (id, item, source, published, ours, difference, verdict, reason)."""
     lines: list[list[Any]] = [
         ["id", "item", "source", "published", "ours", "rel. diff", "tolerance", "verdict", "reason"]
     ]
@@ -52,6 +55,7 @@ def _rows_table(rows: Sequence[Row]) -> str:
 
 
 def counts(rows: Sequence[Row]) -> dict[str, int]:
+    """How many ``rows`` have each verdict, in the order of :data:`VERDICTS`."""
     return {v: sum(r.verdict == v for r in rows) for v in VERDICTS}
 
 

@@ -34,11 +34,13 @@ __all__ = ["chapter_2"]
 
 
 def _axis_range(frame: pd.DataFrame, column: str) -> tuple[float, float, int]:
+    """(least, largest, count) of the distinct values of a table axis."""
     values = np.unique(frame[column].astype(float))
     return float(values.min()), float(values.max()), len(values)
 
 
 def chapter_2(inputs: ReportInputs, ref: Reference) -> Section:
+    """Chapter 2 of the report: Table 2.1, trim, stability (with our eigenvalue table) and the maneuvers."""
     sims = [f"{SIMULATION_PREFIX}{m}" for m in MANEUVERS if f"{SIMULATION_PREFIX}{m}" in inputs.paths]
     sec = Section(
         2, ["wingbody", "tail", "trim_sweep", "trim_maneuvers", "eigenvalues", "plants", *sims, "published", "claims"]
@@ -248,6 +250,7 @@ def chapter_2(inputs: ReportInputs, ref: Reference) -> Section:
 
 
 def _eigen_table(inputs: ReportInputs, ref: Reference, optimum: Mapping[float, Mapping[str, Any]]) -> str:
+    """Markdown table of our eigenvalues at the trim optimum points of Fig. 2.10's flaperon setting."""
     flap = fig_2_10_flaperon(inputs)
     opt = next((v for f, v in optimum.items() if math.isclose(f, flap)), None)
     if opt is None:

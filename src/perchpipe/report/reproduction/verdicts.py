@@ -50,6 +50,7 @@ class Row:
 
 
 def is_nan(x: Any) -> bool:
+    """Whether ``x`` is a missing number (None, NaN or a pandas NA); False for anything not number-like."""
     try:
         return x is None or (isinstance(x, float) and math.isnan(x)) or bool(pd.isna(x))
     except (TypeError, ValueError):
@@ -64,14 +65,17 @@ def fmt(x: Any, digits: int = 4) -> str:
 
 
 def fmt_pct(x: float | None) -> str:
+    """A relative difference as a signed percentage; "—" for None/NaN."""
     return "—" if x is None or is_nan(x) else f"{100.0 * x:+.2f} %"
 
 
 def with_unit(value: str, unit: str) -> str:
+    """``value`` followed by ``unit`` (none for a dimensionless or missing value)."""
     return value if unit in ("", "-") or value == "—" else f"{value} {unit}"
 
 
 def published_text(p: Published, value: float | None = None) -> str:
+    """The published cell of a row: the value (or ``value`` overriding it), a range, "≥ …" or "not given"."""
     v = p.value if value is None else value
     if p.kind in ("not_given",) or v is None:
         return "not given"
@@ -82,6 +86,7 @@ def published_text(p: Published, value: float | None = None) -> str:
 
 
 def tolerance_text(p: Published) -> str:
+    """The tolerance cell of a row, in words, from the row's tolerance kind."""
     tol = p.tolerance or 0.0
     if p.kind == "rel":
         return f"|rel. diff| ≤ {100 * tol:g} %"
@@ -161,6 +166,7 @@ def value_row(
 
 
 def missing_row(p: Published, why: str, rid: str | None = None, item: str | None = None) -> Row:
+    """A "not computed" row for ``p``: the config does not produce what it needs (``why``)."""
     return Row(
         rid or p.id, item or p.item, p.source, published_text(p), "—", None, tolerance_text(p), NOT_COMPUTED, why
     )
@@ -181,6 +187,8 @@ EVALUATORS: dict[str, Evaluator] = {}
 
 
 def evaluator(cid: str) -> Callable[[Evaluator], Evaluator]:
+    """Decorator registering the evaluator of claim ``cid`` in :data:`EVALUATORS`."""
+
     def register(fn: Evaluator) -> Evaluator:
         EVALUATORS[cid] = fn
         return fn
@@ -189,6 +197,7 @@ def evaluator(cid: str) -> Callable[[Evaluator], Evaluator]:
 
 
 def claim_row(claim: Claim, outcome: Outcome) -> Row:
+    """The row of a claim from its evaluator's outcome (None: not computed; False: differs, with the reason)."""
     ours = outcome.evidence
     if outcome.holds is None:  # the evidence says what is missing unless a reason is given
         verdict, reason = NOT_COMPUTED, outcome.reason or outcome.evidence
@@ -211,6 +220,7 @@ def claim_row(claim: Claim, outcome: Outcome) -> Row:
 
 
 def unchecked_row(claim: Claim) -> Row:
+    """The "not checked" row of a claim that only a figure shows."""
     return Row(
         claim.id,
         claim.statement,
@@ -225,6 +235,7 @@ def unchecked_row(claim: Claim) -> Row:
 
 
 def evaluate(inputs: ReportInputs, claim: Claim) -> Row:
+    """The row of ``claim``: its evaluator's verdict, or "not checked" when no artifact column measures it."""
     if claim.check == "none":
         return unchecked_row(claim)
     return claim_row(claim, EVALUATORS[claim.id](inputs, claim))
@@ -240,4 +251,5 @@ class Section:
 
     @property
     def rows(self) -> list[Row]:
+        """Every row of the section's tables, in order."""
         return [r for _, b in self.blocks if isinstance(b, list) for r in b]
