@@ -173,13 +173,18 @@ def _sweep_change(inputs: ReportInputs, family: str, column: str) -> tuple[float
     return float(r1["a"]), float(r0[column]), float(r1[column])
 
 
-@evaluator("table_1_1.ld_falls_arc")
-def _ld_falls_arc(inputs: ReportInputs, claim: Claim) -> Outcome:
-    ch = _sweep_change(inputs, "constant_arc_length", "lift_to_drag")
+def _falls(inputs: ReportInputs, family: str, column: str, label: str, unit: str = "") -> Outcome:
+    """Whether ``column`` of ``family``'s sweep is lower at the largest a than at a = 0."""
+    ch = _sweep_change(inputs, family, column)
     if ch is None:
         return Outcome(None, _NEEDS_SWEEP)
     a, v0, v1 = ch
-    return Outcome(v1 < v0, f"L/D at constant arc length: a = 0 {fmt(v0)}, a = {a:g} {fmt(v1)}")
+    return Outcome(v1 < v0, f"{label}: a = 0 {fmt(v0)}{unit}, a = {a:g} {fmt(v1)}{unit}")
+
+
+@evaluator("table_1_1.ld_falls_arc")
+def _ld_falls_arc(inputs: ReportInputs, claim: Claim) -> Outcome:
+    return _falls(inputs, "constant_arc_length", "lift_to_drag", "L/D at constant arc length")
 
 
 @evaluator("table_1_1.arc_costs_more")
@@ -231,11 +236,7 @@ def _drag_peak(inputs: ReportInputs, claim: Claim) -> Outcome:
 
 @evaluator("conclusion.lift_falls")
 def _lift_falls(inputs: ReportInputs, claim: Claim) -> Outcome:
-    ch = _sweep_change(inputs, "constant_span", "lift_N")
-    if ch is None:
-        return Outcome(None, _NEEDS_SWEEP)
-    a, v0, v1 = ch
-    return Outcome(v1 < v0, f"lift at constant span: a = 0 {fmt(v0)} N, a = {a:g} {fmt(v1)} N")
+    return _falls(inputs, "constant_span", "lift_N", "lift at constant span", " N")
 
 
 @evaluator("conclusion.ld_falls_span")
