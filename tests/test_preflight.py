@@ -92,6 +92,20 @@ def test_a_coordinate_file_that_exists_passes(default_config: dict, tmp_path: Pa
     preflight.check_named_files(cfg, SCHEMA, base_dir=tmp_path)
 
 
+def test_airfoil_names_are_not_checked_without_aerosandbox(
+    default_config: dict, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Where aerosandbox is not installed (``snakemake --lint`` with Snakemake alone) its database
+    cannot be searched: a database name passes, a missing file is still an error."""
+    monkeypatch.setattr(preflight, "_aerosandbox_airfoil_database", lambda: None)
+    cfg = copy.deepcopy(default_config)
+    cfg["airfoils"]["wing_tip"]["name"] = "sd7037x"
+    preflight.check_named_files(cfg, SCHEMA, base_dir=REPO)
+    cfg["airfoils"]["wing_tip"]["name"] = "missing/tip.dat"
+    with pytest.raises(preflight.ConfigError, match="missing/tip.dat"):
+        preflight.check_named_files(cfg, SCHEMA, base_dir=REPO)
+
+
 @pytest.mark.parametrize(
     "name", ["sd7062", "mh45", "naca0009", "NACA2412", "e387", "naca23012", "sd7037x", "naca99999", "../sd7062"]
 )

@@ -111,11 +111,12 @@ def tool_versions(*dists):
 
 # ---------------------------------------------------------------------------- aero database
 
-import perchpipe.aircraft.airframe
+import perchpipe.aircraft.schema
 
 # Read strictly (a duplicate key or a syntax error names the file and line) and validate the
-# aircraft before any job runs (every problem at once, each naming the file and key).
-AIRCRAFT = perchpipe.aircraft.airframe.read_aircraft_file(
+# aircraft against its schema before any job runs (every problem at once, each naming the file
+# and key); a mapping here, the jobs build the Aircraft object from it.
+AIRCRAFT = perchpipe.aircraft.schema.read_aircraft_file(
     Path(workflow.basedir) / config["aircraft"], name=config["aircraft"]
 )
 
@@ -126,10 +127,17 @@ AERO_AIRFOILS = {
 }
 
 
+def check_grid(spec, key):
+    """A grid {start, stop, step} of the aero tables must be a whole number of steps (the test
+    perchpipe.aero.tables.grid_values applies when it builds the grid, in the same arithmetic)."""
+    start, stop, step = float(spec["start"]), float(spec["stop"]), float(spec["step"])
+    n = int(round((stop - start) / step)) + 1
+    if n < 1 or abs(start + step * (n - 1) - stop) > 1e-9 * max(1.0, abs(stop)):
+        raise ValueError(f"config {key}: grid {dict(spec)}: (stop - start) must be a whole number of steps")
+
+
 def check_aero_config(cfg):
     """The database's airfoils must have polar jobs; grids must be whole numbers of steps."""
-    import perchpipe.aero.tables
-
     for component, names in AERO_AIRFOILS.items():
         missing = [n for n in names if n not in cfg["airfoils"]]
         if missing:
@@ -141,11 +149,8 @@ def check_aero_config(cfg):
         ("tail", ("alpha_deg", "elevator_deg")),
     ):
         for axis in axes:
-            try:
-                perchpipe.aero.tables.grid_values(cfg["aero"][component][axis])
-            except ValueError as exc:
-                raise ValueError(f"config aero.{component}.{axis}: {exc}") from None
-    perchpipe.aero.tables.grid_values(cfg["aero"]["section_alpha_deg"])
+            check_grid(cfg["aero"][component][axis], f"aero.{component}.{axis}")
+    check_grid(cfg["aero"]["section_alpha_deg"], "aero.section_alpha_deg")
 
 
 def aero_cfg(wildcards):

@@ -22,12 +22,13 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from functools import cache
 from importlib import resources
+from pathlib import Path
 from typing import Any
 
 import jsonschema
 from jsonschema import Draft202012Validator
 
-from perchpipe.tools.strict_yaml import loads_yaml
+from perchpipe.tools.strict_yaml import YAMLFileError, load_yaml, loads_yaml
 
 __all__ = [
     "SCHEMA_RESOURCE",
@@ -35,6 +36,8 @@ __all__ = [
     "StrictValidator",
     "cross_field_errors",
     "dotted",
+    "read_aircraft_file",
+    "read_yaml_strictly",
     "schema",
     "schema_errors",
     "validate",
@@ -212,3 +215,24 @@ def validate(data: Any, where: str = "aircraft", section: str | None = None) -> 
     if problems:
         lines = [f"{where}: {dotted(p)}: {r}" if p else f"{where}: {r}" for p, r in _sorted(problems)]
         raise AircraftError("\n".join(lines), lines)
+
+
+def read_yaml_strictly(path: str | Path, shown: str) -> dict[str, Any]:
+    """An aircraft file's mapping, read strictly; a YAML problem is an :class:`AircraftError`."""
+    try:
+        return load_yaml(path, name=shown)
+    except YAMLFileError as err:  # a syntax error or a duplicate key: `<file>:<line>: <reason>`
+        raise AircraftError(str(err)) from err
+
+
+def read_aircraft_file(path: str | Path, *, name: str | None = None) -> dict[str, Any]:
+    """The validated mapping of an aircraft YAML file, read strictly (:mod:`perchpipe.tools.strict_yaml`).
+
+    ``name`` is how messages call the file (default: ``path``). Raises :class:`AircraftError`:
+    ``<file>:<line>: <reason>`` for a YAML syntax error or a duplicate key, else every schema or
+    cross-field problem, a line ``<file>: <dotted key>: <reason>`` each.
+    """
+    shown = str(path) if name is None else name
+    data = read_yaml_strictly(path, shown)
+    validate(data, shown)
+    return data

@@ -167,9 +167,12 @@ def check_named_files(cfg: Mapping[str, Any], schema: Mapping[str, Any], *, base
 
     base = Path(base_dir)
     problems = []
+    # without aerosandbox (e.g. `snakemake --lint` where Snakemake alone is installed) its airfoil
+    # database cannot be searched; no job that would use the name can run there either
+    database = _aerosandbox_airfoil_database() is not None
     for named in named_files(cfg, schema):
         if named.kind == "airfoil" and not is_coordinate_path(named.value):
-            if not known_airfoil_name(named.value):
+            if database and not known_airfoil_name(named.value):
                 problems.append(
                     f"config {named.key}: {named.value!r} is neither a NACA 4-digit name nor an airfoil of the UIUC "
                     "database shipped with aerosandbox (a file name of aerosandbox/geometry/airfoil/airfoil_database "
