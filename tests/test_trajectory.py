@@ -1,11 +1,15 @@
 """The trajectory study's bookkeeping (perchpipe.stages.trajectory): the dissertation's orderings
-checked on a summary (spec equations.md §3.5) and the elevator-authority fraction (Fig. 3.23)."""
+checked on a summary (Figs 3.8–3.23) and the elevator-authority fraction (Fig. 3.23)."""
 
 from __future__ import annotations
+
+import copy
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
 from perchpipe.stages.trajectory import cases as tr_cases
 from perchpipe.stages.trajectory import claims as tr_claims
@@ -14,6 +18,21 @@ from perchpipe.stages.trajectory import run as tr_run
 from perchpipe.stages.trajectory import solve as tr_solve
 from perchpipe.stages.trajectory import summary as tr_summary
 from perchpipe.stages.trajectory import wiring as tr_wiring
+from perchpipe.stages.trajectory.settings import TrajectorySettings
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def settings_of(section: dict) -> TrajectorySettings:
+    """A partial ``trajectories`` section as the workflow sees it: in the default config, validated
+    against the schema with its defaults set (the Snakefile's ``validate``), then typed."""
+    from snakemake.utils import validate
+
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    cfg["trajectories"] = copy.deepcopy(section)
+    validate(cfg, str(ROOT / "workflow" / "schemas" / "config.schema.yaml"))
+    return TrajectorySettings.from_config(cfg["trajectories"])
+
 
 BASELINE = {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.1}
 
@@ -215,7 +234,6 @@ def test_case_settings_exclude_the_sweeps():
     """A trajectory job's params are its case settings: adding a value to a sweep (a new case)
     or a margin for another c.g. leaves every existing case's settings, and so its job, alone;
     a solver setting changes all of them."""
-    import copy
 
     base = {
         **copy.deepcopy(STUDY_CFG),
@@ -307,18 +325,17 @@ def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold
     monkeypatch.setattr(optimize_aircraft, "interpolants_for", lambda *a, **k: {})
     monkeypatch.setattr(optimize_aircraft, "climb", lambda *a, **k: SimpleNamespace(status="ok", wall_time_s=0.0))
     monkeypatch.setattr(optimize_aircraft, "guess_from", lambda *a, **k: None)
-    cfg = {
-        "n_intervals": {"dive": 4, "climb": 4},
-        "method": "joint",
-        "cold_path": cold_path,
-        "control_smoothing": 1e-3,
-        "mixing_transcription": "exponential",
-    }
+    # "never" (the second round) is best_start's argument, not a config value
+    argument = cold_path if cold_path == "never" else None
+    section = {"n_intervals": {"dive": 5, "climb": 5}, "method": "joint"}
+    settings = settings_of(section if argument else {**section, "cold_path": cold_path})
     problem = SimpleNamespace(fixed=SimpleNamespace())
     model = SimpleNamespace(aircraft=SimpleNamespace(nominal={"elevator_deg": 0.0}))
     monkeypatch.setattr(tr_solve, "replace", lambda obj, **kw: obj)
     incumbent = None if to_beat is None else SimpleNamespace(success=True, undershoot=to_beat, dive_altitude=0.0)
-    best, start = tr_solve.best_start(case, cfg, model, problem, {}, None, None, 0.0, paths, to_beat=incumbent)
+    best, start = tr_solve.best_start(
+        case, settings, model, problem, {}, None, None, 0.0, paths, cold_path=argument, to_beat=incumbent
+    )
     assert ran == expected
     assert start == ("cold" if expected[-1] == "cold" and best.undershoot == 2.0 else f"warm start from {paths[0]}")
 
@@ -328,7 +345,6 @@ def test_second_round_inputs_form_an_acyclic_gauss_seidel_sweep():
     has a round-1 artifact; the neutral c.g.'s round 2 starts from the other positions' round-1
     optima, theirs from the neutral's final optimum and each other's round 1; cases outside a
     c.g. group are unchanged, and the whole graph of artifacts stays acyclic."""
-    import copy
 
     cfg = copy.deepcopy(STUDY_CFG)
     cfg["aircraft"]["cg"] = ["stable", "neutral", "unstable"]
@@ -399,7 +415,7 @@ def test_second_round_inputs_form_an_acyclic_gauss_seidel_sweep():
     ],
 )
 def test_second_round_keeps_round_one_unless_beaten(monkeypatch, candidate, refined, kept):
-    """:func:`tr_solve.solve_aircraft_case` with an incumbent (round 1's record): only the
+    """:func:`perchpipe.stages.trajectory.solve.solve_aircraft_case` with an incumbent (round 1's record): only the
     warm starts, no cold path, refinement only near the incumbent, and None (keep round 1)
     unless the refined optimum beats it (solves faked: the policy is under test)."""
     from types import SimpleNamespace
@@ -441,9 +457,11 @@ def test_second_round_keeps_round_one_unless_beaten(monkeypatch, candidate, refi
     monkeypatch.setattr(tr_solve, "best_start", best_start)
     monkeypatch.setattr(optimize_aircraft, "refine_perch", refine)
     case = tr_cases.Case(name="x", kind="conventional", thrust_to_weight=0.1, alpha_max_deg=60.0, final_speed=0.1)
-    cfg = {"n_intervals": {"dive": 4, "climb": 4}, "control_smoothing": 1e-3}
+    settings = settings_of({"n_intervals": {"dive": 5, "climb": 5}})
     incumbent = {"undershoot": 1.0, "success": True, "dive_success": True, "dive_altitude": 0.0}
-    res, start = tr_solve.solve_aircraft_case(case, cfg, None, None, {}, None, None, 0.0, ["x"], incumbent=incumbent)
+    res, start = tr_solve.solve_aircraft_case(
+        case, settings, None, None, {}, None, None, 0.0, ["x"], incumbent=incumbent
+    )
     assert (res is None) == kept
     assert calls[0] == ("start", "never")
     assert (("refine",) in calls) == (refined is not None)
@@ -451,7 +469,10 @@ def test_second_round_keeps_round_one_unless_beaten(monkeypatch, candidate, refi
         assert res.undershoot == refined
     # no start left to try: nothing runs at all
     calls.clear()
-    assert tr_solve.solve_aircraft_case(case, cfg, None, None, {}, None, None, 0.0, [], incumbent=incumbent)[0] is None
+    assert (
+        tr_solve.solve_aircraft_case(case, settings, None, None, {}, None, None, 0.0, [], incumbent=incumbent)[0]
+        is None
+    )
     assert calls == []
 
 
@@ -488,13 +509,11 @@ def test_case_artifact_carries_no_wall_time_and_has_the_same_bytes_on_a_second_r
     """A point-mass case solved twice from the same inputs: the two artifacts have the same bytes
     and no computer time anywhere in them; the times are in the job's timing file (issue 16)."""
     import json
-    from pathlib import Path
 
-    import yaml
     from test_aerotable import ARES, CFG, geometry_slice, polars_for, thin_airfoil_polar
 
-    from perchpipe.aero import aerotable
-    from perchpipe.flight import trim
+    from perchpipe.stages import aero as aerotable
+    from perchpipe.stages import trim
     from perchpipe.tools.io import read_parquet, write_parquet
 
     polars = {}

@@ -23,9 +23,10 @@ def _fmt(values: list[float]) -> str:
 
 
 def orderings(frame: pd.DataFrame, baseline: Mapping[str, float], *, tolerance: float = 1e-3) -> pd.DataFrame:
-    """The qualitative results of the dissertation (spec equations.md §3.5) checked on a study
-    summary (:func:`summary`'s frame): one row per claim with ``holds`` True/False, or None when
-    a case it needs is absent or failed, and the numbers behind it (``evidence``).
+    """The qualitative results of the dissertation (Figs 3.8–3.23) checked on a study
+    summary (:func:`~perchpipe.stages.trajectory.summary.summary`'s frame): one row per claim with
+    ``holds`` True/False, or None when a case it needs is absent or failed, and the numbers behind
+    it (``evidence``).
 
     "Falls with" means non-increasing within ``tolerance`` (l). For T/W and α_max the
     feasible sets are nested, so the *global* optimum cannot rise: a rise shows a local optimum.

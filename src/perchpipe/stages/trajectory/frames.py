@@ -100,7 +100,7 @@ def authority_both_fraction(
     t: np.ndarray, dCM_up: np.ndarray, dCM_down: np.ndarray, *, retained: float = 0.25
 ) -> float:
     """Fraction of the manoeuvre's time during which the elevator can still change C_M both
-    ways (Fig. 3.23's claim, spec §3.5): |ΔC_M| of each direction at least ``retained`` times
+    ways (Fig. 3.23's claim): |ΔC_M| of each direction at least ``retained`` times
     its value at the start (cruise). Time-weighted with the trapezoidal rule on ``t``."""
     t, up, down = (np.asarray(v, dtype=float) for v in (t, dCM_up, dCM_down))
     ref_up, ref_down = abs(up[0]), abs(down[0])

@@ -13,15 +13,15 @@ import numpy as np
 import pandas as pd
 
 from perchpipe.aero import stall
-from perchpipe.aero.aerotable import AeroDatabase
+from perchpipe.aero.database import AeroDatabase
 from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.flight.dynamics import AircraftModel, place_body_cg
 from perchpipe.flight.perching import Scales
 from perchpipe.ocp import optimize, optimize_aircraft
 from perchpipe.stages.trajectory.cases import Case, validate_case
 from perchpipe.stages.trajectory.frames import UNITS, _frame_aircraft, _frame_point_mass, authority_both_fraction
+from perchpipe.stages.trajectory.settings import StallSettings, TrajectorySettings
 from perchpipe.stages.trajectory.solve import (
-    _refinement_settings,
     climb_guess_from_frame,
     elevator_authority,
     point_mass_problem,
@@ -31,13 +31,10 @@ from perchpipe.stages.trajectory.solve import (
 from perchpipe.tools.io import atomic_path, configure_job_log, read_parquet, write_parquet
 
 
-def stall_model(cfg: Mapping[str, Any]) -> stall.StallModel:
-    s = cfg["stall"]
+def stall_model(s: StallSettings) -> stall.StallModel:
+    """The separated-flow model of (3.10)–(3.15) from the ``stall`` settings."""
     return stall.StallModel(
-        flat_plate=s["flat_plate"],
-        p0_form=s["p0_form"],
-        tau1_chords=float(s["tau1_chords"]),
-        tau2_chords=float(s["tau2_chords"]),
+        flat_plate=s.flat_plate, p0_form=s.p0_form, tau1_chords=s.tau1_chords, tau2_chords=s.tau2_chords
     )
 
 
@@ -108,9 +105,10 @@ def run_case(
     """Entry point of rules ``trajectory`` and ``trajectory_round1``: solve one case, write its
     time histories.
 
-    Aircraft cases start from ``warm_starts`` (the inputs of :func:`rule_inputs`) and, if none
-    solved, from the sequential solution (:func:`best_start`); the best successful joint
-    optimum is kept and ``record["start"]`` says which won. Given ``previous`` (the case's own
+    Aircraft cases start from ``warm_starts`` (the inputs of
+    :func:`~perchpipe.stages.trajectory.wiring.rule_inputs`) and, if none solved, from the
+    sequential solution (:func:`~perchpipe.stages.trajectory.solve.best_start`); the best successful
+    joint optimum is kept and ``record["start"]`` says which won. Given ``previous`` (the case's own
     round-1 artifact, the second round of a c.g. group), only the starts that round 1 did not
     already try run, and the round-1 optimum is written again, as it is, unless one beats it
     (``record["round2"]`` says which). The computer times go to the log and to ``timings``
@@ -120,20 +118,21 @@ def run_case(
     logger = logging.getLogger(__name__)
     c = Case(**case)
     validate_case(c, cfg)
+    settings = TrajectorySettings.from_config(cfg)
     ac = ac_mod.aircraft_from_mapping(aircraft)
     db = AeroDatabase.from_parquet(wingbody, tail)
     sweep = pd.read_parquet(trim_sweep)
     cruise_alpha = np.radians(
         float(read_parquet(trim_sweep, expected="trim/sweep")[1]["extra"]["optimum"]["0"]["alpha_min_power_deg"])
     )
-    sm = stall_model(cfg)
+    sm = stall_model(settings.stall)
     record: dict[str, Any] = {**asdict(c), "cruise_alpha_deg": float(np.degrees(cruise_alpha))}
     if c.kind == "point_mass":
         model = AircraftModel.build(ac, db)
         sc = Scales.of(model)
         ok = sweep[(sweep["status"] == "trimmed") & (sweep["flaperon_deg"] == 0.0)]
         aero = optimize.fit_point_mass_aero(np.radians(ok["alpha_deg"]), ok["CL"], ok["CD"], sm)
-        n_pm = int(cfg["n_intervals"]["point_mass"])
+        n_pm = settings.n_intervals.point_mass
         warm = [
             g
             for g in (
@@ -141,14 +140,14 @@ def run_case(
             )
             if g is not None
         ]
-        V0s = [float(v) for v in cfg["point_mass"]["start_speeds"]]
+        V0s = list(settings.point_mass.start_speeds)
         scan = optimize.climb_best(
             point_mass_problem(c, aero, V0s[0]),
             V0s,
             warm_starts=warm,
             n_intervals=n_pm,
-            n_starts=int(cfg["point_mass"].get("n_starts", 2)),
-            control_smoothing=float(cfg["control_smoothing"]),
+            n_starts=settings.point_mass.n_starts,
+            control_smoothing=settings.control_smoothing,
         )
         climb = scan.best
         logger.info(
@@ -163,14 +162,13 @@ def run_case(
         )
         problem = point_mass_problem(c, aero, float(climb.states[0, 0]))
         resim = optimize.resimulate(problem, climb)
-        n = cfg["n_intervals"]
         dive = (
             optimize.dive_collocation(
                 problem,
                 cruise_alpha,
-                n_intervals=int(n["dive"]),
-                start=str(cfg.get("dive_start", "trim")),
-                max_time=float(cfg.get("dive_max_time", 4.0)),
+                n_intervals=settings.n_intervals.dive,
+                start=settings.dive_start,
+                max_time=settings.dive_max_time,
             )
             if climb.success
             else None
@@ -200,21 +198,21 @@ def run_case(
             t_final_at_bound=bool(climb.t_final > 0.99 * optimize.T_FINAL_MAX),
         )
     else:
-        model = model_for_cg(ac, db, float(cfg["aircraft"]["cg_static_margin"][c.cg]))
+        static_margin = settings.aircraft.static_margin(c.cg)
+        model = model_for_cg(ac, db, static_margin)
         sc = Scales.of(model)
         problem = optimize_aircraft.AircraftProblem.from_aircraft(
             model,
             c.kind,
             c.thrust_to_weight,
-            within_database=bool(cfg["aircraft"].get("actuators_within_database", False)),
+            within_database=settings.aircraft.actuators_within_database,
             Vf=c.final_speed,
-            V0_bounds=tuple(cfg["V0_bounds"]),
+            V0_bounds=settings.V0_bounds,
             alpha_max_rad=float(np.radians(c.alpha_max_deg)),
             stall_model=sm,
         )
         ip = optimize_aircraft.interpolants_for(db, problem)
         cruise = optimize_aircraft.cruise_trim(model, problem, cruise_alpha)
-        n = cfg["n_intervals"]
         logger.info(
             "%s: cruise V=%.4f T/W=%.4f trimmed=%s", c.name, cruise.V, cruise.thrust_to_weight, cruise.converged
         )
@@ -236,7 +234,7 @@ def run_case(
                 sorted(set(warm_starts) - set(starts)) or "none",
             )
         res, start = solve_aircraft_case(
-            c, cfg, model, problem, ip, cruise, db, cruise_alpha, starts, logger, incumbent=incumbent
+            c, settings, model, problem, ip, cruise, db, cruise_alpha, starts, logger, incumbent=incumbent
         )
         if res is None:  # the second round found nothing better: round 1's optimum, as it is
             record = {
@@ -283,7 +281,7 @@ def run_case(
                     worst[ph] = {"flight": float(d[:, :6].max()), "mixing": float(d[:, 6:9].max())}
         local = {ph: w["flight"] for ph, w in worst.items()}
         local_mixing = {ph: w["mixing"] for ph, w in worst.items()}
-        tolerance = _refinement_settings(cfg)["tolerance"]
+        tolerance = settings.mesh_refinement.tolerance
         for ph, w in worst.items():
             if w["flight"] > tolerance[0] or w["mixing"] > tolerance[1]:
                 logger.warning(
@@ -337,7 +335,7 @@ def run_case(
             cruise_speed=cruise.V,
             cruise_thrust_to_weight=cruise.thrust_to_weight,
             cruise_trimmed=cruise.converged,
-            static_margin=float(cfg["aircraft"]["cg_static_margin"][c.cg]),
+            static_margin=static_margin,
             body_cg_x_m=model.body_cg_x_m,
             warm_starts=list(warm_starts),
         )

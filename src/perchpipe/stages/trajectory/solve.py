@@ -12,10 +12,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from perchpipe.aero.aerotable import AeroDatabase
+from perchpipe.aero.database import AeroDatabase
 from perchpipe.flight.dynamics import AircraftModel
 from perchpipe.ocp import optimize, optimize_aircraft
 from perchpipe.stages.trajectory.cases import Case
+from perchpipe.stages.trajectory.settings import TrajectorySettings
 from perchpipe.tools.io import Progress, read_parquet
 
 
@@ -116,7 +117,7 @@ def perch_guess_from_frame(
 def better_perch(a: Any, b: Any, *, undershoot_tolerance: float = 1e-4, dive_tolerance: float = 0.0) -> bool:
     """Whether perch ``a`` beats ``b`` (:class:`optimize_aircraft.PerchResult`, or anything with
     its ``success``, ``undershoot`` and ``dive_altitude``): success first, then the undershoot
-    (the dissertation's priority, spec §3.4), then, within ``undershoot_tolerance`` (l), a dive
+    (the priority of (3.9) over (3.8)), then, within ``undershoot_tolerance`` (l), a dive
     altitude lower by more than ``dive_tolerance`` (l)."""
     if a.success != b.success:
         return a.success
@@ -132,8 +133,9 @@ START_ROLES = ("nested", "sibling", "twin")
 def start_role(case: Case, record: Mapping[str, Any]) -> str:
     """How the optimum in ``record`` (a case file's record) relates to ``case``: ``nested``, the
     same configuration and c.g. with bounds no wider (a feasible point,
-    :func:`nested_predecessors`); ``sibling``, the same configuration at another c.g. or with
-    a tighter bound (a guess); ``twin``, the other configuration."""
+    :func:`~perchpipe.stages.trajectory.wiring.nested_predecessors`); ``sibling``, the same
+    configuration at another c.g. or with a tighter bound (a guess); ``twin``, the other
+    configuration."""
     if record["kind"] != case.kind:
         return "twin"
     if record.get("cg") != case.cg or record.get("final_speed", case.final_speed) != case.final_speed:
@@ -149,7 +151,7 @@ FIG_3_8_FACTORS = (0.9, 1.0, 1.1)
 def start_speed_family(
     problem: optimize.ClimbProblem, climb: optimize.TrajectoryResult, factors: tuple[float, ...] = FIG_3_8_FACTORS
 ) -> list[dict[str, Any]]:
-    """Fig. 3.8 data (spec §3.5): the climb optimum's open-loop controls flown from V0 = factor · V*
+    """Fig. 3.8 data: the climb optimum's open-loop controls flown from V0 = factor · V*
     (:func:`perchpipe.ocp.optimize.vary_start_speed`), as JSON-ready records for the case metadata:
     factor, V0, end, i_min_speed and the histories t, V, x, h (perch frame, nondimensional)."""
     return [
@@ -205,31 +207,27 @@ def climb_guess_from_frame(
     )
 
 
-def _joint_settings(cfg: Mapping[str, Any]) -> dict[str, Any]:
-    """Keyword arguments of :func:`optimize_aircraft.perch_joint` from the config."""
+def _joint_settings(settings: TrajectorySettings) -> dict[str, Any]:
+    """Keyword arguments of :func:`optimize_aircraft.perch_joint` from the settings."""
     return {
-        "dive_weight": float(cfg.get("dive_weight", 1e-2)),
-        "control_smoothing": float(cfg["control_smoothing"]),
-        "mixing_transcription": str(cfg.get("mixing_transcription", "exponential")),
-        "dive_start": str(cfg.get("dive_start", "trim")),
-        "dive_max_time": float(cfg.get("dive_max_time", 4.0)),
-        "dive_grading": float(cfg.get("dive_grading", 0.5)),
+        "dive_weight": settings.dive_weight,
+        "control_smoothing": settings.control_smoothing,
+        "mixing_transcription": settings.mixing_transcription,
+        "dive_start": settings.dive_start,
+        "dive_max_time": settings.dive_max_time,
+        "dive_grading": settings.dive_grading,
     }
 
 
-def _refinement_settings(cfg: Mapping[str, Any]) -> dict[str, Any]:
+def _refinement_settings(settings: TrajectorySettings) -> dict[str, Any]:
     """Keyword arguments of :func:`optimize_aircraft.refine_perch` from ``mesh_refinement``."""
-    mr = cfg.get("mesh_refinement", {})
-    return {
-        "tolerance": tuple(float(t) for t in mr.get("tolerance", (1e-2, 5e-2))),
-        "max_passes": int(mr.get("max_passes", 3)),
-        "max_intervals": int(mr.get("max_intervals", 160)),
-    }
+    mr = settings.mesh_refinement
+    return {"tolerance": mr.tolerance, "max_passes": mr.max_passes, "max_intervals": mr.max_intervals}
 
 
 def solve_aircraft_case(
     c: Case,
-    cfg: Mapping[str, Any],
+    settings: TrajectorySettings,
     model: AircraftModel,
     problem: optimize_aircraft.AircraftProblem,
     ip: Mapping[str, Any],
@@ -247,16 +245,16 @@ def solve_aircraft_case(
     nested optimum kept as it is was refined in its own case and is not solved again.
 
     With an ``incumbent`` (the record of this case's round-1 optimum, the second round of
-    :func:`rule_inputs`) only ``warm_starts`` run, no cold path, and the result is None unless
-    it beats the incumbent (:func:`better_perch`, after refinement); a start that ends more
-    than :data:`ROUND2_REFINE_MARGIN` above it is not refined."""
+    :func:`~perchpipe.stages.trajectory.wiring.rule_inputs`) only ``warm_starts`` run, no cold path,
+    and the result is None unless it beats the incumbent (:func:`better_perch`, after refinement); a
+    start that ends more than :data:`ROUND2_REFINE_MARGIN` above it is not refined."""
     log = logger or logging.getLogger(__name__)
     held = None if incumbent is None else _record_as_perch(incumbent)
     if held is not None and not warm_starts:
         return None, "none"
     best, start = best_start(
         c,
-        cfg,
+        settings,
         model,
         problem,
         ip,
@@ -274,7 +272,7 @@ def solve_aircraft_case(
                 "%s: round 2: no start within %.3g l of round 1's %.4f l", c.name, ROUND2_REFINE_MARGIN, held.undershoot
             )
             return None, start
-    refinement = _refinement_settings(cfg)
+    refinement = _refinement_settings(settings)
     if refinement["max_passes"] > 0 and best.success and best.method == "joint" and not start.startswith("as is"):
         best = optimize_aircraft.refine_perch(
             model,
@@ -283,8 +281,8 @@ def solve_aircraft_case(
             cruise,
             best,
             **refinement,
-            ipopt_options={"ipopt.max_iter": int(cfg.get("joint_max_iter", 1000))},
-            **_joint_settings(cfg),
+            ipopt_options={"ipopt.max_iter": settings.joint_max_iter},
+            **_joint_settings(settings),
         )
         rec = best.climb.extra["mesh_refinement"]
         last = rec["meshes"][-1]
@@ -302,7 +300,7 @@ def solve_aircraft_case(
             f": {rec['note']}" if rec["note"] else "",
         )
     if (
-        cfg.get("dive_priority", "weighted") == "lexicographic"
+        settings.dive_priority == "lexicographic"
         and best.success
         and best.method == "joint"
         and not start.startswith("as is")
@@ -313,9 +311,9 @@ def solve_aircraft_case(
             ip,
             cruise,
             best,
-            tolerance=float(cfg.get("lexicographic_tolerance", 1e-3)),
-            ipopt_options={"ipopt.max_iter": int(cfg.get("joint_max_iter", 1000))},
-            **_joint_settings(cfg),
+            tolerance=settings.lexicographic_tolerance,
+            ipopt_options={"ipopt.max_iter": settings.joint_max_iter},
+            **_joint_settings(settings),
         )
         best = replace(best, climb=replace(best.climb, extra={**best.climb.extra, "lexicographic": lex}))
     # a tie keeps round 1: its file, as it is
@@ -349,7 +347,7 @@ def _record_as_perch(record: Mapping[str, Any]) -> SimpleNamespace:
 
 def best_start(
     c: Case,
-    cfg: Mapping[str, Any],
+    settings: TrajectorySettings,
     model: AircraftModel,
     problem: optimize_aircraft.AircraftProblem,
     ip: Mapping[str, Any],
@@ -363,35 +361,32 @@ def best_start(
 ) -> tuple[optimize_aircraft.PerchResult | None, str]:
     """The perch of an aircraft case on the configured meshes, and which start won.
 
-    With ``method: joint`` the joint NLP is first started from each of ``warm_starts`` (the
-    optima of :func:`nested_predecessors`, in the order of :data:`START_ROLES`). A nested
-    optimum (same configuration and c.g., a bound widened) is a feasible point, and the solve
-    starts where it is (:data:`optimize_aircraft.WARM_START_IPOPT_OPTIONS`); once one has
-    solved, the other starts are skipped. The neutral c.g.'s optimum (for a stable or unstable
-    c.g.) and a morphing case's conventional twin are only guesses of the right shape (the twin
-    is skipped once the neutral c.g.'s start solved: it won neither of the two morphing cases
-    measured, 1.266 against 1.208 l and 1.2105 l both). From the neutral c.g.'s optimum the
-    NLP runs twice, from an intermediate barrier start (:data:`optimize_aircraft.GUESS_IPOPT_OPTIONS`)
-    and from the warm one: no one start wins every case (morphing stable c.g. 1.065 against
-    1.195 l, morphing unstable 1.174 against 1.081 l). From the twin, IPOPT's default start.
+    With ``method: joint`` the joint NLP is first started from each of ``warm_starts`` (the optima
+    of :func:`~perchpipe.stages.trajectory.wiring.nested_predecessors`, in the order of
+    :data:`START_ROLES`). A nested optimum (same configuration and c.g., a bound widened) is a
+    feasible point, and the solve starts where it is
+    (:data:`optimize_aircraft.WARM_START_IPOPT_OPTIONS`); once one has solved, the other starts are
+    skipped. The neutral c.g.'s optimum (for a stable or unstable c.g.) and a morphing case's
+    conventional twin are only guesses of the right shape; the twin is skipped once the neutral
+    c.g.'s start solved. From the neutral c.g.'s optimum the NLP runs twice, from an intermediate
+    barrier start (:data:`optimize_aircraft.GUESS_IPOPT_OPTIONS`) and from the warm one, since no
+    one start wins every case; from the twin, IPOPT's default start (the measurements behind these
+    choices: docs/decisions.md).
 
     The cold path, :func:`optimize_aircraft.perch` (the climb alone, the soft dive, then the
-    joint NLP, 600-760 iterations for a morphing case), runs by ``cold_path``: ``unsolved``
-    (the default) only when no start solved (beside a solved start it won none of the
-    conventional c.g. cases measured: 1.3637 against 1.3637 l, 1.498 against 1.322 l);
+    joint NLP), runs by ``settings.cold_path``: ``unsolved`` only when no start solved, or
     ``always``; the argument ``cold_path`` overrides it, and ``"never"`` (the second round)
     returns None if no start solved. With ``to_beat`` (the second round's incumbent, as
     :func:`better_perch` reads it) a sibling's warm barrier start runs first and the
-    intermediate one only if the warm one beat neither ``to_beat`` nor the best so far: on the
-    default study this skipped 5 of 12 round-2 solves (134 s of job time) and changed no
-    optimum. The best result by :func:`better_perch` is returned,
-    never worse than a nested optimum (:func:`_no_worse_than_nested`). The joint NLP's
-    iterations are capped by ``joint_max_iter`` (a capped solve is a recorded failure).
+    intermediate one only if the warm one beat neither ``to_beat`` nor the best so far. The
+    best result by :func:`better_perch` is returned, never worse than a nested optimum
+    (:func:`_no_worse_than_nested`). The joint NLP's iterations are capped by
+    ``settings.joint_max_iter`` (a capped solve is a recorded failure).
     """
     log = logger or logging.getLogger(__name__)
-    n = cfg["n_intervals"]
-    joint = cfg.get("method", "joint") == "joint"
-    options = {"ipopt.max_iter": int(cfg.get("joint_max_iter", 1000))}
+    n = settings.n_intervals
+    joint = settings.method == "joint"
+    options = {"ipopt.max_iter": settings.joint_max_iter}
     warm_options = {**optimize_aircraft.WARM_START_IPOPT_OPTIONS, **options}
     # a nested optimum is a feasible point: start where it is. Another c.g.'s optimum is a
     # guess, and no one barrier start wins every case (optimize_aircraft.GUESS_IPOPT_OPTIONS):
@@ -403,7 +398,7 @@ def best_start(
     }
     if to_beat is not None:
         attempts_of_role["sibling"].reverse()
-    kw = {"n_dive": int(n["dive"]), "n_climb": int(n["climb"]), **_joint_settings(cfg)}
+    kw = {"n_dive": n.dive, "n_climb": n.climb, **_joint_settings(settings)}
     best: optimize_aircraft.PerchResult | None = None
     start, best_role = "none", None
     loaded = [(path, *read_parquet(path, expected="trajectories/case")) for path in warm_starts]
@@ -416,7 +411,7 @@ def best_start(
         role = start_role(c, meta["extra"]["record"])
         solved = best is not None and best.success
         if solved and (best_role == "nested" or (role == "twin" and best_role == "sibling")):
-            break  # a nested optimum bounds the case; a same-configuration one beat the twin in 2 of 2
+            break  # a nested optimum bounds the case; a same-configuration one is preferred to the twin
         g = perch_guess_from_frame(frame, problem, cruise)
         if g is None:
             progress.update()
@@ -444,7 +439,7 @@ def best_start(
             if best is None or better_perch(w, best):
                 best, start, best_role = w, f"warm start from {path}", role
         progress.update()
-    mode = cold_path or str(cfg.get("cold_path", "unsolved"))
+    mode = cold_path or settings.cold_path
     solved = best is not None and best.success
     if mode == "never":
         return best, start
@@ -465,8 +460,8 @@ def best_start(
             conv,
             optimize_aircraft.interpolants_for(db, conv),
             conv_cruise,
-            n_intervals=max(10, int(n["climb"]) // 2),
-            control_smoothing=float(cfg["control_smoothing"]),
+            n_intervals=max(10, n.climb // 2),
+            control_smoothing=settings.control_smoothing,
             mixing_transcription=kw["mixing_transcription"],
         )
         log.info("%s: conventional warm start %s (%.1f s)", c.name, first.status, first.wall_time_s)
@@ -477,7 +472,7 @@ def best_start(
         ip,
         cruise,
         guess=guess,
-        method=str(cfg.get("method", "joint")),
+        method=settings.method,
         joint_ipopt_options=options,
         **kw,
     )

@@ -99,6 +99,6 @@ def summary(
             orderings_output,
             artifact="trajectories/orderings",
             config_slice={"trajectories": cfg},
-            extra={"source": "spec equations.md §3.5 (the dissertation's qualitative results)"},
+            extra={"source": "docs/methods/ch3-perching.md (the dissertation's qualitative results, Figs 3.8-3.23)"},
         )
     return frame

@@ -22,11 +22,11 @@ def nested_predecessors(case: Case, all_cases: Mapping[str, Case]) -> list[str]:
     study (the bound only widens), so the undershoot cannot rise with T/W or α_max through a
     local optimum. For a stable or unstable c.g. also the neutral c.g.'s case of the same
     parameters, and for a morphing case the conventional case of the same parameters, mapped
-    by :func:`perch_guess_from_frame` (guesses only: neither is nested, :func:`start_role`).
+    by :func:`~perchpipe.stages.trajectory.solve.perch_guess_from_frame` (guesses only: neither is
+    nested, :func:`~perchpipe.stages.trajectory.solve.start_role`).
     An aircraft case with no start at all otherwise (a second root of the nested graph, e.g.
     the lowest α_max of the α_max sweep) takes its group's first root as a guess (the largest
-    α_max, then the lowest T/W): its cold path alone took 220 s for the α_max 30° case, whose
-    guess from the T/W 0.05, α_max 60° optimum solves in 54 s to a better weighted cost."""
+    α_max, then the lowest T/W), which solves faster and better than its cold path."""
     same = [
         c for c in all_cases.values() if c.kind == case.kind and c.cg == case.cg and c.final_speed == case.final_speed
     ]
@@ -88,7 +88,7 @@ def cg_group(case: Case, all_cases: Mapping[str, Case]) -> list[str]:
     the neutral c.g. first, then by name; [] for a point mass or a c.g. with no siblings.
 
     These are the cases of the second round (``aircraft.cg_second_round``, :func:`rule_inputs`):
-    the c.g. comparison of spec §3.5 then does not hang on which c.g. starts the chain."""
+    the c.g. comparison of Figs 3.16 and 3.18 then does not hang on which c.g. starts the chain."""
     if case.kind == "point_mass":
         return []
     key = (case.kind, case.thrust_to_weight, case.alpha_max_deg, case.final_speed)
