@@ -23,6 +23,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from perchpipe.tools import workflow_state
+from perchpipe.tools.cli.common import CommandFailed, UsageError
 from perchpipe.tools.workflow_state import SummaryRow, WorkflowState
 
 __all__ = ["add_commands", "cmd_check", "cmd_recover", "cmd_status", "cmd_update"]
@@ -37,8 +38,6 @@ MAX_ROUNDS = 100
 
 
 def _errors() -> tuple[type[Exception], type[Exception]]:
-    from perchpipe.tools.cli import CommandFailed, UsageError
-
     return UsageError, CommandFailed
 
 
@@ -137,7 +136,8 @@ def verdict(state: WorkflowState) -> str:
     """One line: ``up to date`` only when every output is, and nothing was killed or left."""
     rows = state.rows
     if state.live_pids:
-        return f"verdict: a Snakemake run is live here (pid {', '.join(map(str, state.live_pids))}); its outputs are changing"
+        pids = ", ".join(map(str, state.live_pids))
+        return f"verdict: a Snakemake run is live here (pid {pids}); its outputs are changing"
     if not rows:
         return "verdict: the workflow has no outputs"
     if state.up_to_date:

@@ -1,132 +1,41 @@
-"""The ``perchpipe`` command: inspect artifacts, run one lifting-line analysis, report workflow status.
+"""``perchpipe wing``: one extended lifting-line analysis of a planform (Ch. 1), loads per angle of attack.
 
-Subcommands (``perchpipe -h``, ``perchpipe <command> -h``):
-
-* ``perchpipe show FILE.parquet [--rows N] [--json]``: schema, provenance record and first rows of
-  a perchpipe Parquet artifact (:func:`perchpipe.tools.io.read_parquet`);
-* ``perchpipe wing --planform ... [--alpha-deg A ...] [--yaml FILE] [--polar POLAR.parquet]
-  [--output FILE.parquet|.csv]``: one extended lifting-line analysis of a planform
-  (:mod:`perchpipe.aero.geometry`, :mod:`perchpipe.aero.liftingline`), integrated loads per angle of attack
-  and, optionally, the spanwise distributions written to a file;
-* ``perchpipe status [--directory DIR]``: which workflow outputs are up to date, from
-  ``snakemake --summary``, and what a kill left behind; ``perchpipe recover`` rebuilds only what
-  was lost; ``perchpipe check`` validates a config without running a job
-  (:mod:`perchpipe.tools.cli_workflow`).
-
-All logic lives in the library; this module parses arguments, calls it and formats the answer.
-User mistakes (a missing or wrong file, bad YAML, an unknown key, a bad number) end in one line
-``perchpipe: error: ...`` on stderr and exit status 2; runtime failures exit with 1.
+Options come from the command line or a ``--yaml`` file (the long option names, ``_`` for ``-``);
+the planform is built with :mod:`perchpipe.aero.geometry` and solved with
+:mod:`perchpipe.aero.liftingline`, with thin-airfoil sections or, with ``--polar``, a section polar
+on every station; the spanwise distributions can be written to a Parquet or CSV file.
 """
 
 from __future__ import annotations
 
 import argparse
-import base64
 import dataclasses
 import json
 import math
-import os
-import re
-import shutil
 import sys
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NoReturn
+from typing import TYPE_CHECKING, Any
 
-from perchpipe import __version__
+from perchpipe.tools.cli.common import (
+    PROG,
+    CommandFailed,
+    UsageError,
+    _argtype,
+    _float,
+    _one_line,
+    _positive_float,
+    _read_polar,
+    _stations,
+)
 
-if TYPE_CHECKING:  # heavy imports stay lazy at run time (fast -h and show)
+if TYPE_CHECKING:  # heavy imports stay lazy at run time (fast -h)
     import pandas as pd
 
     from perchpipe.aero.geometry import Planform
     from perchpipe.aero.liftingline import LiftingLineResult, LiftingLineSystem, SectionTables
     from perchpipe.aero.polars import PolarTable
-
-__all__ = ["main", "build_parser", "parse_summary", "SummaryRow", "UsageError", "CommandFailed"]
-
-# the workflow commands (status, recover, check) live beside this module; re-exported for callers
-from perchpipe.tools.cli_workflow import add_commands  # noqa: E402
-from perchpipe.tools.workflow_state import SummaryRow, parse_summary  # noqa: E402
-
-PROG = "perchpipe"
-
-#: Exit statuses: a user mistake (bad arguments, wrong or missing file) and a runtime failure.
-EXIT_USAGE = 2
-EXIT_FAILURE = 1
-
-
-class UsageError(Exception):
-    """A user mistake: reported as one ``perchpipe: error:`` line, exit status 2."""
-
-
-class CommandFailed(Exception):
-    """A runtime failure (e.g. Snakemake failed): one ``perchpipe: error:`` line, exit status 1."""
-
-
-class _Parser(argparse.ArgumentParser):
-    """ArgumentParser whose errors become :class:`UsageError` (one line, no usage block)."""
-
-    def error(self, message: str) -> NoReturn:
-        raise UsageError(f"{message} (see '{self.prog} -h')")
-
-
-def _one_line(text: str) -> str:
-    """Collapse a (possibly multi-line) message into one line."""
-    return " ".join(part.strip() for part in str(text).splitlines() if part.strip())
-
-
-# --------------------------------------------------------------------------------------------
-# value parsers (shared by the command line and --yaml files)
-# --------------------------------------------------------------------------------------------
-
-
-def _float(value: Any) -> float:
-    """A finite float from a number or its text (``"1e6"`` is accepted, unlike YAML 1.1)."""
-    if isinstance(value, bool):
-        raise ValueError(f"expected a number, got {value!r}")
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"expected a number, got {value!r}") from None
-    if not math.isfinite(number):
-        raise ValueError(f"expected a finite number, got {value!r}")
-    return number
-
-
-def _positive_float(value: Any) -> float:
-    number = _float(value)
-    if number <= 0.0:
-        raise ValueError(f"expected a positive number, got {value!r}")
-    return number
-
-
-def _stations(value: Any) -> int:
-    """Number of Multhopp stations / trapezoid points: an integer >= 3."""
-    if isinstance(value, bool):
-        raise ValueError(f"expected an integer >= 3, got {value!r}")
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"expected an integer >= 3, got {value!r}") from None
-    if not number.is_integer() or number < 3:
-        raise ValueError(f"expected an integer >= 3, got {value!r}")
-    return int(number)
-
-
-def _positive_int(value: Any) -> int:
-    number = _non_negative_int(value)
-    if number < 1:
-        raise ValueError(f"expected a positive integer, got {value!r}")
-    return number
-
-
-def _non_negative_int(value: Any) -> int:
-    text = str(value).strip()
-    if not re.fullmatch(r"[0-9]+", text):
-        raise ValueError(f"expected a non-negative integer, got {value!r}")
-    return int(text)
-
 
 #: Ranges of ``perchpipe wing``'s numbers: angles where the linear lifting line means something
 #: (those of the config's wing_study keys), gull shapes of the study's kind (|a| up to the
@@ -165,192 +74,6 @@ def _alpha_list(value: Any) -> list[float]:
 
 _angle = _ranged(_float, "alpha_deg")
 
-
-def _argtype(func: Callable[[Any], Any], name: str) -> Callable[[str], Any]:
-    """Wrap a value parser for argparse (its ValueError message becomes the argparse error)."""
-
-    def parse(text: str) -> Any:
-        try:
-            return func(text)
-        except ValueError as exc:
-            raise argparse.ArgumentTypeError(str(exc)) from None
-
-    parse.__name__ = name
-    return parse
-
-
-# --------------------------------------------------------------------------------------------
-# perchpipe show
-# --------------------------------------------------------------------------------------------
-
-#: In text mode, lists in ``extra`` longer than this are cut, and so are strings longer than
-#: :data:`_MAX_STRING` and an ``extra`` block longer than :data:`_MAX_EXTRA_LINES` lines.
-_MAX_LIST_ITEMS = 3
-_MAX_STRING = 200
-_MAX_EXTRA_LINES = 60
-_CODE_HASH_RE = re.compile(r"^'([0-9a-f]{16})'$")
-
-
-def _yaml_dump(obj: Any) -> str:
-    """YAML text of metadata: block mappings, lists of scalars on one line."""
-    import yaml
-
-    class Dumper(yaml.SafeDumper):
-        pass
-
-    def represent_list(dumper: yaml.SafeDumper, data: list[Any]) -> Any:
-        flow = all(not isinstance(v, (dict, list)) for v in data)
-        return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
-
-    Dumper.add_representer(list, represent_list)
-    return yaml.dump(obj, Dumper=Dumper, sort_keys=False, default_flow_style=False, width=100, allow_unicode=True)
-
-
-def _abbreviate(obj: Any) -> tuple[Any, bool]:
-    """Shorten long lists and strings of ``obj`` for display; return (shortened, anything cut)."""
-    if isinstance(obj, dict):
-        out, cut = {}, False
-        for key, value in obj.items():
-            out[key], c = _abbreviate(value)
-            cut = cut or c
-        return out, cut
-    if isinstance(obj, list):
-        items = [_abbreviate(v) for v in obj[:_MAX_LIST_ITEMS]]
-        cut = any(c for _, c in items) or len(obj) > _MAX_LIST_ITEMS
-        shown = [v for v, _ in items]
-        if len(obj) > _MAX_LIST_ITEMS:
-            shown.append(f"... {len(obj) - _MAX_LIST_ITEMS} more of {len(obj)}")
-        return shown, cut
-    if isinstance(obj, str) and len(obj) > _MAX_STRING:
-        return obj[:_MAX_STRING] + f"... ({len(obj)} characters)", True
-    return obj, False
-
-
-def _indent(text: str, prefix: str = "  ") -> str:
-    return "".join(prefix + line if line.strip() else line for line in text.splitlines(keepends=True))
-
-
-def _snakemake_code_hash(path: Path) -> dict[str, Any] | None:
-    """Code hash of the job that made ``path``, from Snakemake's job record (best effort).
-
-    perchpipe passes each rule a content hash of its code as ``params.code`` (16 hex digits);
-    Snakemake keeps the params of the job that wrote an output in
-    ``<workdir>/.snakemake/metadata/<urlsafe base64 of the path>``. Returns ``None`` when there
-    is no such record or it holds no single code hash.
-    """
-    resolved = path.resolve()
-    for workdir in resolved.parents:
-        metadata = workdir / ".snakemake" / "metadata"
-        if not metadata.is_dir():
-            continue
-        rel = os.path.relpath(resolved, workdir)
-        record = metadata / base64.urlsafe_b64encode(rel.encode()).decode()
-        try:
-            data = json.loads(record.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            return None
-        params = data.get("params") or []
-        hashes = [m.group(1) for p in params if isinstance(p, str) and (m := _CODE_HASH_RE.match(p))]
-        if len(hashes) != 1:
-            return None
-        info: dict[str, Any] = {"code_hash": hashes[0], "rule": data.get("rule"), "record": str(record)}
-        try:
-            endtime = float(data.get("endtime"))
-            info["stale"] = resolved.stat().st_mtime > endtime + 2.0  # rewritten after the job
-        except (TypeError, ValueError, OSError):
-            info["stale"] = None
-        return info
-    return None
-
-
-def _code_hash(meta: Mapping[str, Any], path: Path) -> tuple[str | None, str]:
-    """(code hash, where it came from): the artifact's record, else Snakemake's job record."""
-    extra = meta.get("extra") if isinstance(meta.get("extra"), Mapping) else {}
-    for where, source in (("artifact metadata", meta), ("artifact metadata (extra)", extra)):
-        if isinstance(source.get("code_hash"), str):
-            return source["code_hash"], where
-    info = _snakemake_code_hash(path)
-    if info is None:
-        return None, "not recorded in the artifact (and no Snakemake job record found)"
-    where = f"Snakemake job record of rule {info['rule']} (params.code; the artifact does not store it)"
-    if info.get("stale"):
-        where += "; the file was modified after that job, so the record may not describe it"
-    return info["code_hash"], where
-
-
-def _read_artifact(path_text: str, expected: str | None = None) -> tuple[Path, pd.DataFrame, dict[str, Any]]:
-    """Read a perchpipe artifact (of kind ``expected``; any if None), turning the library's errors into :class:`UsageError`."""
-    from perchpipe.tools.io import read_parquet
-
-    path = Path(path_text)
-    if path.is_dir():
-        raise UsageError(f"{path}: is a directory, not a Parquet file")
-    try:
-        frame, meta = read_parquet(path, expected=expected)
-    except (FileNotFoundError, ValueError) as exc:
-        raise UsageError(str(exc)) from None
-    except PermissionError as exc:
-        raise UsageError(f"{path}: {exc.strerror or exc}") from None
-    return path, frame, meta
-
-
-def cmd_show(args: argparse.Namespace) -> int:
-    """``perchpipe show``: print an artifact's schema, provenance record and first rows."""
-    path, frame, meta = _read_artifact(args.file)
-    code_hash, code_source = _code_hash(meta, path)
-    head = frame.head(args.rows)
-    if args.json:
-        doc = {
-            "file": str(path),
-            "rows": int(len(frame)),
-            "columns": [{"name": str(c), "dtype": str(t)} for c, t in frame.dtypes.items()],
-            "metadata": meta,
-            "code_hash": code_hash,
-            "code_hash_source": code_source,
-            "head": json.loads(head.to_json(orient="records", date_format="iso", default_handler=str)),
-        }
-        print(json.dumps(doc, indent=2, allow_nan=False))
-        return 0
-
-    width = shutil.get_terminal_size((120, 24)).columns
-    lines = [
-        f"{path}",
-        f"  artifact           {meta['artifact']} (schema version {meta['schema_version']})",
-        f"  perchpipe version  {meta['perchpipe_version']}"
-        + ("" if meta["perchpipe_version"] == __version__ else f" (installed: {__version__})"),
-        f"  code hash          {code_hash or '-'}  [{code_source}]",
-        f"  size               {len(frame)} rows x {frame.shape[1]} columns",
-        "",
-        "columns (units are in the names):",
-    ]
-    name_width = max((len(str(c)) for c in frame.columns), default=0)
-    lines += [f"  {str(c):<{name_width}}  {t}" for c, t in frame.dtypes.items()]
-    lines += ["", "config slice:"]
-    config = meta["config"]
-    lines.append(_indent(_yaml_dump(config)).rstrip("\n") if config else "  {} (empty)")
-    lines += ["", "extra:"]
-    extra = meta["extra"]
-    if extra:
-        short, cut = _abbreviate(extra)
-        text = _indent(_yaml_dump(short)).rstrip("\n").splitlines()
-        if len(text) > _MAX_EXTRA_LINES:
-            text, cut = text[:_MAX_EXTRA_LINES] + ["  ..."], True
-        lines += text
-        if cut:
-            lines.append(f"  (shortened; `{PROG} show --json {path}` prints everything)")
-    else:
-        lines.append("  {} (empty)")
-    lines.append("")
-    if args.rows:
-        lines.append(f"first {len(head)} of {len(frame)} rows:")
-        lines.append(head.to_string(line_width=width, max_colwidth=40) if len(head) else "  (no rows)")
-    print("\n".join(lines))
-    return 0
-
-
-# --------------------------------------------------------------------------------------------
-# perchpipe wing
-# --------------------------------------------------------------------------------------------
 
 PLANFORMS = ("elliptic", "rectangular", "trapezoidal", "gull")
 GULL_FAMILIES = ("constant_span", "constant_arc_length")
@@ -501,24 +224,13 @@ def _planform(settings: Mapping[str, Any]) -> Planform:
     )
 
 
-def _read_polar(path_text: str) -> PolarTable:
-    """The :class:`perchpipe.aero.polars.PolarTable` of a polar artifact (results/polars/<airfoil>.parquet)."""
-    from perchpipe.aero.polars import PolarTable
-
-    path, frame, meta = _read_artifact(path_text, expected="polars")
-    try:
-        return PolarTable.from_frame(frame, name=path.stem, source=str(path))
-    except ValueError as exc:
-        raise UsageError(f"{path}: not a section polar (artifact {meta['artifact']!r}): {exc}") from None
-
-
 def _section_tables(
     system: LiftingLineSystem, table: PolarTable, settings: Mapping[str, Any]
 ) -> tuple[SectionTables, str]:
-    """Section tables of ``table`` at every station of ``system`` (via perchpipe.aero.aerotable), and a description."""
+    """Section tables of ``table`` at every station of ``system`` (via perchpipe.aero.tables), and a description."""
     import numpy as np
 
-    from perchpipe.aero import aerotable
+    from perchpipe.aero import tables as aero_tables
 
     lo, hi, step = float(table.alpha_deg[0]), float(table.alpha_deg[-1]), 0.25
     n = int(math.floor((hi - lo) / step + 1e-9))
@@ -529,8 +241,8 @@ def _section_tables(
         "viscosity_pas": settings["viscosity_pas"],
     }
     flapped = np.full(system.m, settings["flap_deg"] != 0.0)
-    tables = aerotable.section_tables(system, {table.name: table}, [settings["flap_deg"]], flapped, cfg)
-    reynolds = aerotable.reynolds_numbers(system.chord_m, cfg)
+    tables = aero_tables.section_tables(system, {table.name: table}, [settings["flap_deg"]], flapped, cfg)
+    reynolds = aero_tables.reynolds_numbers(system.chord_m, cfg)
     re_lo, re_hi = float(np.min(reynolds)), float(np.max(reynolds))
     described = f"polar {table.source} (flap {settings['flap_deg']:g} deg), section Re {re_lo:.3g}..{re_hi:.3g}"
     if table.reynolds.size > 1 and (re_lo < table.reynolds[0] or re_hi > table.reynolds[-1]):
@@ -630,7 +342,8 @@ def cmd_wing(args: argparse.Namespace) -> int:
         f"{result.aspect_ratio:.6g}, mac {result.mac:.6g} m, x_cg {result.x_cg:.6g} m; m = {system.m}, M = {system.M}"
     )
     print(
-        f"{sections}; rho {settings['rho_kgpm3']:g} kg/m3, U {settings['speed_mps']:g} m/s; CM about x = 0, nose-up positive"
+        f"{sections}; rho {settings['rho_kgpm3']:g} kg/m3, U {settings['speed_mps']:g} m/s; "
+        "CM about x = 0, nose-up positive"
     )
     print(loads.to_string(index=False, float_format=lambda v: f"{v + 0.0:.6g}"))  # + 0.0: no "-0"
     if settings["polar"] is not None and not bool(np.all(result.converged)):
@@ -663,50 +376,12 @@ def cmd_wing(args: argparse.Namespace) -> int:
     return 0
 
 
-# --------------------------------------------------------------------------------------------
-# parser and entry point
-# --------------------------------------------------------------------------------------------
-
-
-def build_parser() -> argparse.ArgumentParser:
-    """The ``perchpipe`` argument parser with its three subcommands."""
-    parser = _Parser(
-        prog=PROG,
-        description="perchpipe: inspect pipeline artifacts, run one lifting-line analysis, "
-        "and report which workflow stages are up to date.",
-        epilog=f"Run '{PROG} COMMAND -h' for the options of a command.",
-    )
-    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
-    parser.add_argument("--debug", action="store_true", help="show the Python traceback of an unexpected error")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-
-    show = sub.add_parser(
-        "show",
-        help="schema, provenance and first rows of a Parquet artifact",
-        description="Print a perchpipe Parquet artifact's columns and dtypes (units are in the names), "
-        "its provenance record (artifact kind, perchpipe version, code hash, the config slice that "
-        "produced it, extra records such as solver statuses) and its first rows.",
-    )
-    show.add_argument(
-        "file", metavar="FILE.parquet", help="a perchpipe artifact, e.g. results/wing_study/table_1_1.parquet"
-    )
-    show.add_argument(
-        "--rows",
-        "-n",
-        type=_argtype(_non_negative_int, "rows"),
-        default=5,
-        metavar="N",
-        help="number of rows to print (default 5; 0 for none)",
-    )
-    show.add_argument(
-        "--json", action="store_true", help="print everything (full metadata, first N rows) as one JSON document"
-    )
-    show.set_defaults(func=cmd_show)
-
+def add_parser(sub: Any) -> None:
+    """Register ``wing`` on the subcommand parsers ``sub``."""
     wing = sub.add_parser(
         "wing",
         help="one lifting-line analysis of a planform (CL, CDi, e, CM per alpha)",
-        description="Solve the extended (modified Weissinger) lifting line of spec Chapter 1 for one planform "
+        description="Solve the extended (modified Weissinger) lifting line of Chapter 1 for one planform "
         "at one or several angles of attack and print the integrated loads. Without --polar the sections "
         "are thin-airfoil ones (lift slope 2*pi, zero-lift angle 0), as in the library. Every option can "
         "also be given as a key of a --yaml file: the long option name with '_' for '-' (span_m, "
@@ -816,42 +491,3 @@ def build_parser() -> argparse.ArgumentParser:
         help="write the spanwise distributions (y_m, chord_m, cl, circulation_m2ps, downwash_deg, ...)",
     )
     wing.set_defaults(func=cmd_wing)
-
-    add_commands(sub, _argtype(_positive_int, "jobs"))
-    return parser
-
-
-def _fail(message: str, status: int) -> int:
-    print(f"{PROG}: error: {_one_line(message)}", file=sys.stderr)
-    return status
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``perchpipe`` script; returns the exit status."""
-    parser = build_parser()
-    args: argparse.Namespace | None = None
-    try:
-        args = parser.parse_args(argv)
-        if args.command is None:
-            parser.print_help()
-            return EXIT_USAGE
-        return int(args.func(args))
-    except SystemExit as exc:  # -h, --version
-        return exc.code if isinstance(exc.code, int) else 0
-    except UsageError as exc:
-        return _fail(str(exc), EXIT_USAGE)
-    except CommandFailed as exc:
-        return _fail(str(exc), EXIT_FAILURE)
-    except KeyboardInterrupt:
-        return _fail("interrupted", 130)
-    except BrokenPipeError:  # e.g. `perchpipe show ... | head`
-        sys.stderr.close()
-        return EXIT_FAILURE
-    except Exception as exc:
-        if args is not None and args.debug:
-            raise
-        return _fail(f"unexpected {type(exc).__name__}: {exc} (rerun with --debug for the traceback)", EXIT_FAILURE)
-
-
-if __name__ == "__main__":
-    sys.exit(main())
