@@ -4,7 +4,8 @@ Checked: the committed file is what the generator gives (the ``--check`` logic);
 schema and of the aircraft file appears in it; a key added to a copy of the schema appears in the
 regenerated text and makes ``--check`` fail; the validation messages it shows are what
 ``snakemake.utils.validate`` (the Snakefile's validator) really raises; the units it derives agree
-with the config.yaml comments; the rule graph and the parsed config consumers match the workflow.
+with the config.yaml comments; the rule graph is Snakemake's and the declared config uses are what
+the jobs receive.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import pytest
 import yaml
 
 from perchpipe.tools import configdoc
+from perchpipe.tools.canonical import canonical
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -44,7 +46,7 @@ def _text_blocks(markdown: str) -> list[str]:
 def _mini_repo(tmp_path: Path) -> Path:
     """The files the generator reads, copied into a scratch repository."""
     root = tmp_path / "repo"
-    for rel in ("Snakefile", "workflow/rules", "workflow/schemas", "config"):
+    for rel in ("Snakefile", "workflow/rules", "workflow/schemas", "workflow/scripts", "config", "resources"):
         src, dst = REPO / rel, root / rel
         if src.is_dir():
             shutil.copytree(src, dst)
@@ -253,14 +255,19 @@ def test_rule_graph_names_the_workflows_rules() -> None:
     text = "".join(p.read_text() for p in (REPO / "workflow" / "rules").glob("*.smk"))
     rules = set(re.findall(r"^rule (\w+):", text, re.M)) | set(re.findall(r"^use rule \w+ as (\w+) with:", text, re.M))
     assert "trajectory_round1" in rules
-    assert rules == set(configdoc.RULE_GRAPH)
-    assert set(configdoc.rule_params(REPO)) == rules
-    for followers in configdoc.RULE_GRAPH.values():
+    data = configdoc.rule_data(REPO)
+    assert rules == set(data.graph) == set(configdoc.rule_params(REPO))
+    for followers in data.graph.values():
         assert set(followers) <= rules
+    # the checks the workflow runs on the config at parse time, with their docstrings
+    assert {"check_config", "check_polar_config", "check_aero_config", "check_simulation_config"} <= {
+        name for name, _ in data.checks
+    }
 
 
 def test_consumers_follow_the_params() -> None:
     uses = configdoc.rule_params(REPO)
+    graph = configdoc.rule_data(REPO).graph
     # the README's own example: twist_max_deg reruns only cp_shift (and Fig. 1.9 downstream)
     assert configdoc.consumers(("wing_study", "twist_max_deg"), uses) == [("wing_study", ("cp_shift",))]
     assert configdoc.consumers(("wing_study", "span_m"), uses) == [("wing_study", ())]
@@ -286,27 +293,36 @@ def test_consumers_follow_the_params() -> None:
         "trajectory_round1",
     ]
     assert configdoc.aircraft_consumers("tail", uses)[:2] == ["aero_table_shard", "aero_table_gather"]
-    after_wing = configdoc.downstream(["wing_study"])
+    after_wing = configdoc.downstream(["wing_study"], graph)
     assert "figures_wing_study" in after_wing and not {"airfoil_polars", "trim_sweep", "trajectory"} & set(after_wing)
-    assert configdoc.downstream(["figures_polars"]) == []
+    assert configdoc.downstream(["figures_polars"], graph) == []
+
+
+def test_declared_config_is_what_the_jobs_receive() -> None:
+    """Every job's params.cfg (built by the workflow) holds only keys its rule declares in CONFIG_USES."""
+    from perchpipe.tools.configdoc.workflow import load_workflow
+
+    uses = configdoc.rule_params(REPO)
+    wf = load_workflow(REPO)
+    for rule, info in wf.rules.items():
+        cfg = info.params.get("cfg")
+        if cfg is None:  # a function of the wildcards, or no cfg: declared through a section per job
+            continue
+        sections = [u for u in uses[rule] if u.section != "aircraft"]
+        assert len(sections) == 1, rule
+        use = sections[0]
+        if use.keys is None:
+            assert cfg == canonical(wf.globals["config"][use.section]), rule
+        else:
+            assert set(cfg) == set(use.keys), rule
 
 
 @pytest.mark.e2e
-def test_rule_graph_matches_snakemake(tmp_path: Path) -> None:
-    """RULE_GRAPH is the rule graph Snakemake itself builds (tiny config, no job runs; with a
-    lower T/W too, so that a first round reads another case's final optimum)."""
-    import copy
-
-    from test_workflow import TINY_CONFIG, _copy_workflow
-
-    config = copy.deepcopy(TINY_CONFIG)
-    config["trajectories"]["aircraft"]["thrust_to_weight"] = [0.05, 0.25]
-    workdir = _copy_workflow(tmp_path / "wf", config)
-    if not (workdir / "resources").exists():  # shipped inputs some rules read (reference tables)
-        shutil.copytree(REPO / "resources", workdir / "resources")
+def test_rule_graph_is_snakemakes() -> None:
+    """The rule graph of the reference is the one ``snakemake --rulegraph`` prints (no job runs)."""
     proc = subprocess.run(
         [sys.executable, "-m", "snakemake", "--rulegraph"],
-        cwd=workdir,
+        cwd=REPO,
         capture_output=True,
         text=True,
         timeout=600,
@@ -316,5 +332,5 @@ def test_rule_graph_matches_snakemake(tmp_path: Path) -> None:
     labels = dict(re.findall(r"^\s*(\d+)\[label = \"(\w+)\"", proc.stdout, re.M))
     edges = {(labels[a], labels[b]) for a, b in re.findall(r"^\s*(\d+) -> (\d+)", proc.stdout, re.M)}
     edges = {(a, b) for a, b in edges if b != "all"}
-    assert edges == {(a, b) for a, followers in configdoc.RULE_GRAPH.items() for b in followers}
-    assert not (workdir / "results").exists()
+    graph = configdoc.rule_data(REPO).graph
+    assert edges == {(a, b) for a, followers in graph.items() for b in followers}

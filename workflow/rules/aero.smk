@@ -12,6 +12,10 @@ AERO_FIGURES = {
     "fig_2_8_wingbody_loads": ["wingbody"],
 }
 AERO_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=list(AERO_FIGURES))
+# aero_cfg and aero_geometry: each component's table its own grid (no shard count), the wing-body's the wing too
+CONFIG_USES["aero_table_shard"] = [{"section": "aero"}, {"section": "aircraft", "keys": ("wing", "tail")}]
+CONFIG_USES["aero_table_gather"] = CONFIG_USES["aero_table_shard"]
+CONFIG_USES["figures_aero"] = [{"section": "aircraft"}]
 
 
 rule aero_table_shard:

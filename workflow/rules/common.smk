@@ -20,6 +20,15 @@ import perchpipe.tools.codehash
 
 SCRIPTS = Path(workflow.basedir) / "workflow" / "scripts"
 
+# The config each rule's jobs receive as params, declared per rule by the stage files; the params
+# are built from it, and perchpipe.tools.configdoc documents from it which key reruns which rule.
+# A rule's entry is a list of uses of one section each ("aircraft": the aircraft file's content):
+#   {"section": name}                         the whole section
+#   {"section": name, "keys": (...)}          only these keys of it
+#   {"section": name, "jobs": {job: (...)}}   each job of the rule only its own keys
+#   {"section": name, "per_entry": True}      one job per entry of the section, each its own entry
+CONFIG_USES = {}
+
 
 def config_slice(*keys, section=None):
     """Canonical sub-dict of the (validated) config holding only `keys`.
@@ -33,6 +42,15 @@ def config_slice(*keys, section=None):
         where = "config" if section is None else f"config[{section!r}]"
         raise KeyError(f"{where} has no key(s) {', '.join(missing)}")
     return perchpipe.tools.canonical.canonical({key: source[key] for key in keys})
+
+
+def rule_config(rule):
+    """params.cfg of a rule whose CONFIG_USES name one section (the aircraft file aside): the whole
+    section, or only its declared keys (flat, as config_slice)."""
+    (use,) = [u for u in CONFIG_USES[rule] if u["section"] != "aircraft"]
+    if "keys" in use:
+        return config_slice(*use["keys"], section=use["section"])
+    return perchpipe.tools.canonical.canonical(config[use["section"]])
 
 
 def code_hash(adapter):

@@ -9,6 +9,9 @@ AIRFOILS = list(config["airfoils"])
 POLAR_OUTPUTS = expand("results/polars/{airfoil}.parquet", airfoil=AIRFOILS)
 POLAR_FIGURES = ["fig_2_3_section_lift"]
 POLAR_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=POLAR_FIGURES)
+# polar_cfg: one airfoil entry per job; polar_grid for NeuralFoil airfoils only
+CONFIG_USES["airfoil_polars"] = [{"section": "airfoils", "per_entry": True}, {"section": "polar_grid"}]
+CONFIG_USES["figures_polars"] = []
 
 
 rule airfoil_polars:

@@ -10,6 +10,7 @@ import perchpipe.stages.reproduction_paths
 # Every artifact the report reads (the simulations of the dissertation's maneuvers that the
 # config defines) and the reference tables: a change of any of them rebuilds the report.
 REPRODUCTION_INPUTS = perchpipe.stages.reproduction_paths.standard_inputs(maneuvers=SIMULATION_CASES)
+CONFIG_USES["reproduction"] = []
 REPRODUCTION_OUTPUT = perchpipe.stages.reproduction_paths.OUTPUT
 
 

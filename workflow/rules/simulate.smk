@@ -16,6 +16,9 @@ SIMULATION_CASES = list(config["trim"]["maneuvers"])
 SIMULATION_OUTPUTS = expand("results/simulation/{case}.parquet", case=SIMULATION_CASES)
 SIMULATION_FIGURES = ["fig_2_14_position", "fig_2_15_velocity", "fig_2_16_alpha"]
 SIMULATION_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=SIMULATION_FIGURES)
+CONFIG_USES["figures_trim"] = []
+CONFIG_USES["simulate"] = [{"section": "simulation"}, {"section": "aircraft"}]
+CONFIG_USES["figures_simulate"] = []
 
 
 rule figures_trim:
@@ -56,7 +59,7 @@ rule simulate:
         "../envs/perchpipe.yaml"
     threads: 1
     params:
-        cfg=lambda wildcards: perchpipe.tools.canonical.canonical(config["simulation"]),
+        cfg=rule_config("simulate"),
         aircraft=aircraft_slice,
         code=code_hash("simulate.py"),
     script:

@@ -11,6 +11,8 @@ STABILITY_FIGURES = {
     "fig_2_13_eigenvalues_maneuvers": ["eigenvalues", "plants"],
 }
 STABILITY_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=list(STABILITY_FIGURES))
+CONFIG_USES["stability"] = [{"section": "stability", "keys": ("fd_step_deg", "fd_speed_step")}, {"section": "aircraft"}]
+CONFIG_USES["figures_stability"] = [{"section": "stability", "keys": ("figure_flaperon_deg",)}]
 
 
 rule stability:
@@ -28,7 +30,7 @@ rule stability:
         "../envs/perchpipe.yaml"
     threads: 1
     params:
-        cfg=lambda wildcards: config_slice("fd_step_deg", "fd_speed_step", section="stability"),
+        cfg=rule_config("stability"),
         aircraft=aircraft_slice,
         code=code_hash("stability.py"),
     script:
@@ -53,7 +55,7 @@ rule figures_stability:
         "../envs/perchpipe.yaml"
     threads: 1
     params:
-        cfg=lambda wildcards: config_slice("figure_flaperon_deg", section="stability"),
+        cfg=rule_config("figures_stability"),
         code=code_hash("figures_stability.py"),
     script:
         "../scripts/figures_stability.py"

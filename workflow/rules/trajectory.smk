@@ -23,6 +23,11 @@ TRAJECTORY_SECOND_ROUND = bool(config["trajectories"]["aircraft"]["cg_second_rou
 TRAJECTORY_ROUND1_CASES = perchpipe.stages.trajectory.wiring.round1_cases(TRAJECTORY_CASES, TRAJECTORY_SECOND_ROUND)
 TRAJECTORY_FIGURES = perchpipe.report.figures.names.TRAJECTORY_FIGURES
 TRAJECTORY_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=TRAJECTORY_FIGURES)
+# a case's params: the part of the section its solve depends on (stages.trajectory.cases.case_settings)
+CONFIG_USES["trajectory"] = [{"section": "trajectories"}, {"section": "aircraft"}]
+CONFIG_USES["trajectory_round1"] = CONFIG_USES["trajectory"]
+CONFIG_USES["trajectory_summary"] = [{"section": "trajectories"}]
+CONFIG_USES["figures_trajectory"] = []
 
 
 rule trajectory:
@@ -94,7 +99,7 @@ rule trajectory_summary:
         "../envs/perchpipe.yaml"
     threads: 1
     params:
-        cfg=lambda wildcards: perchpipe.tools.canonical.canonical(config["trajectories"]),
+        cfg=rule_config("trajectory_summary"),
         code=code_hash("trajectory_summary.py"),
     script:
         "../scripts/trajectory_summary.py"

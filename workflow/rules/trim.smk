@@ -3,6 +3,7 @@
 # rule trim_sweep  results/trim/{sweep,maneuvers}.parquet
 
 TRIM_OUTPUTS = ["results/trim/sweep.parquet", "results/trim/maneuvers.parquet"]
+CONFIG_USES["trim_sweep"] = [{"section": "trim"}, {"section": "aircraft"}]
 
 
 rule trim_sweep:
@@ -18,7 +19,7 @@ rule trim_sweep:
         "../envs/perchpipe.yaml"
     threads: 1
     params:
-        cfg=lambda wildcards: perchpipe.tools.canonical.canonical(config["trim"]),
+        cfg=rule_config("trim_sweep"),
         aircraft=aircraft_slice,
         code=code_hash("trim_sweep.py"),
     script:

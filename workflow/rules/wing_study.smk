@@ -14,6 +14,8 @@ WING_STUDY_KEYS = {
     "planforms": ("span_m", "aspect_ratio", "distribution_a"),
 }
 WING_STUDY_PRODUCTS = list(WING_STUDY_KEYS)
+CONFIG_USES["wing_study"] = [{"section": "wing_study", "jobs": WING_STUDY_KEYS}]
+CONFIG_USES["figures_wing_study"] = []
 
 # Each figure and the wing-study products it is drawn from.
 WING_FIGURES = {

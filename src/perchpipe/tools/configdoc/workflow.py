@@ -78,7 +78,7 @@ def _rule_graph(workflow_api: Any, rules: list[str]) -> dict[str, tuple[str, ...
 
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
-        workflow_api.dag(DAGSettings()).printrulegraph()
+        workflow_api.dag(DAGSettings(print_dag_as="dot")).printrulegraph()
     dot = out.getvalue()
     labels = dict(_NODE.findall(dot))
     graph: dict[str, set[str]] = {rule: set() for rule in rules}
