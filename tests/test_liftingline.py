@@ -1,4 +1,4 @@
-"""Modified-Weissinger lifting line against independent references (spec §1.6–§1.10)."""
+"""Modified-Weissinger lifting line against independent references (Ch. 1, (1.13)–(1.41))."""
 
 from __future__ import annotations
 
@@ -49,7 +49,7 @@ def test_coarse_series_warns():
 
 
 def test_elliptic_matches_spec_reference_values():
-    """Spec §1.9: C_Lα = 5.05/rad, G(root) = 0.03392, ε ≈ 0.00857 for AR 10 at 3°."""
+    """Ch. 1, the straight wing of the study: C_Lα = 5.05/rad, G(root) = 0.03392, ε ≈ 0.00857 for AR 10 at 3°."""
     result = liftingline.solve(geometry.elliptic(2.0, 10.0), ALPHA)
     root = np.argmin(np.abs(result.y))
     assert result.CL / ALPHA == pytest.approx(5.047, abs=1e-3)
@@ -97,7 +97,7 @@ def test_series_convergence():
 
 
 def test_multhopp_closed_form_equals_series():
-    """Spec eq. 24: the closed form equals (1/(m+1)) Σ_k k sin kφ_n sin kφ_ν / sin φ_ν."""
+    """(1.24): the closed form equals (1/(m+1)) Σ_k k sin kφ_n sin kφ_ν / sin φ_ν."""
     m = 15
     phi = np.arange(1, m + 1) * np.pi / (m + 1)
     k = np.arange(1, m + 1)
@@ -126,7 +126,7 @@ def test_lift_is_linear_and_zero_at_zero_alpha():
     assert result.CL[2] < 2 * result.CL[1]
 
 
-# --- real-airfoil correction (spec §1.6 eq. 27) -------------------------------
+# --- real-airfoil correction (1.27) -------------------------------
 
 
 def _linear_section_wing(a0, alpha0l):
@@ -170,20 +170,20 @@ def test_real_airfoil_correction_two_dimensional_limit():
     assert CL < a0 * (ALPHA - alpha0l)
 
 
-# --- gull wing (spec §1.10) --------------------------------------------------
+# --- gull wing, (1.40)–(1.41) --------------------------------------------------
 
 
 @pytest.mark.parametrize("family", ["constant_span", "constant_arc_length"])
 def test_gull_cg_independent_of_curvature(family):
     x_cg = [geometry.gull(a, family).x_cg for a in (0.0, 0.05, 0.1, 0.2, 0.3)]
     np.testing.assert_allclose(x_cg, x_cg[0], rtol=1e-9)
-    assert x_cg[0] == pytest.approx(0.1199, abs=1e-4)  # spec §1.10
+    assert x_cg[0] == pytest.approx(0.1199, abs=1e-4)  # Ch. 1, (1.39)
     twisted = geometry.gull(0.2, family, twist_max_deg=5.0)
     assert twisted.x_cg == pytest.approx(x_cg[0], rel=1e-9)
 
 
 def test_gull_constant_arc_length_semispan():
-    """Spec §1.10: b′ = 1.763 m at a = 0.1 and 1.436 m at a = 0.2; the arc length stays 1 m."""
+    """Ch. 1, (1.41): b′ = 1.763 m at a = 0.1 and 1.436 m at a = 0.2; the arc length stays 1 m."""
     assert geometry.gull(0.1, "constant_arc_length").span == pytest.approx(1.763, abs=1e-3)
     assert geometry.gull(0.2, "constant_arc_length").span == pytest.approx(1.436, abs=1e-3)
     wing = geometry.gull(0.2, "constant_arc_length")

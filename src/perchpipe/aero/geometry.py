@@ -251,7 +251,7 @@ def trapezoidal(
 
 
 def _gull_curve(a: float, semispan: float) -> tuple[SpanFunction, SpanFunction]:
-    """Spec §1.10 eq. 40: x − x_root = a·y0[(η/k)⁴ − (η/k)²], η = y/y0, and its slope."""
+    """(1.40): x − x_root = a·y0[(η/k)⁴ − (η/k)²], η = y/y0, and its slope."""
     k2 = GULL_K**2
 
     def offset(y: NDArray[np.float64]) -> NDArray[np.float64]:

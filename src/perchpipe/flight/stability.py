@@ -119,9 +119,8 @@ def stability_derivatives(
     by steps that move the tail's angle of attack by ``step_deg`` (q l_t/V); V by ±``speed_step``
     V. The database is piecewise linear: a step well below its grid spacing gives the local
     slope (the mean of the two neighbouring slopes exactly at a node), so the plant is the
-    linearisation of the nonlinear model, as a numerical Jacobian of the EOM sees it. Larger
-    steps average over the grid: 0.25° on the default 1° grid moves 29 of 162 trim points'
-    eigenvalues by more than 2 % from the EOM Jacobian's; 0.01° moves none.
+    linearisation of the nonlinear model, as a numerical Jacobian of the EOM sees it; larger
+    steps average the slopes over the grid (measured: docs/decisions.md).
     """
     ac, f = model.aircraft, model.f
     V, alpha = float(trim_row["V_mps"]), np.radians(float(trim_row["alpha_deg"]))

@@ -40,7 +40,7 @@ if TYPE_CHECKING:  # heavy imports stay lazy at run time (fast -h)
 #: Ranges of ``perchpipe wing``'s numbers: angles where the linear lifting line means something
 #: (those of the config's wing_study keys), gull shapes of the study's kind (|a| up to the
 #: config's 0.5), and station counts whose m x M influence matrices stay below 1 GiB of memory
-#: (measured: m 2001, M 4001 take 0.85 GiB and 10 s; ``-m 100000`` asked for 74.5 GiB).
+#: (measured: docs/decisions.md).
 WING_RANGES: dict[str, tuple[float, float]] = {
     "alpha_deg": (-20.0, 20.0),
     "twist_deg": (-20.0, 20.0),
