@@ -130,7 +130,7 @@ def _aero_inputs():
 
 
 def bench_aero() -> None:
-    from perchpipe.aero import aerotable
+    from perchpipe.aero import tables as aerotable
     from perchpipe.aircraft import airframe as ac
 
     print("\n== aero database (default config, one process = one core) ==")
@@ -179,7 +179,7 @@ def bench_simulation() -> None:
     """
     import yaml
 
-    from perchpipe.aero.aerotable import AeroDatabase
+    from perchpipe.aero.database import AeroDatabase
     from perchpipe.aircraft import airframe as ac
     from perchpipe.flight import command, simulate
     from perchpipe.flight.dynamics import AircraftModel, body_rhs
@@ -251,7 +251,7 @@ def bench_stability() -> None:
     import numpy as np
     import yaml
 
-    from perchpipe.aero.aerotable import AeroDatabase
+    from perchpipe.aero.database import AeroDatabase
     from perchpipe.aircraft import airframe as ac
     from perchpipe.flight import stability
     from perchpipe.flight.dynamics import AircraftModel
@@ -301,7 +301,7 @@ def bench_trim() -> None:
     """Default trim sweep and maneuver trims: wall time (target <= 1 s for the sweep)."""
     import yaml
 
-    from perchpipe.aero.aerotable import AeroDatabase
+    from perchpipe.aero.database import AeroDatabase
     from perchpipe.aircraft import airframe as ac
     from perchpipe.flight import trim
     from perchpipe.flight.dynamics import AircraftModel
@@ -334,7 +334,7 @@ def bench_trajectories() -> None:
     import pandas as pd
     import yaml
 
-    from perchpipe.aero.aerotable import AeroDatabase, casadi_interpolants
+    from perchpipe.aero.database import AeroDatabase, casadi_interpolants
     from perchpipe.aircraft import airframe as ac
     from perchpipe.flight import perching
     from perchpipe.flight.dynamics import AircraftModel
@@ -389,13 +389,13 @@ def bench_trajectories() -> None:
     u0 = np.array([0.1, 0.0, np.radians(-15.0), 0.0, -0.1, 0, 0, 0])
     # the wing-body B-spline of a morphing case (α, i_w, θ_b; padded): the separable fit the
     # lookups use against CasADi's own interpolant("bspline"), which solves the Kronecker system
-    from perchpipe.aero import aerotable
+    from perchpipe.aero import splines as aerotable
 
     # (the table as the lookups read it: continued beyond its incidence axis, continue_incidence)
     grid_axes, grid_values = db.grid("wb")
     grid_axes = [np.asarray(a, dtype=float) for a in grid_axes]
     flap0 = int(np.flatnonzero(np.isclose(grid_axes[2], 0.0))[0])
-    padded_axes, padded = aerotable._pad_linearly(
+    padded_axes, padded = aerotable.pad_linearly(
         [grid_axes[0], grid_axes[1], grid_axes[3]], grid_values[:, :, :, flap0, :]
     )
     t_ours = median_time(lambda: aerotable.tensor_spline_coefficients(padded_axes, padded), repeat=5)
@@ -413,7 +413,7 @@ def bench_trajectories() -> None:
     }
     base = None
     for label, ip in variants.items():
-        f = perching.symbolic_rhs(model, conv.stall_model, ip)
+        f = perching.casadi_rhs(model, conv.stall_model, ip)
         x, u, lam = ca.MX.sym("x", 9), ca.MX.sym("u", 8), ca.MX.sym("l", 9)
         H = ca.Function("H", [x, u, lam], [ca.hessian(ca.dot(lam, f(x, u)), ca.vertcat(x, u))[0]])
         t = median_time(lambda: H(x0, u0, np.ones(9)), repeat=5, number=50)

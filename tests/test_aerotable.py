@@ -9,9 +9,11 @@ import pandas as pd
 import pytest
 import yaml
 
-from perchpipe.aero import aerotable
+from perchpipe.aero import database, splines
+from perchpipe.aero import tables as aero_tables
 from perchpipe.aero.polars import PolarTable
 from perchpipe.aircraft import airframe as aircraft
+from perchpipe.stages import aero as stage
 from perchpipe.tools.io import read_parquet, write_parquet
 
 ARES = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "aircraft" / "ares_c.yaml").read_text())
@@ -80,7 +82,7 @@ def build_table(component, shards, paths, out_dir):
     files = []
     for k in range(1, shards + 1):
         out = out_dir / f"{component}_{k}-of-{shards}.parquet"
-        aerotable.run_shard(
+        stage.run_shard(
             component=component,
             scatteritem=f"{k}-of-{shards}",
             cfg=CFG,
@@ -90,7 +92,7 @@ def build_table(component, shards, paths, out_dir):
         )
         files.append(str(out))
     final = out_dir / f"{component}.parquet"
-    return aerotable.gather(
+    return stage.gather(
         component=component, inputs=files, cfg=CFG, geometry=geometry_slice(component), output=str(final)
     )
 
@@ -98,10 +100,10 @@ def build_table(component, shards, paths, out_dir):
 @pytest.fixture(scope="module")
 def tables(polar_files, tmp_path_factory):
     out = tmp_path_factory.mktemp("aero")
-    return {c: build_table(c, 3, polar_files, out) for c in aerotable.COMPONENTS}, out
+    return {c: build_table(c, 3, polar_files, out) for c in database.COMPONENTS}, out
 
 
-@pytest.mark.parametrize("component", aerotable.COMPONENTS)
+@pytest.mark.parametrize("component", database.COMPONENTS)
 def test_sharded_tables_equal_single_process_for_any_shard_count(component, polar_files, tables, tmp_path):
     """Exactly: every row's numbers are independent of how the grid is split (issue 16), so the
     gathered file has the same bytes for any shard count and a new count reruns nothing after it."""
@@ -127,7 +129,7 @@ def test_killed_shard_leaves_no_partial_file_and_rerun_completes(polar_files, tm
 
     monkeypatch.setattr(pq, "write_table", dying_write)
     with pytest.raises(KeyboardInterrupt):
-        aerotable.run_shard(
+        stage.run_shard(
             component="tail",
             scatteritem="1-of-2",
             cfg=CFG,
@@ -137,7 +139,7 @@ def test_killed_shard_leaves_no_partial_file_and_rerun_completes(polar_files, tm
         )
     assert list(tmp_path.iterdir()) == []
     monkeypatch.setattr(pq, "write_table", real)
-    frame = aerotable.run_shard(
+    frame = stage.run_shard(
         component="tail",
         scatteritem="1-of-2",
         cfg=CFG,
@@ -151,7 +153,7 @@ def test_killed_shard_leaves_no_partial_file_and_rerun_completes(polar_files, tm
 def test_gather_rejects_missing_shard(tables):
     _, out = tables
     with pytest.raises(ValueError, match="complete grid"):
-        aerotable.gather(
+        stage.gather(
             component="tail",
             inputs=[str(out / "tail_1-of-3.parquet"), str(out / "tail_3-of-3.parquet")],
             cfg=CFG,
@@ -162,16 +164,16 @@ def test_gather_rejects_missing_shard(tables):
 
 
 def test_scatteritem_parsing():
-    assert aerotable.parse_scatteritem("2-of-4") == (1, 4)
+    assert stage.parse_scatteritem("2-of-4") == (1, 4)
     with pytest.raises(ValueError, match="K-of-N"):
-        aerotable.parse_scatteritem("two")
-    slices = [aerotable.shard_slice(10, i, 3) for i in range(3)]
+        stage.parse_scatteritem("two")
+    slices = [stage.shard_slice(10, i, 3) for i in range(3)]
     assert sum(s.stop - s.start for s in slices) == 10 and slices[0].start == 0 and slices[-1].stop == 10
 
 
 def test_lookup_reproduces_grid_and_interpolates(tables, polar_files):
     wb, tl = tables[0]["wingbody"], tables[0]["tail"]
-    db = aerotable.AeroDatabase(wb, tl, {})
+    db = database.AeroDatabase(wb, tl, {})
     for method in ("linear", "cubic"):
         f = db.interpolants(method)
         np.testing.assert_allclose(
@@ -180,7 +182,7 @@ def test_lookup_reproduces_grid_and_interpolates(tables, polar_files):
         np.testing.assert_allclose(f["tail_CM_c4"](tl.alpha_tail_deg, tl.elevator_deg), tl.CM_c4, atol=1e-12)
     # Between grid points: against a direct solve at α = 2.5°, i_w = -2.5°, δa = 2.5°.
     geometry = geometry_slice("wingbody")
-    s = aerotable.setup(
+    s = aero_tables.setup(
         "wingbody",
         aircraft.wing_from_mapping(geometry["wing"]),
         aircraft.tail_from_mapping(geometry["tail"]),
@@ -192,7 +194,7 @@ def test_lookup_reproduces_grid_and_interpolates(tables, polar_files):
 
     # Linear interpolation error bound h²|f''|/8 per axis, |f''|h² from the table's second differences.
     def bound(column):
-        g = wb.set_index(list(aerotable.WINGBODY_AXES))[column]
+        g = wb.set_index(list(database.WINGBODY_AXES))[column]
 
         def d2(axis, centres, at):
             out = []
@@ -222,7 +224,7 @@ def test_lookup_reproduces_grid_and_interpolates(tables, polar_files):
 
 
 def test_lookup_extends_linearly_beyond_the_table(tables):
-    db = aerotable.AeroDatabase(tables[0]["wingbody"], tables[0]["tail"], {})
+    db = database.AeroDatabase(tables[0]["wingbody"], tables[0]["tail"], {})
     for method in ("linear", "cubic"):
         cl = db.interpolants(method)["wb_CL"]
         edge = cl(15.0, 0.0, 0.0, 15.0)
@@ -254,7 +256,7 @@ def test_neutral_point_agrees_with_tail_volume_estimate(tables):
     tail arm, the tail volume and the far-field downwash gradient dε/dα = 2a/(πA). Taken from
     the tables: the local lift slopes a (wing-body) and a_t (tail at its operating angle).
     """
-    db = aerotable.AeroDatabase(tables[0]["wingbody"], tables[0]["tail"], {})
+    db = database.AeroDatabase(tables[0]["wingbody"], tables[0]["tail"], {})
     f = db.interpolants("linear")
     wing, tail = aircraft.wing_from_mapping(ARES["wing"]), aircraft.tail_from_mapping(ARES["tail"])
     wp, tp = aircraft.wing_planform(wing), aircraft.tail_planform(tail)
@@ -282,14 +284,14 @@ def test_neutral_point_agrees_with_tail_volume_estimate(tables):
 
 
 def test_chunked_solve_equals_single_batch(polar_files, tables, monkeypatch, tmp_path):
-    monkeypatch.setattr(aerotable, "CHUNK_CASES", 7)
+    monkeypatch.setattr(aero_tables, "CHUNK_CASES", 7)
     chunked = build_table("wingbody", 1, polar_files, tmp_path)
     pd.testing.assert_frame_equal(chunked, tables[0]["wingbody"])
 
 
 def test_casadi_interpolants_match_the_numpy_lookup(tables):
-    db = aerotable.AeroDatabase(tables[0]["wingbody"], tables[0]["tail"], {})
-    ca_f = aerotable.casadi_interpolants(db, "linear")
+    db = database.AeroDatabase(tables[0]["wingbody"], tables[0]["tail"], {})
+    ca_f = database.casadi_interpolants(db, "linear")
     np_f = db.interpolants("linear")
     for point in ((2.5, -2.5, 2.5, 5.0), (0.0, -10.0, 5.0, 25.0), (20.0, 0.0, 0.0, -15.0), (-8.0, -15.0, -10.0, 45.0)):
         got = np.array(ca_f["wb"](point)).ravel()
@@ -300,7 +302,7 @@ def test_casadi_interpolants_match_the_numpy_lookup(tables):
         )
     wb = tables[0]["wingbody"]
     row = wb.iloc[37]
-    smooth = aerotable.casadi_interpolants(db, "bspline", {"flaperon_deg": row.flaperon_deg})["wb"]
+    smooth = database.casadi_interpolants(db, "bspline", {"flaperon_deg": row.flaperon_deg})["wb"]
     grid_point = [row.alpha_deg, row.incidence_deg, row.flaperon_deg, row.boom_deg]
     # the padded B-spline still interpolates the grid, at every node of the slice
     at_nodes = wb[wb.flaperon_deg == row.flaperon_deg]
@@ -322,8 +324,8 @@ def test_separable_spline_fit_equals_casadis_kronecker_fit():
     rng = np.random.default_rng(3)
     axes = [np.linspace(-5.0, 15.0, 9), np.array([-15.0, -10.0, -6.0, -2.5, 0.0]), np.linspace(-15.0, 45.0, 6)]
     values = rng.normal(size=(2, 9, 5, 6))
-    padded_axes, padded = aerotable._pad_linearly(axes, values)
-    knots, coefficients = aerotable.tensor_spline_coefficients(padded_axes, padded)
+    padded_axes, padded = splines.pad_linearly(axes, values)
+    knots, coefficients = splines.tensor_spline_coefficients(padded_axes, padded)
     x = ca.MX.sym("x", 3)
     ours = ca.Function("ours", [x], [ca.bspline(x, ca.DM(coefficients.ravel(order="F")), knots, [3, 3, 3], 2, {})])
     theirs = ca.interpolant("theirs", "bspline", [list(a) for a in padded_axes], padded.ravel(order="F"))
@@ -341,8 +343,8 @@ def test_spline_slopes_are_the_exact_alpha_derivatives(tables):
     SciPy's ``BSpline.derivative`` of the same spline."""
     from scipy.interpolate import BSpline
 
-    db = aerotable.AeroDatabase(tables[0]["wingbody"], tables[0]["tail"], {})
-    f = aerotable.casadi_interpolants(db, "bspline", {"flaperon_deg": 0.0})
+    db = database.AeroDatabase(tables[0]["wingbody"], tables[0]["tail"], {})
+    f = database.casadi_interpolants(db, "bspline", {"flaperon_deg": 0.0})
     rng = np.random.default_rng(5)
     h = 1e-4
     for _ in range(20):
@@ -355,8 +357,8 @@ def test_spline_slopes_are_the_exact_alpha_derivatives(tables):
     # beyond the padding the lookup is held constant, so its slope is zero
     assert float(f["wb_slope"](np.array([1e4, -5.0, 0.0, 5.0]))) == 0.0
     x = np.linspace(0.0, 4.0, 9)
-    knots, c = aerotable.tensor_spline_coefficients([x], np.sin(x)[None, :])
-    knots_d, d = aerotable.spline_derivative_first_axis(knots, c)
+    knots, c = splines.tensor_spline_coefficients([x], np.sin(x)[None, :])
+    knots_d, d = splines.spline_derivative_first_axis(knots, c)
     ref = BSpline(np.array(knots[0]), c[0], 3).derivative()
     np.testing.assert_allclose(knots_d[0], ref.t, atol=1e-15)
     np.testing.assert_allclose(d[0], ref.c[: d.shape[1]], rtol=1e-12, atol=1e-12)
@@ -374,17 +376,17 @@ def test_continue_incidence_reads_the_wings_at_their_local_angle():
     knots_g = rng.normal(size=alpha.size)
 
     def g(x):  # linear inside, continued with the end intervals' slopes
-        return aerotable._linear_along_first_axis(alpha, knots_g[None, :, None], np.atleast_1d(x))[0, :, 0]
+        return database._linear_along_first_axis(alpha, knots_g[None, :, None], np.atleast_1d(x))[0, :, 0]
 
     def body_of(a):
-        return aerotable._linear_along_first_axis(
+        return database._linear_along_first_axis(
             alpha, (0.3 * np.cos(np.radians(alpha)))[None, :, None], np.atleast_1d(a)
         )[0, :, 0]
 
     A, I = np.meshgrid(alpha, inc, indexing="ij")
     body = body_of(A.ravel()).reshape(A.shape)[None]
     totals = body + g((A + I).ravel()).reshape(A.shape)[None]
-    axis, cont_totals, cont_body = aerotable.continue_incidence(alpha, inc, totals, body, step_deg=5.0)
+    axis, cont_totals, cont_body = database.continue_incidence(alpha, inc, totals, body, step_deg=5.0)
     assert axis[0] <= inc[0] - (alpha[-1] - alpha[0]) and axis[-1] >= inc[-1] + (alpha[-1] - alpha[0])
     inside = np.isin(axis, inc)
     np.testing.assert_array_equal(cont_totals[:, :, inside], totals)  # unchanged within the axis
@@ -392,7 +394,7 @@ def test_continue_incidence_reads_the_wings_at_their_local_angle():
     A2, I2 = np.meshgrid(alpha, axis, indexing="ij")
     np.testing.assert_allclose(cont_body[0], np.broadcast_to(body[0, :, :1], A2.shape), atol=1e-15)
     np.testing.assert_allclose(cont_totals[0], body[0, :, :1] + g((A2 + I2).ravel()).reshape(A2.shape), atol=1e-12)
-    f = aerotable.GridFunction([alpha, axis], cont_totals[0], "linear")
+    f = database.GridFunction([alpha, axis], cont_totals[0], "linear")
     far_a, far_i = np.array([-3.0, 7.5, 14.0, 40.0, 2.0]), np.array([80.0, -85.0, 120.0, 95.0, -90.0])
     np.testing.assert_allclose(f(far_a, far_i), body_of(far_a) + g(far_a + far_i), atol=1e-12)
     # an output that ``follows`` the lift (the downwash): whatever its own α-dependence (here
@@ -403,7 +405,7 @@ def test_continue_incidence_reads_the_wings_at_their_local_angle():
     eps_wings = wake + k * g((A + I).ravel()).reshape(A.shape)
     two = np.stack([totals[0], eps_wings + 0.1 * body[0]])
     two_body = np.stack([body[0], 0.1 * body[0]])
-    _, cont, held = aerotable.continue_incidence(alpha, inc, two, two_body, step_deg=5.0, follows={1: 0})
+    _, cont, held = database.continue_incidence(alpha, inc, two, two_body, step_deg=5.0, follows={1: 0})
     wings = cont - held
     np.testing.assert_allclose(wings[1], wake[:, :1] + k[:, :1] * wings[0], atol=1e-12)
     np.testing.assert_allclose(cont[0], cont_totals[0], atol=1e-15)  # the lift itself is unchanged
@@ -430,10 +432,10 @@ def test_body_share_of_the_lifting_line_table(tables):
 def test_lookups_agree_beyond_the_incidence_axis(tables):
     """numpy (linear), CasADi linear and the padded CasADi B-spline read the same continued
     table at Table 3.1's incidences (±90°) and boom angles beyond the axis."""
-    db = aerotable.AeroDatabase(tables[0]["wingbody"], tables[0]["tail"], {})
+    db = database.AeroDatabase(tables[0]["wingbody"], tables[0]["tail"], {})
     np_f = db.interpolants("linear")
-    ca_lin = aerotable.casadi_interpolants(db, "linear")["wb"]
-    smooth = aerotable.casadi_interpolants(db, "bspline", {"flaperon_deg": 0.0})["wb"]
+    ca_lin = database.casadi_interpolants(db, "linear")["wb"]
+    smooth = database.casadi_interpolants(db, "bspline", {"flaperon_deg": 0.0})["wb"]
     axes, _ = db.grid("wb")
     for point in ((2.5, 90.0, 0.0, 5.0), (0.0, -90.0, 0.0, 25.0), (12.0, 40.0, 0.0, 85.0), (-4.0, -60.0, 0.0, -15.0)):
         expected = np_f["wb_all"](*point)

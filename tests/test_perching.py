@@ -96,12 +96,13 @@ def test_energy_bookkeeping_through_stall(model):
 
 @pytest.mark.parametrize("p0_form", ["atan", "smooth"])
 def test_symbolic_twin_equals_numpy_rhs(model, synthetic_database, p0_form):
-    """The CasADi expressions used by collocation give the same ẋ as the numpy EOM."""
-    from perchpipe.aero import aerotable
+    """The CasADi Function used by collocation gives the same ẋ as the numpy EOM (the same
+    function on two backends; the 'linear' CasADi tables and the GridFunctions differ by round-off)."""
+    from perchpipe.aero import database as aero_database
 
     database, _ = synthetic_database
     stall_model = stall.StallModel(p0_form=p0_form)
-    f = perching.symbolic_rhs(model, stall_model, aerotable.casadi_interpolants(database, "linear"))
+    f = perching.casadi_rhs(model, stall_model, aero_database.casadi_interpolants(database, "linear"))
     rng = np.random.default_rng(20260101)
     for _ in range(12):
         x = [
@@ -124,7 +125,7 @@ def test_symbolic_twin_equals_numpy_rhs(model, synthetic_database, p0_form):
         c = perching.PerchControls(*u)
         expected = perching.perching_rhs(model, stall_model, x, c)
         got = np.array(f(x, u)).ravel()
-        np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-10)
+        np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-13)
 
 
 def test_wing_incidence_over_table_3_1_reads_bounded_loads(model):

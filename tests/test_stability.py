@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from perchpipe.aero.aerotable import grid_values
+from perchpipe.aero.tables import grid_values
 from perchpipe.flight import dynamics, stability, trim
 from perchpipe.stages import stability as stability_stage
 from perchpipe.stages.trim import schedules as trim_schedules

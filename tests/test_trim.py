@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from perchpipe.aero.aerotable import grid_values
+from perchpipe.aero.tables import grid_values
 from perchpipe.flight import dynamics, trim
 from perchpipe.stages.trim import schedules as trim_schedules
 

@@ -1,8 +1,8 @@
-"""Adapter of rule aero_table_gather: Snakemake job -> perchpipe.aero.aerotable.gather."""
+"""Adapter of rule aero_table_gather: Snakemake job -> perchpipe.stages.aero.gather."""
 
 from pathlib import Path
 
-from perchpipe.aero.aerotable import gather
+from perchpipe.stages.aero import gather
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 

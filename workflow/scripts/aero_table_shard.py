@@ -1,8 +1,8 @@
-"""Adapter of rule aero_table_shard: Snakemake job -> perchpipe.aero.aerotable.run_shard."""
+"""Adapter of rule aero_table_shard: Snakemake job -> perchpipe.stages.aero.run_shard."""
 
 from pathlib import Path
 
-from perchpipe.aero.aerotable import run_shard
+from perchpipe.stages.aero import run_shard
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 

@@ -217,10 +217,11 @@ def tail_planform(tail: TailSpec, name: str = "tail") -> Planform:
     )
 
 
-def tail_position(tail: TailSpec, boom_rad: ArrayLike) -> tuple[FloatArray, FloatArray]:
-    """(x, z) of the tail quarter chord for boom angle θ_b (down positive), metres."""
-    b = np.asarray(boom_rad, dtype=float)
-    return tail.hinge_x_m + tail.boom_length_m * np.cos(b), tail.hinge_z_m - tail.boom_length_m * np.sin(b)
+def tail_position(tail: TailSpec, boom_rad: ArrayLike, xp: Any = np) -> tuple[FloatArray, FloatArray]:
+    """(x, z) of the tail quarter chord for boom angle θ_b (down positive), metres (``xp``: as
+    :func:`mass_properties`)."""
+    b = np.asarray(boom_rad, dtype=float) if xp is np else boom_rad
+    return tail.hinge_x_m + tail.boom_length_m * xp.cos(b), tail.hinge_z_m - tail.boom_length_m * xp.sin(b)
 
 
 # --- mass properties -----------------------------------------------------------

@@ -22,7 +22,7 @@ Thrust T/W ∈ [0, T_max/W] is a control without a rate limit. The two phases of
 * :func:`perch_joint` — both as one NLP, cost undershoot + ``dive_weight`` · dive altitude.
 
 Transcription: Hermite–Simpson direct collocation (CasADi + IPOPT, exact derivatives through
-the B-spline tables of :func:`perchpipe.aero.aerotable.casadi_interpolants`, free final time) on a
+the B-spline tables of :func:`perchpipe.aero.database.casadi_interpolants`, free final time) on a
 mesh graded toward the low-speed end, controls piecewise linear, with the small
 control-smoothing penalty ε Σ (ΔU/Δτ)² Δτ of the point-mass optimiser (the stall polar gives
 chattering optima without it). The climb's speed bounds close the flat valley in V0 (spec §3.4).
@@ -117,7 +117,7 @@ class AircraftProblem:
         database's axes (Table 2.1: i_w −15° to 0°, θ_b −15° to 45°). Without it (the
         workflow's default) the ranges are Table 3.1's: beyond the incidence axis the table
         holds the centre body's share and continues the wings' linearly
-        (:func:`perchpipe.aero.aerotable.continue_incidence`), each blended with its own mixing
+        (:func:`perchpipe.aero.database.continue_incidence`), each blended with its own mixing
         state. (Before that split, the body's attached fraction of the whole continued table
         grew without bound, and the morphing optima sat at i_w = 60–85°.)"""
         ac = model.aircraft
@@ -153,7 +153,7 @@ def interpolants_for(
     the conventional aircraft also i_w and θ_b; for the morphing aircraft δe): fewer spline
     dimensions, a much cheaper Hessian. ``free_elevator`` keeps the tail's δe axis (the
     elevator authority of Fig. 3.23 deflects δe away from the trajectory's)."""
-    from perchpipe.aero.aerotable import casadi_interpolants
+    from perchpipe.aero.database import casadi_interpolants
 
     fixed = {"flaperon_deg": 0.0}
     if "elevator_rad" not in problem.actuators and not free_elevator:
@@ -605,11 +605,11 @@ def climb(
     """
     import casadi as ca
 
-    from perchpipe.flight.perching import symbolic_rhs
+    from perchpipe.flight.perching import casadi_rhs
 
     start = time.perf_counter()
-    rhs = symbolic_rhs(model, problem.stall_model, interpolants)
-    rhs_c = symbolic_rhs(model, problem.stall_model, interpolants, with_coefficients=True)
+    rhs = casadi_rhs(model, problem.stall_model, interpolants)
+    rhs_c = casadi_rhs(model, problem.stall_model, interpolants, with_coefficients=True)
     opti = ca.Opti()
     cl = _Segment(
         opti,
@@ -679,10 +679,10 @@ def dive(
     ``extra["junction_miss"]`` and is never a success)."""
     import casadi as ca
 
-    from perchpipe.flight.perching import symbolic_rhs
+    from perchpipe.flight.perching import casadi_rhs
 
     start = time.perf_counter()
-    rhs = symbolic_rhs(model, problem.stall_model, interpolants)
+    rhs = casadi_rhs(model, problem.stall_model, interpolants)
     target = climb_result.states[0]
     keep = [i for i in range(len(target)) if i not in (4, 5, 6, 7, 8)]  # x and h are free at the junction
 
@@ -897,10 +897,10 @@ def perch_joint(
     """
     import casadi as ca
 
-    from perchpipe.flight.perching import symbolic_rhs
+    from perchpipe.flight.perching import casadi_rhs
 
     start = time.perf_counter()
-    rhs = symbolic_rhs(model, problem.stall_model, interpolants)
+    rhs = casadi_rhs(model, problem.stall_model, interpolants)
     opti = ca.Opti()
     tau1_hat = _tau1_hat(model, problem, mixing_transcription)
     dive_mesh = graded_mesh(n_dive, dive_grading) if dive_mesh is None else dive_mesh
@@ -1091,9 +1091,9 @@ def _controlled_rhs(
     side that :func:`resimulate` and :func:`local_defects` integrate."""
     import casadi as ca
 
-    from perchpipe.flight.perching import symbolic_rhs
+    from perchpipe.flight.perching import casadi_rhs
 
-    f = symbolic_rhs(model, problem.stall_model, interpolants)
+    f = casadi_rhs(model, problem.stall_model, interpolants)
     mesh, W = result.t[0::2], result.controls[0::2]
 
     def rhs(t, y):

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from perchpipe.aero.aerotable import AeroDatabase
+from perchpipe.aero.database import AeroDatabase
 from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.flight.command import schedule_from_trim, trim_initial_state
 from perchpipe.flight.dynamics import AircraftModel

@@ -13,7 +13,7 @@ import logging
 from collections.abc import Mapping
 from typing import Any
 
-from perchpipe.aero.aerotable import AeroDatabase
+from perchpipe.aero.database import AeroDatabase
 from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.flight.dynamics import AircraftModel
 from perchpipe.flight.stability import STATE, TRIMMED, analyse, check_summary, summary, trim_frame

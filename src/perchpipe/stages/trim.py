@@ -11,7 +11,8 @@ import dataclasses
 from collections.abc import Mapping
 from typing import Any
 
-from perchpipe.aero.aerotable import AeroDatabase, grid_values
+from perchpipe.aero.database import AeroDatabase
+from perchpipe.aero.tables import grid_values
 from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.flight.dynamics import AircraftModel
 from perchpipe.flight.trim import SCHEDULE_KEYS, ManeuverSchedule, maneuvers, optimum_alphas, sweep

@@ -32,9 +32,9 @@ def elevator_authority(
     axis (``interpolants_for(..., free_elevator=True)``)."""
     import casadi as ca
 
-    from perchpipe.flight.perching import symbolic_rhs
+    from perchpipe.flight.perching import casadi_rhs
 
-    f = symbolic_rhs(model, problem.stall_model, interpolants, with_coefficients=True)
+    f = casadi_rhs(model, problem.stall_model, interpolants, with_coefficients=True)
     lo, hi = np.radians(model.aircraft.limits["elevator_deg"])
     n = r.states.shape[0]
     u = np.array(optimize_aircraft.full_controls(ca, problem, ca.DM(r.states.T), ca.DM(r.controls.T)))

@@ -1,0 +1,328 @@
+"""Aerodynamic loads of the ARES-C at one flight state, written once over an array backend.
+
+The wing-body comes from the database at (α, i_w, δa, θ_b) with the downwash ε it sheds at the
+tail, and the tail at its own angle of attack
+
+    α_t = α + θ_t − ε(t − l_t/V) + q l_t/V,    ε(t − l_t/V) ≈ ε(α) − (dε/dα) α̇ l_t/V,
+
+so the tail supplies the pitch-rate and downwash-lag (α̇) damping of the Datcom tail-volume
+relations physically. The wing-body adds the Datcom wing rotary terms ΔC_Lq = (½ + 2 x_w/c̄)
+C_Lα,w q̂ and a 10 % increment of the tail's C_mq. In separated flow (Chapter 3) each surface
+blends its attached and flat-plate loads with its own mixing state, (3.15): the centre body at α,
+the outboard wings at α + i_w, the tail at α_t. Forces are moved to the boom-dependent c.g. with
+M_y = r_z f_x − r_x f_z in body axes (x forward, z down). Equations: docs/methods/ch2-aircraft.md.
+
+:func:`aero_state` holds the physics, on NumPy arrays (``xp = NUMPY``, the :class:`NumpyLookup`
+of the model's GridFunctions) or on CasADi symbols (``xp = CASADI`` with a :class:`CasadiLookup`);
+:func:`loads` is its NumPy front for simulation, trim and stability.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from perchpipe.aero import stall
+from perchpipe.aero.database import BODY_OUTPUTS, AeroDatabase, GridFunction, NumpyLookup
+from perchpipe.aircraft import airframe as ac_mod
+from perchpipe.backend import NUMPY
+
+FloatArray = NDArray[np.float64]
+#: degrees per radian, as the lookups take their angles
+DEG = 180.0 / np.pi
+
+
+@dataclass(frozen=True)
+class Controls:
+    """Control and morphing inputs (radians, newtons); rates feed the inertia term."""
+
+    elevator_rad: float = 0.0
+    flaperon_rad: float = 0.0
+    incidence_rad: float = 0.0
+    boom_rad: float = np.radians(-15.0)
+    tail_incidence_rad: float = 0.0
+    thrust_N: float = 0.0
+    boom_rate_radps: float = 0.0
+
+    def with_(self, **changes: float) -> Controls:
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class Separation:
+    """Goman–Khrabrov mixing states of the three surfaces (1 attached, 0 separated, (3.13)).
+
+    Blended per surface with (3.15): the centre body at α, the outboard wings at α + i_w, the
+    tail at its own α_t. The attached wing-body load is shared between centre body and wings
+    by planform area (the database holds them together); separated loads are flat plates.
+    """
+
+    p_body: ArrayLike = 1.0
+    p_wing: ArrayLike = 1.0
+    p_tail: ArrayLike = 1.0
+    model: stall.StallModel = stall.StallModel()
+
+
+@dataclass(frozen=True)
+class Loads:
+    """Aerodynamic loads at one state (arrays broadcast over the inputs)."""
+
+    lift_N: FloatArray
+    drag_N: FloatArray
+    moment_cg_Nm: FloatArray
+    CL: FloatArray
+    CD: FloatArray
+    CM: FloatArray
+    alpha_tail_rad: FloatArray
+    downwash_rad: FloatArray
+    in_database: NDArray[np.bool_]
+    alpha_wing_rad: FloatArray | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class AircraftModel:
+    """Everything the EOM need: aircraft, database interpolants, flow and c.g. placement."""
+
+    aircraft: ac_mod.Aircraft
+    f: Mapping[str, GridFunction]
+    bounds: Mapping[str, tuple[float, float]]
+    S: float
+    mac: float
+    tail_mac: float
+    wing_lift_slope: float
+    body_cg_x_m: float
+    rho_kgpm3: float
+    body_area_fraction: float = 0.0
+
+    @classmethod
+    def build(
+        cls,
+        aircraft: ac_mod.Aircraft,
+        database: AeroDatabase,
+        *,
+        body_cg_x_m: float | None = None,
+        rho_kgpm3: float = 1.225,
+        method: str = "linear",
+    ) -> AircraftModel:
+        """Model with the body c.g. at ``body_cg_x_m``; ``None`` places it for the static margin."""
+        wing = ac_mod.wing_planform(aircraft.wing)
+        f = database.interpolants(method)
+        wb = database.wingbody
+        bounds = {
+            "alpha": (float(wb.alpha_deg.min()), float(wb.alpha_deg.max())),
+            "alpha_tail": (float(database.tail.alpha_tail_deg.min()), float(database.tail.alpha_tail_deg.max())),
+            "incidence": (float(wb.incidence_deg.min()), float(wb.incidence_deg.max())),
+            "boom": (float(wb.boom_deg.min()), float(wb.boom_deg.max())),
+        }
+        a = np.array([0.0, 4.0])
+        nominal = aircraft.nominal
+        cla = float(
+            np.diff(f["wb_CL"](a, nominal["incidence_deg"], nominal["flaperon_deg"], nominal["boom_deg"]))[0]
+            / np.radians(4.0)
+        )
+        model = cls(
+            aircraft,
+            f,
+            bounds,
+            wing.area,
+            wing.mean_aerodynamic_chord,
+            ac_mod.tail_planform(aircraft.tail).mean_aerodynamic_chord,
+            cla,
+            0.0,
+            rho_kgpm3,
+        )
+        y = np.linspace(0.0, aircraft.wing.center_body_semispan_m, 2001)
+        body = 2.0 * np.trapezoid(ac_mod.wing_chord(aircraft.wing, y), y)
+        model = replace(model, body_area_fraction=float(body / wing.area))
+        if body_cg_x_m is None:
+            body_cg_x_m = place_body_cg(model)
+        return replace(model, body_cg_x_m=float(body_cg_x_m))
+
+    def mass(self, boom_rad: ArrayLike) -> ac_mod.MassProperties:
+        return ac_mod.mass_properties(self.aircraft, boom_rad, self.body_cg_x_m)
+
+
+@dataclass(frozen=True, eq=False)
+class AeroState:
+    """The loads at one state before α̇ is known (α̇ enters only through the tail's downwash lag).
+
+    ``coefficients(alpha_dot)`` gives (C_L, C_D, C_M about the c.g., α_t) on S and c̄, wind
+    axes; everything independent of α̇ (the wing-body lookup and blend, the mass properties) is
+    computed once, so that the EOM's α̇ probes share it.
+    """
+
+    mass: ac_mod.MassProperties
+    downwash_rad: Any
+    alpha_wing_rad: Any
+    coefficients: Callable[[Any], tuple[Any, Any, Any, Any]]
+
+
+def aero_state(
+    model: AircraftModel,
+    V: Any,
+    alpha: Any,
+    q: Any,
+    c: Controls,
+    separation: Separation | None = None,
+    xp: Any = NUMPY,
+    lookup: Any = None,
+) -> AeroState:
+    """The loads at (V m/s, α rad, q rad/s) and the controls ``c`` on the backend ``xp``.
+
+    Without ``separation`` the flow is attached (the database, Chapter 2); with it, each surface
+    blends attached and flat-plate loads with its mixing state ((3.15)). ``lookup`` reads the
+    tables (default: the model's GridFunctions, :class:`perchpipe.aero.database.NumpyLookup`).
+    """
+    ac = model.aircraft
+    lookup = NumpyLookup(model.f) if lookup is None else lookup
+    am = np if xp is NUMPY else xp  # the airframe's mass properties take numpy itself
+    wb, deps = lookup.wingbody(alpha * DEG, c.incidence_rad * DEG, c.flaperon_rad * DEG, c.boom_rad * DEG)
+    CL_wb, CD_wb, CM_nose = wb[0], wb[1], wb[2]
+    eps = wb[3] / DEG
+    mp = ac_mod.mass_properties(ac, c.boom_rad, model.body_cg_x_m, am)
+    x_t, z_t = ac_mod.tail_position(ac.tail, c.boom_rad, am)
+    arm = x_t - mp.x_cg_m  # tail aft of the c.g.
+    S, mac = model.S, model.mac
+    k_t = ac.tail.efficiency * ac.tail.area_m2 / S
+    wing = ac.wing
+    ca_, sa_ = xp.cos(alpha), xp.sin(alpha)
+    if separation is not None:
+        sep = separation
+        pb, pw, pt = (np.asarray(p, dtype=float) if xp is NUMPY else p for p in (sep.p_body, sep.p_wing, sep.p_tail))
+        CL_wb, CD_wb, CM_nose = _blend_wingbody(model, alpha, c.incidence_rad, (pb, pw), sep.model, wb, ca_, sa_, xp)
+
+    def coefficients(alpha_dot: Any) -> tuple[Any, Any, Any, Any]:
+        a_t = alpha + c.tail_incidence_rad - (eps - deps * alpha_dot * arm / V) + q * arm / V
+        tl, tail_slope_deg = lookup.tail(a_t * DEG, c.elevator_rad * DEG)
+        tail_slope = tail_slope_deg * DEG  # per radian
+        CL_t, CD_t, CM_t = tl[0], tl[1], tl[2]
+        if separation is not None:
+            cl_p, cd_p, cm_p = stall.separated_coefficients(a_t, separation.model, xp)
+            k = ac.tail.pitch_factor  # the V-tail's pitch-plane share, as for the attached table
+            CL_t = stall.blend(CL_t, k * cl_p, pt)
+            CD_t = stall.blend(CD_t, cd_p, pt)
+            CM_t = stall.blend(CM_t, k * cm_p, pt)
+        # Datcom wing-body rotary increments; the tail's own follow from q l_t/V in α_t above.
+        q_hat = q * mac / (2.0 * V)
+        x_w = wing.quarter_chord_x_m - mp.x_cg_m  # wing a.c. aft of the c.g.
+        dCL_q = (0.5 + 2.0 * x_w / mac) * model.wing_lift_slope * q_hat
+        dCM_q = 0.1 * (-2.0 * k_t * (arm / mac) ** 2 * tail_slope) * q_hat
+        cl_wb, cd_wb = CL_wb + dCL_q, CD_wb
+        # Body-axis components (x forward, z down) of each surface's force in its own wind axes;
+        # the tail's local flow is turned by the downwash.
+        flow = alpha - eps
+        fx_wb, fz_wb = -cd_wb * ca_ + cl_wb * sa_, -cd_wb * sa_ - cl_wb * ca_
+        fx_t = k_t * (-CD_t * xp.cos(flow) + CL_t * xp.sin(flow))
+        fz_t = k_t * (-CD_t * xp.sin(flow) - CL_t * xp.cos(flow))
+        # Moments about the c.g.: wing-body loads are referred to the nose (x = 0, z = 0).
+        rx_t, rz_t = -(x_t - mp.x_cg_m), -(z_t - mp.z_cg_m)
+        cm = (
+            CM_nose
+            + dCM_q
+            + (mp.z_cg_m * fx_wb - mp.x_cg_m * fz_wb) / mac
+            + k_t * model.tail_mac / mac * CM_t
+            + (rz_t * fx_t - rx_t * fz_t) / mac
+        )
+        fx, fz = fx_wb + fx_t, fz_wb + fz_t
+        return fx * sa_ - fz * ca_, -fx * ca_ - fz * sa_, cm, a_t
+
+    return AeroState(mp, eps, alpha + c.incidence_rad, coefficients)
+
+
+def _blend_wingbody(model, alpha, incidence, p, stall_model, wb, ca_, sa_, xp):
+    """(3.15) for the wing-body: the centre body at α, the outboard wings at α + i_w.
+
+    ``wb`` holds the attached (C_L, C_D, C_M,nose) of the whole wing-body and of the centre
+    body's stations (:data:`perchpipe.aero.database.BODY_OUTPUTS`); the wings' attached share is
+    the difference. The flat plates carry each part's area fraction of S.
+    """
+    pb, pw = p
+    wing = model.aircraft.wing
+    fb, fw = model.body_area_fraction, 1.0 - model.body_area_fraction
+    c_body, c_wing, x_c4 = (
+        wing.center_body_chord_m,
+        0.5 * (wing.root_chord_m + wing.tip_chord_m),
+        wing.quarter_chord_x_m,
+    )
+    mac = model.mac
+
+    def plate(a, chord, fraction):
+        cl, cd, cm = stall.separated_coefficients(a, stall_model, xp)
+        # moment about the nose on S c̄: section moment plus the quarter-chord force's arm
+        return fraction * cl, fraction * cd, fraction * (cm * chord - x_c4 * (cl * ca_ + cd * sa_)) / mac
+
+    body, wings = plate(alpha, c_body, fb), plate(alpha + incidence, c_wing, fw)
+    attached, attached_body = (wb[0], wb[1], wb[2]), tuple(wb[k] for k in BODY_OUTPUTS)
+    return tuple(
+        pb * att_body + (1 - pb) * b + pw * (att - att_body) + (1 - pw) * w
+        for att, att_body, b, w in zip(attached, attached_body, body, wings)
+    )
+
+
+def dimensional(model: AircraftModel, V: Any, CL: Any, CD: Any, CM: Any) -> tuple[Any, Any, Any]:
+    """(lift N, drag N, pitching moment N m) of the coefficients on S and c̄ at speed V (m/s)."""
+    QS = 0.5 * model.rho_kgpm3 * V**2 * model.S
+    return QS * CL, QS * CD, QS * model.mac * CM
+
+
+def loads(
+    model: AircraftModel,
+    V: ArrayLike,
+    alpha: ArrayLike,
+    q: ArrayLike,
+    alpha_dot: ArrayLike,
+    c: Controls,
+    separation: Separation | None = None,
+) -> Loads:
+    """Lift, drag (wind axes) and pitching moment about the c.g. (nose-up) at (V, α, q, α̇), NumPy.
+
+    Without ``separation`` the flow is attached (the database, Chapter 2); with it, each
+    surface blends attached and flat-plate loads with its mixing state (Chapter 3, (3.15)).
+    """
+    V, alpha, q, alpha_dot = (np.asarray(x, dtype=float) for x in (V, alpha, q, alpha_dot))
+    state = aero_state(model, V, alpha, q, c, separation)
+    CL, CD, CM, a_t = state.coefficients(alpha_dot)
+    lift, drag, moment = dimensional(model, V, CL, CD, CM)
+    a_deg, at_deg = alpha * DEG, a_t * DEG
+    lo, hi = model.bounds["alpha"]
+    tlo, thi = model.bounds["alpha_tail"]
+    inside = (a_deg >= lo) & (a_deg <= hi) & (at_deg >= tlo) & (at_deg <= thi)
+    return Loads(lift, drag, moment, CL, CD, CM, a_t, state.downwash_rad, inside, state.alpha_wing_rad)
+
+
+def place_body_cg(model: AircraftModel) -> float:
+    """Body c.g. x such that the aircraft's c.g. is ``static_margin`` c̄ ahead of the neutral point.
+
+    Neutral point in the nominal configuration at α = 2°: x_np = x_cg − (dC_M/dC_L) c̄, which
+    is independent of where the c.g. is put, so one evaluation with a trial c.g. suffices.
+    """
+    ac = model.aircraft
+    nom = ac.nominal
+    c = Controls(
+        flaperon_rad=np.radians(nom["flaperon_deg"]),
+        incidence_rad=np.radians(nom["incidence_deg"]),
+        boom_rad=np.radians(nom["boom_deg"]),
+        tail_incidence_rad=np.radians(nom["tail_incidence_deg"]),
+        elevator_rad=np.radians(nom["elevator_deg"]),
+    )
+    trial = replace(model, body_cg_x_m=ac.wing.quarter_chord_x_m)
+    alpha = np.radians([1.5, 2.5])
+    ld = loads(trial, 10.0, alpha, 0.0, 0.0, c)
+    x_cg = float(trial.mass(c.boom_rad).x_cg_m)
+    x_np = x_cg - float(np.diff(ld.CM)[0] / np.diff(ld.CL)[0]) * model.mac
+    target = x_np - ac.mass.static_margin * model.mac
+    # x_cg is affine in the body c.g.: solve m_body x_b + (rest) = M x_target.
+    m_body = ac.mass_kg - ac.mass.tail_mass_kg - ac.mass.boom_mass_kg
+    other = x_cg * ac.mass_kg - m_body * trial.body_cg_x_m
+    return float((target * ac.mass_kg - other) / m_body)
+
+
+def neutral_point(model: AircraftModel, c: Controls, alpha_rad: float = np.radians(2.0)) -> float:
+    """Stick-fixed neutral point x_np (m aft of the nose) at α for the controls ``c``."""
+    alpha = np.array([alpha_rad - 0.0087, alpha_rad + 0.0087])
+    ld = loads(model, 10.0, alpha, 0.0, 0.0, c)
+    return float(model.mass(c.boom_rad).x_cg_m) - float(np.diff(ld.CM)[0] / np.diff(ld.CL)[0]) * model.mac
