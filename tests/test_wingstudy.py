@@ -68,3 +68,24 @@ def test_distributions_cover_both_families():
 def test_unknown_product_is_rejected(tmp_path):
     with pytest.raises(ValueError, match="unknown wing-study product"):
         wing_study.run(product="table_9", cfg=CFG, output=str(tmp_path / "x.parquet"))
+
+
+def test_stage_settings_build_from_the_schema_defaults():
+    """Every Chapter 1-2 stage reads its settings from a config the schema validated (defaults set):
+    an empty config takes every value from the schema, and no stage repeats a default of its own."""
+    from pathlib import Path
+
+    from snakemake.utils import validate
+
+    from perchpipe.stages import polars, simulate, stability, trim
+
+    repo = Path(__file__).resolve().parents[1]
+    cfg: dict = {}
+    validate(cfg, str(repo / "workflow" / "schemas" / "config.schema.yaml"))
+    assert wing_study.settings(cfg["wing_study"]).sweep_values().size == cfg["wing_study"]["sweep_a"]["num"]
+    assert trim.settings(cfg["trim"]).maneuver_steps == cfg["trim"]["maneuver_steps"]
+    assert stability.StabilitySettings.from_config(cfg["stability"]).fd_step_deg == cfg["stability"]["fd_step_deg"]
+    assert simulate.SimulationSettings.from_config(cfg["simulation"]).interpolation == "linear"
+    for entry in cfg["airfoils"].values():
+        source = polars.polar_source({"airfoil": entry, "polar_grid": cfg["polar_grid"]})
+        assert source.hinge_x_over_c == entry["hinge_x_over_c"]
