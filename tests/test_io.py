@@ -254,7 +254,7 @@ def test_stage_loaders_refuse_a_wrong_kind(stage_files: dict[str, str], loader, 
 
 
 def test_cli_polar_option_refuses_a_wrong_kind_and_show_takes_any(stage_files: dict[str, str]) -> None:
-    from perchpipe.tools import cli
+    from perchpipe.tools.cli import common as cli
 
     with pytest.raises(cli.UsageError, match="expected a polars artifact, found aero/tail"):
         cli._read_polar(stage_files["tail"])

@@ -1,4 +1,4 @@
-"""3-DOF maneuver simulation (spec §2.3, §2.6): trim hold, energy bookkeeping, Ch. 2 trends, statuses.
+"""3-DOF maneuver simulation (Ch. 2 §3, §6; Figs 2.14–2.16): trim hold, energy bookkeeping, Ch. 2 trends, statuses.
 
 Everything runs on the session's synthetic thin-airfoil database (``synthetic_database`` in
 conftest.py, the approach of tests/test_aerotable.py), so no NeuralFoil is needed.
@@ -17,7 +17,7 @@ from perchpipe.stages import simulate as simulate_stage
 from perchpipe.stages.trim import schedules as trim_schedules
 from perchpipe.tools.io import read_parquet, write_parquet
 
-SCHEDULES = {  # the default config's maneuvers (spec §2.6)
+SCHEDULES = {  # the default config's maneuvers (Ch. 2 §6)
     "perch_initiation": {
         "alpha_deg": [0.0, 5.0],
         "incidence_deg": [0.0, -5.0],
@@ -164,7 +164,7 @@ def test_rk45_and_dop853_agree(model, sequences, runs):
 
 
 def test_chapter_2_maneuver_trends(model, sequences, runs, record_property):
-    """Spec §2.6: α settles near the commanded 5°; the pitch-up slows more and needs more ruddervator."""
+    """Ch. 2 §6: α settles near the commanded 5°; the pitch-up slows more and needs more ruddervator."""
     stats = {}
     for name, (_, r) in runs.items():
         assert r.success and not r.left_database, r.message

@@ -1,4 +1,4 @@
-"""Linear longitudinal stability (spec §2.5, Eq. 17; qualitative results §2.6).
+"""Linear longitudinal stability ((2.17); qualitative results of Ch. 2 §6).
 
 On the synthetic thin-airfoil database of ``conftest.synthetic_database`` (no NeuralFoil). The
 references are independent of the plant's algebra: a numerical Jacobian of the nonlinear EOM
@@ -86,10 +86,10 @@ def family(recs, name):
 @pytest.mark.parametrize("method", ["linear", "cubic"])
 @pytest.mark.parametrize("alpha_deg", [-2.0, 3.0, 8.0])
 def test_plant_matches_numerical_jacobian_of_the_eom(model, smooth_model, method, alpha_deg):
-    """Eq. 17 against the linearised nonlinear EOM: every entry within 2 % of its row's largest
+    """(2.17) against the linearised nonlinear EOM: every entry within 2 % of its row's largest
     entry (or 1e-3), every eigenvalue within 2 % of its magnitude.
 
-    The residual difference is what Eq. 17 leaves out: X_q and X_α̇ (the tail's drag changes
+    The residual difference is what (2.17) leaves out: X_q and X_α̇ (the tail's drag changes
     with q and α̇), so the largest errors sit in row 1; it moves the phugoid's real part by a few
     per cent of itself, far below 2 % of |λ|. Measured: entries within 0.7 % of the row scale,
     eigenvalues within 0.22 %.
@@ -131,7 +131,7 @@ def test_plant_structure_and_control_column(model):
         ]
     ) / (2 * h)
     np.testing.assert_allclose(B[1:3], Bj[1:3], rtol=0.02)
-    # X_δ: Eq. 17 leaves out X_α̇ (tail drag with α̇, and δe makes α̇), measured 18 % of this small
+    # X_δ: (2.17) leaves out X_α̇ (tail drag with α̇, and δe makes α̇), measured 18 % of this small
     # entry; held to 2 % of row 1's scale as in the Jacobian test
     assert abs(B[0] - Bj[0]) <= 0.02 * np.abs(A[0]).max()
 
@@ -268,7 +268,7 @@ def test_short_period_loses_damping_at_high_alpha(model):
 
 
 def test_perch_initiation_short_period_damping_falls(model):
-    """Spec §2.6: "during the perch initiation the short-period damping falls, because the tail
+    """Ch. 2 §6: "during the perch initiation the short-period damping falls, because the tail
     moment arm shrinks". Reported, not required: with this stand-in's boom geometry and the
     config's schedule (θ_b 45° → −15°, boom down positive), the arm x_tail − x_cg grows."""
     cfg = {

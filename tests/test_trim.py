@@ -1,4 +1,4 @@
-"""Trim (spec §2.4): the triangular solve checked against the equations of motion."""
+"""Trim, (2.11)–(2.16): the triangular solve checked against the equations of motion."""
 
 from __future__ import annotations
 
@@ -67,7 +67,7 @@ def test_untrimmable_points_are_recorded_with_a_status(model):
 
 
 def test_cruise_thrust_and_minimum_thrust_angle(model):
-    """Spec §2.6: T/W about 1/10 (ours is cleaner: 0.03-0.15 accepted) and minimum thrust near α = 3-4°."""
+    """Ch. 2 §6: T/W about 1/10 (ours is cleaner: 0.03-0.15 accepted) and minimum thrust near α = 3-4°."""
     sweep = trim.sweep(model, grid_values({"start": -2.0, "stop": 10.0, "step": 0.5}), [0.0, 5.0])
     ok = sweep[sweep.status == trim.TRIMMED]
     cruise = ok[(ok.alpha_deg >= 2) & (ok.alpha_deg <= 6)]
