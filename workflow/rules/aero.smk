@@ -1,4 +1,4 @@
-# Stage: aerodynamic database of the ARES-C (Chapter 2, Table 2.1, spec §3.3-3.4).
+# Stage: aerodynamic database of the ARES-C (Chapter 2, Table 2.1).
 #
 # rule aero_table_shard   results/aero/shards/{component}_{scatteritem}.parquet (scattergather)
 # rule aero_table_gather  results/aero/{component}.parquet, component in {wingbody, tail}

@@ -1,4 +1,4 @@
-# Stage: airfoil polars (Chapter 2 §3, spec §3.2).
+# Stage: airfoil polars (Chapter 2, section airfoil polars; Fig. 2.3).
 #
 # rule airfoil_polars  results/polars/{airfoil}.parquet, one job per key of config["airfoils"]
 # rule figures_polars  results/figures/fig_2_3_section_lift.png (section lift and drag polars)

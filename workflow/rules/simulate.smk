@@ -1,4 +1,4 @@
-# Stage: trim figures and the 3-DOF maneuver simulation (Chapter 2, spec §2.3, §2.6).
+# Stage: trim figures and the 3-DOF maneuver simulation (Chapter 2, eqs. (2.1)-(2.10), Figs 2.14-2.16).
 #
 # rule figures_trim      results/figures/fig_2_{9,11,12}_*.png from results/trim/*.parquet
 # rule simulate          results/simulation/{case}.parquet, one job per maneuver of trim.maneuvers:

@@ -1,4 +1,4 @@
-# Stage: linear longitudinal stability (Chapter 2, spec §2.5, Eq. 17; Figs 2.10 and 2.13).
+# Stage: linear longitudinal stability (Chapter 2, eq. (2.17); Figs 2.10 and 2.13).
 #
 # rule stability            results/stability/{eigenvalues,plants}.parquet: Eq. 17 plant and its
 #                           labelled eigenvalues at every point of both trim artifacts

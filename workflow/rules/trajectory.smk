@@ -1,4 +1,4 @@
-# Stage: perching trajectory optimisation (Chapter 3, spec §3).
+# Stage: perching trajectory optimisation (Chapter 3, Figs 3.3 and 3.8-3.23).
 #
 # rule trajectory          results/trajectories/{case}.parquet, one job per case of
 #                          perchpipe.stages.trajectory.cases.cases(config["trajectories"]): dive + climb time

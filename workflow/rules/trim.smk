@@ -1,4 +1,4 @@
-# Stage: trim (Chapter 2, spec §2.4, Figs 2.9, 2.11, 2.12).
+# Stage: trim (Chapter 2, eqs. (2.11)-(2.16), Figs 2.9, 2.11, 2.12).
 #
 # rule trim_sweep  results/trim/{sweep,maneuvers}.parquet
 

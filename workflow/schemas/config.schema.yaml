@@ -40,7 +40,7 @@ properties:
         exclusiveMinimum: 0
         default: 2.0
       aspect_ratio:
-        description: Aspect ratio b^2/S of the flat (a = 0) wing.
+        description: Aspect ratio b^2/S of the flat (a = 0) wing [-].
         type: number
         exclusiveMinimum: 0
         default: 10.0
@@ -146,7 +146,7 @@ properties:
       - twist_max_deg
   airfoils:
     description: >-
-      Section airfoils of the aircraft (spec §2.1, §3.2): airfoil key -> where its polar comes
+      Section airfoils of the aircraft (Chapter 2, Table 2.1 and the airfoil polars): airfoil key -> where its polar comes
       from. One `airfoil_polars` job per key writes results/polars/<key>.parquet; each job sees
       only its own entry (and, for NeuralFoil, polar_grid). Replacing this mapping in
       config/config.yaml replaces all the defaults (list every airfoil you need). Defaults: the
@@ -268,7 +268,7 @@ properties:
           maximum: 45
         default: [-20.0, -15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0, 20.0]
       reynolds:
-        description: Chord Reynolds numbers, strictly increasing.
+        description: Chord Reynolds numbers, strictly increasing [-].
         type: array
         minItems: 1
         items:
@@ -282,7 +282,7 @@ properties:
         enum: [xxsmall, xsmall, small, medium, large, xlarge, xxlarge, xxxlarge]
         default: large
       n_crit:
-        description: e^N transition criterion (9 is a clean wind tunnel; free transition).
+        description: e^N transition criterion (9 is a clean wind tunnel; free transition) [-].
         type: number
         minimum: 0
         maximum: 18
@@ -384,7 +384,7 @@ properties:
             default: 2
   trim:
     description: >-
-      Chapter 2 trim (spec §2.4): a sweep over angle of attack and flaperon in the nominal morph
+      Chapter 2 trim, eqs. (2.11)-(2.16): a sweep over angle of attack and flaperon in the nominal morph
       state (Fig. 2.9), and trim along morphing schedules (Figs 2.11-2.12).
     type: object
     additionalProperties: false
@@ -435,7 +435,7 @@ properties:
         default: 41
   stability:
     description: >-
-      Chapter 2 linear longitudinal stability (spec §2.5, Eq. 17): the plant and its eigenvalues at
+      Chapter 2 linear longitudinal stability, eq. (2.17): the plant and its eigenvalues at
       every point of the trim sweep and of the morphing schedules (Figs 2.10, 2.13).
     type: object
     additionalProperties: false
@@ -454,7 +454,7 @@ properties:
         maximum: 5
         default: 0.01
       fd_speed_step:
-        description: Central-difference step in speed, as a fraction of the trim speed.
+        description: Central-difference step in speed, as a fraction of the trim speed [-].
         type: number
         exclusiveMinimum: 0
         maximum: 0.2
@@ -467,7 +467,7 @@ properties:
         default: 5.0
   simulation:
     description: >-
-      Chapter 2 maneuver simulation (spec §2.3, §2.6; Figs 2.14-2.16): each maneuver of
+      Chapter 2 maneuver simulation (eqs. (2.1)-(2.10); Figs 2.14-2.16): each maneuver of
       trim.maneuvers is commanded open loop as its quasi-static trim sequence, s = (t - t_start_s)
       / (t_end_s - t_start_s) clipped to [0, 1], and the longitudinal equations of motion (with the
       morphing inertia term) are integrated with scipy solve_ivp to t_final_s.
@@ -497,13 +497,13 @@ properties:
         enum: [RK45, DOP853]
         default: RK45
       rtol:
-        description: Relative tolerance of the integrator.
+        description: Relative tolerance of the integrator [-].
         type: number
         exclusiveMinimum: 0
         maximum: 0.1
         default: 1.0e-8
       atol:
-        description: Absolute tolerance of the integrator (state units m/s, rad/s, rad, m).
+        description: Absolute tolerance of the integrator, in the units of each state (m/s, rad/s, rad, m) [state units].
         type: number
         exclusiveMinimum: 0
         maximum: 0.1
@@ -521,7 +521,7 @@ properties:
         default: linear
   trajectories:
     description: >-
-      Chapter 3 perching trajectory optimisation (spec §3): each case is solved by Hermite-Simpson
+      Chapter 3 perching trajectory optimisation: each case is solved by Hermite-Simpson
       direct collocation with CasADi + IPOPT; nondimensional units (l = 2m/(rho S)).
     type: object
     additionalProperties: false
@@ -542,7 +542,7 @@ properties:
         additionalProperties: false
         default: {}
         properties:
-          start_speeds: {description: "V0 scan of the climb; each V0 is solved and the best kept (J(V0) is flat and multimodal, spec §3.4) [sqrt(g l)].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 5}, minItems: 1, uniqueItems: true, default: [1.4, 2.2, 3.0]}
+          start_speeds: {description: "V0 scan of the climb; each V0 is solved and the best kept (J(V0) is flat and multimodal) [sqrt(g l)].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 5}, minItems: 1, uniqueItems: true, default: [1.4, 2.2, 3.0]}
           n_starts: {description: "Cold feedback-law guesses tried at each start speed (besides the nested warm starts) [-].", type: integer, minimum: 1, maximum: 3, default: 2}
           alpha_max_deg: {description: "alpha_max sweep at the baseline T/W [deg].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 90}, default: [20.0, 30.0, 45.0, 60.0]}
           thrust_to_weight: {description: "T/W sweep at the baseline alpha_max [-].", type: array, items: {type: number, minimum: 0, maximum: 2}, default: [0.0, 0.05, 0.1, 0.25, 0.5]}
@@ -577,13 +577,13 @@ properties:
         enum: [exponential, hermite-simpson]
         default: exponential
       method:
-        description: "Aircraft cases: joint (dive and climb as one NLP, from the sequential solution) or sequential (the dissertation's climb, then the dive onto its start) (spec §3.4)."
+        description: "Aircraft cases: joint (dive and climb as one NLP, from the sequential solution) or sequential (the dissertation's climb, then the dive onto its start)."
         enum: [joint, sequential]
         default: joint
       dive_weight: {description: "joint method: weight of the dive altitude against the undershoot in the cost [-].", type: number, minimum: 0, maximum: 1, default: 1.0e-2}
       joint_max_iter: {description: "joint method: IPOPT iteration cap of each joint NLP (a capped solve is recorded as failed) [-].", type: integer, minimum: 10, maximum: 100000, default: 1000}
       dive_priority:
-        description: "Aircraft cases, joint method: weighted keeps the weighted optimum (undershoot + dive_weight x dive altitude); lexicographic then solves again for the least dive altitude with the undershoot held within lexicographic_tolerance of its optimum (the dissertation's priority, spec §3.4). Measured on the default study: every aircraft dive falls to < 1e-4 l for 1e-3 l of undershoot (the climb is flat in its start speed), but the changed optima are the warm starts of later cases, two of which then land in poorer basins; see the README."
+        description: "Aircraft cases, joint method: weighted keeps the weighted optimum (undershoot + dive_weight x dive altitude); lexicographic then solves again for the least dive altitude with the undershoot held within lexicographic_tolerance of its optimum (the dissertation's priority). Why weighted is the default: docs/decisions.md, 'The lexicographic dive'."
         enum: [weighted, lexicographic]
         default: weighted
       lexicographic_tolerance: {description: "dive_priority lexicographic: how far the undershoot may rise above its optimum while the dive is shortened [l].", type: number, exclusiveMinimum: 0, maximum: 0.1, default: 1.0e-3}
@@ -592,7 +592,7 @@ properties:
         enum: [unsolved, always]
         default: unsolved
       dive_start:
-        description: "Aircraft cases: trim starts the dive in straight, level, trimmed flight at any speed the thrust allows, i.e. after a quasi-steady acceleration along the trim curve from cruise that costs time, not altitude (spec §3.4: an unmodelled acceleration precedes the dive); cruise starts it in the cruise trim itself (the optimum is then a long acceleration that the dive mesh does not resolve)."
+        description: "Aircraft cases: trim starts the dive in straight, level, trimmed flight at any speed the thrust allows, i.e. after a quasi-steady acceleration along the trim curve from cruise that costs time, not altitude (in the dissertation an unmodelled acceleration precedes the dive); cruise starts it in the cruise trim itself (the optimum is then a long acceleration that the dive mesh does not resolve)."
         enum: [trim, cruise]
         default: trim
       dive_max_time: {description: "Aircraft cases: upper bound of the dive's duration [sqrt(l/g)].", type: number, exclusiveMinimum: 0.1, maximum: 100, default: 4.0}
@@ -607,15 +607,15 @@ properties:
           tolerance: {description: "Per-interval defect tolerance: flight states (V, gamma, q, theta, x, h; their nondimensional units), mixing states [-].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 1}, minItems: 2, maxItems: 2, default: [1.0e-2, 5.0e-2]}
           max_intervals: {description: "Intervals per phase at most [-].", type: integer, minimum: 5, maximum: 2000, default: 160}
       stall:
-        description: Post-stall and dynamic-stall model (spec §3.2).
+        description: Post-stall and dynamic-stall model, eqs. (3.10)-(3.15).
         type: object
         additionalProperties: false
         default: {}
         properties:
-          flat_plate: {type: string, enum: [dissertation, classic], default: dissertation}
-          p0_form: {type: string, enum: [atan, continuous, smooth], default: smooth}
-          tau1_chords: {type: number, exclusiveMinimum: 0, maximum: 100, default: 4.0}
-          tau2_chords: {type: number, minimum: 0, maximum: 100, default: 1.5}
+          flat_plate: {description: "Flat-plate coefficients past stall: dissertation (1.1 sin 2a, 0.9(1 - cos 2a)) or classic (sin 2a, 2 sin^2 a).", type: string, enum: [dissertation, classic], default: dissertation}
+          p0_form: {description: "Form of the attached-flow fraction p0 of eq. (3.14): atan (as read), continuous (renormalised) or smooth (logistic, for the optimiser).", type: string, enum: [atan, continuous, smooth], default: smooth}
+          tau1_chords: {description: "Goman-Khrabrov time constant tau1 = tau1_chords c/V, in chord lengths [-].", type: number, exclusiveMinimum: 0, maximum: 100, default: 4.0}
+          tau2_chords: {description: "Goman-Khrabrov time constant tau2 = tau2_chords c/V, in chord lengths [-].", type: number, minimum: 0, maximum: 100, default: 1.5}
 required:
   - seed
   - wing_study

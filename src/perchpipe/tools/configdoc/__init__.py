@@ -8,9 +8,9 @@ Where each part of the reference comes from:
 * **the key table** (key, type, allowed values, default, unit, description): the schema
   ``workflow/schemas/config.schema.yaml`` (:mod:`~perchpipe.tools.configdoc.keys`). A unit comes
   from the key name's suffix (``_deg``, ``_m``, ...), else a trailing ``[unit]`` of its
-  description, else its grid's or mapping's; only where the schema states no unit or description
-  does the key's ``config.yaml`` comment stand in, marked :data:`FROM_COMMENT`. The
-  **config.yaml** column is the value the default study sets.
+  description, else its grid's or mapping's (``tests/test_configdoc.py`` checks that the
+  ``[unit]`` comments of ``config.yaml`` agree). The **config.yaml** column is the value the
+  default study sets.
 * **used by**: the config each rule declares its jobs receive (``CONFIG_USES`` of
   ``workflow/rules/*.smk``, from which the params are built), read by parsing the workflow with
   Snakemake (:mod:`~perchpipe.tools.configdoc.rules`); **what reruns downstream**: the rule graph
@@ -29,7 +29,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from perchpipe.tools.configdoc.examples import Example, _validate_line, validation_examples
-from perchpipe.tools.configdoc.keys import FROM_COMMENT, SchemaKey, comment_unit, iter_keys, unit_of
+from perchpipe.tools.configdoc.keys import SchemaKey, comment_unit, iter_keys, unit_of
 from perchpipe.tools.configdoc.render import render
 from perchpipe.tools.configdoc.rules import (
     KEY_NOTES,
@@ -55,7 +55,6 @@ from perchpipe.tools.configdoc.sources import (
 
 __all__ = [
     "CONFIG",
-    "FROM_COMMENT",
     "KEY_NOTES",
     "OUTPUT",
     "SCHEMA",

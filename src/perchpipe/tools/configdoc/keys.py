@@ -204,10 +204,6 @@ def _codes(names: Sequence[str]) -> str:
     return ", ".join(f"`{n}`" for n in names)
 
 
-#: Marker of a unit or description taken from config/config.yaml because the schema has none.
-FROM_COMMENT = "†"
-
-
 def _default(key: SchemaKey, parent_default: tuple[bool, Any]) -> tuple[bool, Any, bool]:
     """``(has default, value, from the parent's default)`` of a key."""
     if "default" in key.node:

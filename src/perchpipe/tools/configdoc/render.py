@@ -8,7 +8,6 @@ from typing import Any
 
 from perchpipe.tools.configdoc.examples import _shown_message, _validate_line, validation_examples
 from perchpipe.tools.configdoc.keys import (
-    FROM_COMMENT,
     SchemaKey,
     _allowed,
     _cell,
@@ -19,7 +18,6 @@ from perchpipe.tools.configdoc.keys import (
     _default_cell,
     _flow,
     _type_of,
-    comment_unit,
     iter_keys,
     unit_of,
 )
@@ -47,9 +45,8 @@ from perchpipe.tools.configdoc.sources import (
 )
 
 
-def _section_rows(
-    keys: list[SchemaKey], config: Mapping[str, Any], comments: Mapping[str, Comment], uses: Mapping[str, list[Use]]
-) -> list[str]:
+def _section_rows(keys: list[SchemaKey], config: Mapping[str, Any], uses: Mapping[str, list[Use]]) -> list[str]:
+    """The key table of one section: every column but **config.yaml** and **used by** from the schema alone."""
     rows = [
         "| key | type | allowed | default | config.yaml | unit | description | used by |",
         "|---|---|---|---|---|---|---|---|",
@@ -57,15 +54,9 @@ def _section_rows(
     units: dict[tuple[str, ...], str] = {}
     defaults: dict[tuple[str, ...], tuple[bool, Any, bool]] = {}
     for key in keys:
-        comment = comments.get(key.dotted)
-        unit = unit_of(key, units.get(key.path[:-1], "").rstrip(FROM_COMMENT))
-        if not unit and comment_unit(comment) and not key.node.get("properties"):
-            unit = comment_unit(comment) + FROM_COMMENT
-        units[key.path] = unit
+        unit = units[key.path] = unit_of(key, units.get(key.path[:-1], ""))
         default = defaults[key.path] = _default(key, defaults.get(key.path[:-1], (False, None, False)))
         description = " ".join(str(key.node.get("description", "")).split())
-        if not description and comment is not None and comment.inline:
-            description = f"{comment.inline} {FROM_COMMENT}"
         if not description and key.path[-1] == "<name>":
             description = f"One entry of `{'.'.join(key.path[:-1])}`."
         elif not description:
@@ -115,7 +106,6 @@ def render(
     config_path = Path(config_path) if config_path is not None else root / CONFIG
     schema = _load_yaml(schema_path)
     config = _load_yaml(config_path) or {}
-    comments = read_comments(config_path)
     data = rule_data(root)
     uses, graph = data.uses, data.graph
     keys = list(iter_keys(schema))
@@ -215,9 +205,9 @@ def render(
         "Paths are dotted; `<name>` stands for any key of a mapping whose keys you choose (an airfoil, a "
         "maneuver). **default** is the schema's, used when the key is left out (*parent's*: the key has no "
         "default of its own but its parent's default sets it; give the parent and you must give the key). "
-        "**config.yaml** is the value the default study sets. Ranges: `[a, b]` closed, `(a, b)` open. Units "
-        "come from the key's name or its schema description; a unit or description marked "
-        f"{FROM_COMMENT} is the inline comment of `{CONFIG}`, where the schema states none."
+        f"**config.yaml** is the value the default study sets in `{CONFIG}`. Every other column but **used by** "
+        "comes from the schema alone. Ranges: `[a, b]` closed, `(a, b)` open. Units come from the key's name "
+        "(`_deg`, `_m`, ...) or a trailing `[unit]` of its description; `-` is dimensionless."
     )
     add("")
     for section in sections:
@@ -234,7 +224,7 @@ def render(
             after = downstream(rules_here, graph)
             add(f"Read by {_codes(rules_here)}" + (f"; downstream of them: {_codes(after)}." if after else "."))
             add("")
-        out.extend(_section_rows(section_keys, config, comments, uses))
+        out.extend(_section_rows(section_keys, config, uses))
         add("")
     if aircraft_path and (root / aircraft_path).is_file():
         out.extend(_aircraft_section(root, aircraft_path, data))
