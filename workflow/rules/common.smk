@@ -45,8 +45,8 @@ def config_slice(*keys, section=None):
 
 
 def rule_config(rule):
-    """params.cfg of a rule whose CONFIG_USES name one section (the aircraft file aside): the whole
-    section, or only its declared keys (flat, as config_slice)."""
+    """params.cfg of `rule`, when its CONFIG_USES name one section besides the aircraft file, as
+    the whole section or only its declared keys (flat, as config_slice)."""
     (use,) = [u for u in CONFIG_USES[rule] if u["section"] != "aircraft"]
     if "keys" in use:
         return config_slice(*use["keys"], section=use["section"])
