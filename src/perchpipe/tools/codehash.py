@@ -12,6 +12,8 @@ Resolved, inside the ``perchpipe`` package: ``import perchpipe.a.b`` (the packag
 and ``perchpipe.a`` too, whose ``__init__`` files run), ``from perchpipe.a import b`` (``b`` a
 submodule or a name), relative imports, and imports inside functions (a lazy import runs in the job
 as well). Imports of other packages are ignored: their versions are the lock file's business.
+Not seen: a module imported by name at run time (``importlib.import_module``); perchpipe has none,
+and ``tests/test_codehash.py`` compares the result with what each script really imports.
 """
 
 from __future__ import annotations
