@@ -89,3 +89,21 @@ def test_stage_settings_build_from_the_schema_defaults():
     for entry in cfg["airfoils"].values():
         source = polars.polar_source({"airfoil": entry, "polar_grid": cfg["polar_grid"]})
         assert source.hinge_x_over_c == entry["hinge_x_over_c"]
+
+
+@pytest.mark.parametrize(
+    "product, keys",
+    [
+        ("table_1_1", ("table_a",)),
+        ("distributions", ("distribution_a",)),
+        ("cp_shift", ("sweep_a", "twist_max_deg")),
+        ("sweep", ("sweep_a",)),
+        ("planforms", None),
+    ],
+)
+def test_each_product_runs_from_its_own_slice(product, keys, tmp_path):
+    """A wing_study job is given only its product's keys (workflow/rules/wing_study.smk)."""
+    base = ("span_m", "aspect_ratio", "alpha_deg", "rho_kgpm3", "speed_mps", "m", "M")
+    used = ("span_m", "aspect_ratio", "distribution_a") if keys is None else base + keys
+    df = wing_study.run(product=product, cfg={k: CFG[k] for k in used}, output=str(tmp_path / "p.parquet"))
+    assert len(df) > 0

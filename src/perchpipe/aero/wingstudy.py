@@ -44,19 +44,23 @@ DIFFERS_NOTE = (
 
 @dataclasses.dataclass(frozen=True)
 class WingStudySettings:
-    """The study's wing, flow and curvature values (``config["wing_study"]``); angles in degrees."""
+    """The study's wing, flow and curvature values (``config["wing_study"]``); angles in degrees.
 
-    span_m: float
-    aspect_ratio: float
-    alpha_deg: float
-    rho_kgpm3: float
-    speed_mps: float
-    m: int
-    M: int
-    table_a: tuple[float, ...]
-    sweep_a: tuple[float, float, int]  # numpy.linspace(start, stop, num)
-    distribution_a: tuple[float, ...]
-    twist_max_deg: float
+    Each product's job is given only the keys it uses (``workflow/rules/wing_study.smk``), so a
+    value a product does not use may be None.
+    """
+
+    span_m: float | None = None
+    aspect_ratio: float | None = None
+    alpha_deg: float | None = None
+    rho_kgpm3: float | None = None
+    speed_mps: float | None = None
+    m: int | None = None
+    M: int | None = None
+    table_a: tuple[float, ...] | None = None
+    sweep_a: tuple[float, float, int] | None = None  # numpy.linspace(start, stop, num)
+    distribution_a: tuple[float, ...] | None = None
+    twist_max_deg: float | None = None
 
     def sweep_values(self) -> np.ndarray:
         """The curvatures a of the sweep."""

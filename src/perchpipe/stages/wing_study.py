@@ -8,7 +8,7 @@
 from __future__ import annotations
 
 import logging
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import pandas as pd
@@ -24,22 +24,31 @@ from perchpipe.tools.io import configure_job_log, write_parquet
 __all__ = ["run", "settings"]
 
 
+#: How each key of the ``wing_study`` slice becomes its typed value.
+_CONVERT: dict[str, Callable[[Any], Any]] = {
+    "span_m": float,
+    "aspect_ratio": float,
+    "alpha_deg": float,
+    "rho_kgpm3": float,
+    "speed_mps": float,
+    "m": int,
+    "M": int,
+    "table_a": lambda v: tuple(float(a) for a in v),
+    "sweep_a": lambda v: (float(v["start"]), float(v["stop"]), int(v["num"])),
+    "distribution_a": lambda v: tuple(float(a) for a in v),
+    "twist_max_deg": float,
+}
+
+
 def settings(cfg: Mapping[str, Any]) -> WingStudySettings:
-    """The typed settings of the ``wing_study`` config slice (validated, defaults filled in)."""
-    sweep = cfg["sweep_a"]
-    return WingStudySettings(
-        span_m=float(cfg["span_m"]),
-        aspect_ratio=float(cfg["aspect_ratio"]),
-        alpha_deg=float(cfg["alpha_deg"]),
-        rho_kgpm3=float(cfg["rho_kgpm3"]),
-        speed_mps=float(cfg["speed_mps"]),
-        m=int(cfg["m"]),
-        M=int(cfg["M"]),
-        table_a=tuple(float(a) for a in cfg["table_a"]),
-        sweep_a=(float(sweep["start"]), float(sweep["stop"]), int(sweep["num"])),
-        distribution_a=tuple(float(a) for a in cfg["distribution_a"]),
-        twist_max_deg=float(cfg["twist_max_deg"]),
-    )
+    """The typed settings of a ``wing_study`` config slice (validated, defaults filled in).
+
+    A product's job sees only the keys it uses; the others stay None.
+    """
+    unknown = sorted(set(cfg) - set(_CONVERT))
+    if unknown:
+        raise ValueError(f"wing_study: unknown key(s) {unknown}")
+    return WingStudySettings(**{key: _CONVERT[key](value) for key, value in cfg.items()})
 
 
 def run(*, product: str, cfg: Mapping[str, Any], output: str, log: str | None = None) -> pd.DataFrame:
