@@ -338,7 +338,9 @@ def bench_trajectories() -> None:
     from perchpipe.aircraft import airframe as ac
     from perchpipe.flight import perching
     from perchpipe.flight.dynamics import AircraftModel
-    from perchpipe.ocp import optimize, optimize_aircraft
+    from perchpipe.flight.point_mass import point_mass_aero
+    from perchpipe.ocp import aircraft, aircraft_phases, point_mass, shooting
+    from perchpipe.ocp.settings import SolverSettings, TranscriptionSettings
 
     print("\n== trajectory optimisation ==")
     summary = ROOT / "results" / "trajectories" / "summary.parquet"
@@ -366,12 +368,15 @@ def bench_trajectories() -> None:
             f"all cases: {s['both_rounds_s'].sum() / 60:5.1f} min of job time, i.e. >= "
             f"{s['both_rounds_s'].sum() / 120:5.1f} min with -j2"
         )
-    problem = optimize.ClimbProblem(V0=2.0, Vf=0.1, aero=optimize.point_mass_aero("classic"))
-    t_col = median_time(lambda: optimize.climb_collocation(problem), repeat=3)
-    col = optimize.climb_collocation(problem)
+    problem = point_mass.ClimbProblem(V0=2.0, Vf=0.1, aero=point_mass_aero("classic"))
+    pm_settings = (TranscriptionSettings(n_climb=60), SolverSettings())
+    t_col = median_time(lambda: point_mass.climb_collocation(problem, *pm_settings), repeat=3)
+    col = point_mass.climb_collocation(problem, *pm_settings)
     start = time.perf_counter()
     # the settings of tests/test_optimize.py::test_shooting_agrees_with_collocation
-    sh = optimize.climb_shooting(problem, guess=col, n_nodes=31, rtol=1e-10, fd_step=1e-6, maxiter=100)
+    sh = shooting.climb_shooting(
+        problem, shooting.ShootingSettings(n_nodes=31, rtol=1e-10, fd_step=1e-6, maxiter=100), guess=col
+    )
     t_sh = time.perf_counter() - start
     print(
         f"point-mass glider climb (classic plate): collocation {t_col:5.2f} s (J = {col.undershoot:.5f}), "
@@ -384,7 +389,7 @@ def bench_trajectories() -> None:
         raise SystemExit("trajectory benchmark: run `snakemake -j2 results/aero/tail.parquet` first")
     db = AeroDatabase.from_parquet(*paths)
     model = AircraftModel.build(ac.aircraft_from_mapping(yaml.safe_load((ROOT / cfg["aircraft"]).read_text())), db)
-    conv = optimize_aircraft.AircraftProblem.from_aircraft(model, "conventional", 0.1, V0_bounds=(0.3, 3.0))
+    conv = aircraft.AircraftProblem.from_aircraft(model, "conventional", 0.1, V0_bounds=(0.3, 3.0))
     x0 = np.array([1.0, 0.3, 0.2, 0.5, 0, 0, 0.9, 0.9, 0.9])
     u0 = np.array([0.1, 0.0, np.radians(-15.0), 0.0, -0.1, 0, 0, 0])
     # the wing-body B-spline of a morphing case (α, i_w, θ_b; padded): the separable fit the
@@ -409,7 +414,7 @@ def bench_trajectories() -> None:
     variants = {
         "linear 4-D, clamp + slope (baseline)": casadi_interpolants(db, "linear"),
         "B-spline 3-D (flaperon fixed), padded": casadi_interpolants(db, "bspline", {"flaperon_deg": 0.0}),
-        "B-spline 1-D (conventional slice), padded": optimize_aircraft.interpolants_for(db, conv),
+        "B-spline 1-D (conventional slice), padded": aircraft.interpolants_for(db, conv),
     }
     base = None
     for label, ip in variants.items():
@@ -419,7 +424,7 @@ def bench_trajectories() -> None:
         t = median_time(lambda: H(x0, u0, np.ones(9)), repeat=5, number=50)
         base = base or t
         print(f"EOM Lagrangian Hessian, {label:42s} {1e3 * t:6.3f} ms/point ({base / t:4.1f}x vs baseline)")
-        # what the NLPs do (optimize_aircraft: "expand": True): the EOM rewritten as SX, then
+        # what the NLPs do (perchpipe.ocp.solver: "expand": True): the EOM rewritten as SX, then
         # differentiated in SX (an MX Hessian of a B-spline holds derivative nodes SX cannot take)
         fe = f.expand()
         xs, us, ls = ca.SX.sym("x", 9), ca.SX.sym("u", 8), ca.SX.sym("l", 9)
@@ -429,10 +434,12 @@ def bench_trajectories() -> None:
             f"EOM Lagrangian Hessian, {label + ', SX-expanded':42s} {1e3 * te:6.3f} ms/point ({base / te:4.1f}x vs baseline)"
         )
     # one conventional climb (20 intervals) with the NLP graph as MX and SX-expanded, same guess
-    cruise = optimize_aircraft.cruise_trim(model, conv, np.radians(5.0))
-    ip = optimize_aircraft.interpolants_for(db, conv)
+    cruise = aircraft.cruise_trim(model, conv, np.radians(5.0))
+    ip = aircraft.interpolants_for(db, conv)
     for expand in (False, True):
-        r = optimize_aircraft.climb(model, conv, ip, cruise, n_intervals=20, ipopt_options={"expand": expand})
+        r = aircraft_phases.climb(
+            model, conv, ip, cruise, TranscriptionSettings(n_climb=20), SolverSettings(ipopt_options={"expand": expand})
+        )
         per_it = (r.wall_time_s - r.extra["build_time_s"]) / max(r.iterations, 1)
         print(
             f"conventional climb, 20 intervals, expand={expand!s:5s}: {r.wall_time_s:6.1f} s, {r.iterations} iterations, "

@@ -1,4 +1,4 @@
-"""Point-mass climb-phase optimiser (spec §3.4): physics checks, collocation, shooting, resimulation.
+"""Point-mass climb-phase optimiser (Section 3.4): physics checks, collocation, shooting, resimulation.
 
 Case: glider (T/W = 0), V0 = 2.0, |α| ≤ 60°, V_f = 0.1, θ_f ∈ [0°, 90°], smooth stall model.
 V0 = 1.5 is not used: with this aero (C_L,max ≈ 1.17) the aircraft cannot pull up to a
@@ -11,30 +11,40 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from perchpipe.ocp import optimize as opt
+from perchpipe.flight import point_mass as fpm
+from perchpipe.ocp import point_mass as pm
+from perchpipe.ocp import point_mass_scan, resimulation, shooting
+from perchpipe.ocp.settings import SolverSettings, TranscriptionSettings
 
 V0 = 2.0
+#: the point-mass climb's transcription (60 graded intervals) and solver (one cold start)
+CLIMB = TranscriptionSettings(n_climb=60)
+ONE_START = SolverSettings()
+
+
+def resimulate(problem, r):
+    return resimulation.resimulate(resimulation.point_mass_system(problem, r))
 
 
 @pytest.fixture(scope="module", params=["dissertation", "classic"])
 def solved(request):
-    problem = opt.ClimbProblem(V0=V0, Vf=0.1, aero=opt.point_mass_aero(request.param))
-    return problem, opt.climb_collocation(problem)  # default (simulated feedback-law) initial guess
+    problem = pm.ClimbProblem(V0=V0, Vf=0.1, aero=fpm.point_mass_aero(request.param))
+    return problem, pm.climb_collocation(problem, CLIMB, ONE_START)  # default (simulated feedback-law) initial guess
 
 
 @pytest.mark.parametrize("alpha_deg", [2.0, 6.0, 25.0])
 def test_constant_alpha_glide_converges_to_closed_form(alpha_deg):
     # Equilibrium of V̇ = −C_D V² − sin γ = 0 and γ̇ = C_L V − cos γ / V = 0:
     # tan γ = −C_D/C_L and V² = cos γ / C_L.
-    aero = opt.point_mass_aero()
+    aero = fpm.point_mass_aero()
     alpha = np.radians(alpha_deg)
     cl, cd = aero.coefficients(alpha)
     gamma_eq = -np.arctan(cd / cl)
     V_eq = np.sqrt(np.cos(gamma_eq) / cl)
-    assert opt.steady_glide(alpha, aero) == pytest.approx((V_eq, gamma_eq), rel=1e-12)
+    assert fpm.steady_glide(alpha, aero) == pytest.approx((V_eq, gamma_eq), rel=1e-12)
     # start trimmed, integrate: the state must stay on the equilibrium
     sol = solve_ivp(
-        lambda t, x: opt.point_mass_rhs(x, (alpha, 0.0), aero),
+        lambda t, x: fpm.point_mass_rhs(x, (alpha, 0.0), aero),
         (0.0, 30.0),
         [V_eq, gamma_eq, 0.0, 0.0],
         rtol=1e-11,
@@ -45,7 +55,7 @@ def test_constant_alpha_glide_converges_to_closed_form(alpha_deg):
     assert sol.y[3, -1] / sol.y[2, -1] == pytest.approx(np.tan(gamma_eq), rel=1e-6)  # straight glide path
     # and a perturbed start (phugoid) decays back to it
     sol = solve_ivp(
-        lambda t, x: opt.point_mass_rhs(x, (alpha, 0.0), aero),
+        lambda t, x: fpm.point_mass_rhs(x, (alpha, 0.0), aero),
         (0.0, 400.0),
         [1.1 * V_eq, gamma_eq + 0.05, 0.0, 0.0],
         rtol=1e-10,
@@ -77,7 +87,7 @@ def test_collocation_solves_glider_climb_from_default_guess(solved):
 
 def test_resimulation_defect_is_small(solved):
     problem, r = solved
-    res = opt.resimulate(problem, r)
+    res = resimulate(problem, r)
     assert res.completed
     assert res.defect.shape == (4,)
     assert res.defect_max == pytest.approx(float(np.max(res.defect)))
@@ -85,8 +95,8 @@ def test_resimulation_defect_is_small(solved):
 
 
 def test_infeasible_case_returns_status_not_exception():
-    problem = opt.ClimbProblem(V0=1.5, Vf=0.1, alpha_max_rad=np.radians(1.0), aero=opt.point_mass_aero())
-    r = opt.climb_collocation(problem, ipopt_options={"ipopt.max_iter": 300})
+    problem = pm.ClimbProblem(V0=1.5, Vf=0.1, alpha_max_rad=np.radians(1.0), aero=fpm.point_mass_aero())
+    r = pm.climb_collocation(problem, CLIMB, SolverSettings(ipopt_options={"ipopt.max_iter": 300}))
     assert not r.success
     assert r.status != "Solve_Succeeded"
     assert r.constraint_violation > 1e-3
@@ -94,9 +104,9 @@ def test_infeasible_case_returns_status_not_exception():
 
 
 def test_undershoot_falls_with_thrust_and_alpha_max():
-    base = opt.ClimbProblem(V0=V0, Vf=0.1, aero=opt.point_mass_aero())
-    J_tw = [opt.climb_collocation(replace(base, thrust_max=tw)) for tw in (0.0, 0.25)]
-    J_am = [opt.climb_collocation(replace(base, alpha_max_rad=np.radians(a))) for a in (30.0, 60.0)]
+    base = pm.ClimbProblem(V0=V0, Vf=0.1, aero=fpm.point_mass_aero())
+    J_tw = [pm.climb_collocation(replace(base, thrust_max=tw), CLIMB, ONE_START) for tw in (0.0, 0.25)]
+    J_am = [pm.climb_collocation(replace(base, alpha_max_rad=np.radians(a)), CLIMB, ONE_START) for a in (30.0, 60.0)]
     for r in J_tw + J_am:
         assert r.success, r.status
     assert J_tw[1].undershoot < J_tw[0].undershoot
@@ -104,8 +114,8 @@ def test_undershoot_falls_with_thrust_and_alpha_max():
 
 
 def test_undershoot_vs_start_speed_table():
-    base = opt.ClimbProblem(V0=V0, Vf=0.1, aero=opt.point_mass_aero())
-    rows = opt.undershoot_vs_start_speed(base, [1.8, 2.2])
+    base = pm.ClimbProblem(V0=V0, Vf=0.1, aero=fpm.point_mass_aero())
+    rows = point_mass_scan.undershoot_vs_start_speed(base, [1.8, 2.2], CLIMB, SolverSettings(n_starts=3))
     assert [row["V0"] for row in rows] == [1.8, 2.2]
     for row in rows:
         assert set(row) >= {
@@ -129,31 +139,36 @@ def test_shooting_agrees_with_collocation(flat_plate, rtol, fd_step):
     1e-6: at rtol 1e-8 and steps of 1e-5 their noise (rtol/step ~ 1e-3) stalled SLSQP 0.33 % above the
     optimum. Measured: dissertation plate 1.038230 vs 1.038192 l (+0.004 %, the looser settings
     halve its run time); classic 1.101608 vs 1.101721 l (−0.010 %)."""
-    problem = opt.ClimbProblem(V0=V0, Vf=0.1, aero=opt.point_mass_aero(flat_plate))
-    coll = opt.climb_collocation(problem)
-    shoot = opt.climb_shooting(problem, guess=coll, n_nodes=31, rtol=rtol, fd_step=fd_step, maxiter=100)
+    problem = pm.ClimbProblem(V0=V0, Vf=0.1, aero=fpm.point_mass_aero(flat_plate))
+    coll = pm.climb_collocation(problem, CLIMB, ONE_START)
+    shoot = shooting.climb_shooting(
+        problem, shooting.ShootingSettings(n_nodes=31, rtol=rtol, fd_step=fd_step, maxiter=100), guess=coll
+    )
     assert shoot.constraint_violation < 1e-5
-    assert opt.resimulate(problem, shoot).defect_max < 1e-4
+    assert resimulate(problem, shoot).defect_max < 1e-4
     assert shoot.undershoot == pytest.approx(coll.undershoot, rel=1e-3)
 
 
-# --- robust V0 scan and nested warm starts (spec §3.4) -------------------------------------
+# --- robust V0 scan and nested warm starts (Section 3.4) -------------------------------------
 # Small meshes keep these fast; the default study uses 60 intervals and six start speeds.
-SCAN = dict(n_intervals=20, n_starts=3)
+SCAN = (TranscriptionSettings(n_climb=20), SolverSettings(n_starts=3))
 SCAN_V0 = [1.6, 2.4]
+TINY = (TranscriptionSettings(n_climb=10), SolverSettings(n_starts=3))
 
 
 @pytest.fixture(scope="module")
 def nested_alpha():
-    base = opt.ClimbProblem(V0=V0, Vf=0.1, thrust_max=0.1, aero=opt.point_mass_aero())
-    return opt.climb_nested([replace(base, alpha_max_rad=np.radians(a)) for a in (30.0, 60.0)], SCAN_V0, **SCAN)
+    base = pm.ClimbProblem(V0=V0, Vf=0.1, thrust_max=0.1, aero=fpm.point_mass_aero())
+    return point_mass_scan.climb_nested(
+        [replace(base, alpha_max_rad=np.radians(a)) for a in (30.0, 60.0)], SCAN_V0, *SCAN
+    )
 
 
 def test_climb_best_table(nested_alpha):
     scan = nested_alpha[0]
     assert [row["V0"] for row in scan.rows] == SCAN_V0
     for row in scan.rows:
-        assert tuple(row) == opt.SCAN_COLUMNS
+        assert tuple(row) == point_mass_scan.SCAN_COLUMNS
         assert row["success"], row["status"]
         assert row["winner"].split(":")[0] in {"cold", "warm", "neighbour"}
         assert row["n_candidates"] >= 3 and row["iterations"] > 0 and row["wall_time_s"] > 0
@@ -175,8 +190,8 @@ def test_nested_scans_are_monotone_in_alpha_max(nested_alpha):
 
 
 def test_nested_scans_are_monotone_in_thrust():
-    base = opt.ClimbProblem(V0=V0, Vf=0.1, aero=opt.point_mass_aero())
-    scans = opt.climb_nested([replace(base, thrust_max=tw) for tw in (0.0, 0.1, 0.25)], SCAN_V0, **SCAN)
+    base = pm.ClimbProblem(V0=V0, Vf=0.1, aero=fpm.point_mass_aero())
+    scans = point_mass_scan.climb_nested([replace(base, thrust_max=tw) for tw in (0.0, 0.1, 0.25)], SCAN_V0, *SCAN)
     J = [s.best.undershoot for s in scans]
     assert all(s.best.success for s in scans)
     assert J[0] >= J[1] >= J[2]
@@ -185,10 +200,14 @@ def test_nested_scans_are_monotone_in_thrust():
 
 def test_warm_start_never_worse_than_nested_optimum(nested_alpha):
     low = nested_alpha[0]
-    p60 = opt.ClimbProblem(V0=V0, Vf=0.1, thrust_max=0.1, aero=opt.point_mass_aero())
+    p60 = pm.ClimbProblem(V0=V0, Vf=0.1, thrust_max=0.1, aero=fpm.point_mass_aero())
     # one cold start only: the warm start (the α_max = 30° optimum) is what must carry the result
-    scan = opt.climb_best(
-        p60, SCAN_V0, warm_starts=list(low.optima.values()), n_intervals=20, n_starts=1, neighbours=False
+    scan = point_mass_scan.climb_best(
+        p60,
+        SCAN_V0,
+        TranscriptionSettings(n_climb=20),
+        SolverSettings(n_starts=1, neighbours=False),
+        warm_starts=list(low.optima.values()),
     )
     for r_lo, r in zip(low.rows, scan.rows):
         assert r["success"]
@@ -196,31 +215,33 @@ def test_warm_start_never_worse_than_nested_optimum(nested_alpha):
 
 
 def test_climb_best_is_deterministic(nested_alpha):
-    base = opt.ClimbProblem(V0=V0, Vf=0.1, thrust_max=0.1, alpha_max_rad=np.radians(30.0), aero=opt.point_mass_aero())
-    again = opt.climb_best(base, SCAN_V0, **SCAN)
+    base = pm.ClimbProblem(V0=V0, Vf=0.1, thrust_max=0.1, alpha_max_rad=np.radians(30.0), aero=fpm.point_mass_aero())
+    again = point_mass_scan.climb_best(base, SCAN_V0, *SCAN)
     assert [r["undershoot"] for r in again.rows] == [r["undershoot"] for r in nested_alpha[0].rows]
 
 
 def test_climb_best_rejects_bad_input(nested_alpha):
-    base = opt.ClimbProblem(V0=V0, Vf=0.1, aero=opt.point_mass_aero())
+    base = pm.ClimbProblem(V0=V0, Vf=0.1, aero=fpm.point_mass_aero())
     with pytest.raises(ValueError, match="matches no start speed"):
-        opt.climb_best(base, [2.0], warm_starts=[nested_alpha[0].best], n_intervals=10)
+        point_mass_scan.climb_best(base, [2.0], *TINY, warm_starts=[nested_alpha[0].best])
     with pytest.raises(ValueError, match="must exceed the final speed"):
-        opt.climb_best(base, [0.05, 2.0], n_intervals=10)
+        point_mass_scan.climb_best(base, [0.05, 2.0], *TINY)
     with pytest.raises(ValueError, match="does not contain"):
-        opt.climb_nested(
+        point_mass_scan.climb_nested(
             [replace(base, alpha_max_rad=np.radians(60.0)), replace(base, alpha_max_rad=np.radians(30.0))],
             [2.0],
-            n_intervals=10,
+            *TINY,
         )
 
 
 def test_vary_start_speed_fig_3_8():
     # spec §3.5, Fig. 3.8: the optimum's open-loop controls from V0 = f V*
-    problem = opt.ClimbProblem(V0=2.6, Vf=0.1, thrust_max=0.1, aero=opt.point_mass_aero())
-    r = opt.climb_best(problem, [2.6], n_intervals=60, neighbours=False).best  # the short optimum, t_f ≈ 1.5
+    problem = pm.ClimbProblem(V0=2.6, Vf=0.1, thrust_max=0.1, aero=fpm.point_mass_aero())
+    r = point_mass_scan.climb_best(
+        problem, [2.6], CLIMB, SolverSettings(n_starts=3, neighbours=False)
+    ).best  # the short optimum, t_f ≈ 1.5
     assert r.success, r.status
-    runs = {run.factor: run for run in opt.vary_start_speed(problem, r, (0.9, 1.0, 1.1))}
+    runs = {run.factor: run for run in resimulation.vary_start_speed(problem, r, (0.9, 1.0, 1.1))}
     star, fast, slow = runs[1.0], runs[1.1], runs[0.9]
     for run in runs.values():
         assert run.states[0] == pytest.approx([run.V0, 0.0, r.states[0, 2], r.states[0, 3]])
@@ -232,7 +253,7 @@ def test_vary_start_speed_fig_3_8():
     assert fast.state_at_t_final[3] > 0.05 and slow.state_at_t_final[3] < -0.05
     assert slow.t[slow.i_min_speed] <= r.t_final + 1e-9
     with pytest.raises(ValueError, match="positive"):
-        opt.vary_start_speed(problem, r, (0.0,))
+        resimulation.vary_start_speed(problem, r, (0.0,))
 
 
 def _level_trim_thrust(aero, V):
@@ -252,7 +273,7 @@ def _energy_check(r):
     Simpson's rule on each interval's node, midpoint, node."""
     V, gamma, x, h = r.states.T
     alpha, thrust = r.controls.T
-    cd = opt.point_mass_aero().coefficients(alpha)[1]
+    cd = fpm.point_mass_aero().coefficients(alpha)[1]
     power = V * (thrust * np.cos(alpha) - cd * V**2)
     dt = np.diff(r.t[0::2])
     work = float(np.sum(dt / 6 * (power[0:-1:2] + 4 * power[1::2] + power[2::2])))
@@ -262,11 +283,14 @@ def _energy_check(r):
 def test_point_mass_dive_from_trim_needs_no_altitude_where_it_can_trim_at_the_start_speed():
     """Spec §3.4: "for T/W >= 0.25 the required dive altitude is 0, because the aircraft can
     trim at the required speed". At V0 = 1.8 level flight needs T/W ≈ 0.08 (closed form)."""
-    aero = opt.point_mass_aero()
+    aero = fpm.point_mass_aero()
     _, thrust = _level_trim_thrust(aero, 1.8)
     assert thrust < 0.25
-    r = opt.dive_collocation(
-        opt.ClimbProblem(V0=1.8, Vf=0.1, aero=aero, thrust_max=0.25), np.radians(6.0), n_intervals=20
+    r = pm.dive_collocation(
+        pm.ClimbProblem(V0=1.8, Vf=0.1, aero=aero, thrust_max=0.25),
+        np.radians(6.0),
+        TranscriptionSettings(n_dive=20),
+        ONE_START,
     )
     assert r.success, r.status
     assert r.undershoot < 1e-6  # the dive altitude
@@ -278,11 +302,11 @@ def test_point_mass_dive_from_trim_starts_trimmed_and_keeps_the_energy_books(thr
     faster than that (closed form) and trades altitude for the rest of the speed. T/W = 0.05 is
     below the least thrust of level flight (0.054 at V = 1.5): the start holds up to the
     cruise's thrust, as the cruise start does, and every later node at most 0.05."""
-    aero = opt.point_mass_aero()
+    aero = fpm.point_mass_aero()
     from scipy.optimize import brentq
 
-    problem = opt.ClimbProblem(V0=3.0, Vf=0.1, aero=aero, thrust_max=thrust_max)
-    r = opt.dive_collocation(problem, np.radians(6.0), n_intervals=30)
+    problem = pm.ClimbProblem(V0=3.0, Vf=0.1, aero=aero, thrust_max=thrust_max)
+    r = pm.dive_collocation(problem, np.radians(6.0), TranscriptionSettings(n_dive=30), ONE_START)
     assert r.success, r.status
     V, gamma, x, h = r.states.T
     assert gamma[0] == pytest.approx(0.0, abs=1e-9)
@@ -291,7 +315,7 @@ def test_point_mass_dive_from_trim_starts_trimmed_and_keeps_the_energy_books(thr
     else:
         assert thrust_max < r.controls[0, 1] <= r.extra["cruise_thrust"] + 1e-7
     assert np.all(r.controls[2:, 1] <= thrust_max + 1e-7)  # IPOPT bound tolerance
-    rate = opt.point_mass_rhs(r.states[0], r.controls[0], aero)
+    rate = fpm.point_mass_rhs(r.states[0], r.controls[0], aero)
     np.testing.assert_allclose(rate[:2], 0.0, atol=1e-9)  # V̇ = γ̇ = 0
     assert V[-1] == pytest.approx(3.0, abs=1e-9) and gamma[-1] == pytest.approx(0.0, abs=1e-9)
     assert r.t_final <= 4.0 + 1e-9
@@ -304,14 +328,17 @@ def test_point_mass_dive_from_trim_starts_trimmed_and_keeps_the_energy_books(thr
 @pytest.mark.parametrize("thrust_max, start", [(0.0, "trim"), (0.1, "cruise")])
 def test_point_mass_dive_from_cruise_starts_on_the_cruise_state(thrust_max, start):
     """A glider has no level trim: it dives from the cruise state, as ``start="cruise"`` does."""
-    aero = opt.point_mass_aero()
+    aero = fpm.point_mass_aero()
     alpha = np.radians(6.0)
-    r = opt.dive_collocation(
-        opt.ClimbProblem(V0=3.0, Vf=0.1, aero=aero, thrust_max=thrust_max), alpha, n_intervals=30, start=start
+    r = pm.dive_collocation(
+        pm.ClimbProblem(V0=3.0, Vf=0.1, aero=aero, thrust_max=thrust_max, dive_start=start),
+        alpha,
+        TranscriptionSettings(n_dive=30),
+        ONE_START,
     )
     assert r.success, r.status
     assert r.extra["start"] == "cruise"
-    V_cruise, _ = opt.point_mass_cruise(aero, alpha, thrust_max)
+    V_cruise, _ = fpm.point_mass_cruise(aero, alpha, thrust_max)
     np.testing.assert_allclose(r.states[0], [V_cruise, 0.0, 0.0, 0.0], atol=1e-9)
     change, work = _energy_check(r)
     assert change == pytest.approx(work, abs=1e-4)

@@ -1,4 +1,4 @@
-"""Full-aircraft perching optimisation (spec §3.3–3.4): cruise trim, climb and dive collocation,
+"""Full-aircraft perching optimisation (Sections 3.3–3.4): cruise trim, climb and dive collocation,
 re-simulation, elevator authority, case validation. Runs on the synthetic database (conftest)."""
 
 from __future__ import annotations
@@ -10,27 +10,39 @@ import pytest
 
 from perchpipe.aero import stall
 from perchpipe.flight import dynamics, perching, trim
-from perchpipe.ocp import optimize_aircraft as oa
+from perchpipe.ocp import aircraft, mixing, perch, refinement, resimulation
+from perchpipe.ocp.settings import RefinementSettings, SolverSettings, TranscriptionSettings
 from perchpipe.stages.trajectory import cases as tr_cases
 from perchpipe.stages.trajectory import frames as tr_frames
 from perchpipe.stages.trajectory import solve as tr_solve
+
+#: the small meshes of these tests (the study's: 40 + 30 intervals)
+SMALL = TranscriptionSettings(n_climb=20, n_dive=15)
+
+
+def system(model, problem, r, ip):
+    return resimulation.aircraft_system(model, problem, r, ip)
 
 
 @pytest.fixture(scope="module")
 def conventional(model, synthetic_database):
     database, _ = synthetic_database
-    problem = oa.AircraftProblem.from_aircraft(model, "conventional", 0.1, V0_bounds=(0.3, 3.0))
-    ip = oa.interpolants_for(database, problem)
-    cruise = oa.cruise_trim(model, problem, np.radians(5.0))
-    first = oa.perch(model, problem, ip, cruise, n_dive=15, n_climb=20)
-    result = oa.refine_perch(model, problem, ip, cruise, first, max_passes=4)
+    problem = aircraft.AircraftProblem.from_aircraft(model, "conventional", 0.1, V0_bounds=(0.3, 3.0))
+    ip = aircraft.interpolants_for(database, problem)
+    cruise = aircraft.cruise_trim(model, problem, np.radians(5.0))
+    first = perch.perch(model, problem, ip, cruise, SMALL, SolverSettings())
+    result = perch.refine_perch(
+        model, problem, ip, cruise, first, SMALL, SolverSettings(), RefinementSettings(max_passes=4)
+    )
     return problem, ip, cruise, result
 
 
 def test_cruise_trim_equals_the_chapter_2_trim(model):
     """Below 4° the eq. 14 p0 is exactly 1, so the Chapter 3 level trim must be Chapter 2's."""
-    problem = oa.AircraftProblem.from_aircraft(model, "conventional", 0.1, stall_model=stall.StallModel(p0_form="atan"))
-    cruise = oa.cruise_trim(model, problem, np.radians(3.0))
+    problem = aircraft.AircraftProblem.from_aircraft(
+        model, "conventional", 0.1, stall_model=stall.StallModel(p0_form="atan")
+    )
+    cruise = aircraft.cruise_trim(model, problem, np.radians(3.0))
     assert cruise.converged and cruise.residual < 1e-10
     ref = trim.trim_points(model, np.radians([3.0]), 0.0, 0.0, np.radians(-15.0), 0.0).iloc[0]
     sc = perching.Scales.of(model)
@@ -44,8 +56,8 @@ def test_morphing_ranges_are_table_3_1_or_the_database(model, synthetic_database
     narrows them to what the tables cover (Table 2.1)."""
     database, _ = synthetic_database
     wb = database.wingbody
-    inside = oa.AircraftProblem.from_aircraft(model, "morphing", 0.1, within_database=True)
-    wide = oa.AircraftProblem.from_aircraft(model, "morphing", 0.1)
+    inside = aircraft.AircraftProblem.from_aircraft(model, "morphing", 0.1, within_database=True)
+    wide = aircraft.AircraftProblem.from_aircraft(model, "morphing", 0.1)
     for name, column in (("incidence_rad", "incidence_deg"), ("boom_rad", "boom_deg")):
         lo, hi = np.degrees(inside.ranges[name])
         assert (lo, hi) == pytest.approx(
@@ -60,8 +72,8 @@ def test_morphing_ranges_are_table_3_1_or_the_database(model, synthetic_database
 
 
 def test_morphing_cruise_is_trimmed_by_tail_incidence_with_zero_elevator(model):
-    problem = oa.AircraftProblem.from_aircraft(model, "morphing", 0.1)
-    cruise = oa.cruise_trim(model, problem, np.radians(4.0))
+    problem = aircraft.AircraftProblem.from_aircraft(model, "morphing", 0.1)
+    cruise = aircraft.cruise_trim(model, problem, np.radians(4.0))
     assert cruise.converged
     assert cruise.controls.elevator_rad == 0.0
     rates = perching.perching_rhs(model, problem.stall_model, cruise.state, cruise.controls)
@@ -92,11 +104,11 @@ def test_joint_perch_starts_in_level_trim_and_joins_the_phases(conventional, mod
     d, c = result.dive, result.climb
     assert result.method == "joint" and result.success, (d.status, c.status, result.joint_status)
     assert c.constraint_violation < 1e-6
-    # the dive starts in straight, level, trimmed flight (spec §3.4, dive_start="trim"): with
+    # the dive starts in straight, level, trimmed flight (Section 3.4, dive_start="trim"): with
     # the start's controls held, nothing but x changes; the numpy model agrees up to its
     # linear tables (the NLP's are B-splines)
     assert d.states[0, 1] == pytest.approx(0.0, abs=1e-9)
-    rate = oa._controlled_rhs(model, problem, d, ip)(0.0, d.states[0])
+    rate = system(model, problem, d, ip).rhs(0.0, d.states[0])
     assert rate[4] == pytest.approx(d.states[0, 0], rel=1e-9)  # ẋ = V
     np.testing.assert_allclose(np.delete(rate, 4), 0.0, atol=1e-7)
     start = d.perch_controls(0, problem.fixed)
@@ -125,7 +137,7 @@ def test_joint_perch_is_accurate_interval_by_interval(conventional, model, phase
     diverges from any discretisation error.)"""
     problem, ip, cruise, result = conventional
     r = getattr(result, phase)
-    d = oa.local_defects(model, problem, r, ip)
+    d = resimulation.local_defects(system(model, problem, r, ip))
     print(phase, "local defect max per state", d.max(axis=0), r.extra["mesh_refinement"])
     assert d.shape == (r.extra["n_intervals"], 10)
     assert r.extra["mesh_refinement"]["met"]
@@ -139,10 +151,10 @@ def test_mesh_refinement_splits_exactly_the_intervals_above_the_target():
     defects[0, 2] = 0.6e-2  # q: above half the flight tolerance
     defects[1, 7] = 2e-2  # a mixing state: below half its tolerance
     defects[2, 9] = 1.0  # an actuator angle: not a checked state
-    assert oa.refine_mesh(tau, defects, (1e-2, 5e-2)) is None  # every interval within tolerance
+    assert refinement.refine_mesh(tau, defects, (1e-2, 5e-2)) is None  # every interval within tolerance
     defects[2, 5] = 1.5e-2  # h: above tolerance
-    np.testing.assert_allclose(oa.refine_mesh(tau, defects, (1e-2, 5e-2)), [0.0, 0.125, 0.25, 0.5, 0.75, 1.0])
-    np.testing.assert_allclose(oa.defect_ratio(defects, (1e-2, 5e-2)), [0.6, 0.4, 1.5])
+    np.testing.assert_allclose(refinement.refine_mesh(tau, defects, (1e-2, 5e-2)), [0.0, 0.125, 0.25, 0.5, 0.75, 1.0])
+    np.testing.assert_allclose(refinement.defect_ratio(defects, (1e-2, 5e-2)), [0.6, 0.4, 1.5])
 
 
 def test_mesh_refinement_records_each_mesh(conventional):
@@ -160,7 +172,7 @@ def test_mesh_refinement_records_each_mesh(conventional):
 
 def test_resimulation_reproduces_the_collocated_climb(conventional, model):
     problem, ip, _, result = conventional
-    rs = oa.resimulate(model, problem, result.climb, ip)
+    rs = resimulation.resimulate(system(model, problem, result.climb, ip))
     assert rs.completed
     # Hermite–Simpson on 20 intervals: the adaptive integrator lands within 2 % of the
     # state scale (V0 ~ 1.5, angles ~ 1 rad); the study's 40 intervals give ~3e-3.
@@ -202,7 +214,7 @@ def test_contradictory_bounds_fail_naming_the_case():
     with pytest.raises(ValueError, match="trajectory case aft:.*cg 'aft'"):
         tr_cases.validate_case(tr_cases.Case("aft", "conventional", 0.1, 60.0, 0.1, "aft"), cfg)
     with pytest.raises(ValueError, match="V0_bounds"):
-        oa.AircraftProblem(
+        aircraft.AircraftProblem(
             configuration="morphing",
             thrust_max=0.1,
             fixed=perching.PerchControls(),
@@ -261,9 +273,9 @@ def test_morphing_lookup_sliced_at_zero_elevator_equals_the_full_tail_spline(mod
     tensor-product interpolating spline restricted to a node line is the 1-D interpolant of that
     line, so the slice must equal the 2-D spline there. The authority lookup keeps δe free."""
     database, _ = synthetic_database
-    problem = oa.AircraftProblem.from_aircraft(model, "morphing", 0.1)
-    sliced = oa.interpolants_for(database, problem)
-    full = oa.interpolants_for(database, problem, free_elevator=True)
+    problem = aircraft.AircraftProblem.from_aircraft(model, "morphing", 0.1)
+    sliced = aircraft.interpolants_for(database, problem)
+    full = aircraft.interpolants_for(database, problem, free_elevator=True)
     alpha_t = np.linspace(-25.0, 25.0, 41)  # degrees, beyond the grid on both sides
     at_zero = np.array([[a, 0.0] for a in alpha_t]).T
     assert np.allclose(np.array(sliced["tail"](at_zero)), np.array(full["tail"](at_zero)), rtol=0, atol=1e-10)
@@ -290,7 +302,7 @@ def test_exponential_mixing_step_is_the_exact_solution(h_over_tau):
         atol=1e-13,
         t_eval=[0.5 * h, h],
     )
-    ours = [oa.exponential_mixing(p_start, p0_start, p0_end, tau, h, s) for s in (0.5 * h, h)]
+    ours = [mixing.exponential_mixing(p_start, p0_start, p0_end, tau, h, s) for s in (0.5 * h, h)]
     np.testing.assert_allclose(ours, sol.y[0], rtol=0, atol=1e-9)
 
 
@@ -298,7 +310,7 @@ def test_exponential_mixing_step_is_l_stable():
     """Over steps much longer than τ the state relaxes onto p0 and never leaves [0, 1]
     (Hermite–Simpson's amplification (1 + z/2 + z²/12)/(1 − z/2 + z²/12) tends to 1 there: it rings)."""
     h = np.array([1.0, 10.0, 100.0])
-    p = oa.exponential_mixing(1.0, 1.0, 0.0, tau=0.01, h=h, s=h)
+    p = mixing.exponential_mixing(1.0, 1.0, 0.0, tau=0.01, h=h, s=h)
     assert np.all((p >= 0.0) & (p <= 1.0))
     np.testing.assert_allclose(p, 0.01 / h, rtol=1e-12)  # the lag τ·|dp0/dt| behind p0 = 0
 
@@ -307,7 +319,9 @@ def test_mesh_refinement_reduces_the_defects_it_splits(conventional, model):
     """Ten times tighter tolerances than the study's: the refined meshes have smaller
     per-interval defects, and the undershoot barely moves (the climb was already resolved)."""
     problem, ip, cruise, result = conventional
-    tight = oa.refine_perch(model, problem, ip, cruise, result, tolerance=(1e-3, 5e-3), max_passes=2)
+    tight = perch.refine_perch(
+        model, problem, ip, cruise, result, SMALL, SolverSettings(), RefinementSettings((1e-3, 5e-3), max_passes=2)
+    )
     meshes = tight.climb.extra["mesh_refinement"]["meshes"]
     print([(m["n_dive"], m["n_climb"], m["dive_defect"], m["climb_defect"], m["undershoot"]) for m in meshes])
     assert len(meshes) >= 2 and meshes[-1]["n_climb"] > meshes[0]["n_climb"]
@@ -325,14 +339,16 @@ def test_mesh_refinement_reduces_the_defects_it_splits(conventional, model):
 
 
 def test_lexicographic_dive_holds_the_undershoot_and_shortens_the_dive(conventional, model):
-    """The second stage (spec §3.4's priority): the undershoot stays within its tolerance of the
+    """The second stage (Section 3.4's priority): the undershoot stays within its tolerance of the
     weighted optimum, the dive altitude does not rise, and it falls further as the tolerance
     widens; where the dive still takes altitude the undershoot cap is active (else the NLP could
     shorten the dive more); the refinement record gains the new optimum's measured defects."""
     problem, ip, cruise, result = conventional
     dives = []
     for tolerance in (1e-4, 1e-3):
-        lex, rec = oa.lexicographic_dive(model, problem, ip, cruise, result, tolerance=tolerance, n_dive=15, n_climb=20)
+        lex, rec = perch.lexicographic_dive(
+            model, problem, ip, cruise, result, SMALL, SolverSettings(), tolerance=tolerance
+        )
         assert rec["undershoot_cap"] == pytest.approx(result.undershoot + tolerance, abs=1e-12)
         assert rec["status"] == "Solve_Succeeded"
         assert lex.undershoot <= rec["undershoot_cap"] + 1e-7
@@ -346,8 +362,68 @@ def test_lexicographic_dive_holds_the_undershoot_and_shortens_the_dive(conventio
             assert entry["stage"] == "lexicographic"
             assert entry["undershoot"] == pytest.approx(lex.undershoot, abs=1e-12)
             assert entry["dive_defect"]["flight"] == pytest.approx(
-                float(oa.local_defects(model, problem, lex.dive, ip)[:, :6].max()), rel=1e-6
+                float(resimulation.local_defects(system(model, problem, lex.dive, ip))[:, :6].max()), rel=1e-6
             )
         dives.append(lex.dive_altitude)
     print(result.undershoot, result.dive_altitude, dives)
     assert dives[1] <= dives[0] + 1e-6
+
+
+def test_one_collocation_phase_serves_every_problem(model, synthetic_database, monkeypatch):
+    """The point-mass climb and dive and the aircraft's climb, dive and joint problem are all
+    built from the one :class:`~perchpipe.ocp.transcription.CollocationPhase`, states by name
+    (built on tiny meshes; IPOPT stopped at its first iterate)."""
+    from perchpipe.flight.point_mass import point_mass_aero
+    from perchpipe.ocp import aircraft_phases, point_mass, transcription
+
+    built = []
+    original = transcription.CollocationPhase.__init__
+
+    def record(self, *args, **kwargs):
+        original(self, *args, **kwargs)
+        built.append(self)
+
+    monkeypatch.setattr(transcription.CollocationPhase, "__init__", record)
+    stop = SolverSettings(ipopt_options={"ipopt.max_iter": 0})
+    tiny = TranscriptionSettings(n_climb=4, n_dive=3)
+    pm_problem = point_mass.ClimbProblem(V0=2.0, thrust_max=0.1, aero=point_mass_aero())
+    point_mass.climb_collocation(pm_problem, tiny, stop)
+    point_mass.dive_collocation(pm_problem, np.radians(6.0), tiny, stop)
+    pm_phases = list(built)
+    assert [p.N for p in pm_phases] == [4, 3]
+    for p in pm_phases:
+        assert p.states.names == ("V", "gamma", "x", "h") and p.controls.names == ("alpha", "thrust")
+        assert p.state("h").shape == (1, p.N + 1) and p.state_mid("V").shape == (1, p.N)
+    database, _ = synthetic_database
+    problem = aircraft.AircraftProblem.from_aircraft(model, "conventional", 0.1, V0_bounds=(0.3, 3.0))
+    ip = aircraft.interpolants_for(database, problem)
+    cruise = aircraft.cruise_trim(model, problem, np.radians(5.0))
+    c = aircraft_phases.climb(model, problem, ip, cruise, tiny, stop)
+    d = aircraft_phases.dive(model, problem, ip, cruise, c, tiny, stop, exact=False)
+    perch.perch_joint(model, problem, ip, cruise, aircraft.PerchResult(d, c, cruise), tiny, stop)
+    ac_phases = built[len(pm_phases) :]
+    assert [p.N for p in ac_phases] == [4, 3, 3, 4]  # climb, soft dive, then the joint's dive and climb
+    for p in ac_phases:
+        assert p.states.names == perching.STATE + ("elevator_rad",)
+        assert p.controls.names == ("thrust_to_weight", "d_elevator_rad")
+        assert p.states["p_tail"] == 8
+    assert c.state("p_tail").shape == (2 * 4 + 1,) and c.control("d_elevator_rad").shape == (2 * 4 + 1,)
+
+
+def test_one_resimulation_judges_point_mass_and_aircraft(conventional, model):
+    """One :func:`~perchpipe.ocp.resimulation.resimulate` for both vehicles: every point-mass
+    state is judged, of the aircraft the flight states V, γ, q, θ, x, h (not the mixing states)."""
+    from perchpipe.flight.point_mass import point_mass_aero
+    from perchpipe.ocp import point_mass
+
+    problem, ip, _, result = conventional
+    pm_problem = point_mass.ClimbProblem(V0=2.0, aero=point_mass_aero())
+    r = point_mass.climb_collocation(pm_problem, TranscriptionSettings(n_climb=20), SolverSettings())
+    for sys_, n_judged in (
+        (resimulation.point_mass_system(pm_problem, r), 4),
+        (system(model, problem, result.climb, ip), 6),
+    ):
+        rs = resimulation.resimulate(sys_)
+        assert isinstance(rs, resimulation.Resimulation) and rs.completed
+        assert len(sys_.judged) == n_judged
+        assert rs.defect_max == pytest.approx(float(rs.defect[list(sys_.judged)].max()))

@@ -15,7 +15,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from perchpipe.ocp import optimize
+from perchpipe.flight.point_mass import point_mass_aero
+from perchpipe.ocp import point_mass, point_mass_scan
+from perchpipe.ocp.settings import SolverSettings, TranscriptionSettings
 from perchpipe.report.figures import ch3, names, style
 from perchpipe.stages import figures
 from perchpipe.stages.trajectory import cases as tr_cases
@@ -65,8 +67,9 @@ EXPECTED_FIGURES = [
 @functools.cache
 def start_speed_family() -> list[dict]:
     """Fig. 3.8 metadata from a real (coarse) point-mass optimum: the open-loop re-runs."""
-    problem = optimize.ClimbProblem(V0=2.2, Vf=0.1, thrust_max=0.1, aero=optimize.point_mass_aero())
-    climb = optimize.climb_best(problem, [2.2], n_intervals=20, neighbours=False).best
+    problem = point_mass.ClimbProblem(V0=2.2, Vf=0.1, thrust_max=0.1, aero=point_mass_aero())
+    scan_settings = (TranscriptionSettings(n_climb=20), SolverSettings(n_starts=3, neighbours=False))
+    climb = point_mass_scan.climb_best(problem, [2.2], *scan_settings).best
     assert climb.success, climb.status
     return tr_solve.start_speed_family(problem, climb)
 

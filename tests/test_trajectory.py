@@ -213,19 +213,23 @@ def test_point_mass_optimum_round_trips_through_its_case_frame():
     """A climb read back from its frame is accepted by climb_best as a feasible warm start on
     the same mesh: the bigger problem's optimum can never be worse than it."""
     from perchpipe.flight.perching import Scales
-    from perchpipe.ocp import optimize
+    from perchpipe.flight.point_mass import point_mass_aero
+    from perchpipe.ocp import point_mass, point_mass_scan
+    from perchpipe.ocp.settings import SolverSettings, TranscriptionSettings
 
-    aero = optimize.point_mass_aero()
-    small = optimize.ClimbProblem(V0=2.0, Vf=0.1, alpha_max_rad=np.radians(30.0), aero=aero)
-    r = optimize.climb_collocation(small, n_intervals=20)
+    aero = point_mass_aero()
+    small = point_mass.ClimbProblem(V0=2.0, Vf=0.1, alpha_max_rad=np.radians(30.0), aero=aero)
+    r = point_mass.climb_collocation(small, TranscriptionSettings(n_climb=20), SolverSettings())
     assert r.success
     frame = tr_frames._frame_point_mass(None, r, Scales(length_m=1.0, speed_mps=1.0, time_s=1.0))
     g = tr_solve.climb_guess_from_frame(frame, 20)
     np.testing.assert_allclose(g.states, r.states, atol=1e-12)
     np.testing.assert_allclose(g.controls, r.controls, atol=1e-12)
     assert tr_solve.climb_guess_from_frame(frame, 25) is None  # another mesh: not a warm start
-    big = optimize.ClimbProblem(V0=2.0, Vf=0.1, alpha_max_rad=np.radians(60.0), aero=aero)
-    scan = optimize.climb_best(big, [2.0], warm_starts=[g], n_starts=1, n_intervals=20)
+    big = point_mass.ClimbProblem(V0=2.0, Vf=0.1, alpha_max_rad=np.radians(60.0), aero=aero)
+    scan = point_mass_scan.climb_best(
+        big, [2.0], TranscriptionSettings(n_climb=20), SolverSettings(n_starts=1), warm_starts=[g]
+    )
     assert scan.best.success
     assert scan.best.undershoot <= r.undershoot + 1e-9
 
@@ -279,7 +283,7 @@ def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold
     ``cold_path`` setting (solves faked: only the policy is under test)."""
     from types import SimpleNamespace
 
-    from perchpipe.ocp import optimize_aircraft
+    from perchpipe.ocp import aircraft, aircraft_phases, perch, solver
 
     case = tr_cases.Case(
         name="x", kind=kind, group="g", thrust_to_weight=0.1, alpha_max_deg=60.0, final_speed=0.1, cg=cg
@@ -301,15 +305,15 @@ def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold
             success=success, undershoot=undershoot, dive_altitude=0.0, climb=phase, dive=phase, method="joint"
         )
 
-    def perch_joint(model, problem, ip, cruise, guess, ipopt_options, **kw):
+    def perch_joint(model, problem, ip, cruise, guess, transcription, solver_settings):
         barrier = {
-            optimize_aircraft.WARM_START_IPOPT_OPTIONS["ipopt.mu_init"]: "warm",
-            optimize_aircraft.GUESS_IPOPT_OPTIONS["ipopt.mu_init"]: "intermediate",
+            solver.WARM_START_IPOPT_OPTIONS["ipopt.mu_init"]: "warm",
+            solver.GUESS_IPOPT_OPTIONS["ipopt.mu_init"]: "intermediate",
         }
-        ran.append(f"{guess}:{barrier.get(ipopt_options.get('ipopt.mu_init'), 'default')}")
+        ran.append(f"{guess}:{barrier.get(solver_settings.ipopt_options.get('ipopt.mu_init'), 'default')}")
         return fake(undershoot=1.0 + 0.01 * len(ran))
 
-    def perch(*args, **kwargs):
+    def perch_cold(*args, **kwargs):
         ran.append("cold")
         return fake(undershoot=2.0)
 
@@ -318,13 +322,13 @@ def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold
     )
     monkeypatch.setattr(tr_solve, "perch_guess_from_frame", lambda frame, problem, cruise: frame.split(".")[0])
     monkeypatch.setattr(tr_solve, "_no_worse_than_nested", lambda best, start, *a: (best, start))
-    monkeypatch.setattr(optimize_aircraft, "perch_joint", perch_joint)
-    monkeypatch.setattr(optimize_aircraft, "perch", perch)
+    monkeypatch.setattr(perch, "perch_joint", perch_joint)
+    monkeypatch.setattr(perch, "perch", perch_cold)
     # the morphing cold path first solves its conventional twin's climb: stubbed too
-    monkeypatch.setattr(optimize_aircraft, "cruise_trim", lambda *a, **k: None)
-    monkeypatch.setattr(optimize_aircraft, "interpolants_for", lambda *a, **k: {})
-    monkeypatch.setattr(optimize_aircraft, "climb", lambda *a, **k: SimpleNamespace(status="ok", wall_time_s=0.0))
-    monkeypatch.setattr(optimize_aircraft, "guess_from", lambda *a, **k: None)
+    monkeypatch.setattr(aircraft, "cruise_trim", lambda *a, **k: None)
+    monkeypatch.setattr(aircraft, "interpolants_for", lambda *a, **k: {})
+    monkeypatch.setattr(aircraft_phases, "climb", lambda *a, **k: SimpleNamespace(status="ok", wall_time_s=0.0))
+    monkeypatch.setattr(aircraft_phases, "guess_from", lambda *a, **k: None)
     # "never" (the second round) is best_start's argument, not a config value
     argument = cold_path if cold_path == "never" else None
     section = {"n_intervals": {"dive": 5, "climb": 5}, "method": "joint"}
@@ -420,7 +424,7 @@ def test_second_round_keeps_round_one_unless_beaten(monkeypatch, candidate, refi
     unless the refined optimum beats it (solves faked: the policy is under test)."""
     from types import SimpleNamespace
 
-    from perchpipe.ocp import optimize_aircraft
+    from perchpipe.ocp import perch
 
     calls = []
 
@@ -455,7 +459,7 @@ def test_second_round_keeps_round_one_unless_beaten(monkeypatch, candidate, refi
         return fake(refined)
 
     monkeypatch.setattr(tr_solve, "best_start", best_start)
-    monkeypatch.setattr(optimize_aircraft, "refine_perch", refine)
+    monkeypatch.setattr(perch, "refine_perch", refine)
     case = tr_cases.Case(name="x", kind="conventional", thrust_to_weight=0.1, alpha_max_deg=60.0, final_speed=0.1)
     settings = settings_of({"n_intervals": {"dive": 5, "climb": 5}})
     incumbent = {"undershoot": 1.0, "success": True, "dive_success": True, "dive_altitude": 0.0}

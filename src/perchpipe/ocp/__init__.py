@@ -1,1 +1,8 @@
-"""Optimal control: perching problems, their transcription (direct collocation, direct shooting) and solvers (Chapter 3)."""
+"""Optimal control of Chapter 3: the perching problems, one collocation transcription, shooting, solvers.
+
+problems: :mod:`~perchpipe.ocp.point_mass`, :mod:`~perchpipe.ocp.point_mass_scan`,
+:mod:`~perchpipe.ocp.aircraft`, :mod:`~perchpipe.ocp.aircraft_phases`, :mod:`~perchpipe.ocp.perch`;
+transcription: :mod:`~perchpipe.ocp.transcription` (with :mod:`~perchpipe.ocp.mixing`),
+:mod:`~perchpipe.ocp.shooting`; judging and refining a mesh: :mod:`~perchpipe.ocp.resimulation`,
+:mod:`~perchpipe.ocp.refinement`; settings and solver: :mod:`~perchpipe.ocp.settings`, :mod:`~perchpipe.ocp.solver`.
+"""

@@ -17,14 +17,22 @@ from perchpipe.aero.database import AeroDatabase
 from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.flight.dynamics import AircraftModel, place_body_cg
 from perchpipe.flight.perching import Scales
-from perchpipe.ocp import optimize, optimize_aircraft
+from perchpipe.flight.point_mass import fit_point_mass_aero
+from perchpipe.ocp import point_mass, point_mass_scan
+from perchpipe.ocp.aircraft import AircraftProblem, cruise_trim, interpolants_for
+from perchpipe.ocp.refinement import phase_defect
+from perchpipe.ocp.resimulation import aircraft_system, local_defects, point_mass_system, resimulate
+from perchpipe.ocp.settings import SolverSettings
 from perchpipe.stages.trajectory.cases import Case, validate_case
 from perchpipe.stages.trajectory.frames import UNITS, _frame_aircraft, _frame_point_mass, authority_both_fraction
 from perchpipe.stages.trajectory.settings import StallSettings, TrajectorySettings
 from perchpipe.stages.trajectory.solve import (
+    aircraft_problem_settings,
     climb_guess_from_frame,
     elevator_authority,
+    point_mass_dive_settings,
     point_mass_problem,
+    point_mass_settings,
     solve_aircraft_case,
     start_speed_family,
 )
@@ -131,7 +139,7 @@ def run_case(
         model = AircraftModel.build(ac, db)
         sc = Scales.of(model)
         ok = sweep[(sweep["status"] == "trimmed") & (sweep["flaperon_deg"] == 0.0)]
-        aero = optimize.fit_point_mass_aero(np.radians(ok["alpha_deg"]), ok["CL"], ok["CD"], sm)
+        aero = fit_point_mass_aero(np.radians(ok["alpha_deg"]), ok["CL"], ok["CD"], sm)
         n_pm = settings.n_intervals.point_mass
         warm = [
             g
@@ -141,13 +149,8 @@ def run_case(
             if g is not None
         ]
         V0s = list(settings.point_mass.start_speeds)
-        scan = optimize.climb_best(
-            point_mass_problem(c, aero, V0s[0]),
-            V0s,
-            warm_starts=warm,
-            n_intervals=n_pm,
-            n_starts=settings.point_mass.n_starts,
-            control_smoothing=settings.control_smoothing,
+        scan = point_mass_scan.climb_best(
+            point_mass_problem(c, aero, V0s[0]), V0s, *point_mass_settings(settings), warm_starts=warm
         )
         climb = scan.best
         logger.info(
@@ -161,14 +164,13 @@ def run_case(
             len(warm),
         )
         problem = point_mass_problem(c, aero, float(climb.states[0, 0]))
-        resim = optimize.resimulate(problem, climb)
+        resim = resimulate(point_mass_system(problem, climb))
         dive = (
-            optimize.dive_collocation(
-                problem,
+            point_mass.dive_collocation(
+                replace(problem, dive_start=settings.dive_start, dive_max_time=settings.dive_max_time),
                 cruise_alpha,
-                n_intervals=settings.n_intervals.dive,
-                start=settings.dive_start,
-                max_time=settings.dive_max_time,
+                point_mass_dive_settings(settings),
+                SolverSettings(),
             )
             if climb.success
             else None
@@ -195,24 +197,24 @@ def run_case(
             winner=climb.extra.get("winner"),
             start_speed_scan=scan.rows,
             warm_starts=list(warm_starts),
-            t_final_at_bound=bool(climb.t_final > 0.99 * optimize.T_FINAL_MAX),
+            t_final_at_bound=bool(climb.t_final > 0.99 * point_mass.T_FINAL_MAX),
         )
     else:
         static_margin = settings.aircraft.static_margin(c.cg)
         model = model_for_cg(ac, db, static_margin)
         sc = Scales.of(model)
-        problem = optimize_aircraft.AircraftProblem.from_aircraft(
+        problem = AircraftProblem.from_aircraft(
             model,
             c.kind,
             c.thrust_to_weight,
             within_database=settings.aircraft.actuators_within_database,
             Vf=c.final_speed,
-            V0_bounds=settings.V0_bounds,
             alpha_max_rad=float(np.radians(c.alpha_max_deg)),
             stall_model=sm,
+            **aircraft_problem_settings(settings),
         )
-        ip = optimize_aircraft.interpolants_for(db, problem)
-        cruise = optimize_aircraft.cruise_trim(model, problem, cruise_alpha)
+        ip = interpolants_for(db, problem)
+        cruise = cruise_trim(model, problem, cruise_alpha)
         logger.info(
             "%s: cruise V=%.4f T/W=%.4f trimmed=%s", c.name, cruise.V, cruise.thrust_to_weight, cruise.converged
         )
@@ -255,11 +257,11 @@ def run_case(
             logger.info("%s: round 1's optimum kept (%s l), %.1f s", c.name, incumbent.get("undershoot"), wall)
             write_timings(timings, c.name, 2, {"case_wall_time_s": wall}, logger)
             return record
-        resim = optimize_aircraft.resimulate(model, problem, res.climb, ip)
+        resim = resimulate(aircraft_system(model, problem, res.climb, ip))
         # the wing-body spline is the NLP's (one B-spline per case)
         ip_authority = {
             **ip,
-            **optimize_aircraft.interpolants_for(db, problem, free_elevator=True, components=("tail",)),
+            **interpolants_for(db, problem, free_elevator=True, components=("tail",)),
         }
         authority = {
             ph: elevator_authority(model, problem, ip_authority, r)
@@ -277,8 +279,7 @@ def run_case(
             worst = {}
             for ph, r in (("dive", res.dive), ("climb", res.climb)):
                 if r.status != "not_attempted" and r.t.size > 2:
-                    d = optimize_aircraft.local_defects(model, problem, r, ip)
-                    worst[ph] = {"flight": float(d[:, :6].max()), "mixing": float(d[:, 6:9].max())}
+                    worst[ph] = phase_defect(local_defects(aircraft_system(model, problem, r, ip)))
         local = {ph: w["flight"] for ph, w in worst.items()}
         local_mixing = {ph: w["mixing"] for ph, w in worst.items()}
         tolerance = settings.mesh_refinement.tolerance

@@ -14,7 +14,10 @@ import pandas as pd
 
 from perchpipe.aero.database import AeroDatabase
 from perchpipe.flight.dynamics import AircraftModel
-from perchpipe.ocp import optimize, optimize_aircraft
+from perchpipe.ocp import aircraft, aircraft_phases, perch, point_mass
+from perchpipe.ocp.resimulation import vary_start_speed
+from perchpipe.ocp.settings import RefinementSettings, SolverSettings, TranscriptionSettings
+from perchpipe.ocp.solver import GUESS_IPOPT_OPTIONS, WARM_START_IPOPT_OPTIONS
 from perchpipe.stages.trajectory.cases import Case
 from perchpipe.stages.trajectory.settings import TrajectorySettings
 from perchpipe.tools.io import Progress, read_parquet
@@ -22,9 +25,9 @@ from perchpipe.tools.io import Progress, read_parquet
 
 def elevator_authority(
     model: AircraftModel,
-    problem: optimize_aircraft.AircraftProblem,
+    problem: aircraft.AircraftProblem,
     interpolants: Mapping[str, Any],
-    r: optimize_aircraft.AircraftTrajectory,
+    r: aircraft.AircraftTrajectory,
 ) -> dict[str, np.ndarray]:
     """ΔC_M available from full up and full down elevator along a trajectory (Fig. 3.23): the
     pitching moment at each sample with δe at its limits minus the moment with the trajectory's
@@ -37,7 +40,7 @@ def elevator_authority(
     f = casadi_rhs(model, problem.stall_model, interpolants, with_coefficients=True)
     lo, hi = np.radians(model.aircraft.limits["elevator_deg"])
     n = r.states.shape[0]
-    u = np.array(optimize_aircraft.full_controls(ca, problem, ca.DM(r.states.T), ca.DM(r.controls.T)))
+    u = np.array(aircraft.full_controls(ca, problem, ca.DM(r.states.T), ca.DM(r.controls.T)))
     fm = f.map(n)
 
     def cm(elev):
@@ -51,9 +54,9 @@ def elevator_authority(
 
 
 def perch_guess_from_frame(
-    frame: pd.DataFrame, problem: optimize_aircraft.AircraftProblem, cruise: optimize_aircraft.CruiseState
-) -> optimize_aircraft.PerchResult | None:
-    """A warm start for :func:`optimize_aircraft.perch_joint` from another case's time histories
+    frame: pd.DataFrame, problem: aircraft.AircraftProblem, cruise: aircraft.CruiseState
+) -> aircraft.PerchResult | None:
+    """A warm start for :func:`perch.perch_joint` from another case's time histories
     (its Parquet frame): e.g. the optimum at a lower T/W, which is a feasible point of a
     problem with more thrust (nested feasible sets). Actuator rates are the frame's
     ``*_rate`` columns (differentiated angles for a frame without them, or where a conventional
@@ -70,12 +73,12 @@ def perch_guess_from_frame(
         angles = [part[name].to_numpy(dtype=float) for name in problem.actuators]
         if from_conventional:
             # a conventional optimum: the tail incidence takes over the elevator's pitch command,
-            # scaled by the flap effectiveness (as optimize_aircraft.guess_from)
+            # scaled by the flap effectiveness (as aircraft_phases.guess_from)
             de = frame["elevator_rad"].to_numpy(dtype=float)
             j = problem.actuators.index("tail_incidence_rad")
             angles[j] = np.clip(
                 cruise.controls.tail_incidence_rad
-                + optimize_aircraft.ELEVATOR_TO_TAIL_INCIDENCE * (part["elevator_rad"].to_numpy(dtype=float) - de[0]),
+                + aircraft_phases.ELEVATOR_TO_TAIL_INCIDENCE * (part["elevator_rad"].to_numpy(dtype=float) - de[0]),
                 *problem.ranges["tail_incidence_rad"],
             )
         states = np.column_stack(
@@ -86,7 +89,7 @@ def perch_guess_from_frame(
             + angles
         )
         thrust = np.clip(part["thrust_to_weight"].to_numpy(dtype=float), 0.0, problem.thrust_max)
-        if phase == "dive":  # the dive's start may hold the cruise's thrust (optimize_aircraft._Segment)
+        if phase == "dive":  # the dive's start may hold the cruise's thrust (perchpipe.ocp.aircraft_phases.Segment)
             thrust[0] = np.clip(part["thrust_to_weight"].iloc[0], 0.0, max(problem.thrust_max, cruise.thrust_to_weight))
         # the optimum's own rate controls where the frame has them (older frames: differentiated)
         rates = [
@@ -96,7 +99,7 @@ def perch_guess_from_frame(
             for a, n in zip(angles, problem.actuators)
         ]
         rates = [np.clip(r, -problem.rates[n], problem.rates[n]) for r, n in zip(rates, problem.actuators)]
-        phases[phase] = optimize_aircraft.AircraftTrajectory(
+        phases[phase] = aircraft.AircraftTrajectory(
             phase=phase,
             configuration=problem.configuration,
             success=True,
@@ -111,11 +114,11 @@ def perch_guess_from_frame(
             wall_time_s=0.0,
             constraint_violation=float("nan"),
         )
-    return optimize_aircraft.PerchResult(phases["dive"], phases["climb"], cruise, method="guess")
+    return aircraft.PerchResult(phases["dive"], phases["climb"], cruise, method="guess")
 
 
 def better_perch(a: Any, b: Any, *, undershoot_tolerance: float = 1e-4, dive_tolerance: float = 0.0) -> bool:
-    """Whether perch ``a`` beats ``b`` (:class:`optimize_aircraft.PerchResult`, or anything with
+    """Whether perch ``a`` beats ``b`` (:class:`aircraft.PerchResult`, or anything with
     its ``success``, ``undershoot`` and ``dive_altitude``): success first, then the undershoot
     (the priority of (3.9) over (3.8)), then, within ``undershoot_tolerance`` (l), a dive
     altitude lower by more than ``dive_tolerance`` (l)."""
@@ -149,10 +152,10 @@ FIG_3_8_FACTORS = (0.9, 1.0, 1.1)
 
 
 def start_speed_family(
-    problem: optimize.ClimbProblem, climb: optimize.TrajectoryResult, factors: tuple[float, ...] = FIG_3_8_FACTORS
+    problem: point_mass.ClimbProblem, climb: point_mass.TrajectoryResult, factors: tuple[float, ...] = FIG_3_8_FACTORS
 ) -> list[dict[str, Any]]:
     """Fig. 3.8 data: the climb optimum's open-loop controls flown from V0 = factor · V*
-    (:func:`perchpipe.ocp.optimize.vary_start_speed`), as JSON-ready records for the case metadata:
+    (:func:`perchpipe.ocp.resimulation.vary_start_speed`), as JSON-ready records for the case metadata:
     factor, V0, end, i_min_speed and the histories t, V, x, h (perch frame, nondimensional)."""
     return [
         {
@@ -163,13 +166,13 @@ def start_speed_family(
             **{k: r.states[:, i].tolist() for i, k in ((0, "V"), (2, "x"), (3, "h"))},
             "t": r.t.tolist(),
         }
-        for r in optimize.vary_start_speed(problem, climb, factors)
+        for r in vary_start_speed(problem, climb, factors)
     ]
 
 
-def point_mass_problem(c: Case, aero: optimize.PointMassAero, V0: float) -> optimize.ClimbProblem:
+def point_mass_problem(c: Case, aero: point_mass.PointMassAero, V0: float) -> point_mass.ClimbProblem:
     """The point-mass climb problem of case ``c`` from start speed ``V0``."""
-    return optimize.ClimbProblem(
+    return point_mass.ClimbProblem(
         V0=float(V0),
         Vf=c.final_speed,
         alpha_max_rad=float(np.radians(c.alpha_max_deg)),
@@ -180,10 +183,10 @@ def point_mass_problem(c: Case, aero: optimize.PointMassAero, V0: float) -> opti
 
 def climb_guess_from_frame(
     frame: pd.DataFrame, n_intervals: int, mesh_grading: float = 0.5
-) -> optimize.TrajectoryResult | None:
+) -> point_mass.TrajectoryResult | None:
     """A point-mass climb optimum read back from its case frame (the ``climb`` rows, which are
     the collocation's own interleaved samples), as a warm start for
-    :func:`perchpipe.ocp.optimize.climb_best`; None if the frame holds no climb on that mesh."""
+    :func:`perchpipe.ocp.point_mass_scan.climb_best`; None if the frame holds no climb on that mesh."""
     part = frame[frame["phase"] == "climb"] if "phase" in frame else frame
     if len(part) != 2 * n_intervals + 1:
         return None
@@ -191,7 +194,7 @@ def climb_guess_from_frame(
     t = t - t[0]
     states = np.column_stack([part[c].to_numpy(dtype=float) for c in ("V", "gamma_rad", "x", "h")])
     controls = np.column_stack([part[c].to_numpy(dtype=float) for c in ("alpha_rad", "thrust_to_weight")])
-    return optimize.TrajectoryResult(
+    return point_mass.TrajectoryResult(
         method="collocation",
         success=True,
         status="guess",
@@ -207,41 +210,66 @@ def climb_guess_from_frame(
     )
 
 
-def _joint_settings(settings: TrajectorySettings) -> dict[str, Any]:
-    """Keyword arguments of :func:`optimize_aircraft.perch_joint` from the settings."""
+def point_mass_settings(settings: TrajectorySettings) -> tuple[TranscriptionSettings, SolverSettings]:
+    """The point-mass climb scan's transcription and solver settings. (The point-mass dive keeps
+    the solver's own ε of 1e-3: :func:`point_mass_dive_settings`.)"""
+    transcription = TranscriptionSettings(
+        n_climb=settings.n_intervals.point_mass, control_smoothing=settings.control_smoothing
+    )
+    return transcription, SolverSettings(n_starts=settings.point_mass.n_starts)
+
+
+def point_mass_dive_settings(settings: TrajectorySettings) -> TranscriptionSettings:
+    """The point-mass dive's transcription: ``n_intervals.dive`` equal intervals."""
+    return TranscriptionSettings(n_dive=settings.n_intervals.dive)
+
+
+def aircraft_transcription(settings: TrajectorySettings) -> TranscriptionSettings:
+    """The aircraft phases' transcription: meshes, ε and the mixing-state treatment."""
+    n = settings.n_intervals
+    return TranscriptionSettings(
+        n_climb=n.climb,
+        n_dive=n.dive,
+        dive_grading=settings.dive_grading,
+        control_smoothing=settings.control_smoothing,
+        mixing=settings.mixing_transcription,
+    )
+
+
+def aircraft_problem_settings(settings: TrajectorySettings) -> dict[str, Any]:
+    """The :class:`~perchpipe.ocp.aircraft.AircraftProblem` fields the settings hold (besides the case's
+    bounds): the speed bounds and the dive's start, longest duration and weight."""
     return {
-        "dive_weight": settings.dive_weight,
-        "control_smoothing": settings.control_smoothing,
-        "mixing_transcription": settings.mixing_transcription,
+        "V0_bounds": settings.V0_bounds,
         "dive_start": settings.dive_start,
         "dive_max_time": settings.dive_max_time,
-        "dive_grading": settings.dive_grading,
+        "dive_weight": settings.dive_weight,
     }
 
 
-def _refinement_settings(settings: TrajectorySettings) -> dict[str, Any]:
-    """Keyword arguments of :func:`optimize_aircraft.refine_perch` from ``mesh_refinement``."""
+def _refinement_settings(settings: TrajectorySettings) -> RefinementSettings:
+    """The mesh refinement of :func:`perch.refine_perch` from ``mesh_refinement``."""
     mr = settings.mesh_refinement
-    return {"tolerance": mr.tolerance, "max_passes": mr.max_passes, "max_intervals": mr.max_intervals}
+    return RefinementSettings(tolerance=mr.tolerance, max_passes=mr.max_passes, max_intervals=mr.max_intervals)
 
 
 def solve_aircraft_case(
     c: Case,
     settings: TrajectorySettings,
     model: AircraftModel,
-    problem: optimize_aircraft.AircraftProblem,
+    problem: aircraft.AircraftProblem,
     ip: Mapping[str, Any],
-    cruise: optimize_aircraft.CruiseState,
+    cruise: aircraft.CruiseState,
     db: AeroDatabase,
     cruise_alpha: float,
     warm_starts: Sequence[str] = (),
     logger: logging.Logger | None = None,
     incumbent: Mapping[str, Any] | None = None,
-) -> tuple[optimize_aircraft.PerchResult | None, str]:
+) -> tuple[aircraft.PerchResult | None, str]:
     """The perch of an aircraft case (:func:`best_start`), its meshes then refined until every
     interval meets the per-interval tolerance (``mesh_refinement``,
-    :func:`optimize_aircraft.refine_perch`), then, with ``dive_priority: lexicographic``, its
-    dive shortened with the undershoot held (:func:`optimize_aircraft.lexicographic_dive`). A
+    :func:`perch.refine_perch`), then, with ``dive_priority: lexicographic``, its
+    dive shortened with the undershoot held (:func:`perch.lexicographic_dive`). A
     nested optimum kept as it is was refined in its own case and is not solved again.
 
     With an ``incumbent`` (the record of this case's round-1 optimum, the second round of
@@ -273,17 +301,10 @@ def solve_aircraft_case(
             )
             return None, start
     refinement = _refinement_settings(settings)
-    if refinement["max_passes"] > 0 and best.success and best.method == "joint" and not start.startswith("as is"):
-        best = optimize_aircraft.refine_perch(
-            model,
-            problem,
-            ip,
-            cruise,
-            best,
-            **refinement,
-            ipopt_options={"ipopt.max_iter": settings.joint_max_iter},
-            **_joint_settings(settings),
-        )
+    transcription = aircraft_transcription(settings)
+    joint_solver = SolverSettings(ipopt_options={"ipopt.max_iter": settings.joint_max_iter})
+    if refinement.max_passes > 0 and best.success and best.method == "joint" and not start.startswith("as is"):
+        best = perch.refine_perch(model, problem, ip, cruise, best, transcription, joint_solver, refinement)
         rec = best.climb.extra["mesh_refinement"]
         last = rec["meshes"][-1]
         log.info(
@@ -305,15 +326,8 @@ def solve_aircraft_case(
         and best.method == "joint"
         and not start.startswith("as is")
     ):
-        best, lex = optimize_aircraft.lexicographic_dive(
-            model,
-            problem,
-            ip,
-            cruise,
-            best,
-            tolerance=settings.lexicographic_tolerance,
-            ipopt_options={"ipopt.max_iter": settings.joint_max_iter},
-            **_joint_settings(settings),
+        best, lex = perch.lexicographic_dive(
+            model, problem, ip, cruise, best, transcription, joint_solver, tolerance=settings.lexicographic_tolerance
         )
         best = replace(best, climb=replace(best.climb, extra={**best.climb.extra, "lexicographic": lex}))
     # a tie keeps round 1: its file, as it is
@@ -349,31 +363,31 @@ def best_start(
     c: Case,
     settings: TrajectorySettings,
     model: AircraftModel,
-    problem: optimize_aircraft.AircraftProblem,
+    problem: aircraft.AircraftProblem,
     ip: Mapping[str, Any],
-    cruise: optimize_aircraft.CruiseState,
+    cruise: aircraft.CruiseState,
     db: AeroDatabase,
     cruise_alpha: float,
     warm_starts: Sequence[str] = (),
     logger: logging.Logger | None = None,
     cold_path: str | None = None,
     to_beat: Any | None = None,
-) -> tuple[optimize_aircraft.PerchResult | None, str]:
+) -> tuple[aircraft.PerchResult | None, str]:
     """The perch of an aircraft case on the configured meshes, and which start won.
 
     With ``method: joint`` the joint NLP is first started from each of ``warm_starts`` (the optima
     of :func:`~perchpipe.stages.trajectory.wiring.nested_predecessors`, in the order of
     :data:`START_ROLES`). A nested optimum (same configuration and c.g., a bound widened) is a
     feasible point, and the solve starts where it is
-    (:data:`optimize_aircraft.WARM_START_IPOPT_OPTIONS`); once one has solved, the other starts are
+    (:data:`WARM_START_IPOPT_OPTIONS`); once one has solved, the other starts are
     skipped. The neutral c.g.'s optimum (for a stable or unstable c.g.) and a morphing case's
     conventional twin are only guesses of the right shape; the twin is skipped once the neutral
     c.g.'s start solved. From the neutral c.g.'s optimum the NLP runs twice, from an intermediate
-    barrier start (:data:`optimize_aircraft.GUESS_IPOPT_OPTIONS`) and from the warm one, since no
+    barrier start (:data:`GUESS_IPOPT_OPTIONS`) and from the warm one, since no
     one start wins every case; from the twin, IPOPT's default start (the measurements behind these
     choices: docs/decisions.md).
 
-    The cold path, :func:`optimize_aircraft.perch` (the climb alone, the soft dive, then the
+    The cold path, :func:`perch.perch` (the climb alone, the soft dive, then the
     joint NLP), runs by ``settings.cold_path``: ``unsolved`` only when no start solved, or
     ``always``; the argument ``cold_path`` overrides it, and ``"never"`` (the second round)
     returns None if no start solved. With ``to_beat`` (the second round's incumbent, as
@@ -385,21 +399,21 @@ def best_start(
     """
     log = logger or logging.getLogger(__name__)
     n = settings.n_intervals
+    transcription = aircraft_transcription(settings)
     joint = settings.method == "joint"
     options = {"ipopt.max_iter": settings.joint_max_iter}
-    warm_options = {**optimize_aircraft.WARM_START_IPOPT_OPTIONS, **options}
+    warm_options = {**WARM_START_IPOPT_OPTIONS, **options}
     # a nested optimum is a feasible point: start where it is. Another c.g.'s optimum is a
-    # guess, and no one barrier start wins every case (optimize_aircraft.GUESS_IPOPT_OPTIONS):
+    # guess, and no one barrier start wins every case (GUESS_IPOPT_OPTIONS):
     # the intermediate one and the warm one both run. The twin: IPOPT's default.
     attempts_of_role = {
         "nested": [("warm", warm_options)],
-        "sibling": [("intermediate", {**optimize_aircraft.GUESS_IPOPT_OPTIONS, **options}), ("warm", warm_options)],
+        "sibling": [("intermediate", {**GUESS_IPOPT_OPTIONS, **options}), ("warm", warm_options)],
         "twin": [("default", options)],
     }
     if to_beat is not None:
         attempts_of_role["sibling"].reverse()
-    kw = {"n_dive": n.dive, "n_climb": n.climb, **_joint_settings(settings)}
-    best: optimize_aircraft.PerchResult | None = None
+    best: aircraft.PerchResult | None = None
     start, best_role = "none", None
     loaded = [(path, *read_parquet(path, expected="trajectories/case")) for path in warm_starts]
     # nested predecessors first: once one of them solves, the other starts are skipped
@@ -423,7 +437,9 @@ def best_start(
             bar = to_beat if best is None or to_beat is None or better_perch(to_beat, best) else best
             if k > 0 and to_beat is not None and improved:
                 break
-            w = optimize_aircraft.perch_joint(model, problem, ip, cruise, g, ipopt_options=ipopt_options, **kw)
+            w = perch.perch_joint(
+                model, problem, ip, cruise, g, transcription, SolverSettings(ipopt_options=ipopt_options)
+            )
             log.info(
                 "%s: joint from %s (%s, %s barrier start): %s, undershoot %.4f, %d iterations, %.1f s",
                 c.name,
@@ -454,27 +470,26 @@ def best_start(
             configuration="conventional",
             fixed=replace(problem.fixed, elevator_rad=float(np.radians(model.aircraft.nominal["elevator_deg"]))),
         )
-        conv_cruise = optimize_aircraft.cruise_trim(model, conv, cruise_alpha)
-        first = optimize_aircraft.climb(
+        conv_cruise = aircraft.cruise_trim(model, conv, cruise_alpha)
+        first = aircraft_phases.climb(
             model,
             conv,
-            optimize_aircraft.interpolants_for(db, conv),
+            aircraft.interpolants_for(db, conv),
             conv_cruise,
-            n_intervals=max(10, n.climb // 2),
-            control_smoothing=settings.control_smoothing,
-            mixing_transcription=kw["mixing_transcription"],
+            replace(transcription, n_climb=max(10, n.climb // 2)),
+            SolverSettings(),
         )
         log.info("%s: conventional warm start %s (%.1f s)", c.name, first.status, first.wall_time_s)
-        guess = optimize_aircraft.guess_from(first, problem, cruise)
-    res = optimize_aircraft.perch(
+        guess = aircraft_phases.guess_from(first, problem, cruise)
+    res = perch.perch(
         model,
         problem,
         ip,
         cruise,
-        guess=guess,
+        transcription,
+        SolverSettings(joint_ipopt_options=options),
         method=settings.method,
-        joint_ipopt_options=options,
-        **kw,
+        guess=guess,
     )
     progress.update()
     if best is None or better_perch(res, best):
@@ -483,14 +498,14 @@ def best_start(
 
 
 def _no_worse_than_nested(
-    best: optimize_aircraft.PerchResult,
+    best: aircraft.PerchResult,
     start: str,
     c: Case,
-    problem: optimize_aircraft.AircraftProblem,
-    cruise: optimize_aircraft.CruiseState,
+    problem: aircraft.AircraftProblem,
+    cruise: aircraft.CruiseState,
     warm_starts: Sequence[tuple[str, pd.DataFrame, Mapping[str, Any]]],
     log: logging.Logger,
-) -> tuple[optimize_aircraft.PerchResult, str]:
+) -> tuple[aircraft.PerchResult, str]:
     """If a nested predecessor's optimum beats every solve of this case, return it as it is.
 
     It is a feasible point here (the same model, mesh and cruise; only a thrust or α bound
@@ -519,5 +534,5 @@ def _no_worse_than_nested(
             rec["name"],
             rec["undershoot"],
         )
-        best, start = optimize_aircraft.PerchResult(d, cl, cruise, method="joint"), f"as is from {path}"
+        best, start = aircraft.PerchResult(d, cl, cruise, method="joint"), f"as is from {path}"
     return best, start
