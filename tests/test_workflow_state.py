@@ -31,7 +31,8 @@ rule trajectory_round1:
     input: results/aero/wingbody.parquet, results/aero/tail.parquet
     output: results/trajectories/round1/a.parquet, results/timings/trajectories/round1/a.json
     jobid: 9
-    reason: Missing output files: results/trajectories/round1/a.parquet; Input files updated by another job: results/aero/wingbody.parquet
+    reason: Missing output files: results/trajectories/round1/a.parquet; \
+Input files updated by another job: results/aero/wingbody.parquet
     wildcards: case=a
 """
 
