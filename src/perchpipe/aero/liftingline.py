@@ -29,9 +29,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import lu_factor, lu_solve
-from scipy.ndimage import uniform_filter1d
 
 from perchpipe.aero.geometry import Planform
+from perchpipe.aero.sections import SectionTables
 from perchpipe.aero.vortex import weissinger_matrix
 
 FloatArray = NDArray[np.float64]
@@ -104,6 +104,28 @@ class LiftingLineResult:
 
 
 @dataclass(frozen=True, eq=False)
+class _SectionState:
+    """Per-case section results a solve hands to :meth:`LiftingLineSystem._loads` ((n,) or (n, m) arrays).
+
+    ``gamma`` is the nondimensional circulation G; ``cl_wind`` the Kutta–Joukowski section lift
+    before the (1.30) rotation; ``cd_wind``, ``cm`` the polar's profile drag and moment (None for
+    linear sections); ``residual_rad`` the last change of α_eff (None: not iterated).
+    """
+
+    alpha_rad: FloatArray
+    gamma: FloatArray
+    downwash_rad: FloatArray
+    alpha_eff_rad: FloatArray
+    cl_wind: FloatArray
+    cd_wind: FloatArray | None
+    cm: FloatArray | None
+    converged: NDArray[np.bool_]
+    iterations: NDArray[np.int_]
+    in_range: NDArray[np.bool_]
+    residual_rad: FloatArray | None
+
+
+@dataclass(frozen=True, eq=False)
 class LiftingLineSystem:
     """The factored modified-Weissinger system of one planform, (1.25)."""
 
@@ -171,21 +193,9 @@ class LiftingLineSystem:
         alpha_eff = self.geometric_incidence(alpha, extra_twist_rad) - eps
         cl_wind = G * (2.0 * self.planform.semispan / self.chord_m)[None, :]
         ones = np.ones(alpha.shape, dtype=bool)
-        return self._loads(
-            alpha,
-            G,
-            eps,
-            alpha_eff,
-            cl_wind,
-            None,
-            None,
-            ones,
-            np.zeros(alpha.shape, dtype=int),
-            ones,
-            rho_kgpm3,
-            speed_mps,
-            scalar,
-        )
+        zeros = np.zeros(alpha.shape, dtype=int)
+        state = _SectionState(alpha, G, eps, alpha_eff, cl_wind, None, None, ones, zeros, ones, None)
+        return self._loads(state, rho_kgpm3, speed_mps, scalar)
 
     def solve_sections(
         self,
@@ -262,22 +272,8 @@ class LiftingLineSystem:
         # and the section moment come from the polar at α_eff.
         cl_w = G * (2.0 * self.planform.semispan / self.chord_m)[None, :]
         in_range = np.all((alpha_eff >= tables.alpha_rad[0]) & (alpha_eff <= tables.alpha_rad[-1]), axis=1)
-        return self._loads(
-            alpha,
-            G,
-            eps,
-            alpha_eff,
-            cl_w,
-            cd_w,
-            cm_w,
-            converged,
-            iterations,
-            in_range,
-            rho_kgpm3,
-            speed_mps,
-            scalar,
-            residual,
-        )
+        state = _SectionState(alpha, G, eps, alpha_eff, cl_w, cd_w, cm_w, converged, iterations, in_range, residual)
+        return self._loads(state, rho_kgpm3, speed_mps, scalar)
 
     def integrate(
         self, cl: FloatArray, cd: FloatArray, cm: FloatArray | None = None, stations: NDArray[np.bool_] | None = None
@@ -298,24 +294,23 @@ class LiftingLineSystem:
             CM = CM + _rows_dot(cm, w * self.chord_m) / (S * mac)
         return CL, CD, CM
 
-    def _loads(
-        self,
-        alpha,
-        G,
-        eps,
-        alpha_eff,
-        cl_wind,
-        cd_wind,
-        cm,
-        converged,
-        iterations,
-        in_range,
-        rho_kgpm3,
-        speed_mps,
-        scalar,
-        residual=None,
-    ) -> LiftingLineResult:
+    def _loads(self, state: _SectionState, rho_kgpm3: float, speed_mps: float, scalar: bool) -> LiftingLineResult:
         """Rotate section forces into the freestream frame (1.30) and integrate ((1.31)–(1.38))."""
+        alpha, G, eps, alpha_eff, cl_wind, cd_wind, cm = (
+            state.alpha_rad,
+            state.gamma,
+            state.downwash_rad,
+            state.alpha_eff_rad,
+            state.cl_wind,
+            state.cd_wind,
+            state.cm,
+        )
+        converged, iterations, in_range, residual = (
+            state.converged,
+            state.iterations,
+            state.in_range,
+            state.residual_rad,
+        )
         cos_e, sin_e = np.cos(eps), np.sin(eps)
         cl = cl_wind * cos_e
         cdi = cl_wind * sin_e
@@ -368,62 +363,6 @@ class LiftingLineSystem:
             rho_kgpm3=rho_kgpm3,
             speed_mps=speed_mps,
         )
-
-
-@dataclass(frozen=True, eq=False)
-class SectionTables:
-    """Section polars at a system's stations, on a uniform α grid (for :meth:`solve_sections`).
-
-    ``cl``, ``cd``, ``cm`` are ``(k, m, na)``: k variants (e.g. flap settings), m stations,
-    na angles ``alpha_rad`` (uniform, increasing). Angles outside the grid are clamped to it;
-    :attr:`LiftingLineResult.in_polar_range` reports such cases.
-    """
-
-    alpha_rad: FloatArray
-    cl: FloatArray
-    cd: FloatArray
-    cm: FloatArray
-
-    def __post_init__(self) -> None:
-        a = np.asarray(self.alpha_rad, dtype=float)
-        if a.ndim != 1 or a.size < 2:
-            raise ValueError("SectionTables: alpha_rad must be a 1-D grid of at least 2 angles")
-        step = np.diff(a)
-        if np.any(step <= 0) or not np.allclose(step, step[0], rtol=1e-9, atol=0):
-            raise ValueError("SectionTables: alpha_rad must be uniform and increasing")
-        for name in ("cl", "cd", "cm"):
-            arr = np.asarray(getattr(self, name), dtype=float)
-            if arr.ndim != 3 or arr.shape[2] != a.size:
-                raise ValueError(f"SectionTables: {name} must be (variants, stations, {a.size}), got {arr.shape}")
-            if not np.all(np.isfinite(arr)):
-                raise ValueError(f"SectionTables: {name} has non-finite values")
-        # The local slope that linearises (1.27) is taken from c_l averaged over ±1°: the raw
-        # gradient of tabulated (e.g. NeuralFoil) polars is noisy near stall and makes the
-        # fixed-point iteration cycle between table cells.
-        half = max(1, int(round(np.radians(1.0) / step[0])))
-        smooth = uniform_filter1d(np.asarray(self.cl, dtype=float), 2 * half + 1, axis=2, mode="nearest")
-        object.__setattr__(self, "_slope", np.gradient(smooth, a, axis=2))
-
-    def _index(self, alpha_rad: FloatArray) -> tuple[FloatArray, FloatArray]:
-        a0, da = self.alpha_rad[0], self.alpha_rad[1] - self.alpha_rad[0]
-        pos = np.clip((alpha_rad - a0) / da, 0.0, self.alpha_rad.size - 1.000001)
-        i = np.floor(pos).astype(int)
-        return i, pos - i
-
-    def _lerp(self, table: FloatArray, variant: FloatArray, i: FloatArray, f: FloatArray) -> FloatArray:
-        station = np.arange(table.shape[1])[None, :]
-        k = variant[:, None]
-        return table[k, station, i] * (1.0 - f) + table[k, station, i + 1] * f
-
-    def lift_and_slope(self, alpha_rad: FloatArray, variant: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """c_l and dc_l/dα (per rad) at ``alpha_rad`` (n, m) for each case's variant (n,)."""
-        i, f = self._index(alpha_rad)
-        return self._lerp(self.cl, variant, i, f), self._lerp(self._slope, variant, i, f)
-
-    def evaluate(self, alpha_rad: FloatArray, variant: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """c_l, c_d, c_m at ``alpha_rad`` (n, m)."""
-        i, f = self._index(alpha_rad)
-        return tuple(self._lerp(t, variant, i, f) for t in (self.cl, self.cd, self.cm))  # type: ignore[return-value]
 
 
 def _rows_times(a: FloatArray, b: FloatArray) -> FloatArray:
