@@ -18,8 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from perchpipe.aero.geometry import Planform
-from perchpipe.aircraft.schema import AircraftError, validate
-from perchpipe.tools.strict_yaml import YAMLFileError, load_yaml
+from perchpipe.aircraft.schema import AircraftError, read_aircraft_file, read_yaml_strictly, validate  # noqa: F401
 
 FloatArray = NDArray[np.float64]
 
@@ -134,31 +133,11 @@ def aircraft_from_mapping(d: Mapping[str, Any], where: str = "aircraft") -> Airc
     )
 
 
-def _read_yaml(path: str | Path, shown: str) -> dict[str, Any]:
-    try:
-        return load_yaml(path, name=shown)
-    except YAMLFileError as err:  # a syntax error or a duplicate key: `<file>:<line>: <reason>`
-        raise AircraftError(str(err)) from err
-
-
-def read_aircraft_file(path: str | Path, *, name: str | None = None) -> dict[str, Any]:
-    """The validated mapping of an aircraft YAML file, read strictly (:mod:`perchpipe.tools.strict_yaml`).
-
-    ``name`` is how messages call the file (default: ``path``). Raises :class:`AircraftError`:
-    ``<file>:<line>: <reason>`` for a YAML syntax error or a duplicate key, else every schema or
-    cross-field problem, a line ``<file>: <dotted key>: <reason>`` each.
-    """
-    shown = str(path) if name is None else name
-    data = _read_yaml(path, shown)
-    validate(data, shown)
-    return data
-
-
 def load_aircraft(path: str | Path, *, name: str | None = None) -> Aircraft:
     """Read an aircraft YAML file (e.g. ``config/aircraft/ares_c.yaml``) as
     :func:`read_aircraft_file` does and build its :class:`Aircraft`."""
     shown = str(path) if name is None else name
-    return aircraft_from_mapping(_read_yaml(path, shown), where=shown)
+    return aircraft_from_mapping(read_yaml_strictly(path, shown), where=shown)
 
 
 # --- geometry -----------------------------------------------------------------
