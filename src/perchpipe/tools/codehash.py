@@ -19,6 +19,7 @@ and ``tests/test_codehash.py`` compares the result with what each script really 
 from __future__ import annotations
 
 import ast
+import functools
 import hashlib
 import os
 from collections.abc import Iterable, Iterator, Mapping
@@ -113,6 +114,15 @@ def direct_imports(
 ) -> list[ModuleImport]:
     """The perchpipe modules the file ``source`` (module ``module``) imports itself, packages included."""
     path = Path(source)
+    stat = path.stat()
+    return list(_direct_imports(path, stat.st_mtime_ns, stat.st_size, module, package_dir))
+
+
+@functools.lru_cache(maxsize=1024)
+def _direct_imports(
+    path: Path, _mtime_ns: int, _size: int, module: str, package_dir: PathLike | None
+) -> tuple[ModuleImport, ...]:
+    """:func:`direct_imports`, parsed once per version of a file (the rules share most modules)."""
     tree = ast.parse(path.read_bytes(), filename=str(path))
     is_package = path.name == "__init__.py"
     found: dict[str, bool] = {}
@@ -135,7 +145,7 @@ def direct_imports(
             for alias in node.names:  # a name, or a submodule (then imported too)
                 if alias.name != "*" and module_file(f"{target}.{alias.name}", package_dir) is not None:
                     add(f"{target}.{alias.name}", eager)
-    return [ModuleImport(name, eager) for name, eager in sorted(found.items())]
+    return tuple(ModuleImport(name, eager) for name, eager in sorted(found.items()))
 
 
 def module_closure(
