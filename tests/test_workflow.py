@@ -377,7 +377,7 @@ def test_config_change_reruns_only_dependents(built: Path) -> None:
 
 
 def test_touch_reruns_nothing(built: Path) -> None:
-    sources = sorted((built / "src" / "perchpipe").glob("*.py"))
+    sources = sorted((built / "src" / "perchpipe").rglob("*.py"))
     assert any(p.name == "liftingline.py" for p in sources)
     scripts = sorted((built / "workflow").rglob("*.py")) + sorted((built / "workflow").rglob("*.smk"))
     _touch_later(sources + scripts + [built / "Snakefile", built / "config" / "config.yaml"])
@@ -385,7 +385,7 @@ def test_touch_reruns_nothing(built: Path) -> None:
 
 
 def test_code_edit_reruns_the_stages_that_run_it(built: Path) -> None:
-    plots = built / "src" / "perchpipe" / "plots.py"
+    plots = built / "src" / "perchpipe" / "report" / "figures" / "style.py"  # every figure rule imports it
     original = plots.read_bytes()
     try:
         plots.write_bytes(original + b"\n# an edit\n")
@@ -394,7 +394,7 @@ def test_code_edit_reruns_the_stages_that_run_it(built: Path) -> None:
         plots.write_bytes(original)
     assert pending(built) == set()
 
-    lifting = built / "src" / "perchpipe" / "liftingline.py"
+    lifting = built / "src" / "perchpipe" / "aero" / "liftingline.py"
     original = lifting.read_bytes()
     try:
         lifting.write_bytes(original + b"\n# an edit\n")
@@ -404,7 +404,7 @@ def test_code_edit_reruns_the_stages_that_run_it(built: Path) -> None:
         lifting.write_bytes(original)
     assert pending(built) == set()
 
-    polars = built / "src" / "perchpipe" / "polars.py"
+    polars = built / "src" / "perchpipe" / "aero" / "polars.py"
     original = polars.read_bytes()
     try:
         polars.write_bytes(original + b"\n# an edit\n")

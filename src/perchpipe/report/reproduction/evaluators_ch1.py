@@ -328,7 +328,7 @@ def chapter_1(inputs: ReportInputs, ref: Reference) -> Section:
                         )
                     return text + (
                         "; the vortex-lattice check on the same curved wing agrees with our solver "
-                        "(README; docs/methods/ch1-lifting-line.md)"
+                        "(docs/methods/ch1-lifting-line.md)"
                     )
 
                 rows.append(

@@ -117,7 +117,7 @@ def _two_complex_pairs(inputs: ReportInputs, claim: Claim) -> Outcome:
         f"{len(both)} of {len(pts)} trimmed points (α = {alphas[0]:g} … {alphas[-1]:g}°, δa = "
         f"{fig_2_10_flaperon(inputs):g}°) have both pairs ({frac:.0%})"
     )
-    reason = _oscillatory(pts) + " (README, stability)"
+    reason = _oscillatory(pts) + " (docs/decisions.md, stability)"
     return Outcome(frac > (claim.threshold or 0.0), evidence, reason)
 
 
@@ -148,7 +148,7 @@ def _negative_alpha(inputs: ReportInputs, claim: Claim) -> Outcome:
     osc = sorted(a for a, g in neg.items() if _complex(g, "short_period"))
     real = sorted(a for a, g in neg.items() if g["mode"].isin(["real_fast", "real_slow"]).any())
     evidence = f"complex short-period pair at {len(osc)} of {len(neg)} trimmed α < 0; real roots at {len(real)} of them"
-    reason = _oscillatory(pts) + "; the dissertation has it oscillatory at positive α (README, stability)"
+    reason = _oscillatory(pts) + "; the dissertation has it oscillatory at positive α (docs/decisions.md, stability)"
     return Outcome(not osc, evidence, reason)
 
 
@@ -226,7 +226,7 @@ def _perch_damping(inputs: ReportInputs, claim: Claim) -> Outcome:
     b0, b1 = float(r0["boom_deg"]), float(r1["boom_deg"])
     reason = (
         f"with our boom-down-positive convention the configured schedule θ_b = {b0:g}° → {b1:g}° lengthens the "
-        f"tail arm ({l0:.3f} → {l1:.3f} m) instead of shortening it, so the damping rises (README, trim and "
+        f"tail arm ({l0:.3f} → {l1:.3f} m) instead of shortening it, so the damping rises (docs/decisions.md, trim and "
         "stability)"
     )
     return Outcome(z1 < z0, f"short-period ζ {z0:.3f} → {z1:.3f}; tail arm {l0:.3f} → {l1:.3f} m", reason)
@@ -279,6 +279,6 @@ def _pitch_up_damped(inputs: ReportInputs, claim: Claim) -> Outcome:
     evidence = f"γ peak to peak after t = {t_end:g} s: perch initiation {perch:.2f}°, pitch-up {pitch:.2f}°"
     reason = (
         f"our pitch-up keeps a lightly damped phugoid (γ swings {pitch:.1f}° peak to peak after the command, "
-        f"against {perch:.1f}° for the perch initiation; README, maneuver simulation)"
+        f"against {perch:.1f}° for the perch initiation; docs/methods/ch2-aircraft.md, maneuver simulation)"
     )
     return Outcome(pitch < perch, evidence, reason)

@@ -137,7 +137,7 @@ def _morphing_tighter(inputs: ReportInputs, claim: Claim) -> Outcome:
 
 
 def _ordering_reason(inputs: ReportInputs, cid: str) -> str:
-    """Why an orderings claim fails (README, Chapter 3), with its numbers from the summary."""
+    """Why an orderings claim fails (docs/decisions.md, Chapter 3), with its numbers from the summary."""
     df, base = _solved(inputs)
     if cid in ("point_mass_thrust", "point_mass_alpha_max", "conventional_thrust", "morphing_thrust"):
         return (
@@ -150,12 +150,12 @@ def _ordering_reason(inputs: ReportInputs, cid: str) -> str:
         return (
             f"the point mass lands above the morphing aircraft{where}: its polar is the least-squares fit to the "
             "trimmed attached sweep plus the flat plate, not the aircraft's full polar with its tilted wings', "
-            "tail's and body's separated drag, so the two are different aerodynamics (README, Chapter 3)"
+            "tail's and body's separated drag, so the two are different aerodynamics (docs/decisions.md, Chapter 3)"
         )
     if cid == "morphing_cg_insensitive":
         return (
             "the morphing NLP is the most multimodal of the study and its c.g. cases are not nested, so no "
-            "construction makes their comparison global (README, Chapter 3)"
+            "construction makes their comparison global (docs/decisions.md, Chapter 3)"
         )
     if cid == "no_dive_at_high_thrust":
         traj = inputs.artifact("summary").config["trajectories"]
@@ -167,19 +167,19 @@ def _ordering_reason(inputs: ReportInputs, cid: str) -> str:
             return (
                 f"{dives or 'a case'} dives even with the undershoot held within "
                 f"{fmt(traj.get('lexicographic_tolerance', 1e-3))} l of its optimum: the climb's best start is "
-                "not reached from a level trim without losing height (README, Chapter 3)"
+                "not reached from a level trim without losing height (docs/decisions.md, Chapter 3)"
             )
         return (
             f"{dives or 'a case'} dives: the joint cost weighs the dive altitude at dive_weight = "
             f"{fmt(traj.get('dive_weight'))} of the undershoot, and that dive buys undershoot; "
-            "dive_priority: lexicographic implements the dissertation's order (README, Chapter 3)"
+            "dive_priority: lexicographic implements the dissertation's order (docs/decisions.md, Chapter 3)"
         )
     if cid == "morphing_keeps_authority":
         return (
             "our conventional optimum rarely saturates its elevator (it pitches with thrust and α, not at the "
             "δe limits), while the morphing optima swing the tail through stall late in the climb (boom down, "
             "tail incidence toward -60°: its mixing state falls to 0 and the elevator acts neither way; "
-            "Fig. 3.23; README, Chapter 3)"
+            "Fig. 3.23; docs/decisions.md, Chapter 3)"
         )
     return "the optimum found does not satisfy the ordering"
 
@@ -208,7 +208,7 @@ def chapter_3(inputs: ReportInputs, ref: Reference) -> Section:
                     return (
                         f"the published nominal θ_t = {fmt(p.value)}° would stall the tail in cruise under our "
                         "convention (θ_t from the fuselage axis, the tail sees α + θ_t − ε), so the cruise tail is "
-                        f"aligned with the fuselage: θ_t = {text} (config/aircraft/ares_c.yaml; README)"
+                        f"aligned with the fuselage: θ_t = {text} (config/aircraft/ares_c.yaml; docs/decisions.md)"
                     )
                 return f"config/aircraft/ares_c.yaml sets {text}"
 

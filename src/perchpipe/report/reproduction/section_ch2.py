@@ -70,7 +70,7 @@ def chapter_2(inputs: ReportInputs, ref: Reference) -> Section:
                     DIFFERS,
                     f"θ_t is not a table axis: the tail table runs over the tail's own angle of attack "
                     f"α + θ_t − ε ({lo:g} … {hi:g}°, {n} values), and the lookup continues it linearly beyond "
-                    "(README, aero database)",
+                    "(docs/methods/ch2-aircraft.md, aero database)",
                 )
             )
             continue
@@ -233,7 +233,7 @@ def chapter_2(inputs: ReportInputs, ref: Reference) -> Section:
                         f"our α overshoots its final value by {overshoot:.2f}° "
                         f"(published: {fmt((pub or 0.0) - (steady or 0.0), 3)}° over {fmt(steady)}°); "
                         f"after the command ends at t = {t_end:g} s the phugoid swings γ by {swing:.1f}° peak to peak "
-                        "(README, maneuver simulation)"
+                        "(docs/methods/ch2-aircraft.md, maneuver simulation)"
                     )
                 return (
                     f"at t = {fmt(e.get('t_reached_s'), 3)} s the lightly damped phugoid is still swinging (γ "
