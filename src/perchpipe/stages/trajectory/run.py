@@ -6,7 +6,7 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, replace
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -96,6 +96,264 @@ def write_timings(path: str | None, name: str, round_: int, timings: Mapping[str
             tmp.write_text(json.dumps(record, sort_keys=True, indent=1) + "\n")
 
 
+def _point_mass_case(
+    c: Case,
+    settings: TrajectorySettings,
+    ac: ac_mod.Aircraft,
+    db: AeroDatabase,
+    sweep: pd.DataFrame,
+    cruise_alpha: float,
+    sm: stall.StallModel,
+    warm_starts: Sequence[str],
+    logger: logging.Logger,
+) -> tuple[dict[str, Any], pd.DataFrame, Scales, list[dict[str, Any]]]:
+    """A point-mass case: the climb over the start-speed scan from its nested cases' optima, then
+    the dive onto it; returns its record fields, its frame, its scales and Fig. 3.8's family."""
+    model = AircraftModel.build(ac, db)
+    sc = Scales.of(model)
+    ok = sweep[(sweep["status"] == "trimmed") & (sweep["flaperon_deg"] == 0.0)]
+    aero = fit_point_mass_aero(np.radians(ok["alpha_deg"]), ok["CL"], ok["CD"], sm)
+    n_pm = settings.n_intervals.point_mass
+    warm = [
+        g
+        for g in (climb_guess_from_frame(read_parquet(p, expected="trajectories/case")[0], n_pm) for p in warm_starts)
+        if g is not None
+    ]
+    V0s = list(settings.point_mass.start_speeds)
+    scan = point_mass_scan.climb_best(
+        point_mass_problem(c, aero, V0s[0]), V0s, *point_mass_settings(settings), warm_starts=warm
+    )
+    climb = scan.best
+    logger.info(
+        "point-mass climb %s: J = %.6f at V0 = %g (%s, %s), %.1f s, %d nested warm starts",
+        c.name,
+        climb.undershoot,
+        climb.states[0, 0],
+        climb.extra.get("winner"),
+        climb.status,
+        climb.wall_time_s,
+        len(warm),
+    )
+    problem = point_mass_problem(c, aero, float(climb.states[0, 0]))
+    resim = resimulate(point_mass_system(problem, climb))
+    dive = (
+        point_mass.dive_collocation(
+            replace(problem, dive_start=settings.dive_start, dive_max_time=settings.dive_max_time),
+            cruise_alpha,
+            point_mass_dive_settings(settings),
+            SolverSettings(),
+        )
+        if climb.success
+        else None
+    )
+    frame = _frame_point_mass(dive, climb, sc)
+    family = start_speed_family(problem, climb) if climb.success else []
+    fields = dict(
+        status=climb.status,
+        success=bool(climb.success),
+        undershoot=climb.undershoot,
+        start_speed=problem.V0,
+        climb_time=climb.t_final,
+        iterations=climb.iterations,
+        wall_time_s=climb.wall_time_s,
+        constraint_violation=climb.constraint_violation,
+        resimulation_defect=resim.defect_max,
+        dive_status=dive.status if dive else "not_attempted",
+        dive_success=bool(dive and dive.success),
+        dive_altitude=dive.undershoot if dive else float("nan"),
+        dive_time=dive.t_final if dive else float("nan"),
+        dive_wall_time_s=dive.wall_time_s if dive else 0.0,
+        point_mass_aero={k: v for k, v in asdict(aero).items() if k != "stall_model"},
+        point_mass_stall_model=asdict(sm),
+        winner=climb.extra.get("winner"),
+        start_speed_scan=scan.rows,
+        warm_starts=list(warm_starts),
+        t_final_at_bound=bool(climb.t_final > 0.99 * point_mass.T_FINAL_MAX),
+    )
+    return fields, frame, sc, family
+
+
+@dataclass(frozen=True)
+class Round1Kept:
+    """The second round found nothing better: round 1's record and artifact, and the starts tried."""
+
+    record: dict[str, Any]
+    frame: pd.DataFrame
+    meta: dict[str, Any]
+    starts: list[str]
+
+
+def _aircraft_case(
+    c: Case,
+    settings: TrajectorySettings,
+    ac: ac_mod.Aircraft,
+    db: AeroDatabase,
+    cruise_alpha: float,
+    sm: stall.StallModel,
+    warm_starts: Sequence[str],
+    previous: str | None,
+    logger: logging.Logger,
+) -> tuple[dict[str, Any], pd.DataFrame, Scales] | Round1Kept:
+    """An aircraft case: its model at the case's c.g., the cruise trim, the perch from the best
+    start (:func:`~perchpipe.stages.trajectory.solve.solve_aircraft_case`), then its re-simulation,
+    elevator authority and per-interval defects; returns its record fields, frame and scales, or
+    :class:`Round1Kept` when the second round keeps round 1's optimum."""
+    static_margin = settings.aircraft.static_margin(c.cg)
+    model = model_for_cg(ac, db, static_margin)
+    sc = Scales.of(model)
+    problem = AircraftProblem.from_aircraft(
+        model,
+        c.kind,
+        c.thrust_to_weight,
+        within_database=settings.aircraft.actuators_within_database,
+        Vf=c.final_speed,
+        alpha_max_rad=float(np.radians(c.alpha_max_deg)),
+        stall_model=sm,
+        **aircraft_problem_settings(settings),
+    )
+    ip = interpolants_for(db, problem)
+    cruise = cruise_trim(model, problem, cruise_alpha)
+    logger.info("%s: cruise V=%.4f T/W=%.4f trimmed=%s", c.name, cruise.V, cruise.thrust_to_weight, cruise.converged)
+    incumbent, starts = None, list(warm_starts)
+    if previous is not None:
+        prev_frame, prev_meta = read_parquet(previous, expected="trajectories/case")
+        incumbent = prev_meta["extra"]["record"]
+        tried = set(incumbent.get("warm_starts") or [])
+        starts = [
+            p
+            for p in warm_starts
+            if read_parquet(p, expected="trajectories/case")[1]["extra"]["record"].get("optimum_of", p) not in tried
+        ]
+        logger.info(
+            "%s: round 2 from %s (round 1: %s l; already tried: %s)",
+            c.name,
+            starts or "no new start",
+            incumbent.get("undershoot"),
+            sorted(set(warm_starts) - set(starts)) or "none",
+        )
+    res, start = solve_aircraft_case(
+        c, settings, model, problem, ip, cruise, db, cruise_alpha, starts, logger, incumbent=incumbent
+    )
+    if res is None:  # the second round found nothing better: round 1's optimum, as it is
+        return Round1Kept(incumbent, prev_frame, prev_meta, starts)
+    resim = resimulate(aircraft_system(model, problem, res.climb, ip))
+    # the wing-body spline is the NLP's (one B-spline per case)
+    ip_authority = {
+        **ip,
+        **interpolants_for(db, problem, free_elevator=True, components=("tail",)),
+    }
+    authority = {
+        ph: elevator_authority(model, problem, ip_authority, r)
+        for ph, r in (("dive", res.dive), ("climb", res.climb))
+        if r.status != "not_attempted"
+    }
+    # per-interval RK45 defects of V, γ, q, θ, x, h: the accuracy of each phase's transcription
+    # (the open-loop resimulation above also measures the open loop's instability)
+    # (refine_perch measured them on the final mesh already; other results are measured here)
+    refinement = res.climb.extra.get("mesh_refinement")
+    if refinement is not None:
+        last = refinement["meshes"][-1]
+        worst = {ph: last[f"{ph}_defect"] for ph in ("dive", "climb")}
+    else:
+        worst = {}
+        for ph, r in (("dive", res.dive), ("climb", res.climb)):
+            if r.status != "not_attempted" and r.t.size > 2:
+                worst[ph] = phase_defect(local_defects(aircraft_system(model, problem, r, ip)))
+    local = {ph: w["flight"] for ph, w in worst.items()}
+    local_mixing = {ph: w["mixing"] for ph, w in worst.items()}
+    tolerance = settings.mesh_refinement.tolerance
+    for ph, w in worst.items():
+        if w["flight"] > tolerance[0] or w["mixing"] > tolerance[1]:
+            logger.warning(
+                "%s: the %s mesh does not resolve the %s: per-interval defect %.3g (flight), %.3g "
+                "(mixing) against %s (t_f %.3g)",
+                c.name,
+                ph,
+                ph,
+                w["flight"],
+                w["mixing"],
+                tolerance,
+                getattr(res, ph).t_final,
+            )
+    frame = _frame_aircraft(res, sc, authority)
+    both = authority_both_fraction(frame["t"].to_numpy(), frame["dCM_up"].to_numpy(), frame["dCM_down"].to_numpy())
+    fields = dict(
+        status=res.climb.status,
+        success=bool(res.climb.success),
+        undershoot=res.undershoot,
+        start_speed=float(res.climb.states[0, 0]),
+        climb_time=res.climb.t_final,
+        iterations=res.climb.iterations,
+        wall_time_s=res.climb.wall_time_s,
+        constraint_violation=res.climb.constraint_violation,
+        resimulation_defect=resim.defect_max,
+        dive_status=res.dive.status,
+        dive_success=bool(res.dive.success),
+        dive_altitude=res.dive_altitude,
+        dive_time=res.dive.t_final,
+        dive_wall_time_s=res.dive.wall_time_s,
+        method=res.method,
+        joint_status=res.joint_status,
+        start=start,
+        authority_both_fraction=both,
+        climb_local_defect=local.get("climb"),
+        dive_local_defect=local.get("dive"),
+        climb_local_defect_mixing=local_mixing.get("climb"),
+        dive_local_defect_mixing=local_mixing.get("dive"),
+        mesh_tolerance_met=None if refinement is None else bool(refinement["met"]),
+        mesh_passes=None if refinement is None else int(refinement["meshes"][-1]["pass"]),
+        mesh_refinement=refinement,
+        dive_intervals=int((res.dive.t.size - 1) // 2),
+        climb_intervals=int((res.climb.t.size - 1) // 2),
+        dive_start_speed=float(res.dive.states[0, 0]),
+        dive_start_thrust_to_weight=float(res.dive.controls[0, 0]),
+        climb_only_undershoot=res.climb_only.cost if res.climb_only is not None else None,
+        lexicographic=res.climb.extra.get("lexicographic"),
+        weighted_dive_altitude=(res.climb.extra.get("lexicographic") or {}).get("weighted", {}).get("dive_altitude"),
+        cruise_speed=cruise.V,
+        cruise_thrust_to_weight=cruise.thrust_to_weight,
+        cruise_trimmed=cruise.converged,
+        static_margin=static_margin,
+        body_cg_x_m=model.body_cg_x_m,
+        warm_starts=list(warm_starts),
+    )
+    if incumbent is not None:
+        fields.update(round2="improved", round2_starts=starts, round1_undershoot=incumbent["undershoot"])
+    return fields, frame, sc
+
+
+def _write_round1_kept(
+    kept: Round1Kept,
+    c: Case,
+    cfg: Mapping[str, Any],
+    case: Mapping[str, Any],
+    output: str,
+    timings: str | None,
+    started: float,
+    logger: logging.Logger,
+) -> dict[str, Any]:
+    """Round 1's optimum written again as the case's final artifact, as it is, its record marked."""
+    incumbent, starts, prev_frame, prev_meta = kept.record, kept.starts, kept.frame, kept.meta
+    record = {
+        **incumbent,
+        "round": 2,
+        "round2": "round 1 kept",
+        "round2_starts": starts,
+        "round1_undershoot": incumbent["undershoot"],
+    }
+    write_parquet(
+        prev_frame,
+        output,
+        artifact="trajectories/case",
+        config_slice={"trajectories": cfg, "case": case},
+        extra={**prev_meta["extra"], "record": record},
+    )
+    wall = time.perf_counter() - started
+    logger.info("%s: round 1's optimum kept (%s l), %.1f s", c.name, incumbent.get("undershoot"), wall)
+    write_timings(timings, c.name, 2, {"case_wall_time_s": wall}, logger)
+    return record
+
+
 def run_case(
     *,
     case: Mapping[str, Any],
@@ -135,213 +393,15 @@ def run_case(
     )
     sm = stall_model(settings.stall)
     record: dict[str, Any] = {**asdict(c), "cruise_alpha_deg": float(np.degrees(cruise_alpha))}
+    family: list[dict[str, Any]] = []
     if c.kind == "point_mass":
-        model = AircraftModel.build(ac, db)
-        sc = Scales.of(model)
-        ok = sweep[(sweep["status"] == "trimmed") & (sweep["flaperon_deg"] == 0.0)]
-        aero = fit_point_mass_aero(np.radians(ok["alpha_deg"]), ok["CL"], ok["CD"], sm)
-        n_pm = settings.n_intervals.point_mass
-        warm = [
-            g
-            for g in (
-                climb_guess_from_frame(read_parquet(p, expected="trajectories/case")[0], n_pm) for p in warm_starts
-            )
-            if g is not None
-        ]
-        V0s = list(settings.point_mass.start_speeds)
-        scan = point_mass_scan.climb_best(
-            point_mass_problem(c, aero, V0s[0]), V0s, *point_mass_settings(settings), warm_starts=warm
-        )
-        climb = scan.best
-        logger.info(
-            "point-mass climb %s: J = %.6f at V0 = %g (%s, %s), %.1f s, %d nested warm starts",
-            c.name,
-            climb.undershoot,
-            climb.states[0, 0],
-            climb.extra.get("winner"),
-            climb.status,
-            climb.wall_time_s,
-            len(warm),
-        )
-        problem = point_mass_problem(c, aero, float(climb.states[0, 0]))
-        resim = resimulate(point_mass_system(problem, climb))
-        dive = (
-            point_mass.dive_collocation(
-                replace(problem, dive_start=settings.dive_start, dive_max_time=settings.dive_max_time),
-                cruise_alpha,
-                point_mass_dive_settings(settings),
-                SolverSettings(),
-            )
-            if climb.success
-            else None
-        )
-        frame = _frame_point_mass(dive, climb, sc)
-        family = start_speed_family(problem, climb) if climb.success else []
-        record.update(
-            status=climb.status,
-            success=bool(climb.success),
-            undershoot=climb.undershoot,
-            start_speed=problem.V0,
-            climb_time=climb.t_final,
-            iterations=climb.iterations,
-            wall_time_s=climb.wall_time_s,
-            constraint_violation=climb.constraint_violation,
-            resimulation_defect=resim.defect_max,
-            dive_status=dive.status if dive else "not_attempted",
-            dive_success=bool(dive and dive.success),
-            dive_altitude=dive.undershoot if dive else float("nan"),
-            dive_time=dive.t_final if dive else float("nan"),
-            dive_wall_time_s=dive.wall_time_s if dive else 0.0,
-            point_mass_aero={k: v for k, v in asdict(aero).items() if k != "stall_model"},
-            point_mass_stall_model=asdict(sm),
-            winner=climb.extra.get("winner"),
-            start_speed_scan=scan.rows,
-            warm_starts=list(warm_starts),
-            t_final_at_bound=bool(climb.t_final > 0.99 * point_mass.T_FINAL_MAX),
-        )
+        fields, frame, sc, family = _point_mass_case(c, settings, ac, db, sweep, cruise_alpha, sm, warm_starts, logger)
     else:
-        static_margin = settings.aircraft.static_margin(c.cg)
-        model = model_for_cg(ac, db, static_margin)
-        sc = Scales.of(model)
-        problem = AircraftProblem.from_aircraft(
-            model,
-            c.kind,
-            c.thrust_to_weight,
-            within_database=settings.aircraft.actuators_within_database,
-            Vf=c.final_speed,
-            alpha_max_rad=float(np.radians(c.alpha_max_deg)),
-            stall_model=sm,
-            **aircraft_problem_settings(settings),
-        )
-        ip = interpolants_for(db, problem)
-        cruise = cruise_trim(model, problem, cruise_alpha)
-        logger.info(
-            "%s: cruise V=%.4f T/W=%.4f trimmed=%s", c.name, cruise.V, cruise.thrust_to_weight, cruise.converged
-        )
-        incumbent, starts = None, list(warm_starts)
-        if previous is not None:
-            prev_frame, prev_meta = read_parquet(previous, expected="trajectories/case")
-            incumbent = prev_meta["extra"]["record"]
-            tried = set(incumbent.get("warm_starts") or [])
-            starts = [
-                p
-                for p in warm_starts
-                if read_parquet(p, expected="trajectories/case")[1]["extra"]["record"].get("optimum_of", p) not in tried
-            ]
-            logger.info(
-                "%s: round 2 from %s (round 1: %s l; already tried: %s)",
-                c.name,
-                starts or "no new start",
-                incumbent.get("undershoot"),
-                sorted(set(warm_starts) - set(starts)) or "none",
-            )
-        res, start = solve_aircraft_case(
-            c, settings, model, problem, ip, cruise, db, cruise_alpha, starts, logger, incumbent=incumbent
-        )
-        if res is None:  # the second round found nothing better: round 1's optimum, as it is
-            record = {
-                **incumbent,
-                "round": 2,
-                "round2": "round 1 kept",
-                "round2_starts": starts,
-                "round1_undershoot": incumbent["undershoot"],
-            }
-            write_parquet(
-                prev_frame,
-                output,
-                artifact="trajectories/case",
-                config_slice={"trajectories": cfg, "case": case},
-                extra={**prev_meta["extra"], "record": record},
-            )
-            wall = time.perf_counter() - started
-            logger.info("%s: round 1's optimum kept (%s l), %.1f s", c.name, incumbent.get("undershoot"), wall)
-            write_timings(timings, c.name, 2, {"case_wall_time_s": wall}, logger)
-            return record
-        resim = resimulate(aircraft_system(model, problem, res.climb, ip))
-        # the wing-body spline is the NLP's (one B-spline per case)
-        ip_authority = {
-            **ip,
-            **interpolants_for(db, problem, free_elevator=True, components=("tail",)),
-        }
-        authority = {
-            ph: elevator_authority(model, problem, ip_authority, r)
-            for ph, r in (("dive", res.dive), ("climb", res.climb))
-            if r.status != "not_attempted"
-        }
-        # per-interval RK45 defects of V, γ, q, θ, x, h: the accuracy of each phase's transcription
-        # (the open-loop resimulation above also measures the open loop's instability)
-        # (refine_perch measured them on the final mesh already; other results are measured here)
-        refinement = res.climb.extra.get("mesh_refinement")
-        if refinement is not None:
-            last = refinement["meshes"][-1]
-            worst = {ph: last[f"{ph}_defect"] for ph in ("dive", "climb")}
-        else:
-            worst = {}
-            for ph, r in (("dive", res.dive), ("climb", res.climb)):
-                if r.status != "not_attempted" and r.t.size > 2:
-                    worst[ph] = phase_defect(local_defects(aircraft_system(model, problem, r, ip)))
-        local = {ph: w["flight"] for ph, w in worst.items()}
-        local_mixing = {ph: w["mixing"] for ph, w in worst.items()}
-        tolerance = settings.mesh_refinement.tolerance
-        for ph, w in worst.items():
-            if w["flight"] > tolerance[0] or w["mixing"] > tolerance[1]:
-                logger.warning(
-                    "%s: the %s mesh does not resolve the %s: per-interval defect %.3g (flight), %.3g "
-                    "(mixing) against %s (t_f %.3g)",
-                    c.name,
-                    ph,
-                    ph,
-                    w["flight"],
-                    w["mixing"],
-                    tolerance,
-                    getattr(res, ph).t_final,
-                )
-        frame = _frame_aircraft(res, sc, authority)
-        both = authority_both_fraction(frame["t"].to_numpy(), frame["dCM_up"].to_numpy(), frame["dCM_down"].to_numpy())
-        record.update(
-            status=res.climb.status,
-            success=bool(res.climb.success),
-            undershoot=res.undershoot,
-            start_speed=float(res.climb.states[0, 0]),
-            climb_time=res.climb.t_final,
-            iterations=res.climb.iterations,
-            wall_time_s=res.climb.wall_time_s,
-            constraint_violation=res.climb.constraint_violation,
-            resimulation_defect=resim.defect_max,
-            dive_status=res.dive.status,
-            dive_success=bool(res.dive.success),
-            dive_altitude=res.dive_altitude,
-            dive_time=res.dive.t_final,
-            dive_wall_time_s=res.dive.wall_time_s,
-            method=res.method,
-            joint_status=res.joint_status,
-            start=start,
-            authority_both_fraction=both,
-            climb_local_defect=local.get("climb"),
-            dive_local_defect=local.get("dive"),
-            climb_local_defect_mixing=local_mixing.get("climb"),
-            dive_local_defect_mixing=local_mixing.get("dive"),
-            mesh_tolerance_met=None if refinement is None else bool(refinement["met"]),
-            mesh_passes=None if refinement is None else int(refinement["meshes"][-1]["pass"]),
-            mesh_refinement=refinement,
-            dive_intervals=int((res.dive.t.size - 1) // 2),
-            climb_intervals=int((res.climb.t.size - 1) // 2),
-            dive_start_speed=float(res.dive.states[0, 0]),
-            dive_start_thrust_to_weight=float(res.dive.controls[0, 0]),
-            climb_only_undershoot=res.climb_only.cost if res.climb_only is not None else None,
-            lexicographic=res.climb.extra.get("lexicographic"),
-            weighted_dive_altitude=(res.climb.extra.get("lexicographic") or {})
-            .get("weighted", {})
-            .get("dive_altitude"),
-            cruise_speed=cruise.V,
-            cruise_thrust_to_weight=cruise.thrust_to_weight,
-            cruise_trimmed=cruise.converged,
-            static_margin=static_margin,
-            body_cg_x_m=model.body_cg_x_m,
-            warm_starts=list(warm_starts),
-        )
-        if incumbent is not None:
-            record.update(round2="improved", round2_starts=starts, round1_undershoot=incumbent["undershoot"])
+        solved = _aircraft_case(c, settings, ac, db, cruise_alpha, sm, warm_starts, previous, logger)
+        if isinstance(solved, Round1Kept):
+            return _write_round1_kept(solved, c, cfg, case, output, timings, started, logger)
+        fields, frame, sc = solved
+    record.update(fields)
     record.update(round=2 if previous is not None else 1, optimum_of=output)
     # JSON has no NaN: a number that does not exist (e.g. the altitude of a dive not attempted) is null
     record = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in record.items()}
