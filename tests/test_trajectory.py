@@ -222,10 +222,10 @@ def test_point_mass_optimum_round_trips_through_its_case_frame():
     r = point_mass.climb_collocation(small, TranscriptionSettings(n_climb=20), SolverSettings())
     assert r.success
     frame = tr_frames._frame_point_mass(None, r, Scales(length_m=1.0, speed_mps=1.0, time_s=1.0))
-    g = tr_solve.climb_guess_from_frame(frame, 20)
+    g = tr_frames.climb_guess_from_frame(frame, 20)
     np.testing.assert_allclose(g.states, r.states, atol=1e-12)
     np.testing.assert_allclose(g.controls, r.controls, atol=1e-12)
-    assert tr_solve.climb_guess_from_frame(frame, 25) is None  # another mesh: not a warm start
+    assert tr_frames.climb_guess_from_frame(frame, 25) is None  # another mesh: not a warm start
     big = point_mass.ClimbProblem(V0=2.0, Vf=0.1, alpha_max_rad=np.radians(60.0), aero=aero)
     scan = point_mass_scan.climb_best(
         big, [2.0], TranscriptionSettings(n_climb=20), SolverSettings(n_starts=1), warm_starts=[g]

@@ -24,11 +24,16 @@ from perchpipe.ocp.refinement import phase_defect
 from perchpipe.ocp.resimulation import aircraft_system, local_defects, point_mass_system, resimulate
 from perchpipe.ocp.settings import SolverSettings
 from perchpipe.stages.trajectory.cases import Case, validate_case
-from perchpipe.stages.trajectory.frames import UNITS, _frame_aircraft, _frame_point_mass, authority_both_fraction
+from perchpipe.stages.trajectory.frames import (
+    UNITS,
+    _frame_aircraft,
+    _frame_point_mass,
+    authority_both_fraction,
+    climb_guess_from_frame,
+)
 from perchpipe.stages.trajectory.settings import StallSettings, TrajectorySettings
 from perchpipe.stages.trajectory.solve import (
     aircraft_problem_settings,
-    climb_guess_from_frame,
     elevator_authority,
     point_mass_dive_settings,
     point_mass_problem,

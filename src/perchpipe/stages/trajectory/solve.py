@@ -1,5 +1,5 @@
-"""The trajectory stage's solver-facing functions: problems, warm starts read back from case
-frames, which start wins (:func:`best_start`) and the aircraft case's solve with its refinement."""
+"""The trajectory stage's solver-facing functions: problems and solver settings from the typed
+settings, which start wins (:func:`best_start`) and the aircraft case's solve with its refinement."""
 
 from __future__ import annotations
 
@@ -19,6 +19,7 @@ from perchpipe.ocp.resimulation import vary_start_speed
 from perchpipe.ocp.settings import RefinementSettings, SolverSettings, TranscriptionSettings
 from perchpipe.ocp.solver import GUESS_IPOPT_OPTIONS, WARM_START_IPOPT_OPTIONS
 from perchpipe.stages.trajectory.cases import Case
+from perchpipe.stages.trajectory.frames import perch_guess_from_frame
 from perchpipe.stages.trajectory.settings import TrajectorySettings
 from perchpipe.tools.io import Progress, read_parquet
 
@@ -51,70 +52,6 @@ def elevator_authority(
 
     nominal = cm(None)
     return {"CM": nominal, "dCM_up": cm(lo) - nominal, "dCM_down": cm(hi) - nominal}
-
-
-def perch_guess_from_frame(
-    frame: pd.DataFrame, problem: aircraft.AircraftProblem, cruise: aircraft.CruiseState
-) -> aircraft.PerchResult | None:
-    """A warm start for :func:`perch.perch_joint` from another case's time histories
-    (its Parquet frame): e.g. the optimum at a lower T/W, which is a feasible point of a
-    problem with more thrust (nested feasible sets). Actuator rates are the frame's
-    ``*_rate`` columns (differentiated angles for a frame without them, or where a conventional
-    optimum's elevator is mapped onto the tail incidence). None if the frame lacks a dive or a
-    climb phase."""
-    phases = {}
-    from_conventional = problem.configuration == "morphing" and np.ptp(frame["elevator_rad"].to_numpy(dtype=float)) > 0
-    for phase in ("dive", "climb"):
-        part = frame[frame["phase"] == phase]
-        if len(part) < 3:
-            return None
-        t = part["t"].to_numpy(dtype=float)
-        t = t - t[0]
-        angles = [part[name].to_numpy(dtype=float) for name in problem.actuators]
-        if from_conventional:
-            # a conventional optimum: the tail incidence takes over the elevator's pitch command,
-            # scaled by the flap effectiveness (as aircraft_phases.guess_from)
-            de = frame["elevator_rad"].to_numpy(dtype=float)
-            j = problem.actuators.index("tail_incidence_rad")
-            angles[j] = np.clip(
-                cruise.controls.tail_incidence_rad
-                + aircraft_phases.ELEVATOR_TO_TAIL_INCIDENCE * (part["elevator_rad"].to_numpy(dtype=float) - de[0]),
-                *problem.ranges["tail_incidence_rad"],
-            )
-        states = np.column_stack(
-            [
-                part[c].to_numpy(dtype=float)
-                for c in ("V", "gamma_rad", "q", "theta_rad", "x", "h", "p_body", "p_wing", "p_tail")
-            ]
-            + angles
-        )
-        thrust = np.clip(part["thrust_to_weight"].to_numpy(dtype=float), 0.0, problem.thrust_max)
-        if phase == "dive":  # the dive's start may hold the cruise's thrust (perchpipe.ocp.aircraft_phases.Segment)
-            thrust[0] = np.clip(part["thrust_to_weight"].iloc[0], 0.0, max(problem.thrust_max, cruise.thrust_to_weight))
-        # the optimum's own rate controls where the frame has them (older frames: differentiated)
-        rates = [
-            part[n.replace("_rad", "_rate")].to_numpy(dtype=float)
-            if n.replace("_rad", "_rate") in part and not (from_conventional and n == "tail_incidence_rad")
-            else np.gradient(a, t)
-            for a, n in zip(angles, problem.actuators)
-        ]
-        rates = [np.clip(r, -problem.rates[n], problem.rates[n]) for r, n in zip(rates, problem.actuators)]
-        phases[phase] = aircraft.AircraftTrajectory(
-            phase=phase,
-            configuration=problem.configuration,
-            success=True,
-            status="guess",
-            cost=float("nan"),
-            t_final=float(t[-1]),
-            t=t,
-            states=states,
-            controls=np.column_stack([thrust] + rates),
-            actuators=problem.actuators,
-            iterations=0,
-            wall_time_s=0.0,
-            constraint_violation=float("nan"),
-        )
-    return aircraft.PerchResult(phases["dive"], phases["climb"], cruise, method="guess")
 
 
 def better_perch(a: Any, b: Any, *, undershoot_tolerance: float = 1e-4, dive_tolerance: float = 0.0) -> bool:
@@ -178,35 +115,6 @@ def point_mass_problem(c: Case, aero: point_mass.PointMassAero, V0: float) -> po
         alpha_max_rad=float(np.radians(c.alpha_max_deg)),
         thrust_max=c.thrust_to_weight,
         aero=aero,
-    )
-
-
-def climb_guess_from_frame(
-    frame: pd.DataFrame, n_intervals: int, mesh_grading: float = 0.5
-) -> point_mass.TrajectoryResult | None:
-    """A point-mass climb optimum read back from its case frame (the ``climb`` rows, which are
-    the collocation's own interleaved samples), as a warm start for
-    :func:`perchpipe.ocp.point_mass_scan.climb_best`; None if the frame holds no climb on that mesh."""
-    part = frame[frame["phase"] == "climb"] if "phase" in frame else frame
-    if len(part) != 2 * n_intervals + 1:
-        return None
-    t = part["t"].to_numpy(dtype=float)
-    t = t - t[0]
-    states = np.column_stack([part[c].to_numpy(dtype=float) for c in ("V", "gamma_rad", "x", "h")])
-    controls = np.column_stack([part[c].to_numpy(dtype=float) for c in ("alpha_rad", "thrust_to_weight")])
-    return point_mass.TrajectoryResult(
-        method="collocation",
-        success=True,
-        status="guess",
-        undershoot=float(-states[0, 3]),
-        t_final=float(t[-1]),
-        t=t,
-        states=states,
-        controls=controls,
-        iterations=0,
-        wall_time_s=0.0,
-        constraint_violation=0.0,
-        extra={"n_intervals": n_intervals, "mesh_grading": mesh_grading, "problem": "nested case"},
     )
 
 

@@ -22,7 +22,7 @@ def nested_predecessors(case: Case, all_cases: Mapping[str, Case]) -> list[str]:
     study (the bound only widens), so the undershoot cannot rise with T/W or α_max through a
     local optimum. For a stable or unstable c.g. also the neutral c.g.'s case of the same
     parameters, and for a morphing case the conventional case of the same parameters, mapped
-    by :func:`~perchpipe.stages.trajectory.solve.perch_guess_from_frame` (guesses only: neither is
+    by :func:`~perchpipe.stages.trajectory.frames.perch_guess_from_frame` (guesses only: neither is
     nested, :func:`~perchpipe.stages.trajectory.solve.start_role`).
     An aircraft case with no start at all otherwise (a second root of the nested graph, e.g.
     the lowest α_max of the α_max sweep) takes its group's first root as a guess (the largest
