@@ -391,7 +391,8 @@ def dive(
             tol = problem.mixing_tolerance
             opti.subject_to(dv.Z[keep, -1] == target[keep])
             opti.subject_to(opti.bounded(-tol, dv.Z[p_rows, -1] - target[p_rows], tol))
-            opti.subject_to(dv.W[0, -1] == climb_result.controls[0, 0])  # throttle continuous
+            throttle = problem.controls["thrust_to_weight"]
+            opti.subject_to(dv.W[throttle, -1] == climb_result.controls[0, throttle])  # throttle continuous
             opti.minimize(drop + dv.penalty)
         opti.solver("ipopt", ipopt_options("aircraft", solver.ipopt_options))
         dv.set_initial(opti, *guess)

@@ -253,7 +253,9 @@ def cold_guesses(
 
 def init_from(guess: TrajectoryResult) -> tuple[FloatArray, FloatArray, FloatArray, float]:
     """A collocation initial guess (τ, states from (0, 0), controls, t_f) from an optimum."""
-    return guess.t / guess.t_final, guess.states - np.r_[0.0, 0.0, guess.states[0, 2:]], guess.controls, guess.t_final
+    origin = np.zeros(len(S))
+    origin[[X, H]] = guess.states[0, [X, H]]
+    return guess.t / guess.t_final, guess.states - origin, guess.controls, guess.t_final
 
 
 def climb_collocation(

@@ -21,7 +21,7 @@ from perchpipe.flight.dynamics import AircraftModel
 from perchpipe.flight.point_mass import point_mass_rhs
 from perchpipe.ocp.aircraft import FLIGHT, FLIGHT_ROWS, AircraftProblem, AircraftTrajectory, full_controls
 from perchpipe.ocp.aircraft_phases import casadi_rhs
-from perchpipe.ocp.point_mass import ClimbProblem, TrajectoryResult
+from perchpipe.ocp.point_mass import ALPHA, THRUST, ClimbProblem, H, TrajectoryResult, V, X
 
 FloatArray = NDArray[np.float64]
 
@@ -59,8 +59,8 @@ def _sampled_controls(result: Any) -> Callable[[float], tuple[float, float]]:
     ctrl = result.control_fn
     if ctrl is None:
         ctrl = lambda t: (  # noqa: E731
-            float(np.interp(t, result.t, result.controls[:, 0])),
-            float(np.interp(t, result.t, result.controls[:, 1])),
+            float(np.interp(t, result.t, result.controls[:, ALPHA])),
+            float(np.interp(t, result.t, result.controls[:, THRUST])),
         )
     return ctrl
 
@@ -105,7 +105,7 @@ def point_mass_system(
     interpolation of the samples if absent), from (V0, 0, 0, 0); (x, h) judged relative to the start."""
     ctrl = _sampled_controls(result)
     ref = result.states[-1].copy()
-    ref[2:] -= result.states[0, 2:]
+    ref[[X, H]] -= result.states[0, [X, H]]
     return ControlledSystem(
         lambda t, x: point_mass_rhs(x, ctrl(t), problem.aero),
         np.array([problem.V0, 0.0, 0.0, 0.0]),
@@ -271,7 +271,7 @@ def vary_start_speed(
                 states=states,
                 end="V=0" if sol.status == 1 else "time cap",
                 state_at_t_final=np.asarray(at_tf, dtype=float),
-                i_min_speed=int(np.argmin(states[:, 0])),
+                i_min_speed=int(np.argmin(states[:, V])),
             )
         )
     return runs
