@@ -54,20 +54,23 @@ def _random_points(rng, n):
 
 @pytest.mark.parametrize("separated", [False, True], ids=["attached", "separated"])
 def test_loads_agree_on_numpy_and_casadi(model, lookup, separated):
-    """One loads function: C_L, C_D, C_M and α_t on both backends, attached and blended flow."""
+    """One loads function: lift, drag, moment, C_L, C_D, C_M, α_t and ε on both backends, attached
+    and blended flow."""
     sm = stall.StallModel()
     s = ca.MX.sym("s", 11)
     c = Controls(incidence_rad=s[4], boom_rad=s[5], tail_incidence_rad=s[6], elevator_rad=s[7])
     sep = Separation(s[8], s[9], s[10], sm) if separated else None
     state = aero_state(model, s[0], s[1], s[2], c, sep, CASADI, lookup)
-    f = ca.Function("loads", [s], [ca.vertcat(*state.coefficients(s[3]), state.downwash_rad)])
+    f = ca.Function("loads", [s], [ca.vertcat(*state.at(s[3]), state.downwash_rad)])
     points = _random_points(np.random.default_rng(11), 60)
     got = np.array(f.map(points.shape[0])(points.T)).T
     expected = []
     for p in points:
         c_np = Controls(incidence_rad=p[4], boom_rad=p[5], tail_incidence_rad=p[6], elevator_rad=p[7])
         ld = loads(model, p[0], p[1], p[2], p[3], c_np, Separation(*p[8:], sm) if separated else None)
-        expected.append([ld.CL, ld.CD, ld.CM, ld.alpha_tail_rad, ld.downwash_rad])
+        expected.append(
+            [ld.lift_N, ld.drag_N, ld.moment_cg_Nm, ld.CL, ld.CD, ld.CM, ld.alpha_tail_rad, ld.downwash_rad]
+        )
     _close(got, np.array(expected))
 
 

@@ -50,8 +50,8 @@ def _casadi_backend() -> SimpleNamespace:
         exp=ca.exp,
         fmin=ca.fmin,
         fmax=ca.fmax,
-        radians=lambda d: d * np.pi / 180.0,
-        degrees=lambda r: r * 180.0 / np.pi,
+        radians=lambda d: d / (180.0 / np.pi),
+        degrees=lambda r: r * (180.0 / np.pi),
         stack=lambda items: ca.vertcat(*items),
     )
 

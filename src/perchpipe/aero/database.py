@@ -404,8 +404,9 @@ class NumpyLookup:
         return self._query(self._wb, alpha_deg, (incidence_deg, flaperon_deg, boom_deg), _DOWNWASH)
 
     def tail(self, alpha_tail_deg: Any, elevator_deg: Any):
-        """The outputs of :data:`TAIL_COLUMNS` and dC_L,t/dα_t (per degree) at (α_t, δe)."""
-        return self._query(self._tail, alpha_tail_deg, (elevator_deg,), _TAIL_LIFT)
+        """The outputs of :data:`TAIL_COLUMNS` and dC_L,t/dα_t (per radian) at (α_t, δe)."""
+        columns, slope = self._query(self._tail, alpha_tail_deg, (elevator_deg,), _TAIL_LIFT)
+        return columns, slope / np.radians(1.0)
 
 
 class CasadiLookup:
@@ -430,14 +431,17 @@ class CasadiLookup:
         return _Columns(value), slope
 
     def wingbody(self, alpha_deg: Any, incidence_deg: Any, flaperon_deg: Any, boom_deg: Any):
+        """The wing-body's outputs and dε/dα (per degree) at (α, i_w, δa, θ_b)."""
         import casadi as ca
 
         return self._query("wb", ca.vertcat(alpha_deg, incidence_deg, flaperon_deg, boom_deg), _DOWNWASH)
 
     def tail(self, alpha_tail_deg: Any, elevator_deg: Any):
+        """The tail's outputs and dC_L,t/dα_t (per radian) at (α_t, δe)."""
         import casadi as ca
 
-        return self._query("tail", ca.vertcat(alpha_tail_deg, elevator_deg), _TAIL_LIFT)
+        columns, slope = self._query("tail", ca.vertcat(alpha_tail_deg, elevator_deg), _TAIL_LIFT)
+        return columns, slope * (180.0 / np.pi)
 
 
 class _Columns:

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -32,8 +32,6 @@ from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.backend import NUMPY
 
 FloatArray = NDArray[np.float64]
-#: degrees per radian, as the lookups take their angles
-DEG = 180.0 / np.pi
 
 
 @dataclass(frozen=True)
@@ -146,19 +144,30 @@ class AircraftModel:
         return ac_mod.mass_properties(self.aircraft, boom_rad, self.body_cg_x_m)
 
 
+class LoadValues(NamedTuple):
+    """Lift, drag (wind axes) and pitching moment about the c.g., dimensional and as coefficients."""
+
+    lift_N: Any
+    drag_N: Any
+    moment_cg_Nm: Any
+    CL: Any
+    CD: Any
+    CM: Any
+    alpha_tail_rad: Any
+
+
 @dataclass(frozen=True, eq=False)
 class AeroState:
     """The loads at one state before α̇ is known (α̇ enters only through the tail's downwash lag).
 
-    ``coefficients(alpha_dot)`` gives (C_L, C_D, C_M about the c.g., α_t) on S and c̄, wind
-    axes; everything independent of α̇ (the wing-body lookup and blend, the mass properties) is
-    computed once, so that the EOM's α̇ probes share it.
+    ``at(alpha_dot)`` gives the :class:`LoadValues`; everything independent of α̇ (the wing-body
+    lookup and blend, the mass properties) is computed once, so that the EOM's α̇ probes share it.
     """
 
     mass: ac_mod.MassProperties
     downwash_rad: Any
     alpha_wing_rad: Any
-    coefficients: Callable[[Any], tuple[Any, Any, Any, Any]]
+    at: Callable[[Any], LoadValues]
 
 
 def aero_state(
@@ -178,62 +187,114 @@ def aero_state(
     tables (default: the model's GridFunctions, :class:`perchpipe.aero.database.NumpyLookup`).
     """
     ac = model.aircraft
+    if xp is NUMPY:  # arrays throughout (a 0-d array's V**2 is V*V; an np.float64's is pow(V, 2))
+        V, alpha, q = (np.asarray(x, dtype=float) for x in (V, alpha, q))
     lookup = NumpyLookup(model.f) if lookup is None else lookup
     am = np if xp is NUMPY else xp  # the airframe's mass properties take numpy itself
-    wb, deps = lookup.wingbody(alpha * DEG, c.incidence_rad * DEG, c.flaperon_rad * DEG, c.boom_rad * DEG)
+    deg = xp.degrees
+    wb, deps = lookup.wingbody(deg(alpha), deg(c.incidence_rad), deg(c.flaperon_rad), deg(c.boom_rad))
     CL_wb, CD_wb, CM_nose = wb[0], wb[1], wb[2]
-    eps = wb[3] / DEG
+    eps = xp.radians(wb[3])
     mp = ac_mod.mass_properties(ac, c.boom_rad, model.body_cg_x_m, am)
     x_t, z_t = ac_mod.tail_position(ac.tail, c.boom_rad, am)
     arm = x_t - mp.x_cg_m  # tail aft of the c.g.
-    S, mac = model.S, model.mac
-    k_t = ac.tail.efficiency * ac.tail.area_m2 / S
-    wing = ac.wing
-    ca_, sa_ = xp.cos(alpha), xp.sin(alpha)
+    alpha_wing = alpha + c.incidence_rad
+    ca, sa = xp.cos(alpha), xp.sin(alpha)
     if separation is not None:
         sep = separation
         pb, pw, pt = (np.asarray(p, dtype=float) if xp is NUMPY else p for p in (sep.p_body, sep.p_wing, sep.p_tail))
-        CL_wb, CD_wb, CM_nose = _blend_wingbody(model, alpha, c.incidence_rad, (pb, pw), sep.model, wb, ca_, sa_, xp)
+        CL_wb, CD_wb, CM_nose = _blend_wingbody(model, alpha, alpha_wing, (pb, pw), sep.model, wb, ca, sa, xp)
 
-    def coefficients(alpha_dot: Any) -> tuple[Any, Any, Any, Any]:
+    def at(alpha_dot: Any) -> LoadValues:
+        alpha_dot = np.asarray(alpha_dot, dtype=float) if xp is NUMPY else alpha_dot
         a_t = alpha + c.tail_incidence_rad - (eps - deps * alpha_dot * arm / V) + q * arm / V
-        tl, tail_slope_deg = lookup.tail(a_t * DEG, c.elevator_rad * DEG)
-        tail_slope = tail_slope_deg * DEG  # per radian
+        tl, tail_slope = lookup.tail(deg(a_t), deg(c.elevator_rad))  # slope per radian
         CL_t, CD_t, CM_t = tl[0], tl[1], tl[2]
         if separation is not None:
             cl_p, cd_p, cm_p = stall.separated_coefficients(a_t, separation.model, xp)
             k = ac.tail.pitch_factor  # the V-tail's pitch-plane share, as for the attached table
-            CL_t = stall.blend(CL_t, k * cl_p, pt)
-            CD_t = stall.blend(CD_t, cd_p, pt)
-            CM_t = stall.blend(CM_t, k * cm_p, pt)
+            CL_t, CD_t, CM_t = (
+                stall.blend(CL_t, k * cl_p, pt),
+                stall.blend(CD_t, cd_p, pt),
+                stall.blend(CM_t, k * cm_p, pt),
+            )
+        Q = 0.5 * model.rho_kgpm3 * V**2
+        S, mac = model.S, model.mac
+        k_t = ac.tail.efficiency * ac.tail.area_m2 / S
         # Datcom wing-body rotary increments; the tail's own follow from q l_t/V in α_t above.
         q_hat = q * mac / (2.0 * V)
-        x_w = wing.quarter_chord_x_m - mp.x_cg_m  # wing a.c. aft of the c.g.
+        x_w = ac.wing.quarter_chord_x_m - mp.x_cg_m  # wing a.c. aft of the c.g.
         dCL_q = (0.5 + 2.0 * x_w / mac) * model.wing_lift_slope * q_hat
         dCM_q = 0.1 * (-2.0 * k_t * (arm / mac) ** 2 * tail_slope) * q_hat
-        cl_wb, cd_wb = CL_wb + dCL_q, CD_wb
-        # Body-axis components (x forward, z down) of each surface's force in its own wind axes;
-        # the tail's local flow is turned by the downwash.
-        flow = alpha - eps
-        fx_wb, fz_wb = -cd_wb * ca_ + cl_wb * sa_, -cd_wb * sa_ - cl_wb * ca_
-        fx_t = k_t * (-CD_t * xp.cos(flow) + CL_t * xp.sin(flow))
-        fz_t = k_t * (-CD_t * xp.sin(flow) - CL_t * xp.cos(flow))
-        # Moments about the c.g.: wing-body loads are referred to the nose (x = 0, z = 0).
-        rx_t, rz_t = -(x_t - mp.x_cg_m), -(z_t - mp.z_cg_m)
-        cm = (
-            CM_nose
-            + dCM_q
-            + (mp.z_cg_m * fx_wb - mp.x_cg_m * fz_wb) / mac
-            + k_t * model.tail_mac / mac * CM_t
-            + (rz_t * fx_t - rx_t * fz_t) / mac
-        )
-        fx, fz = fx_wb + fx_t, fz_wb + fz_t
-        return fx * sa_ - fz * ca_, -fx * ca_ - fz * sa_, cm, a_t
+        resolve = _resolve_forces if xp is NUMPY else _resolve_coefficients
+        surfaces = ((CL_wb + dCL_q, CD_wb, CM_nose + dCM_q), (CL_t, CD_t, CM_t))
+        return resolve(model, surfaces, (alpha, eps, ca, sa, a_t), (mp, x_t, z_t), Q, xp)
 
-    return AeroState(mp, eps, alpha + c.incidence_rad, coefficients)
+    return AeroState(mp, eps, alpha_wing, at)
 
 
-def _blend_wingbody(model, alpha, incidence, p, stall_model, wb, ca_, sa_, xp):
+def _resolve_forces(model, surfaces, angles, positions, Q, xp) -> LoadValues:
+    """The surfaces' loads resolved in body axes and moved to the c.g., in newtons (the NumPy order).
+
+    ``surfaces``: the wing-body's (C_L, C_D, C_M,nose) with its rotary increments and the tail's
+    (C_L, C_D, C_M,c/4); ``angles``: (α, ε, cos α, sin α, α_t); ``positions``: (mass properties,
+    tail x, tail z). Each surface's force in its own wind axes (the tail's turned by the downwash)
+    goes to body axes (x forward, z down); the moment about the c.g. is M_y = r_z f_x − r_x f_z, the
+    wing-body's loads being referred to the nose (x = 0, z = 0).
+    """
+    (cl_wb, cd_wb, cm_wb), (CL_t, CD_t, CM_t) = surfaces
+    alpha, eps, ca, sa, a_t = angles
+    mp, x_t, z_t = positions
+    S, mac = model.S, model.mac
+    k_t = model.aircraft.tail.efficiency * model.aircraft.tail.area_m2 / S
+    L_wb, D_wb = Q * S * cl_wb, Q * S * cd_wb
+    L_t, D_t = Q * S * k_t * CL_t, Q * S * k_t * CD_t
+    flow = alpha - eps
+    fx_wb, fz_wb = -D_wb * ca + L_wb * sa, -D_wb * sa - L_wb * ca
+    fx_t, fz_t = -D_t * xp.cos(flow) + L_t * xp.sin(flow), -D_t * xp.sin(flow) - L_t * xp.cos(flow)
+    r_nose = (mp.x_cg_m, mp.z_cg_m)  # (r_x forward, r_z down) of the nose from the c.g.
+    r_tail = (-(x_t - mp.x_cg_m), -(z_t - mp.z_cg_m))
+    M = (
+        Q * S * mac * cm_wb
+        + r_nose[1] * fx_wb
+        - r_nose[0] * fz_wb
+        + Q * S * k_t * model.tail_mac * CM_t
+        + r_tail[1] * fx_t
+        - r_tail[0] * fz_t
+    )
+    fx, fz = fx_wb + fx_t, fz_wb + fz_t
+    lift, drag = fx * sa - fz * ca, -fx * ca - fz * sa
+    return LoadValues(lift, drag, M, lift / (Q * S), drag / (Q * S), M / (Q * S * mac), a_t)
+
+
+def _resolve_coefficients(model, surfaces, angles, positions, Q, xp) -> LoadValues:
+    """:func:`_resolve_forces` in coefficients on S and c̄ (the CasADi order), the same resolution
+    and moment transfer. Both arithmetic orders are kept so that the NumPy numbers (the Chapter 2
+    artifacts, the body c.g., the NLPs' data and initial guesses) and the collocation's CasADi
+    expressions stay bit-identical to before the redesign: the trajectory optima move with a
+    1e-15 change of either (measurements: docs/decisions.md, 2026-12-16)."""
+    (cl_wb, cd_wb, cm_wb), (CL_t, CD_t, CM_t) = surfaces
+    alpha, eps, ca, sa, a_t = angles
+    mp, x_t, z_t = positions
+    S, mac = model.S, model.mac
+    k_t = model.aircraft.tail.efficiency * model.aircraft.tail.area_m2 / S
+    flow = alpha - eps
+    fx_wb, fz_wb = -cd_wb * ca + cl_wb * sa, -cd_wb * sa - cl_wb * ca
+    fx_t = k_t * (-CD_t * xp.cos(flow) + CL_t * xp.sin(flow))
+    fz_t = k_t * (-CD_t * xp.sin(flow) - CL_t * xp.cos(flow))
+    rx_t, rz_t = -(x_t - mp.x_cg_m), -(z_t - mp.z_cg_m)
+    cm = (
+        cm_wb
+        + (mp.z_cg_m * fx_wb - mp.x_cg_m * fz_wb) / mac
+        + k_t * model.tail_mac / mac * CM_t
+        + (rz_t * fx_t - rx_t * fz_t) / mac
+    )
+    fx, fz = fx_wb + fx_t, fz_wb + fz_t
+    CL, CD = fx * sa - fz * ca, -fx * ca - fz * sa
+    return LoadValues(Q * S * CL, Q * S * CD, Q * S * mac * cm, CL, CD, cm, a_t)
+
+
+def _blend_wingbody(model, alpha, alpha_wing, p, stall_model, wb, ca_, sa_, xp):
     """(3.15) for the wing-body: the centre body at α, the outboard wings at α + i_w.
 
     ``wb`` holds the attached (C_L, C_D, C_M,nose) of the whole wing-body and of the centre
@@ -255,18 +316,12 @@ def _blend_wingbody(model, alpha, incidence, p, stall_model, wb, ca_, sa_, xp):
         # moment about the nose on S c̄: section moment plus the quarter-chord force's arm
         return fraction * cl, fraction * cd, fraction * (cm * chord - x_c4 * (cl * ca_ + cd * sa_)) / mac
 
-    body, wings = plate(alpha, c_body, fb), plate(alpha + incidence, c_wing, fw)
+    body, wings = plate(alpha, c_body, fb), plate(alpha_wing, c_wing, fw)
     attached, attached_body = (wb[0], wb[1], wb[2]), tuple(wb[k] for k in BODY_OUTPUTS)
     return tuple(
         pb * att_body + (1 - pb) * b + pw * (att - att_body) + (1 - pw) * w
         for att, att_body, b, w in zip(attached, attached_body, body, wings)
     )
-
-
-def dimensional(model: AircraftModel, V: Any, CL: Any, CD: Any, CM: Any) -> tuple[Any, Any, Any]:
-    """(lift N, drag N, pitching moment N m) of the coefficients on S and c̄ at speed V (m/s)."""
-    QS = 0.5 * model.rho_kgpm3 * V**2 * model.S
-    return QS * CL, QS * CD, QS * model.mac * CM
 
 
 def loads(
@@ -283,15 +338,13 @@ def loads(
     Without ``separation`` the flow is attached (the database, Chapter 2); with it, each
     surface blends attached and flat-plate loads with its mixing state (Chapter 3, (3.15)).
     """
-    V, alpha, q, alpha_dot = (np.asarray(x, dtype=float) for x in (V, alpha, q, alpha_dot))
     state = aero_state(model, V, alpha, q, c, separation)
-    CL, CD, CM, a_t = state.coefficients(alpha_dot)
-    lift, drag, moment = dimensional(model, V, CL, CD, CM)
-    a_deg, at_deg = alpha * DEG, a_t * DEG
+    v = state.at(alpha_dot)
+    a_deg, at_deg = np.degrees(alpha), np.degrees(v.alpha_tail_rad)
     lo, hi = model.bounds["alpha"]
     tlo, thi = model.bounds["alpha_tail"]
     inside = (a_deg >= lo) & (a_deg <= hi) & (at_deg >= tlo) & (at_deg <= thi)
-    return Loads(lift, drag, moment, CL, CD, CM, a_t, state.downwash_rad, inside, state.alpha_wing_rad)
+    return Loads(*v[:6], v.alpha_tail_rad, state.downwash_rad, inside, state.alpha_wing_rad)
 
 
 def place_body_cg(model: AircraftModel) -> float:

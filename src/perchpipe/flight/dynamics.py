@@ -20,7 +20,6 @@ from perchpipe.aircraft.loads import (  # noqa: F401  (re-exported for the Chapt
     Loads,
     Separation,
     aero_state,
-    dimensional,
     loads,
     neutral_point,
     place_body_cg,
@@ -32,6 +31,14 @@ FloatArray = NDArray[np.float64]
 BODY_STATE = ("u", "w", "q", "theta", "x", "h")
 #: α̇ probe of the two-probe solve (rad/s): small enough to keep the tail in its local linear range
 ALPHA_DOT_PROBE = 0.1
+
+
+def two_probes(f: Callable[[Any], Any], probe: float, xp: Any = NUMPY) -> tuple[Any, Any]:
+    """(f(0), f(probe)): on NumPy in one vectorised call, on CasADi as two expressions."""
+    if xp is NUMPY:
+        both = f(np.array([0.0, probe]))
+        return both[0], both[1]
+    return f(0.0), f(probe)
 
 
 def body_rhs(model: AircraftModel, state: Any, c: Controls, xp: Any = NUMPY, lookup: Any = None) -> Any:
@@ -51,19 +58,21 @@ def body_rhs(model: AircraftModel, state: Any, c: Controls, xp: Any = NUMPY, loo
     mp = aero.mass
 
     def accel(alpha_dot: Any) -> tuple[Any, Any, Any]:
-        CL, CD, CM, _ = aero.coefficients(alpha_dot)
-        lift, drag, moment = dimensional(model, V, CL, CD, CM)
+        ld = aero.at(alpha_dot)
         ca, sa = xp.cos(alpha), xp.sin(alpha)
-        fx = c.thrust_N - drag * ca + lift * sa
-        fz = -drag * sa - lift * ca
+        fx = c.thrust_N - ld.drag_N * ca + ld.lift_N * sa
+        fz = -ld.drag_N * sa - ld.lift_N * ca
         u_dot = fx / m - w * q - g * xp.sin(theta)
         w_dot = fz / m + u * q + g * xp.cos(theta)
-        q_dot = (moment - mp.dIy_dboom_kgm2 * c.boom_rate_radps * q) / mp.Iy_kgm2
+        q_dot = (ld.moment_cg_Nm - mp.dIy_dboom_kgm2 * c.boom_rate_radps * q) / mp.Iy_kgm2
         return u_dot, w_dot, q_dot
 
+    def alpha_rate(alpha_dot: Any) -> Any:
+        u_dot, w_dot, _ = accel(alpha_dot)
+        return (u * w_dot - w * u_dot) / V**2
+
     probe = ALPHA_DOT_PROBE
-    (ud0, wd0, _), (ud1, wd1, _) = accel(0.0), accel(probe)
-    r0, r1 = (u * wd0 - w * ud0) / V**2, (u * wd1 - w * ud1) / V**2
+    r0, r1 = two_probes(alpha_rate, probe, xp)
     alpha_dot = r0 / (1.0 - (r1 - r0) / probe)
     u_dot, w_dot, q_dot = accel(alpha_dot)
     x_dot = u * xp.cos(theta) + w * xp.sin(theta)

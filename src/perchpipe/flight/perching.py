@@ -33,7 +33,7 @@ from perchpipe.aero import stall
 from perchpipe.aero.database import CasadiLookup
 from perchpipe.aircraft.loads import AircraftModel, Controls, Separation, aero_state, loads
 from perchpipe.backend import CASADI, NUMPY
-from perchpipe.flight.dynamics import ALPHA_DOT_PROBE
+from perchpipe.flight.dynamics import ALPHA_DOT_PROBE, two_probes
 
 FloatArray = NDArray[np.float64]
 
@@ -113,14 +113,14 @@ def perching_terms(
     T = c.thrust_to_weight
 
     def gamma_dot(alpha_dot_d: Any) -> Any:
-        cl, _, _, _ = aero.coefficients(alpha_dot_d)
-        return T * xp.sin(alpha) / V + cl * V - xp.cos(gamma) / V
+        return T * xp.sin(alpha) / V + aero.at(alpha_dot_d).CL * V - xp.cos(gamma) / V
 
     probe = ALPHA_DOT_PROBE  # rad/s
-    g0, g1 = gamma_dot(0.0), gamma_dot(probe)
+    g0, g1 = two_probes(gamma_dot, probe, xp)
     slope = (g1 - g0) / probe / sc.time_s  # d γ̇*/d α̇*, since α̇* = α̇ √(l/g)
     alpha_dot = (q - g0) / (1.0 + slope)  # nondimensional α̇ = q − γ̇(α̇)
-    CL, CD, CM, a_t = aero.coefficients(alpha_dot / sc.time_s)
+    ld = aero.at(alpha_dot / sc.time_s)
+    CL, CD, CM, a_t = ld.CL, ld.CD, ld.CM, ld.alpha_tail_rad
     mp = aero.mass
     kappa = ac.mass_kg * sc.length_m * model.mac / mp.Iy_kgm2
     # Goman–Khrabrov states, (3.13), τ = τ̂ c/V in nondimensional time: τ̂ (c/l)/V.
