@@ -4,10 +4,9 @@ The same functions (:func:`perchpipe.aircraft.loads.aero_state`,
 :func:`perchpipe.flight.perching.perching_terms`, :func:`perchpipe.flight.dynamics.body_rhs`) run
 on NumPy arrays with the GridFunction lookups and on CasADi symbols with CasADi's 'linear'
 interpolants, then evaluated numerically. Both lookups are multilinear on the same grid (continued
-linearly beyond it), and the final force resolution runs in each backend's own arithmetic order
-(``_resolve_forces`` / ``_resolve_coefficients``, kept for bit-identity with the results from
-before the redesign), so the two differ only in the order of their arithmetic: the comparison is
-to round-off, 1e-12 of each output's largest magnitude over the sample.
+linearly beyond it), and the expressions are the same, so the two differ only in how each backend
+evaluates them (CasADi's graph, NumPy's arrays): the comparison is to round-off, 1e-12 of each
+output's largest magnitude over the sample.
 """
 
 from __future__ import annotations

@@ -226,15 +226,14 @@ def aero_state(
         x_w = ac.wing.quarter_chord_x_m - mp.x_cg_m  # wing a.c. aft of the c.g.
         dCL_q = (0.5 + 2.0 * x_w / mac) * model.wing_lift_slope * q_hat
         dCM_q = 0.1 * (-2.0 * k_t * (arm / mac) ** 2 * tail_slope) * q_hat
-        resolve = _resolve_forces if xp is NUMPY else _resolve_coefficients
         surfaces = ((CL_wb + dCL_q, CD_wb, CM_nose + dCM_q), (CL_t, CD_t, CM_t))
-        return resolve(model, surfaces, (alpha, eps, ca, sa, a_t), (mp, x_t, z_t), Q, xp)
+        return _resolve_forces(model, surfaces, (alpha, eps, ca, sa, a_t), (mp, x_t, z_t), Q, xp)
 
     return AeroState(mp, eps, alpha_wing, at)
 
 
 def _resolve_forces(model, surfaces, angles, positions, Q, xp) -> LoadValues:
-    """The surfaces' loads resolved in body axes and moved to the c.g., in newtons (the NumPy order).
+    """The surfaces' loads resolved in body axes and moved to the c.g., in newtons, on either backend.
 
     ``surfaces``: the wing-body's (C_L, C_D, C_M,nose) with its rotary increments and the tail's
     (C_L, C_D, C_M,c/4); ``angles``: (α, ε, cos α, sin α, α_t); ``positions``: (mass properties,
@@ -265,33 +264,6 @@ def _resolve_forces(model, surfaces, angles, positions, Q, xp) -> LoadValues:
     fx, fz = fx_wb + fx_t, fz_wb + fz_t
     lift, drag = fx * sa - fz * ca, -fx * ca - fz * sa
     return LoadValues(lift, drag, M, lift / (Q * S), drag / (Q * S), M / (Q * S * mac), a_t)
-
-
-def _resolve_coefficients(model, surfaces, angles, positions, Q, xp) -> LoadValues:
-    """:func:`_resolve_forces` in coefficients on S and c̄ (the CasADi order), the same resolution
-    and moment transfer. Both arithmetic orders are kept so that the NumPy numbers (the Chapter 2
-    artifacts, the body c.g., the NLPs' data and initial guesses) and the collocation's CasADi
-    expressions stay bit-identical to before the redesign: the trajectory optima move with a
-    1e-15 change of either (measurements: docs/decisions.md, 2026-12-16)."""
-    (cl_wb, cd_wb, cm_wb), (CL_t, CD_t, CM_t) = surfaces
-    alpha, eps, ca, sa, a_t = angles
-    mp, x_t, z_t = positions
-    S, mac = model.S, model.mac
-    k_t = model.aircraft.tail.efficiency * model.aircraft.tail.area_m2 / S
-    flow = alpha - eps
-    fx_wb, fz_wb = -cd_wb * ca + cl_wb * sa, -cd_wb * sa - cl_wb * ca
-    fx_t = k_t * (-CD_t * xp.cos(flow) + CL_t * xp.sin(flow))
-    fz_t = k_t * (-CD_t * xp.sin(flow) - CL_t * xp.cos(flow))
-    rx_t, rz_t = -(x_t - mp.x_cg_m), -(z_t - mp.z_cg_m)
-    cm = (
-        cm_wb
-        + (mp.z_cg_m * fx_wb - mp.x_cg_m * fz_wb) / mac
-        + k_t * model.tail_mac / mac * CM_t
-        + (rz_t * fx_t - rx_t * fz_t) / mac
-    )
-    fx, fz = fx_wb + fx_t, fz_wb + fz_t
-    CL, CD = fx * sa - fz * ca, -fx * ca - fz * sa
-    return LoadValues(Q * S * CL, Q * S * CD, Q * S * mac * cm, CL, CD, cm, a_t)
 
 
 def _blend_wingbody(model, alpha, alpha_wing, p, stall_model, wb, ca_, sa_, xp):
