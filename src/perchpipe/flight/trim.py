@@ -20,7 +20,6 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
-from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.flight.dynamics import AircraftModel, Controls, loads
 
 FloatArray = NDArray[np.float64]
@@ -127,27 +126,9 @@ def trim_points(
 
 
 def _cm_over_elevator(model: AircraftModel, alpha: float, c: Controls, de: FloatArray) -> FloatArray:
-    """C_M about the c.g. for many δe at one (α, morph state), q = α̇ = 0."""
-    f = model.f
-    base = loads(model, 10.0, alpha, 0.0, 0.0, c)
-    at_deg = np.degrees(float(base.alpha_tail_rad))
-    de_deg = np.degrees(de)
-    ac = model.aircraft
-    # Only the tail depends on δe: add its change to the δe = 0 moment, through the same
-    # transfer as in dynamics.loads (lift and drag rotated by the tail's local flow).
-    k_t = ac.tail.efficiency * ac.tail.area_m2 / model.S
-    mp = model.mass(c.boom_rad)
-    x_t, z_t = ac_mod.tail_position(ac.tail, c.boom_rad)
-    flow = alpha - float(base.downwash_rad)
-
-    def tail_cm(d):
-        CL_t, CD_t, CM_t = (f[k](at_deg, d) for k in ("tail_CL", "tail_CD", "tail_CM_c4"))
-        fx = -CD_t * np.cos(flow) + CL_t * np.sin(flow)
-        fz = -CD_t * np.sin(flow) - CL_t * np.cos(flow)
-        rx, rz = -(float(x_t) - float(mp.x_cg_m)), -(float(z_t) - float(mp.z_cg_m))
-        return k_t * (CM_t * model.tail_mac / model.mac + (rz * fx - rx * fz) / model.mac)
-
-    return float(base.CM) - tail_cm(0.0) + tail_cm(de_deg)
+    """C_M about the c.g. for many δe at one (α, morph state), q = α̇ = 0: the loads, vectorised over δe."""
+    de = np.asarray(de, dtype=float)
+    return loads(model, 10.0, np.full(de.shape, alpha), 0.0, 0.0, c.with_(elevator_rad=de)).CM
 
 
 def sweep(model: AircraftModel, alpha_deg: Sequence[float], flaperon_deg: Sequence[float]) -> pd.DataFrame:
