@@ -289,7 +289,8 @@ def bench_stability() -> None:
         f"(target <= 5 s); per point {1e3 * t_plain / n:5.2f} ms"
     )
     print(
-        f"Eq. 17 plants {1e3 * t_plant / len(rows):5.2f} ms/point vs EOM-Jacobian baseline {1e3 * t_jac / len(rows):5.2f} ms/point "
+        f"(2.17) plants {1e3 * t_plant / len(rows):5.2f} ms/point vs EOM-Jacobian baseline "
+        f"{1e3 * t_jac / len(rows):5.2f} ms/point "
         f"(ratio {t_jac / t_plant:4.1f}x); eigen-decomposition + labels {1e3 * t_eig / len(rows):5.3f} ms/point"
     )
 
@@ -360,7 +361,8 @@ def bench_trajectories() -> None:
         for kind, g in s.groupby("kind"):
             print(
                 f"{kind:13s} {len(g):2d} cases: job median {g['case_wall_time_s'].median():6.1f} s, max "
-                f"{g['case_wall_time_s'].max():6.1f} s; per case, both rounds: median {g['both_rounds_s'].median():6.1f} s, "
+                f"{g['case_wall_time_s'].max():6.1f} s; per case, both rounds: median "
+                f"{g['both_rounds_s'].median():6.1f} s, "
                 f"max {g['both_rounds_s'].max():6.1f} s; climbs solved {int(g['success'].sum())}/{len(g)}, "
                 f"dives solved {int(g['dive_success'].sum())}/{len(g)}"
             )
@@ -408,7 +410,8 @@ def bench_trajectories() -> None:
     ca.interpolant("wb", "bspline", [list(a) for a in padded_axes], padded.ravel(order="F"))
     t_casadi = time.perf_counter() - start
     print(
-        f"wing-body B-spline fit, {'x'.join(str(a.size) for a in padded_axes)} padded nodes x {padded.shape[0]} outputs: separable "
+        f"wing-body B-spline fit, {'x'.join(str(a.size) for a in padded_axes)} padded nodes x {padded.shape[0]} "
+        f"outputs: separable "
         f"{1e3 * t_ours:6.1f} ms, CasADi interpolant {t_casadi:5.1f} s ({t_casadi / t_ours:6.0f}x)"
     )
     variants = {
@@ -431,7 +434,8 @@ def bench_trajectories() -> None:
         He = ca.Function("He", [xs, us, ls], [ca.hessian(ca.dot(ls, fe(xs, us)), ca.vertcat(xs, us))[0]])
         te = median_time(lambda: He(x0, u0, np.ones(9)), repeat=5, number=50)
         print(
-            f"EOM Lagrangian Hessian, {label + ', SX-expanded':42s} {1e3 * te:6.3f} ms/point ({base / te:4.1f}x vs baseline)"
+            f"EOM Lagrangian Hessian, {label + ', SX-expanded':42s} {1e3 * te:6.3f} ms/point "
+            f"({base / te:4.1f}x vs baseline)"
         )
     # one conventional climb (20 intervals) with the NLP graph as MX and SX-expanded, same guess
     cruise = aircraft.cruise_trim(model, conv, np.radians(5.0))
@@ -442,7 +446,8 @@ def bench_trajectories() -> None:
         )
         per_it = (r.wall_time_s - r.extra["build_time_s"]) / max(r.iterations, 1)
         print(
-            f"conventional climb, 20 intervals, expand={expand!s:5s}: {r.wall_time_s:6.1f} s, {r.iterations} iterations, "
+            f"conventional climb, 20 intervals, expand={expand!s:5s}: {r.wall_time_s:6.1f} s, "
+            f"{r.iterations} iterations, "
             f"{1e3 * per_it:6.1f} ms/iteration, J = {r.cost:.4f} ({r.status})"
         )
 

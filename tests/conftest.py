@@ -21,8 +21,8 @@ def synthetic_database(tmp_path_factory):
     from test_aerotable import ARES, CFG, geometry_slice, polars_for, thin_airfoil_polar
 
     from perchpipe.aero import database
-    from perchpipe.stages import aero as aerotable
     from perchpipe.aircraft import airframe as aircraft
+    from perchpipe.stages import aero as aerotable
     from perchpipe.tools.io import write_parquet
 
     root = tmp_path_factory.mktemp("synthetic_db")

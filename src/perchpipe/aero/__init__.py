@@ -1,1 +1,3 @@
-"""Aerodynamics: wing geometry, the extended Weissinger lifting line, airfoil polars, post-stall models, the aero database (Chapter 1, Chapter 2 aero)."""
+"""Aerodynamics: wing geometry, the extended Weissinger lifting line, airfoil polars, post-stall models
+and the aero database (Chapter 1, and the aerodynamics of Chapter 2).
+"""

@@ -1,4 +1,4 @@
-"""The ARES-C morphing aircraft: geometry, morphing kinematics and mass properties (spec §2.1).
+"""The ARES-C morphing aircraft: geometry, morphing kinematics and mass properties (Ch. 2 §2, Table 2.1).
 
 Every number lives in ``config/aircraft/ares_c.yaml``, checked against the schema
 ``perchpipe/schemas/aircraft.schema.yaml`` (:mod:`perchpipe.aircraft.schema`); this module
