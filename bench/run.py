@@ -30,8 +30,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from vortex_lattice import solve_lattice  # noqa: E402
 
-from perchpipe import liftingline  # noqa: E402
-from perchpipe.aero import geometry
+from perchpipe.aero import geometry, liftingline  # noqa: E402
 
 ALPHA = np.radians(3.0)
 

@@ -1,0 +1,53 @@
+"""bench/ stays runnable: its modules import, and the study comparison judges what it should."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _load(name: str):
+    spec = importlib.util.spec_from_file_location(f"bench_{name}", ROOT / "bench" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_bench_run_imports_and_lists_its_benchmarks() -> None:
+    run = _load("run")
+    assert [n for n in dir(run) if n.startswith("bench_")], "bench/run.py defines no bench_* function"
+
+
+def _tree(root: Path, cl: float, undershoot: float) -> Path:
+    (root / "trim").mkdir(parents=True)
+    (root / "trajectories").mkdir()
+    pd.DataFrame({"alpha_deg": [0.0, 5.0], "CL": [0.1, cl], "status": ["trimmed", "trimmed"]}).to_parquet(
+        root / "trim" / "sweep.parquet"
+    )
+    pd.DataFrame({"name": ["a", "b"], "undershoot": [1.0, undershoot]}).to_parquet(
+        root / "trajectories" / "summary.parquet"
+    )
+    return root
+
+
+@pytest.mark.parametrize(
+    ("cl", "undershoot", "ok"),
+    [
+        (0.6, 1.2, True),  # identical
+        (0.6 * (1 + 1e-12), 1.2, True),  # Ch. 2 round-off below 1e-9
+        (0.6 * (1 + 1e-6), 1.2, False),  # Ch. 2 moved
+        (0.6, 1.2 + 5e-4, True),  # undershoot worse, but within 1e-3 l
+        (0.6, 1.2 + 5e-3, False),  # undershoot worse beyond 1e-3 l
+        (0.6, 0.9, True),  # undershoot better
+    ],
+)
+def test_compare_results_verdicts(tmp_path: Path, cl: float, undershoot: float, ok: bool) -> None:
+    compare = _load("compare_results")
+    base = _tree(tmp_path / "base", 0.6, 1.2)
+    new = _tree(tmp_path / "new", cl, undershoot)
+    assert (compare.main([str(base), str(new)]) == 0) is ok
