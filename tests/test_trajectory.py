@@ -337,9 +337,8 @@ def test_best_start_runs_the_starts_its_policy_names(monkeypatch, kind, cg, cold
     model = SimpleNamespace(aircraft=SimpleNamespace(nominal={"elevator_deg": 0.0}))
     monkeypatch.setattr(tr_solve, "replace", lambda obj, **kw: obj)
     incumbent = None if to_beat is None else SimpleNamespace(success=True, undershoot=to_beat, dive_altitude=0.0)
-    best, start = tr_solve.best_start(
-        case, settings, model, problem, {}, None, None, 0.0, paths, cold_path=argument, to_beat=incumbent
-    )
+    setup = tr_solve.AircraftSetup(model, problem, {}, None, None, 0.0)
+    best, start = tr_solve.best_start(case, settings, setup, paths, cold_path=argument, to_beat=incumbent)
     assert ran == expected
     assert start == ("cold" if expected[-1] == "cold" and best.undershoot == 2.0 else f"warm start from {paths[0]}")
 
@@ -463,9 +462,8 @@ def test_second_round_keeps_round_one_unless_beaten(monkeypatch, candidate, refi
     case = tr_cases.Case(name="x", kind="conventional", thrust_to_weight=0.1, alpha_max_deg=60.0, final_speed=0.1)
     settings = settings_of({"n_intervals": {"dive": 5, "climb": 5}})
     incumbent = {"undershoot": 1.0, "success": True, "dive_success": True, "dive_altitude": 0.0}
-    res, start = tr_solve.solve_aircraft_case(
-        case, settings, None, None, {}, None, None, 0.0, ["x"], incumbent=incumbent
-    )
+    setup = tr_solve.AircraftSetup(None, None, {}, None, None, 0.0)
+    res, start = tr_solve.solve_aircraft_case(case, settings, setup, ["x"], incumbent=incumbent)
     assert (res is None) == kept
     assert calls[0] == ("start", "never")
     assert (("refine",) in calls) == (refined is not None)
@@ -473,10 +471,7 @@ def test_second_round_keeps_round_one_unless_beaten(monkeypatch, candidate, refi
         assert res.undershoot == refined
     # no start left to try: nothing runs at all
     calls.clear()
-    assert (
-        tr_solve.solve_aircraft_case(case, settings, None, None, {}, None, None, 0.0, [], incumbent=incumbent)[0]
-        is None
-    )
+    assert tr_solve.solve_aircraft_case(case, settings, setup, [], incumbent=incumbent)[0] is None
     assert calls == []
 
 

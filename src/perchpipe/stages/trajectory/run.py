@@ -33,6 +33,7 @@ from perchpipe.stages.trajectory.frames import (
 )
 from perchpipe.stages.trajectory.settings import StallSettings, TrajectorySettings
 from perchpipe.stages.trajectory.solve import (
+    AircraftSetup,
     aircraft_problem_settings,
     elevator_authority,
     point_mass_dive_settings,
@@ -236,9 +237,8 @@ def _aircraft_case(
             incumbent.get("undershoot"),
             sorted(set(warm_starts) - set(starts)) or "none",
         )
-    res, start = solve_aircraft_case(
-        c, settings, model, problem, ip, cruise, db, cruise_alpha, starts, logger, incumbent=incumbent
-    )
+    setup = AircraftSetup(model, problem, ip, cruise, db, cruise_alpha)
+    res, start = solve_aircraft_case(c, settings, setup, starts, logger, incumbent=incumbent)
     if res is None:  # the second round found nothing better: round 1's optimum, as it is
         return Round1Kept(incumbent, prev_frame, prev_meta, starts)
     resim = resimulate(aircraft_system(model, problem, res.climb, ip))

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Mapping, Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from types import SimpleNamespace
 from typing import Any
 
@@ -161,15 +161,24 @@ def _refinement_settings(settings: TrajectorySettings) -> RefinementSettings:
     return RefinementSettings(tolerance=mr.tolerance, max_passes=mr.max_passes, max_intervals=mr.max_intervals)
 
 
+@dataclass(frozen=True, eq=False)
+class AircraftSetup:
+    """What one aircraft case is solved on, built once per case: the model, its problem, the NLP's
+    database lookups, the cruise it starts from, and the database and cruise α (rad) for a
+    conventional twin's own cruise."""
+
+    model: AircraftModel
+    problem: aircraft.AircraftProblem
+    interpolants: Mapping[str, Any]
+    cruise: aircraft.CruiseState
+    database: AeroDatabase
+    cruise_alpha_rad: float
+
+
 def solve_aircraft_case(
     c: Case,
     settings: TrajectorySettings,
-    model: AircraftModel,
-    problem: aircraft.AircraftProblem,
-    ip: Mapping[str, Any],
-    cruise: aircraft.CruiseState,
-    db: AeroDatabase,
-    cruise_alpha: float,
+    setup: AircraftSetup,
     warm_starts: Sequence[str] = (),
     logger: logging.Logger | None = None,
     incumbent: Mapping[str, Any] | None = None,
@@ -184,6 +193,7 @@ def solve_aircraft_case(
     :func:`~perchpipe.stages.trajectory.wiring.rule_inputs`) only ``warm_starts`` run, no cold path,
     and the result is None unless it beats the incumbent (:func:`better_perch`, after refinement); a
     start that ends more than :data:`ROUND2_REFINE_MARGIN` above it is not refined."""
+    model, problem, ip, cruise = setup.model, setup.problem, setup.interpolants, setup.cruise
     log = logger or logging.getLogger(__name__)
     held = None if incumbent is None else _record_as_perch(incumbent)
     if held is not None and not warm_starts:
@@ -191,12 +201,7 @@ def solve_aircraft_case(
     best, start = best_start(
         c,
         settings,
-        model,
-        problem,
-        ip,
-        cruise,
-        db,
-        cruise_alpha,
+        setup,
         warm_starts,
         log,
         cold_path=None if held is None else "never",
@@ -270,12 +275,7 @@ def _record_as_perch(record: Mapping[str, Any]) -> SimpleNamespace:
 def best_start(
     c: Case,
     settings: TrajectorySettings,
-    model: AircraftModel,
-    problem: aircraft.AircraftProblem,
-    ip: Mapping[str, Any],
-    cruise: aircraft.CruiseState,
-    db: AeroDatabase,
-    cruise_alpha: float,
+    setup: AircraftSetup,
     warm_starts: Sequence[str] = (),
     logger: logging.Logger | None = None,
     cold_path: str | None = None,
@@ -305,6 +305,7 @@ def best_start(
     (:func:`_no_worse_than_nested`). The joint NLP's iterations are capped by
     ``settings.joint_max_iter`` (a capped solve is a recorded failure).
     """
+    model, problem, ip, cruise = setup.model, setup.problem, setup.interpolants, setup.cruise
     log = logger or logging.getLogger(__name__)
     n = settings.n_intervals
     transcription = aircraft_transcription(settings)
@@ -378,11 +379,11 @@ def best_start(
             configuration="conventional",
             fixed=replace(problem.fixed, elevator_rad=float(np.radians(model.aircraft.nominal["elevator_deg"]))),
         )
-        conv_cruise = aircraft.cruise_trim(model, conv, cruise_alpha)
+        conv_cruise = aircraft.cruise_trim(model, conv, setup.cruise_alpha_rad)
         first = aircraft_phases.climb(
             model,
             conv,
-            aircraft.interpolants_for(db, conv),
+            aircraft.interpolants_for(setup.database, conv),
             conv_cruise,
             replace(transcription, n_climb=max(10, n.climb // 2)),
             SolverSettings(),
