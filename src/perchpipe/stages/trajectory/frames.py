@@ -10,8 +10,9 @@ from collections.abc import Mapping
 import numpy as np
 import pandas as pd
 
-from perchpipe.flight.perching import Scales
+from perchpipe.flight.perching import STATE, Scales
 from perchpipe.ocp import aircraft, aircraft_phases, point_mass
+from perchpipe.ocp.aircraft import rate_name
 
 
 def _frame_point_mass(
@@ -78,14 +79,14 @@ def _frame_aircraft(res: aircraft.PerchResult, sc: Scales, authority: Mapping[st
         if r.status == "not_attempted":
             continue
         cols = {"phase": phase, "t": t0 + r.t}
-        for i, name in enumerate(("V", "gamma_rad", "q", "theta_rad", "x", "h", "p_body", "p_wing", "p_tail")):
-            cols[name] = r.states[:, i]
+        for column, name in zip(("V", "gamma_rad", "q", "theta_rad", "x", "h", "p_body", "p_wing", "p_tail"), STATE):
+            cols[column] = r.state(name)
         cols["alpha_rad"] = r.alpha
-        cols["thrust_to_weight"] = r.controls[:, 0]
+        cols["thrust_to_weight"] = r.control("thrust_to_weight")
         for name in ("incidence_rad", "boom_rad", "tail_incidence_rad", "elevator_rad"):
             if name in r.actuators:
-                cols[name] = r.states[:, 9 + r.actuators.index(name)]
-                cols[name.replace("_rad", "_rate")] = r.controls[:, 1 + r.actuators.index(name)]
+                cols[name] = r.state(name)
+                cols[name.replace("_rad", "_rate")] = r.control(rate_name(name))
             else:
                 cols[name] = float(getattr(res.cruise.controls, name))
                 cols[name.replace("_rad", "_rate")] = 0.0
@@ -191,7 +192,7 @@ def climb_guess_from_frame(
         method="collocation",
         success=True,
         status="guess",
-        undershoot=float(-states[0, 3]),
+        undershoot=float(-part["h"].to_numpy(dtype=float)[0]),
         t_final=float(t[-1]),
         t=t,
         states=states,

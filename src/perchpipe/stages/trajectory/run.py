@@ -134,13 +134,13 @@ def _point_mass_case(
         "point-mass climb %s: J = %.6f at V0 = %g (%s, %s), %.1f s, %d nested warm starts",
         c.name,
         climb.undershoot,
-        climb.states[0, 0],
+        climb.state("V")[0],
         climb.extra.get("winner"),
         climb.status,
         climb.wall_time_s,
         len(warm),
     )
-    problem = point_mass_problem(c, aero, float(climb.states[0, 0]))
+    problem = point_mass_problem(c, aero, float(climb.state("V")[0]))
     resim = resimulate(point_mass_system(problem, climb))
     dive = (
         point_mass.dive_collocation(
@@ -286,7 +286,7 @@ def _aircraft_case(
         status=res.climb.status,
         success=bool(res.climb.success),
         undershoot=res.undershoot,
-        start_speed=float(res.climb.states[0, 0]),
+        start_speed=float(res.climb.state("V")[0]),
         climb_time=res.climb.t_final,
         iterations=res.climb.iterations,
         wall_time_s=res.climb.wall_time_s,
@@ -310,8 +310,8 @@ def _aircraft_case(
         mesh_refinement=refinement,
         dive_intervals=int((res.dive.t.size - 1) // 2),
         climb_intervals=int((res.climb.t.size - 1) // 2),
-        dive_start_speed=float(res.dive.states[0, 0]),
-        dive_start_thrust_to_weight=float(res.dive.controls[0, 0]),
+        dive_start_speed=float(res.dive.state("V")[0]),
+        dive_start_thrust_to_weight=float(res.dive.control("thrust_to_weight")[0]),
         climb_only_undershoot=res.climb_only.cost if res.climb_only is not None else None,
         lexicographic=res.climb.extra.get("lexicographic"),
         weighted_dive_altitude=(res.climb.extra.get("lexicographic") or {}).get("weighted", {}).get("dive_altitude"),
