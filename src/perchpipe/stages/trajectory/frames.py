@@ -23,21 +23,23 @@ def _frame_point_mass(
     for phase, r in (("dive", dive), ("climb", climb)):
         if r is None:
             continue
-        st = r.states.copy()
+        x, h = r.state("x"), r.state("h")
         if phase == "dive":  # the dive ends where the climb starts
-            st[:, 2:] += climb.states[0, 2:] - st[-1, 2:]
+            x = x + (climb.state("x")[0] - x[-1])
+            h = h + (climb.state("h")[0] - h[-1])
+        alpha, gamma = r.control("alpha"), r.state("gamma")
         parts.append(
             pd.DataFrame(
                 {
                     "phase": phase,
                     "t": t0 + r.t,
-                    "V": st[:, 0],
-                    "gamma_rad": st[:, 1],
-                    "x": st[:, 2],
-                    "h": st[:, 3],
-                    "alpha_rad": r.controls[:, 0],
-                    "theta_rad": r.controls[:, 0] + st[:, 1],
-                    "thrust_to_weight": r.controls[:, 1],
+                    "V": r.state("V"),
+                    "gamma_rad": gamma,
+                    "x": x,
+                    "h": h,
+                    "alpha_rad": alpha,
+                    "theta_rad": alpha + gamma,
+                    "thrust_to_weight": r.control("thrust"),
                 }
             )
         )
