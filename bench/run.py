@@ -180,8 +180,9 @@ def bench_simulation() -> None:
 
     from perchpipe.aero.database import AeroDatabase
     from perchpipe.aircraft import airframe as ac
+    from perchpipe.aircraft.loads import AircraftModel
     from perchpipe.flight import command, simulate
-    from perchpipe.flight.dynamics import AircraftModel, body_rhs
+    from perchpipe.flight.dynamics import body_rhs
     from perchpipe.tools.io import read_parquet
 
     print("\n== maneuver simulation (default config, one core) ==")
@@ -252,8 +253,8 @@ def bench_stability() -> None:
 
     from perchpipe.aero.database import AeroDatabase
     from perchpipe.aircraft import airframe as ac
+    from perchpipe.aircraft.loads import AircraftModel
     from perchpipe.flight import stability
-    from perchpipe.flight.dynamics import AircraftModel
     from perchpipe.tools.io import read_parquet
 
     print("\n== linear stability (default config, one core) ==")
@@ -303,8 +304,8 @@ def bench_trim() -> None:
 
     from perchpipe.aero.database import AeroDatabase
     from perchpipe.aircraft import airframe as ac
+    from perchpipe.aircraft.loads import AircraftModel
     from perchpipe.flight import trim
-    from perchpipe.flight.dynamics import AircraftModel
     from perchpipe.stages.trim import settings as trim_settings
 
     print("\n== trim (default config, one core) ==")
@@ -336,8 +337,8 @@ def bench_trajectories() -> None:
 
     from perchpipe.aero.database import AeroDatabase, casadi_interpolants
     from perchpipe.aircraft import airframe as ac
+    from perchpipe.aircraft.loads import AircraftModel
     from perchpipe.flight import perching
-    from perchpipe.flight.dynamics import AircraftModel
     from perchpipe.flight.point_mass import point_mass_aero
     from perchpipe.ocp import aircraft, aircraft_phases, point_mass, shooting
     from perchpipe.ocp.settings import SolverSettings, TranscriptionSettings

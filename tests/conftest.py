@@ -60,7 +60,7 @@ def synthetic_database(tmp_path_factory):
 @pytest.fixture(scope="session")
 def model(synthetic_database):
     """The ARES-C loads model on the synthetic database, c.g. placed for the static margin."""
-    from perchpipe.flight import dynamics
+    from perchpipe.aircraft import loads as aircraft_loads
 
     database, aircraft = synthetic_database
-    return dynamics.AircraftModel.build(aircraft, database)
+    return aircraft_loads.AircraftModel.build(aircraft, database)

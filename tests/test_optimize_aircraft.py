@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from perchpipe.aero import stall
-from perchpipe.flight import dynamics, perching, trim
+from perchpipe.aircraft import loads as aircraft_loads
+from perchpipe.flight import perching, trim
 from perchpipe.ocp import aircraft, mixing, perch, refinement, resimulation
 from perchpipe.ocp.settings import RefinementSettings, SolverSettings, TranscriptionSettings
 from perchpipe.stages.trajectory import cases as tr_cases
@@ -189,11 +190,11 @@ def test_elevator_authority_matches_the_numpy_loads(conventional, model):
     V, gamma, q, theta = r.states[k, :4]
     alpha = theta - gamma
     alpha_dot = 0.0  # the climb starts with α̇ = 0
-    sep = dynamics.Separation(*r.states[k, 6:9], problem.stall_model)
+    sep = aircraft_loads.Separation(*r.states[k, 6:9], problem.stall_model)
 
     def cm(de):
         ctrl = perching._controls(perching.PerchControls(**{**vars(c), "elevator_rad": de}), model.aircraft.weight_N)
-        return float(dynamics.loads(model, V * sc.speed_mps, alpha, q / sc.time_s, alpha_dot, ctrl, sep).CM)
+        return float(aircraft_loads.loads(model, V * sc.speed_mps, alpha, q / sc.time_s, alpha_dot, ctrl, sep).CM)
 
     nominal = cm(c.elevator_rad)
     # B-spline vs linear tables: a few per cent of the authority

@@ -7,6 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from perchpipe.aero import stall
+from perchpipe.aircraft import loads as aircraft_loads
 from perchpipe.flight import dynamics, perching, trim
 
 STALL = stall.StallModel()
@@ -23,7 +24,7 @@ def test_attached_flow_agrees_with_the_dimensional_eom(model):
     dim = dynamics.body_rhs(
         model,
         dynamics.body_state(V, alpha, q, theta),
-        dynamics.Controls(elevator_rad=c.elevator_rad, boom_rad=BOOM, thrust_N=0.08 * model.aircraft.weight_N),
+        aircraft_loads.Controls(elevator_rad=c.elevator_rad, boom_rad=BOOM, thrust_N=0.08 * model.aircraft.weight_N),
     )
     u, w = V * np.cos(alpha), V * np.sin(alpha)
     V_dot = (u * dim[0] + w * dim[1]) / V
@@ -48,14 +49,14 @@ def test_steady_glide_reproduces_the_glide_angle_and_mixing_states(model):
     sol = solve_ivp(lambda t, x: perching.perching_rhs(model, STALL, x, c), (0, 400), x0, rtol=1e-9, atol=1e-11)
     V, gamma, q, theta = sol.y[:4, -1]
     alpha = theta - gamma
-    ld = dynamics.loads(
+    ld = aircraft_loads.loads(
         model,
         V * sc.speed_mps,
         alpha,
         0.0,
         0.0,
-        dynamics.Controls(elevator_rad=c.elevator_rad, boom_rad=BOOM),
-        dynamics.Separation(*sol.y[6:, -1], STALL),
+        aircraft_loads.Controls(elevator_rad=c.elevator_rad, boom_rad=BOOM),
+        aircraft_loads.Separation(*sol.y[6:, -1], STALL),
     )
     assert abs(q) < 1e-6
     assert gamma == pytest.approx(-np.arctan(float(ld.CD / ld.CL)), abs=1e-5)
@@ -77,14 +78,14 @@ def test_energy_bookkeeping_through_stall(model):
     assert alpha.max() > np.radians(20.0)  # the pull-up reaches separated flow
     CD = np.empty_like(t)
     for k in range(t.size):  # a closed-form check on a time grid, not a data table
-        ld = dynamics.loads(
+        ld = aircraft_loads.loads(
             model,
             X[0, k] * sc.speed_mps,
             alpha[k],
             X[2, k] / sc.time_s,
             0.0,
-            dynamics.Controls(elevator_rad=c.elevator_rad, boom_rad=BOOM, thrust_N=0.1 * model.aircraft.weight_N),
-            dynamics.Separation(*X[6:, k], STALL),
+            aircraft_loads.Controls(elevator_rad=c.elevator_rad, boom_rad=BOOM, thrust_N=0.1 * model.aircraft.weight_N),
+            aircraft_loads.Separation(*X[6:, k], STALL),
         )
         CD[k] = float(ld.CD)
     power = 0.1 * X[0] * np.cos(alpha) - CD * X[0] ** 3
@@ -143,14 +144,14 @@ def test_wing_incidence_over_table_3_1_reads_bounded_loads(model):
     def steady_CL(m, inc_deg):
         c = perching.PerchControls(boom_rad=BOOM, incidence_rad=np.radians(inc_deg))
         p = perching.steady_mixing_states(m, STALL, alpha, c)
-        ld = dynamics.loads(
+        ld = aircraft_loads.loads(
             m,
             10.0,
             alpha,
             0.0,
             0.0,
-            dynamics.Controls(boom_rad=BOOM, incidence_rad=c.incidence_rad),
-            dynamics.Separation(*p, STALL),
+            aircraft_loads.Controls(boom_rad=BOOM, incidence_rad=c.incidence_rad),
+            aircraft_loads.Separation(*p, STALL),
         )
         return float(ld.CL), p
 

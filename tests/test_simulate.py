@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
 
+from perchpipe.aircraft import loads as aircraft_loads
 from perchpipe.flight import command, dynamics, simulate, trim
 from perchpipe.stages import simulate as simulate_stage
 from perchpipe.stages.trim import schedules as trim_schedules
@@ -45,8 +46,8 @@ def runs(model, sequences):
     return out
 
 
-def _trim_controls(row) -> dynamics.Controls:
-    return dynamics.Controls(
+def _trim_controls(row) -> aircraft_loads.Controls:
+    return aircraft_loads.Controls(
         elevator_rad=math.radians(row.elevator_deg),
         flaperon_rad=math.radians(row.flaperon_deg),
         incidence_rad=math.radians(row.incidence_deg),
@@ -135,7 +136,7 @@ def test_energy_bookkeeping_along_the_maneuver(model, runs, name):
         dy = dynamics.body_rhs(model, y, c)
         V2 = y[0] ** 2 + y[1] ** 2
         drag[k] = float(
-            dynamics.loads(
+            aircraft_loads.loads(
                 model, math.sqrt(V2), math.atan2(y[1], y[0]), y[2], (y[0] * dy[1] - y[1] * dy[0]) / V2, c
             ).drag_N
         )

@@ -15,6 +15,7 @@ import pandas as pd
 import pytest
 
 from perchpipe.aero.tables import grid_values
+from perchpipe.aircraft import loads as aircraft_loads
 from perchpipe.flight import dynamics, stability, trim
 from perchpipe.stages import stability as stability_stage
 from perchpipe.stages.trim import schedules as trim_schedules
@@ -29,7 +30,7 @@ G = 9.80665
 def smooth_model(synthetic_database):
     """Cubic-spline lookup: the loads are smooth, so finite differences of any step agree."""
     database, aircraft = synthetic_database
-    return dynamics.AircraftModel.build(aircraft, database, method="cubic")
+    return aircraft_loads.AircraftModel.build(aircraft, database, method="cubic")
 
 
 def trim_row(model, alpha_deg, flap=FLAP, boom=BOOM, incidence=0.0):
@@ -195,7 +196,7 @@ def test_lone_pair_is_named_by_its_eigenvector(model):
 def move_static_margin(model, margin):
     """Model with the body c.g. moved so the aircraft's c.g. is ``margin`` c̄ ahead of the neutral point."""
     ac = model.aircraft
-    x_np = dynamics.neutral_point(model, dynamics.Controls(boom_rad=BOOM))
+    x_np = aircraft_loads.neutral_point(model, aircraft_loads.Controls(boom_rad=BOOM))
     x_cg = float(model.mass(BOOM).x_cg_m)
     m_body = ac.mass_kg - ac.mass.tail_mass_kg - ac.mass.boom_mass_kg
     shift = (x_np - margin * model.mac - x_cg) * ac.mass_kg / m_body

@@ -6,13 +6,14 @@ import numpy as np
 import pytest
 
 from perchpipe.aero.tables import grid_values
+from perchpipe.aircraft import loads as aircraft_loads
 from perchpipe.flight import dynamics, trim
 from perchpipe.stages.trim import schedules as trim_schedules
 
 
 def test_static_margin_is_placed(model):
-    c = dynamics.Controls(boom_rad=np.radians(model.aircraft.nominal["boom_deg"]))
-    x_np = dynamics.neutral_point(model, c)
+    c = aircraft_loads.Controls(boom_rad=np.radians(model.aircraft.nominal["boom_deg"]))
+    x_np = aircraft_loads.neutral_point(model, c)
     x_cg = float(model.mass(c.boom_rad).x_cg_m)
     assert (x_np - x_cg) / model.mac == pytest.approx(model.aircraft.mass.static_margin, abs=2e-3)
 
@@ -23,7 +24,7 @@ def test_trimmed_points_are_equilibria_of_the_eom(model):
     frame = trim.trim_points(model, alpha, np.radians(5.0), 0.0, np.radians(-15.0), 0.0)
     assert (frame.status == trim.TRIMMED).all()
     for _, row in frame.iterrows():
-        c = dynamics.Controls(
+        c = aircraft_loads.Controls(
             elevator_rad=np.radians(row.elevator_deg),
             flaperon_rad=np.radians(5.0),
             boom_rad=np.radians(-15.0),

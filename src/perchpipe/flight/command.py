@@ -24,7 +24,8 @@ import pandas as pd
 from numpy.typing import NDArray
 from scipy.interpolate import PchipInterpolator
 
-from perchpipe.flight.dynamics import Controls, body_state
+from perchpipe.aircraft.loads import Controls
+from perchpipe.flight.dynamics import body_state
 
 __all__ = [
     "CHANNELS",

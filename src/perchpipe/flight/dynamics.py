@@ -14,16 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from perchpipe.aircraft.loads import (  # noqa: F401  (re-exported for the Chapter 2 modules)
-    AircraftModel,
-    Controls,
-    Loads,
-    Separation,
-    aero_state,
-    loads,
-    neutral_point,
-    place_body_cg,
-)
+from perchpipe.aircraft.loads import AircraftModel, Controls, aero_state
 from perchpipe.backend import NUMPY
 
 FloatArray = NDArray[np.float64]

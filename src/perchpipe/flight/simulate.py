@@ -30,8 +30,9 @@ import pandas as pd
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
+from perchpipe.aircraft.loads import AircraftModel, Controls, loads
 from perchpipe.flight.command import CHANNELS, TrimSchedule
-from perchpipe.flight.dynamics import AircraftModel, Controls, body_rhs, loads
+from perchpipe.flight.dynamics import body_rhs
 
 FloatArray = NDArray[np.float64]
 log = logging.getLogger(__name__)

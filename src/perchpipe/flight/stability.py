@@ -3,7 +3,7 @@
 At each trim point (``perchpipe.flight.trim``):
 
 1. :func:`stability_derivatives`: the nondimensional derivatives of the loads model
-   (:func:`perchpipe.flight.dynamics.loads`) by central finite differences, C_Lα, C_Dα, C_mα, C_Lq, C_mq,
+   (:func:`perchpipe.aircraft.loads.loads`) by central finite differences, C_Lα, C_Dα, C_mα, C_Lq, C_mq,
    C_Lα̇, C_mα̇, C_Lδe, C_Dδe, C_mδe and the speed derivatives C_Xu = V ∂C_X/∂V (zero while the
    database is frozen at one Reynolds number). Rates are nondimensionalised with c̄/(2V). Beside
    them, the Datcom tail-volume values (Ch. 2 §5) with the boom-dependent arm l_t = x_tail − x_cg.
@@ -32,7 +32,8 @@ import pandas as pd
 from numpy.typing import NDArray
 
 from perchpipe.aircraft import airframe as ac_mod
-from perchpipe.flight.dynamics import AircraftModel, Controls, body_rhs, body_state, loads
+from perchpipe.aircraft.loads import AircraftModel, Controls, loads
+from perchpipe.flight.dynamics import body_rhs, body_state
 
 FloatArray = NDArray[np.float64]
 
@@ -115,7 +116,7 @@ def stability_derivatives(
 ) -> dict[str, float]:
     """Nondimensional derivatives at a trim point (per rad; rates per c̄/(2V)) and Datcom values.
 
-    Central differences of :func:`perchpipe.flight.dynamics.loads`: α and δe by ±``step_deg``; q and α̇
+    Central differences of :func:`perchpipe.aircraft.loads.loads`: α and δe by ±``step_deg``; q and α̇
     by steps that move the tail's angle of attack by ``step_deg`` (q l_t/V); V by ±``speed_step``
     V. The database is piecewise linear: a step well below its grid spacing gives the local
     slope (the mean of the two neighbouring slopes exactly at a node), so the plant is the

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
-from perchpipe.flight.dynamics import AircraftModel, Controls, loads
+from perchpipe.aircraft.loads import AircraftModel, Controls, loads
 
 FloatArray = NDArray[np.float64]
 

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from scipy.optimize import root
 
 from perchpipe.aero import stall
-from perchpipe.flight.dynamics import AircraftModel
+from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.flight.perching import CONTROLS, STATE, PerchControls, Scales, perching_rhs, steady_mixing_states
 from perchpipe.ocp.transcription import Layout
 

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from perchpipe.aero import stall
-from perchpipe.flight.dynamics import AircraftModel
+from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.ocp.aircraft import (
     FLIGHT,
     MIXING_ROWS,

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from perchpipe.flight.dynamics import AircraftModel
+from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.ocp.aircraft import AircraftProblem, AircraftTrajectory, CruiseState, PerchResult
 from perchpipe.ocp.aircraft_phases import (
     GAMMA,

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from perchpipe.flight.dynamics import AircraftModel
+from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.flight.point_mass import point_mass_rhs
 from perchpipe.ocp.aircraft import FLIGHT, FLIGHT_ROWS, AircraftProblem, AircraftTrajectory, full_controls
 from perchpipe.ocp.aircraft_phases import casadi_rhs

@@ -17,8 +17,8 @@ import numpy as np
 
 from perchpipe.aero.database import AeroDatabase
 from perchpipe.aircraft import airframe as ac_mod
+from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.flight.command import schedule_from_trim, trim_initial_state
-from perchpipe.flight.dynamics import AircraftModel
 from perchpipe.flight.simulate import INVALID, SimulationResult, empty_result, simulate
 from perchpipe.tools.io import configure_job_log, read_parquet, write_parquet
 

@@ -15,7 +15,7 @@ from typing import Any
 
 from perchpipe.aero.database import AeroDatabase
 from perchpipe.aircraft import airframe as ac_mod
-from perchpipe.flight.dynamics import AircraftModel
+from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.flight.stability import STATE, TRIMMED, analyse, check_summary, summary, trim_frame
 from perchpipe.tools.io import configure_job_log, read_parquet, write_parquet
 

@@ -14,7 +14,7 @@ from typing import Any
 from perchpipe.aero.database import AeroDatabase
 from perchpipe.aero.tables import grid_values
 from perchpipe.aircraft import airframe as ac_mod
-from perchpipe.flight.dynamics import AircraftModel
+from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.flight.trim import SCHEDULE_KEYS, ManeuverSchedule, maneuvers, optimum_alphas, sweep
 from perchpipe.tools.io import configure_job_log, write_parquet
 

@@ -15,7 +15,7 @@ import pandas as pd
 from perchpipe.aero import stall
 from perchpipe.aero.database import AeroDatabase
 from perchpipe.aircraft import airframe as ac_mod
-from perchpipe.flight.dynamics import AircraftModel, place_body_cg
+from perchpipe.aircraft.loads import AircraftModel, place_body_cg
 from perchpipe.flight.perching import Scales
 from perchpipe.flight.point_mass import fit_point_mass_aero
 from perchpipe.ocp import point_mass, point_mass_scan

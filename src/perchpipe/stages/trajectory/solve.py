@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from perchpipe.aero.database import AeroDatabase
-from perchpipe.flight.dynamics import AircraftModel
+from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.ocp import aircraft, aircraft_phases, perch, point_mass
 from perchpipe.ocp.resimulation import vary_start_speed
 from perchpipe.ocp.settings import RefinementSettings, SolverSettings, TranscriptionSettings
