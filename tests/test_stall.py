@@ -7,6 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from perchpipe.aero import stall
+from perchpipe.backend import CASADI
 
 MODEL = stall.StallModel()
 
@@ -88,7 +89,7 @@ def test_casadi_backend_matches_numpy():
         f = ca.Function(
             "f",
             [x],
-            [stall.steady_mixing(x, model, stall.CASADI), *stall.separated_coefficients(x, model, stall.CASADI)],
+            [stall.steady_mixing(x, model, CASADI), *stall.separated_coefficients(x, model, CASADI)],
         )
         for a in np.radians([-30.0, 2.0, 15.0, 50.0]):
             got = [float(v) for v in f(a)]

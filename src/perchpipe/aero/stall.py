@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from perchpipe.backend import CASADI, NUMPY  # noqa: F401  (re-exported: stall.NUMPY, stall.CASADI)
+from perchpipe.backend import NUMPY
 
 
 @dataclass(frozen=True)

@@ -223,7 +223,7 @@ def mass_properties(aircraft: Aircraft, boom_rad: ArrayLike, body_cg_x_m: float,
 
     Tail: point mass at the tail quarter chord; boom: uniform rod from the hinge. I_y about the
     moving c.g. by the parallel-axis theorem; derivatives are analytic (for İ_y = dI/dθ_b θ̇_b).
-    ``xp`` is numpy (arrays) or a backend with ``sin``/``cos`` such as ``perchpipe.aero.stall.CASADI``.
+    ``xp`` is numpy (arrays) or a backend with ``sin``/``cos`` such as ``perchpipe.backend.CASADI``.
     """
     b = np.asarray(boom_rad, dtype=float) if xp is np else boom_rad
     t, ms = aircraft.tail, aircraft.mass

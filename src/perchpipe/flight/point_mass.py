@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from perchpipe.aero import stall
+from perchpipe.backend import NUMPY
 
 #: the point-mass state and controls, in the order of :func:`point_mass_rhs`
 STATE = ("V", "gamma", "x", "h")
@@ -39,7 +40,7 @@ class PointMassAero:
     induced_factor: float = 0.06
     stall_model: stall.StallModel = field(default_factory=_smooth_stall)
 
-    def coefficients(self, alpha: Any, xp: Any = stall.NUMPY) -> tuple[Any, Any]:
+    def coefficients(self, alpha: Any, xp: Any = NUMPY) -> tuple[Any, Any]:
         cl_att = self.lift_slope_per_rad * (alpha - self.alpha_zero_lift_rad)
         cd_att = self.cd0 + self.induced_factor * cl_att**2
         cl_sep, cd_sep, _ = stall.separated_coefficients(alpha, self.stall_model, xp)
@@ -52,7 +53,7 @@ def point_mass_aero(flat_plate: str = "dissertation", **kwargs: Any) -> PointMas
     return PointMassAero(stall_model=stall.StallModel(p0_form="smooth", flat_plate=flat_plate), **kwargs)
 
 
-def point_mass_rhs(state: Any, control: Any, aero: PointMassAero, xp: Any = stall.NUMPY) -> list[Any]:
+def point_mass_rhs(state: Any, control: Any, aero: PointMassAero, xp: Any = NUMPY) -> list[Any]:
     """Nondimensional point-mass EOM (eqs. (3.1)–(3.6)): d/dt [V, γ, x, h] for controls [α, T]."""
     V, gamma = state[0], state[1]
     alpha, thrust = control[0], control[1]

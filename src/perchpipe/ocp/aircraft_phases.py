@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from perchpipe.aero import stall
 from perchpipe.aircraft.loads import AircraftModel
+from perchpipe.backend import CASADI
 from perchpipe.ocp.aircraft import (
     FLIGHT,
     MIXING_ROWS,
@@ -336,7 +337,7 @@ def climb(
     alpha0 = Z[THETA, 0] - Z[GAMMA, 0]
     # p_body at α, p_wing at α + i_w, p_tail at the tail's angle of attack (coefficient 3 of rhs_c)
     for row, angle in zip(MIXING_ROWS, (alpha0, alpha0 + u0[1], coeffs0[3])):
-        opti.subject_to(Z[row, 0] == stall.steady_mixing(angle, problem.stall_model, stall.CASADI))
+        opti.subject_to(Z[row, 0] == stall.steady_mixing(angle, problem.stall_model, CASADI))
     opti.minimize(Z[H, -1] + cl.penalty)
     opti.solver("ipopt", ipopt_options("aircraft", solver.ipopt_options))
     cl.set_initial(opti, *(guess if guess is not None else climb_guess(problem, cruise)))

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from perchpipe.aero import stall
+from perchpipe.backend import CASADI
 from perchpipe.flight.point_mass import CONTROLS, STATE, PointMassAero, point_mass_cruise, point_mass_rhs
 from perchpipe.ocp.settings import SolverSettings, TranscriptionSettings
 from perchpipe.ocp.solver import initial_point, ipopt_options, solve_opti
@@ -110,7 +110,7 @@ def _phase(opti: Any, problem: ClimbProblem, tau: FloatArray, uniform_step: bool
     import casadi as ca
 
     xs, us = ca.MX.sym("x", 4), ca.MX.sym("u", 2)
-    f = ca.Function("f", [xs, us], [ca.vertcat(*point_mass_rhs(xs, us, problem.aero, stall.CASADI))])
+    f = ca.Function("f", [xs, us], [ca.vertcat(*point_mass_rhs(xs, us, problem.aero, CASADI))])
     return CollocationPhase(
         opti,
         S,
