@@ -6,17 +6,23 @@ Chapter 1-2 artifacts (wing study, polars, aero tables, trim, stability, simulat
 column by column to ``--rtol`` relative (scaled by each column's largest magnitude, so a value
 that crosses zero is not judged on its own round-off). Each trajectory case's undershoot (from
 ``trajectories/summary.parquet``) must be equal or lower within ``--undershoot-tol`` (l). Prints
-one line per artifact and per case that moved, and exits 1 if anything moved the wrong way.
+one line per artifact and per case, and exits 1 if anything moved the wrong way.
+
+An aircraft case's optimiser minimises undershoot + dive_weight x dive altitude (the joint NLP), so
+a lower undershoot bought with a deeper dive can be a poorer optimum of its own problem: each
+aircraft line also shows that cost and says ``cost worse`` when it rose beyond the tolerance.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pyarrow.parquet as pq
 
 CHAPTER_1_2 = ("wing_study", "polars", "aero", "trim", "stability", "simulation")
 
@@ -60,18 +66,36 @@ def compare_chapter_1_2(base: Path, new: Path, rtol: float) -> bool:
     return ok
 
 
+def _joint_cost(summary: pd.DataFrame, dive_weight: float) -> pd.Series:
+    """undershoot + dive_weight x dive altitude for the aircraft cases (NaN for the point mass)."""
+    aircraft = summary["kind"] != "point_mass"
+    return (summary["undershoot"] + dive_weight * summary["dive_altitude"]).where(aircraft)
+
+
 def compare_undershoots(base: Path, new: Path, tolerance: float) -> bool:
-    a = pd.read_parquet(base / "trajectories" / "summary.parquet").set_index("name")["undershoot"]
-    b = pd.read_parquet(new / "trajectories" / "summary.parquet").set_index("name")["undershoot"]
+    frames = []
+    for root in (base, new):
+        table = pq.read_table(root / "trajectories" / "summary.parquet")
+        meta = json.loads((table.schema.metadata or {}).get(b"perchpipe", b"{}"))
+        weight = meta.get("config", {}).get("trajectories", {}).get("dive_weight")
+        frame = table.to_pandas().set_index("name")
+        frame["cost"] = _joint_cost(frame, float(weight) if weight is not None else 0.0)
+        frames.append(frame)
+    a, b = frames
     ok = True
     for name in a.index:
         if name not in b.index:
             print(f"MISSING case {name}")
             ok = False
             continue
-        change = float(b[name] - a[name])
+        change = float(b.undershoot[name] - a.undershoot[name])
         verdict = "worse  " if change > tolerance else ("better " if change < -tolerance else "same   ")
-        print(f"{verdict} {name}: {a[name]:.6f} -> {b[name]:.6f} l ({change:+.2e})")
+        line = f"{verdict} {name}: {a.undershoot[name]:.6f} -> {b.undershoot[name]:.6f} l ({change:+.2e})"
+        if pd.notna(a.cost[name]):
+            cost_change = float(b.cost[name] - a.cost[name])
+            flag = "; cost worse" if cost_change > tolerance else ""
+            line += f"; cost {a.cost[name]:.6f} -> {b.cost[name]:.6f} ({cost_change:+.2e}){flag}"
+        print(line)
         ok &= change <= tolerance
     return ok
 

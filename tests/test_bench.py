@@ -29,9 +29,8 @@ def _tree(root: Path, cl: float, undershoot: float) -> Path:
     pd.DataFrame({"alpha_deg": [0.0, 5.0], "CL": [0.1, cl], "status": ["trimmed", "trimmed"]}).to_parquet(
         root / "trim" / "sweep.parquet"
     )
-    pd.DataFrame({"name": ["a", "b"], "undershoot": [1.0, undershoot]}).to_parquet(
-        root / "trajectories" / "summary.parquet"
-    )
+    summary = {"name": ["a", "b"], "kind": ["point_mass", "morphing"], "undershoot": [1.0, undershoot]}
+    pd.DataFrame({**summary, "dive_altitude": [0.0, 0.0]}).to_parquet(root / "trajectories" / "summary.parquet")
     return root
 
 
