@@ -178,11 +178,11 @@ def bench_simulation() -> None:
     """
     import yaml
 
-    from perchpipe.aero.database import AeroDatabase
     from perchpipe.aircraft import airframe as ac
     from perchpipe.aircraft.loads import AircraftModel
     from perchpipe.flight import command, simulate
     from perchpipe.flight.dynamics import body_rhs
+    from perchpipe.stages.aero import read_database
     from perchpipe.tools.io import read_parquet
 
     print("\n== maneuver simulation (default config, one core) ==")
@@ -199,7 +199,7 @@ def bench_simulation() -> None:
     aircraft_def = yaml.safe_load((ROOT / cfg["aircraft"]).read_text())
     model = AircraftModel.build(
         ac.aircraft_from_mapping(aircraft_def),
-        AeroDatabase.from_parquet(*paths[:2]),
+        read_database(*paths[:2]),
         body_cg_x_m=meta["extra"].get("body_cg_x_m"),
     )
     for name in frame["maneuver"].unique():
@@ -251,10 +251,10 @@ def bench_stability() -> None:
     import numpy as np
     import yaml
 
-    from perchpipe.aero.database import AeroDatabase
     from perchpipe.aircraft import airframe as ac
     from perchpipe.aircraft.loads import AircraftModel
     from perchpipe.flight import stability
+    from perchpipe.stages.aero import read_database
     from perchpipe.tools.io import read_parquet
 
     print("\n== linear stability (default config, one core) ==")
@@ -268,7 +268,7 @@ def bench_stability() -> None:
     if not all(p.exists() for p in paths):
         raise SystemExit("stability benchmark: run `snakemake -j2 results/trim/sweep.parquet` first")
     aircraft_def = yaml.safe_load((ROOT / cfg["aircraft"]).read_text())
-    model = AircraftModel.build(ac.aircraft_from_mapping(aircraft_def), AeroDatabase.from_parquet(*map(str, paths[:2])))
+    model = AircraftModel.build(ac.aircraft_from_mapping(aircraft_def), read_database(*map(str, paths[:2])))
     frame = stability.trim_frame(read_parquet(paths[2])[0], read_parquet(paths[3])[0])
     rows = [r for r in frame.to_dict("records") if r["status"] == stability.TRIMMED]
     st = cfg.get("stability", {})
@@ -302,17 +302,17 @@ def bench_trim() -> None:
     """Default trim sweep and maneuver trims: wall time (target <= 1 s for the sweep)."""
     import yaml
 
-    from perchpipe.aero.database import AeroDatabase
     from perchpipe.aircraft import airframe as ac
     from perchpipe.aircraft.loads import AircraftModel
     from perchpipe.flight import trim
+    from perchpipe.stages.aero import read_database
     from perchpipe.stages.trim import settings as trim_settings
 
     print("\n== trim (default config, one core) ==")
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     aircraft_def = yaml.safe_load((ROOT / cfg["aircraft"]).read_text())
     paths = [str(ROOT / "results" / "aero" / f"{c}.parquet") for c in ("wingbody", "tail")]
-    model = AircraftModel.build(ac.aircraft_from_mapping(aircraft_def), AeroDatabase.from_parquet(*paths))
+    model = AircraftModel.build(ac.aircraft_from_mapping(aircraft_def), read_database(*paths))
     ts = trim_settings(cfg["trim"])
     t_sweep = median_time(lambda: trim.sweep(model, ts.sweep_alpha_deg, ts.sweep_flaperon_deg), repeat=5)
     n_sweep = len(trim.sweep(model, ts.sweep_alpha_deg, ts.sweep_flaperon_deg))
@@ -335,13 +335,14 @@ def bench_trajectories() -> None:
     import pandas as pd
     import yaml
 
-    from perchpipe.aero.database import AeroDatabase, casadi_interpolants
+    from perchpipe.aero.database import casadi_interpolants
     from perchpipe.aircraft import airframe as ac
     from perchpipe.aircraft.loads import AircraftModel
     from perchpipe.flight import perching
     from perchpipe.flight.point_mass import point_mass_aero
     from perchpipe.ocp import aircraft, aircraft_phases, point_mass, shooting
     from perchpipe.ocp.settings import SolverSettings, TranscriptionSettings
+    from perchpipe.stages.aero import read_database
 
     print("\n== trajectory optimisation ==")
     summary = ROOT / "results" / "trajectories" / "summary.parquet"
@@ -389,7 +390,7 @@ def bench_trajectories() -> None:
     paths = [str(ROOT / "results" / "aero" / f"{c}.parquet") for c in ("wingbody", "tail")]
     if not all(Path(p).exists() for p in paths):
         raise SystemExit("trajectory benchmark: run `snakemake -j2 results/aero/tail.parquet` first")
-    db = AeroDatabase.from_parquet(*paths)
+    db = read_database(*paths)
     model = AircraftModel.build(ac.aircraft_from_mapping(yaml.safe_load((ROOT / cfg["aircraft"]).read_text())), db)
     conv = aircraft.AircraftProblem.from_aircraft(model, "conventional", 0.1, V0_bounds=(0.3, 3.0))
     x0 = np.array([1.0, 0.3, 0.2, 0.5, 0, 0, 0.9, 0.9, 0.9])

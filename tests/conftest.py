@@ -20,7 +20,6 @@ def synthetic_database(tmp_path_factory):
     """
     from test_aerotable import ARES, CFG, geometry_slice, polars_for, thin_airfoil_polar
 
-    from perchpipe.aero import database
     from perchpipe.aircraft import airframe as aircraft
     from perchpipe.stages import aero as aerotable
     from perchpipe.tools.io import write_parquet
@@ -54,7 +53,7 @@ def synthetic_database(tmp_path_factory):
             geometry=geometry_slice(component),
             output=tables[component],
         )
-    return database.AeroDatabase.from_parquet(tables["wingbody"], tables["tail"]), aircraft.aircraft_from_mapping(ARES)
+    return aerotable.read_database(tables["wingbody"], tables["tail"]), aircraft.aircraft_from_mapping(ARES)
 
 
 @pytest.fixture(scope="session")

@@ -11,6 +11,7 @@ import pandas as pd
 import pytest
 
 import perchpipe
+from perchpipe.stages.aero import read_database
 from perchpipe.tools import io as pio
 
 
@@ -203,7 +204,6 @@ def _plots(call: str, f: dict[str, str]) -> None:
 
 
 def _aerotable(call: str, f: dict[str, str]) -> None:
-    from perchpipe.aero import database
     from perchpipe.stages import aero as aerotable
 
     {
@@ -211,7 +211,7 @@ def _aerotable(call: str, f: dict[str, str]) -> None:
         "gather": lambda: aerotable.gather(
             component="tail", inputs=[f["polar"]], cfg={}, geometry={}, output=f"{f['root']}/g.parquet"
         ),
-        "database": lambda: database.AeroDatabase.from_parquet(f["polar"], f["tail"]),
+        "database": lambda: read_database(f["polar"], f["tail"]),
     }[call]()
 
 

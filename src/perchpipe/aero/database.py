@@ -20,7 +20,6 @@ from scipy.interpolate import RegularGridInterpolator
 from scipy.sparse.linalg import spsolve
 
 from perchpipe.aero.splines import SPLINE_DEGREE, pad_linearly, spline_derivative_first_axis, tensor_spline_coefficients
-from perchpipe.tools.io import read_parquet
 
 FloatArray = NDArray[np.float64]
 
@@ -219,12 +218,6 @@ class AeroDatabase:
     wingbody: pd.DataFrame
     tail: pd.DataFrame
     meta: Mapping[str, Any]
-
-    @classmethod
-    def from_parquet(cls, wingbody_path: str, tail_path: str) -> AeroDatabase:
-        wb, wb_meta = read_parquet(wingbody_path, expected="aero/wingbody")
-        tl, tl_meta = read_parquet(tail_path, expected="aero/tail")
-        return cls(wb, tl, {"wingbody": wb_meta, "tail": tl_meta})
 
     def grid(self, component: str) -> tuple[list[FloatArray], FloatArray]:
         """Axes and values (outputs first, in the order of :data:`WINGBODY_COLUMNS` /

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from perchpipe.aero.database import COMPONENTS, TAIL_AXES, WINGBODY_AXES
+from perchpipe.aero.database import COMPONENTS, TAIL_AXES, WINGBODY_AXES, AeroDatabase
 from perchpipe.aero.polars import PolarTable
 from perchpipe.aero.tables import compute_tail, compute_wingbody, grid_values, setup, tail_cases, wingbody_cases
 from perchpipe.aircraft import airframe as ac_mod
@@ -114,3 +114,10 @@ def gather(
         table, output, artifact=f"aero/{component}", config_slice={"aero": cfg, "geometry": geometry}, extra=extra
     )
     return table
+
+
+def read_database(wingbody_path: str, tail_path: str) -> AeroDatabase:
+    """The aero database from the two gathered tables (each checked to be the artifact it should be)."""
+    wb, wb_meta = read_parquet(wingbody_path, expected="aero/wingbody")
+    tl, tl_meta = read_parquet(tail_path, expected="aero/tail")
+    return AeroDatabase(wb, tl, {"wingbody": wb_meta, "tail": tl_meta})

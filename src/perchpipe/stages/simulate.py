@@ -15,11 +15,11 @@ from typing import Any
 
 import numpy as np
 
-from perchpipe.aero.database import AeroDatabase
 from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.flight.command import schedule_from_trim, trim_initial_state
 from perchpipe.flight.simulate import INVALID, SimulationResult, empty_result, simulate
+from perchpipe.stages.aero import read_database
 from perchpipe.tools.io import configure_job_log, read_parquet, write_parquet
 
 __all__ = ["SimulationSettings", "run"]
@@ -79,7 +79,7 @@ def run(
     body_cg = meta.get("extra", {}).get("body_cg_x_m")
     # The trim sequence is a trim for the c.g. it was computed with: use that one.
     model = AircraftModel.build(
-        ac_mod.aircraft_from_mapping(aircraft), AeroDatabase.from_parquet(wingbody, tail), body_cg_x_m=body_cg
+        ac_mod.aircraft_from_mapping(aircraft), read_database(wingbody, tail), body_cg_x_m=body_cg
     )
     try:
         sched = schedule_from_trim(sequence, settings.t_start_s, settings.t_end_s, interpolation=settings.interpolation)

@@ -13,10 +13,10 @@ import logging
 from collections.abc import Mapping
 from typing import Any
 
-from perchpipe.aero.database import AeroDatabase
 from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.flight.stability import STATE, TRIMMED, analyse, check_summary, summary, trim_frame
+from perchpipe.stages.aero import read_database
 from perchpipe.tools.io import configure_job_log, read_parquet, write_parquet
 
 __all__ = ["StabilitySettings", "run"]
@@ -49,7 +49,7 @@ def run(
 ) -> None:
     """Rule ``stability``: writes ``outputs['eigenvalues']`` and ``outputs['plants']``."""
     configure_job_log(log)
-    model = AircraftModel.build(ac_mod.aircraft_from_mapping(aircraft), AeroDatabase.from_parquet(wingbody, tail))
+    model = AircraftModel.build(ac_mod.aircraft_from_mapping(aircraft), read_database(wingbody, tail))
     sw, sw_meta = read_parquet(sweep, expected="trim/sweep")
     mv, mv_meta = read_parquet(maneuvers, expected="trim/maneuvers")
     for name, meta in (("sweep", sw_meta), ("maneuvers", mv_meta)):

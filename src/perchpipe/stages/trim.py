@@ -11,11 +11,11 @@ import dataclasses
 from collections.abc import Mapping
 from typing import Any
 
-from perchpipe.aero.database import AeroDatabase
 from perchpipe.aero.tables import grid_values
 from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.flight.trim import SCHEDULE_KEYS, ManeuverSchedule, maneuvers, optimum_alphas, sweep
+from perchpipe.stages.aero import read_database
 from perchpipe.tools.io import configure_job_log, write_parquet
 
 __all__ = ["TrimSettings", "run", "schedules", "settings"]
@@ -62,7 +62,7 @@ def run(
     """Rule ``trim_sweep``: writes ``outputs['sweep']`` and ``outputs['maneuvers']``."""
     configure_job_log(log)
     trim = settings(cfg)
-    model = AircraftModel.build(ac_mod.aircraft_from_mapping(aircraft), AeroDatabase.from_parquet(wingbody, tail))
+    model = AircraftModel.build(ac_mod.aircraft_from_mapping(aircraft), read_database(wingbody, tail))
     sw = sweep(model, trim.sweep_alpha_deg, trim.sweep_flaperon_deg)
     mv = maneuvers(model, trim.maneuvers, trim.maneuver_steps)
     extra = {

@@ -23,6 +23,7 @@ from perchpipe.ocp.aircraft import AircraftProblem, cruise_trim, interpolants_fo
 from perchpipe.ocp.refinement import phase_defect
 from perchpipe.ocp.resimulation import aircraft_system, local_defects, point_mass_system, resimulate
 from perchpipe.ocp.settings import SolverSettings
+from perchpipe.stages.aero import read_database
 from perchpipe.stages.trajectory.cases import Case, validate_case
 from perchpipe.stages.trajectory.frames import (
     UNITS,
@@ -391,7 +392,7 @@ def run_case(
     validate_case(c, cfg)
     settings = TrajectorySettings.from_config(cfg)
     ac = ac_mod.aircraft_from_mapping(aircraft)
-    db = AeroDatabase.from_parquet(wingbody, tail)
+    db = read_database(wingbody, tail)
     sweep = pd.read_parquet(trim_sweep)
     cruise_alpha = np.radians(
         float(read_parquet(trim_sweep, expected="trim/sweep")[1]["extra"]["optimum"]["0"]["alpha_min_power_deg"])
