@@ -27,8 +27,12 @@ import pyarrow.parquet as pq
 CHAPTER_1_2 = ("wing_study", "polars", "aero", "trim", "stability", "simulation")
 
 
-def compare_frames(a: pd.DataFrame, b: pd.DataFrame, rtol: float) -> list[str]:
-    """Differences between two frames: missing columns, shape, and numeric columns beyond rtol."""
+def compare_frames(a: pd.DataFrame, b: pd.DataFrame, rtol: float, atol: float = 1e-12) -> list[str]:
+    """Differences between two frames: missing columns, shape, and numeric columns beyond rtol.
+
+    A column agrees when every |difference| <= rtol x (its largest magnitude) + atol, so a column
+    of round-off zeros (a trim residual of 1e-17, a speed derivative of 1e-15) is judged absolutely.
+    """
     problems = []
     if list(a.columns) != list(b.columns):
         problems.append(f"columns differ: {sorted(set(a.columns) ^ set(b.columns))}")
@@ -39,10 +43,12 @@ def compare_frames(a: pd.DataFrame, b: pd.DataFrame, rtol: float) -> list[str]:
         if pd.api.types.is_numeric_dtype(x) and pd.api.types.is_numeric_dtype(y):
             xv, yv = x.to_numpy(float), y.to_numpy(float)
             both_nan = np.isnan(xv) & np.isnan(yv)
-            scale = max(np.nanmax(np.abs(xv), initial=0.0), 1e-300)
-            diff = np.where(both_nan, 0.0, np.abs(xv - yv)) / scale
-            worst = float(np.nanmax(diff, initial=0.0))
-            if not np.isfinite(worst) or worst > rtol:
+            scale = np.nanmax(np.abs(xv), initial=0.0)
+            one_nan = np.isnan(xv) ^ np.isnan(yv)
+            diff = np.where(both_nan, 0.0, np.where(one_nan, np.inf, np.abs(xv - yv)))
+            excess = float(np.nanmax(diff - (rtol * scale + atol), initial=-1.0))
+            worst = float(np.nanmax(diff, initial=0.0)) / max(scale, 1e-300)
+            if not np.isfinite(excess) or excess > 0.0:
                 problems.append(f"{col}: max relative difference {worst:.3g}")
         elif not x.astype(str).equals(y.astype(str)):
             problems.append(f"{col}: values differ")

@@ -38,6 +38,7 @@ def _tree(root: Path, cl: float, undershoot: float) -> Path:
     ("cl", "undershoot", "ok"),
     [
         (0.6, 1.2, True),  # identical
+        (float("nan"), 1.2, False),  # a value became NaN
         (0.6 * (1 + 1e-12), 1.2, True),  # Ch. 2 round-off below 1e-9
         (0.6 * (1 + 1e-6), 1.2, False),  # Ch. 2 moved
         (0.6, 1.2 + 5e-4, True),  # undershoot worse, but within 1e-3 l
