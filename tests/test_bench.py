@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import importlib.util
+import subprocess
+import sys
 from pathlib import Path
 
 import pandas as pd
@@ -19,8 +21,17 @@ def _load(name: str):
 
 
 def test_bench_run_imports_and_lists_its_benchmarks() -> None:
-    run = _load("run")
-    assert [n for n in dir(run) if n.startswith("bench_")], "bench/run.py defines no bench_* function"
+    """In a subprocess: bench/run.py pins the BLAS and OpenMP threads to one in os.environ, and in
+    this process that would change the thread count of every later IPOPT solve (and with it which
+    local optimum a multimodal NLP finds: docs/decisions.md)."""
+    code = (
+        "import importlib.util, sys; spec = importlib.util.spec_from_file_location('bench_run', sys.argv[1]); "
+        "m = importlib.util.module_from_spec(spec); spec.loader.exec_module(m); "
+        "print(' '.join(n for n in dir(m) if n.startswith('bench_')))"
+    )
+    out = subprocess.run([sys.executable, "-c", code, str(ROOT / "bench" / "run.py")], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split(), "bench/run.py defines no bench_* function"
 
 
 def _tree(root: Path, cl: float, undershoot: float) -> Path:
