@@ -26,9 +26,9 @@ wing_study:
   distribution_a: [0.0, 0.1, 0.2]    # values of a plotted in Figs 1.3-1.8 [-]
   twist_max_deg: 5.0       # largest twist theta_max for the c.p. shift of Fig. 1.9 [deg]
 
-# Chapter 2 §3: section airfoils of the ARES-C stand-in (spec §2.1, §3.2) and their polars, one
+# Chapter 2 §3: section airfoils of the ARES-C stand-in (docs/methods/ch2-aircraft.md) and their polars, one
 # job per airfoil -> results/polars/<key>.parquet. source: neuralfoil (name = UIUC database name,
-# NACA 4-digit name or path to a .dat file) or file (path = XFOIL polar or CSV; see the README).
+# NACA 4-digit name or path to a .dat file) or file (path = XFOIL polar or CSV; see docs/howto.md).
 airfoils:
   center_body:             # blended centre body: reflexed flying-wing section (Hepperle MH 45, 9.85 %)
     source: neuralfoil
@@ -85,8 +85,8 @@ trim:
     alpha_deg: {start: -3.0, stop: 10.0, step: 0.5}   # Fig 2.9 range [deg]
     flaperon_deg: [0.0, 5.0, 10.0]                     # symmetric flaperon settings [deg]
   # Morphing schedules, each parameter linear from its first to its second value (Fig 2.11).
-  # Boom angles are "45 -> -15 deg" as read from the source (spec §2.6); with our boom-down-
-  # positive convention that swings the boom tip up by 60 deg (see README).
+  # Boom angles are "45 -> -15 deg" as read from the source (Fig. 2.11); with our boom-down-
+  # positive convention that swings the boom tip up by 60 deg (docs/decisions.md; issue 18).
   maneuvers:
     perch_initiation:
       alpha_deg: [0.0, 5.0]
@@ -105,7 +105,7 @@ stability:
   fd_speed_step: 0.01        # central-difference step in speed, as a fraction of the trim speed [-]
   figure_flaperon_deg: 5.0   # flaperon setting of the sweep drawn in Fig 2.10 (dissertation: 5 deg) [deg]
 
-# Chapter 2: 3-DOF simulation of each maneuver of trim.maneuvers (spec §2.3, §2.6; Figs 2.14-2.16):
+# Chapter 2: 3-DOF simulation of each maneuver of trim.maneuvers ((2.5)-(2.10); Figs 2.14-2.16):
 # its trim sequence is commanded open loop from t_start_s to t_end_s (constant before and after).
 simulation:
   t_start_s: 10.0            # command starts [s]
@@ -117,14 +117,14 @@ simulation:
   output_step_s: 0.05        # spacing of the recorded time histories [s]
   interpolation: linear      # command between trim points: linear or pchip (in s)
 
-# Chapter 3: perching trajectory optimisation (spec §3; Figs 3.3, 3.8-3.23), one job per case.
+# Chapter 3: perching trajectory optimisation (Chapter 3; Figs 3.3, 3.8-3.23), one job per case.
 # Nondimensional units: lengths in l = 2m/(rho S), speeds in sqrt(g l), time in sqrt(l/g).
 # Cases are sweeps about the baseline: point mass over alpha_max, T/W and final speed; the
 # conventional and morphing aircraft over the c.g. (at the baseline T/W) and over T/W (neutral c.g.).
 trajectories:
   baseline: {thrust_to_weight: 0.1, alpha_max_deg: 60.0, final_speed: 0.1}
   point_mass:
-    start_speeds: [1.4, 2.2, 3.0]   # V0 scan of the point-mass climb; the best is kept (J(V0) is flat and multimodal, spec §3.4) [sqrt(g l)]
+    start_speeds: [1.4, 2.2, 3.0]   # V0 scan of the point-mass climb; the best is kept (J(V0) is flat and multimodal, Section 3.4) [sqrt(g l)]
     n_starts: 2                     # cold guesses per start speed, besides the nested warm starts [-]
     alpha_max_deg: [20.0, 30.0, 45.0, 60.0]
     thrust_to_weight: [0.0, 0.05, 0.1, 0.25, 0.5]
@@ -148,7 +148,7 @@ trajectories:
   dive_priority: weighted    # joint: the weighted optimum (or: lexicographic, then the least dive with the undershoot held; see README)
   lexicographic_tolerance: 1.0e-3  # how far the undershoot may rise meanwhile [l]
   cold_path: unsolved        # joint: the cold path only when no warm start solved; or always
-  dive_start: trim           # aircraft: the dive starts in level trim at any speed (the quasi-steady acceleration from cruise is unmodelled, spec 3.4), or in the cruise trim itself
+  dive_start: trim           # aircraft: the dive starts in level trim at any speed (the quasi-steady acceleration from cruise is unmodelled, Section 3.4), or in the cruise trim itself
   dive_max_time: 4.0         # aircraft: longest dive [sqrt(l/g)]
   dive_grading: 0.5          # aircraft: dive mesh refined toward the pull-up (0: uniform) [-]
   mesh_refinement: {max_passes: 3, tolerance: [1.0e-2, 5.0e-2], max_intervals: 160}   # aircraft: split intervals whose RK45 defect exceeds the tolerance (flight states, mixing states), solve again

@@ -10,7 +10,7 @@
 # Sign conventions:
 #   incidence_deg (i_w)   outboard wing panels rotated nose-up positive (a twist change there)
 #   flaperon_deg (δa)     symmetric flaperons, trailing edge down positive
-#   boom_deg (θ_b)        tail boom rotated DOWN positive about the hinge [A: spec §3.3]
+#   boom_deg (θ_b)        tail boom rotated DOWN positive about the hinge [A: Table 3.1, docs/decisions.md]
 #   tail_incidence_deg (θ_t)  tail chord relative to the fuselage x-axis, nose-up positive [A]
 #   elevator_deg (δe)     symmetric ruddervators, trailing edge down positive
 name: ARES-C
@@ -44,7 +44,7 @@ tail:                         # inverted V-tail, acting through its horizontal p
   airfoil: tail
   hinge_x_m: 0.55             # [A] boom hinge on the centre body
   hinge_z_m: 0.0
-  boom_length_m: 0.80         # [A] hinge to tail quarter chord (spec §2.1)
+  boom_length_m: 0.80         # [A] hinge to tail quarter chord (Ch. 2 §2)
   efficiency: 0.95            # [A] dynamic-pressure ratio eta_t at the tail
 
 mass:                         # [A] point-mass split; I_y about the c.g. ~ 0.37 kg m^2 at cruise
@@ -53,7 +53,7 @@ mass:                         # [A] point-mass split; I_y about the c.g. ~ 0.37 
   body_iy_kgm2: 0.05          # everything else about its own c.g.
   body_cg_z_m: 0.0
   # x of the rest-of-aircraft c.g. is set by the trim stage so that the whole aircraft's c.g.
-  # sits static_margin * mac ahead of the neutral point in the nominal configuration [A, spec §2.1].
+  # sits static_margin * mac ahead of the neutral point in the nominal configuration [A, Ch. 2 §2].
   static_margin: 0.05
 
 nominal:                      # cruise configuration (Table 3.1 nominal)
@@ -61,7 +61,7 @@ nominal:                      # cruise configuration (Table 3.1 nominal)
   flaperon_deg: 0.0
   boom_deg: -15.0
   # Table 3.1 gives -15 deg, in a convention the OCR loses [U]. Measured from the fuselage axis
-  # (our convention, spec §3.3) -15 deg stalls the tail in cruise (its lift slope falls to
+  # (our convention; issue 18 revisits it) -15 deg stalls the tail in cruise (its lift slope falls to
   # 0.6 /rad in results/aero/tail.parquet), so the cruise tail is aligned with the fuselage.
   tail_incidence_deg: 0.0
   elevator_deg: 0.0
