@@ -1,0 +1,189 @@
+"""The calibration fit: bounded least squares on the number targets, the qualitative ones checked after.
+
+The residual of a number target is (metric − published)/sigma (sigma from the target table), so
+the cost is the χ²-like sum of squares :func:`scipy.optimize.least_squares` minimises (method
+``trf``, the bounds of ``calibration.parameters``, ``x_scale`` the bounds' widths, a relative
+finite-difference step ``diff_step`` well above the integrator's noise). A metric that cannot be
+computed (an untrimmed sweep, a diverged run) gives a large finite residual instead of NaN. The
+simulations run at ``fit_rtol`` and on a coarser output grid (``fit_output_step_s``, where the
+peak α is sampled) during the fit; the end point is evaluated again at the study's
+tolerances, and those are the numbers reported.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+import time
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from perchpipe.calibration.evaluate import Evaluation, Evaluator
+from perchpipe.calibration.keys import check_keys, get
+
+__all__ = ["FitResult", "FitSettings", "Parameter", "fit", "residuals"]
+
+_log = logging.getLogger(__name__)
+
+#: residual of a metric that could not be computed (in sigmas)
+MISSING_RESIDUAL = 100.0
+
+
+@dataclasses.dataclass(frozen=True)
+class Parameter:
+    """A fitted aircraft-file key and its bounds."""
+
+    key: str
+    lower: float
+    upper: float
+
+
+@dataclasses.dataclass(frozen=True)
+class FitSettings:
+    """``config["calibration"]``: whether to fit, the parameters, the optimiser's settings."""
+
+    enabled: bool
+    parameters: tuple[Parameter, ...]
+    max_nfev: int
+    diff_step: float
+    ftol: float
+    xtol: float
+    fit_rtol: float
+    fit_output_step_s: float
+
+    @classmethod
+    def from_config(cls, cfg: Mapping[str, Any]) -> FitSettings:
+        params = tuple(Parameter(str(p["key"]), float(p["lower"]), float(p["upper"])) for p in cfg["parameters"])
+        bad = [p.key for p in params if not p.lower < p.upper]
+        if bad:
+            raise ValueError(f"config calibration.parameters: lower must be below upper for {bad}")
+        return cls(
+            enabled=bool(cfg["enabled"]),
+            parameters=params,
+            max_nfev=int(cfg["max_nfev"]),
+            diff_step=float(cfg["diff_step"]),
+            ftol=float(cfg["ftol"]),
+            xtol=float(cfg["xtol"]),
+            fit_rtol=float(cfg["fit_rtol"]),
+            fit_output_step_s=float(cfg["fit_output_step_s"]),
+        )
+
+
+@dataclasses.dataclass(frozen=True)
+class FitResult:
+    """The fit's outcome: per parameter the initial and fitted value and whether it sits on a
+    bound; the optimiser's status, message, nfev (residual vectors, Jacobian ones not counted),
+    the evaluations in all, the final cost ½Σr² at the study's tolerances, the timings; the
+    evaluations before (initial values) and after (fitted values), both at the study's tolerances."""
+
+    parameters: tuple[Parameter, ...]
+    initial: tuple[float, ...]
+    fitted: tuple[float, ...]
+    at_bound: tuple[str, ...]
+    status: int
+    message: str
+    nfev: int
+    evaluations: int
+    cost_initial: float
+    cost: float
+    seconds_per_evaluation: float
+    fit_seconds: float
+    uncalibrated: Evaluation
+    calibrated: Evaluation
+
+
+def residuals(evaluation: Evaluation, targets: Sequence[Any]) -> np.ndarray:
+    """(metric − published)/sigma of every number target, in the table's order."""
+    out = []
+    for t in targets:
+        v = evaluation.metrics[t.id].value
+        out.append((v - t.published) / t.sigma if math.isfinite(v) else MISSING_RESIDUAL)
+    return np.asarray(out, dtype=float)
+
+
+def _bound_side(value: float, p: Parameter) -> str:
+    tol = 1e-3 * (p.upper - p.lower)
+    return "lower" if value - p.lower <= tol else "upper" if p.upper - value <= tol else ""
+
+
+def fit(evaluator: Evaluator, settings: FitSettings) -> FitResult:
+    """Fit ``settings.parameters`` to the evaluator's number targets (or, disabled, evaluate the
+    initial values only: fitted = initial). Raises ValueError naming a key that may not be fitted
+    or an initial value outside its bounds."""
+    params = settings.parameters
+    problems = check_keys([p.key for p in params], evaluator.aircraft)
+    x0 = np.array([float(get(evaluator.aircraft, p.key)) for p in params]) if not problems else np.zeros(0)
+    for p, x in zip(params, x0):
+        if not p.lower <= x <= p.upper:
+            problems.append(
+                f"config calibration.parameters: {p.key} = {x:g} (aircraft file) is outside [{p.lower:g}, {p.upper:g}]"
+            )
+    if problems:
+        raise ValueError("\n".join(problems))
+    numbers = [t for t in evaluator.targets if t.kind == "number"]
+    keys = [p.key for p in params]
+    check = evaluator.check_model(dict(zip(keys, x0)))
+    if check > 1e-9:
+        raise RuntimeError(f"calibration: the reused model differs from AircraftModel.build by {check:.3g} (relative)")
+    start = time.perf_counter()
+    before = evaluator.evaluate(dict(zip(keys, x0)))
+    cost0 = 0.5 * float(np.sum(residuals(before, numbers) ** 2))
+    _log.info("uncalibrated: cost %.6g, %.2f s at the study's tolerances", cost0, before.seconds)
+    if not settings.enabled or not params:
+        sides = tuple(_bound_side(x, p) for x, p in zip(x0, params))
+        message = "calibration disabled: fitted = initial"
+        return FitResult(
+            params, tuple(x0), tuple(x0), sides, 0, message, 0, 1, cost0, cost0, before.seconds, 0.0, before, before
+        )
+    times: list[float] = []
+
+    def fun(x: np.ndarray) -> np.ndarray:
+        ev = evaluator.evaluate(dict(zip(keys, x)), rtol=settings.fit_rtol, output_step_s=settings.fit_output_step_s)
+        times.append(ev.seconds)
+        r = residuals(ev, numbers)
+        _log.info(
+            "evaluation %d: %s -> cost %.6g (%.2f s)", len(times), dict(zip(keys, x.round(6))), 0.5 * r @ r, ev.seconds
+        )
+        return r
+
+    lower, upper = np.array([p.lower for p in params]), np.array([p.upper for p in params])
+    opt = least_squares(
+        fun,
+        x0,
+        bounds=(lower, upper),
+        x_scale=upper - lower,
+        diff_step=settings.diff_step,
+        max_nfev=settings.max_nfev,
+        ftol=settings.ftol,
+        xtol=settings.xtol,
+        gtol=None,
+        method="trf",
+    )
+    fit_s = time.perf_counter() - start
+    after = evaluator.evaluate(dict(zip(keys, opt.x)))
+    cost = 0.5 * float(np.sum(residuals(after, numbers) ** 2))
+    per = float(np.mean(times)) if times else math.nan
+    _log.info(
+        "fit: status %d (%s), nfev %d, %d evaluations, %.1f s (%.2f s each); cost %.6g -> %.6g (study's tolerances)",
+        *(opt.status, opt.message, opt.nfev, len(times), fit_s, per, cost0, cost),
+    )
+    return FitResult(
+        params,
+        tuple(float(v) for v in x0),
+        tuple(float(v) for v in opt.x),
+        tuple(_bound_side(float(x), p) for x, p in zip(opt.x, params)),
+        int(opt.status),
+        str(opt.message),
+        int(opt.nfev),
+        len(times),
+        cost0,
+        cost,
+        per,
+        fit_s,
+        before,
+        after,
+    )
