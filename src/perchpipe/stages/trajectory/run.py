@@ -48,9 +48,7 @@ from perchpipe.tools.io import atomic_path, configure_job_log, read_parquet, wri
 
 def stall_model(s: StallSettings) -> stall.StallModel:
     """The separated-flow model of (3.10)–(3.15) from the ``stall`` settings."""
-    return stall.StallModel(
-        flat_plate=s.flat_plate, p0_form=s.p0_form, tau1_chords=s.tau1_chords, tau2_chords=s.tau2_chords
-    )
+    return s.model()
 
 
 def model_for_cg(aircraft: ac_mod.Aircraft, database: AeroDatabase, static_margin: float) -> AircraftModel:

@@ -10,7 +10,10 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from perchpipe.aero.stall import StallModel
 
 
 @dataclass(frozen=True)
@@ -39,6 +42,25 @@ class StallSettings:
     p0_form: str
     tau1_chords: float
     tau2_chords: float
+
+    @classmethod
+    def from_config(cls, st: Mapping[str, Any]) -> StallSettings:
+        """The settings of a validated ``trajectories.stall`` mapping (every key present)."""
+        return cls(
+            flat_plate=str(st["flat_plate"]),
+            p0_form=str(st["p0_form"]),
+            tau1_chords=float(st["tau1_chords"]),
+            tau2_chords=float(st["tau2_chords"]),
+        )
+
+    def model(self) -> StallModel:
+        """The separated-flow model of (3.10)–(3.15) these settings describe (its other parameters at
+        their defaults)."""
+        from perchpipe.aero.stall import StallModel  # imported here: this module is standard library only
+
+        return StallModel(
+            flat_plate=self.flat_plate, p0_form=self.p0_form, tau1_chords=self.tau1_chords, tau2_chords=self.tau2_chords
+        )
 
 
 @dataclass(frozen=True)
@@ -112,12 +134,7 @@ class TrajectorySettings:
                 max_passes=int(mr["max_passes"]),
                 max_intervals=int(mr["max_intervals"]),
             ),
-            stall=StallSettings(
-                flat_plate=str(st["flat_plate"]),
-                p0_form=str(st["p0_form"]),
-                tau1_chords=float(st["tau1_chords"]),
-                tau2_chords=float(st["tau2_chords"]),
-            ),
+            stall=StallSettings.from_config(st),
             point_mass=None
             if pm is None
             else PointMassSettings(tuple(float(v) for v in pm["start_speeds"]), int(pm["n_starts"])),
