@@ -146,7 +146,11 @@ def fit(evaluator: Evaluator, settings: FitSettings) -> FitResult:
         times.append(ev.seconds)
         r = residuals(ev, numbers)
         _log.info(
-            "evaluation %d: %s -> cost %.6g (%.2f s)", len(times), dict(zip(keys, x.round(6))), 0.5 * r @ r, ev.seconds
+            "evaluation %d: %s -> cost %.6g (%.2f s)",
+            len(times),
+            {k: round(float(v), 6) for k, v in zip(keys, x)},
+            0.5 * r @ r,
+            ev.seconds,
         )
         return r
 

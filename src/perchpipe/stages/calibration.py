@@ -31,7 +31,7 @@ from perchpipe.stages.stability import StabilitySettings
 from perchpipe.stages.trim import settings as trim_settings
 from perchpipe.tools.io import configure_job_log, read_parquet, write_parquet
 
-__all__ = ["calibrated_aircraft", "parameters_frame", "run", "targets_frame"]
+__all__ = ["calibrated_aircraft", "parameters_frame", "render_figure", "run", "targets_frame"]
 
 _log = logging.getLogger("perchpipe.calibration")
 
@@ -192,3 +192,13 @@ def calibrated_aircraft(aircraft: Mapping[str, Any], parameters_path: str) -> di
     if stale:
         raise ValueError(f"{parameters_path}: calibrated from another aircraft: {'; '.join(stale)}")
     return apply(aircraft, dict(zip(frame["key"], frame["fitted"].astype(float))))
+
+
+def render_figure(*, targets: str, output: str, log: str | None = None) -> None:
+    """Rule ``figures_calibration``: the target table published / uncalibrated / calibrated as a PNG."""
+    from perchpipe.report.figures.calibration import calibration_figure
+    from perchpipe.report.figures.style import save_figure
+
+    configure_job_log(log)
+    frame, _ = read_parquet(targets, expected="calibration/targets")
+    save_figure(calibration_figure(frame), output)
