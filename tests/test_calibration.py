@@ -235,3 +235,12 @@ def test_calibrated_aircraft_round_trip(evaluator_factory, aircraft_map, tmp_pat
     moved = keys.apply(aircraft_map, {KEYS[1]: 0.07})
     with pytest.raises(ValueError, match="calibrated from another aircraft"):
         stage.calibrated_aircraft(moved, str(path))
+
+
+def test_a_published_range_is_a_dead_band_of_the_residual():
+    from perchpipe.calibration.fit import residual
+
+    ranged = target("x", published=3.5, sigma=0.5, published_min=3.0, published_max=4.0)
+    assert residual(3.2, ranged) == 0.0 and residual(4.5, ranged) == pytest.approx(1.0)
+    assert residual(2.0, ranged) == pytest.approx(-2.0) and residual(math.nan, ranged) == 100.0
+    assert residual(0.07, target("x", published=0.1, sigma=0.02)) == pytest.approx(-1.5)

@@ -1,6 +1,7 @@
 """The calibration fit: bounded least squares on the number targets, the qualitative ones checked after.
 
-The residual of a number target is (metric − published)/sigma (sigma from the target table), so
+The residual of a number target is (metric − published)/sigma (sigma from the target table; for a
+published range the distance outside it over sigma), so
 the cost is the χ²-like sum of squares :func:`scipy.optimize.least_squares` minimises (method
 ``trf``, the bounds of ``calibration.parameters``, ``x_scale`` the bounds' widths, a relative
 finite-difference step ``diff_step`` well above the integrator's noise). A metric that cannot be
@@ -25,7 +26,7 @@ from scipy.optimize import least_squares
 from perchpipe.calibration.evaluate import Evaluation, Evaluator
 from perchpipe.calibration.keys import check_keys, get
 
-__all__ = ["FitResult", "FitSettings", "Parameter", "fit", "residuals"]
+__all__ = ["FitResult", "FitSettings", "Parameter", "fit", "residual", "residuals"]
 
 _log = logging.getLogger(__name__)
 
@@ -96,13 +97,20 @@ class FitResult:
     calibrated: Evaluation
 
 
+def residual(value: float, target: Any) -> float:
+    """(metric − published)/sigma; for a published range, the distance outside it over sigma (0 inside:
+    the text gives no preference within "around 3-4 degrees")."""
+    if not math.isfinite(value):
+        return MISSING_RESIDUAL
+    lo, hi = target.published_min, target.published_max
+    if math.isfinite(lo) and math.isfinite(hi):
+        return (min(value - lo, 0.0) + max(value - hi, 0.0)) / target.sigma
+    return (value - target.published) / target.sigma
+
+
 def residuals(evaluation: Evaluation, targets: Sequence[Any]) -> np.ndarray:
-    """(metric − published)/sigma of every number target, in the table's order."""
-    out = []
-    for t in targets:
-        v = evaluation.metrics[t.id].value
-        out.append((v - t.published) / t.sigma if math.isfinite(v) else MISSING_RESIDUAL)
-    return np.asarray(out, dtype=float)
+    """:func:`residual` of every number target, in the table's order."""
+    return np.asarray([residual(evaluation.metrics[t.id].value, t) for t in targets], dtype=float)
 
 
 def _bound_side(value: float, p: Parameter) -> str:

@@ -26,12 +26,9 @@ from perchpipe.calibration.fit import FitResult, FitSettings, fit
 from perchpipe.calibration.keys import FITTABLE, apply, get
 from perchpipe.calibration.targets import read_targets, verdict
 from perchpipe.stages.aero import read_database
-from perchpipe.stages.simulate import SimulationSettings
-from perchpipe.stages.stability import StabilitySettings
-from perchpipe.stages.trim import settings as trim_settings
 from perchpipe.tools.io import configure_job_log, read_parquet, write_parquet
 
-__all__ = ["calibrated_aircraft", "parameters_frame", "render_figure", "run", "targets_frame"]
+__all__ = ["calibrated_aircraft", "parameters_frame", "run", "targets_frame"]
 
 _log = logging.getLogger("perchpipe.calibration")
 
@@ -122,6 +119,11 @@ def run(
     """Rule ``calibration``: writes ``outputs['parameters']`` and ``outputs['targets']``.
 
     ``cfg`` holds the ``calibration``, ``trim``, ``stability`` and ``simulation`` sections."""
+    # the stages' settings, imported here: those stages import calibrated_aircraft from this module
+    from perchpipe.stages.simulate import SimulationSettings
+    from perchpipe.stages.stability import StabilitySettings
+    from perchpipe.stages.trim import settings as trim_settings
+
     configure_job_log(log)
     settings = FitSettings.from_config(cfg["calibration"])
     table = read_targets(targets)
@@ -192,13 +194,3 @@ def calibrated_aircraft(aircraft: Mapping[str, Any], parameters_path: str) -> di
     if stale:
         raise ValueError(f"{parameters_path}: calibrated from another aircraft: {'; '.join(stale)}")
     return apply(aircraft, dict(zip(frame["key"], frame["fitted"].astype(float))))
-
-
-def render_figure(*, targets: str, output: str, log: str | None = None) -> None:
-    """Rule ``figures_calibration``: the target table published / uncalibrated / calibrated as a PNG."""
-    from perchpipe.report.figures.calibration import calibration_figure
-    from perchpipe.report.figures.style import save_figure
-
-    configure_job_log(log)
-    frame, _ = read_parquet(targets, expected="calibration/targets")
-    save_figure(calibration_figure(frame), output)

@@ -3,8 +3,8 @@
 The figures themselves live in :mod:`perchpipe.report.figures` (one module per chapter) and only
 draw frames; this module is the one that reads Parquet artifacts for them. One entry point per
 rule family: :func:`render_wing_figure`, :func:`render_polar_figure`, :func:`render_aero_figure`,
-:func:`render_stability_figure`, :func:`render_trim_or_simulation_figure` and
-:func:`trajectory_figure`; each takes the job's ``log`` file, which receives perchpipe's log records.
+:func:`render_stability_figure`, :func:`render_trim_or_simulation_figure`,
+:func:`render_calibration_figure` and :func:`trajectory_figure`; each takes the job's ``log`` file, which receives perchpipe's log records.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ from typing import Any
 
 import pandas as pd
 
+from perchpipe.report.figures.calibration import calibration_figure
 from perchpipe.report.figures.ch1 import WING_FIGURES
 from perchpipe.report.figures.ch2_aero import AERO_FIGURES, section_lift_figure
 from perchpipe.report.figures.ch2_flight import (
@@ -37,6 +38,7 @@ __all__ = [
     "WING_FIGURES",
     "TrajectoryArtifacts",
     "render_aero_figure",
+    "render_calibration_figure",
     "render_polar_figure",
     "render_simulation_figure",
     "render_stability_figure",
@@ -81,6 +83,12 @@ def render_aero_figure(
         raise ValueError(f"unknown aero figure {name!r}; expected one of {sorted(AERO_FIGURES)}")
     frames = {k: read_parquet(p, expected=f"aero/{k}")[0] for k, p in inputs.items()}
     save_figure(AERO_FIGURES[name](frames, aircraft), output)
+
+
+def render_calibration_figure(*, targets: str, output: str, log: str | None = None) -> None:
+    """The calibration's targets published / uncalibrated / calibrated (rule ``figures_calibration``, issue 18)."""
+    configure_job_log(log)
+    save_figure(calibration_figure(read_parquet(targets, expected="calibration/targets")[0]), output)
 
 
 def render_stability_figure(
