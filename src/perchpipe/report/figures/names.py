@@ -1,13 +1,13 @@
 """Figure names needed when the workflow is parsed: standard library only.
 
-``workflow/rules/trajectory.smk`` expands ``results/figures/{name}.png`` over
-:data:`TRAJECTORY_FIGURES` in an environment that may hold Snakemake alone (``snakemake --lint``),
-so this module imports nothing of the scientific stack.
+``workflow/rules/trajectory.smk`` and ``stall.smk`` expand ``results/figures/{name}.png`` over
+:data:`TRAJECTORY_FIGURES` and :data:`STALL_FIGURES` in an environment that may hold Snakemake
+alone (``snakemake --lint``), so this module imports nothing of the scientific stack.
 """
 
 from __future__ import annotations
 
-__all__ = ["TRAJECTORY_FIGURES"]
+__all__ = ["STALL_FIGURES", "TRAJECTORY_FIGURES"]
 
 #: Names of the Chapter 3 figures (results/figures/{name}.png), Figs 3.3 and 3.8-3.23, in the
 #: order of :data:`perchpipe.report.figures.ch3.TRAJECTORY_RENDERERS`.
@@ -30,3 +30,6 @@ TRAJECTORY_FIGURES: list[str] = [
     "fig_3_22_fixed_vs_morphing",
     "fig_3_23_elevator_authority",
 ]
+#: Names of the figures of the separated-flow model (results/figures/{name}.png), Figs 3.5-3.7, all
+#: drawn by rule stall_figures (workflow/rules/stall.smk, perchpipe.stages.stall_figures).
+STALL_FIGURES: list[str] = ["fig_3_5_mixing", "fig_3_6_static_stall", "fig_3_7_hysteresis"]
