@@ -42,6 +42,7 @@ include: "workflow/rules/trim.smk"
 include: "workflow/rules/stability.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/trajectory.smk"
+include: "workflow/rules/stall.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -68,4 +69,5 @@ rule all:
         "results/trajectories/summary.parquet",
         "results/trajectories/orderings.parquet",
         TRAJECTORY_FIGURE_OUTPUTS,
+        STALL_OUTPUTS,
         REPRODUCTION_OUTPUT,

@@ -278,6 +278,7 @@ def test_consumers_follow_the_params() -> None:
         "trajectory",
         "trajectory_round1",
         "trajectory_summary",
+        "stall_figures",
     ]
     assert [r for r, _ in configdoc.consumers(("polar_grid", "n_crit"), uses)] == ["airfoil_polars"]
     assert [r for r, _ in configdoc.consumers(("aero", "tail", "shards"), uses)] == [
@@ -291,6 +292,7 @@ def test_consumers_follow_the_params() -> None:
         "simulate",
         "trajectory",
         "trajectory_round1",
+        "stall_figures",
     ]
     assert configdoc.aircraft_consumers("tail", uses)[:2] == ["aero_table_shard", "aero_table_gather"]
     after_wing = configdoc.downstream(["wing_study"], graph)
