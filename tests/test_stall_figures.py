@@ -189,3 +189,32 @@ def test_stage_writes_the_figures_and_the_curves(model, synthetic_database, tmp_
     np.testing.assert_allclose(p0["p0"], _atan_p0(p0["alpha_deg"].to_numpy()), atol=5e-6)
     with pytest.raises(ValueError, match="outputs lack"):
         stall_figures.run(cfg=cfg, aircraft=ARES, **paths, outputs={"curves": outputs["curves"]})
+
+
+def test_stage_flies_the_calibrated_aircraft(model, synthetic_database, tmp_path) -> None:
+    """With the calibration's parameters artifact, the curves are those of the calibrated aircraft."""
+    import pandas as pd
+    from test_aerotable import ARES
+
+    from perchpipe.aircraft import airframe as ac_mod
+    from perchpipe.report.figures.names import STALL_FIGURES
+    from perchpipe.stages import stall_figures
+
+    database, _ = synthetic_database
+    paths = {k: str(tmp_path / f"{k}.parquet") for k in ("wingbody", "tail")}
+    write_parquet(database.wingbody, paths["wingbody"], artifact="aero/wingbody", config_slice={})
+    write_parquet(database.tail, paths["tail"], artifact="aero/tail", config_slice={})
+    margin = float(ARES["mass"]["static_margin"])
+    fitted = pd.DataFrame({"key": ["mass.static_margin"], "initial": [margin], "fitted": [margin + 0.07]})
+    calibration = str(tmp_path / "parameters.parquet")
+    write_parquet(fitted, calibration, artifact="calibration/parameters", config_slice={})
+    outputs = {n: str(tmp_path / f"{n}.png") for n in STALL_FIGURES} | {"curves": str(tmp_path / "curves.parquet")}
+    cfg = {"stall": {"flat_plate": "dissertation", "p0_form": "smooth", "tau1_chords": 4.0, "tau2_chords": 1.5}}
+    quick = stall_figures.FigureSettings(
+        p0_alpha_deg=(0.0, 90.0, 5.0), static_alpha_deg=(-10.0, 90.0, 5.0), reduced_frequencies=(0.1,), n_cycles=2
+    )
+    stall_figures.run(cfg=cfg, aircraft=ARES, **paths, outputs=outputs, calibration=calibration, figures=quick)
+    cg = read_parquet(outputs["curves"], expected="stall/curves")[1]["extra"]["summary"]["body_cg_x_m"]
+    calibrated = {**ARES, "mass": {**ARES["mass"], "static_margin": margin + 0.07}}
+    expected = AircraftModel.build(ac_mod.aircraft_from_mapping(calibrated), database).body_cg_x_m
+    assert cg == pytest.approx(expected, abs=1e-12) and abs(cg - model.body_cg_x_m) > 1e-3

@@ -11,6 +11,7 @@ run(
     aircraft=snakemake.params.aircraft,
     wingbody=snakemake.input.wingbody,
     tail=snakemake.input.tail,
+    calibration=snakemake.input.get("calibration"),  # the calibrated aircraft, when the rule has that input
     outputs=dict(snakemake.output),
     log=snakemake.log[0],
 )

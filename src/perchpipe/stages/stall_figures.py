@@ -26,6 +26,7 @@ from perchpipe.report.figures.ch3_stall import hysteresis_figure, mixing_figure,
 from perchpipe.report.figures.names import STALL_FIGURES
 from perchpipe.report.figures.style import save_figure
 from perchpipe.stages.aero import read_database
+from perchpipe.stages.calibration import calibrated_aircraft
 from perchpipe.stages.trajectory.settings import StallSettings
 from perchpipe.tools.io import configure_job_log, write_parquet
 
@@ -124,12 +125,17 @@ def run(
     tail: str,
     outputs: Mapping[str, str],
     log: str | None = None,
+    calibration: str | None = None,
     figures: FigureSettings = FigureSettings(),
 ) -> None:
     """Rule ``stall_figures``: ``cfg`` the ``trajectories`` slice holding ``stall``, ``aircraft`` the
     aircraft mapping; writes ``outputs[name]`` for each of :data:`STALL_FIGURES` and ``outputs["curves"]``
-    (``figures``: what they show, the rule's defaults unless a test asks for less)."""
+    (``figures``: what they show, the rule's defaults unless a test asks for less).
+
+    ``calibration``: the calibration stage's parameters artifact; the aircraft is then
+    :func:`perchpipe.stages.calibration.calibrated_aircraft` of ``aircraft`` (issue 18)."""
     configure_job_log(log)
+    aircraft = aircraft if calibration is None else calibrated_aircraft(aircraft, calibration)
     missing = [k for k in (*STALL_FIGURES, CURVES) if k not in outputs]
     if missing:
         raise ValueError(f"stall_figures: outputs lack {missing}")
