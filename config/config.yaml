@@ -85,18 +85,20 @@ trim:
     alpha_deg: {start: -3.0, stop: 10.0, step: 0.5}   # Fig 2.9 range [deg]
     flaperon_deg: [0.0, 5.0, 10.0]                     # symmetric flaperon settings [deg]
   # Morphing schedules, each parameter linear from its first to its second value (Fig 2.11).
-  # Boom angles are "45 -> -15 deg" as read from the source (Fig. 2.11); with our boom-down-
-  # positive convention that swings the boom tip up by 60 deg (docs/decisions.md; issue 18).
+  # Perch initiation: "a wing incidence rotation by 5 deg and a rotation of the tail boom downward by
+  # 60 deg" -- with the boom down positive that is -15 -> 45 deg, Table 2.1's whole range; the tail
+  # incidence (from the boom) follows the boom "to keep the tail surface horizontal". The pitch-up
+  # has "no geometrical reconfiguration": the cruise configuration of Table 3.1 (docs/decisions.md).
   maneuvers:
     perch_initiation:
       alpha_deg: [0.0, 5.0]
       incidence_deg: [0.0, -5.0]
-      boom_deg: [45.0, -15.0]
-      tail_incidence_deg: [0.0, 0.0]
+      boom_deg: [-15.0, 45.0]
+      tail_incidence_deg: [-15.0, 45.0]
     pitch_up:
       alpha_deg: [0.0, 5.0]
-      boom_deg: [45.0, 45.0]
-      tail_incidence_deg: [0.0, 0.0]
+      boom_deg: [-15.0, -15.0]
+      tail_incidence_deg: [-15.0, -15.0]
   maneuver_steps: 41        # trim points along each schedule [-]
 
 # Chapter 2: linear longitudinal stability at every trim point (Eq. 17, Figs 2.10, 2.13)

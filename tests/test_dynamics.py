@@ -100,9 +100,14 @@ def test_separation_blend_limits(model):
     assert float(same.CM) == pytest.approx(float(attached.CM), rel=1e-12)
     assert 0.3 < model.body_area_fraction < 0.5  # centre body 0.6 m x 0.5 m of 0.70 m²
     # Wing-body alone at 60°, fully separated: lift and drag of the flat plate (eqs. 10-11).
+    # (no tail, and no parasite drag: the flat plate alone)
     alone = dataclasses.replace(
         model,
-        aircraft=dataclasses.replace(model.aircraft, tail=dataclasses.replace(model.aircraft.tail, efficiency=1e-12)),
+        aircraft=dataclasses.replace(
+            model.aircraft,
+            tail=dataclasses.replace(model.aircraft.tail, efficiency=1e-12),
+            parasite_drag_coefficient=0.0,
+        ),
     )
     a = np.radians(60.0)
     sep = aircraft_loads.loads(alone, 10.0, a, 0.0, 0.0, c, aircraft_loads.Separation(0.0, 0.0, 0.0))

@@ -45,7 +45,7 @@ def test_cruise_trim_equals_the_chapter_2_trim(model):
     )
     cruise = aircraft.cruise_trim(model, problem, np.radians(3.0))
     assert cruise.converged and cruise.residual < 1e-10
-    ref = trim.trim_points(model, np.radians([3.0]), 0.0, 0.0, np.radians(-15.0), 0.0).iloc[0]
+    ref = trim.trim_points(model, np.radians([3.0]), 0.0, 0.0, np.radians(-15.0), np.radians(-15.0)).iloc[0]
     sc = perching.Scales.of(model)
     assert cruise.V * sc.speed_mps == pytest.approx(ref.V_mps, rel=1e-6)
     assert np.degrees(cruise.controls.elevator_rad) == pytest.approx(ref.elevator_deg, abs=1e-4)
@@ -193,7 +193,11 @@ def test_elevator_authority_matches_the_numpy_loads(conventional, model):
     sep = aircraft_loads.Separation(*r.states[k, 6:9], problem.stall_model)
 
     def cm(de):
-        ctrl = perching._controls(perching.PerchControls(**{**vars(c), "elevator_rad": de}), model.aircraft.weight_N)
+        ctrl = perching._controls(
+            perching.PerchControls(**{**vars(c), "elevator_rad": de}),
+            model.aircraft.weight_N,
+            perching.Scales.of(model).time_s,
+        )
         return float(aircraft_loads.loads(model, V * sc.speed_mps, alpha, q / sc.time_s, alpha_dot, ctrl, sep).CM)
 
     nominal = cm(c.elevator_rad)

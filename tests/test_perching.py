@@ -40,7 +40,7 @@ def test_attached_flow_agrees_with_the_dimensional_eom(model):
 
 def test_steady_glide_reproduces_the_glide_angle_and_mixing_states(model):
     """Fixed controls, no thrust: the aircraft settles on γ = −atan(C_D/C_L) with p_i = p0(α_i)."""
-    tr = trim.trim_points(model, np.radians([6.0]), 0.0, 0.0, BOOM, 0.0).iloc[0]
+    tr = trim.trim_points(model, np.radians([6.0]), 0.0, 0.0, BOOM, BOOM).iloc[0]
     c = perching.PerchControls(boom_rad=BOOM, elevator_rad=np.radians(tr.elevator_deg))
     sc = perching.Scales.of(model)
     a = np.radians(6.0)

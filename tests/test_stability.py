@@ -34,7 +34,7 @@ def smooth_model(synthetic_database):
 
 
 def trim_row(model, alpha_deg, flap=FLAP, boom=BOOM, incidence=0.0):
-    frame = trim.trim_points(model, np.radians([alpha_deg]), flap, incidence, boom, 0.0)
+    frame = trim.trim_points(model, np.radians([alpha_deg]), flap, incidence, boom, boom)
     row = frame.iloc[0].to_dict()
     assert row["status"] == trim.TRIMMED, row
     return row
@@ -270,14 +270,14 @@ def test_short_period_loses_damping_at_high_alpha(model):
 
 def test_perch_initiation_short_period_damping_falls(model):
     """Ch. 2 §6: "during the perch initiation the short-period damping falls, because the tail
-    moment arm shrinks". Reported, not required: with this stand-in's boom geometry and the
-    config's schedule (θ_b 45° → −15°, boom down positive), the arm x_tail − x_cg grows."""
+    moment arm shrinks": with the boom swung down (θ_b −15° → 45°, down positive) and the tail kept
+    level, the arm x_tail − x_cg shrinks and ζ falls."""
     cfg = {
         "perch_initiation": {
             "alpha_deg": [0.0, 5.0],
             "incidence_deg": [0.0, -5.0],
-            "boom_deg": [45.0, -15.0],
-            "tail_incidence_deg": [0.0, 0.0],
+            "boom_deg": [-15.0, 45.0],
+            "tail_incidence_deg": [-15.0, 45.0],
         }
     }
     frame = trim.maneuvers(model, trim_schedules(cfg), 11)
@@ -287,11 +287,7 @@ def test_perch_initiation_short_period_damping_falls(model):
         _, _, recs = analyse_point(model, row)
         zetas.append(family(recs, "short_period")[1])
         arms.append(stability.stability_derivatives(model, row)["tail_arm_m"])
-    if not zetas[-1] < zetas[0]:
-        pytest.xfail(
-            f"short-period ζ rises along the perch initiation, {zetas[0]:.3f} → {zetas[-1]:.3f} "
-            f"(tail arm {arms[0]:.3f} → {arms[-1]:.3f} m): not reproduced with this geometry"
-        )
+    assert arms[-1] < arms[0]
     assert zetas[-1] < zetas[0]
 
 
@@ -309,7 +305,7 @@ def test_run_writes_every_trim_point(model, synthetic_database, tmp_path):
     write_parquet(database.tail, paths["tail"], artifact="aero/tail", config_slice={})
     sweep = trim.sweep(model, grid_values({"start": -2.0, "stop": 10.0, "step": 3.0}), [0.0, 5.0])
     sweep.loc[0, "status"] = trim.ELEVATOR_LIMIT  # as if the ruddervator had saturated
-    cfg = {"pitch_up": {"alpha_deg": [0.0, 5.0], "boom_deg": [45.0, 45.0]}}
+    cfg = {"pitch_up": {"alpha_deg": [0.0, 5.0], "boom_deg": [-15.0, -15.0]}}
     mv = trim.maneuvers(model, trim_schedules(cfg), 5)
     extra = {"body_cg_x_m": model.body_cg_x_m}
     write_parquet(sweep, paths["sweep"], artifact="trim/sweep", config_slice={}, extra=extra)

@@ -11,11 +11,15 @@
 #   incidence_deg (i_w)   outboard wing panels rotated nose-up positive (a twist change there)
 #   flaperon_deg (δa)     symmetric flaperons, trailing edge down positive
 #   boom_deg (θ_b)        tail boom rotated DOWN positive about the hinge [A: Table 3.1, docs/decisions.md]
-#   tail_incidence_deg (θ_t)  tail chord relative to the fuselage x-axis, nose-up positive [A]
+#   tail_incidence_deg (θ_t)  tail chord relative to the BOOM, leading edge down positive, so the
+#                         tail's incidence to the fuselage axis is θ_b − θ_t and θ_t = θ_b is a level
+#                         tail [R: "to keep the tail surface horizontal as the tail boom rotates";
+#                         docs/decisions.md]
 #   elevator_deg (δe)     symmetric ruddervators, trailing edge down positive
 name: ARES-C
 mass_kg: 4.08                 # W = 40 N [V L899]
 gravity_mps2: 9.80665
+parasite_drag_coefficient: 0.01  # [A] C_D0 on S of the fuselage pod, boom and struts (the lifting line has none); calibrated
 
 wing:                         # blended wing-body as one lifting line
   span_m: 2.0                 # [V L897]
@@ -59,11 +63,8 @@ mass:                         # [A] point-mass split; I_y about the c.g. ~ 0.37 
 nominal:                      # cruise configuration (Table 3.1 nominal)
   incidence_deg: 0.0
   flaperon_deg: 0.0
-  boom_deg: -15.0
-  # Table 3.1 gives -15 deg, in a convention the OCR loses [U]. Measured from the fuselage axis
-  # (our convention; issue 18 revisits it) -15 deg stalls the tail in cruise (its lift slope falls to
-  # 0.6 /rad in results/aero/tail.parquet), so the cruise tail is aligned with the fuselage.
-  tail_incidence_deg: 0.0
+  boom_deg: -15.0            # Table 3.1: the boom 15 deg up, its lower bound
+  tail_incidence_deg: -15.0  # Table 3.1; from the boom, so the cruise tail is level (θ_b − θ_t = 0)
   elevator_deg: 0.0
 
 limits:                       # Table 2.1 (database ranges) and Table 3.1 (actuators)

@@ -425,8 +425,8 @@ properties:
             boom_deg: *pair
             tail_incidence_deg: *pair
         default:
-          perch_initiation: {alpha_deg: [0.0, 5.0], incidence_deg: [0.0, -5.0], boom_deg: [45.0, -15.0], tail_incidence_deg: [0.0, 0.0]}
-          pitch_up: {alpha_deg: [0.0, 5.0], boom_deg: [45.0, 45.0], tail_incidence_deg: [0.0, 0.0]}
+          perch_initiation: {alpha_deg: [0.0, 5.0], incidence_deg: [0.0, -5.0], boom_deg: [-15.0, 45.0], tail_incidence_deg: [-15.0, 45.0]}
+          pitch_up: {alpha_deg: [0.0, 5.0], boom_deg: [-15.0, -15.0], tail_incidence_deg: [-15.0, -15.0]}
       maneuver_steps:
         description: Number of trim points along each schedule.
         type: integer

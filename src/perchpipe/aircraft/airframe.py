@@ -69,6 +69,7 @@ class Aircraft:
     name: str
     mass_kg: float
     gravity_mps2: float
+    parasite_drag_coefficient: float  # C_D0 on S of fuselage, boom and struts (not in the lifting line)
     wing: WingSpec
     tail: TailSpec
     mass: MassSpec
@@ -130,6 +131,7 @@ def aircraft_from_mapping(d: Mapping[str, Any], where: str = "aircraft") -> Airc
         mass=_spec(MassSpec, d["mass"]),
         nominal={k: float(v) for k, v in d["nominal"].items()},
         limits=dict(d["limits"]),
+        parasite_drag_coefficient=float(d["parasite_drag_coefficient"]),
     )
 
 

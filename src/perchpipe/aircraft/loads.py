@@ -3,14 +3,23 @@
 The wing-body comes from the database at (α, i_w, δa, θ_b) with the downwash ε it sheds at the
 tail, and the tail at its own angle of attack
 
-    α_t = α + θ_t − ε(t − l_t/V) + q l_t/V,    ε(t − l_t/V) ≈ ε(α) − (dε/dα) α̇ l_t/V,
+    α_t = α + θ_b − θ_t − p_wb ε(t − l_t/V) + [(q l_t + ẇ_b) cos α − (q z_t + u̇_b) sin α]/V,
+    ε(t − l_t/V) ≈ ε(α) − (dε/dα) α̇ l_t/V,
 
-so the tail supplies the pitch-rate and downwash-lag (α̇) damping of the Datcom tail-volume
-relations physically. The wing-body adds the Datcom wing rotary terms ΔC_Lq = (½ + 2 x_w/c̄)
-C_Lα,w q̂ and a 10 % increment of the tail's C_mq. In separated flow (Chapter 3) each surface
-blends its attached and flat-plate loads with its own mixing state, (3.15): the centre body at α,
-the outboard wings at α + i_w, the tail at α_t. Forces are moved to the boom-dependent c.g. with
-M_y = r_z f_x − r_x f_z in body axes (x forward, z down). Equations: docs/methods/ch2-aircraft.md.
+with θ_t measured from the boom (positive leading edge down), so that the tail's incidence to the
+fuselage axis is θ_b − θ_t and Table 3.1's nominal θ_b = θ_t = −15° is a level tail. The bracket is
+the normal velocity at the tail from the body's pitch rate (arm l_t aft, z_t below the c.g.) and
+from the boom's own rotation, the plunge (u̇_b, ẇ_b) = θ̇_b (L_b sin θ_b + ∂x_cg/∂θ_b, L_b cos θ_b +
+∂z_cg/∂θ_b) forward and down: the tail's velocity relative to the c.g., which moves with the boom.
+The tail supplies the pitch-rate and downwash-lag (α̇) damping of the Datcom tail-volume relations
+physically. The wing-body adds the Datcom wing rotary terms ΔC_Lq = (½ + 2 x_w/c̄) C_Lα,w q̂ and a
+10 % increment of the tail's C_mq, and the constant parasite drag C_D0 of the fuselage, boom and
+struts. In separated flow (Chapter 3) each surface blends its attached and flat-plate loads with its
+own mixing state, (3.15): the centre body at α, the outboard wings at α + i_w, the tail at α_t; the
+downwash and the Datcom wing-body increments, attached-flow quantities, are scaled by the wing-
+body's attached share p_wb (the area-weighted mixing state of centre body and wings). Forces are
+moved to the boom-dependent c.g. with M_y = r_z f_x − r_x f_z in body axes (x forward, z down).
+Equations: docs/methods/ch2-aircraft.md.
 
 :func:`aero_state` holds the physics, on NumPy arrays (``xp = NUMPY``, the :class:`NumpyLookup`
 of the model's GridFunctions) or on CasADi symbols (``xp = CASADI`` with a :class:`CasadiLookup`);
@@ -42,7 +51,7 @@ class Controls:
     flaperon_rad: float = 0.0
     incidence_rad: float = 0.0
     boom_rad: float = np.radians(-15.0)
-    tail_incidence_rad: float = 0.0
+    tail_incidence_rad: float = np.radians(-15.0)  # from the boom, leading edge down: level tail at θ_b = θ_t
     thrust_N: float = 0.0
     boom_rate_radps: float = 0.0
 
@@ -198,16 +207,28 @@ def aero_state(
     mp = ac_mod.mass_properties(ac, c.boom_rad, model.body_cg_x_m, am)
     x_t, z_t = ac_mod.tail_position(ac.tail, c.boom_rad, am)
     arm = x_t - mp.x_cg_m  # tail aft of the c.g.
+    below = mp.z_cg_m - z_t  # tail below the c.g.
     alpha_wing = alpha + c.incidence_rad
     ca, sa = xp.cos(alpha), xp.sin(alpha)
+    attached_share = 1.0  # p_wb: the wing-body's attached share (downwash, Datcom increments)
     if separation is not None:
         sep = separation
         pb, pw, pt = (np.asarray(p, dtype=float) if xp is NUMPY else p for p in (sep.p_body, sep.p_wing, sep.p_tail))
         CL_wb, CD_wb, CM_nose = _blend_wingbody(model, alpha, alpha_wing, (pb, pw), sep.model, wb, ca, sa, xp)
+        attached_share = model.body_area_fraction * pb + (1.0 - model.body_area_fraction) * pw
+        eps, deps = attached_share * eps, attached_share * deps
+    CD_wb = CD_wb + ac.parasite_drag_coefficient
+    # Normal velocity at the tail, over V, from the pitch rate and from the boom's rotation (the
+    # plunge): the tail's velocity relative to the c.g., which itself moves as the boom swings.
+    L_b, b, b_dot = ac.tail.boom_length_m, c.boom_rad, c.boom_rate_radps
+    fwd = (L_b * xp.sin(b) + mp.dx_cg_dboom_m) * b_dot  # body x forward (the file's x is aft)
+    down = (L_b * xp.cos(b) + mp.dz_cg_dboom_m) * b_dot  # body z down (the file's z is up)
+    rate_normal = ((q * arm + down) * ca - (q * below + fwd) * sa) / V
+    incidence_to_fuselage = c.boom_rad - c.tail_incidence_rad
 
     def at(alpha_dot: Any) -> LoadValues:
         alpha_dot = np.asarray(alpha_dot, dtype=float) if xp is NUMPY else alpha_dot
-        a_t = alpha + c.tail_incidence_rad - (eps - deps * alpha_dot * arm / V) + q * arm / V
+        a_t = alpha + incidence_to_fuselage - (eps - deps * alpha_dot * arm / V) + rate_normal
         tl, tail_slope = lookup.tail(deg(a_t), deg(c.elevator_rad))  # slope per radian
         CL_t, CD_t, CM_t = tl[0], tl[1], tl[2]
         if separation is not None:
@@ -224,8 +245,8 @@ def aero_state(
         # Datcom wing-body rotary increments; the tail's own follow from q l_t/V in α_t above.
         q_hat = q * mac / (2.0 * V)
         x_w = ac.wing.quarter_chord_x_m - mp.x_cg_m  # wing a.c. aft of the c.g.
-        dCL_q = (0.5 + 2.0 * x_w / mac) * model.wing_lift_slope * q_hat
-        dCM_q = 0.1 * (-2.0 * k_t * (arm / mac) ** 2 * tail_slope) * q_hat
+        dCL_q = attached_share * (0.5 + 2.0 * x_w / mac) * model.wing_lift_slope * q_hat
+        dCM_q = attached_share * 0.1 * (-2.0 * k_t * (arm / mac) ** 2 * tail_slope) * q_hat
         surfaces = ((CL_wb + dCL_q, CD_wb, CM_nose + dCM_q), (CL_t, CD_t, CM_t))
         return _resolve_forces(model, surfaces, (alpha, eps, ca, sa, a_t), (mp, x_t, z_t), Q, xp)
 

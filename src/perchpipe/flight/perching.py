@@ -47,7 +47,7 @@ class PerchControls:
     thrust_to_weight: float = 0.0
     incidence_rad: float = 0.0
     boom_rad: float = np.radians(-15.0)
-    tail_incidence_rad: float = 0.0
+    tail_incidence_rad: float = np.radians(-15.0)  # from the boom: level tail at θ_b = θ_t
     elevator_rad: float = 0.0
     incidence_rate: float = 0.0
     boom_rate: float = 0.0
@@ -69,7 +69,8 @@ class Scales:
         return cls(l, float(np.sqrt(g * l)), float(np.sqrt(l / g)))
 
 
-def _controls(c: PerchControls, weight_N: float, flaperon_rad: float = 0.0) -> Controls:
+def _controls(c: PerchControls, weight_N: float, time_s: float, flaperon_rad: float = 0.0) -> Controls:
+    """The loads' :class:`Controls` of the perching controls (the boom rate made dimensional, ``time_s`` = √(l/g))."""
     return Controls(
         elevator_rad=c.elevator_rad,
         flaperon_rad=flaperon_rad,
@@ -77,6 +78,7 @@ def _controls(c: PerchControls, weight_N: float, flaperon_rad: float = 0.0) -> C
         boom_rad=c.boom_rad,
         tail_incidence_rad=c.tail_incidence_rad,
         thrust_N=c.thrust_to_weight * weight_N,
+        boom_rate_radps=c.boom_rate / time_s,
     )
 
 
@@ -108,7 +110,7 @@ def perching_terms(
     sc = Scales.of(model)
     alpha = theta - gamma
     V_d, q_d = V * sc.speed_mps, q / sc.time_s
-    ctrl = _controls(c, ac.weight_N, flaperon_rad)
+    ctrl = _controls(c, ac.weight_N, sc.time_s, flaperon_rad)
     aero = aero_state(model, V_d, alpha, q_d, ctrl, Separation(pb, pw, pt, stall_model), xp, lookup)
     T = c.thrust_to_weight
 
@@ -126,7 +128,11 @@ def perching_terms(
     # Goman–Khrabrov states, (3.13), τ = τ̂ c/V in nondimensional time: τ̂ (c/l)/V.
     chords = surface_chords(model)
     angles = (alpha, alpha + c.incidence_rad, a_t)
-    rates = (alpha_dot, alpha_dot + c.incidence_rate, alpha_dot + c.tail_incidence_rate)
+    rates = (
+        alpha_dot,
+        alpha_dot + c.incidence_rate,
+        alpha_dot + c.boom_rate - c.tail_incidence_rate,
+    )  # α_t: α + θ_b − θ_t
     p_dot = [
         stall.mixing_rate(p, a, ad, V, chord / sc.length_m, stall_model, xp)
         for p, a, ad, chord in zip((pb, pw, pt), angles, rates, chords)
@@ -154,7 +160,14 @@ def steady_mixing_states(
     model: AircraftModel, stall_model: stall.StallModel, alpha_rad: float, c: PerchControls, V: float = 1.0
 ) -> tuple[float, float, float]:
     """p0 of each surface at α with no rates: the mixing states of a steady flight condition."""
-    ld = loads(model, V * Scales.of(model).speed_mps, alpha_rad, 0.0, 0.0, _controls(c, model.aircraft.weight_N))
+    ld = loads(
+        model,
+        V * Scales.of(model).speed_mps,
+        alpha_rad,
+        0.0,
+        0.0,
+        _controls(c, model.aircraft.weight_N, Scales.of(model).time_s),
+    )
     angles = (alpha_rad, alpha_rad + c.incidence_rad, float(ld.alpha_tail_rad))
     return tuple(float(stall.steady_mixing(a, stall_model)) for a in angles)  # type: ignore[return-value]
 

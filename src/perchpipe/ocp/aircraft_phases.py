@@ -39,8 +39,9 @@ from perchpipe.ocp.transcription import CollocationPhase
 FloatArray = NDArray[np.float64]
 Guess = tuple[FloatArray, FloatArray, FloatArray, float]
 V, GAMMA, Q, THETA, X, H = FLIGHT.rows("V", "gamma", "q", "theta", "x", "h")
-#: δe → θ_t scaling when a conventional optimum seeds a morphing guess (flap effectiveness)
-ELEVATOR_TO_TAIL_INCIDENCE = 0.6
+#: δe → θ_t scaling when a conventional optimum seeds a morphing guess: the flap effectiveness 0.6,
+#: negative because θ_t (from the boom, leading edge down) lowers the tail's α (α_t = α + θ_b − θ_t − ε)
+ELEVATOR_TO_TAIL_INCIDENCE = -0.6
 #: least speed of the dive's states (the climb's is half its final speed, at most 0.05)
 DIVE_MIN_SPEED = 0.2
 

@@ -24,7 +24,7 @@ description: >-
   z up.
 type: object
 additionalProperties: false
-required: [name, mass_kg, gravity_mps2, wing, tail, mass, nominal, limits]
+required: [name, mass_kg, gravity_mps2, parasite_drag_coefficient, wing, tail, mass, nominal, limits]
 properties:
   name:
     description: Name of the aircraft, for labels and file metadata.
@@ -45,6 +45,15 @@ properties:
     type: number
     minimum: 1
     maximum: 30
+  parasite_drag_coefficient:
+    description: >-
+      Parasite drag coefficient C_D0 on the wing area S of what the lifting line does not see
+      (fuselage pod, boom, tail boom fairings, landing struts), added to the wing-body drag at
+      every state, attached or separated. In [0, 0.1]: small UAVs of this size have 0.005-0.03;
+      0.1 would be a brick.
+    type: number
+    minimum: 0
+    maximum: 0.1
 
   wing:
     description: >-
@@ -240,10 +249,15 @@ properties:
         description: Symmetric flaperon deflection δa, trailing edge down positive, in degrees.
         $ref: "#/$defs/angle_deg"
       boom_deg:
-        description: Boom angle θ_b, rotated down positive about the hinge, in degrees.
+        description: >-
+          Boom angle θ_b, rotated down positive about the hinge (the tail moves down and the boom
+          pitches nose-up by θ_b), in degrees.
         $ref: "#/$defs/angle_deg"
       tail_incidence_deg:
-        description: Tail incidence θ_t relative to the fuselage x-axis, nose-up positive, in degrees.
+        description: >-
+          Tail incidence θ_t relative to the boom, leading edge down positive, in degrees: the
+          tail's incidence to the fuselage axis is θ_b − θ_t, so θ_t = θ_b is a level tail
+          (Table 3.1's nominal −15°/−15°).
         $ref: "#/$defs/angle_deg"
       elevator_deg:
         description: Symmetric ruddervator deflection δe, trailing edge down positive, in degrees.

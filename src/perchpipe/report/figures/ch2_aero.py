@@ -109,7 +109,8 @@ def aircraft_figure(aircraft_def: Mapping[str, Any], states: Mapping[str, Mappin
             lw=1.5,
         )
         side.plot([tail.hinge_x_m, float(xt)], [tail.hinge_z_m, float(zt)], color=color, lw=2, label=label)
-        ti = np.radians(st.get("tail_incidence_deg", 0.0))
+        # the tail chord's incidence to the fuselage, nose-up: θ_b − θ_t (θ_t from the boom, leading edge down)
+        ti = np.radians(st.get("boom_deg", 0.0) - st.get("tail_incidence_deg", st.get("boom_deg", 0.0)))
         side.plot(
             [float(xt) - 0.25 * tail_chord * np.cos(ti), float(xt) + 0.75 * tail_chord * np.cos(ti)],
             [float(zt) + 0.25 * tail_chord * np.sin(ti), float(zt) - 0.75 * tail_chord * np.sin(ti)],
@@ -183,14 +184,14 @@ AERO_FIGURES: dict[str, Callable[..., plt.Figure]] = {
     "fig_2_2_aircraft": lambda d, ac: aircraft_figure(
         ac,
         {
-            "cruise (θ_b −15°, θ_t 0°)": {
+            "cruise (θ_b −15°, θ_t −15°: level tail)": {
                 "boom_deg": ac["nominal"]["boom_deg"],
                 "tail_incidence_deg": ac["nominal"]["tail_incidence_deg"],
                 "incidence_deg": 0.0,
             },
-            "perch initiation (θ_b +45°, i_w −5°)": {
+            "perch initiation (θ_b +45°, θ_t +45°, i_w −5°)": {
                 "boom_deg": 45.0,
-                "tail_incidence_deg": 0.0,
+                "tail_incidence_deg": 45.0,
                 "incidence_deg": -5.0,
             },
         },

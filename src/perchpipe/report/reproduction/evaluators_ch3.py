@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from perchpipe.report.reproduction.inputs import ReportInputs
-from perchpipe.report.reproduction.references import Claim, Published, Reference
+from perchpipe.report.reproduction.references import Claim, Reference
 from perchpipe.report.reproduction.render import markdown_table
 from perchpipe.report.reproduction.verdicts import (
     NOT_COMPUTED,
@@ -203,13 +203,7 @@ def chapter_3(inputs: ReportInputs, ref: Reference) -> Section:
                 ours = float(limits["rate_dps"][control])
                 text = f"{ours:g} deg/s"
 
-            def limit_reason(control: str = control, what: str = what, text: str = text, p: Published = p) -> str:
-                if (control, what) == ("tail_incidence", "nominal"):
-                    return (
-                        f"the published nominal θ_t = {fmt(p.value)}° would stall the tail in cruise under our "
-                        "convention (θ_t from the fuselage axis, the tail sees α + θ_t − ε), so the cruise tail is "
-                        f"aligned with the fuselage: θ_t = {text} (config/aircraft/ares_c.yaml; docs/decisions.md)"
-                    )
+            def limit_reason(text: str = text) -> str:
                 return f"config/aircraft/ares_c.yaml sets {text}"
 
             rows.append(value_row(p, ours, text, reason=limit_reason))
