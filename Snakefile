@@ -38,6 +38,7 @@ check_config(config)
 include: "workflow/rules/wing_study.smk"
 include: "workflow/rules/polars.smk"
 include: "workflow/rules/aero.smk"
+include: "workflow/rules/calibration.smk"
 include: "workflow/rules/trim.smk"
 include: "workflow/rules/stability.smk"
 include: "workflow/rules/simulate.smk"
@@ -59,6 +60,8 @@ rule all:
         POLAR_FIGURE_OUTPUTS,
         AERO_OUTPUTS,
         AERO_FIGURE_OUTPUTS,
+        CALIBRATION_OUTPUTS,
+        CALIBRATION_FIGURE_OUTPUTS,
         TRIM_OUTPUTS,
         STABILITY_OUTPUTS,
         STABILITY_FIGURE_OUTPUTS,

@@ -79,6 +79,24 @@ aero:
     elevator_deg: {start: -20.0, stop: 20.0, step: 2.5}    # Table 2.1: -20 to 20 deg
     shards: 2                # parallel jobs for the tail table [-]
 
+# Chapter 2 (issue 18): the stand-in's assumed [A] parameters fitted to the published Chapter 2
+# behaviour (resources/dissertation/calibration_targets.csv) by bounded least squares; trim,
+# stability, simulate and trajectory use the calibrated aircraft. Only keys the aero database
+# does not depend on may be listed; the bounds keep a plausible 2 m, 40 N airframe.
+calibration:
+  enabled: true              # false: the artifacts carry fitted = initial (the aircraft file as it is)
+  parameters:
+    - {key: parasite_drag_coefficient, lower: 0.01, upper: 0.06}    # C_D0 on S; typical 0.01-0.03 [-]
+    - {key: mass.body_iy_kgm2, lower: 0.02, upper: 0.30}             # body pitch inertia; whole-aircraft r_y 0.31-0.41 m [kg m^2]
+    - {key: mass.static_margin, lower: 0.03, upper: 0.15}            # typical 0.03-0.15 [mac]
+    - {key: tail.efficiency, lower: 0.8, upper: 1.0}                 # eta_t, typical 0.8-1.0 [-]
+  max_nfev: 20               # residual evaluations of least_squares (Jacobian ones not counted) [-]
+  diff_step: 1.0e-3          # relative finite-difference step of the Jacobian [-]
+  ftol: 1.0e-4               # relative cost change that stops the fit [-]
+  xtol: 1.0e-4               # relative step that stops the fit [-]
+  fit_rtol: 1.0e-5           # integrator rtol = atol of the simulations during the fit (the end point at simulation's) [-]
+  fit_output_step_s: 0.2     # output grid of those simulations (where the peak alpha is sampled) [s]
+
 # Chapter 2: trim, stability and maneuvers (Figs 2.9-2.16)
 trim:
   sweep:

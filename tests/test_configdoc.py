@@ -272,7 +272,8 @@ def test_consumers_follow_the_params() -> None:
     assert configdoc.consumers(("wing_study", "twist_max_deg"), uses) == [("wing_study", ("cp_shift",))]
     assert configdoc.consumers(("wing_study", "span_m"), uses) == [("wing_study", ())]
     assert configdoc.consumers(("stability", "figure_flaperon_deg"), uses) == [("figures_stability", ())]
-    assert configdoc.consumers(("stability", "fd_step_deg"), uses) == [("stability", ())]
+    # the calibration linearises as the stability stage does (issue 18)
+    assert configdoc.consumers(("stability", "fd_step_deg"), uses) == [("calibration", ()), ("stability", ())]
     assert configdoc.consumers(("seed",), uses) == []
     assert [r for r, _ in configdoc.consumers(("trajectories", "stall", "p0_form"), uses)] == [
         "trajectory",
@@ -287,6 +288,7 @@ def test_consumers_follow_the_params() -> None:
     ]
     assert configdoc.aircraft_consumers("mass", uses) == [
         "figures_aero",
+        "calibration",
         "trim_sweep",
         "stability",
         "simulate",
@@ -311,12 +313,14 @@ def test_declared_config_is_what_the_jobs_receive() -> None:
         if cfg is None:  # a function of the wildcards, or no cfg: declared through a section per job
             continue
         sections = [u for u in uses[rule] if u.section != "aircraft"]
-        assert len(sections) == 1, rule
-        use = sections[0]
-        if use.keys is None:
-            assert cfg == canonical(wf.globals["config"][use.section]), rule
-        else:
-            assert set(cfg) == set(use.keys), rule
+        # one section: its slice, flat; several (the calibration's): {section: slice}
+        slices = {sections[0].section: cfg} if len(sections) == 1 else cfg
+        assert set(slices) == {u.section for u in sections}, rule
+        for use in sections:
+            if use.keys is None:
+                assert slices[use.section] == canonical(wf.globals["config"][use.section]), rule
+            else:
+                assert set(slices[use.section]) == set(use.keys), rule
 
 
 @pytest.mark.e2e

@@ -290,6 +290,62 @@ def _orderings(holds: bool | None) -> pd.DataFrame:
     )
 
 
+def _calibration() -> dict[str, tuple[pd.DataFrame, str, dict[str, Any], dict[str, Any]]]:
+    """The calibration stage's two artifacts: one fitted parameter, a number and a qualitative target."""
+    params = pd.DataFrame(
+        [
+            {
+                "key": "parasite_drag_coefficient",
+                "unit": "-",
+                "initial": 0.01,
+                "fitted": 0.028,
+                "lower": 0.01,
+                "upper": 0.06,
+                "at_bound": "",
+                "typical": "0.01-0.03",
+                "note": "",
+            }
+        ]  # fmt: skip
+    )
+    base = {"published_min": float("nan"), "published_max": float("nan"), "description": "", "metric": "m",
+            "condition": "", "unit": "-", "uncalibrated_evidence": "", "calibrated_evidence": "e"}  # fmt: skip
+    targets = pd.DataFrame(
+        [
+            base
+            | {
+                "id": "fig_2_9.max_endurance_thrust_to_weight",
+                "kind": "number",
+                "published": 0.1,
+                "sigma": 0.02,
+                "uncalibrated": 0.078,
+                "calibrated": 0.0995,
+                "uncalibrated_verdict": "fail",
+                "calibrated_verdict": "pass",
+                "source": "around 1/10",
+                "ocr_lines": "L1164",
+            },
+            base
+            | {
+                "id": "fig_2_10.two_complex_pairs",
+                "kind": "qualitative",
+                "published": 0.5,
+                "sigma": float("nan"),
+                "uncalibrated": 0.0,
+                "calibrated": 0.6,
+                "uncalibrated_verdict": "fail",
+                "calibrated_verdict": "pass",
+                "source": "two pairs",
+                "ocr_lines": "L1180-1182",
+            },
+        ]  # fmt: skip
+    )
+    extra = {"enabled": True, "status": 2, "message": "ftol", "nfev": 7, "cost_initial": 1.2, "cost": 0.01}
+    return {
+        "calibration_parameters": (params, "calibration/parameters", {}, extra),
+        "calibration_targets": (targets, "calibration/targets", {}, extra),
+    }
+
+
 def write_artifacts(
     root: Path,
     *,
@@ -341,6 +397,7 @@ def write_artifacts(
             {"units": {"undershoot": "l"}},
         ),
         "orderings": (_orderings(cg_holds), "trajectories/orderings", {"trajectories": {"baseline": BASELINE}}, {}),
+        **_calibration(),
     }
     sims = {"perch_initiation": (5.4, 5.0, 2.0), "pitch_up": (pitch_peak, 5.1, 1.0)}
     for m in maneuvers:
@@ -418,6 +475,11 @@ def test_build_from_synthetic_artifacts(tmp_path: Path) -> None:
     assert verdict(text, "fig_2_10.two_complex_pairs") == "reproduced"
     assert verdict(text, "fig_2_16.pitch_up_more_damped") == "reproduced"
     assert verdict(text, "table_3_1.tail_incidence.nominal") == "differs"
+    # the calibration block: every target published / uncalibrated / calibrated, the fitted values
+    assert "### Calibration of the stand-in (issue 18)" in text
+    tw = [line for line in text.splitlines() if line.startswith("| fig_2_9.max_endurance_thrust_to_weight |")]
+    assert len(tw) == 1 and "| 0.1 (σ 0.02) | 0.078 (fail) | 0.0995 (**pass**) |" in tw[0]
+    assert "| `parasite_drag_coefficient` | - | 0.01 | 0.028 | [0.01, 0.06] | no |" in text
     assert "θ_t = 0 deg" in row_of(text, "table_3_1.tail_incidence.nominal")[8]
     assert verdict(text, "orderings.conventional_cg_order") == "reproduced"
     assert verdict(text, "summary.morphing_tighter") == "reproduced"

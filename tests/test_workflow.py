@@ -83,6 +83,14 @@ TINY_CONFIG = {
         "sweep": {"alpha_deg": {"start": -2.0, "stop": 10.0, "step": 2.0}, "flaperon_deg": [0.0, 5.0]},
         "maneuver_steps": 6,
     },
+    # the calibration fits two parameters with a small budget (issue 18): its plumbing, cheaply
+    "calibration": {
+        "parameters": [
+            {"key": "parasite_drag_coefficient", "lower": 0.01, "upper": 0.06},
+            {"key": "mass.static_margin", "lower": 0.03, "upper": 0.15},
+        ],
+        "max_nfev": 2,
+    },
     "simulation": {
         "t_start_s": 2.0,
         "t_end_s": 6.0,
@@ -152,9 +160,12 @@ CH2_FIGS = {
         "fig_2_14_position",
         "fig_2_15_velocity",
         "fig_2_16_alpha",
+        "calibration",
     )
 }
 DOWNSTREAM = {
+    "results/calibration/parameters.parquet",
+    "results/calibration/targets.parquet",
     "results/trim/sweep.parquet",
     "results/trim/maneuvers.parquet",
     "results/stability/eigenvalues.parquet",
@@ -424,6 +435,8 @@ def test_tail_airfoil_edit_reruns_only_its_polar(built: Path) -> None:
         "aero_table_shard": 2,
         "aero_table_gather": 1,
         "figures_aero": 1,
+        "calibration": 1,
+        "figures_calibration": 1,
         "trim_sweep": 1,
         "figures_trim": 3,
         "stability": 1,
@@ -485,12 +498,12 @@ def test_trim_and_simulation_settings_rerun_only_their_stages(built: Path) -> No
     assert pending(built) == DOWNSTREAM  # no polar, aero or wing-study job
     sim = {**TINY_CONFIG["simulation"], "t_final_s": 9.0}
     _write_config(built, {**TINY_CONFIG, "simulation": sim})
-    simulation = (
-        {"results/simulation/perch_initiation.parquet", "results/simulation/pitch_up.parquet"}
-        | {f"results/figures/{f}.png" for f in ("fig_2_14_position", "fig_2_15_velocity", "fig_2_16_alpha")}
-        | {REPRODUCTION}
-    )
-    assert pending(built) == simulation
+    # the calibration flies the maneuvers too (its targets include their alpha), so the calibrated
+    # aircraft, and every stage that uses it, depends on the simulation settings (issue 18)
+    assert pending(built) == DOWNSTREAM
+    # with the calibration's section changed, the same (it decides the aircraft), and nothing upstream
+    _write_config(built, {**TINY_CONFIG, "calibration": {**TINY_CONFIG["calibration"], "max_nfev": 3}})
+    assert pending(built) == DOWNSTREAM
     _write_config(built, TINY_CONFIG)
     assert_nothing_to_do(built)
 

@@ -25,32 +25,17 @@ CONFIG_USES["calibration"] = [
 CONFIG_USES["figures_calibration"] = []
 
 
-def check_calibration_config(cfg):
-    """Only keys the aero database does not depend on may be fitted; fail before any job runs."""
-    keys = [p["key"] for p in cfg["calibration"]["parameters"]]
-    problems = perchpipe.calibration.keys.check_keys(keys, AIRCRAFT)
-    problems += [
-        f"config calibration.parameters: {p['key']}: lower ({p['lower']}) must be below upper ({p['upper']})"
-        for p in cfg["calibration"]["parameters"]
-        if not p["lower"] < p["upper"]
-    ]
-    if problems:
-        raise ValueError("\n".join(problems))
-
-
-check_calibration_config(config)
-
-
-def calibration_cfg():
-    """params.cfg of rule calibration: its section, the trim and simulation sections, the stability steps."""
-    return perchpipe.tools.canonical.canonical(
-        {
-            "calibration": config["calibration"],
-            "trim": config["trim"],
-            "stability": {k: config["stability"][k] for k in ("fd_step_deg", "fd_speed_step")},
-            "simulation": config["simulation"],
-        }
-    )
+# Only keys the aero database does not depend on may be fitted, lower < upper: fails before any job runs.
+perchpipe.calibration.keys.check_parameters(config["calibration"]["parameters"], AIRCRAFT)
+# params.cfg of rule calibration: its section, the trim and simulation sections, the stability steps
+CALIBRATION_CFG = perchpipe.tools.canonical.canonical(
+    {
+        "calibration": config["calibration"],
+        "trim": config["trim"],
+        "stability": {k: config["stability"][k] for k in ("fd_step_deg", "fd_speed_step")},
+        "simulation": config["simulation"],
+    }
+)
 
 
 rule calibration:
@@ -67,7 +52,7 @@ rule calibration:
         "../envs/perchpipe.yaml"
     threads: 1
     params:
-        cfg=calibration_cfg(),
+        cfg=CALIBRATION_CFG,
         aircraft=aircraft_slice,
         code=code_hash("calibration.py"),
     script:

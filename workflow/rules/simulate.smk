@@ -49,6 +49,7 @@ rule simulate:
         wingbody="results/aero/wingbody.parquet",
         tail="results/aero/tail.parquet",
         maneuvers="results/trim/maneuvers.parquet",
+        calibration=CALIBRATION_PARAMETERS,
     output:
         "results/simulation/{case}.parquet",
     log:

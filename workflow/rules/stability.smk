@@ -21,6 +21,7 @@ rule stability:
         tail="results/aero/tail.parquet",
         sweep="results/trim/sweep.parquet",
         maneuvers="results/trim/maneuvers.parquet",
+        calibration=CALIBRATION_PARAMETERS,
     output:
         eigenvalues="results/stability/eigenvalues.parquet",
         plants="results/stability/plants.parquet",

@@ -10,6 +10,7 @@ rule trim_sweep:
     input:
         wingbody="results/aero/wingbody.parquet",
         tail="results/aero/tail.parquet",
+        calibration=CALIBRATION_PARAMETERS,
     output:
         sweep="results/trim/sweep.parquet",
         maneuvers="results/trim/maneuvers.parquet",

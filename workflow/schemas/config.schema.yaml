@@ -382,6 +382,84 @@ properties:
             minimum: 1
             maximum: 256
             default: 2
+  calibration:
+    description: >-
+      Issue 18: the stand-in ARES-C's assumed [A] parameters fitted to the published Chapter 2
+      behaviour (the number targets of resources/dissertation/calibration_targets.csv) by bounded
+      least squares (scipy.optimize.least_squares, trf); the qualitative targets are checked after
+      the fit. Trim, stability, simulate and trajectory use the calibrated aircraft.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      enabled:
+        description: >-
+          Fit the parameters; false writes the same artifacts with fitted = initial, so the
+          downstream stages use the aircraft file as it is.
+        type: boolean
+        default: true
+      parameters:
+        description: >-
+          The fitted aircraft-file keys (dotted) with their bounds. Only keys the aero database does
+          not depend on may be fitted (perchpipe.calibration.keys.FITTABLE; any other key is refused
+          naming it). Typical values for a 2 m, 40 N airframe: parasite_drag_coefficient (C_D0 on S
+          of fuselage, boom, struts) 0.01-0.03; mass.body_iy_kgm2 such that the whole aircraft's
+          radius of gyration sqrt(I_y/m) is 0.25-0.40 m (the boom and tail alone give about 0.36 kg
+          m^2 here, so 0.02-0.30 kg m^2 is r_y 0.31-0.41 m); mass.static_margin 0.03-0.15 of the
+          mac; tail.efficiency (eta_t) 0.8-1.0.
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required: [key, lower, upper]
+          properties:
+            key: {type: string, description: "Dotted aircraft-file key, e.g. mass.static_margin."}
+            lower: {type: number, description: "Lower bound of the fitted value."}
+            upper: {type: number, description: "Upper bound of the fitted value."}
+        default:
+          - {key: parasite_drag_coefficient, lower: 0.01, upper: 0.06}
+          - {key: mass.body_iy_kgm2, lower: 0.02, upper: 0.30}
+          - {key: mass.static_margin, lower: 0.03, upper: 0.15}
+          - {key: tail.efficiency, lower: 0.8, upper: 1.0}
+      max_nfev:
+        description: Residual evaluations of least_squares (those of the finite-difference Jacobian not counted) [-].
+        type: integer
+        minimum: 1
+        default: 20
+      diff_step:
+        description: >-
+          Relative finite-difference step of the Jacobian; well above the noise of the adaptive
+          integrator at fit_rtol [-].
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.1
+        default: 1.0e-3
+      ftol:
+        description: Relative change of the cost that stops the fit [-].
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e-4
+      xtol:
+        description: Relative change of the parameters that stops the fit [-].
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e-4
+      fit_rtol:
+        description: >-
+          Integrator rtol (= atol) of the maneuver simulations during the fit; the end point is
+          evaluated again at simulation.rtol and simulation.atol, and those numbers are reported [-].
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1.0e-2
+        default: 1.0e-5
+      fit_output_step_s:
+        description: >-
+          Output grid of the simulations during the fit (the peak alpha is sampled on it); the end
+          point uses simulation.output_step_s [s].
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1.0
+        default: 0.2
   trim:
     description: >-
       Chapter 2 trim, eqs. (2.11)-(2.16): a sweep over angle of attack and flaperon in the nominal morph

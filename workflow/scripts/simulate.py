@@ -11,6 +11,7 @@ run(
     aircraft=snakemake.params.aircraft,
     wingbody=snakemake.input.wingbody,
     tail=snakemake.input.tail,
+    calibration=snakemake.input.calibration,
     maneuvers=snakemake.input.maneuvers,
     output=snakemake.output[0],
     log=snakemake.log[0],

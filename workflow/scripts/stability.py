@@ -11,6 +11,7 @@ run(
     aircraft=snakemake.params.aircraft,
     wingbody=snakemake.input.wingbody,
     tail=snakemake.input.tail,
+    calibration=snakemake.input.calibration,
     sweep=snakemake.input.sweep,
     maneuvers=snakemake.input.maneuvers,
     outputs={"eigenvalues": snakemake.output.eigenvalues, "plants": snakemake.output.plants},

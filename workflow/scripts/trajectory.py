@@ -12,6 +12,7 @@ run_case(
     aircraft=snakemake.params.aircraft,
     wingbody=snakemake.input.wingbody,
     tail=snakemake.input.tail,
+    calibration=snakemake.input.calibration,
     trim_sweep=snakemake.input.trim_sweep,
     output=snakemake.output[0],
     log=snakemake.log[0],

@@ -11,6 +11,7 @@ run(
     aircraft=snakemake.params.aircraft,
     wingbody=snakemake.input.wingbody,
     tail=snakemake.input.tail,
+    calibration=snakemake.input.calibration,
     outputs={"sweep": snakemake.output.sweep, "maneuvers": snakemake.output.maneuvers},
     log=snakemake.log[0],
 )

@@ -12,7 +12,7 @@ import copy
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-__all__ = ["FITTABLE", "apply", "check_keys", "get"]
+__all__ = ["FITTABLE", "apply", "check_keys", "check_parameters", "get"]
 
 #: Keys that change no aero table, with their unit and the typical range for a 2 m, 40 N airframe
 #: (the text the parameters artifact and the schema give). The wing and tail sections feed the
@@ -76,3 +76,16 @@ def check_keys(keys: Sequence[str], aircraft: Mapping[str, Any] | None = None) -
     if len(set(keys)) != len(keys):
         problems.append(f"config calibration.parameters: a key is listed twice in {list(keys)}")
     return problems
+
+
+def check_parameters(parameters: Sequence[Mapping[str, Any]], aircraft: Mapping[str, Any]) -> None:
+    """``calibration.parameters`` ({key, lower, upper} each) checked before any job runs: fittable keys
+    the aircraft file holds (:func:`check_keys`) and lower < upper; ValueError naming every problem."""
+    problems = check_keys([str(p["key"]) for p in parameters], aircraft)
+    problems += [
+        f"config calibration.parameters: {p['key']}: lower ({p['lower']}) must be below upper ({p['upper']})"
+        for p in parameters
+        if not float(p["lower"]) < float(p["upper"])
+    ]
+    if problems:
+        raise ValueError("\n".join(problems))

@@ -26,6 +26,7 @@ __all__ = [
     "Frames",
     "MetricValue",
     "Target",
+    "has_complex_root",
     "parabola_vertex",
     "read_targets",
     "verdict",
@@ -51,6 +52,12 @@ class Target:
     description: str
     source: str
     ocr_lines: str
+
+    @classmethod
+    def statement(cls, id: str, metric: str, condition: str, published: float = math.nan) -> Target:
+        """A qualitative target outside the table (the reproduction report's claims use the same metrics)."""
+        nan = math.nan
+        return cls(id, "qualitative", metric, condition, published, nan, nan, nan, "", "", "", "")
 
     @property
     def where(self) -> tuple[str, str, str] | None:
@@ -206,8 +213,8 @@ def _fig_2_10(frames: Frames, target: Target) -> dict[float, pd.DataFrame]:
     return {float(a): g for a, g in s.groupby("alpha_deg")}
 
 
-def _complex(g: pd.DataFrame, mode: str) -> bool:
-    """Whether ``mode`` has a complex root at this trim point."""
+def has_complex_root(g: pd.DataFrame, mode: str) -> bool:
+    """Whether ``mode`` has a complex root at this trim point (its eigenvalue rows ``g``)."""
     return bool(((g["mode"] == mode) & (g["imag_radps"].astype(float).abs() > 0)).any())
 
 
@@ -217,7 +224,7 @@ def two_complex_pairs_positive_alpha(frames: Frames, target: Target) -> MetricVa
     pts = {a: g for a, g in _fig_2_10(frames, target).items() if a > 0}
     if not pts:
         return MetricValue(math.nan, None, f"no trimmed α > 0 in the sweep at {target.condition}")
-    both = sorted(a for a, g in pts.items() if _complex(g, "short_period") and _complex(g, "phugoid"))
+    both = sorted(a for a, g in pts.items() if has_complex_root(g, "short_period") and has_complex_root(g, "phugoid"))
     frac = len(both) / len(pts)
     text = f"{len(both)} of {len(pts)} trimmed α > 0 points have both pairs"
     if both:
@@ -231,7 +238,7 @@ def negative_alpha_no_oscillation(frames: Frames, target: Target) -> MetricValue
     neg = {a: g for a, g in _fig_2_10(frames, target).items() if a < 0}
     if not neg:
         return MetricValue(math.nan, None, f"no trimmed α < 0 in the sweep at {target.condition}")
-    osc = sorted(a for a, g in neg.items() if _complex(g, "short_period"))
+    osc = sorted(a for a, g in neg.items() if has_complex_root(g, "short_period"))
     return MetricValue(float(len(osc)), not osc, f"complex short-period pair at {len(osc)} of {len(neg)} α < 0")
 
 
@@ -252,7 +259,7 @@ def sp_less_stable_high_alpha(frames: Frames, target: Target) -> MetricValue:
 
 def _ends(frames: Frames, target: Target) -> tuple[pd.Series, pd.Series] | None:
     pl = frames.plants
-    g = pl[(pl["source"] == "maneuver") & (pl["maneuver"] == target.maneuver) & (pl["status"] == TRIMMED)]
+    g = pl[(pl["maneuver"] == target.maneuver) & (pl["status"] == TRIMMED)]  # the sweep's rows have no maneuver
     g = g.sort_values("s")
     return (g.iloc[0], g.iloc[-1]) if len(g) >= 2 else None
 

@@ -4,7 +4,8 @@ The figures themselves live in :mod:`perchpipe.report.figures` (one module per c
 draw frames; this module is the one that reads Parquet artifacts for them. One entry point per
 rule family: :func:`render_wing_figure`, :func:`render_polar_figure`, :func:`render_aero_figure`,
 :func:`render_stability_figure`, :func:`render_trim_or_simulation_figure`,
-:func:`render_calibration_figure` and :func:`trajectory_figure`; each takes the job's ``log`` file, which receives perchpipe's log records.
+:func:`render_calibration_figure` and :func:`trajectory_figure`; each takes the job's ``log``
+file, which receives perchpipe's log records.
 """
 
 from __future__ import annotations

@@ -20,6 +20,7 @@ from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.flight.command import schedule_from_trim, trim_initial_state
 from perchpipe.flight.simulate import INVALID, SimulationResult, empty_result, simulate
 from perchpipe.stages.aero import read_database
+from perchpipe.stages.calibration import calibrated_aircraft
 from perchpipe.tools.io import configure_job_log, read_parquet, write_parquet
 
 __all__ = ["SimulationSettings", "run"]
@@ -64,13 +65,18 @@ def run(
     output: str,
     log: str | None = None,
     case: str,
+    calibration: str | None = None,
 ) -> SimulationResult:
     """Rule ``simulate``: simulate maneuver ``case`` and write ``output``.
+
+    ``calibration``: the calibration stage's parameters artifact; the aircraft is then
+    :func:`perchpipe.stages.calibration.calibrated_aircraft` of ``aircraft`` (issue 18).
 
     A trim sequence that cannot be commanded (untrimmed points) is written as an empty history
     with status ``invalid_command`` and the reason, so the figures and the metadata say so.
     """
     configure_job_log(log)
+    aircraft = aircraft if calibration is None else calibrated_aircraft(aircraft, calibration)
     frame, meta = read_parquet(maneuvers, expected="trim/maneuvers")
     settings = SimulationSettings.from_config(cfg)
     if case not in set(frame["maneuver"]):

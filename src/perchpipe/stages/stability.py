@@ -17,6 +17,7 @@ from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.flight.stability import STATE, TRIMMED, analyse, check_summary, summary, trim_frame
 from perchpipe.stages.aero import read_database
+from perchpipe.stages.calibration import calibrated_aircraft
 from perchpipe.tools.io import configure_job_log, read_parquet, write_parquet
 
 __all__ = ["StabilitySettings", "run"]
@@ -46,9 +47,14 @@ def run(
     maneuvers: str,
     outputs: Mapping[str, str],
     log: str | None = None,
+    calibration: str | None = None,
 ) -> None:
-    """Rule ``stability``: writes ``outputs['eigenvalues']`` and ``outputs['plants']``."""
+    """Rule ``stability``: writes ``outputs['eigenvalues']`` and ``outputs['plants']``.
+
+    ``calibration``: the calibration stage's parameters artifact; the aircraft is then
+    :func:`perchpipe.stages.calibration.calibrated_aircraft` of ``aircraft`` (issue 18)."""
     configure_job_log(log)
+    aircraft = aircraft if calibration is None else calibrated_aircraft(aircraft, calibration)
     model = AircraftModel.build(ac_mod.aircraft_from_mapping(aircraft), read_database(wingbody, tail))
     sw, sw_meta = read_parquet(sweep, expected="trim/sweep")
     mv, mv_meta = read_parquet(maneuvers, expected="trim/maneuvers")

@@ -16,6 +16,7 @@ from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.flight.trim import SCHEDULE_KEYS, ManeuverSchedule, maneuvers, optimum_alphas, sweep
 from perchpipe.stages.aero import read_database
+from perchpipe.stages.calibration import calibrated_aircraft
 from perchpipe.tools.io import configure_job_log, write_parquet
 
 __all__ = ["TrimSettings", "run", "schedules", "settings"]
@@ -58,9 +59,14 @@ def run(
     tail: str,
     outputs: Mapping[str, str],
     log: str | None = None,
+    calibration: str | None = None,
 ) -> None:
-    """Rule ``trim_sweep``: writes ``outputs['sweep']`` and ``outputs['maneuvers']``."""
+    """Rule ``trim_sweep``: writes ``outputs['sweep']`` and ``outputs['maneuvers']``.
+
+    ``calibration``: the calibration stage's parameters artifact; the aircraft is then
+    :func:`perchpipe.stages.calibration.calibrated_aircraft` of ``aircraft`` (issue 18)."""
     configure_job_log(log)
+    aircraft = aircraft if calibration is None else calibrated_aircraft(aircraft, calibration)
     trim = settings(cfg)
     model = AircraftModel.build(ac_mod.aircraft_from_mapping(aircraft), read_database(wingbody, tail))
     sw = sweep(model, trim.sweep_alpha_deg, trim.sweep_flaperon_deg)

@@ -8,6 +8,7 @@ from collections.abc import Mapping
 import numpy as np
 import pandas as pd
 
+from perchpipe.calibration import targets as metrics
 from perchpipe.report.reproduction.inputs import Artifact, ReportInputs
 from perchpipe.report.reproduction.names import MANEUVERS
 from perchpipe.report.reproduction.references import Claim
@@ -84,9 +85,13 @@ def _fig_2_10_points(inputs: ReportInputs) -> dict[float, pd.DataFrame] | None:
     return {float(a): g for a, g in s.groupby("alpha_deg")}
 
 
-def _complex(g: pd.DataFrame, mode: str) -> bool:
-    """Whether ``mode`` has a complex root at this trim point."""
-    return bool(((g["mode"] == mode) & (g["imag_radps"].astype(float).abs() > 0)).any())
+_complex = metrics.has_complex_root  # one test of a complex root, shared with the calibration's metrics
+
+
+def _frames(inputs: ReportInputs) -> metrics.Frames:
+    """The stability artifacts as the calibration's metric frames (the metrics are written once, there)."""
+    ev, pl = inputs.artifact("eigenvalues").frame, inputs.artifact("plants").frame
+    return metrics.Frames(pd.DataFrame(), pl, ev, {}, 0.0)
 
 
 def _oscillatory(pts: Mapping[float, pd.DataFrame]) -> str:
@@ -127,14 +132,11 @@ def _sp_less_stable(inputs: ReportInputs, claim: Claim) -> Outcome:
     if pts is None:
         return Outcome(None, no_fig_2_10(inputs))
 
-    def least(g: pd.DataFrame) -> float:
-        return float(g[g["family"] == "short_period"]["real_per_s"].astype(float).max())
-
-    lo, hi = min(pts), max(pts)
-    r_lo, r_hi = least(pts[lo]), least(pts[hi])
-    return Outcome(
-        r_hi > r_lo, f"least-stable short-period root {fmt(r_lo)} /s at α = {lo:g}°, {fmt(r_hi)} /s at α = {hi:g}°"
+    target = metrics.Target.statement(
+        claim.id, "sp_less_stable_high_alpha", f"flaperon_deg={fig_2_10_flaperon(inputs)}"
     )
+    m = metrics.sp_less_stable_high_alpha(_frames(inputs), target)
+    return Outcome(m.holds, m.text)
 
 
 @evaluator("fig_2_10.negative_alpha_no_oscillation")
@@ -208,10 +210,10 @@ def _sp_frequency_falls(inputs: ReportInputs, claim: Claim) -> Outcome:
     if missing:
         return Outcome(None, f"config trim.maneuvers has no {', '.join(missing)}")
     parts, holds = [], True
-    for m, (r0, r1) in ends.items():  # type: ignore[misc]
-        w0, w1 = float(r0["sp_wn_radps"]), float(r1["sp_wn_radps"])
-        holds &= w1 < w0
-        parts.append(f"{m}: ω_n {fmt(w0, 3)} → {fmt(w1, 3)} rad/s")
+    for m in ends:
+        value = metrics.sp_frequency_falls(_frames(inputs), metrics.Target.statement(claim.id, "", f"maneuver={m}"))
+        holds &= bool(value.holds)
+        parts.append(f"{m}: {value.text} (rad/s)")
     return Outcome(holds, "; ".join(parts))
 
 

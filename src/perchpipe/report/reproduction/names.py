@@ -21,6 +21,8 @@ ARTIFACT_KINDS: dict[str, str] = {
     "trim_maneuvers": "trim/maneuvers",
     "eigenvalues": "stability/eigenvalues",
     "plants": "stability/plants",
+    "calibration_parameters": "calibration/parameters",
+    "calibration_targets": "calibration/targets",
     "summary": "trajectories/summary",
     "orderings": "trajectories/orderings",
 }

@@ -14,6 +14,8 @@ from perchpipe.report.reproduction.inputs import ReportInputs
 from perchpipe.report.reproduction.names import MANEUVERS, SIMULATION_PREFIX
 from perchpipe.report.reproduction.references import Reference
 from perchpipe.report.reproduction.render import markdown_table
+from perchpipe.report.reproduction.section_calibration import SOURCES as CALIBRATION_SOURCES
+from perchpipe.report.reproduction.section_calibration import calibration_block
 from perchpipe.report.reproduction.verdicts import (
     DIFFERS,
     NOT_REPRODUCIBLE,
@@ -43,7 +45,9 @@ def chapter_2(inputs: ReportInputs, ref: Reference) -> Section:
     """Chapter 2 of the report: Table 2.1, trim, stability (with our eigenvalue table) and the maneuvers."""
     sims = [f"{SIMULATION_PREFIX}{m}" for m in MANEUVERS if f"{SIMULATION_PREFIX}{m}" in inputs.paths]
     sec = Section(
-        2, ["wingbody", "tail", "trim_sweep", "trim_maneuvers", "eigenvalues", "plants", *sims, "published", "claims"]
+        2,
+        ["wingbody", "tail", *CALIBRATION_SOURCES, "trim_sweep", "trim_maneuvers", "eigenvalues", "plants", *sims]
+        + ["published", "claims"],
     )
     wb, tail = inputs.artifact("wingbody").frame, inputs.artifact("tail").frame
     rows: list[Row] = []
@@ -246,6 +250,7 @@ def chapter_2(inputs: ReportInputs, ref: Reference) -> Section:
         for c in ref.claims_of(2, "fig_2_14.") + ref.claims_of(2, "fig_2_15.") + ref.claims_of(2, "fig_2_16.")
     ]
     sec.blocks.append(("Maneuver simulation (Figs 2.14–2.16)", rows))
+    sec.blocks.append(calibration_block(inputs))
     return sec
 
 

@@ -24,6 +24,7 @@ from perchpipe.ocp.refinement import phase_defect
 from perchpipe.ocp.resimulation import aircraft_system, local_defects, point_mass_system, resimulate
 from perchpipe.ocp.settings import SolverSettings
 from perchpipe.stages.aero import read_database
+from perchpipe.stages.calibration import calibrated_aircraft
 from perchpipe.stages.trajectory.cases import Case, validate_case
 from perchpipe.stages.trajectory.frames import (
     UNITS,
@@ -371,6 +372,7 @@ def run_case(
     warm_starts: Sequence[str] = (),
     previous: str | None = None,
     timings: str | None = None,
+    calibration: str | None = None,
 ) -> dict[str, Any]:
     """Entry point of rules ``trajectory`` and ``trajectory_round1``: solve one case, write its
     time histories.
@@ -382,13 +384,17 @@ def run_case(
     round-1 artifact, the second round of a c.g. group), only the starts that round 1 did not
     already try run, and the round-1 optimum is written again, as it is, unless one beats it
     (``record["round2"]`` says which). The computer times go to the log and to ``timings``
-    (:func:`write_timings`), not into the artifact or the returned record."""
+    (:func:`write_timings`), not into the artifact or the returned record.
+
+    ``calibration``: the calibration stage's parameters artifact; the aircraft is then
+    :func:`perchpipe.stages.calibration.calibrated_aircraft` of ``aircraft`` (issue 18)."""
     started = time.perf_counter()
     configure_job_log(log)
     logger = logging.getLogger(__name__)
     c = Case(**case)
     validate_case(c, cfg)
     settings = TrajectorySettings.from_config(cfg)
+    aircraft = aircraft if calibration is None else calibrated_aircraft(aircraft, calibration)
     ac = ac_mod.aircraft_from_mapping(aircraft)
     db = read_database(wingbody, tail)
     sweep = pd.read_parquet(trim_sweep)

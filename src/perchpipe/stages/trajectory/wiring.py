@@ -108,7 +108,7 @@ def rule_inputs(
     case_name: str, all_cases: Mapping[str, Case], *, stage: str = "final", second_round: bool = False
 ) -> dict[str, Any]:
     """Inputs of rule ``trajectory`` (``stage="final"``) or ``trajectory_round1`` for one case:
-    the aero tables and the trim sweep, and, for an aircraft case, its warm starts.
+    the aero tables, the trim sweep and the calibrated parameters, and, for an aircraft case, its warm starts.
 
     Without a second round (or outside a c.g. group) the warm starts are the optima of
     :func:`nested_predecessors`. With ``second_round``, a member of a c.g. group
@@ -131,6 +131,7 @@ def rule_inputs(
         "wingbody": "results/aero/wingbody.parquet",
         "tail": "results/aero/tail.parquet",
         "trim_sweep": "results/trim/sweep.parquet",
+        "calibration": "results/calibration/parameters.parquet",  # the calibrated aircraft (issue 18)
     }
     if group and stage == "final":
         first, others = group[0], group[1:]
