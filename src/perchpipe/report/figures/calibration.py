@@ -8,6 +8,7 @@ before and after. Draws frames only (``results/calibration/targets.parquet``).
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pandas as pd
@@ -38,7 +39,7 @@ def calibration_figure(targets: pd.DataFrame) -> plt.Figure:
         ax.plot([1], [t.calibrated], "o", color="tab:blue", ms=8, label="calibrated")
         ax.set_xticks([0, 1], ["uncal.", "cal."])
         ax.set_xlim(-0.6, 1.6)
-        ax.set_title(t.id.replace("fig_", "Fig. ").replace("_", " ", 1), fontsize=8)
+        ax.set_title(re.sub(r"^fig_(\d+)_(\d+)\.", r"Fig. \1.\2: ", t.id).replace("_", " "), fontsize=8)
         ax.set_ylabel(t.unit, fontsize=8)
         ax.tick_params(labelsize=7)
     flat[0].legend(fontsize=6, loc="best")
