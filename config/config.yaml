@@ -86,7 +86,8 @@ aero:
 calibration:
   enabled: true              # false: the artifacts carry fitted = initial (the aircraft file as it is)
   parameters:
-    - {key: parasite_drag_coefficient, lower: 0.01, upper: 0.06}    # C_D0 on S; typical 0.01-0.03 [-]
+    - {key: parasite_drag_coefficient, lower: 0.005, upper: 0.04}   # C_D0 on S; typical 0.01-0.03 [-]
+    - {key: lift_dependent_drag_factor, lower: 0.0, upper: 0.05}     # ΔK of ΔK C_L^2; Oswald factor >= 0.55 at AR 5.7 [-]
     - {key: mass.body_iy_kgm2, lower: 0.02, upper: 0.30}             # body pitch inertia; whole-aircraft r_y 0.31-0.41 m [kg m^2]
     - {key: mass.static_margin, lower: 0.03, upper: 0.15}            # typical 0.03-0.15 [mac]
     - {key: tail.efficiency, lower: 0.8, upper: 1.0}                 # eta_t, typical 0.8-1.0 [-]

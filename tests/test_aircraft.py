@@ -248,7 +248,8 @@ def test_all_cross_field_errors_reported_at_once(tmp_path):
     )
     errors = problems_of(path).errors
     assert errors[0].startswith(
-        f"{path}: unknown key 'extra' (allowed: name, mass_kg, gravity_mps2, parasite_drag_coefficient, wing, "
+        f"{path}: unknown key 'extra' (allowed: name, mass_kg, gravity_mps2, parasite_drag_coefficient, "
+        "lift_dependent_drag_factor, "
     )
     keys = [line[len(f"{path}: ") :].split(":")[0] for line in errors[1:]]
     assert keys == ["mass.body_iy_kgm2", "nominal.elevator_deg", "wing.airfoils.wing_tip"]

@@ -114,7 +114,7 @@ def test_every_aircraft_key_appears_with_its_comment(readme: str) -> None:
         assert f"| `{key}` |" in section, key
     # an inline comment and a comment block above a key, as written in the file
     assert "W = 40 N [V L899]" in section
-    assert "Table 3.1 gives -15 deg, in a convention the OCR loses [U]." in section
+    assert "Pitch forces of a V-tail = flat tail of the same panels times cos^2(dihedral)" in section
 
 
 def test_added_property_appears_and_check_fails(tmp_path: Path, capsys) -> None:

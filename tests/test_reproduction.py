@@ -41,7 +41,7 @@ AIRCRAFT = {
         "elevator_deg": 0.0,
         "flaperon_deg": 0.0,
         "incidence_deg": 0.0,
-        "tail_incidence_deg": 0.0,
+        "tail_incidence_deg": -15.0,
     },
 }
 BASELINE = {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.1}
@@ -474,13 +474,12 @@ def test_build_from_synthetic_artifacts(tmp_path: Path) -> None:
     assert verdict(text, "fig_2_13.perch_sp_damping_falls") == "reproduced"
     assert verdict(text, "fig_2_10.two_complex_pairs") == "reproduced"
     assert verdict(text, "fig_2_16.pitch_up_more_damped") == "reproduced"
-    assert verdict(text, "table_3_1.tail_incidence.nominal") == "differs"
+    assert verdict(text, "table_3_1.tail_incidence.nominal") == "reproduced"  # θ_t from the boom: level
     # the calibration block: every target published / uncalibrated / calibrated, the fitted values
     assert "### Calibration of the stand-in (issue 18)" in text
     tw = [line for line in text.splitlines() if line.startswith("| fig_2_9.max_endurance_thrust_to_weight |")]
     assert len(tw) == 1 and "| 0.1 (σ 0.02) | 0.078 (fail) | 0.0995 (**pass**) |" in tw[0]
     assert "| `parasite_drag_coefficient` | - | 0.01 | 0.028 | [0.01, 0.06] | no |" in text
-    assert "θ_t = 0 deg" in row_of(text, "table_3_1.tail_incidence.nominal")[8]
     assert verdict(text, "orderings.conventional_cg_order") == "reproduced"
     assert verdict(text, "summary.morphing_tighter") == "reproduced"
     assert verdict(text, "none.alpha20_hover") == "not checked"

@@ -194,6 +194,11 @@ TRAJECTORY_FIGS = {
     f"results/figures/{f}.png" for f in __import__("perchpipe.report.figures.names", fromlist=["_"]).TRAJECTORY_FIGURES
 }
 DOWNSTREAM |= TRAJECTORY_FIGS
+# Figs 3.5-3.7 are drawn from the calibrated aircraft's loads and the stall settings
+STALL_OUTPUTS = {"results/stall/curves.parquet"} | {
+    f"results/figures/{f}.png" for f in __import__("perchpipe.report.figures.names", fromlist=["_"]).STALL_FIGURES
+}
+DOWNSTREAM |= STALL_OUTPUTS
 # the reproduction report reads every stage's artifacts (not the figures)
 REPRODUCTION = "results/reproduction.md"
 DOWNSTREAM |= {REPRODUCTION}
@@ -400,7 +405,8 @@ def test_code_edit_reruns_the_stages_that_run_it(built: Path) -> None:
     original = plots.read_bytes()
     try:
         plots.write_bytes(original + b"\n# an edit\n")
-        assert pending(built) == set(PNGS.values()) | {POLAR_FIG} | set(AERO_FIGS.values()) | CH2_FIGS | TRAJECTORY_FIGS
+        figures = set(PNGS.values()) | {POLAR_FIG} | set(AERO_FIGS.values()) | CH2_FIGS | TRAJECTORY_FIGS
+        assert pending(built) == figures | STALL_OUTPUTS  # stall_figures: one job writes its curves and figures
     finally:
         plots.write_bytes(original)
     assert pending(built) == set()
@@ -447,6 +453,7 @@ def test_tail_airfoil_edit_reruns_only_its_polar(built: Path) -> None:
         "trajectory_round1": len(ROUND1_CASES),
         "trajectory_summary": 1,
         "figures_trajectory": len(TRAJECTORY_FIGS),
+        "stall_figures": 1,
         "reproduction": 1,
         "all": 1,
     }

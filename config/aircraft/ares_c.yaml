@@ -20,6 +20,7 @@ name: ARES-C
 mass_kg: 4.08                 # W = 40 N [V L899]
 gravity_mps2: 9.80665
 parasite_drag_coefficient: 0.01  # [A] C_D0 on S of the fuselage pod, boom and struts (the lifting line has none); calibrated
+lift_dependent_drag_factor: 0.0  # [A] ΔK of a drag ΔK C_L² beyond the lifting line (interference, trim drag); calibrated
 
 wing:                         # blended wing-body as one lifting line
   span_m: 2.0                 # [V L897]

@@ -17,6 +17,7 @@ rule stall_figures:
     input:
         wingbody="results/aero/wingbody.parquet",
         tail="results/aero/tail.parquet",
+        calibration=CALIBRATION_PARAMETERS,
     output:
         **{
             fig: report(

@@ -403,7 +403,9 @@ properties:
           The fitted aircraft-file keys (dotted) with their bounds. Only keys the aero database does
           not depend on may be fitted (perchpipe.calibration.keys.FITTABLE; any other key is refused
           naming it). Typical values for a 2 m, 40 N airframe: parasite_drag_coefficient (C_D0 on S
-          of fuselage, boom, struts) 0.01-0.03; mass.body_iy_kgm2 such that the whole aircraft's
+          of fuselage, boom, struts) 0.01-0.03; lift_dependent_drag_factor (ΔK of a drag ΔK C_L^2
+          beyond the lifting line) 0-0.05, a whole-aircraft Oswald factor 0.55-0.85 at aspect ratio
+          5.7; mass.body_iy_kgm2 such that the whole aircraft's
           radius of gyration sqrt(I_y/m) is 0.25-0.40 m (the boom and tail alone give about 0.36 kg
           m^2 here, so 0.02-0.30 kg m^2 is r_y 0.31-0.41 m); mass.static_margin 0.03-0.15 of the
           mac; tail.efficiency (eta_t) 0.8-1.0.
@@ -417,7 +419,8 @@ properties:
             lower: {type: number, description: "Lower bound of the fitted value."}
             upper: {type: number, description: "Upper bound of the fitted value."}
         default:
-          - {key: parasite_drag_coefficient, lower: 0.01, upper: 0.06}
+          - {key: parasite_drag_coefficient, lower: 0.005, upper: 0.04}
+          - {key: lift_dependent_drag_factor, lower: 0.0, upper: 0.05}
           - {key: mass.body_iy_kgm2, lower: 0.02, upper: 0.30}
           - {key: mass.static_margin, lower: 0.03, upper: 0.15}
           - {key: tail.efficiency, lower: 0.8, upper: 1.0}

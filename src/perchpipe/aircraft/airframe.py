@@ -70,6 +70,7 @@ class Aircraft:
     mass_kg: float
     gravity_mps2: float
     parasite_drag_coefficient: float  # C_D0 on S of fuselage, boom and struts (not in the lifting line)
+    lift_dependent_drag_factor: float  # ΔK: drag ΔK C_L² beyond the lifting line's (interference, trim)
     wing: WingSpec
     tail: TailSpec
     mass: MassSpec
@@ -132,6 +133,7 @@ def aircraft_from_mapping(d: Mapping[str, Any], where: str = "aircraft") -> Airc
         nominal={k: float(v) for k, v in d["nominal"].items()},
         limits=dict(d["limits"]),
         parasite_drag_coefficient=float(d["parasite_drag_coefficient"]),
+        lift_dependent_drag_factor=float(d["lift_dependent_drag_factor"]),
     )
 
 

@@ -13,13 +13,14 @@ from the boom's own rotation, the plunge (u̇_b, ẇ_b) = θ̇_b (L_b sin θ_b +
 ∂z_cg/∂θ_b) forward and down: the tail's velocity relative to the c.g., which moves with the boom.
 The tail supplies the pitch-rate and downwash-lag (α̇) damping of the Datcom tail-volume relations
 physically. The wing-body adds the Datcom wing rotary terms ΔC_Lq = (½ + 2 x_w/c̄) C_Lα,w q̂ and a
-10 % increment of the tail's C_mq, and the constant parasite drag C_D0 of the fuselage, boom and
-struts. In separated flow (Chapter 3) each surface blends its attached and flat-plate loads with its
-own mixing state, (3.15): the centre body at α, the outboard wings at α + i_w, the tail at α_t; the
-downwash and the Datcom wing-body increments, attached-flow quantities, are scaled by the wing-
-body's attached share p_wb (the area-weighted mixing state of centre body and wings). Forces are
-moved to the boom-dependent c.g. with M_y = r_z f_x − r_x f_z in body axes (x forward, z down).
-Equations: docs/methods/ch2-aircraft.md.
+10 % increment of the tail's C_mq, the constant parasite drag C_D0 of the fuselage, boom and struts,
+and a lift-dependent drag ΔK C_L² beyond the lifting line's (interference, trim drag). In separated
+flow (Chapter 3) each surface blends its attached and flat-plate loads with its own mixing state,
+(3.15): the centre body at α, the outboard wings at α + i_w, the tail at α_t; the downwash and the
+Datcom wing-body increments, attached-flow quantities, are scaled by the wing- body's attached share
+p_wb (the area-weighted mixing state of centre body and wings). Forces are moved to the boom-
+dependent c.g. with M_y = r_z f_x − r_x f_z in body axes (x forward, z down). Equations:
+docs/methods/ch2-aircraft.md.
 
 :func:`aero_state` holds the physics, on NumPy arrays (``xp = NUMPY``, the :class:`NumpyLookup`
 of the model's GridFunctions) or on CasADi symbols (``xp = CASADI`` with a :class:`CasadiLookup`);
@@ -217,7 +218,7 @@ def aero_state(
         CL_wb, CD_wb, CM_nose = _blend_wingbody(model, alpha, alpha_wing, (pb, pw), sep.model, wb, ca, sa, xp)
         attached_share = model.body_area_fraction * pb + (1.0 - model.body_area_fraction) * pw
         eps, deps = attached_share * eps, attached_share * deps
-    CD_wb = CD_wb + ac.parasite_drag_coefficient
+    CD_wb = CD_wb + ac.parasite_drag_coefficient + attached_share * ac.lift_dependent_drag_factor * CL_wb**2
     # Normal velocity at the tail, over V, from the pitch rate and from the boom's rotation (the
     # plunge): the tail's velocity relative to the c.g., which itself moves as the boom swings.
     L_b, b, b_dot = ac.tail.boom_length_m, c.boom_rad, c.boom_rate_radps

@@ -19,6 +19,7 @@ __all__ = ["FITTABLE", "apply", "check_keys", "check_parameters", "get"]
 #: lifting lines, except the tail's dynamic-pressure ratio, which only the loads use.
 FITTABLE: dict[str, tuple[str, str]] = {
     "parasite_drag_coefficient": ("-", "0.01-0.03 on S (fuselage, boom, struts of a small UAV)"),
+    "lift_dependent_drag_factor": ("-", "0-0.05: whole-aircraft Oswald factor 0.55-0.85 at this aspect ratio"),
     "mass.body_iy_kgm2": ("kg m^2", "total r_y = sqrt(I_y/m) 0.25-0.40 m for this airframe"),
     "mass.static_margin": ("mac", "0.03-0.15 of the mac"),
     "tail.efficiency": ("-", "0.8-1.0 (dynamic-pressure ratio eta_t)"),

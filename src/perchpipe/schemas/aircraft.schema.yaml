@@ -24,7 +24,7 @@ description: >-
   z up.
 type: object
 additionalProperties: false
-required: [name, mass_kg, gravity_mps2, parasite_drag_coefficient, wing, tail, mass, nominal, limits]
+required: [name, mass_kg, gravity_mps2, parasite_drag_coefficient, lift_dependent_drag_factor, wing, tail, mass, nominal, limits]
 properties:
   name:
     description: Name of the aircraft, for labels and file metadata.
@@ -54,6 +54,15 @@ properties:
     type: number
     minimum: 0
     maximum: 0.1
+  lift_dependent_drag_factor:
+    description: >-
+      Lift-dependent drag factor ΔK beyond the lifting line's induced and the sections' profile
+      drag (wing-body interference, the blended centre body's cross flow, trim drag): the
+      wing-body drag gains ΔK C_L², scaled by the wing-body's attached share in separated flow. In
+      [0, 0.2]: 0.2 would halve the Oswald factor of an aspect-ratio-6 wing.
+    type: number
+    minimum: 0
+    maximum: 0.2
 
   wing:
     description: >-
