@@ -90,6 +90,7 @@ TINY_CONFIG = {
             {"key": "mass.static_margin", "lower": 0.03, "upper": 0.15},
         ],
         "max_nfev": 2,
+        "starts": 1,  # and a second start, in a forked worker
     },
     "simulation": {
         "t_start_s": 2.0,

@@ -50,7 +50,7 @@ rule calibration:
         "results/logs/calibration/calibration.log",
     conda:
         "../envs/perchpipe.yaml"
-    threads: 1
+    threads: 2  # the multi-start's local fits run in parallel; every later job waits for this one
     params:
         cfg=CALIBRATION_CFG,
         aircraft=aircraft_slice,

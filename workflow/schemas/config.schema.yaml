@@ -424,8 +424,16 @@ properties:
           - {key: mass.body_iy_kgm2, lower: 0.02, upper: 0.30}
           - {key: mass.static_margin, lower: 0.03, upper: 0.15}
           - {key: tail.efficiency, lower: 0.8, upper: 1.0}
+      starts:
+        description: >-
+          Starts of the multi-start fit besides the aircraft file's values: the first points of
+          the (unscrambled, so reproducible without a seed) Sobol sequence over the bounds; each
+          is a local least-squares fit, and the least robust cost wins [-].
+        type: integer
+        minimum: 0
+        default: 3
       max_nfev:
-        description: Residual evaluations of least_squares (those of the finite-difference Jacobian not counted) [-].
+        description: Residual evaluations of least_squares per start (those of the finite-difference Jacobian not counted) [-].
         type: integer
         minimum: 1
         default: 20

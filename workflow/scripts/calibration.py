@@ -14,5 +14,6 @@ run(
     targets=snakemake.input.targets,
     outputs={"parameters": snakemake.output.parameters, "targets": snakemake.output.targets},
     log=snakemake.log[0],
+    threads=snakemake.threads,
 )
 Path(snakemake.log[0]).touch(exist_ok=True)

@@ -233,6 +233,31 @@ def two_complex_pairs_positive_alpha(frames: Frames, target: Target) -> MetricVa
     return MetricValue(frac, bool(frac > threshold), text)
 
 
+def short_period_median_zeta_positive_alpha(frames: Frames, target: Target) -> MetricValue:
+    """Median short-period damping ratio (equivalent second order: > 1 for two real roots) over the
+    trimmed α > 0 points of the Fig. 2.10 sweep: below 1 exactly when most of them oscillate, so it
+    is the number form of "two complex pairs for most trim conditions" that a fit can move."""
+    pl = frames.plants
+    w = target.where
+    flap = float(w[2]) if w and w[0] == "flaperon_deg" else 0.0
+    g = pl[
+        (pl["source"] == "sweep")
+        & np.isclose(pl["flaperon_deg"].astype(float), flap)
+        & (pl["status"] == TRIMMED)
+        & (pl["alpha_deg"].astype(float) > 0)
+    ]
+    zeta = g["sp_zeta"].astype(float).to_numpy()
+    zeta = zeta[np.isfinite(zeta)]
+    if zeta.size == 0:
+        return MetricValue(math.nan, None, f"no trimmed α > 0 in the sweep at {target.condition}")
+    med = float(np.median(zeta))
+    return MetricValue(
+        med,
+        None,
+        f"median short-period ζ {med:.3f} over {zeta.size} trimmed α > 0 ({zeta.min():.3f} … {zeta.max():.3f})",
+    )
+
+
 def negative_alpha_no_oscillation(frames: Frames, target: Target) -> MetricValue:
     """Whether no trimmed α < 0 point has a complex short-period pair; value: how many do."""
     neg = {a: g for a, g in _fig_2_10(frames, target).items() if a < 0}
@@ -310,6 +335,7 @@ METRICS: dict[str, Callable[[Frames, Target], MetricValue]] = {
         alpha_min_thrust_positive_flaperon,
         min_power_alpha_falls_with_flaperon,
         two_complex_pairs_positive_alpha,
+        short_period_median_zeta_positive_alpha,
         negative_alpha_no_oscillation,
         sp_less_stable_high_alpha,
         sp_frequency_falls,

@@ -14,6 +14,7 @@ log only (the artifacts stay byte-identical on a rerun).
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 from collections.abc import Mapping
@@ -115,8 +116,10 @@ def run(
     targets: str,
     outputs: Mapping[str, str],
     log: str | None = None,
+    threads: int = 1,
 ) -> FitResult:
-    """Rule ``calibration``: writes ``outputs['parameters']`` and ``outputs['targets']``.
+    """Rule ``calibration``: writes ``outputs['parameters']`` and ``outputs['targets']``; the local
+    fits of the multi-start run ``threads`` at a time.
 
     ``cfg`` holds the ``calibration``, ``trim``, ``stability`` and ``simulation`` sections."""
     # the stages' settings, imported here: those stages import calibrated_aircraft from this module
@@ -125,7 +128,7 @@ def run(
     from perchpipe.stages.trim import settings as trim_settings
 
     configure_job_log(log)
-    settings = FitSettings.from_config(cfg["calibration"])
+    settings = dataclasses.replace(FitSettings.from_config(cfg["calibration"]), workers=max(1, int(threads)))
     table = read_targets(targets)
     evaluator = Evaluator(
         aircraft,
@@ -173,6 +176,8 @@ def run(
         "cost_initial": result.cost_initial,
         "cost": result.cost,
         "fitted": {p.key: x for p, x in zip(result.parameters, result.fitted)},
+        "keys": [p.key for p in result.parameters],
+        "local_optima": list(result.local_optima),  # every start's local optimum (the best is the fit)
     }
     slice_ = {**cfg, "aircraft": aircraft}
     write_parquet(params, outputs["parameters"], artifact="calibration/parameters", config_slice=slice_, extra=extra)
