@@ -20,8 +20,10 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
+from perchpipe.aircraft.airframe import wing_from_mapping, wing_planform
 from perchpipe.calibration.evaluate import Evaluator
 from perchpipe.calibration.fit import FitResult, FitSettings, fit
 from perchpipe.calibration.keys import FITTABLE, apply, get
@@ -45,8 +47,24 @@ def _radius_of_gyration(evaluation: Any, mass_kg: float) -> tuple[float, float]:
     return iy, math.sqrt(iy / mass_kg)
 
 
-def _note(result: FitResult, key: str, mass_kg: float) -> str:
-    """What a fitted value means physically, where the key alone does not say (the pitch inertia)."""
+def _oswald(evaluation: Any, aspect_ratio: float) -> tuple[float, float]:
+    """(C_D0, Oswald factor e) of the parabola C_D = C_D0 + C_L²/(π e AR) fitted by least squares
+    to the trimmed sweep at the nominal flaperon over α 0-8°: the whole aircraft's polar."""
+    sw = evaluation.frames.sweep
+    g = sw[(sw["status"] == "trimmed") & sw["alpha_deg"].between(0.0, 8.0)]
+    g = g[np.isclose(g["flaperon_deg"].astype(float), evaluation.frames.nominal_flaperon_deg)]
+    if len(g) < 3:
+        return math.nan, math.nan
+    k, cd0 = np.polyfit(g["CL"].astype(float) ** 2, g["CD"].astype(float), 1)
+    return float(cd0), float(1.0 / (np.pi * aspect_ratio * k))
+
+
+def _note(result: FitResult, key: str, mass_kg: float, aspect_ratio: float = math.nan) -> str:
+    """What a fitted value means physically, where the key alone does not say (the pitch inertia,
+    the drag terms' whole-aircraft polar)."""
+    if key in ("parasite_drag_coefficient", "lift_dependent_drag_factor"):
+        (c0, e0), (c1, e1) = (_oswald(e, aspect_ratio) for e in (result.uncalibrated, result.calibrated))
+        return f"trimmed polar C_D0 {c0:.4f} -> {c1:.4f}, Oswald factor e {e0:.2f} -> {e1:.2f} (AR {aspect_ratio:.2f})"
     if key != "mass.body_iy_kgm2":
         return ""
     (i0, r0), (i1, r1) = (_radius_of_gyration(e, mass_kg) for e in (result.uncalibrated, result.calibrated))
@@ -58,6 +76,9 @@ def _note(result: FitResult, key: str, mass_kg: float) -> str:
 def parameters_frame(result: FitResult, aircraft: Mapping[str, Any]) -> pd.DataFrame:
     """One row per fitted parameter: key, unit, initial, fitted, bounds, which bound it sits on, typical range."""
     rows = []
+    wing = aircraft["wing"]
+    planform = wing_planform(wing_from_mapping(wing))
+    aspect_ratio = float(wing["span_m"]) ** 2 / planform.area
     for p, x0, x, side in zip(result.parameters, result.initial, result.fitted, result.at_bound):
         unit, typical = FITTABLE[p.key]
         rows.append(
@@ -70,7 +91,7 @@ def parameters_frame(result: FitResult, aircraft: Mapping[str, Any]) -> pd.DataF
                 "upper": p.upper,
                 "at_bound": side,
                 "typical": typical,
-                "note": _note(result, p.key, float(aircraft["mass_kg"])),
+                "note": _note(result, p.key, float(aircraft["mass_kg"]), aspect_ratio),
             }
         )
     columns = ["key", "unit", "initial", "fitted", "lower", "upper", "at_bound", "typical", "note"]
