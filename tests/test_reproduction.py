@@ -216,6 +216,8 @@ def _plants() -> pd.DataFrame:
                     "sp_zeta": z,
                     "tail_arm_m": arm,
                     "boom_deg": b,
+                    "Cm_alpha": -0.5 - 0.1 * s,
+                    "CL_alpha": 4.0,
                 }
             )
     return pd.DataFrame(rows)

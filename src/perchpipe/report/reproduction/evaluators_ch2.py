@@ -139,6 +139,16 @@ def _sp_less_stable(inputs: ReportInputs, claim: Claim) -> Outcome:
     return Outcome(m.holds, m.text)
 
 
+def _damping_by_sign(inputs: ReportInputs) -> str:
+    """The median short-period ζ of the Fig. 2.10 sweep below and above α = 0, in words."""
+    pl = inputs.artifact("plants").frame
+    if not {"source", "flaperon_deg", "alpha_deg"} <= set(pl.columns):
+        return ""
+    sweep = trimmed_rows(pl[(pl["source"] == "sweep") & np.isclose(pl["flaperon_deg"], fig_2_10_flaperon(inputs))])
+    below, above = (float(sweep[m]["sp_zeta"].median()) for m in (sweep["alpha_deg"] < 0, sweep["alpha_deg"] > 0))
+    return f"our short-period damping falls toward negative α (median ζ {below:.2f} at α < 0, {above:.2f} at α > 0),"
+
+
 @evaluator("fig_2_10.negative_alpha_no_oscillation")
 def _negative_alpha(inputs: ReportInputs, claim: Claim) -> Outcome:
     pts = _fig_2_10_points(inputs)
@@ -150,7 +160,10 @@ def _negative_alpha(inputs: ReportInputs, claim: Claim) -> Outcome:
     osc = sorted(a for a, g in neg.items() if _complex(g, "short_period"))
     real = sorted(a for a, g in neg.items() if g["mode"].isin(["real_fast", "real_slow"]).any())
     evidence = f"complex short-period pair at {len(osc)} of {len(neg)} trimmed α < 0; real roots at {len(real)} of them"
-    reason = _oscillatory(pts) + "; the dissertation has it oscillatory at positive α (docs/decisions.md, stability)"
+    reason = (
+        f"{_oscillatory(pts)}: {_damping_by_sign(inputs)} the reverse of the text's trend, set by the database's "
+        "moment curve, which no calibrated parameter reverses (docs/decisions.md, calibration)"
+    )
     return Outcome(not osc, evidence, reason)
 
 
@@ -190,9 +203,21 @@ def _pitch_up_more_elevator(inputs: ReportInputs, claim: Claim) -> Outcome:
         for g in both
     )
     ratio = pitch / perch if perch > 0 else math.inf
+    margins = []
+    for name in MANEUVERS:
+        ends = _plant_ends(inputs, name)
+        if ends is not None:
+            h0, h1 = (-float(r["Cm_alpha"]) / float(r["CL_alpha"]) for r in ends)
+            margins.append(f"{name} {h0:.3f} → {h1:.3f}")
+    reason = (
+        "the boom's downward swing raises the static margin −C_mα/C_Lα (" + "; ".join(margins) + " of the mac: the "
+        "tail leaves the wing's downwash and the c.g. moves forward), so the perch initiation needs more "
+        "ruddervator, not less (docs/decisions.md, perch-initiation schedule)"
+    )
     return Outcome(
         ratio > (claim.threshold or 0.0),
         f"trim δe change: perch initiation {perch:.2f}°, pitch-up {pitch:.2f}° (ratio {fmt(ratio, 3)})",
+        reason,
     )
 
 
@@ -227,9 +252,8 @@ def _perch_damping(inputs: ReportInputs, claim: Claim) -> Outcome:
     l0, l1 = float(r0["tail_arm_m"]), float(r1["tail_arm_m"])
     b0, b1 = float(r0["boom_deg"]), float(r1["boom_deg"])
     reason = (
-        f"with our boom-down-positive convention the configured schedule θ_b = {b0:g}° → {b1:g}° lengthens the "
-        f"tail arm ({l0:.3f} → {l1:.3f} m) instead of shortening it, so the damping rises (docs/decisions.md, trim and "
-        "stability)"
+        f"the configured schedule θ_b = {b0:g}° → {b1:g}° (boom down positive) changes the tail arm "
+        f"{l0:.3f} → {l1:.3f} m and the damping does not fall (docs/decisions.md, perch-initiation schedule)"
     )
     return Outcome(z1 < z0, f"short-period ζ {z0:.3f} → {z1:.3f}; tail arm {l0:.3f} → {l1:.3f} m", reason)
 
