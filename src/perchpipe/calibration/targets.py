@@ -347,15 +347,16 @@ METRICS: dict[str, Callable[[Frames, Target], MetricValue]] = {
 
 
 def verdict(target: Target, value: MetricValue) -> str:
-    """``pass`` / ``fail`` / ``not computed`` / ``recorded``: a number passes inside its published
-    range (or within one sigma of the published value), a statement when it holds."""
+    """``pass`` / ``fail`` / ``not computed`` / ``recorded``: a number passes within one sigma of its
+    published value or range (the sigmas are the reproduction report's tolerances for the same
+    numbers, so the two verdicts agree), a statement when it holds."""
     if target.kind == "record":
         return "recorded"
     if not math.isfinite(value.value) and value.holds is None:
         return "not computed"
     if target.kind == "number":
         if math.isfinite(target.published_min) and math.isfinite(target.published_max):
-            ok = target.published_min <= value.value <= target.published_max
+            ok = target.published_min - target.sigma <= value.value <= target.published_max + target.sigma
         else:
             ok = abs(value.value - target.published) <= target.sigma
         return "pass" if ok else "fail"
