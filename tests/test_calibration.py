@@ -121,7 +121,10 @@ def test_schedule_trends_and_verdicts():
     assert zeta.holds is False and zeta.value == pytest.approx(0.1)
     ranged = target("x", published=3.5, sigma=0.5, published_min=3.0, published_max=4.0)
     assert targets.verdict(ranged, targets.MetricValue(3.9, None, "")) == "pass"
-    assert targets.verdict(ranged, targets.MetricValue(4.1, None, "")) == "fail"
+    # within one sigma of the range passes (the report's tolerance), beyond it fails
+    assert targets.verdict(ranged, targets.MetricValue(4.4, None, "")) == "pass"
+    assert targets.verdict(ranged, targets.MetricValue(4.6, None, "")) == "fail"
+    assert targets.verdict(ranged, targets.MetricValue(2.4, None, "")) == "fail"
     assert targets.verdict(target("x", published=0.1, sigma=0.02), targets.MetricValue(0.125, None, "")) == "fail"
 
 
