@@ -73,7 +73,7 @@ def chapter_2(inputs: ReportInputs, ref: Reference) -> Section:
                     tolerance_text(p),
                     DIFFERS,
                     f"θ_t is not a table axis: the tail table runs over the tail's own angle of attack "
-                    f"α + θ_t − ε ({lo:g} … {hi:g}°, {n} values), and the lookup continues it linearly beyond "
+                    f"α + θ_b − θ_t − ε ({lo:g} … {hi:g}°, {n} values), and the lookup continues it linearly beyond "
                     "(docs/methods/ch2-aircraft.md, aero database)",
                 )
             )
