@@ -70,9 +70,17 @@ def calibration_block(inputs: ReportInputs) -> tuple[str, str]:
         )
     head = (
         f"Fit ({'enabled' if extra.get('enabled') else 'disabled: fitted = initial'}): status {extra.get('status')} "
-        f"({extra.get('message')}), {extra.get('nfev')} residual evaluations, cost ½Σr² "
+        f"({extra.get('message')}), {extra.get('nfev')} residual evaluations of the best start, cost ½Σr² "
         f"{_num(extra.get('cost_initial', math.nan))} → {_num(extra.get('cost', math.nan))}. Targets from "
         "`resources/dissertation/calibration_targets.csv`; the downstream stages use the calibrated aircraft."
     )
+    optima = extra.get("local_optima") or []
+    if optima:
+        costs = ", ".join(_num(float(o["robust_cost"])) for o in optima)
+        best = min(optima, key=lambda o: (float(o["robust_cost"]), int(o["start"])))
+        head += (
+            f" Multi-start: {len(optima)} local fits (the aircraft file's values and Sobol points over the "
+            f"bounds), robust (Cauchy) costs {costs}; the best, start {best['start']}, is the fit."
+        )
     text = "\n\n".join([head, markdown_table(plines), markdown_table(lines)])
     return "Calibration of the stand-in (issue 18): published / uncalibrated / calibrated", text
