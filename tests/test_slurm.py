@@ -5,12 +5,13 @@ is skipped, unless PERCHPIPE_SLURM=1, which turns a missing cluster into a failu
 one with profiles/slurm/local-cluster.sh before the tests, and sets it).
 
 On the tiny config of tests/test_workflow.py, a small target (the four airfoil polars, both
-aero tables from two shards each, and the trim sweep: 11 jobs) is built twice, in two copies of
+aero tables from two shards each, the calibration (its two local fits in forked workers on the
+job's two CPUs) and the trim sweep: 12 jobs) is built twice, in two copies of
 the workflow: once locally and once with every job submitted to Slurm. Checked:
 
 * both give the same Parquet files (frames and provenance records equal);
 * a change of one aero.tail value makes Snakemake submit only the jobs that depend on it (the
-  two tail shards, the tail table and the trim sweep), read from Snakemake's log ("Job N has
+  two tail shards, the tail table, the calibration and the trim sweep), read from Snakemake's log ("Job N has
   been submitted with SLURM jobid J") and from Slurm's own job list (squeue, whose comment
   field names the rule; no sacct, which needs an accounting database), and the results again
   equal the local ones;
@@ -46,9 +47,18 @@ from perchpipe.tools.io import read_parquet
 pytestmark = pytest.mark.e2e
 
 TRIM = {"results/trim/sweep.parquet", "results/trim/maneuvers.parquet"}
+# the trim sweep flies the calibrated aircraft (issue 18)
+CALIBRATION = {"results/calibration/parameters.parquet", "results/calibration/targets.parquet"}
 # the target: everything up to the trim sweep (rule trim_sweep makes both TRIM files)
 TARGET = "results/trim/sweep.parquet"
-OUTPUTS = set(POLARS.values()) | AERO_SHARDS["wingbody"] | AERO_SHARDS["tail"] | set(AERO_TABLES.values()) | TRIM
+OUTPUTS = (
+    set(POLARS.values())
+    | AERO_SHARDS["wingbody"]
+    | AERO_SHARDS["tail"]
+    | set(AERO_TABLES.values())
+    | CALIBRATION
+    | TRIM
+)
 # A finer tail elevator grid: only the tail table and what reads it.
 TAIL_EDIT = {
     **TINY_CONFIG,
@@ -57,8 +67,8 @@ TAIL_EDIT = {
         "tail": {**TINY_CONFIG["aero"]["tail"], "elevator_deg": {"start": -10.0, "stop": 10.0, "step": 5.0}},
     },
 }
-TAIL_DEPENDENTS = AERO_SHARDS["tail"] | {AERO_TABLES["tail"]} | TRIM
-TAIL_JOBS = Counter({"aero_table_shard": 2, "aero_table_gather": 1, "trim_sweep": 1})
+TAIL_DEPENDENTS = AERO_SHARDS["tail"] | {AERO_TABLES["tail"]} | CALIBRATION | TRIM
+TAIL_JOBS = Counter({"aero_table_shard": 2, "aero_table_gather": 1, "calibration": 1, "trim_sweep": 1})
 
 # The cluster run, as the README gives it (profiles/default still applies as the workflow
 # profile, with the same rerun triggers). The plugin's first status check
@@ -154,7 +164,9 @@ def test_cluster_run_matches_local_and_reruns_only_dependents(cluster: None, tmp
 
     proc = smk(remote, *SLURM_ARGS, TARGET)
     rules, slurm_ids = submitted_rules(proc)
-    assert rules == Counter({"airfoil_polars": 4, "aero_table_shard": 4, "aero_table_gather": 2, "trim_sweep": 1})
+    assert rules == Counter(
+        {"airfoil_polars": 4, "aero_table_shard": 4, "aero_table_gather": 2, "calibration": 1, "trim_sweep": 1}
+    )
     assert slurm_rules(slurm_ids) == rules
     assert_same_results(local, remote, OUTPUTS)
     # the two trees agree on what is up to date (same rerun triggers in both profiles)
