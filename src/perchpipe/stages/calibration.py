@@ -206,11 +206,14 @@ def run(
     return result
 
 
-def calibrated_aircraft(aircraft: Mapping[str, Any], parameters_path: str) -> dict[str, Any]:
-    """The aircraft-file mapping with the fitted values of ``parameters_path`` applied.
+def calibrated_aircraft(aircraft: Mapping[str, Any], parameters_path: str | None) -> dict[str, Any]:
+    """The aircraft-file mapping with the fitted values of ``parameters_path`` applied (``None``: the
+    file's own values, for a stage run without the calibration artifact).
 
     Raises ValueError if the artifact was fitted from another aircraft (an initial value that is
     not the file's), so a stale calibration is never applied to a changed aircraft."""
+    if parameters_path is None:
+        return dict(aircraft)
     frame, _ = read_parquet(parameters_path, expected="calibration/parameters")
     stale = [
         f"{r.key} (fitted from {r.initial!r}, the file has {get(aircraft, r.key)!r})"

@@ -76,7 +76,7 @@ def run(
     with status ``invalid_command`` and the reason, so the figures and the metadata say so.
     """
     configure_job_log(log)
-    aircraft = aircraft if calibration is None else calibrated_aircraft(aircraft, calibration)
+    aircraft = calibrated_aircraft(aircraft, calibration)
     frame, meta = read_parquet(maneuvers, expected="trim/maneuvers")
     settings = SimulationSettings.from_config(cfg)
     if case not in set(frame["maneuver"]):

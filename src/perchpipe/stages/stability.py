@@ -54,7 +54,7 @@ def run(
     ``calibration``: the calibration stage's parameters artifact; the aircraft is then
     :func:`perchpipe.stages.calibration.calibrated_aircraft` of ``aircraft`` (issue 18)."""
     configure_job_log(log)
-    aircraft = aircraft if calibration is None else calibrated_aircraft(aircraft, calibration)
+    aircraft = calibrated_aircraft(aircraft, calibration)
     model = AircraftModel.build(ac_mod.aircraft_from_mapping(aircraft), read_database(wingbody, tail))
     sw, sw_meta = read_parquet(sweep, expected="trim/sweep")
     mv, mv_meta = read_parquet(maneuvers, expected="trim/maneuvers")

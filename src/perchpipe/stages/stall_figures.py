@@ -135,7 +135,7 @@ def run(
     ``calibration``: the calibration stage's parameters artifact; the aircraft is then
     :func:`perchpipe.stages.calibration.calibrated_aircraft` of ``aircraft`` (issue 18)."""
     configure_job_log(log)
-    aircraft = aircraft if calibration is None else calibrated_aircraft(aircraft, calibration)
+    aircraft = calibrated_aircraft(aircraft, calibration)
     missing = [k for k in (*STALL_FIGURES, CURVES) if k not in outputs]
     if missing:
         raise ValueError(f"stall_figures: outputs lack {missing}")

@@ -66,7 +66,7 @@ def run(
     ``calibration``: the calibration stage's parameters artifact; the aircraft is then
     :func:`perchpipe.stages.calibration.calibrated_aircraft` of ``aircraft`` (issue 18)."""
     configure_job_log(log)
-    aircraft = aircraft if calibration is None else calibrated_aircraft(aircraft, calibration)
+    aircraft = calibrated_aircraft(aircraft, calibration)
     trim = settings(cfg)
     model = AircraftModel.build(ac_mod.aircraft_from_mapping(aircraft), read_database(wingbody, tail))
     sw = sweep(model, trim.sweep_alpha_deg, trim.sweep_flaperon_deg)

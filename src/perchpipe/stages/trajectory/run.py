@@ -394,7 +394,7 @@ def run_case(
     c = Case(**case)
     validate_case(c, cfg)
     settings = TrajectorySettings.from_config(cfg)
-    aircraft = aircraft if calibration is None else calibrated_aircraft(aircraft, calibration)
+    aircraft = calibrated_aircraft(aircraft, calibration)
     ac = ac_mod.aircraft_from_mapping(aircraft)
     db = read_database(wingbody, tail)
     sweep = pd.read_parquet(trim_sweep)
