@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -46,11 +47,16 @@ _SUMMARY_READ = (
     "dive_altitude",
     "success",
     "climb_only_undershoot",
+    "on_artificial_bound",
+    "artificial_bounds_active",
 )
+#: The bases of a claim that holds (the orderings artifact's ``basis`` column; issue 19).
+BY_SEARCH, BY_CONSTRUCTION = "by search", "by construction"
 
 
 def _solved(inputs: ReportInputs) -> tuple[pd.DataFrame, dict[str, float]]:
-    """The solved cases of the summary and the sweeps' baseline (config trajectories.baseline)."""
+    """The solved cases of the summary, those on an artificial bound included (:func:`_counted`
+    separates them), and the sweeps' baseline (config trajectories.baseline)."""
     art = inputs.artifact("summary")
     df = art.frame
     if df.empty:  # no case configured: an empty frame with the columns the checks read
@@ -59,6 +65,40 @@ def _solved(inputs: ReportInputs) -> tuple[pd.DataFrame, dict[str, float]]:
         df = df[df["success"].astype(bool) & df["undershoot"].notna()]
     base = art.config["trajectories"]["baseline"]
     return df, {k: float(base[k]) for k in ("thrust_to_weight", "alpha_max_deg", "final_speed")}
+
+
+def _on_artificial_bound(df: pd.DataFrame) -> np.ndarray:
+    """Which rows of ``df`` sit on an artificial bound (False for a summary without the column)."""
+    if "on_artificial_bound" not in df:
+        return np.zeros(len(df), dtype=bool)
+    return np.array([not is_nan(v) and bool(v) for v in df["on_artificial_bound"]], dtype=bool)
+
+
+def _artificial_text(df: pd.DataFrame) -> str:
+    """The cases of ``df`` on an artificial bound, each with its bounds ("" if none)."""
+    flagged = df[_on_artificial_bound(df)]
+    parts = []
+    for r in flagged.itertuples():
+        bounds = getattr(r, "artificial_bounds_active", None)
+        parts.append(f"{r.name} on {bounds if isinstance(bounds, str) and bounds else 'an artificial bound'}")
+    return "; ".join(parts)
+
+
+def _not_counted(needed: pd.DataFrame, evidence: str) -> Outcome | None:
+    """The outcome of a claim that needs a case on an artificial bound: not decided, the case named
+    (such an optimum is not a result, issue 19). None when every needed case counts."""
+    text = _artificial_text(needed)
+    if not text:
+        return None
+    return Outcome(None, evidence, f"not counted: {text}, an artificial bound (not a result)")
+
+
+def _by_search(outcome: Outcome) -> Outcome:
+    """``outcome`` with its evidence marked "by search" when it holds: the summary's claims compare
+    the optima of different models or c.g. positions, none of them nested, so no construction applies."""
+    if outcome.holds:
+        return Outcome(outcome.holds, f"{BY_SEARCH}: {outcome.evidence}", outcome.reason)
+    return outcome
 
 
 def _neutral(df: pd.DataFrame, kind: str, base: Mapping[str, float]) -> pd.DataFrame:
@@ -81,6 +121,13 @@ def _pairs(a: pd.DataFrame, b: pd.DataFrame) -> list[tuple[float, float, float]]
     return out
 
 
+def _paired(a: pd.DataFrame, b: pd.DataFrame) -> pd.DataFrame:
+    """The rows of ``a`` and ``b`` at the T/W levels both have (the cases :func:`_pairs` compares)."""
+    common = sorted(set(a["thrust_to_weight"].astype(float)) & set(b["thrust_to_weight"].astype(float)))
+    both = pd.concat([a, b])
+    return both[np.isin(both["thrust_to_weight"].astype(float), common)]
+
+
 @evaluator("summary.lower_alpha_max_longer")
 def _lower_alpha_longer(inputs: ReportInputs, claim: Claim) -> Outcome:
     df, base = _solved(inputs)
@@ -93,7 +140,9 @@ def _lower_alpha_longer(inputs: ReportInputs, claim: Claim) -> Outcome:
     evidence = (
         f"α_max {', '.join(f'{a:g}' for a in pm['alpha_max_deg'])}: climb time {', '.join(fmt(x) for x in t)} √(l/g)"
     )
-    return Outcome(bool(np.all(np.diff(t) <= (claim.threshold or 0.0))), evidence)
+    return _not_counted(pm, evidence) or _by_search(
+        Outcome(bool(np.all(np.diff(t) <= (claim.threshold or 0.0))), evidence)
+    )
 
 
 @evaluator("summary.extents_order_one")
@@ -101,10 +150,16 @@ def _extents(inputs: ReportInputs, claim: Claim) -> Outcome:
     df, _ = _solved(inputs)
     if df.empty:
         return Outcome(None, "no solved trajectory case (config trajectories)")
+    flagged = _artificial_text(df)
+    df = df[~_on_artificial_bound(df)]  # a claim over every case: the flagged ones are left out, and named
+    if df.empty:
+        return Outcome(None, "no solved case off an artificial bound", f"not counted: {flagged}")
     j = df["undershoot"].astype(float)
     k = claim.threshold or 10.0
+    left_out = f" ({flagged}, an artificial bound, not counted)" if flagged else ""
     return Outcome(
-        bool(((j > 1 / k) & (j < k)).all()), f"undershoot of {len(j)} solved cases: {fmt(j.min())} … {fmt(j.max())} l"
+        bool(((j > 1 / k) & (j < k)).all()),
+        f"undershoot of {len(j)} solved cases: {fmt(j.min())} … {fmt(j.max())} l{left_out}",
     )
 
 
@@ -113,13 +168,12 @@ def _conventional_larger(inputs: ReportInputs, claim: Claim) -> Outcome:
     df, base = _solved(inputs)
     if df.empty:
         return Outcome(None, "no solved trajectory case (config trajectories)")
-    pairs = _pairs(_neutral(df, "conventional", base), _neutral(df, "point_mass", base))
+    conv, pm = _neutral(df, "conventional", base), _neutral(df, "point_mass", base)
+    pairs = _pairs(conv, pm)
     if not pairs:
         return Outcome(None, "no T/W with both a solved conventional (neutral c.g.) and a point-mass case")
-    return Outcome(
-        all(c > p for _, c, p in pairs),
-        "; ".join(f"T/W {T:g}: conventional {fmt(c)}, point mass {fmt(p)} l" for T, c, p in pairs),
-    )
+    evidence = "; ".join(f"T/W {T:g}: conventional {fmt(c)}, point mass {fmt(p)} l" for T, c, p in pairs)
+    return _not_counted(_paired(conv, pm), evidence) or _by_search(Outcome(all(c > p for _, c, p in pairs), evidence))
 
 
 @evaluator("summary.morphing_tighter")
@@ -127,12 +181,13 @@ def _morphing_tighter(inputs: ReportInputs, claim: Claim) -> Outcome:
     df, base = _solved(inputs)
     if df.empty:
         return Outcome(None, "no solved trajectory case (config trajectories)")
-    pairs = _pairs(_neutral(df, "morphing", base), _neutral(df, "conventional", base))
+    morph, conv = _neutral(df, "morphing", base), _neutral(df, "conventional", base)
+    pairs = _pairs(morph, conv)
     if not pairs:
         return Outcome(None, "no T/W with both a solved morphing and a conventional case (neutral c.g.)")
-    return Outcome(
-        all(m < c for _, m, c in pairs),
-        "; ".join(f"T/W {T:g}: morphing {fmt(m)}, conventional {fmt(c)} l" for T, m, c in pairs),
+    evidence = "; ".join(f"T/W {T:g}: morphing {fmt(m)}, conventional {fmt(c)} l" for T, m, c in pairs)
+    return _not_counted(_paired(morph, conv), evidence) or _by_search(
+        Outcome(all(m < c for _, m, c in pairs), evidence)
     )
 
 
@@ -184,6 +239,43 @@ def _ordering_reason(inputs: ReportInputs, cid: str) -> str:
     return "the optimum found does not satisfy the ordering"
 
 
+def _ordering_row(inputs: ReportInputs, claim: Claim, r: Any) -> Row:
+    """The report row of one row ``r`` of the orderings artifact: the evidence says on which basis
+    a claim holds ("by search": on the cases' own optima; "by construction": only with a nested
+    sweep's running minimum, the search holes named), and a claim left undecided because a case it
+    needs sits on an artificial bound says so, naming the case (an older artifact without the
+    ``basis`` column is shown as it is)."""
+    holds = None if is_nan(r.holds) else bool(r.holds)
+    basis = getattr(r, "basis", None)
+    basis = None if is_nan(basis) else str(basis)
+    evidence = f"{basis}: {r.evidence}" if holds and basis else str(r.evidence)
+    if holds is False:
+        reason = _ordering_reason(inputs, str(r.claim))
+    elif holds and basis == BY_CONSTRUCTION:
+        reason = (
+            "holds by construction only: along this nested sweep a less capable case's optimum is feasible for "
+            "the more capable one, and the search of a case named in the evidence missed it (a hole of its search)"
+        )
+    elif holds:
+        reason = ""
+    else:
+        df, _ = _solved(inputs)
+        flagged = df[_on_artificial_bound(df)]
+        named = _artificial_text(flagged[[str(n) in str(r.evidence) for n in flagged["name"]]])
+        reason = (
+            f"not counted: {named}, an artificial bound (such an optimum is not a result)"
+            if named
+            else "orderings.parquet leaves it empty: a case it needs is not in config "
+            "trajectories or did not solve (see the summary)"
+        )
+    row = claim_row(claim, Outcome(holds, evidence, reason))
+    if holds is None:
+        return Row(row.id, row.item, row.source, row.published, row.ours, None, row.tolerance, NOT_COMPUTED, reason)
+    if reason and holds:
+        return Row(row.id, row.item, row.source, row.published, row.ours, None, row.tolerance, row.verdict, reason)
+    return row
+
+
 def chapter_3(inputs: ReportInputs, ref: Reference) -> Section:
     """Chapter 3 of the report: Table 3.1, the orderings and summary claims, and the per-case table."""
     sec = Section(3, ["summary", "orderings", "trim_sweep", "published", "claims"])
@@ -224,25 +316,7 @@ def chapter_3(inputs: ReportInputs, ref: Reference) -> Section:
             None,
             "orderings.parquet",
         )
-        holds = None if is_nan(r.holds) else bool(r.holds)
-        outcome = Outcome(
-            holds,
-            str(r.evidence),
-            _ordering_reason(inputs, str(r.claim))
-            if holds is False
-            else (
-                ""
-                if holds
-                else "orderings.parquet leaves it empty: a case it needs is not in config "
-                "trajectories or did not solve (see the summary)"
-            ),
-        )
-        row = claim_row(claim, outcome)
-        if holds is None:
-            row = Row(
-                row.id, row.item, row.source, row.published, row.ours, None, row.tolerance, NOT_COMPUTED, outcome.reason
-            )
-        rows.append(row)
+        rows.append(_ordering_row(inputs, claim, r))
     for claim in known.values():
         rows.append(
             Row(
@@ -284,7 +358,9 @@ def _summary_table(inputs: ReportInputs) -> str:
             f"dive altitude ({units.get('dive_altitude', 'l')})",
             f"V0 ({units.get('start_speed', '')})".replace(" ()", ""),
             "status (climb / dive)",
-            "start",
+            "search: best found by / starts",
+            "active bounds",
+            "flags",
             "resim. defect",
         ]
     ]
@@ -303,8 +379,35 @@ def _summary_table(inputs: ReportInputs) -> str:
                 fmt(r.dive_altitude, 3),
                 fmt(r.start_speed, 3),
                 f"{r.status} / {r.dive_status}",
-                "—" if is_nan(getattr(r, "start", None)) else str(r.start),
+                _search_cell(r),
+                _text(getattr(r, "active_bounds", None)) or "none",
+                _flags(r),
                 fmt(r.resimulation_defect, 2),
             ]
         )
     return markdown_table(lines)
+
+
+def _text(value: Any) -> str:
+    """A string cell of the summary ("" for None/NaN, e.g. a summary written before the search)."""
+    return "" if is_nan(value) or value is None else str(value)
+
+
+def _search_cell(r: Any) -> str:
+    """ "m / K": how many of the case's K starts reached its best (— without a search record)."""
+    found, starts = getattr(r, "search_best_found_by", None), getattr(r, "search_starts", None)
+    if is_nan(found) or is_nan(starts):
+        return "—"
+    return f"{int(found)} / {int(starts)}"
+
+
+def _flags(r: Any) -> str:
+    """What keeps a case from counting, or qualifies it: an artificial bound at its optimum (named),
+    a climb flown through the perch point and back; "—" for neither."""
+    flags = []
+    if not is_nan(getattr(r, "on_artificial_bound", None)) and bool(r.on_artificial_bound):
+        bounds = _text(getattr(r, "artificial_bounds_active", None)) or "an artificial bound"
+        flags.append(f"on {bounds}: not counted")
+    if not is_nan(getattr(r, "flown_through", None)) and bool(r.flown_through):
+        flags.append("flown through")
+    return "; ".join(flags) or "—"

@@ -34,7 +34,6 @@ SUMMARY_COLUMNS = (
     "method",
     "climb_only_undershoot",
     "authority_both_fraction",
-    "start",
     "climb_local_defect",
     "dive_local_defect",
     "climb_local_defect_mixing",
@@ -46,10 +45,30 @@ SUMMARY_COLUMNS = (
     "dive_start_speed",
     "dive_start_thrust_to_weight",
     "weighted_dive_altitude",
-    "round",
-    "round2",
-    "round1_undershoot",
+    "search_starts",
+    "search_best_found_by",
+    "active_bounds",
+    "artificial_bounds_active",
+    "on_artificial_bound",
+    "flown_through",
 )
+#: Summary columns joined from a record's list of bound names (comma-separated, "" if none).
+_JOINED = ("active_bounds", "artificial_bounds_active")
+#: Summary columns taken from the record's ``search`` dict (the case's global search, issue 19).
+_SEARCH = {"search_starts": "starts", "search_best_found_by": "best_found_by"}
+
+
+def summary_row(record: Mapping[str, Any]) -> dict[str, Any]:
+    """One case's summary row (:data:`SUMMARY_COLUMNS`) from its artifact's record. A field the
+    record lacks (a record written before the global search) is None: NaN in a numeric column."""
+    row = {k: record.get(k) for k in SUMMARY_COLUMNS}
+    search = record.get("search")
+    for column, key in _SEARCH.items():
+        row[column] = search.get(key) if isinstance(search, Mapping) else None
+    for column in _JOINED:
+        value = record.get(column)
+        row[column] = ",".join(str(v) for v in value) if isinstance(value, (list, tuple)) else value
+    return row
 
 
 def summary(
@@ -59,7 +78,7 @@ def summary(
     in l, times in √(l/g), status and solver record); with ``orderings_output`` also the
     dissertation's qualitative claims checked on it (:func:`orderings`)."""
     rows = [read_parquet(p, expected="trajectories/case")[1]["extra"]["record"] for p in inputs]
-    frame = pd.DataFrame([{k: r.get(k) for k in SUMMARY_COLUMNS} for r in rows], columns=list(SUMMARY_COLUMNS))
+    frame = pd.DataFrame([summary_row(r) for r in rows], columns=list(SUMMARY_COLUMNS))
     write_parquet(
         frame,
         output,
@@ -86,9 +105,12 @@ def summary(
                 "climb_intervals": "-",
                 "dive_start_speed": "sqrt(g l): the level trim the dive starts from",
                 "dive_start_thrust_to_weight": "-",
-                "round": "1, or 2: the second round of a c.g. group (aircraft.cg_second_round)",
-                "round2": "round 1 kept, or improved (by the start named in start)",
-                "round1_undershoot": "l",
+                "search_starts": "starts of the case's global search (design points and hops)",
+                "search_best_found_by": "starts whose fine solve reached the best within the search tolerance",
+                "active_bounds": "bounds active at the optimum, comma-separated",
+                "artificial_bounds_active": "the active bounds that are neither physics nor the dissertation's",
+                "on_artificial_bound": "the optimum sits on an artificial bound: not counted as a result",
+                "flown_through": "the climb passes the perch point (x > 0) and comes back",
             }
         },
     )
@@ -99,6 +121,13 @@ def summary(
             orderings_output,
             artifact="trajectories/orderings",
             config_slice={"trajectories": cfg},
-            extra={"source": "docs/methods/ch3-perching.md (the dissertation's qualitative results, Figs 3.8-3.23)"},
+            extra={
+                "source": "docs/methods/ch3-perching.md (the dissertation's qualitative results, Figs 3.8-3.23)",
+                "basis": (
+                    "by search: holds on the cases' own optima; by construction: holds only with each case's "
+                    "undershoot the least over its nested, less capable cases (T/W and alpha_max sweeps); "
+                    "empty: does not hold, or not decided"
+                ),
+            },
         )
     return frame

@@ -1,0 +1,317 @@
+"""Claims by search (issue 19): the orderings' basis, cases on artificial bounds, the summary's
+search columns, the report's evidence, the spread figure of a case's local optima and the
+search benchmark's statistics.
+
+The references are hand-computed: the running minimum of a nested sweep, the search holes it
+names, which claims need which case; the figure's axes are compared with the table's numbers
+sorted independently; the benchmark's statistics with sums and medians worked out by hand.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from perchpipe.stages.trajectory import claims as tr_claims
+from perchpipe.stages.trajectory import summary as tr_summary
+from perchpipe.tools.io import read_parquet, write_parquet
+
+ROOT = Path(__file__).resolve().parents[1]
+BASELINE = {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.1}
+
+
+def _name(kind: str, T: float, a: float, vf: float, cg: str) -> str:
+    return f"{kind}_T{T:g}_a{a:g}_vf{vf:g}" + ("" if kind == "point_mass" else f"_{cg}")
+
+
+def _row(kind: str, J: float, T: float = 0.1, a: float = 60.0, vf: float = 0.1, cg: str = "neutral", **kw):
+    row = {
+        "name": _name(kind, T, a, vf, cg),
+        "kind": kind,
+        "cg": cg,
+        "thrust_to_weight": T,
+        "alpha_max_deg": a,
+        "final_speed": vf,
+        "undershoot": J,
+        "success": True,
+        "dive_success": True,
+        "dive_altitude": 0.0,
+        "authority_both_fraction": {"morphing": 0.8, "conventional": 0.3}.get(kind) if cg == "neutral" else None,
+    }
+    return row | kw
+
+
+def _study(**undershoots: float) -> pd.DataFrame:
+    """A study that satisfies every claim; ``undershoots`` overrides cases by name."""
+    rows = [
+        _row("point_mass", 1.2, T=0.0),
+        _row("point_mass", 1.0, T=0.1),
+        _row("point_mass", 0.8, T=0.25),
+        _row("point_mass", 1.3, a=20.0),
+        _row("point_mass", 0.9, vf=0.3),
+        _row("morphing", 1.1),
+        _row("morphing", 1.12, cg="stable"),
+        _row("morphing", 1.08, cg="unstable"),
+        _row("morphing", 0.9, T=0.25),
+        _row("conventional", 1.4),
+        _row("conventional", 1.5, cg="stable"),
+        _row("conventional", 1.3, cg="unstable"),
+        _row("conventional", 1.2, T=0.25, dive_altitude=0.01),
+    ]
+    frame = pd.DataFrame(rows)
+    for name, J in undershoots.items():
+        assert name in set(frame["name"]), name
+        frame.loc[frame["name"] == name, "undershoot"] = J
+    return frame
+
+
+def _claims(frame: pd.DataFrame) -> dict[str, dict[str, object]]:
+    """The orderings of ``frame`` by claim, as Python values (holds True/False/None)."""
+    out = tr_claims.orderings(frame, BASELINE)
+    assert list(out.columns) == tr_claims.CLAIM_COLUMNS and out["claim"].is_unique
+    return {r["claim"]: r for r in out.astype(object).where(out.notna(), None).to_dict("records")}
+
+
+def test_every_claim_holds_by_search_on_optima_that_satisfy_it():
+    c = _claims(_study())
+    assert all(r["holds"] is True and r["basis"] == tr_claims.BY_SEARCH for r in c.values()), c
+    assert c["point_mass_thrust"]["evidence"] == "T/W 0, 0.1, 0.25: undershoot 1.2, 1, 0.8 l"
+
+
+def test_a_rise_along_a_nested_sweep_holds_by_construction_and_names_each_search_hole():
+    # T/W 0, 0.1, 0.25 at 1.2, 1.25, 1.3: the running minimum is 1.2, 1.2, 1.2, and both more
+    # capable cases missed the T/W 0 optimum, which is feasible for them
+    c = _claims(_study(**{"point_mass_T0.1_a60_vf0.1": 1.25, "point_mass_T0.25_a60_vf0.1": 1.3}))
+    row = c["point_mass_thrust"]
+    assert row["holds"] is True and row["basis"] == tr_claims.BY_CONSTRUCTION
+    ev = row["evidence"]
+    assert ev.startswith("T/W 0, 0.1, 0.25: undershoot 1.2, 1.25, 1.3 l")
+    for hole in ("point_mass_T0.1_a60_vf0.1", "point_mass_T0.25_a60_vf0.1"):
+        assert f"case {hole}'s search missed the optimum of point_mass_T0_a60_vf0.1" in ev
+    assert "(1.2 l < 1.25 l)" in ev and "(1.2 l < 1.3 l)" in ev
+    assert "(running minimum 1.2, 1.2, 1.2 l)" in ev
+    # the baseline is also in the α_max sweep: 20° at 1.3 and 60° at 1.25 still falls, by search
+    assert c["point_mass_alpha_max"]["basis"] == tr_claims.BY_SEARCH
+
+
+def test_a_rise_within_the_tolerance_holds_by_search_with_no_hole():
+    c = _claims(_study(**{"point_mass_T0.25_a60_vf0.1": 1.0 + 5e-4}))
+    assert c["point_mass_thrust"]["basis"] == tr_claims.BY_SEARCH
+    assert "missed" not in c["point_mass_thrust"]["evidence"]
+
+
+@pytest.mark.parametrize(
+    ("case", "J", "claim", "hole", "missed"),
+    [
+        # 20° beats 60°: the 60° search missed the 20° optimum
+        ("point_mass_T0.1_a20_vf0.1", 0.95, "point_mass_alpha_max", "point_mass_T0.1_a60_vf0.1", "case"),
+        ("morphing_T0.25_a60_vf0.1_neutral", 1.2, "morphing_thrust", "case", "morphing_T0.1_a60_vf0.1_neutral"),
+        (
+            "conventional_T0.25_a60_vf0.1_neutral",
+            1.45,
+            "conventional_thrust",
+            "case",
+            "conventional_T0.1_a60_vf0.1_neutral",
+        ),
+    ],
+)
+def test_each_nested_sweep_holds_by_construction(case, J, claim, hole, missed):
+    row = _claims(_study(**{case: J}))[claim]
+    assert row["holds"] is True and row["basis"] == tr_claims.BY_CONSTRUCTION, row
+    hole, missed = (case if n == "case" else n for n in (hole, missed))
+    assert f"case {hole}'s search missed the optimum of {missed} " in row["evidence"]
+
+
+@pytest.mark.parametrize(
+    ("case", "J", "claim"),
+    [
+        ("point_mass_T0.1_a60_vf0.3", 1.1, "point_mass_final_speed"),  # V_f is a terminal equality: not nested
+        ("morphing_T0.1_a60_vf0.1_neutral", 1.45, "point_mass_morphing_conventional"),
+        ("conventional_T0.1_a60_vf0.1_unstable", 1.6, "conventional_unstable_below_stable"),
+        ("conventional_T0.1_a60_vf0.1_neutral", 1.55, "conventional_cg_order"),
+        ("morphing_T0.1_a60_vf0.1_stable", 1.5, "morphing_cg_insensitive"),
+    ],
+)
+def test_a_non_nested_claim_that_fails_on_the_optima_fails_with_no_basis(case, J, claim):
+    row = _claims(_study(**{case: J}))[claim]
+    assert row["holds"] is False and row["basis"] is None, row
+    assert "missed" not in row["evidence"]
+
+
+def _flag(frame: pd.DataFrame, case: str, bounds: str) -> pd.DataFrame:
+    frame = frame.assign(on_artificial_bound=False, artificial_bounds_active="")
+    frame.loc[frame["name"] == case, ["on_artificial_bound", "artificial_bounds_active"]] = [True, bounds]
+    return frame
+
+
+def test_a_case_on_an_artificial_bound_leaves_the_claims_that_need_it_undecided():
+    case = "point_mass_T0.1_a20_vf0.1"
+    c = _claims(_flag(_study(), case, "t_final_max"))
+    row = c["point_mass_alpha_max"]
+    assert row["holds"] is None and row["basis"] is None
+    assert f"{case} is on the artificial bound t_final_max" in row["evidence"]
+    assert "counted: alpha_max 60: undershoot 1 l" in row["evidence"]  # the one counted case
+    # claims that do not need it are unaffected
+    undecided = {k for k, r in c.items() if r["holds"] is None}
+    assert undecided == {"point_mass_alpha_max"}, c
+
+
+def test_an_aircraft_case_on_an_artificial_bound_undecides_exactly_the_claims_that_compare_it():
+    case = "conventional_T0.1_a60_vf0.1_stable"
+    c = _claims(_flag(_study(), case, "dive_time_max,V0_max"))
+    undecided = {k for k, r in c.items() if r["holds"] is None}
+    # the stable c.g. is in both conventional c.g. claims and in the c.g. sensitivity comparison,
+    # not in the T/W sweeps, the model ordering (neutral c.g.), the dives or the authority claim
+    assert undecided == {"conventional_cg_order", "conventional_unstable_below_stable", "morphing_cg_insensitive"}
+    assert all(f"{case} is on the artificial bound dive_time_max,V0_max" in c[k]["evidence"] for k in undecided)
+
+
+def test_a_failed_case_is_still_dropped_not_flagged():
+    frame = _study()
+    frame.loc[frame["name"] == "point_mass_T0.1_a20_vf0.1", "success"] = False
+    row = _claims(_flag(frame, "point_mass_T0.1_a20_vf0.1", "t_final_max"))["point_mass_alpha_max"]
+    assert row["holds"] is None and "artificial" not in row["evidence"]  # one case left: nothing to order
+
+
+# ---------------------------------------------------------------------------- the summary
+
+
+RECORD = {
+    "name": "point_mass_T0p1_a60_vf0p1",
+    "kind": "point_mass",
+    "group": "thrust",
+    "cg": "neutral",
+    "thrust_to_weight": 0.1,
+    "alpha_max_deg": 60.0,
+    "final_speed": 0.1,
+    "undershoot": 1.0,
+    "success": True,
+    "dive_success": True,
+    "dive_altitude": 0.2,
+    "search": {"starts": 24, "solved": 22, "best_found_by": 5, "tolerance": 1e-3, "hops": 4, "hops_improved": 1},
+    "active_bounds": ["alpha_max", "t_final_max"],
+    "artificial_bounds_active": ["t_final_max"],
+    "on_artificial_bound": True,
+    "flown_through": False,
+}
+
+
+def test_summary_row_takes_the_search_fields_and_tolerates_a_record_without_them():
+    row = tr_summary.summary_row(RECORD)
+    assert list(row) == list(tr_summary.SUMMARY_COLUMNS)
+    assert row["search_starts"] == 24 and row["search_best_found_by"] == 5
+    assert row["active_bounds"] == "alpha_max,t_final_max" and row["artificial_bounds_active"] == "t_final_max"
+    assert row["on_artificial_bound"] is True and row["flown_through"] is False
+    assert tr_summary.summary_row({**RECORD, "active_bounds": []})["active_bounds"] == ""
+    old = {k: v for k, v in RECORD.items() if k not in ("search", "active_bounds", "on_artificial_bound")}
+    row = tr_summary.summary_row({**old, "round": 2, "round2": "improved", "start": "cold"})
+    assert row["search_starts"] is None and row["active_bounds"] is None and row["on_artificial_bound"] is None
+    for dropped in ("round", "round2", "round1_undershoot", "start"):
+        assert dropped not in tr_summary.SUMMARY_COLUMNS
+
+
+def test_summary_stage_writes_the_search_columns_and_the_orderings_basis(tmp_path: Path):
+    paths = []
+    records = [
+        RECORD | {"name": "pm_T0", "thrust_to_weight": 0.0, "undershoot": 1.2, "on_artificial_bound": False},
+        RECORD | {"name": "pm_T0p1", "undershoot": 1.25, "on_artificial_bound": False, "artificial_bounds_active": []},
+        {k: v for k, v in RECORD.items() if k not in ("search", "on_artificial_bound")}
+        | {"name": "pm_T0p25", "thrust_to_weight": 0.25, "undershoot": 1.1},  # a record of before the search
+    ]
+    for r in records:
+        paths.append(str(tmp_path / f"{r['name']}.parquet"))
+        write_parquet(
+            pd.DataFrame({"t": [0.0]}), paths[-1], artifact="trajectories/case", config_slice={}, extra={"record": r}
+        )
+    out, orderings = tmp_path / "summary.parquet", tmp_path / "orderings.parquet"
+    tr_summary.summary(inputs=paths, cfg={"baseline": BASELINE}, output=str(out), orderings_output=str(orderings))
+    s, meta = read_parquet(out, expected="trajectories/summary")
+    assert list(s.columns) == list(tr_summary.SUMMARY_COLUMNS)
+    assert s["search_starts"].tolist()[:2] == [24, 24] and np.isnan(s["search_starts"].iloc[2])
+    assert s["on_artificial_bound"].tolist() == [False, False, None]
+    assert "search_best_found_by" in meta["extra"]["units"] and "round2" not in meta["extra"]["units"]
+    c = read_parquet(orderings, expected="trajectories/orderings")[0].set_index("claim")
+    # 1.2, 1.25, 1.1 along T/W: T/W 0.1 missed the T/W 0 optimum
+    assert c.loc["point_mass_thrust", "basis"] == tr_claims.BY_CONSTRUCTION
+    assert "case pm_T0p1's search missed the optimum of pm_T0" in c.loc["point_mass_thrust", "evidence"]
+
+
+# ---------------------------------------------------------------------------- the report
+
+
+def _report(tmp_path: Path, summary: pd.DataFrame) -> str:
+    """The reproduction report of test_reproduction's synthetic artifacts with ``summary`` as the
+    trajectory summary and the orderings computed from it."""
+    from test_reproduction import row_of, verdict, write_artifacts  # noqa: F401
+
+    from perchpipe.stages import reproduction
+
+    inputs = write_artifacts(tmp_path)
+    cfg = {"trajectories": {"baseline": BASELINE, "dive_weight": 0.01}}
+    write_parquet(summary, inputs["summary"], artifact="trajectories/summary", config_slice=cfg)
+    write_parquet(
+        tr_claims.orderings(summary, BASELINE),
+        inputs["orderings"],
+        artifact="trajectories/orderings",
+        config_slice=cfg,
+    )
+    return reproduction.build(inputs, tmp_path / "r.md")
+
+
+def _report_summary(changes: dict[tuple[str, str], object] | None = None) -> pd.DataFrame:
+    from test_reproduction import _summary
+
+    s = _summary().drop(columns=["start"])
+    s = s.assign(
+        search_starts=16,
+        search_best_found_by=3,
+        active_bounds="alpha_max",
+        artificial_bounds_active="",
+        on_artificial_bound=False,
+        flown_through=False,
+    )
+    for (name, column), value in (changes or {}).items():
+        s.loc[s["name"] == name, column] = value
+    return s
+
+
+def test_the_report_says_on_which_basis_an_ordering_holds(tmp_path: Path):
+    from test_reproduction import row_of, verdict
+
+    # pm_T0p25 at 0.97 above pm_T0p1's 0.95: the T/W sweep holds by construction only
+    text = _report(tmp_path, _report_summary({("pm_T0p25", "undershoot"): 0.97}))
+    cells = row_of(text, "orderings.point_mass_thrust")
+    assert verdict(text, "orderings.point_mass_thrust") == "reproduced"
+    assert cells[4].startswith("by construction: T/W 0.1, 0.25: undershoot 0.95, 0.97 l")
+    assert "case pm_T0p25's search missed the optimum of pm_T0p1" in cells[4]
+    assert "by construction only" in cells[8]
+    # a comparison of different models holds by search (morphing 0.63 < conventional 1.36)
+    assert row_of(text, "summary.morphing_tighter")[4].startswith("by search: T/W 0.1: morphing 0.63")
+    # a claim that fails has no basis (point mass 0.95 above morphing 0.63)
+    assert verdict(text, "orderings.point_mass_morphing_conventional") == "differs"
+    assert row_of(text, "orderings.point_mass_morphing_conventional")[4].startswith("T/W 0.1: 0.95, 0.63, 1.36 l")
+    # the per-case table: "m / K" of the search, the active bounds, no flag
+    line = next(ln for ln in text.splitlines() if ln.startswith("| pm_T0p1 |"))
+    assert "| 3 / 16 | alpha_max | — |" in line
+
+
+def test_the_report_does_not_count_a_case_on_an_artificial_bound(tmp_path: Path):
+    from test_reproduction import row_of, verdict
+
+    flagged = {("conv_T0p1", "on_artificial_bound"): True, ("conv_T0p1", "artificial_bounds_active"): "t_final_max"}
+    text = _report(tmp_path, _report_summary(flagged))
+    for rid in ("summary.conventional_larger_than_point_mass", "summary.morphing_tighter"):
+        assert verdict(text, rid) == "not computed", rid
+        assert "not counted: conv_T0p1 on t_final_max" in row_of(text, rid)[8], rid
+    # the orderings claim comparing the three models at T/W 0.1 needs it too
+    assert verdict(text, "orderings.point_mass_morphing_conventional") == "not computed"
+    assert "conv_T0p1 on t_final_max" in row_of(text, "orderings.point_mass_morphing_conventional")[8]
+    # a claim over every case leaves it out and says so
+    extents = row_of(text, "summary.extents_order_one")
+    assert verdict(text, "summary.extents_order_one") == "reproduced"
+    assert "of 4 solved cases" in extents[4] and "conv_T0p1 on t_final_max" in extents[4]
+    line = next(ln for ln in text.splitlines() if ln.startswith("| conv_T0p1 |"))
+    assert "on t_final_max: not counted" in line
