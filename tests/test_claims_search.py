@@ -315,3 +315,87 @@ def test_the_report_does_not_count_a_case_on_an_artificial_bound(tmp_path: Path)
     assert "of 4 solved cases" in extents[4] and "conv_T0p1 on t_final_max" in extents[4]
     line = next(ln for ln in text.splitlines() if ln.startswith("| conv_T0p1 |"))
     assert "on t_final_max: not counted" in line
+
+
+# ---------------------------------------------------------------------------- the spread figure
+
+
+def _search_table() -> tuple[pd.DataFrame, dict[str, object]]:
+    """A search of 6 design starts (one failed without an undershoot, one failed with one) refined
+    at 3, and 2 hops from the best, one improving on it."""
+    rows = []
+
+    def add(start, source, stage, parent, success, J, reaches=False):
+        rows.append(
+            {
+                "start": start,
+                "source": source,
+                "batch": -1 if source == "hop" else start // 3,
+                "stage": stage,
+                "parent": parent,
+                "success": success,
+                "status": "Solve_Succeeded" if success else "Infeasible_Problem_Detected",
+                "undershoot": J,
+                "dive_altitude": 0.1,
+                "objective": J,
+                "start_speed": 2.0,
+                "climb_time": 3.0,
+                "iterations": 50,
+                "active_bounds": "",
+                "reaches_best": reaches,
+                "u_0": np.nan if source == "hop" else start / 6,
+                "u_1": np.nan if source == "hop" else 1 - start / 6,
+            }
+        )
+
+    for start, J in enumerate([1.30, 1.02, 1.55, 1.10]):
+        add(start, "design", "coarse", -1, True, J)
+    add(4, "design", "coarse", -1, False, np.nan)
+    add(5, "design", "coarse", -1, False, 2.5)
+    for start, J in ((1, 1.0004), (3, 1.08), (0, 1.2)):
+        add(start, "design", "fine", start, True, J, reaches=J < 1.0003 + 1e-3)
+    add(6, "hop", "fine", 1, True, 1.0003, reaches=True)
+    add(7, "hop", "fine", 6, True, 1.4)
+    search = {"starts": 8, "solved": 10, "best_found_by": 2, "tolerance": 1e-3, "hops": 2, "hops_improved": 1}
+    return pd.DataFrame(rows), search
+
+
+def _line(fig, gid: str):
+    (line,) = [a for ax in fig.axes for a in ax.get_lines() if a.get_gid() == gid]
+    return np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float)
+
+
+def test_spread_figure_draws_each_stage_sorted_with_the_hops_and_failures_apart(tmp_path: Path):
+    from perchpipe.report.figures.search import search_spread_figure
+    from perchpipe.report.figures.style import plt
+    from perchpipe.stages import search_figures
+
+    table, search = _search_table()
+    fig = search_spread_figure(table, "pm_case", search)
+    # coarse, sorted by hand: 1.02 (start 1), 1.10 (3), 1.30 (0), 1.55 (2); the failures at ranks 5 and 6
+    x, y = _line(fig, "coarse:design")
+    assert x.tolist() == [1, 2, 3, 4] and y.tolist() == [1.02, 1.10, 1.30, 1.55]
+    x, y = _line(fig, "coarse:failed")
+    assert x.tolist() == [5] and y.tolist() == [2.5]  # the one without an undershoot is not drawn
+    # fine: 1.0003 (hop), 1.0004, 1.08, 1.2, 1.4 (hop)
+    assert [v.tolist() for v in _line(fig, "fine:design")] == [[2, 3, 4], [1.0004, 1.08, 1.2]]
+    assert [v.tolist() for v in _line(fig, "fine:hop")] == [[1, 5], [1.0003, 1.4]]
+    # the best is the least fine undershoot; the gap panel is the distance above it, floored
+    assert _line(fig, "best")[1].tolist() == [1.0003, 1.0003]
+    gap = _line(fig, "gap:fine:hop")[1]
+    assert gap[0] == pytest.approx(1e-6) and gap[1] == pytest.approx(0.3997)
+    assert _line(fig, "gap:fine:design")[1][0] == pytest.approx(1e-4)
+    assert "pm_case: best found by 2 of 8 starts" == fig._suptitle.get_text()
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert "coarse: failed (2, 1 without an undershoot)" in labels
+    plt.close(fig)
+    # the stage: read the table artifact, write the PNG
+    path, png = tmp_path / "pm_case.parquet", tmp_path / "figures" / "search" / "pm_case.png"
+    write_parquet(
+        table, path, artifact="trajectories/search", config_slice={}, extra={"search": search, "dimensions": ["a", "b"]}
+    )
+    search_figures.run(table=str(path), output=str(png), log=str(tmp_path / "log.txt"))
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(ValueError, match="lacks the columns"):
+        write_parquet(table.drop(columns=["stage"]), path, artifact="trajectories/search", config_slice={}, extra={})
+        search_figures.run(table=str(path), output=str(png))
