@@ -9,6 +9,8 @@ sorted independently; the benchmark's statistics with sums and medians worked ou
 
 from __future__ import annotations
 
+import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -399,3 +401,68 @@ def test_spread_figure_draws_each_stage_sorted_with_the_hops_and_failures_apart(
     with pytest.raises(ValueError, match="lacks the columns"):
         write_parquet(table.drop(columns=["stage"]), path, artifact="trajectories/search", config_slice={}, extra={})
         search_figures.run(table=str(path), output=str(png))
+
+
+# ---------------------------------------------------------------------------- the search benchmark
+
+
+def _bench():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("bench_search", ROOT / "bench" / "search.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # a dataclass resolves its module by name
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_search_benchmark_statistics_by_hand(tmp_path: Path, capsys):
+    bench = _bench()
+    table, search = _search_table()
+    # solve times: coarse 1 s each (6), fine 3 s each (3), hops 2 s each (2): 19 s in all; the first
+    # solve at the best is the fine solve of start 1 (row 7 of the table): 6 + 3 = 9 s to the best
+    per_stage = {"coarse": 1.0, "fine": 3.0}
+    rows = [
+        {"start": int(r.start), "stage": r.stage, "wall_time_s": 2.0 if r.source == "hop" else per_stage[r.stage]}
+        for r in table.itertuples()
+    ]
+    results = tmp_path / "results"
+    for name, scale in (("point_mass_T0p1_a60_vf0p1", 1.0), ("point_mass_T0_a60_vf0p1", 2.0), ("morphing_x", None)):
+        write_parquet(
+            table,
+            results / "trajectories" / "search" / f"{name}.parquet",
+            artifact="trajectories/search",
+            config_slice={},
+            extra={"search": search, "dimensions": ["a", "b"]},
+        )
+        if scale is not None:  # the timings file lists the rows in another order than the table
+            timed = [r | {"wall_time_s": r["wall_time_s"] * scale} for r in reversed(rows)]
+            path = results / "timings" / "trajectories" / "search" / f"{name}.json"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps({"case": name, "rows": timed}))
+    cases = {c.name: c for c in bench.load_cases(results)}
+    s = bench.case_stats(cases["point_mass_T0p1_a60_vf0p1"])
+    assert s["solve_time_s"] == pytest.approx(19.0) and s["time_to_best_s"] == pytest.approx(9.0)
+    assert s["starts_per_s"] == pytest.approx(8 / 19) and s["time_to_best_share"] == pytest.approx(9 / 19)
+    assert s["reach_fraction"] == pytest.approx(2 / 8)  # starts 1 and 6 (a hop) reach the best
+    m = bench.class_medians(list(cases.values()))
+    assert m["point_mass"]["cases"] == 2
+    assert m["point_mass"]["starts_per_s"] == pytest.approx((8 / 19 + 8 / 38) / 2)
+    assert m["point_mass"]["time_to_best_s"] == pytest.approx((9 + 18) / 2)
+    assert np.isnan(m["morphing"]["time_to_best_s"]) and m["morphing"]["reach_fraction"] == pytest.approx(0.25)
+    assert bench.main(["--results", str(results)]) == 0
+    out = capsys.readouterr().out
+    assert "no timings file for: morphing_x" in out
+    assert any(line.startswith("point_mass") and " 2 " in line for line in out.splitlines())
+
+
+def test_search_benchmark_study_copy_leaves_out_what_a_run_creates(tmp_path: Path, capsys):
+    bench = _bench()
+    bench._copy_tree(tmp_path / "repo")
+    top = {p.name for p in (tmp_path / "repo").iterdir()}
+    assert {"Snakefile", "workflow", "src", "config", "profiles"} <= top
+    assert not top & {".git", ".venv", "results", ".snakemake"}
+    assert not list((tmp_path / "repo").rglob("__pycache__"))
+    # the morphing solve is a hook until the new search names its function: reported, not timed
+    assert np.isnan(bench.bench_morphing_solve())
+    assert "not timed: bench/search.py: morphing_joint_solve() is a TODO hook" in capsys.readouterr().out
