@@ -1,13 +1,16 @@
 """The dissertation's method for the point-mass climb: direct single shooting.
 
 PCHIP controls on normalised time, optional simulated annealing (scipy ``dual_annealing``) on a
-penalty form, then SLSQP with forward-difference gradients of RK45 runs.
+penalty form, then SLSQP with forward-difference gradients of RK45 runs. :func:`climb_shooting`
+starts from a guess (e.g. a collocation optimum); :func:`climb_shooting_search` is the
+dissertation's global method, annealing then SQP from its own seeded random starts.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -27,7 +30,10 @@ class ShootingSettings:
     """The shooting transcription and its solver: ``n_nodes`` PCHIP nodes graded toward the end
     like the collocation mesh, ε of the smoothing penalty, ``n_path`` points of the h ≥ 0
     constraint; RK45 tolerance ``rtol``, forward-difference step ``fd_step``, SLSQP's
-    ``maxiter``; ``annealing`` (seeded, ``annealing_maxiter``) before SLSQP."""
+    ``maxiter``; ``annealing`` (seeded, ``annealing_maxiter``) before SLSQP, its RK45 at
+    ``annealing_rtol`` (None: ``rtol``; the penalty form only ranks candidates). The random
+    starts of :func:`climb_shooting_search` draw t_f, and the annealing searches it, in
+    ``search_final_time`` (the SLSQP keeps the collocation's bounds 0.05 to ``T_FINAL_MAX``)."""
 
     n_nodes: int = 16
     node_grading: float = 0.5
@@ -39,6 +45,8 @@ class ShootingSettings:
     annealing: bool = False
     seed: int = 0
     annealing_maxiter: int = 50
+    annealing_rtol: float | None = None
+    search_final_time: tuple[float, float] = (0.5, 20.0)
 
 
 def _pchip_controls(tau_nodes: FloatArray, tf: float, alpha: FloatArray, thrust: FloatArray):
@@ -47,39 +55,47 @@ def _pchip_controls(tau_nodes: FloatArray, tf: float, alpha: FloatArray, thrust:
     return lambda t: (float(a(t)), float(T(t)))  # noqa: E731
 
 
-def climb_shooting(
-    problem: ClimbProblem, settings: ShootingSettings, guess: TrajectoryResult | None = None
-) -> TrajectoryResult:
-    """Direct single shooting: PCHIP controls, [SA +] SLSQP, RK45.
+class _Shooting:
+    """The shooting NLP of ``problem``: decision vector z = [t_f, α nodes (, T nodes)] on
+    normalised time τ = t/t_f, its outputs (cost, constraints) from one RK45 run, their
+    forward-difference Jacobian, and the bounds. Counts the RK45 runs (``evaluations``)."""
 
-    Decision vector z = [t_f, α nodes (, T nodes)] on normalised time τ = t/t_f. Cost:
-    h(t_f) + ε ∫ (dα/dτ)² dτ, the regularised objective of the collocation. Range bounds are
-    node bounds (PCHIP does not overshoot its data). Constraints: V(t_f) = V_f, θ(t_f) ∈ bounds,
-    h ≥ 0 on ``n_path`` points. Gradients: forward differences of one RK45 run per component.
-    Without ``guess`` a constant-α guess is used.
-    """
-    s = settings
-    n_nodes, rtol, n_path = s.n_nodes, s.rtol, s.n_path
-    tau = graded_mesh(n_nodes - 1, s.node_grading)
-    amax, tmax = problem.alpha_max_rad, problem.thrust_max
-    with_thrust = tmax > 0
-    tau_path = np.linspace(0.0, 1.0, n_path + 2)[1:-1]
-    tau_quad = np.linspace(0.0, 1.0, 4001)
+    def __init__(self, problem: ClimbProblem, settings: ShootingSettings):
+        s = self.settings = settings
+        self.problem = problem
+        self.tau = graded_mesh(s.n_nodes - 1, s.node_grading)
+        self.with_thrust = problem.thrust_max > 0
+        self.tau_path = np.linspace(0.0, 1.0, s.n_path + 2)[1:-1]
+        self.tau_quad = np.linspace(0.0, 1.0, 4001)
+        amax, tmax = problem.alpha_max_rad, problem.thrust_max
+        self.bounds = (
+            [(0.05, T_FINAL_MAX)]
+            + [(-amax, amax)] * s.n_nodes
+            + ([(0.0, tmax)] * s.n_nodes if self.with_thrust else [])
+        )
+        self.evaluations = 0
+        self._cache: dict[str, Any] = {"z": None, "zJ": None}
 
-    def smoothing_penalty(alpha):
-        d = PchipInterpolator(tau, alpha).derivative()(tau_quad)
-        return s.control_smoothing * float(np.trapezoid(d**2, tau_quad))
+    def smoothing_penalty(self, alpha: FloatArray) -> float:
+        d = PchipInterpolator(self.tau, alpha).derivative()(self.tau_quad)
+        return self.settings.control_smoothing * float(np.trapezoid(d**2, self.tau_quad))
 
-    def unpack(z):
-        alpha = z[1 : 1 + n_nodes]
-        thrust = z[1 + n_nodes :] if with_thrust else np.zeros(n_nodes)
-        return z[0], alpha, thrust
+    def unpack(self, z: FloatArray) -> tuple[float, FloatArray, FloatArray]:
+        n = self.settings.n_nodes
+        thrust = z[1 + n :] if self.with_thrust else np.zeros(n)
+        return float(z[0]), z[1 : 1 + n], thrust
 
-    def outputs(z) -> FloatArray:
-        """[h_f, V_f − V_f*, θ_f − lo, hi − θ_f, h(path)...]; a run that stops early is penalised."""
-        tf, alpha, thrust = unpack(z)
+    def outputs(self, z: FloatArray, rtol: float | None = None) -> FloatArray:
+        """[h_f + penalty, V_f − V_f*, θ_f − lo, hi − θ_f, h(path)...]; a run that stops early is penalised."""
+        self.evaluations += 1
+        problem, n_path = self.problem, self.settings.n_path
+        tf, alpha, thrust = self.unpack(z)
         sol = simulate_point_mass(
-            problem, tf, _pchip_controls(tau, tf, alpha, thrust), rtol=rtol, t_eval=np.append(tau_path * tf, tf)
+            problem,
+            tf,
+            _pchip_controls(self.tau, tf, alpha, thrust),
+            rtol=self.settings.rtol if rtol is None else rtol,
+            t_eval=np.append(self.tau_path * tf, tf),
         )
         if sol.status != 0 or sol.t.size < n_path + 1:
             return np.concatenate([[10.0, -1.0, -1.0, -1.0], -np.ones(n_path)])
@@ -87,76 +103,74 @@ def climb_shooting(
         theta = alpha[-1] + xf[GAMMA]
         lo, hi = problem.final_pitch_rad
         return np.concatenate(
-            [[xf[H] + smoothing_penalty(alpha), xf[V] - problem.Vf, theta - lo, hi - theta], sol.y[H, :-1]]
+            [[xf[H] + self.smoothing_penalty(alpha), xf[V] - problem.Vf, theta - lo, hi - theta], sol.y[H, :-1]]
         )
 
-    cache: dict[str, Any] = {"z": None, "zJ": None}
+    def value(self, z: FloatArray) -> FloatArray:
+        c = self._cache
+        if c["z"] is None or not np.array_equal(z, c["z"]):
+            c.update(z=z.copy(), f=self.outputs(z))
+        return c["f"]
 
-    def value(z):
-        if cache["z"] is None or not np.array_equal(z, cache["z"]):
-            cache.update(z=z.copy(), f=outputs(z))
-        return cache["f"]
-
-    def jac(z):
-        if cache["zJ"] is None or not np.array_equal(z, cache["zJ"]):
-            f0 = value(z)
+    def jac(self, z: FloatArray) -> FloatArray:
+        c = self._cache
+        if c["zJ"] is None or not np.array_equal(z, c["zJ"]):
+            f0 = self.value(z)
             J = np.empty((f0.size, z.size))
             for j in range(z.size):
                 zj = z.copy()
-                step = s.fd_step * max(1.0, abs(z[j]))
-                zj[j] = z[j] + step if z[j] + step <= bounds[j][1] else z[j] - step  # stay inside the bounds
-                J[:, j] = (outputs(zj) - f0) / (zj[j] - z[j])
-            cache.update(zJ=z.copy(), J=J)
-        return cache["J"]
+                step = self.settings.fd_step * max(1.0, abs(z[j]))
+                upper = self.bounds[j][1]
+                zj[j] = z[j] + step if z[j] + step <= upper else z[j] - step  # stay inside the bounds
+                J[:, j] = (self.outputs(zj) - f0) / (zj[j] - z[j])
+            c.update(zJ=z.copy(), J=J)
+        return c["J"]
 
-    bounds = [(0.05, T_FINAL_MAX)] + [(-amax, amax)] * n_nodes + ([(0.0, tmax)] * n_nodes if with_thrust else [])
-    if guess is not None:
-        tg = guess.t / guess.t_final
-        if guess.control_fn is not None:
-            a_nodes = np.array([guess.control_fn(x * guess.t_final)[0] for x in tau])
-            t_nodes = np.array([guess.control_fn(x * guess.t_final)[1] for x in tau])
-        else:
-            a_nodes = np.interp(tau, tg, guess.controls[:, ALPHA])
-            t_nodes = np.interp(tau, tg, guess.controls[:, THRUST])
-        z0 = np.concatenate([[guess.t_final], a_nodes] + ([t_nodes] if with_thrust else []))
-    else:
-        z0 = np.concatenate(
-            [[1.5], np.full(n_nodes, min(np.radians(15.0), amax))]
-            + ([np.full(n_nodes, 0.5 * tmax)] if with_thrust else [])
-        )
-    z0 = np.clip(z0, [b[0] for b in bounds], [b[1] for b in bounds])
+    def penalty(self, z: FloatArray) -> float:
+        """The annealing's penalty form: cost + 100 (|V_f miss| + Σ inequality violations)."""
+        f = self.outputs(z, self.settings.annealing_rtol)
+        return float(f[0] + 100.0 * (abs(f[1]) + np.sum(np.maximum(-f[2:], 0.0))))
+
+    def clip(self, z: FloatArray) -> FloatArray:
+        return np.clip(z, [b[0] for b in self.bounds], [b[1] for b in self.bounds])
+
+
+def _solve(nlp: _Shooting, z0: FloatArray) -> TrajectoryResult:
+    """[SA +] SLSQP from ``z0``; the result translated so the perch is at (0, 0)."""
+    s, problem, tau = nlp.settings, nlp.problem, nlp.tau
+    z0 = nlp.clip(z0)
     start = time.perf_counter()
-    nit = 0
+    nit, sa_nfev = 0, 0
     if s.annealing:
-
-        def penalty(z):
-            f = outputs(z)
-            return f[0] + 100.0 * (abs(f[1]) + np.sum(np.maximum(-f[2:], 0.0)))
-
-        sa = dual_annealing(penalty, bounds, x0=z0, seed=s.seed, maxiter=s.annealing_maxiter, no_local_search=True)
-        z0, nit = sa.x, int(sa.nit)
+        lo, hi = s.search_final_time
+        sa_bounds = [(max(lo, nlp.bounds[0][0]), min(hi, nlp.bounds[0][1]))] + nlp.bounds[1:]
+        z0[0] = np.clip(z0[0], *sa_bounds[0])
+        sa = dual_annealing(
+            nlp.penalty, sa_bounds, x0=z0, seed=s.seed, maxiter=s.annealing_maxiter, no_local_search=True
+        )
+        z0, nit, sa_nfev = sa.x, int(sa.nit), int(sa.nfev)
     res = minimize(
-        lambda z: value(z)[0],
+        lambda z: nlp.value(z)[0],
         z0,
-        jac=lambda z: jac(z)[0],
+        jac=lambda z: nlp.jac(z)[0],
         method="SLSQP",
-        bounds=bounds,
+        bounds=nlp.bounds,
         constraints=[
-            {"type": "eq", "fun": lambda z: value(z)[1:2], "jac": lambda z: jac(z)[1:2]},
-            {"type": "ineq", "fun": lambda z: value(z)[2:], "jac": lambda z: jac(z)[2:]},
+            {"type": "eq", "fun": lambda z: nlp.value(z)[1:2], "jac": lambda z: nlp.jac(z)[1:2]},
+            {"type": "ineq", "fun": lambda z: nlp.value(z)[2:], "jac": lambda z: nlp.jac(z)[2:]},
         ],
         options={"maxiter": s.maxiter, "ftol": 1e-12},
     )
     wall = time.perf_counter() - start
-    tf, alpha, thrust = unpack(res.x)
+    tf, alpha, thrust = nlp.unpack(res.x)
     ctrl = _pchip_controls(tau, tf, alpha, thrust)
-    sol = simulate_point_mass(problem, tf, ctrl, rtol=rtol, t_eval=np.linspace(0.0, tf, 201))
+    sol = simulate_point_mass(problem, tf, ctrl, rtol=s.rtol, t_eval=np.linspace(0.0, tf, 201))
     states = sol.y.T.copy()
     climb = float(states[-1, H])
     states[:, X] -= states[-1, X]
     states[:, H] -= states[-1, H]
     controls = np.array([ctrl(ti) for ti in sol.t])
-    f = outputs(res.x)
+    f = nlp.outputs(res.x)
     violation = float(max(abs(f[1]), np.max(np.maximum(-f[2:], 0.0))))
     return TrajectoryResult(
         method="shooting",
@@ -172,16 +186,113 @@ def climb_shooting(
         constraint_violation=violation,
         control_fn=ctrl,
         extra={
-            "n_nodes": n_nodes,
+            "n_nodes": s.n_nodes,
             "node_grading": s.node_grading,
             "control_smoothing": s.control_smoothing,
-            "smoothing_penalty": smoothing_penalty(alpha),
-            "objective": climb + smoothing_penalty(alpha),
+            "smoothing_penalty": nlp.smoothing_penalty(alpha),
+            "objective": climb + nlp.smoothing_penalty(alpha),
             "tau_nodes": tau,
             "alpha_nodes": alpha,
             "thrust_nodes": thrust,
             "annealing": s.annealing,
             "seed": s.seed,
-            "rtol": rtol,
+            "rtol": s.rtol,
+            "annealing_iterations": nit,
+            "annealing_evaluations": sa_nfev,
+            "sqp_iterations": int(res.nit),
+            "evaluations": nlp.evaluations,
+            "start_vector": z0.tolist(),
         },
     )
+
+
+def climb_shooting(
+    problem: ClimbProblem, settings: ShootingSettings, guess: TrajectoryResult | None = None
+) -> TrajectoryResult:
+    """Direct single shooting: PCHIP controls, [SA +] SLSQP, RK45.
+
+    Decision vector z = [t_f, α nodes (, T nodes)] on normalised time τ = t/t_f. Cost:
+    h(t_f) + ε ∫ (dα/dτ)² dτ, the regularised objective of the collocation. Range bounds are
+    node bounds (PCHIP does not overshoot its data). Constraints: V(t_f) = V_f, θ(t_f) ∈ bounds,
+    h ≥ 0 on ``n_path`` points. Gradients: forward differences of one RK45 run per component.
+    Without ``guess`` a constant-α guess is used.
+    """
+    nlp = _Shooting(problem, settings)
+    n_nodes, tau, tmax = settings.n_nodes, nlp.tau, problem.thrust_max
+    if guess is not None:
+        tg = guess.t / guess.t_final
+        if guess.control_fn is not None:
+            a_nodes = np.array([guess.control_fn(x * guess.t_final)[0] for x in tau])
+            t_nodes = np.array([guess.control_fn(x * guess.t_final)[1] for x in tau])
+        else:
+            a_nodes = np.interp(tau, tg, guess.controls[:, ALPHA])
+            t_nodes = np.interp(tau, tg, guess.controls[:, THRUST])
+        z0 = np.concatenate([[guess.t_final], a_nodes] + ([t_nodes] if nlp.with_thrust else []))
+    else:
+        z0 = np.concatenate(
+            [[1.5], np.full(n_nodes, min(np.radians(15.0), problem.alpha_max_rad))]
+            + ([np.full(n_nodes, 0.5 * tmax)] if nlp.with_thrust else [])
+        )
+    return _solve(nlp, z0)
+
+
+def random_starts(
+    bounds: list[tuple[float, float]], final_time: tuple[float, float], n_starts: int, seed: int
+) -> tuple[list[FloatArray], list[int]]:
+    """``n_starts`` start vectors [t_f, nodes...] (t_f uniform in ``final_time``, every node
+    uniform in its bounds) and one annealing seed each, from ``numpy.random.default_rng(seed)``:
+    the same seed gives the same starts."""
+    rng = np.random.default_rng(seed)
+    lo = np.array([final_time[0]] + [b[0] for b in bounds[1:]])
+    hi = np.array([final_time[1]] + [b[1] for b in bounds[1:]])
+    starts, seeds = [], []
+    for _ in range(n_starts):
+        starts.append(lo + (hi - lo) * rng.random(lo.size))
+        seeds.append(int(rng.integers(0, 2**31 - 1)))
+    return starts, seeds
+
+
+def search_rows(results: list[Any], undershoot: Callable[[Any], float]) -> list[dict[str, Any]]:
+    """The per-start rows of a search (no wall times: they go to the timing file)."""
+    return [
+        {
+            "start": i,
+            "undershoot": float(undershoot(r)),
+            "objective": float(r.extra["objective"]),
+            "success": bool(r.success),
+            "status": str(r.status),
+            "iterations": int(r.iterations),
+            "annealing_iterations": int(r.extra["annealing_iterations"]),
+            "evaluations": int(r.extra["evaluations"]),
+            "constraint_violation": float(r.constraint_violation),
+            "t_final": float(r.t_final),
+        }
+        for i, r in enumerate(results)
+    ]
+
+
+def best_of(results: list[Any]) -> int:
+    """Index of the best start: the least objective among the successful ones, else the least violation."""
+    ok = [i for i, r in enumerate(results) if r.success]
+    if ok:
+        return min(ok, key=lambda i: results[i].extra["objective"])
+    return min(range(len(results)), key=lambda i: results[i].constraint_violation)
+
+
+def climb_shooting_search(
+    problem: ClimbProblem, settings: ShootingSettings, n_starts: int, seed: int
+) -> tuple[TrajectoryResult, list[dict[str, Any]]]:
+    """The dissertation's global method on the point-mass climb at the fixed start speed
+    ``problem.V0``: from each of ``n_starts`` random starts (:func:`random_starts`, seeded),
+    ``dual_annealing`` on the penalty form (its own seed), then SLSQP. Returns the best result
+    (its ``extra["start_wall_times_s"]`` the wall time of every start) and one row per start."""
+    bounds = _Shooting(problem, settings).bounds
+    starts, seeds = random_starts(bounds, settings.search_final_time, n_starts, seed)
+    results = []
+    for z0, sa_seed in zip(starts, seeds):
+        nlp = _Shooting(problem, replace(settings, annealing=True, seed=sa_seed))
+        results.append(_solve(nlp, z0))
+    best = results[best_of(results)]
+    rows = search_rows(results, lambda r: r.undershoot)
+    best = replace(best, extra={**best.extra, "start_wall_times_s": [r.wall_time_s for r in results]})
+    return best, rows
