@@ -4,10 +4,12 @@ Reads every case's table of local optima (``results/trajectories/search/<case>.p
 per-solve computer times (``results/timings/trajectories/search/<case>.json``) and prints, per
 case class (point_mass, conventional, morphing), medians over the class's cases of
 
-* starts per second: the search's starts (design points and hops) over the sum of its solve times
-  (coarse, fine and hops: the computer time of the search on one core, whatever the jobs' overlap);
-* the fraction of starts that reach the best: distinct starts with a fine solve within the
-  search tolerance of the case's optimum (``reaches_best``), over the starts;
+* starts per second: the search's starts (the design's K and the hops) over the sum of all its
+  solve times (coarse, fine and hops: the search's computer time on one core, whatever the jobs'
+  overlap);
+* the fraction of starts that reach the best: the design's starts whose fine solve is within the
+  search tolerance of the case's optimum (``reaches_best``), over K (the search record's
+  ``best_found_by`` / ``starts``, recounted from the table);
 * the time to the best: the solve times summed in table order up to and including the first solve
   that reached the best; and its ratio to the whole search's solve time (the baseline, the same run:
   how much of the budget the search needed).
@@ -95,17 +97,20 @@ def load_cases(results: Path) -> list[CaseSearch]:
 
 
 def case_stats(case: CaseSearch) -> dict[str, float]:
-    """Starts, solve time (s), starts per second, fraction of starts reaching the best, time to the
-    best (s) and its share of the search's solve time, for one case (NaN where undefined)."""
+    """Design starts, hops, solve time (s), starts per second, fraction of the design's starts
+    reaching the best, time to the best (s) and its share of the search's solve time, for one case
+    (NaN where undefined)."""
     import numpy as np
 
     t = np.asarray(case.wall_time_s, dtype=float)
     table = case.table
-    starts = int(case.search.get("starts") or table["start"].nunique())
+    design = (table["source"] == "design").to_numpy()
+    starts = int(case.search.get("starts") or table.loc[design, "start"].nunique())
+    hops = int((~design).sum())
     total = float(np.nansum(t)) if np.isfinite(t).any() else float("nan")
     flags = [bool(v) if v is not None and v == v else False for v in table["reaches_best"]]
     reached = np.array(flags, dtype=bool) & (table["stage"] == "fine").to_numpy()
-    fraction = table.loc[reached, "start"].nunique() / starts if starts else float("nan")
+    fraction = table.loc[reached & design, "start"].nunique() / starts if starts else float("nan")
     if reached.any() and np.isfinite(t).any():
         first = int(np.flatnonzero(reached)[0])
         to_best = float(np.nansum(t[: first + 1]))
@@ -113,8 +118,9 @@ def case_stats(case: CaseSearch) -> dict[str, float]:
         to_best = float("nan")
     return {
         "starts": float(starts),
+        "hops": float(hops),
         "solve_time_s": total,
-        "starts_per_s": starts / total if total > 0 else float("nan"),
+        "starts_per_s": (starts + hops) / total if total > 0 else float("nan"),
         "reach_fraction": float(fraction),
         "time_to_best_s": to_best,
         "time_to_best_share": to_best / total if total > 0 else float("nan"),
@@ -146,12 +152,13 @@ def bench_search(results: Path) -> dict[str, dict[str, float]]:
     untimed = [c.name for c in cases if not any(t == t for t in c.wall_time_s)]
     medians = class_medians(cases)
     print(
-        f"{'class':13s} {'cases':>5s} {'starts':>6s} {'starts/s':>9s} {'reach best':>10s} "
+        f"{'class':13s} {'cases':>5s} {'starts':>6s} {'hops':>5s} {'starts/s':>9s} {'reach best':>10s} "
         f"{'to best (s)':>11s} {'search (s)':>10s} {'to best/search':>14s}"
     )
     for kind, m in medians.items():
         print(
-            f"{kind:13s} {int(m['cases']):5d} {m['starts']:6.0f} {m['starts_per_s']:9.3f} {m['reach_fraction']:10.1%} "
+            f"{kind:13s} {int(m['cases']):5d} {m['starts']:6.0f} {m['hops']:5.0f} {m['starts_per_s']:9.3f} "
+            f"{m['reach_fraction']:10.1%} "
             f"{m['time_to_best_s']:11.1f} {m['solve_time_s']:10.1f} {m['time_to_best_share']:14.2f}"
         )
     print("(medians over the class's cases; times are summed solve times on one core)")

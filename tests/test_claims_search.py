@@ -358,7 +358,8 @@ def _search_table() -> tuple[pd.DataFrame, dict[str, object]]:
         add(start, "design", "fine", start, True, J, reaches=J < 1.0003 + 1e-3)
     add(6, "hop", "fine", 1, True, 1.0003, reaches=True)
     add(7, "hop", "fine", 6, True, 1.4)
-    search = {"starts": 8, "solved": 10, "best_found_by": 2, "tolerance": 1e-3, "hops": 2, "hops_improved": 1}
+    # as perchpipe's search records it: starts and best_found_by count the design's starts, not the hops
+    search = {"starts": 6, "solved": 4, "best_found_by": 1, "tolerance": 1e-3, "hops": 2, "hops_improved": 1}
     return pd.DataFrame(rows), search
 
 
@@ -387,7 +388,7 @@ def test_spread_figure_draws_each_stage_sorted_with_the_hops_and_failures_apart(
     gap = _line(fig, "gap:fine:hop")[1]
     assert gap[0] == pytest.approx(1e-6) and gap[1] == pytest.approx(0.3997)
     assert _line(fig, "gap:fine:design")[1][0] == pytest.approx(1e-4)
-    assert "pm_case: best found by 2 of 8 starts" == fig._suptitle.get_text()
+    assert "pm_case: best found by 1 of 6 starts" == fig._suptitle.get_text()
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert "coarse: failed (2, 1 without an undershoot)" in labels
     plt.close(fig)
@@ -419,8 +420,8 @@ def _bench():
 def test_search_benchmark_statistics_by_hand(tmp_path: Path, capsys):
     bench = _bench()
     table, search = _search_table()
-    # solve times: coarse 1 s each (6), fine 3 s each (3), hops 2 s each (2): 19 s in all; the first
-    # solve at the best is the fine solve of start 1 (row 7 of the table): 6 + 3 = 9 s to the best
+    # solve times: coarse 1 s each (6), fine 3 s each (3), hops 2 s each (2): 19 s in all for 6 + 2
+    # starts; the first solve at the best is the fine solve of start 1 (row 7): 6 + 3 = 9 s to the best
     per_stage = {"coarse": 1.0, "fine": 3.0}
     rows = [
         {"start": int(r.start), "stage": r.stage, "wall_time_s": 2.0 if r.source == "hop" else per_stage[r.stage]}
@@ -444,12 +445,13 @@ def test_search_benchmark_statistics_by_hand(tmp_path: Path, capsys):
     s = bench.case_stats(cases["point_mass_T0p1_a60_vf0p1"])
     assert s["solve_time_s"] == pytest.approx(19.0) and s["time_to_best_s"] == pytest.approx(9.0)
     assert s["starts_per_s"] == pytest.approx(8 / 19) and s["time_to_best_share"] == pytest.approx(9 / 19)
-    assert s["reach_fraction"] == pytest.approx(2 / 8)  # starts 1 and 6 (a hop) reach the best
+    # of the 6 design starts only start 1 reaches the best (hop 6 does too, but a hop is no design start)
+    assert s["reach_fraction"] == pytest.approx(1 / 6) and s["starts"] == 6 and s["hops"] == 2
     m = bench.class_medians(list(cases.values()))
     assert m["point_mass"]["cases"] == 2
     assert m["point_mass"]["starts_per_s"] == pytest.approx((8 / 19 + 8 / 38) / 2)
     assert m["point_mass"]["time_to_best_s"] == pytest.approx((9 + 18) / 2)
-    assert np.isnan(m["morphing"]["time_to_best_s"]) and m["morphing"]["reach_fraction"] == pytest.approx(0.25)
+    assert np.isnan(m["morphing"]["time_to_best_s"]) and m["morphing"]["reach_fraction"] == pytest.approx(1 / 6)
     assert bench.main(["--results", str(results)]) == 0
     out = capsys.readouterr().out
     assert "no timings file for: morphing_x" in out

@@ -2,10 +2,12 @@
 
 Left: a rank plot of the undershoots, each stage's solved starts sorted (coarse and fine mesh),
 the design's starts and the basin hops drawn with different markers, the failed solves after
-them in red; the best (the case's optimum) and the band of the search tolerance above it
-marked. Right: the same solved starts as their distance above the best on a log scale, where a
-tolerance of 1e-3 l is visible next to a spread of order one; a start at the best is drawn at the
-panel's floor. Draws frames only (a case's ``results/trajectories/search/{case}.parquet``).
+them in red; the case's optimum (the successful fine solve of least objective, as the search picks
+it) and the band of the search tolerance above its undershoot marked. Right: the same solves, in
+the same ranks, as their objective's distance above the optimum's on a log scale, where the
+search's tolerance (on the objective, as the table's ``reaches_best``) is visible next to a
+spread of order one; a solve at the optimum is drawn at the panel's floor. Draws frames only (a
+case's ``results/trajectories/search/{case}.parquet``).
 """
 
 from __future__ import annotations
@@ -25,14 +27,14 @@ __all__ = ["STAGES", "SearchRanks", "search_ranks", "search_spread_figure"]
 #: The stages of a search table, in drawing order, with their colours.
 STAGES = {"coarse": "tab:grey", "fine": "tab:blue"}
 _SOURCE_MARKERS = {"design": "o", "hop": "^"}
-#: Floor of the right panel, as a fraction of the tolerance: a start at the best is drawn here.
+#: Floor of the right panel, as a fraction of the tolerance: a solve at the optimum is drawn here.
 _FLOOR_OF_TOLERANCE = 1e-3
 
 
 @dataclass(frozen=True)
 class SearchRanks:
     """One stage's solves in rank order: ``solved`` the successful ones sorted by undershoot (columns
-    rank, undershoot, source), ``failed`` the failed ones after them (NaN undershoots last)."""
+    rank, start, source, undershoot, objective), ``failed`` the failed ones after them (NaN undershoots last)."""
 
     solved: pd.DataFrame
     failed: pd.DataFrame
@@ -49,23 +51,34 @@ def search_ranks(table: pd.DataFrame, stage: str) -> SearchRanks:
     failed = rows[~good].sort_values(["undershoot", "start"], kind="stable", na_position="last")
     solved = solved.assign(rank=np.arange(1, len(solved) + 1))
     failed = failed.assign(rank=np.arange(len(solved) + 1, len(solved) + len(failed) + 1))
-    keep = ["rank", "start", "source", "undershoot"]
+    solved, failed = (f.assign(objective=_objective(f)) for f in (solved, failed))
+    keep = ["rank", "start", "source", "undershoot", "objective"]
     return SearchRanks(solved[keep].reset_index(drop=True), failed[keep].reset_index(drop=True))
 
 
-def _best(table: pd.DataFrame) -> float:
-    """The case's optimum: the least undershoot of a successful fine solve (coarse if none is fine)."""
+def _optimum(table: pd.DataFrame) -> tuple[float, float]:
+    """The case's optimum as (undershoot, objective): the successful fine solve of least objective
+    (coarse if none is fine; the undershoot stands in for a missing objective column)."""
     ok = table[table["success"].astype(bool) & np.isfinite(table["undershoot"].astype(float))]
     fine = ok[ok["stage"] == "fine"]
     pool = fine if len(fine) else ok
-    return float(pool["undershoot"].min()) if len(pool) else float("nan")
+    if not len(pool):
+        return float("nan"), float("nan")
+    objective = _objective(pool)
+    i = int(np.argmin(objective))
+    return float(pool["undershoot"].iloc[i]), float(objective[i])
+
+
+def _objective(rows: pd.DataFrame) -> np.ndarray:
+    """The rows' objective (l), or their undershoot in a table without an objective column."""
+    return rows["objective" if "objective" in rows else "undershoot"].to_numpy(float)
 
 
 def search_spread_figure(table: pd.DataFrame, case: str, search: Mapping[str, Any]) -> plt.Figure:
     """The spread of ``case``'s local optima (see the module doc) from its search table and the
     table's ``search`` metadata (``starts``, ``best_found_by``, ``tolerance``, in l)."""
     tolerance = float(search.get("tolerance", 1e-3))
-    best = _best(table)
+    best, best_objective = _optimum(table)
     floor = tolerance * _FLOOR_OF_TOLERANCE
     fig, (ax, gap_ax) = plt.subplots(1, 2, figsize=(10.0, 4.2))
     for stage, color in STAGES.items():
@@ -77,7 +90,7 @@ def search_spread_figure(table: pd.DataFrame, case: str, search: Mapping[str, An
             label = f"{stage} ({source}{'s' if source == 'hop' else ' starts'})"
             filled = dict(color=color, marker=marker, ls="none", ms=5, mfc=color if stage == "fine" else "none")
             ax.plot(pick["rank"], pick["undershoot"], label=label, gid=f"{stage}:{source}", **filled)
-            gap = np.maximum(pick["undershoot"].to_numpy(float) - best, floor)
+            gap = np.maximum(pick["objective"].to_numpy(float) - best_objective, floor)
             gap_ax.plot(pick["rank"], gap, gid=f"gap:{stage}:{source}", **filled)
         if len(ranks.failed):
             shown = ranks.failed[np.isfinite(ranks.failed["undershoot"].astype(float))]
@@ -94,15 +107,15 @@ def search_spread_figure(table: pd.DataFrame, case: str, search: Mapping[str, An
                 gid=f"{stage}:failed",
             )
     if np.isfinite(best):
-        ax.axhspan(best, best + tolerance, color="tab:green", alpha=0.25, label=f"best + {tolerance:g} l")
-        ax.axhline(best, color="tab:green", lw=1.2, label=f"best {best:.4g} l", gid="best")
+        ax.axhspan(best, best + tolerance, color="tab:green", alpha=0.25, label=f"optimum + {tolerance:g} l")
+        ax.axhline(best, color="tab:green", lw=1.2, label=f"optimum {best:.4g} l", gid="best")
         gap_ax.axhline(tolerance, color="tab:green", lw=1.2, ls="--", label=f"tolerance {tolerance:g} l")
-        gap_ax.axhline(floor, color="0.5", lw=0.8, ls=":", label=f"at the best (drawn at {floor:g} l)")
+        gap_ax.axhline(floor, color="0.5", lw=0.8, ls=":", label=f"at the optimum (drawn at {floor:g} l)")
     ax.set_ylabel("undershoot (l)")
     ax.legend(fontsize=7, loc="best")
     gap_ax.set_yscale("log")
     gap_ax.set_ylim(bottom=floor / 3)
-    gap_ax.set_ylabel("undershoot − best (l)")
+    gap_ax.set_ylabel("objective − the optimum's (l)")
     gap_ax.legend(fontsize=7, loc="best")
     for a in (ax, gap_ax):
         a.set_xlabel("rank within its stage")
