@@ -77,7 +77,7 @@ def _search_only(holds: bool | None, evidence: str) -> _Verdict:
 
 
 def _falling(rows: pd.DataFrame, key: str, label: str, tolerance: float, *, nested: bool) -> _Verdict:
-    """ "The undershoot falls with ``key``" (non-increasing within ``tolerance``) on ``rows``.
+    """Whether the undershoot falls with ``key`` (non-increasing within ``tolerance``) on ``rows``.
 
     With ``nested`` (the feasible sets grow with ``key``), a failure on the cases' own optima is
     checked again on the running minimum: every less capable case's optimum is feasible for the
