@@ -69,6 +69,7 @@ rule all:
         SIMULATION_OUTPUTS,
         SIMULATION_FIGURE_OUTPUTS,
         TRAJECTORY_OUTPUTS,
+        TRAJECTORY_SEARCH_TABLES,
         "results/trajectories/summary.parquet",
         "results/trajectories/orderings.parquet",
         TRAJECTORY_FIGURE_OUTPUTS,

@@ -146,8 +146,6 @@ simulation:
 trajectories:
   baseline: {thrust_to_weight: 0.1, alpha_max_deg: 60.0, final_speed: 0.1}
   point_mass:
-    start_speeds: [1.4, 2.2, 3.0]   # V0 scan of the point-mass climb; the best is kept (J(V0) is flat and multimodal, Section 3.4) [sqrt(g l)]
-    n_starts: 2                     # cold guesses per start speed, besides the nested warm starts [-]
     alpha_max_deg: [20.0, 30.0, 45.0, 60.0]
     thrust_to_weight: [0.0, 0.05, 0.1, 0.25, 0.5]
     final_speed: [0.1, 0.3]
@@ -159,19 +157,25 @@ trajectories:
     alpha_max_deg: [30.0, 45.0, 60.0]        # Fig. 3.3: full perches of the conventional aircraft [deg]
     alpha_max_configurations: [conventional]
     actuators_within_database: false  # true: wing incidence and boom limited to the database's axes (Table 2.1) instead of Table 3.1's ranges
-    cg_second_round: true   # c.g. cases solved again from each other's optima (round 2), round 1's kept unless beaten
-  V0_bounds: [0.3, 3.0]      # speed at the bottom of the dive (closes the flat valley in V0) [sqrt(g l)]
-  n_intervals: {point_mass: 60, climb: 40, dive: 40}   # Hermite-Simpson intervals per phase (the dive mesh is graded toward its pull-up) [-]
-  control_smoothing: 1.0e-3  # epsilon of the control-smoothing penalty (see README) [-]
+  # the global search of every case (issue 19): a scrambled-Sobol design of starts on the coarse mesh,
+  # the best of each batch refined on the fine mesh, then monotonic basin hopping from the best
+  search:
+    seed: 19                 # with the case's name, the seed of its design and its hops [-]
+    tolerance: 1.0e-3        # a hop must improve the objective by more than this; a start within it "reaches the best" [l]
+    point_mass: {starts: 32, batches: 2, refine: 3, hops: 8, patience: 4, hop_scale: 0.15, coarse_max_iter: 150}
+    aircraft: {starts: 6, batches: 2, refine: 1, hops: 2, patience: 2, hop_scale: 0.1, coarse_max_iter: 300}
+  crosscheck: {enabled: true, starts: 4, seed: 7, nodes: 8, annealing_maxiter: 40, aircraft_cases: [conventional_T0p1_a60_vf0p1_neutral]}
+  V0_bounds: [0.3, 6.0]      # speed at the bottom of the dive; wide, an optimum on it is flagged [sqrt(g l)]
+  n_intervals: {point_mass: 60, climb: 40, dive: 40}       # Hermite-Simpson intervals per phase of the fine mesh (the dive mesh graded toward its pull-up) [-]
+  coarse_intervals: {point_mass: 30, climb: 12, dive: 12}  # the search's coarse mesh [-]
+  control_smoothing: {point_mass: 1.0e-4, aircraft: 1.0e-3}  # epsilon of the control-smoothing penalty (see README) [-]
   mixing_transcription: exponential  # aircraft: mixing states integrated exactly per interval (L-stable), or hermite-simpson
-  method: joint              # aircraft: dive + climb as one NLP (sequential: the dissertation's climb, then dive)
-  dive_weight: 1.0e-2        # joint: cost = undershoot + dive_weight * dive altitude [-]
-  joint_max_iter: 1000       # joint: IPOPT iteration cap per joint NLP [-]
-  dive_priority: weighted    # joint: the weighted optimum (or: lexicographic, then the least dive with the undershoot held; see README)
+  dive_weight: 1.0e-2        # cost = undershoot + dive_weight * dive altitude (docs/decisions.md, "The dive's priority") [-]
+  joint_max_iter: 1000       # IPOPT iteration cap of a fine-mesh solve [-]
+  dive_priority: weighted    # aircraft: the weighted optimum (or: lexicographic, then the least dive with the undershoot held)
   lexicographic_tolerance: 1.0e-3  # how far the undershoot may rise meanwhile [l]
-  cold_path: unsolved        # joint: the cold path only when no warm start solved; or always
-  dive_start: trim           # aircraft: the dive starts in level trim at any speed (the quasi-steady acceleration from cruise is unmodelled, Section 3.4), or in the cruise trim itself
-  dive_max_time: 4.0         # aircraft: longest dive [sqrt(l/g)]
+  dive_start: trim           # the dive starts in level trim at any speed (the quasi-steady acceleration from cruise is unmodelled, Section 3.4), or in the cruise trim itself
+  dive_max_time: 30.0        # longest dive; wide, an optimum on it is flagged [sqrt(l/g)]
   dive_grading: 0.5          # aircraft: dive mesh refined toward the pull-up (0: uniform) [-]
   mesh_refinement: {max_passes: 3, tolerance: [1.0e-2, 5.0e-2], max_intervals: 160}   # aircraft: split intervals whose RK45 defect exceeds the tolerance (flight states, mixing states), solve again
   stall:

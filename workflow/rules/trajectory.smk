@@ -1,14 +1,12 @@
-# Stage: perching trajectory optimisation (Chapter 3, Figs 3.3 and 3.8-3.23).
+# Stage: perching trajectory optimisation (Chapter 3, Figs 3.3 and 3.8-3.23), a global search per case.
 #
-# rule trajectory          results/trajectories/{case}.parquet, one job per case of
-#                          perchpipe.stages.trajectory.cases.cases(config["trajectories"]): dive + climb time
-#                          histories, solver record in the metadata (a failed case is written too)
-# rule trajectory_round1   results/trajectories/round1/{case}.parquet: with
-#                          trajectories.aircraft.cg_second_round, the first round of the cases
-#                          that differ in their c.g. alone; rule trajectory is then their second
-#                          round, from each other's optima (perchpipe.stages.trajectory.rule_inputs)
-#                          Both also write results/timings/trajectories/[round1/]{case}.json, the
-#                          job's computer times (run-dependent: no rule reads them; bench/run.py does)
+# rule trajectory_search   results/trajectories/search/{case}/batch{batch}.parquet: one batch of the
+#                          case's design of starts (perchpipe.ocp.search), solved on the coarse mesh, its
+#                          best refined on the fine mesh; times in results/timings/trajectories/search/
+# rule trajectory          results/trajectories/{case}.parquet, the gather: the best of the batches,
+#                          basin hopping from it, the finish (mesh refinement, resimulation); dive + climb
+#                          time histories, the record (active bounds, the search) in the metadata;
+#                          results/trajectories/search/{case}.parquet: every local optimum of the case
 # rule trajectory_summary  results/trajectories/summary.parquet: one row per case;
 #                          results/trajectories/orderings.parquet: the dissertation's claims checked
 # rule figures_trajectory  results/figures/fig_3_*.png
@@ -19,26 +17,63 @@ import perchpipe.stages.trajectory.wiring
 
 TRAJECTORY_CASES = perchpipe.stages.trajectory.cases.cases(config["trajectories"])
 TRAJECTORY_OUTPUTS = expand("results/trajectories/{case}.parquet", case=list(TRAJECTORY_CASES))
-TRAJECTORY_SECOND_ROUND = bool(config["trajectories"]["aircraft"]["cg_second_round"])
-TRAJECTORY_ROUND1_CASES = perchpipe.stages.trajectory.wiring.round1_cases(TRAJECTORY_CASES, TRAJECTORY_SECOND_ROUND)
+TRAJECTORY_SEARCH_TABLES = expand("results/trajectories/search/{case}.parquet", case=list(TRAJECTORY_CASES))
 TRAJECTORY_FIGURES = perchpipe.report.figures.names.TRAJECTORY_FIGURES
 TRAJECTORY_FIGURE_OUTPUTS = expand("results/figures/{fig}.png", fig=TRAJECTORY_FIGURES)
 # a case's params: the part of the section its solve depends on (stages.trajectory.cases.case_settings)
 CONFIG_USES["trajectory"] = [{"section": "trajectories"}, {"section": "aircraft"}]
-CONFIG_USES["trajectory_round1"] = CONFIG_USES["trajectory"]
+CONFIG_USES["trajectory_search"] = CONFIG_USES["trajectory"]
 CONFIG_USES["trajectory_summary"] = [{"section": "trajectories"}]
 CONFIG_USES["figures_trajectory"] = []
+
+
+def trajectory_case_params(wildcards):
+    return perchpipe.tools.canonical.canonical(vars(TRAJECTORY_CASES[wildcards.case]))
+
+
+def trajectory_case_cfg(wildcards):
+    # only what this case's solve depends on: adding a case to a sweep runs that case alone
+    return perchpipe.tools.canonical.canonical(
+        perchpipe.stages.trajectory.cases.case_settings(config["trajectories"], TRAJECTORY_CASES[wildcards.case])
+    )
+
+
+rule trajectory_search:
+    input:
+        **perchpipe.stages.trajectory.wiring.COMMON_INPUTS,
+    output:
+        "results/trajectories/search/{case}/batch{batch}.parquet",
+        timings="results/timings/trajectories/search/{case}/batch{batch}.json",
+    log:
+        "results/logs/trajectories/search/{case}/batch{batch}.log",
+    wildcard_constraints:
+        case="|".join(TRAJECTORY_CASES),
+        batch=r"\d+",
+    conda:
+        "../envs/perchpipe.yaml"
+    threads: 1
+    resources:
+        runtime=60,
+        mem_mb=2000,
+    params:
+        case=trajectory_case_params,
+        cfg=trajectory_case_cfg,
+        aircraft=aircraft_slice,
+        code=code_hash("trajectory_search.py"),
+    script:
+        "../scripts/trajectory_search.py"
 
 
 rule trajectory:
     input:
         unpack(
-            lambda wildcards: perchpipe.stages.trajectory.wiring.rule_inputs(
-                wildcards.case, TRAJECTORY_CASES, second_round=TRAJECTORY_SECOND_ROUND
+            lambda wildcards: perchpipe.stages.trajectory.wiring.gather_inputs(
+                wildcards.case, TRAJECTORY_CASES[wildcards.case].kind, config["trajectories"]
             )
         ),
     output:
         "results/trajectories/{case}.parquet",
+        table="results/trajectories/search/{case}.parquet",
         timings="results/timings/trajectories/{case}.json",
     log:
         "results/logs/trajectories/{case}.log",
@@ -48,35 +83,15 @@ rule trajectory:
         "../envs/perchpipe.yaml"
     threads: 1
     resources:
-        runtime=30,
+        runtime=60,
         mem_mb=2000,
     params:
-        case=lambda wildcards: perchpipe.tools.canonical.canonical(vars(TRAJECTORY_CASES[wildcards.case])),
-        # only what this case's solve depends on: adding a case to a sweep reruns that case
-        # (and, through their warm-start inputs, its nested successors), not the study
-        cfg=lambda wildcards: perchpipe.tools.canonical.canonical(
-            perchpipe.stages.trajectory.cases.case_settings(config["trajectories"], TRAJECTORY_CASES[wildcards.case])
-        ),
+        case=trajectory_case_params,
+        cfg=trajectory_case_cfg,
         aircraft=aircraft_slice,
         code=code_hash("trajectory.py"),
     script:
         "../scripts/trajectory.py"
-
-
-use rule trajectory as trajectory_round1 with:
-    input:
-        unpack(
-            lambda wildcards: perchpipe.stages.trajectory.wiring.rule_inputs(
-                wildcards.case, TRAJECTORY_CASES, stage="round1", second_round=TRAJECTORY_SECOND_ROUND
-            )
-        ),
-    output:
-        "results/trajectories/round1/{case}.parquet",
-        timings="results/timings/trajectories/round1/{case}.json",
-    log:
-        "results/logs/trajectories/round1/{case}.log",
-    wildcard_constraints:
-        case="|".join(TRAJECTORY_ROUND1_CASES) or "(?!)",
 
 
 rule trajectory_summary:

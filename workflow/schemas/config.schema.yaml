@@ -631,8 +631,6 @@ properties:
         additionalProperties: false
         default: {}
         properties:
-          start_speeds: {description: "V0 scan of the climb; each V0 is solved and the best kept (J(V0) is flat and multimodal) [sqrt(g l)].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 5}, minItems: 1, uniqueItems: true, default: [1.4, 2.2, 3.0]}
-          n_starts: {description: "Cold feedback-law guesses tried at each start speed (besides the nested warm starts) [-].", type: integer, minimum: 1, maximum: 3, default: 2}
           alpha_max_deg: {description: "alpha_max sweep at the baseline T/W [deg].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 90}, default: [20.0, 30.0, 45.0, 60.0]}
           thrust_to_weight: {description: "T/W sweep at the baseline alpha_max [-].", type: array, items: {type: number, minimum: 0, maximum: 2}, default: [0.0, 0.05, 0.1, 0.25, 0.5]}
           final_speed: {description: "Final-speed sweep [sqrt(g l)].", type: array, items: {type: number, minimum: 0, maximum: 2}, default: [0.1, 0.3]}
@@ -649,8 +647,53 @@ properties:
           alpha_max_deg: {description: "alpha_max sweep at the baseline T/W and neutral c.g. (Fig. 3.3; empty: no sweep) [deg].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 90}, default: []}
           alpha_max_configurations: {description: "Configurations swept over alpha_max_deg.", type: array, items: {type: string, enum: [conventional, morphing]}, default: [conventional]}
           actuators_within_database: {description: "Narrow the wing-incidence and boom ranges of Table 3.1 (+-90 deg) to the aerodynamic database's axes (aero.wingbody). Off by default: beyond the incidence axis the table continues the wings' share linearly and holds the centre body's (aerotable.continue_incidence), each blended with its own mixing state.", type: boolean, default: false}
-          cg_second_round: {description: "Solve the aircraft cases that differ in their c.g. alone twice: round 1 as every case (the neutral c.g. from its nested predecessors, the others from the neutral optimum); round 2 starts the neutral c.g. from the others' round-1 optima, then the others from the neutral's and each other's, and keeps round 1's optimum unless one beats it. The c.g. comparison of Section 3.5 then does not hang on which c.g. starts the chain (results/trajectories/round1/).", type: boolean, default: true}
-      V0_bounds: {description: "Bounds of the speed at the bottom of the dive [sqrt(g l)].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 10}, minItems: 2, maxItems: 2, default: [0.3, 3.0]}
+      search:
+        description: "The global search of every case: a scrambled-Sobol design of starts solved on the coarse mesh (coarse_intervals), the refine best of each batch solved on the fine mesh (n_intervals), then monotonic basin hopping from the best of the batches; each batch is a Snakemake job (rule trajectory_search)."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          seed: {description: "Seed of the designs and hops (combined with each case's name) [-].", type: integer, minimum: 0, default: 19}
+          tolerance: {description: "A hop is kept if it improves the objective by more than this; a start within it of the optimum reaches the best [l].", type: number, exclusiveMinimum: 0, maximum: 0.1, default: 1.0e-3}
+          point_mass:
+            description: "Search budget of the point mass cases."
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              starts: {description: "Design starts per case [-].", type: integer, minimum: 1, maximum: 4096, default: 32}
+              batches: {description: "Jobs the design is split over (each also refines its best) [-].", type: integer, minimum: 1, maximum: 64, default: 2}
+              refine: {description: "Best coarse optima of each batch solved again on the fine mesh [-].", type: integer, minimum: 1, maximum: 64, default: 3}
+              hops: {description: "Basin hops at most [-].", type: integer, minimum: 0, maximum: 1000, default: 8}
+              patience: {description: "Basin hopping stops after this many hops in a row without improvement [-].", type: integer, minimum: 1, maximum: 1000, default: 4}
+              hop_scale: {description: "Relative size of a hop's perturbation [-].", type: number, exclusiveMinimum: 0, maximum: 2, default: 0.15}
+              coarse_max_iter: {description: "IPOPT iteration cap of a coarse solve [-].", type: integer, minimum: 1, maximum: 100000, default: 150}
+          aircraft:
+            description: "Search budget of the aircraft cases."
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              starts: {description: "Design starts per case [-].", type: integer, minimum: 1, maximum: 4096, default: 6}
+              batches: {description: "Jobs the design is split over (each also refines its best) [-].", type: integer, minimum: 1, maximum: 64, default: 2}
+              refine: {description: "Best coarse optima of each batch solved again on the fine mesh [-].", type: integer, minimum: 1, maximum: 64, default: 1}
+              hops: {description: "Basin hops at most [-].", type: integer, minimum: 0, maximum: 1000, default: 2}
+              patience: {description: "Basin hopping stops after this many hops in a row without improvement [-].", type: integer, minimum: 1, maximum: 1000, default: 2}
+              hop_scale: {description: "Relative size of a hop's perturbation [-].", type: number, exclusiveMinimum: 0, maximum: 2, default: 0.1}
+              coarse_max_iter: {description: "IPOPT iteration cap of a coarse solve [-].", type: integer, minimum: 1, maximum: 100000, default: 300}
+      crosscheck:
+        description: "The dissertation's method (simulated annealing, then SLSQP, on direct shooting) from its own random starts, beside the collocation search: every point-mass case and the aircraft cases listed."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          enabled: {description: "Run the cross-check.", type: boolean, default: true}
+          starts: {description: "Random starts per case [-].", type: integer, minimum: 1, maximum: 1000, default: 4}
+          seed: {description: "Seed of the random starts and of the annealing [-].", type: integer, minimum: 0, default: 7}
+          nodes: {description: "PCHIP nodes per control [-].", type: integer, minimum: 3, maximum: 40, default: 8}
+          annealing_maxiter: {description: "Iterations of dual_annealing per start [-].", type: integer, minimum: 0, maximum: 10000, default: 40}
+          aircraft_cases: {description: "Aircraft cases cross-checked (names of rule trajectory's cases).", type: array, items: {type: string}, default: [conventional_T0p1_a60_vf0p1_neutral]}
+      V0_bounds: {description: "Bounds of the speed at the bottom of the dive; artificial: wide, and an optimum on them is flagged [sqrt(g l)].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 10}, minItems: 2, maxItems: 2, default: [0.3, 6.0]}
       n_intervals:
         description: Hermite-Simpson intervals of each phase.
         type: object
@@ -660,31 +703,39 @@ properties:
           point_mass: {type: integer, minimum: 5, maximum: 1000, default: 60}
           climb: {type: integer, minimum: 5, maximum: 1000, default: 40}
           dive: {type: integer, minimum: 5, maximum: 1000, default: 40}
-      control_smoothing: {description: "epsilon of the control-smoothing penalty [-].", type: number, minimum: 0, maximum: 1, default: 1.0e-3}
+      coarse_intervals:
+        description: Hermite-Simpson intervals of each phase on the search's coarse mesh.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          point_mass: {type: integer, minimum: 5, maximum: 1000, default: 30}
+          climb: {type: integer, minimum: 5, maximum: 1000, default: 12}
+          dive: {type: integer, minimum: 5, maximum: 1000, default: 12}
+      control_smoothing:
+        description: "epsilon of the control-smoothing penalty, per class [-]."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          point_mass: {type: number, minimum: 0, maximum: 1, default: 1.0e-4}
+          aircraft: {type: number, minimum: 0, maximum: 1, default: 1.0e-3}
       mixing_transcription:
         description: "Aircraft cases: defects of the Goman-Khrabrov mixing states. exponential integrates eq. 13 exactly over each interval (L-stable: the dive's steps are 6-30 tau1 long); hermite-simpson treats them as every other state (it rings on such steps)."
         enum: [exponential, hermite-simpson]
         default: exponential
-      method:
-        description: "Aircraft cases: joint (dive and climb as one NLP, from the sequential solution) or sequential (the dissertation's climb, then the dive onto its start)."
-        enum: [joint, sequential]
-        default: joint
-      dive_weight: {description: "joint method: weight of the dive altitude against the undershoot in the cost [-].", type: number, minimum: 0, maximum: 1, default: 1.0e-2}
-      joint_max_iter: {description: "joint method: IPOPT iteration cap of each joint NLP (a capped solve is recorded as failed) [-].", type: integer, minimum: 10, maximum: 100000, default: 1000}
+      dive_weight: {description: "Weight of the dive altitude against the undershoot in the cost [-].", type: number, minimum: 0, maximum: 1, default: 1.0e-2}
+      joint_max_iter: {description: "IPOPT iteration cap of each fine-mesh NLP (a capped solve is recorded as failed) [-].", type: integer, minimum: 10, maximum: 100000, default: 1000}
       dive_priority:
         description: "Aircraft cases, joint method: weighted keeps the weighted optimum (undershoot + dive_weight x dive altitude); lexicographic then solves again for the least dive altitude with the undershoot held within lexicographic_tolerance of its optimum (the dissertation's priority). Why weighted is the default: docs/decisions.md, 'The lexicographic dive'."
         enum: [weighted, lexicographic]
         default: weighted
       lexicographic_tolerance: {description: "dive_priority lexicographic: how far the undershoot may rise above its optimum while the dive is shortened [l].", type: number, exclusiveMinimum: 0, maximum: 0.1, default: 1.0e-3}
-      cold_path:
-        description: "Aircraft cases, joint method: when the cold path (the climb alone, the soft dive, then the joint NLP) runs beside the warm starts (nested optima; the neutral c.g.'s optimum for another c.g.; the group's first optimum for a case with no nested start; a morphing case's conventional twin): unsolved, only when no start solved (beside a solved start it won none of the cases measured); always."
-        enum: [unsolved, always]
-        default: unsolved
       dive_start:
         description: "Aircraft cases: trim starts the dive in straight, level, trimmed flight at any speed the thrust allows, i.e. after a quasi-steady acceleration along the trim curve from cruise that costs time, not altitude (in the dissertation an unmodelled acceleration precedes the dive); cruise starts it in the cruise trim itself (the optimum is then a long acceleration that the dive mesh does not resolve)."
         enum: [trim, cruise]
         default: trim
-      dive_max_time: {description: "Aircraft cases: upper bound of the dive's duration [sqrt(l/g)].", type: number, exclusiveMinimum: 0.1, maximum: 100, default: 4.0}
+      dive_max_time: {description: "Upper bound of the dive's duration; artificial: wide, and an optimum on it is flagged [sqrt(l/g)].", type: number, exclusiveMinimum: 0.1, maximum: 1000, default: 30.0}
       dive_grading: {description: "Aircraft cases: grading of the dive mesh toward the pull-up (last interval (1-g)/(1+g) of the first; 0: uniform) [-].", type: number, minimum: 0, exclusiveMaximum: 1, default: 0.5}
       mesh_refinement:
         description: "Aircraft cases: after the solve, RK45 runs from every mesh node to the next under the optimum's controls; intervals above half the tolerance are split and the joint NLP is solved again, until every interval is within it."

@@ -1,4 +1,4 @@
-"""Adapter of rules trajectory and trajectory_round1: Snakemake job -> perchpipe.stages.trajectory.run.run_case."""
+"""Adapter of rule trajectory: Snakemake job -> perchpipe.stages.trajectory.run.run_case."""
 
 from pathlib import Path
 
@@ -14,10 +14,11 @@ run_case(
     tail=snakemake.input.tail,
     calibration=snakemake.input.calibration,
     trim_sweep=snakemake.input.trim_sweep,
+    batches=list(snakemake.input.batches),
+    batch_timings=list(snakemake.input.batch_timings),
     output=snakemake.output[0],
+    table=snakemake.output.table,
     log=snakemake.log[0],
-    warm_starts=list(getattr(snakemake.input, "warm_starts", [])),
-    previous=getattr(snakemake.input, "previous", None),
     timings=snakemake.output.timings,
 )
 Path(snakemake.log[0]).touch(exist_ok=True)

@@ -131,64 +131,85 @@ def perch_joint(
     transcription: TranscriptionSettings,
     solver: SolverSettings,
 ) -> PerchResult:
+    """Dive and climb as one NLP (:class:`JointNLP`), built and solved once from ``guess``."""
+    return JointNLP(model, problem, interpolants, cruise, transcription, solver).solve(guess)
+
+
+class JointNLP:
     """Dive and climb as one NLP (Section 3.4: "solve both phases jointly"), from the dive's
-    start to the perch, the phases joined at the lowest point (γ = 0, every state continuous).
+    start to the perch, the phases joined at the lowest point (γ = 0, every state continuous);
+    built once, solved from many guesses (the global search).
 
     Cost: undershoot + ``problem.dive_weight`` · dive altitude, the dissertation's priority of
     the undershoot over the distance to start as a weighted sum; with ``problem.undershoot_cap``
     the dive altitude alone, subject to undershoot ≤ cap (:func:`lexicographic_dive`). The climb's
     start needs no settled-pull-up condition and no V0 guess: it is whatever state the dive
     delivers, so the junction is feasible by construction and the flat valley in V0 is closed by
-    the dive's cost. The altitude stays above the junction in both phases. ``guess`` is the
-    sequential solution (this NLP is not solved cold). Both returned phases put the perch at
-    (0, 0); ``climb.cost`` is the undershoot, ``dive.cost`` the altitude the dive takes.
+    the dive's cost. The altitude stays above the junction in both phases. Both returned phases
+    put the perch at (0, 0); ``climb.cost`` is the undershoot, ``dive.cost`` the dive's altitude.
     """
-    import casadi as ca
 
-    start = time.perf_counter()
-    rhs = casadi_rhs(model, problem, interpolants)
-    opti = ca.Opti()
-    dv = dive_segment(opti, rhs, model, problem, cruise, transcription)
-    cl = climb_segment(opti, rhs, model, problem, transcription)
-    constrain_dive_start(opti, dv, cruise, problem)
-    opti.subject_to(dv.Z[:, -1] == cl.Z[:, 0])
-    opti.subject_to(cl.Z[GAMMA, 0] == 0.0)
-    opti.subject_to(cl.Z[X, 0] == 0.0)
-    opti.subject_to(cl.Z[H, 0] == 0.0)
-    opti.subject_to(_within(opti, cl.Z[V, 0], problem.V0_bounds))
-    opti.subject_to(cl.Z[V, -1] == problem.Vf)
-    opti.subject_to(_within(opti, cl.Z[THETA, -1], problem.final_pitch_rad))
-    for h in (cl.Z[H, 1:], cl.Zm[H, :], dv.Z[H, :-1], dv.Zm[H, :]):
-        opti.subject_to(h >= 0.0)
-    undershoot, drop = cl.Z[H, -1], dv.Z[H, 0]
-    if problem.undershoot_cap is None:
-        opti.minimize(undershoot + problem.dive_weight * drop + cl.penalty + dv.penalty)
-    else:
-        opti.subject_to(undershoot <= problem.undershoot_cap)
-        opti.minimize(drop + cl.penalty + dv.penalty)
-    opti.solver("ipopt", ipopt_options("aircraft", solver.ipopt_options))
-    origin = guess.climb.states[0, XH]  # the guess in the frame of its lowest point
-    for seg, r in ((dv, guess.dive), (cl, guess.climb)):
-        states = r.states.copy()
-        states[:, XH] -= origin
-        seg.set_initial(opti, r.t / r.t_final, states, r.controls, r.t_final)
-    build = time.perf_counter() - start
-    d, c = solve_segments(opti, [dv, cl], ["dive", "climb"], [drop, undershoot])
-    perch_xy = c.states[-1, XH].copy()
-    wall = time.perf_counter() - start
-    out = []
-    for r in (d, c):
-        states = r.states.copy()
-        states[:, XH] -= perch_xy
-        extra = {
-            **r.extra,
-            "method": "joint",
-            "build_time_s": build,
-            "dive_weight": problem.dive_weight,
-            "undershoot_cap": problem.undershoot_cap,
-        }
-        out.append(replace(r, states=states, wall_time_s=wall, extra=extra))
-    return PerchResult(out[0], out[1], cruise, method="joint")
+    def __init__(
+        self,
+        model: AircraftModel,
+        problem: AircraftProblem,
+        interpolants: Mapping[str, Any],
+        cruise: CruiseState,
+        transcription: TranscriptionSettings,
+        solver: SolverSettings,
+    ):
+        import casadi as ca
+
+        start = time.perf_counter()
+        self.problem, self.cruise = problem, cruise
+        rhs = casadi_rhs(model, problem, interpolants)
+        self.opti = opti = ca.Opti()
+        self.dv = dv = dive_segment(opti, rhs, model, problem, cruise, transcription)
+        self.cl = cl = climb_segment(opti, rhs, model, problem, transcription)
+        constrain_dive_start(opti, dv, cruise, problem)
+        opti.subject_to(dv.Z[:, -1] == cl.Z[:, 0])
+        opti.subject_to(cl.Z[GAMMA, 0] == 0.0)
+        opti.subject_to(cl.Z[X, 0] == 0.0)
+        opti.subject_to(cl.Z[H, 0] == 0.0)
+        opti.subject_to(_within(opti, cl.Z[V, 0], problem.V0_bounds))
+        opti.subject_to(cl.Z[V, -1] == problem.Vf)
+        opti.subject_to(_within(opti, cl.Z[THETA, -1], problem.final_pitch_rad))
+        for h in (cl.Z[H, 1:], cl.Zm[H, :], dv.Z[H, :-1], dv.Zm[H, :]):
+            opti.subject_to(h >= 0.0)
+        self.undershoot, self.drop = cl.Z[H, -1], dv.Z[H, 0]
+        if problem.undershoot_cap is None:
+            opti.minimize(self.undershoot + problem.dive_weight * self.drop + cl.penalty + dv.penalty)
+        else:
+            opti.subject_to(self.undershoot <= problem.undershoot_cap)
+            opti.minimize(self.drop + cl.penalty + dv.penalty)
+        opti.solver("ipopt", ipopt_options("aircraft", solver.ipopt_options))
+        self.build_time_s = time.perf_counter() - start
+
+    def solve(self, guess: PerchResult) -> PerchResult:
+        """One IPOPT run from ``guess`` (any :class:`PerchResult`: a sequential solution, an optimum
+        on another mesh, a designed start)."""
+        start = time.perf_counter()
+        origin = guess.climb.states[0, XH]  # the guess in the frame of its lowest point
+        for seg, r in ((self.dv, guess.dive), (self.cl, guess.climb)):
+            states = r.states.copy()
+            states[:, XH] -= origin
+            seg.set_initial(self.opti, r.t / r.t_final, states, r.controls, r.t_final)
+        d, c = solve_segments(self.opti, [self.dv, self.cl], ["dive", "climb"], [self.drop, self.undershoot])
+        perch_xy = c.states[-1, XH].copy()
+        wall = time.perf_counter() - start
+        out = []
+        for r in (d, c):
+            states = r.states.copy()
+            states[:, XH] -= perch_xy
+            extra = {
+                **r.extra,
+                "method": "joint",
+                "build_time_s": self.build_time_s,
+                "dive_weight": self.problem.dive_weight,
+                "undershoot_cap": self.problem.undershoot_cap,
+            }
+            out.append(replace(r, states=states, wall_time_s=wall, extra=extra))
+        return PerchResult(out[0], out[1], self.cruise, method="joint")
 
 
 def node_mesh(r: AircraftTrajectory) -> FloatArray:

@@ -39,6 +39,8 @@ ALPHA, THRUST = U.rows("alpha", "thrust")
 #: upper bound of a point-mass phase's duration (√(l/g)); an optimum that reaches it (a
 #: near-stall "hover") depends on this bound, and the study flags it (``t_final_at_bound``)
 T_FINAL_MAX = 50.0
+#: upper bound of the speed along a phase (√(g l)); far above any speed the study reaches
+V_MAX = 10.0
 DIVE_STARTS = ("trim", "cruise")
 
 
@@ -122,6 +124,36 @@ def _phase(opti: Any, problem: ClimbProblem, tau: FloatArray, uniform_step: bool
     )
 
 
+def climb_constraints(
+    opti: Any, ph: CollocationPhase, problem: ClimbProblem, V0: Any, Vf: Any, smoothing: float
+) -> Any:
+    """The climb's bounds and boundary conditions on phase ``ph`` (from (V0, 0, 0, 0) to the perch
+    at V = V_f with θ_f within bounds, h ≥ 0, t_f ≤ :data:`T_FINAL_MAX`); returns the smoothing
+    penalty ε ∫ (dα/dτ)² dτ (without it the optimum chatters between high-lift and high-drag α)."""
+    import casadi as ca
+
+    Z, Zm, A, T, N = ph.Z, ph.Zm, ph.control("alpha"), ph.control("thrust"), ph.N
+    amax = problem.alpha_max_rad
+    opti.subject_to(opti.bounded(-amax, A, amax))
+    if ph.is_free("thrust"):
+        opti.subject_to(opti.bounded(0.0, T, problem.thrust_max))
+    vmin = speed_floor(problem)
+    opti.subject_to(opti.bounded(vmin, Z[V, :], V_MAX))
+    opti.subject_to(opti.bounded(vmin, Zm[V, :], V_MAX))
+    opti.subject_to(Z[:, 0] == ca.vertcat(V0, 0.0, 0.0, 0.0))
+    opti.subject_to(Z[V, N] == Vf)
+    opti.subject_to(opti.bounded(problem.final_pitch_rad[0], A[0, N] + Z[GAMMA, N], problem.final_pitch_rad[1]))
+    opti.subject_to(Z[H, 1:] >= 0.0)  # the start is the lowest point
+    opti.subject_to(opti.bounded(0.05, ph.tf, T_FINAL_MAX))
+    dA = A[:, 1:] - A[:, :N]
+    return smoothing * ca.sum2(dA**2 / ph.dtau)
+
+
+def speed_floor(problem: ClimbProblem) -> float:
+    """The least speed along a climb (the EOM divide by V): a quarter of min(V_f, 0.1)."""
+    return 0.25 * min(problem.Vf, 0.1)
+
+
 class ClimbNLP:
     """The climb NLP built once; V0 and V_f are parameters so a V0 scan or a continuation
     re-uses the solver (the NLP is otherwise that of ``problem``)."""
@@ -136,23 +168,8 @@ class ClimbNLP:
         self.phase = ph = _phase(opti, problem, graded_mesh(self.N, self.grading))
         self.tau, N = ph.tau, self.N
         self.Vf, self.V0 = opti.parameter(), opti.parameter()
-        Z, Zm, A, T, tf = ph.Z, ph.Zm, ph.control("alpha"), ph.control("thrust"), ph.tf
-        amax = problem.alpha_max_rad
-        opti.subject_to(opti.bounded(-amax, A, amax))
-        if ph.is_free("thrust"):
-            opti.subject_to(opti.bounded(0.0, T, problem.thrust_max))
-        vmin = 0.25 * min(problem.Vf, 0.1)
-        opti.subject_to(opti.bounded(vmin, Z[V, :], 10.0))
-        opti.subject_to(opti.bounded(vmin, Zm[V, :], 10.0))
-        opti.subject_to(Z[:, 0] == ca.vertcat(self.V0, 0.0, 0.0, 0.0))
-        opti.subject_to(Z[V, N] == self.Vf)
-        opti.subject_to(opti.bounded(problem.final_pitch_rad[0], A[0, N] + Z[GAMMA, N], problem.final_pitch_rad[1]))
-        opti.subject_to(Z[H, 1:] >= 0.0)  # the start is the lowest point
-        opti.subject_to(opti.bounded(0.05, tf, T_FINAL_MAX))
-        # ε ∫ (dα/dτ)² dτ: without it the optimum chatters between high-lift and high-drag α
-        dA = A[:, 1:] - A[:, :N]
-        self.penalty = smoothing * ca.sum2(dA**2 / ph.dtau)
-        opti.minimize(Z[H, N] + self.penalty)
+        self.penalty = climb_constraints(opti, ph, problem, self.V0, self.Vf, smoothing)
+        opti.minimize(ph.Z[H, N] + self.penalty)
         opti.solver("ipopt", ipopt_options("point_mass_climb", solver.ipopt_options))
         self.opti = opti
 
@@ -342,6 +359,70 @@ def collocation_result(
     )
 
 
+def dive_start_of(problem: ClimbProblem) -> str:
+    """The dive's start: ``problem.dive_start``, but a glider (T_max = 0) has no unaccelerated level
+    flight and starts from the cruise state."""
+    if problem.dive_start not in DIVE_STARTS:
+        raise ValueError(f"start must be 'trim' or 'cruise', got {problem.dive_start!r}")
+    return "cruise" if problem.thrust_max <= 0.0 else problem.dive_start
+
+
+def dive_constraints(
+    opti: Any,
+    ph: CollocationPhase,
+    problem: ClimbProblem,
+    cruise_alpha_rad: float,
+    V0: Any,
+    smoothing: float,
+    *,
+    start: str,
+) -> tuple[Any, Any, float, float]:
+    """The dive's bounds and boundary conditions on phase ``ph`` (uniform steps): from level cruise
+    at ``cruise_alpha_rad`` (``start="cruise"``) or level, unaccelerated flight at any speed the
+    thrust holds (``"trim"``), to (V0, γ = 0) within ``problem.dive_max_time``. Returns the altitude
+    it takes |h_f| (a variable), its smoothing penalty and the cruise's speed and thrust."""
+    import casadi as ca
+
+    N = ph.N
+    Vc, Tc = point_mass_cruise(problem.aero, cruise_alpha_rad, problem.thrust_max)
+    Z, A, T, F = ph.Z, ph.control("alpha"), ph.control("thrust"), ph.F
+    opti.subject_to(opti.bounded(-problem.alpha_max_rad, A, problem.alpha_max_rad))
+    if ph.is_free("thrust"):
+        # the start may hold the cruise's thrust where it exceeds T_max (the cruise is trimmed by
+        # definition; below the least thrust of level flight no trim exists otherwise)
+        opti.subject_to(opti.bounded(0.0, T[0, 1:], problem.thrust_max))
+        opti.subject_to(opti.bounded(0.0, T[0, 0], max(problem.thrust_max, Tc)))
+    opti.subject_to(opti.bounded(0.05, Z[V, :], V_MAX))
+    if start == "cruise":
+        opti.subject_to(Z[:, 0] == ca.vertcat(Vc, 0.0, 0.0, 0.0))
+    else:
+        opti.subject_to(Z[[GAMMA, X, H], 0] == 0.0)
+        opti.subject_to(F[[V, GAMMA], 0] == 0.0)
+    opti.subject_to(Z[V, N] == V0)
+    opti.subject_to(Z[GAMMA, N] == 0.0)
+    opti.subject_to(opti.bounded(0.05, ph.tf, problem.dive_max_time))
+    drop = opti.variable()
+    opti.subject_to(drop >= Z[H, N])
+    opti.subject_to(drop >= -Z[H, N])
+    penalty = smoothing * ca.sumsqr(A[:, 1:] - A[:, :N]) * N
+    return drop, penalty, Vc, Tc
+
+
+def dive_guess_values(
+    problem: ClimbProblem, tau: FloatArray, Vc: float, Tc: float, cruise_alpha_rad: float, V0: float, tf_g: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """A dive guess on mesh ``tau`` (nodes, midpoints, node controls): V from the cruise's to V0, a
+    sinusoidal descent, the energy's altitude, the cruise's α and thrust."""
+    N = tau.size - 1
+    V_g = Vc + (V0 - Vc) * tau
+    nodes = np.vstack(
+        [V_g, -0.3 * np.sin(np.pi * tau), 0.5 * (Vc + V0) * tf_g * tau, -0.5 * max(V0**2 - Vc**2, 0.0) * tau]
+    )
+    mids = np.vstack([midpoints(V_g), -0.3 * np.sin(np.pi * (tau[:-1] + 0.5 / N)), np.zeros(N), np.zeros(N)])
+    controls = np.vstack([np.full(N + 1, cruise_alpha_rad), np.full(N + 1, min(Tc, problem.thrust_max))])
+    return nodes, mids, controls
+
+
 def dive_collocation(
     problem: ClimbProblem, cruise_alpha_rad: float, transcription: TranscriptionSettings, solver: SolverSettings
 ) -> TrajectoryResult:
@@ -353,53 +434,21 @@ def dive_collocation(
     cruise by a quasi-steady acceleration the dissertation leaves unmodelled (as the aircraft's
     :func:`perchpipe.ocp.perch.perch_joint`). Hermite–Simpson on ``transcription.n_dive`` equal
     intervals, piecewise-linear α and T; states start at (0, 0)."""
-    start, max_time = problem.dive_start, problem.dive_max_time
-    if start not in DIVE_STARTS:
-        raise ValueError(f"start must be 'trim' or 'cruise', got {start!r}")
-    if problem.thrust_max <= 0.0:
-        start = "cruise"  # a glider has no unaccelerated level flight: it starts from the cruise state
+    start, max_time = dive_start_of(problem), problem.dive_max_time
     import casadi as ca
 
     t_start = time.perf_counter()
     N = transcription.n_dive
-    Vc, Tc = point_mass_cruise(problem.aero, cruise_alpha_rad, problem.thrust_max)
     opti = ca.Opti()
     tau = np.linspace(0.0, 1.0, N + 1)
     ph = _phase(opti, problem, tau, uniform_step=True)
-    Z, A, T, F = ph.Z, ph.control("alpha"), ph.control("thrust"), ph.F
-    opti.subject_to(opti.bounded(-problem.alpha_max_rad, A, problem.alpha_max_rad))
-    if ph.is_free("thrust"):
-        # the start may hold the cruise's thrust where it exceeds T_max (the cruise is trimmed by
-        # definition; below the least thrust of level flight no trim exists otherwise)
-        opti.subject_to(opti.bounded(0.0, T[0, 1:], problem.thrust_max))
-        opti.subject_to(opti.bounded(0.0, T[0, 0], max(problem.thrust_max, Tc)))
-    opti.subject_to(opti.bounded(0.05, Z[V, :], 10.0))
-    if start == "cruise":
-        opti.subject_to(Z[:, 0] == ca.vertcat(Vc, 0.0, 0.0, 0.0))
-    else:
-        opti.subject_to(Z[[GAMMA, X, H], 0] == 0.0)
-        opti.subject_to(F[[V, GAMMA], 0] == 0.0)
-    opti.subject_to(Z[V, N] == problem.V0)
-    opti.subject_to(Z[GAMMA, N] == 0.0)
-    opti.subject_to(opti.bounded(0.05, ph.tf, max_time))
-    drop = opti.variable()
-    opti.subject_to(drop >= Z[H, N])
-    opti.subject_to(drop >= -Z[H, N])
-    penalty = transcription.control_smoothing * ca.sumsqr(A[:, 1:] - A[:, :N]) * N
+    drop, penalty, Vc, Tc = dive_constraints(
+        opti, ph, problem, cruise_alpha_rad, problem.V0, transcription.control_smoothing, start=start
+    )
     opti.minimize(drop + penalty)
     opti.solver("ipopt", ipopt_options("point_mass_dive", solver.ipopt_options))
     tf_g = min(3.0, 0.75 * max_time)
-    V_g = Vc + (problem.V0 - Vc) * tau
-    nodes = np.vstack(
-        [
-            V_g,
-            -0.3 * np.sin(np.pi * tau),
-            0.5 * (Vc + problem.V0) * tf_g * tau,
-            -0.5 * max(problem.V0**2 - Vc**2, 0.0) * tau,
-        ]
-    )
-    mids = np.vstack([midpoints(V_g), -0.3 * np.sin(np.pi * (tau[:-1] + 0.5 / N)), np.zeros(N), np.zeros(N)])
-    controls = np.vstack([np.full(N + 1, cruise_alpha_rad), np.full(N + 1, min(Tc, problem.thrust_max))])
+    nodes, mids, controls = dive_guess_values(problem, tau, Vc, Tc, cruise_alpha_rad, problem.V0, tf_g)
     ph.set_initial_values(nodes, mids, controls, tf_g)
     sol, rec = solve_opti(opti)
     Zv, Zmv, Wv, tfv = ph.values(sol)

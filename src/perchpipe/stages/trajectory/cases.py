@@ -69,10 +69,12 @@ SWEEP_KEYS = {
 def case_settings(cfg: Mapping[str, Any], c: Case) -> dict[str, Any]:
     """The slice of ``trajectories`` that one case's solve depends on (rule ``trajectory``'s
     params): the solver settings, without the sweep lists, the baseline and the other kind's
-    section, and only this case's c.g. margin. Adding a case to a sweep then reruns that case
-    (and the cases it is a warm start of, through their inputs), not the whole study."""
-    out = {k: v for k, v in cfg.items() if k not in ("baseline", "point_mass", "aircraft")}
+    section (and the cross-check's settings), and only this case's c.g. margin. Adding a case to a
+    sweep then runs that case alone, not the whole study."""
+    out = {k: v for k, v in cfg.items() if k not in ("baseline", "point_mass", "aircraft", "crosscheck")}
     section = "point_mass" if c.kind == "point_mass" else "aircraft"
+    if "search" in cfg:  # only this class's search budget
+        out["search"] = {k: v for k, v in cfg["search"].items() if k not in ("point_mass", "aircraft") or k == section}
     out[section] = {k: v for k, v in cfg[section].items() if k not in SWEEP_KEYS[section]}
     if c.kind != "point_mass":
         margins = cfg["aircraft"]["cg_static_margin"]
@@ -91,21 +93,9 @@ def validate_case(c: Case, cfg: Mapping[str, Any]) -> None:
     if c.thrust_to_weight < 0:
         problems.append(f"thrust_to_weight {c.thrust_to_weight} must be >= 0")
     if not 0 <= c.final_speed < hi:
-        problems.append(f"final_speed {c.final_speed} must be >= 0 and below the largest start speed {hi}")
+        problems.append(f"final_speed {c.final_speed} must be >= 0 and below the largest start speed {hi} (V0_bounds)")
     if not 0 < lo <= hi:
         problems.append(f"V0_bounds {cfg['V0_bounds']} must satisfy 0 < lower <= upper")
-    if c.kind == "point_mass":
-        raw = cfg["point_mass"].get("start_speeds")
-        if raw is None:
-            problems.append("point_mass.start_speeds (the V0 scan, a list; it replaces start_speed) is missing")
-        speeds = [float(v) for v in (raw or [])]
-        outside = [v for v in speeds if not lo <= v <= hi]
-        if raw is not None and (not speeds or len(set(speeds)) != len(speeds)):
-            problems.append(f"point_mass.start_speeds {speeds} must be a non-empty list of distinct speeds")
-        if outside:
-            problems.append(f"point_mass.start_speeds {outside} are outside V0_bounds {cfg['V0_bounds']}")
-        if speeds and min(speeds) <= c.final_speed:
-            problems.append(f"point_mass.start_speeds {speeds} must exceed final_speed {c.final_speed}")
     if c.kind != "point_mass" and c.cg not in cfg["aircraft"]["cg_static_margin"]:
         problems.append(f"cg {c.cg!r} has no entry in aircraft.cg_static_margin")
     if problems:

@@ -1,5 +1,7 @@
-"""Entry point of rules ``trajectory`` and ``trajectory_round1`` (:func:`run_case`): one case solved,
-its artifact written; the job's computer times kept out of it (:func:`split_timings`)."""
+"""Entry points of rules ``trajectory_search`` (:func:`run_batch`: one batch of a case's global
+search) and ``trajectory`` (:func:`run_case`: the gather, basin hopping from the best of the batches,
+the case's artifact and its local-optimum table); the jobs' computer times kept out of the
+artifacts (:func:`split_timings`)."""
 
 from __future__ import annotations
 
@@ -13,50 +15,26 @@ import numpy as np
 import pandas as pd
 
 from perchpipe.aero import stall
-from perchpipe.aero.database import AeroDatabase
 from perchpipe.aircraft import airframe as ac_mod
-from perchpipe.aircraft.loads import AircraftModel, place_body_cg
-from perchpipe.flight.perching import Scales
-from perchpipe.flight.point_mass import fit_point_mass_aero
-from perchpipe.ocp import point_mass, point_mass_scan
-from perchpipe.ocp.aircraft import AircraftProblem, cruise_trim, interpolants_for
+from perchpipe.ocp import aircraft_search, point_mass_search, search
+from perchpipe.ocp.perch import lexicographic_dive, refine_perch
+from perchpipe.ocp.point_mass import ClimbProblem
 from perchpipe.ocp.refinement import phase_defect
 from perchpipe.ocp.resimulation import aircraft_system, local_defects, point_mass_system, resimulate
-from perchpipe.ocp.settings import SolverSettings
+from perchpipe.ocp.settings import RefinementSettings, SolverSettings
 from perchpipe.stages.aero import read_database
 from perchpipe.stages.calibration import calibrated_aircraft
 from perchpipe.stages.trajectory.cases import Case, validate_case
-from perchpipe.stages.trajectory.frames import (
-    UNITS,
-    _frame_aircraft,
-    _frame_point_mass,
-    authority_both_fraction,
-    climb_guess_from_frame,
-)
+from perchpipe.stages.trajectory.frames import UNITS, _frame_aircraft, _frame_point_mass, authority_both_fraction
 from perchpipe.stages.trajectory.settings import StallSettings, TrajectorySettings
-from perchpipe.stages.trajectory.solve import (
-    AircraftSetup,
-    aircraft_problem_settings,
-    elevator_authority,
-    point_mass_dive_settings,
-    point_mass_problem,
-    point_mass_settings,
-    solve_aircraft_case,
-    start_speed_family,
-)
+from perchpipe.stages.trajectory.setup import CaseSetup, aircraft_transcription, case_setup
+from perchpipe.stages.trajectory.solve import elevator_authority, start_speed_family
 from perchpipe.tools.io import atomic_path, configure_job_log, read_parquet, write_parquet
 
 
 def stall_model(s: StallSettings) -> stall.StallModel:
     """The separated-flow model of (3.10)–(3.15) from the ``stall`` settings."""
     return s.model()
-
-
-def model_for_cg(aircraft: ac_mod.Aircraft, database: AeroDatabase, static_margin: float) -> AircraftModel:
-    """The loads model with the c.g. ``static_margin`` c̄ ahead of the neutral point (negative: aft)."""
-    a = replace(aircraft, mass=replace(aircraft.mass, static_margin=float(static_margin)))
-    model = AircraftModel.build(a, database)
-    return replace(model, body_cg_x_m=place_body_cg(model))
 
 
 def is_timing(key: str) -> bool:
@@ -89,198 +67,185 @@ def split_timings(obj: Any, path: str = "") -> tuple[Any, dict[str, float]]:
     return obj, timings
 
 
-def write_timings(path: str | None, name: str, round_: int, timings: Mapping[str, Any], logger: logging.Logger) -> None:
-    """Log a case's computer times and write them to ``path`` (JSON: ``case``, ``round`` and
-    the times in s by :func:`split_timings` path), the job's timing file: read by bench/run.py,
+def write_timings(path: str | None, name: str, timings: Mapping[str, Any], logger: logging.Logger) -> None:
+    """Log a job's computer times and write them to ``path`` (JSON: ``case`` and the times in s by
+    :func:`split_timings` path, or ``rows``: one per solve), the job's timing file: read by bench/,
     by nothing in the workflow (it differs on every run)."""
     import json
 
-    record = {"case": name, "round": round_, **timings}
+    record = {"case": name, **timings}
     logger.info("%s: timings (s) %s", name, json.dumps(timings, sort_keys=True))
     if path is not None:
         with atomic_path(path) as tmp:
             tmp.write_text(json.dumps(record, sort_keys=True, indent=1) + "\n")
 
 
-def _point_mass_case(
-    c: Case,
-    settings: TrajectorySettings,
-    ac: ac_mod.Aircraft,
-    db: AeroDatabase,
-    sweep: pd.DataFrame,
-    cruise_alpha: float,
-    sm: stall.StallModel,
-    warm_starts: Sequence[str],
-    logger: logging.Logger,
-) -> tuple[dict[str, Any], pd.DataFrame, Scales, list[dict[str, Any]]]:
-    """A point-mass case: the climb over the start-speed scan from its nested cases' optima, then
-    the dive onto it; returns its record fields, its frame, its scales and Fig. 3.8's family."""
-    model = AircraftModel.build(ac, db)
-    sc = Scales.of(model)
-    ok = sweep[(sweep["status"] == "trimmed") & (sweep["flaperon_deg"] == 0.0)]
-    aero = fit_point_mass_aero(np.radians(ok["alpha_deg"]), ok["CL"], ok["CD"], sm)
-    n_pm = settings.n_intervals.point_mass
-    warm = [
-        g
-        for g in (climb_guess_from_frame(read_parquet(p, expected="trajectories/case")[0], n_pm) for p in warm_starts)
-        if g is not None
-    ]
-    V0s = list(settings.point_mass.start_speeds)
-    scan = point_mass_scan.climb_best(
-        point_mass_problem(c, aero, V0s[0]), V0s, *point_mass_settings(settings), warm_starts=warm
-    )
-    climb = scan.best
-    logger.info(
-        "point-mass climb %s: J = %.6f at V0 = %g (%s, %s), %.1f s, %d nested warm starts",
-        c.name,
-        climb.undershoot,
-        climb.state("V")[0],
-        climb.extra.get("winner"),
-        climb.status,
-        climb.wall_time_s,
-        len(warm),
-    )
-    problem = point_mass_problem(c, aero, float(climb.state("V")[0]))
-    resim = resimulate(point_mass_system(problem, climb))
-    dive = (
-        point_mass.dive_collocation(
-            replace(problem, dive_start=settings.dive_start, dive_max_time=settings.dive_max_time),
-            cruise_alpha,
-            point_mass_dive_settings(settings),
-            SolverSettings(),
-        )
-        if climb.success
-        else None
-    )
-    frame = _frame_point_mass(dive, climb, sc)
-    family = start_speed_family(problem, climb) if climb.success else []
-    fields = dict(
-        status=climb.status,
-        success=bool(climb.success),
-        undershoot=climb.undershoot,
-        start_speed=problem.V0,
-        climb_time=climb.t_final,
-        iterations=climb.iterations,
-        wall_time_s=climb.wall_time_s,
-        constraint_violation=climb.constraint_violation,
-        resimulation_defect=resim.defect_max,
-        dive_status=dive.status if dive else "not_attempted",
-        dive_success=bool(dive and dive.success),
-        dive_altitude=dive.undershoot if dive else float("nan"),
-        dive_time=dive.t_final if dive else float("nan"),
-        dive_wall_time_s=dive.wall_time_s if dive else 0.0,
-        point_mass_aero={k: v for k, v in asdict(aero).items() if k != "stall_model"},
-        point_mass_stall_model=asdict(sm),
-        winner=climb.extra.get("winner"),
-        start_speed_scan=scan.rows,
-        warm_starts=list(warm_starts),
-        t_final_at_bound=bool(climb.t_final > 0.99 * point_mass.T_FINAL_MAX),
-    )
-    return fields, frame, sc, family
-
-
 @dataclass(frozen=True)
-class Round1Kept:
-    """The second round found nothing better: round 1's record and artifact, and the starts tried."""
+class JobInputs:
+    """What every job of a case reads: the case, its settings, the calibrated aircraft, the aero
+    database, the trim sweep and the cruise α (rad)."""
 
-    record: dict[str, Any]
-    frame: pd.DataFrame
-    meta: dict[str, Any]
-    starts: list[str]
+    case: Case
+    settings: TrajectorySettings
+    aircraft: ac_mod.Aircraft
+    database: Any
+    sweep: pd.DataFrame
+    cruise_alpha_rad: float
 
 
-def _aircraft_case(
-    c: Case,
-    settings: TrajectorySettings,
-    ac: ac_mod.Aircraft,
-    db: AeroDatabase,
-    cruise_alpha: float,
-    sm: stall.StallModel,
-    warm_starts: Sequence[str],
-    previous: str | None,
-    logger: logging.Logger,
-) -> tuple[dict[str, Any], pd.DataFrame, Scales] | Round1Kept:
-    """An aircraft case: its model at the case's c.g., the cruise trim, the perch from the best
-    start (:func:`~perchpipe.stages.trajectory.solve.solve_aircraft_case`), then its re-simulation,
-    elevator authority and per-interval defects; returns its record fields, frame and scales, or
-    :class:`Round1Kept` when the second round keeps round 1's optimum."""
-    static_margin = settings.aircraft.static_margin(c.cg)
-    model = model_for_cg(ac, db, static_margin)
-    sc = Scales.of(model)
-    problem = AircraftProblem.from_aircraft(
-        model,
-        c.kind,
-        c.thrust_to_weight,
-        within_database=settings.aircraft.actuators_within_database,
-        Vf=c.final_speed,
-        alpha_max_rad=float(np.radians(c.alpha_max_deg)),
-        stall_model=sm,
-        **aircraft_problem_settings(settings),
+def _inputs(case, cfg, aircraft, wingbody, tail, trim_sweep, calibration) -> JobInputs:
+    c = Case(**case)
+    validate_case(c, cfg)
+    settings = TrajectorySettings.from_config(cfg)
+    ac = ac_mod.aircraft_from_mapping(calibrated_aircraft(aircraft, calibration))
+    meta = read_parquet(trim_sweep, expected="trim/sweep")[1]
+    cruise_alpha = np.radians(float(meta["extra"]["optimum"]["0"]["alpha_min_power_deg"]))
+    return JobInputs(c, settings, ac, read_database(wingbody, tail), pd.read_parquet(trim_sweep), cruise_alpha)
+
+
+def _setup(j: JobInputs, logger: logging.Logger) -> CaseSetup:
+    return case_setup(j.case, j.settings, j.aircraft, j.database, j.sweep, j.cruise_alpha_rad, logger)
+
+
+def run_batch(
+    *,
+    case: Mapping[str, Any],
+    cfg: Mapping[str, Any],
+    aircraft: Mapping[str, Any],
+    wingbody: str,
+    tail: str,
+    trim_sweep: str,
+    calibration: str | None,
+    batch: int,
+    output: str,
+    log: str | None = None,
+    timings: str | None = None,
+) -> dict[str, Any]:
+    """Entry point of rule ``trajectory_search``: batch ``batch`` of the case's design
+    (:func:`perchpipe.ocp.search.run_batch`), its rows and its best fine solve written to ``output``."""
+    configure_job_log(log)
+    logger = logging.getLogger(__name__)
+    j = _inputs(case, cfg, aircraft, wingbody, tail, trim_sweep, calibration)
+    setup = _setup(j, logger)
+    res = search.run_batch(setup.adapter, setup.search, int(batch), lambda m: logger.info("%s: %s", j.case.name, m))
+    best = setup.encode(res.best)
+    write_parquet(
+        pd.DataFrame(res.rows),
+        output,
+        artifact="trajectories/search_batch",
+        config_slice={"trajectories": cfg, "case": case, "batch": int(batch)},
+        extra={"best": best, "dimensions": list(setup.adapter.dimensions), "case": j.case.name, "batch": int(batch)},
     )
-    ip = interpolants_for(db, problem)
-    cruise = cruise_trim(model, problem, cruise_alpha)
-    logger.info("%s: cruise V=%.4f T/W=%.4f trimmed=%s", c.name, cruise.V, cruise.thrust_to_weight, cruise.converged)
-    incumbent, starts = None, list(warm_starts)
-    if previous is not None:
-        prev_frame, prev_meta = read_parquet(previous, expected="trajectories/case")
-        incumbent = prev_meta["extra"]["record"]
-        tried = set(incumbent.get("warm_starts") or [])
-        starts = [
-            p
-            for p in warm_starts
-            if read_parquet(p, expected="trajectories/case")[1]["extra"]["record"].get("optimum_of", p) not in tried
-        ]
+    rows = [{"start": r["start"], "stage": r["stage"], "wall_time_s": t} for r, t in zip(res.rows, res.times_s)]
+    write_timings(timings, j.case.name, {"batch": int(batch), "rows": rows}, logger)
+    return {"rows": res.rows, "best": best}
+
+
+def _gather(setup: CaseSetup, batches: Sequence[str], logger: logging.Logger):
+    """The batches' rows and the best of their fine solves."""
+    rows: list[dict[str, Any]] = []
+    best: search.Solve | None = None
+    for path in batches:
+        frame, meta = read_parquet(path, expected="trajectories/search_batch")
+        rows += frame.to_dict("records")
+        s = setup.decode(meta["extra"]["best"])
+        if s is not None and s.better_than(best):
+            best = s
+    rows.sort(key=lambda r: (r["stage"] != "coarse", r["start"]))
+    return rows, best
+
+
+def _finish_point_mass(setup: CaseSetup, best: search.Solve) -> tuple[dict[str, Any], pd.DataFrame, list]:
+    """A point-mass optimum's record fields, frame and Fig. 3.8 family."""
+    climb = point_mass_search.to_result(setup.problem, best, "climb")
+    dive = point_mass_search.to_result(setup.problem, best, "dive")
+    problem: ClimbProblem = replace(setup.problem, V0=float(best.start_speed))
+    resim = resimulate(point_mass_system(problem, climb))
+    frame = _frame_point_mass(dive, climb, setup.scales)
+    family = start_speed_family(problem, climb) if best.success else []
+    fields = dict(
+        status=best.status,
+        success=bool(best.success),
+        undershoot=best.undershoot,
+        start_speed=best.start_speed,
+        climb_time=best.climb_time,
+        iterations=best.iterations,
+        constraint_violation=float(best.solution["violation"]),
+        resimulation_defect=resim.defect_max,
+        climb_local_defect=phase_defect(local_defects(point_mass_system(problem, climb)), ((0, 1, 2, 3),))["flight"]
+        if best.success
+        else None,
+        dive_status=best.status,
+        dive_success=bool(best.success),
+        dive_altitude=best.dive_altitude,
+        dive_time=dive.t_final,
+        dive_start_speed=float(dive.states[0, 0]),
+        dive_start_thrust_to_weight=float(dive.controls[0, 1]),
+        method="joint",
+        point_mass_aero={k: v for k, v in asdict(setup.problem.aero).items() if k != "stall_model"},
+        point_mass_stall_model=asdict(setup.problem.aero.stall_model),
+        control_smoothing=setup.perch_settings.control_smoothing,
+    )
+    return fields, frame, family
+
+
+def _finish_aircraft(
+    setup: CaseSetup, settings: TrajectorySettings, best: search.Solve, logger: logging.Logger
+) -> tuple[search.Solve, dict[str, Any], pd.DataFrame]:
+    """An aircraft optimum refined until every interval meets the tolerance (:func:`refine_perch`),
+    with ``dive_priority: lexicographic`` then its dive shortened with the undershoot held; returns
+    the final solve, its record fields and its frame."""
+    c, model, problem, ip, cruise = setup.case, setup.model, setup.problem, setup.interpolants, setup.cruise
+    mr = settings.mesh_refinement
+    refinement = RefinementSettings(tolerance=mr.tolerance, max_passes=mr.max_passes, max_intervals=mr.max_intervals)
+    transcription = aircraft_transcription(settings)
+    joint_solver = SolverSettings(ipopt_options={"ipopt.max_iter": settings.joint_max_iter})
+    res = best.solution
+    if refinement.max_passes > 0 and res.success:
+        res = refine_perch(model, problem, ip, cruise, res, transcription, joint_solver, refinement)
+        last = res.climb.extra["mesh_refinement"]["meshes"][-1]
         logger.info(
-            "%s: round 2 from %s (round 1: %s l; already tried: %s)",
+            "%s: mesh refinement %s after %d passes (%d + %d intervals)",
             c.name,
-            starts or "no new start",
-            incumbent.get("undershoot"),
-            sorted(set(warm_starts) - set(starts)) or "none",
+            "met" if res.climb.extra["mesh_refinement"]["met"] else "NOT met",
+            last["pass"],
+            last["n_dive"],
+            last["n_climb"],
         )
-    setup = AircraftSetup(model, problem, ip, cruise, db, cruise_alpha)
-    res, start = solve_aircraft_case(c, settings, setup, starts, logger, incumbent=incumbent)
-    if res is None:  # the second round found nothing better: round 1's optimum, as it is
-        return Round1Kept(incumbent, prev_frame, prev_meta, starts)
+    if settings.dive_priority == "lexicographic" and res.success:
+        res, lex = lexicographic_dive(
+            model, problem, ip, cruise, res, transcription, joint_solver, tolerance=settings.lexicographic_tolerance
+        )
+        res = replace(res, climb=replace(res.climb, extra={**res.climb.extra, "lexicographic": lex}))
+    final = aircraft_search.as_solve(problem, res)
     resim = resimulate(aircraft_system(model, problem, res.climb, ip))
-    # the wing-body spline is the NLP's (one B-spline per case)
-    ip_authority = {
-        **ip,
-        **interpolants_for(db, problem, free_elevator=True, components=("tail",)),
-    }
+    ip_authority = {**ip, **interpolants_for_authority(setup)}
     authority = {
         ph: elevator_authority(model, problem, ip_authority, r)
         for ph, r in (("dive", res.dive), ("climb", res.climb))
         if r.status != "not_attempted"
     }
-    # per-interval RK45 defects of V, γ, q, θ, x, h: the accuracy of each phase's transcription
-    # (the open-loop resimulation above also measures the open loop's instability)
-    # (refine_perch measured them on the final mesh already; other results are measured here)
-    refinement = res.climb.extra.get("mesh_refinement")
-    if refinement is not None:
-        last = refinement["meshes"][-1]
-        worst = {ph: last[f"{ph}_defect"] for ph in ("dive", "climb")}
+    refinement_record = res.climb.extra.get("mesh_refinement")
+    if refinement_record is not None:
+        worst = {ph: refinement_record["meshes"][-1][f"{ph}_defect"] for ph in ("dive", "climb")}
     else:
-        worst = {}
-        for ph, r in (("dive", res.dive), ("climb", res.climb)):
-            if r.status != "not_attempted" and r.t.size > 2:
-                worst[ph] = phase_defect(local_defects(aircraft_system(model, problem, r, ip)))
-    local = {ph: w["flight"] for ph, w in worst.items()}
-    local_mixing = {ph: w["mixing"] for ph, w in worst.items()}
-    tolerance = settings.mesh_refinement.tolerance
+        worst = {
+            ph: phase_defect(local_defects(aircraft_system(model, problem, r, ip)))
+            for ph, r in (("dive", res.dive), ("climb", res.climb))
+            if r.t.size > 2
+        }
     for ph, w in worst.items():
-        if w["flight"] > tolerance[0] or w["mixing"] > tolerance[1]:
+        if w["flight"] > mr.tolerance[0] or w["mixing"] > mr.tolerance[1]:
             logger.warning(
-                "%s: the %s mesh does not resolve the %s: per-interval defect %.3g (flight), %.3g "
-                "(mixing) against %s (t_f %.3g)",
+                "%s: the %s mesh does not resolve the %s: per-interval defect %.3g (flight), %.3g (mixing) against %s",
                 c.name,
                 ph,
                 ph,
                 w["flight"],
                 w["mixing"],
-                tolerance,
-                getattr(res, ph).t_final,
+                mr.tolerance,
             )
-    frame = _frame_aircraft(res, sc, authority)
+    frame = _frame_aircraft(res, setup.scales, authority)
     both = authority_both_fraction(frame["t"].to_numpy(), frame["dCM_up"].to_numpy(), frame["dCM_down"].to_numpy())
     fields = dict(
         status=res.climb.status,
@@ -289,74 +254,42 @@ def _aircraft_case(
         start_speed=float(res.climb.state("V")[0]),
         climb_time=res.climb.t_final,
         iterations=res.climb.iterations,
-        wall_time_s=res.climb.wall_time_s,
         constraint_violation=res.climb.constraint_violation,
         resimulation_defect=resim.defect_max,
         dive_status=res.dive.status,
         dive_success=bool(res.dive.success),
         dive_altitude=res.dive_altitude,
         dive_time=res.dive.t_final,
-        dive_wall_time_s=res.dive.wall_time_s,
-        method=res.method,
-        joint_status=res.joint_status,
-        start=start,
+        method="joint",
         authority_both_fraction=both,
-        climb_local_defect=local.get("climb"),
-        dive_local_defect=local.get("dive"),
-        climb_local_defect_mixing=local_mixing.get("climb"),
-        dive_local_defect_mixing=local_mixing.get("dive"),
-        mesh_tolerance_met=None if refinement is None else bool(refinement["met"]),
-        mesh_passes=None if refinement is None else int(refinement["meshes"][-1]["pass"]),
-        mesh_refinement=refinement,
+        climb_local_defect=worst.get("climb", {}).get("flight"),
+        dive_local_defect=worst.get("dive", {}).get("flight"),
+        climb_local_defect_mixing=worst.get("climb", {}).get("mixing"),
+        dive_local_defect_mixing=worst.get("dive", {}).get("mixing"),
+        mesh_tolerance_met=None if refinement_record is None else bool(refinement_record["met"]),
+        mesh_passes=None if refinement_record is None else int(refinement_record["meshes"][-1]["pass"]),
+        mesh_refinement=refinement_record,
         dive_intervals=int((res.dive.t.size - 1) // 2),
         climb_intervals=int((res.climb.t.size - 1) // 2),
         dive_start_speed=float(res.dive.state("V")[0]),
         dive_start_thrust_to_weight=float(res.dive.control("thrust_to_weight")[0]),
-        climb_only_undershoot=res.climb_only.cost if res.climb_only is not None else None,
         lexicographic=res.climb.extra.get("lexicographic"),
         weighted_dive_altitude=(res.climb.extra.get("lexicographic") or {}).get("weighted", {}).get("dive_altitude"),
         cruise_speed=cruise.V,
         cruise_thrust_to_weight=cruise.thrust_to_weight,
         cruise_trimmed=cruise.converged,
-        static_margin=static_margin,
+        static_margin=setup.static_margin,
         body_cg_x_m=model.body_cg_x_m,
-        warm_starts=list(warm_starts),
     )
-    if incumbent is not None:
-        fields.update(round2="improved", round2_starts=starts, round1_undershoot=incumbent["undershoot"])
-    return fields, frame, sc
+    return final, fields, frame
 
 
-def _write_round1_kept(
-    kept: Round1Kept,
-    c: Case,
-    cfg: Mapping[str, Any],
-    case: Mapping[str, Any],
-    output: str,
-    timings: str | None,
-    started: float,
-    logger: logging.Logger,
-) -> dict[str, Any]:
-    """Round 1's optimum written again as the case's final artifact, as it is, its record marked."""
-    incumbent, starts, prev_frame, prev_meta = kept.record, kept.starts, kept.frame, kept.meta
-    record = {
-        **incumbent,
-        "round": 2,
-        "round2": "round 1 kept",
-        "round2_starts": starts,
-        "round1_undershoot": incumbent["undershoot"],
-    }
-    write_parquet(
-        prev_frame,
-        output,
-        artifact="trajectories/case",
-        config_slice={"trajectories": cfg, "case": case},
-        extra={**prev_meta["extra"], "record": record},
-    )
-    wall = time.perf_counter() - started
-    logger.info("%s: round 1's optimum kept (%s l), %.1f s", c.name, incumbent.get("undershoot"), wall)
-    write_timings(timings, c.name, 2, {"case_wall_time_s": wall}, logger)
-    return record
+def interpolants_for_authority(setup: CaseSetup) -> dict[str, Any]:
+    """The tail's lookups with the elevator axis kept (Fig. 3.23's authority; the NLP's wing-body
+    spline is reused)."""
+    from perchpipe.ocp.aircraft import interpolants_for
+
+    return interpolants_for(setup.database, setup.problem, free_elevator=True, components=("tail",))
 
 
 def run_case(
@@ -367,74 +300,114 @@ def run_case(
     wingbody: str,
     tail: str,
     trim_sweep: str,
+    batches: Sequence[str],
     output: str,
-    log: str | None = None,
-    warm_starts: Sequence[str] = (),
-    previous: str | None = None,
-    timings: str | None = None,
+    table: str,
     calibration: str | None = None,
+    log: str | None = None,
+    timings: str | None = None,
+    batch_timings: Sequence[str] = (),
 ) -> dict[str, Any]:
-    """Entry point of rules ``trajectory`` and ``trajectory_round1``: solve one case, write its
-    time histories.
+    """Entry point of rule ``trajectory`` (the gather of rule ``trajectory_search``'s batches): the
+    best of the batches' fine optima, monotonic basin hopping from it
+    (:func:`perchpipe.ocp.search.basin_hop`), then the case's finish (point mass: resimulation and
+    Fig. 3.8's family; aircraft: mesh refinement, the optional lexicographic dive, elevator authority);
+    writes the case artifact ``output`` and its local-optimum table ``table``.
 
-    Aircraft cases start from ``warm_starts`` (the inputs of
-    :func:`~perchpipe.stages.trajectory.wiring.rule_inputs`) and, if none solved, from the
-    sequential solution (:func:`~perchpipe.stages.trajectory.solve.best_start`); the best successful
-    joint optimum is kept and ``record["start"]`` says which won. Given ``previous`` (the case's own
-    round-1 artifact, the second round of a c.g. group), only the starts that round 1 did not
-    already try run, and the round-1 optimum is written again, as it is, unless one beats it
-    (``record["round2"]`` says which). The computer times go to the log and to ``timings``
-    (:func:`write_timings`), not into the artifact or the returned record.
-
-    ``calibration``: the calibration stage's parameters artifact; the aircraft is then
-    :func:`perchpipe.stages.calibration.calibrated_aircraft` of ``aircraft`` (issue 18)."""
+    The record says which bounds are active at the optimum (``active_bounds``), which of them are
+    the NLP's own (``artificial_bounds_active``; then ``on_artificial_bound`` and the case is not
+    counted as a result), whether the perch is flown through (``flown_through``), and how it was
+    found (``search``: :func:`perchpipe.ocp.search.summary`). ``calibration``: the calibration
+    stage's parameters (:func:`perchpipe.stages.calibration.calibrated_aircraft`)."""
     started = time.perf_counter()
     configure_job_log(log)
     logger = logging.getLogger(__name__)
-    c = Case(**case)
-    validate_case(c, cfg)
-    settings = TrajectorySettings.from_config(cfg)
-    aircraft = calibrated_aircraft(aircraft, calibration)
-    ac = ac_mod.aircraft_from_mapping(aircraft)
-    db = read_database(wingbody, tail)
-    sweep = pd.read_parquet(trim_sweep)
-    cruise_alpha = np.radians(
-        float(read_parquet(trim_sweep, expected="trim/sweep")[1]["extra"]["optimum"]["0"]["alpha_min_power_deg"])
-    )
-    sm = stall_model(settings.stall)
-    record: dict[str, Any] = {**asdict(c), "cruise_alpha_deg": float(np.degrees(cruise_alpha))}
+    j = _inputs(case, cfg, aircraft, wingbody, tail, trim_sweep, calibration)
+    c, settings = j.case, j.settings
+    setup = _setup(j, logger)
+    rows, best = _gather(setup, batches, logger)
+    times = _batch_times(batch_timings)
     family: list[dict[str, Any]] = []
+    hops_improved = 0
+    if best is not None:
+        parent = min((r for r in rows if r["stage"] == "fine" and r["success"]), key=lambda r: r["objective"])
+        best, hop_rows, hop_times, hops_improved = search.basin_hop(
+            setup.adapter,
+            setup.search,
+            best,
+            setup.search.starts,
+            int(parent["start"]),
+            lambda m: logger.info("%s: %s", c.name, m),
+        )
+        rows += hop_rows
+        times += [{"start": r["start"], "stage": r["stage"], "wall_time_s": t} for r, t in zip(hop_rows, hop_times)]
+    record: dict[str, Any] = {**asdict(c), "cruise_alpha_deg": float(np.degrees(j.cruise_alpha_rad))}
+    if best is None:
+        raise RuntimeError(f"{c.name}: no start of the global search converged on the fine mesh; see {log}")
     if c.kind == "point_mass":
-        fields, frame, sc, family = _point_mass_case(c, settings, ac, db, sweep, cruise_alpha, sm, warm_starts, logger)
+        fields, frame, family = _finish_point_mass(setup, best)
+        final = best
     else:
-        solved = _aircraft_case(c, settings, ac, db, cruise_alpha, sm, warm_starts, previous, logger)
-        if isinstance(solved, Round1Kept):
-            return _write_round1_kept(solved, c, cfg, case, output, timings, started, logger)
-        fields, frame, sc = solved
+        final, fields, frame = _finish_aircraft(setup, settings, best, logger)
+    rows = search.mark_best(rows, best.objective, setup.search.tolerance)
+    artificial = point_mass_search.ARTIFICIAL_BOUNDS if c.kind == "point_mass" else aircraft_search.ARTIFICIAL_BOUNDS
     record.update(fields)
-    record.update(round=2 if previous is not None else 1, optimum_of=output)
-    # JSON has no NaN: a number that does not exist (e.g. the altitude of a dive not attempted) is null
+    record.update(
+        search=search.summary(rows, setup.search, hops_improved),
+        active_bounds=list(final.active_bounds),
+        artificial_bounds_active=[b for b in final.active_bounds if b in artificial],
+        flown_through=_flown_through(frame),
+        objective=final.objective,
+    )
+    record["on_artificial_bound"] = bool(record["artificial_bounds_active"])
     record = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in record.items()}
-    record, times = split_timings(record)
-    record["length_scale_m"] = sc.length_m
-    record["undershoot_m"] = None if record["undershoot"] is None else record["undershoot"] * sc.length_m
-    if not record["success"]:
-        logger.warning("%s: climb not solved: %s", c.name, record["status"])
+    record, job_times = split_timings(record)
+    record["length_scale_m"] = setup.scales.length_m
+    record["undershoot_m"] = record["undershoot"] * setup.scales.length_m
+    if record["on_artificial_bound"]:
+        logger.warning("%s: the optimum sits on artificial bounds %s", c.name, record["artificial_bounds_active"])
     logger.info(
-        "%s: undershoot %s l, status %s, dive %s, %.1f s",
+        "%s: undershoot %.6f l, dive %.4f l, V0 %.4f, status %s; best found by %d of %d starts, %d hops (%d improved)",
         c.name,
         record["undershoot"],
+        record["dive_altitude"] or float("nan"),
+        record["start_speed"],
         record["status"],
-        record["dive_status"],
-        times.get("wall_time_s", float("nan")),
+        record["search"]["best_found_by"],
+        record["search"]["starts"],
+        record["search"]["hops"],
+        hops_improved,
     )
     extra: dict[str, Any] = {"record": record, "units": UNITS}
     if c.kind == "point_mass":
         extra["start_speed_family"] = family
+    slice_ = {"trajectories": cfg, "case": case}
+    write_parquet(frame, output, artifact="trajectories/case", config_slice=slice_, extra=extra)
     write_parquet(
-        frame, output, artifact="trajectories/case", config_slice={"trajectories": cfg, "case": case}, extra=extra
+        pd.DataFrame(rows),
+        table,
+        artifact="trajectories/search",
+        config_slice=slice_,
+        extra={"search": record["search"], "dimensions": list(setup.adapter.dimensions), "case": c.name},
     )
-    write_timings(
-        timings, c.name, record["round"], {**times, "case_wall_time_s": time.perf_counter() - started}, logger
-    )
+    write_timings(timings, c.name, {"rows": times, "case_wall_time_s": time.perf_counter() - started}, logger)
     return record
+
+
+def _batch_times(paths: Sequence[str]) -> list[dict[str, Any]]:
+    """The per-solve times of the batches' timing files (for the case's own timing file)."""
+    import json
+    from pathlib import Path
+
+    out: list[dict[str, Any]] = []
+    for p in paths:
+        if Path(p).exists():
+            out += json.loads(Path(p).read_text()).get("rows", [])
+    return out
+
+
+def _flown_through(frame: pd.DataFrame) -> bool:
+    """Whether the climb passes the perch (x > 0, the perch at the origin, approached from x < 0) and
+    comes back: a perch flown through, flagged in the record."""
+    x = frame.loc[frame["phase"] == "climb", "x"].to_numpy(dtype=float)
+    return bool(x.size and np.max(x[:-1]) > 1e-3)

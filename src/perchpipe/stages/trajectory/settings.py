@@ -64,11 +64,17 @@ class StallSettings:
 
 
 @dataclass(frozen=True)
-class PointMassSettings:
-    """``point_mass``, without its sweep lists: the start-speed scan and the starts per speed."""
+class SearchClass:
+    """``search.point_mass`` or ``search.aircraft``: the global search of one class of cases (see
+    :class:`perchpipe.ocp.search.SearchSettings`, which :meth:`TrajectorySettings.search_settings` builds)."""
 
-    start_speeds: tuple[float, ...]
-    n_starts: int
+    starts: int
+    batches: int
+    refine: int
+    hops: int
+    patience: int
+    hop_scale: float
+    coarse_max_iter: int
 
 
 @dataclass(frozen=True)
@@ -88,44 +94,72 @@ class AircraftSettings:
 class TrajectorySettings:
     """How one trajectory case is solved (the ``trajectories`` section, typed).
 
-    ``point_mass`` and ``aircraft`` are None when the slice has no such section (a case's slice
-    holds only its own kind's)."""
+    ``aircraft`` is None when the slice has no such section (a case's slice holds only its own kind's)."""
 
     V0_bounds: tuple[float, float]
     n_intervals: Intervals
+    coarse_intervals: Intervals
     control_smoothing: float
+    point_mass_control_smoothing: float
     mixing_transcription: str
-    method: str
     dive_weight: float
     joint_max_iter: int
     dive_priority: str
     lexicographic_tolerance: float
-    cold_path: str
     dive_start: str
     dive_max_time: float
     dive_grading: float
     mesh_refinement: MeshRefinement
     stall: StallSettings
-    point_mass: PointMassSettings | None
+    search: dict[str, SearchClass]
+    search_seed: int
+    search_tolerance: float
     aircraft: AircraftSettings | None
+
+    def search_settings(self, kind: str, case_name: str) -> Any:
+        """The :class:`perchpipe.ocp.search.SearchSettings` of a case of ``kind``: its class's
+        budget, the tolerance, and a seed of its own (the config's seed and the case's name, so
+        that cases do not share their design points)."""
+        import zlib
+
+        from perchpipe.ocp.search import SearchSettings
+
+        k = self.search["point_mass" if kind == "point_mass" else "aircraft"]
+        return SearchSettings(
+            starts=k.starts,
+            batches=k.batches,
+            refine=k.refine,
+            hops=k.hops,
+            patience=k.patience,
+            hop_scale=k.hop_scale,
+            tolerance=self.search_tolerance,
+            seed=int(self.search_seed) * 100_003 + zlib.crc32(case_name.encode()) % 100_003,
+        )
 
     @classmethod
     def from_config(cls, cfg: Mapping[str, Any]) -> TrajectorySettings:
         """The settings of a validated ``trajectories`` mapping (or one case's slice of it)."""
-        n, mr, st = cfg["n_intervals"], cfg["mesh_refinement"], cfg["stall"]
-        pm, ac = cfg.get("point_mass"), cfg.get("aircraft")  # a case's slice keeps one of the two
+        n, nc, mr, st, se = (
+            cfg["n_intervals"],
+            cfg["coarse_intervals"],
+            cfg["mesh_refinement"],
+            cfg["stall"],
+            cfg["search"],
+        )
+        ac = cfg.get("aircraft")  # a case's slice keeps its own kind's section only
         lo, hi = cfg["V0_bounds"]
+        cs = cfg["control_smoothing"]
         return cls(
             V0_bounds=(float(lo), float(hi)),
             n_intervals=Intervals(int(n["point_mass"]), int(n["climb"]), int(n["dive"])),
-            control_smoothing=float(cfg["control_smoothing"]),
+            coarse_intervals=Intervals(int(nc["point_mass"]), int(nc["climb"]), int(nc["dive"])),
+            control_smoothing=float(cs["aircraft"]),
+            point_mass_control_smoothing=float(cs["point_mass"]),
             mixing_transcription=str(cfg["mixing_transcription"]),
-            method=str(cfg["method"]),
             dive_weight=float(cfg["dive_weight"]),
             joint_max_iter=int(cfg["joint_max_iter"]),
             dive_priority=str(cfg["dive_priority"]),
             lexicographic_tolerance=float(cfg["lexicographic_tolerance"]),
-            cold_path=str(cfg["cold_path"]),
             dive_start=str(cfg["dive_start"]),
             dive_max_time=float(cfg["dive_max_time"]),
             dive_grading=float(cfg["dive_grading"]),
@@ -135,9 +169,21 @@ class TrajectorySettings:
                 max_intervals=int(mr["max_intervals"]),
             ),
             stall=StallSettings.from_config(st),
-            point_mass=None
-            if pm is None
-            else PointMassSettings(tuple(float(v) for v in pm["start_speeds"]), int(pm["n_starts"])),
+            search={
+                k: SearchClass(
+                    starts=int(se[k]["starts"]),
+                    batches=int(se[k]["batches"]),
+                    refine=int(se[k]["refine"]),
+                    hops=int(se[k]["hops"]),
+                    patience=int(se[k]["patience"]),
+                    hop_scale=float(se[k]["hop_scale"]),
+                    coarse_max_iter=int(se[k]["coarse_max_iter"]),
+                )
+                for k in ("point_mass", "aircraft")
+                if k in se
+            },
+            search_seed=int(se["seed"]),
+            search_tolerance=float(se["tolerance"]),
             aircraft=None
             if ac is None
             else AircraftSettings(
