@@ -81,6 +81,24 @@ def row_times(table: Any, timings: Mapping[str, Any] | None) -> list[float]:
     return out
 
 
+def case_timings(results: Path, name: str) -> dict[str, Any] | None:
+    """The per-solve times of case ``name``: ``results/timings/trajectories/search/<case>.json``;
+    failing that, the gather job's ``results/timings/trajectories/<case>.json`` when it lists ``rows``;
+    failing that, the rows of the batch jobs' ``search/<case>/batch<b>.json`` (the hops untimed)."""
+    timings = results / "timings" / "trajectories"
+    for path in (timings / "search" / f"{name}.json", timings / f"{name}.json"):
+        if path.is_file():
+            data = json.loads(path.read_text())
+            if "rows" in data:
+                return data
+    batches = sorted(
+        (timings / "search" / name).glob("batch*.json"), key=lambda p: int(p.stem.removeprefix("batch") or 0)
+    )
+    if batches:
+        return {"case": name, "rows": [r for p in batches for r in json.loads(p.read_text()).get("rows", [])]}
+    return None
+
+
 def load_cases(results: Path) -> list[CaseSearch]:
     """Every case's search under ``results`` (sorted by name), with its timings where they exist."""
     sys.path.insert(0, str(ROOT / "src"))
@@ -89,8 +107,7 @@ def load_cases(results: Path) -> list[CaseSearch]:
     cases = []
     for path in sorted((results / "trajectories" / "search").glob("*.parquet")):
         table, meta = read_parquet(path)
-        timing = results / "timings" / "trajectories" / "search" / f"{path.stem}.json"
-        times = json.loads(timing.read_text()) if timing.is_file() else None
+        times = case_timings(results, path.stem)
         search = (meta.get("extra") or {}).get("search") or {}
         cases.append(CaseSearch(path.stem, case_class(path.stem), table, search, row_times(table, times)))
     return cases

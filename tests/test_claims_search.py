@@ -438,9 +438,16 @@ def test_search_benchmark_statistics_by_hand(tmp_path: Path, capsys):
         )
         if scale is not None:  # the timings file lists the rows in another order than the table
             timed = [r | {"wall_time_s": r["wall_time_s"] * scale} for r in reversed(rows)]
-            path = results / "timings" / "trajectories" / "search" / f"{name}.json"
+            # the first as the brief names it, the second where the gather job writes it
+            path = results / "timings" / "trajectories" / ("search" if scale == 1.0 else "") / f"{name}.json"
             path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps({"case": name, "rows": timed}))
+            path.write_text(json.dumps({"case": name, "rows": timed, "case_wall_time_s": 99.0}))
+    # the timings of the batch jobs alone (no gather file): the hops are untimed
+    batch = results / "timings" / "trajectories" / "search" / "morphing_y" / "batch0.json"
+    batch.parent.mkdir(parents=True, exist_ok=True)
+    batch.write_text(json.dumps({"case": "morphing_y", "batch": 0, "rows": rows[:9]}))
+    assert [t for t in bench.case_timings(results, "morphing_y")["rows"]] == rows[:9]
+    assert bench.case_timings(results, "morphing_x") is None
     cases = {c.name: c for c in bench.load_cases(results)}
     s = bench.case_stats(cases["point_mass_T0p1_a60_vf0p1"])
     assert s["solve_time_s"] == pytest.approx(19.0) and s["time_to_best_s"] == pytest.approx(9.0)
