@@ -378,8 +378,11 @@ def test_spread_figure_draws_each_stage_sorted_with_the_hops_and_failures_apart(
     # coarse, sorted by hand: 1.02 (start 1), 1.10 (3), 1.30 (0), 1.55 (2); the failures at ranks 5 and 6
     x, y = _line(fig, "coarse:design")
     assert x.tolist() == [1, 2, 3, 4] and y.tolist() == [1.02, 1.10, 1.30, 1.55]
+    # the failure at 2.5 is clipped to the top of the successful solves' range, 1.0003 .. 1.55 padded by
+    # 5 %; the one without an undershoot is not drawn
     x, y = _line(fig, "coarse:failed")
-    assert x.tolist() == [5] and y.tolist() == [2.5]  # the one without an undershoot is not drawn
+    top = 1.55 + 0.05 * (1.55 - 1.0003)
+    assert x.tolist() == [5] and y.tolist() == [pytest.approx(top)] and fig.axes[0].get_ylim()[1] == pytest.approx(top)
     # fine: 1.0003 (hop), 1.0004, 1.08, 1.2, 1.4 (hop)
     assert [v.tolist() for v in _line(fig, "fine:design")] == [[2, 3, 4], [1.0004, 1.08, 1.2]]
     assert [v.tolist() for v in _line(fig, "fine:hop")] == [[1, 5], [1.0003, 1.4]]

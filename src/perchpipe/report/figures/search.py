@@ -2,12 +2,12 @@
 
 Left: a rank plot of the undershoots, each stage's solved starts sorted (coarse and fine mesh),
 the design's starts and the basin hops drawn with different markers, the failed solves after
-them in red; the case's optimum (the successful fine solve of least objective, as the search picks
-it) and the band of the search tolerance above its undershoot marked. Right: the same solves, in
-the same ranks, as their objective's distance above the optimum's on a log scale, where the
-search's tolerance (on the objective, as the table's ``reaches_best``) is visible next to a
-spread of order one; a solve at the optimum is drawn at the panel's floor. Draws frames only (a
-case's ``results/trajectories/search/{case}.parquet``).
+them as crosses (clipped into the successful solves' range); the case's optimum (the successful
+fine solve of least objective, as the search picks it) and the band of the search tolerance
+above its undershoot marked. Right: the same solves, in the same ranks, as their objective's
+distance above the optimum's on a log scale, where the search's tolerance (on the objective, as
+the table's ``reaches_best``) is visible next to a spread of order one; a solve at the optimum is
+drawn at the panel's floor. Draws frames only (a case's ``results/trajectories/search/{case}.parquet``).
 """
 
 from __future__ import annotations
@@ -74,12 +74,27 @@ def _objective(rows: pd.DataFrame) -> np.ndarray:
     return rows["objective" if "objective" in rows else "undershoot"].to_numpy(float)
 
 
+def _limits(table: pd.DataFrame, best: float, tolerance: float) -> tuple[float, float]:
+    """The left panel's undershoot range: the successful solves' and the tolerance band, padded by
+    5 %, so a failed (infeasible) solve far off does not squash the spread (it is clipped into it)."""
+    J = table["undershoot"].astype(float)
+    J = J[table["success"].astype(bool) & np.isfinite(J)].to_numpy()
+    if np.isfinite(best):
+        J = np.append(J, [best, best + tolerance])
+    if not J.size:
+        return -1.0, 1.0
+    lo, hi = float(J.min()), float(J.max())
+    pad = 0.05 * ((hi - lo) or max(abs(hi), 1.0))
+    return lo - pad, hi + pad
+
+
 def search_spread_figure(table: pd.DataFrame, case: str, search: Mapping[str, Any]) -> plt.Figure:
     """The spread of ``case``'s local optima (see the module doc) from its search table and the
     table's ``search`` metadata (``starts``, ``best_found_by``, ``tolerance``, in l)."""
     tolerance = float(search.get("tolerance", 1e-3))
     best, best_objective = _optimum(table)
     floor = tolerance * _FLOOR_OF_TOLERANCE
+    limits = _limits(table, best, tolerance)
     fig, (ax, gap_ax) = plt.subplots(1, 2, figsize=(10.0, 4.2))
     for stage, color in STAGES.items():
         ranks = search_ranks(table, stage)
@@ -98,7 +113,7 @@ def search_spread_figure(table: pd.DataFrame, case: str, search: Mapping[str, An
             note = f", {missing} without an undershoot" if missing else ""
             ax.plot(
                 shown["rank"],
-                shown["undershoot"],
+                np.clip(shown["undershoot"].to_numpy(float), *limits),
                 "x",
                 color="tab:red" if stage == "fine" else "salmon",
                 ls="none",
@@ -111,7 +126,8 @@ def search_spread_figure(table: pd.DataFrame, case: str, search: Mapping[str, An
         ax.axhline(best, color="tab:green", lw=1.2, label=f"optimum {best:.4g} l", gid="best")
         gap_ax.axhline(tolerance, color="tab:green", lw=1.2, ls="--", label=f"tolerance {tolerance:g} l")
         gap_ax.axhline(floor, color="0.5", lw=0.8, ls=":", label=f"at the optimum (drawn at {floor:g} l)")
-    ax.set_ylabel("undershoot (l)")
+    ax.set_ylim(*limits)
+    ax.set_ylabel("undershoot (l); failed solves clipped to the axes")
     ax.legend(fontsize=7, loc="best")
     gap_ax.set_yscale("log")
     gap_ax.set_ylim(bottom=floor / 3)
