@@ -261,7 +261,9 @@ def _ordering_row(inputs: ReportInputs, claim: Claim, r: Any) -> Row:
     else:
         df, _ = _solved(inputs)
         flagged = df[_on_artificial_bound(df)]
-        named = _artificial_text(flagged[[str(n) in str(r.evidence) for n in flagged["name"]]])
+        # the orderings name each case they did not count (perchpipe.stages.trajectory.claims)
+        named_in = [f"{n} is on the artificial bound" in str(r.evidence) for n in flagged["name"]]
+        named = _artificial_text(flagged[named_in])
         reason = (
             f"not counted: {named}, an artificial bound (such an optimum is not a result)"
             if named
