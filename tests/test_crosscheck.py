@@ -1,0 +1,140 @@
+"""The dissertation's global method as a cross-check (perchpipe.ocp.shooting.climb_shooting_search,
+perchpipe.ocp.aircraft_shooting, perchpipe.stages.crosscheck): random starts, the aircraft
+shooting's model and integrator against independent references, and the point-mass search
+against collocation from its own cold guesses (never from a collocation optimum)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.interpolate import PchipInterpolator
+
+from perchpipe.flight import perching
+from perchpipe.flight import point_mass as fpm
+from perchpipe.ocp import aircraft, aircraft_shooting, shooting
+from perchpipe.ocp import point_mass as pm
+from perchpipe.ocp.aircraft_phases import casadi_rhs
+from perchpipe.ocp.settings import SolverSettings, TranscriptionSettings
+from perchpipe.ocp.transcription import graded_mesh
+from perchpipe.stages import crosscheck
+
+BOUNDS = [(0.05, 50.0), (-1.0, 1.0), (-1.0, 1.0), (0.0, 0.1)]
+
+
+def test_random_starts_are_reproducible_distinct_and_inside_the_bounds():
+    a, seeds_a = shooting.random_starts(BOUNDS, (0.5, 20.0), 4, seed=7)
+    b, seeds_b = shooting.random_starts(BOUNDS, (0.5, 20.0), 4, seed=7)
+    c, _ = shooting.random_starts(BOUNDS, (0.5, 20.0), 4, seed=8)
+    assert all(np.array_equal(x, y) for x, y in zip(a, b)) and seeds_a == seeds_b
+    assert not any(np.allclose(x, y) for x, y in zip(a, c))
+    assert min(np.min(np.abs(a[i] - a[j])) for i in range(4) for j in range(i)) > 0  # every component differs
+    assert len(set(seeds_a)) == 4
+    stacked = np.array(a)
+    assert np.all(stacked[:, 0] >= 0.5) and np.all(stacked[:, 0] <= 20.0)
+    for k, (lo, hi) in enumerate(BOUNDS[1:], start=1):
+        assert np.all(stacked[:, k] >= lo) and np.all(stacked[:, k] <= hi)
+
+
+def test_casadi_pchip_is_scipys():
+    """The aircraft shooting's PCHIP (written in CasADi for exact gradients) against scipy's, with
+    a flat stretch, an extremum and a monotone run, and its first two derivatives."""
+    import casadi as ca
+
+    tau = graded_mesh(7, 0.5)
+    y = np.array([0.0, 0.3, 0.3, -0.2, 0.5, 0.6, 0.65, -0.1])
+    ref = PchipInterpolator(tau, y)
+    at = np.linspace(0.0, 1.0, 97)
+    for order in (0, 1, 2):
+        ours = np.array(aircraft_shooting.pchip_at(tau, ca.DM(y), at, order)).ravel()
+        assert ours == pytest.approx(ref.derivative(order)(at) if order else ref(at), abs=1e-9)
+    t = ca.SX.sym("t")
+    f = ca.Function("f", [t], [aircraft_shooting.pchip_at(tau, ca.DM(y), t)])
+    assert [float(f(v)) for v in at] == pytest.approx(ref(at), abs=1e-12)
+
+
+def test_verdict_names_a_hole_only_beyond_the_tolerance():
+    assert crosscheck.verdict(1.0, 1.0005) == "collocation no worse"
+    assert crosscheck.verdict(1.1, 1.0) == "collocation no worse"
+    assert crosscheck.verdict(0.9, 1.0).startswith("shooting better by 0.1000 l")
+    assert crosscheck.verdict(None, 1.0) == "shooting found no feasible optimum"
+
+
+@pytest.fixture(scope="module")
+def aircraft_nlp(model, synthetic_database):
+    database, _ = synthetic_database
+    problem = aircraft.AircraftProblem.from_aircraft(model, "conventional", 0.1, V0_bounds=(1.5, 1.5))
+    ip = aircraft.interpolants_for(database, problem)
+    settings = aircraft_shooting.AircraftShootingSettings(n_steps=200)
+    return problem, ip, aircraft_shooting.AircraftClimbShooting(model, problem, ip, 1.5, settings)
+
+
+STATES = [
+    [1.5, 0.0, 0.2, 0.1, 0.0, 0.0, 1.0, 1.0, 1.0],
+    [1.0, 0.6, 0.5, 0.75, 0.3, 0.2, 0.9, 0.95, 1.0],
+    [0.4, 1.2, -0.3, 1.5, 0.5, 0.6, 0.2, 0.3, 0.8],
+]
+
+
+@pytest.mark.parametrize("k", range(len(STATES)))
+def test_aircraft_shooting_rhs_is_the_collocations(aircraft_nlp, model, k):
+    """At a few states, the shooting's right-hand side (its own control mapping: T/W and δe from
+    the PCHIP, the rest fixed) equals the collocation phase's (state layout with the elevator
+    row, controls T/W and δė) exactly, and the independent NumPy EOM (linear tables, not the NLP's
+    B-splines) within a few per cent, as the elevator-authority test measures for the same lookups."""
+    import casadi as ca
+
+    problem, ip, nlp = aircraft_nlp
+    x, thrust, elevator = np.array(STATES[k]), 0.05 + 0.02 * k, np.radians(-10.0 + 8.0 * k)
+    T_s, e_s = ca.SX.sym("T"), ca.SX.sym("e")
+    ours = np.array(nlp.rhs(x, ca.Function("u", [T_s, e_s], [nlp.controls(ca, T_s, e_s)])(thrust, elevator)))
+    Z = ca.DM(np.append(x, elevator))
+    W = ca.DM([thrust, 0.3])  # an elevator rate: it does not enter the conventional EOM
+    collocation = np.array(casadi_rhs(model, problem, ip)(x, aircraft.full_controls(ca, problem, Z, W)))
+    assert ours.ravel() == pytest.approx(collocation.ravel(), rel=1e-12, abs=1e-12)
+    c = perching.PerchControls(
+        thrust_to_weight=thrust,
+        incidence_rad=problem.fixed.incidence_rad,
+        boom_rad=problem.fixed.boom_rad,
+        tail_incidence_rad=problem.fixed.tail_incidence_rad,
+        elevator_rad=elevator,
+    )
+    numpy_rhs = perching.perching_rhs(model, problem.stall_model, x, c)
+    assert ours.ravel()[[3, 4, 5]] == pytest.approx(numpy_rhs[[3, 4, 5]], rel=1e-12)  # θ̇ = q, ẋ, ḣ
+    assert ours.ravel()[[0, 1]] == pytest.approx(numpy_rhs[[0, 1]], rel=0.03, abs=0.01)
+    assert ours.ravel()[2] == pytest.approx(numpy_rhs[2], rel=0.08, abs=0.05)
+
+
+def test_aircraft_shooting_rk4_agrees_with_rk45_and_starts_settled(aircraft_nlp):
+    """The optimiser's fixed-step RK4 (200 steps) against scipy's adaptive RK45 with scipy's PCHIP
+    (independent of the CasADi one) at random decision vectors; the start is a settled pull-up
+    state: γ0 = 0, V0 fixed, the mixing states at p0."""
+    problem, _, nlp = aircraft_nlp
+    starts, _ = shooting.random_starts(nlp.bounds, (0.8, 1.5), 3, seed=3)
+    for z in starts:
+        z[aircraft_shooting.Q0] = 0.3
+        rk4 = np.array(nlp.roll(z))[:, -1]
+        rk45 = nlp.rk45(z, rtol=1e-10)
+        assert rk4[:6] == pytest.approx(rk45[:6], abs=2e-6)
+        x0 = np.array(nlp.x0(z)).ravel()
+        assert x0[:2] == pytest.approx([1.5, 0.0])
+        assert x0[6] == pytest.approx(float(fpm.stall.steady_mixing(z[aircraft_shooting.THETA0], problem.stall_model)))
+
+
+def test_point_mass_search_agrees_with_collocation_from_its_cold_guesses():
+    """Glider, V0 = 2, |α| ≤ 60°, V_f = 0.1: two random starts of annealing + SLSQP (6 PCHIP nodes)
+    against the collocation from its three cold feedback-law guesses (60 intervals). Measured:
+    shooting 1.0393 l, collocation 1.0382 l (+0.1 %: six nodes cannot follow the collocation's
+    final α pull); the tolerance is 1 %. The objective (with ε's smoothing) is judged the same way."""
+    problem = pm.ClimbProblem(V0=2.0, Vf=0.1, aero=fpm.point_mass_aero())
+    settings = shooting.ShootingSettings(
+        n_nodes=6, rtol=1e-8, fd_step=1e-5, maxiter=60, annealing_maxiter=8, annealing_rtol=1e-6
+    )
+    best, rows = shooting.climb_shooting_search(problem, settings, n_starts=2, seed=7)
+    coll = pm.climb_collocation(problem, TranscriptionSettings(n_climb=60), SolverSettings(n_starts=3))
+    assert [r["start"] for r in rows] == [0, 1]
+    assert {"undershoot", "objective", "success", "status", "iterations", "constraint_violation"} <= set(rows[0])
+    assert not any("wall" in k for k in rows[0])
+    assert best.success and coll.success
+    assert best.constraint_violation < 1e-6
+    assert best.undershoot == pytest.approx(coll.undershoot, rel=0.01)
+    assert 0.0 < best.undershoot < 0.5 * problem.V0**2  # below the energy bound of a glider

@@ -1,0 +1,109 @@
+# Stage: the dissertation's own global method (simulated annealing then SQP on direct shooting, from
+# its own seeded random starts) against the collocation, on the same climb problem (issue 19's check).
+#
+# rule trajectory_crosscheck  results/trajectories/crosscheck/{case}.parquet, one job per point-mass
+#                             case and per case of trajectories.crosscheck.aircraft_cases (the
+#                             conventional aircraft): the per-start rows of both methods, both bests,
+#                             the case's own undershoot and a verdict in the metadata;
+#                             results/timings/crosscheck/{case}.json the job's computer times (no rule
+#                             reads them; bench-style code does)
+# rule crosscheck_summary     results/trajectories/crosscheck/summary.parquet: one row per case
+#
+# Config: trajectories.crosscheck {enabled, starts, seed, nodes, annealing_maxiter, aircraft_cases};
+# each job gets only {starts, seed, nodes, annealing_maxiter}, so adding a case reruns that case alone.
+
+import perchpipe.stages.trajectory.cases
+
+CROSSCHECK = config["trajectories"].get("crosscheck", {"enabled": False})
+CROSSCHECK_KEYS = ("starts", "seed", "nodes", "annealing_maxiter")
+CONFIG_USES["trajectory_crosscheck"] = [
+    {"section": "trajectories", "keys": ("crosscheck",)},
+    {"section": "aircraft"},
+]
+CONFIG_USES["crosscheck_summary"] = [{"section": "trajectories", "keys": ("crosscheck",)}]
+
+
+def crosscheck_cases(cfg):
+    """The cross-checked cases: every point-mass case and the listed aircraft cases (none when
+    disabled); raises ValueError naming the key for an unknown or non-conventional case."""
+    cc = cfg["trajectories"].get("crosscheck", {"enabled": False})
+    if not cc.get("enabled", False):
+        return []
+    known = perchpipe.stages.trajectory.cases.cases(cfg["trajectories"])
+    bad = [n for n in cc.get("aircraft_cases", []) if n not in known or known[n].kind != "conventional"]
+    if bad:
+        raise ValueError(
+            f"config trajectories.crosscheck.aircraft_cases: {bad} are not conventional-aircraft cases of the study"
+        )
+    point_mass = [n for n, c in known.items() if c.kind == "point_mass"]
+    return point_mass + [n for n in cc.get("aircraft_cases", []) if n not in point_mass]
+
+
+def check_crosscheck(cfg):
+    """trajectories.crosscheck.aircraft_cases must name conventional-aircraft cases of the study."""
+    crosscheck_cases(cfg)
+
+
+CROSSCHECK_CASES = crosscheck_cases(config)
+CROSSCHECK_OUTPUTS = expand("results/trajectories/crosscheck/{case}.parquet", case=CROSSCHECK_CASES)
+CROSSCHECK_SUMMARY = ["results/trajectories/crosscheck/summary.parquet"] if CROSSCHECK_CASES else []
+
+
+def crosscheck_inputs(wildcards):
+    """The case's artifact; an aircraft case also the aero tables and the calibration (as rule trajectory)."""
+    inputs = {"case": f"results/trajectories/{wildcards.case}.parquet"}
+    if TRAJECTORY_CASES[wildcards.case].kind != "point_mass":
+        inputs.update(
+            wingbody="results/aero/wingbody.parquet",
+            tail="results/aero/tail.parquet",
+            calibration="results/calibration/parameters.parquet",
+        )
+    return inputs
+
+
+def crosscheck_aircraft(wildcards):
+    """The aircraft file's content for an aircraft case (a point-mass case does not read it)."""
+    if TRAJECTORY_CASES[wildcards.case].kind == "point_mass":
+        return {}
+    return aircraft_slice(wildcards)
+
+
+rule trajectory_crosscheck:
+    input:
+        unpack(crosscheck_inputs),
+    output:
+        "results/trajectories/crosscheck/{case}.parquet",
+        timings="results/timings/crosscheck/{case}.json",
+    log:
+        "results/logs/trajectories/crosscheck/{case}.log",
+    wildcard_constraints:
+        case="|".join(CROSSCHECK_CASES) or "(?!)",
+    conda:
+        "../envs/perchpipe.yaml"
+    threads: 1
+    resources:
+        runtime=30,
+        mem_mb=2000,
+    params:
+        cfg=perchpipe.tools.canonical.canonical({k: CROSSCHECK[k] for k in CROSSCHECK_KEYS if k in CROSSCHECK}),
+        aircraft=crosscheck_aircraft,
+        code=code_hash("crosscheck.py"),
+    script:
+        "../scripts/crosscheck.py"
+
+
+rule crosscheck_summary:
+    input:
+        CROSSCHECK_OUTPUTS,
+    output:
+        "results/trajectories/crosscheck/summary.parquet",
+    log:
+        "results/logs/trajectories/crosscheck/summary.log",
+    conda:
+        "../envs/perchpipe.yaml"
+    threads: 1
+    params:
+        cfg=perchpipe.tools.canonical.canonical({k: CROSSCHECK[k] for k in CROSSCHECK_KEYS if k in CROSSCHECK}),
+        code=code_hash("crosscheck.py"),
+    script:
+        "../scripts/crosscheck.py"
