@@ -43,6 +43,7 @@ include: "workflow/rules/trim.smk"
 include: "workflow/rules/stability.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/trajectory.smk"
+include: "workflow/rules/search_figures.smk"
 include: "workflow/rules/stall.smk"
 include: "workflow/rules/report.smk"
 
@@ -70,6 +71,7 @@ rule all:
         SIMULATION_FIGURE_OUTPUTS,
         TRAJECTORY_OUTPUTS,
         TRAJECTORY_SEARCH_TABLES,
+        SEARCH_FIGURE_OUTPUTS,
         "results/trajectories/summary.parquet",
         "results/trajectories/orderings.parquet",
         TRAJECTORY_FIGURE_OUTPUTS,

@@ -163,11 +163,11 @@ trajectories:
     seed: 19                 # with the case's name, the seed of its design and its hops [-]
     tolerance: 1.0e-3        # a hop must improve the objective by more than this; a start within it "reaches the best" [l]
     point_mass: {starts: 32, batches: 2, refine: 3, hops: 8, patience: 4, hop_scale: 0.15, coarse_max_iter: 150}
-    aircraft: {starts: 6, batches: 2, refine: 1, hops: 2, patience: 2, hop_scale: 0.1, coarse_max_iter: 300}
+    aircraft: {starts: 4, batches: 2, refine: 1, hops: 2, patience: 1, hop_scale: 0.1, coarse_max_iter: 400}
   crosscheck: {enabled: true, starts: 4, seed: 7, nodes: 8, annealing_maxiter: 40, aircraft_cases: [conventional_T0p1_a60_vf0p1_neutral]}
   V0_bounds: [0.3, 6.0]      # speed at the bottom of the dive; wide, an optimum on it is flagged [sqrt(g l)]
   n_intervals: {point_mass: 60, climb: 40, dive: 40}       # Hermite-Simpson intervals per phase of the fine mesh (the dive mesh graded toward its pull-up) [-]
-  coarse_intervals: {point_mass: 30, climb: 12, dive: 12}  # the search's coarse mesh [-]
+  coarse_intervals: {point_mass: 30, climb: 20, dive: 20}  # the search's coarse mesh [-]
   control_smoothing: {point_mass: 1.0e-4, aircraft: 1.0e-3}  # epsilon of the control-smoothing penalty (see README) [-]
   mixing_transcription: exponential  # aircraft: mixing states integrated exactly per interval (L-stable), or hermite-simpson
   dive_weight: 1.0e-2        # cost = undershoot + dive_weight * dive altitude (docs/decisions.md, "The dive's priority") [-]

@@ -254,7 +254,7 @@ def test_read_comments(tmp_path: Path) -> None:
 def test_rule_graph_names_the_workflows_rules() -> None:
     text = "".join(p.read_text() for p in (REPO / "workflow" / "rules").glob("*.smk"))
     rules = set(re.findall(r"^rule (\w+):", text, re.M)) | set(re.findall(r"^use rule \w+ as (\w+) with:", text, re.M))
-    assert "trajectory_round1" in rules
+    assert "trajectory_search" in rules
     data = configdoc.rule_data(REPO)
     assert rules == set(data.graph) == set(configdoc.rule_params(REPO))
     for followers in data.graph.values():
@@ -276,8 +276,8 @@ def test_consumers_follow_the_params() -> None:
     assert configdoc.consumers(("stability", "fd_step_deg"), uses) == [("calibration", ()), ("stability", ())]
     assert configdoc.consumers(("seed",), uses) == []
     assert [r for r, _ in configdoc.consumers(("trajectories", "stall", "p0_form"), uses)] == [
+        "trajectory_search",
         "trajectory",
-        "trajectory_round1",
         "trajectory_summary",
         "stall_figures",
     ]
@@ -292,8 +292,8 @@ def test_consumers_follow_the_params() -> None:
         "trim_sweep",
         "stability",
         "simulate",
+        "trajectory_search",
         "trajectory",
-        "trajectory_round1",
         "stall_figures",
     ]
     assert configdoc.aircraft_consumers("tail", uses)[:2] == ["aero_table_shard", "aero_table_gather"]

@@ -13,13 +13,16 @@ from scipy.integrate import solve_ivp
 
 from perchpipe.flight import point_mass as fpm
 from perchpipe.ocp import point_mass as pm
-from perchpipe.ocp import point_mass_scan, resimulation, shooting
+from perchpipe.ocp import point_mass_search, resimulation, search, shooting
 from perchpipe.ocp.settings import SolverSettings, TranscriptionSettings
 
 V0 = 2.0
 #: the point-mass climb's transcription (60 graded intervals) and solver (one cold start)
 CLIMB = TranscriptionSettings(n_climb=60)
 ONE_START = SolverSettings()
+SMALL_SEARCH = search.SearchSettings(
+    starts=16, batches=1, refine=2, hops=2, patience=2, hop_scale=0.15, tolerance=1e-3, seed=3
+)
 
 
 def resimulate(problem, r):
@@ -113,24 +116,6 @@ def test_undershoot_falls_with_thrust_and_alpha_max():
     assert J_am[1].undershoot < J_am[0].undershoot
 
 
-def test_undershoot_vs_start_speed_table():
-    base = pm.ClimbProblem(V0=V0, Vf=0.1, aero=fpm.point_mass_aero())
-    rows = point_mass_scan.undershoot_vs_start_speed(base, [1.8, 2.2], CLIMB, SolverSettings(n_starts=3))
-    assert [row["V0"] for row in rows] == [1.8, 2.2]
-    for row in rows:
-        assert set(row) >= {
-            "V0",
-            "undershoot",
-            "status",
-            "success",
-            "iterations",
-            "wall_time_s",
-            "constraint_violation",
-        }
-        assert row["success"], row["status"]
-        assert 0.0 < row["undershoot"] < 0.5 * row["V0"] ** 2
-
-
 @pytest.mark.parametrize(("flat_plate", "rtol", "fd_step"), [("dissertation", 1e-8, 1e-5), ("classic", 1e-10, 1e-6)])
 def test_shooting_agrees_with_collocation(flat_plate, rtol, fd_step):
     """The dissertation's method (direct shooting, PCHIP + SLSQP + RK45) warm-started from the
@@ -151,95 +136,10 @@ def test_shooting_agrees_with_collocation(flat_plate, rtol, fd_step):
 
 # --- robust V0 scan and nested warm starts (Section 3.4) -------------------------------------
 # Small meshes keep these fast; the default study uses 60 intervals and six start speeds.
-SCAN = (TranscriptionSettings(n_climb=20), SolverSettings(n_starts=3))
-SCAN_V0 = [1.6, 2.4]
-TINY = (TranscriptionSettings(n_climb=10), SolverSettings(n_starts=3))
-
-
-@pytest.fixture(scope="module")
-def nested_alpha():
-    base = pm.ClimbProblem(V0=V0, Vf=0.1, thrust_max=0.1, aero=fpm.point_mass_aero())
-    return point_mass_scan.climb_nested(
-        [replace(base, alpha_max_rad=np.radians(a)) for a in (30.0, 60.0)], SCAN_V0, *SCAN
-    )
-
-
-def test_climb_best_table(nested_alpha):
-    scan = nested_alpha[0]
-    assert [row["V0"] for row in scan.rows] == SCAN_V0
-    for row in scan.rows:
-        assert tuple(row) == point_mass_scan.SCAN_COLUMNS
-        assert row["success"], row["status"]
-        assert row["winner"].split(":")[0] in {"cold", "warm", "neighbour"}
-        assert row["n_candidates"] >= 3 and row["iterations"] > 0 and row["wall_time_s"] > 0
-        assert 0.0 < row["undershoot"] < row["objective"]
-    best = min(scan.rows, key=lambda r: r["undershoot"])
-    assert scan.best.undershoot == best["undershoot"]
-    assert scan.best.states[0, 0] == pytest.approx(best["V0"])
-    assert set(scan.optima) == set(SCAN_V0)
-    assert scan.best.extra["winner"] == best["winner"]
-
-
-def test_nested_scans_are_monotone_in_alpha_max(nested_alpha):
-    low, high = nested_alpha
-    # α_max 60° contains α_max 30°: at every V0 and overall the undershoot cannot increase
-    for r_lo, r_hi in zip(low.rows, high.rows):
-        assert r_hi["undershoot"] <= r_lo["undershoot"] + 1e-12
-    assert high.best.undershoot <= low.best.undershoot + 1e-12
-    assert high.best.success
-
-
-def test_nested_scans_are_monotone_in_thrust():
-    base = pm.ClimbProblem(V0=V0, Vf=0.1, aero=fpm.point_mass_aero())
-    scans = point_mass_scan.climb_nested([replace(base, thrust_max=tw) for tw in (0.0, 0.1, 0.25)], SCAN_V0, *SCAN)
-    J = [s.best.undershoot for s in scans]
-    assert all(s.best.success for s in scans)
-    assert J[0] >= J[1] >= J[2]
-    assert J[2] < J[0]  # thrust helps strictly here
-
-
-def test_warm_start_never_worse_than_nested_optimum(nested_alpha):
-    low = nested_alpha[0]
-    p60 = pm.ClimbProblem(V0=V0, Vf=0.1, thrust_max=0.1, aero=fpm.point_mass_aero())
-    # one cold start only: the warm start (the α_max = 30° optimum) is what must carry the result
-    scan = point_mass_scan.climb_best(
-        p60,
-        SCAN_V0,
-        TranscriptionSettings(n_climb=20),
-        SolverSettings(n_starts=1, neighbours=False),
-        warm_starts=list(low.optima.values()),
-    )
-    for r_lo, r in zip(low.rows, scan.rows):
-        assert r["success"]
-        assert r["undershoot"] <= r_lo["undershoot"] + 1e-12
-
-
-def test_climb_best_is_deterministic(nested_alpha):
-    base = pm.ClimbProblem(V0=V0, Vf=0.1, thrust_max=0.1, alpha_max_rad=np.radians(30.0), aero=fpm.point_mass_aero())
-    again = point_mass_scan.climb_best(base, SCAN_V0, *SCAN)
-    assert [r["undershoot"] for r in again.rows] == [r["undershoot"] for r in nested_alpha[0].rows]
-
-
-def test_climb_best_rejects_bad_input(nested_alpha):
-    base = pm.ClimbProblem(V0=V0, Vf=0.1, aero=fpm.point_mass_aero())
-    with pytest.raises(ValueError, match="matches no start speed"):
-        point_mass_scan.climb_best(base, [2.0], *TINY, warm_starts=[nested_alpha[0].best])
-    with pytest.raises(ValueError, match="must exceed the final speed"):
-        point_mass_scan.climb_best(base, [0.05, 2.0], *TINY)
-    with pytest.raises(ValueError, match="does not contain"):
-        point_mass_scan.climb_nested(
-            [replace(base, alpha_max_rad=np.radians(60.0)), replace(base, alpha_max_rad=np.radians(30.0))],
-            [2.0],
-            *TINY,
-        )
-
-
 def test_vary_start_speed_fig_3_8():
     # spec §3.5, Fig. 3.8: the optimum's open-loop controls from V0 = f V*
     problem = pm.ClimbProblem(V0=2.6, Vf=0.1, thrust_max=0.1, aero=fpm.point_mass_aero())
-    r = point_mass_scan.climb_best(
-        problem, [2.6], CLIMB, SolverSettings(n_starts=3, neighbours=False)
-    ).best  # the short optimum, t_f ≈ 1.5
+    r, _ = point_mass_search.climb_search(problem, search_settings=SMALL_SEARCH)  # the short optimum, t_f ≈ 1.5
     assert r.success, r.status
     runs = {run.factor: run for run in resimulation.vary_start_speed(problem, r, (0.9, 1.0, 1.1))}
     star, fast, slow = runs[1.0], runs[1.1], runs[0.9]

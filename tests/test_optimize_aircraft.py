@@ -14,7 +14,6 @@ from perchpipe.flight import perching, trim
 from perchpipe.ocp import aircraft, mixing, perch, refinement, resimulation
 from perchpipe.ocp.settings import RefinementSettings, SolverSettings, TranscriptionSettings
 from perchpipe.stages.trajectory import cases as tr_cases
-from perchpipe.stages.trajectory import frames as tr_frames
 from perchpipe.stages.trajectory import solve as tr_solve
 
 #: the small meshes of these tests (the study's: 40 + 30 intervals)
@@ -210,7 +209,6 @@ def test_elevator_authority_matches_the_numpy_loads(conventional, model):
 def test_contradictory_bounds_fail_naming_the_case():
     cfg = {
         "V0_bounds": [2.0, 1.0],
-        "point_mass": {"start_speeds": [1.5]},
         "aircraft": {"cg_static_margin": {"neutral": 0.0}},
     }
     with pytest.raises(ValueError, match="trajectory case bad_case:.*V0_bounds"):
@@ -229,48 +227,54 @@ def test_contradictory_bounds_fail_naming_the_case():
         )
 
 
-def test_a_worse_solve_falls_back_to_the_nested_optimum_as_is(conventional, model, tmp_path):
-    """A case whose solves all end above its nested predecessor's optimum (a feasible point of
-    it) keeps that optimum, labelled as such: the T/W and α_max sweeps stay monotone."""
-    import logging
-
-    from perchpipe.tools.io import read_parquet, write_parquet
+def test_aircraft_search_round_trips_a_perch_and_names_its_active_bounds(conventional):
+    """A perch survives the batch artifact's encoding exactly; the bounds named active are the
+    ones the trajectory touches: a dive stretched to its time bound and a start moved onto the V0
+    bound are flagged as the NLP's own (artificial) bounds, the rest as they are."""
+    from perchpipe.ocp import aircraft_search
 
     problem, ip, cruise, result = conventional
-    sc = perching.Scales.of(model)
-    auth = {
-        ph: tr_solve.elevator_authority(model, problem, ip, r)
-        for ph, r in (("dive", result.dive), ("climb", result.climb))
-    }
-    path = tmp_path / "lower.parquet"
-    record = {
-        "name": "lower",
-        "kind": "conventional",
-        "cg": "neutral",
-        "success": True,
-        "dive_success": True,
-        "undershoot": result.undershoot,
-        "dive_altitude": result.dive_altitude,
-    }
-    write_parquet(
-        tr_frames._frame_aircraft(result, sc, auth),
-        str(path),
-        artifact="trajectories/case",
-        config_slice={},
-        extra={"record": record},
-    )
-    case = tr_cases.Case("higher", "conventional", 0.2, 60.0, 0.1)
-    worse = replace(result, climb=replace(result.climb, cost=result.undershoot + 0.1))
-    loaded = [(str(path), *read_parquet(path))]
-    best, start = tr_solve._no_worse_than_nested(worse, "cold", case, problem, cruise, loaded, logging.getLogger())
-    assert start == f"as is from {path}"
-    assert best.success and best.undershoot == pytest.approx(result.undershoot)
-    assert best.climb.status.startswith("nested optimum, as is")
-    np.testing.assert_allclose(best.climb.states[:, :9], result.climb.states[:, :9], atol=1e-12)
-    better = replace(result, climb=replace(result.climb, cost=result.undershoot - 0.1))
-    assert (
-        tr_solve._no_worse_than_nested(better, "cold", case, problem, cruise, loaded, logging.getLogger())[1] == "cold"
-    )
+    back = aircraft_search.decode(aircraft_search.encode(result), problem, cruise)
+    for a, b in ((result.dive, back.dive), (result.climb, back.climb)):
+        np.testing.assert_array_equal(a.states, b.states)
+        np.testing.assert_array_equal(a.controls, b.controls)
+        assert (a.t_final, a.cost, a.status) == (b.t_final, b.cost, b.status)
+    problem = replace(problem, dive_max_time=100.0, V0_bounds=(0.1, 9.0))  # bounds the fixture's optimum is off
+    base = set(aircraft_search.active_bounds(problem, result))
+    assert not base & {"dive_time_max", "V0_max", "V0_min"}
+    stretched = replace(result, dive=replace(result.dive, t_final=problem.dive_max_time))
+    states = result.climb.states.copy()
+    states[0, 0] = problem.V0_bounds[1]
+    moved = replace(result, climb=replace(result.climb, states=states))
+    assert set(aircraft_search.active_bounds(problem, stretched)) == base | {"dive_time_max"}
+    assert "V0_max" in aircraft_search.active_bounds(problem, moved)
+    assert {"dive_time_max", "V0_max"} <= set(aircraft_search.ARTIFICIAL_BOUNDS)
+    alpha = np.concatenate([result.dive.alpha, result.climb.alpha])
+    assert ("alpha_max" in base) == bool(np.max(np.abs(alpha)) >= problem.alpha_max_rad * (1 - 1e-4))
+    solve = aircraft_search.as_solve(problem, result)
+    assert solve.objective >= result.undershoot + problem.dive_weight * result.dive_altitude
+
+
+def test_designed_starts_span_the_design_and_respect_table_3_1(conventional):
+    """Designed guesses start the climb at the designed V0 (within the V0 bounds), hold each actuator
+    inside its range, and differ from one design point to the next."""
+    from perchpipe.ocp import aircraft_search, search
+
+    problem, ip, cruise, result = conventional
+    d = len(aircraft_search.FLIGHT_DIMENSIONS) + len(problem.actuators)
+    points = search.design(search.SearchSettings(8, 1, 1, 0, 1, 0.1, 1e-3, 4), d)
+    guesses = [aircraft_search.designed_guess(problem, cruise, u) for u in points]
+    V0 = [g.climb.states[0, 0] for g in guesses]
+    assert len(set(np.round(V0, 9))) == len(V0)
+    lo, hi = problem.V0_bounds
+    assert all(lo <= v <= hi for v in V0)
+    S = problem.states
+    for g in guesses:
+        np.testing.assert_allclose(g.dive.states[-1, :9], g.climb.states[0, :9], atol=1e-9)
+        for name in problem.actuators:
+            for ph in (g.dive, g.climb):
+                a, b = problem.ranges[name]
+                assert np.all((ph.states[:, S[name]] >= a - 1e-12) & (ph.states[:, S[name]] <= b + 1e-12))
 
 
 def test_morphing_lookup_sliced_at_zero_elevator_equals_the_full_tail_spline(model, synthetic_database):

@@ -16,7 +16,7 @@ import pandas as pd
 import pytest
 
 from perchpipe.flight.point_mass import point_mass_aero
-from perchpipe.ocp import point_mass, point_mass_scan
+from perchpipe.ocp import point_mass
 from perchpipe.ocp.settings import SolverSettings, TranscriptionSettings
 from perchpipe.report.figures import ch3, names, style
 from perchpipe.stages import figures
@@ -28,7 +28,6 @@ from perchpipe.tools.io import write_parquet
 CFG = {
     "baseline": {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.1},
     "point_mass": {
-        "start_speeds": [1.8, 2.4],
         "alpha_max_deg": [20.0, 45.0, 60.0],
         "thrust_to_weight": [0.0, 0.1, 0.25],
         "final_speed": [0.1, 0.3],
@@ -68,8 +67,8 @@ EXPECTED_FIGURES = [
 def start_speed_family() -> list[dict]:
     """Fig. 3.8 metadata from a real (coarse) point-mass optimum: the open-loop re-runs."""
     problem = point_mass.ClimbProblem(V0=2.2, Vf=0.1, thrust_max=0.1, aero=point_mass_aero())
-    scan_settings = (TranscriptionSettings(n_climb=20), SolverSettings(n_starts=3, neighbours=False))
-    climb = point_mass_scan.climb_best(problem, [2.2], *scan_settings).best
+    scan_settings = (TranscriptionSettings(n_climb=20), SolverSettings(n_starts=3))
+    climb = point_mass.climb_collocation(problem, *scan_settings)
     assert climb.success, climb.status
     return tr_solve.start_speed_family(problem, climb)
 

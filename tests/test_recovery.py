@@ -31,7 +31,7 @@ from test_workflow import (  # noqa: F401  (fixtures)
 
 pytestmark = pytest.mark.e2e
 
-ROUND1_STABLE = "results/trajectories/round1/conventional_T0p1_a60_vf0p3_stable.parquet"
+SEARCH_BATCH = "results/trajectories/search/conventional_T0p1_a60_vf0p3_stable/batch0.parquet"
 WING_TIP = "results/polars/wing_tip.parquet"
 
 
@@ -142,11 +142,11 @@ def test_bad_aircraft_file_fails_before_any_job(tmp_path: Path, old: str, new: s
 
 def test_recover_rebuilds_lost_files_alone_and_byte_identical(built: Path) -> None:
     before, times = digests(built), mtimes(built)
-    (built / ROUND1_STABLE).unlink()  # an intermediate: Snakemake would not rebuild it
+    (built / SEARCH_BATCH).unlink()  # an intermediate: Snakemake would not rebuild it
     assert "Nothing to be done" in smk(built, "-n").stdout
     status = perchpipe(built, "status")
     assert status.returncode == 0, status.stderr
-    assert f"lost        {ROUND1_STABLE}" in status.stdout
+    assert f"lost        {SEARCH_BATCH}" in status.stdout
     assert "1 output(s) lost" in status.stdout.strip().splitlines()[-1]
     (built / WING_TIP).unlink()  # a target of rule all
     status = perchpipe(built, "status")
@@ -156,20 +156,20 @@ def test_recover_rebuilds_lost_files_alone_and_byte_identical(built: Path) -> No
 
     proc = perchpipe(built, "recover", "-j2")
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    # upstream first: the first-round case waits for the aero tables, which wait for the polar
+    # upstream first: the search batch waits for the aero tables, which wait for the polar
     assert f"round 1: rebuilding by themselves: 1 output(s): {WING_TIP}\n" in proc.stdout, proc.stdout
-    assert f"round 2: rebuilding by themselves: 1 output(s): {ROUND1_STABLE}\n" in proc.stdout
+    assert f"round 2: rebuilding by themselves: 1 output(s): {SEARCH_BATCH}\n" in proc.stdout
     assert proc.stdout.strip().splitlines()[-1].startswith("verdict: up to date"), proc.stdout
     after = digests(built)
     assert after == before, {k for k in before if after.get(k) != before[k]}
     rebuilt = {k for k, t in mtimes(built).items() if t != times.get(k)}
-    assert rebuilt == {WING_TIP, ROUND1_STABLE}
+    assert rebuilt == {WING_TIP, SEARCH_BATCH}
     assert_nothing_to_do(built)
 
 
 def test_a_killed_run_is_reported_and_recovered(built: Path) -> None:
     before = digests(built)
-    target = ROUND1_STABLE
+    target = SEARCH_BATCH
     run = subprocess.Popen(
         [sys.executable, "-m", "snakemake", "-j1", "--forcerun", target, "--", target],
         cwd=built,

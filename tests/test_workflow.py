@@ -101,17 +101,17 @@ TINY_CONFIG = {
         "output_step_s": 0.1,
     },
     # one point mass and conventional cases on coarse meshes (a failed solve is a result too): two
-    # c.g. positions at T/W 0.1 (solved twice, trajectories.aircraft.cg_second_round), T/W 0.25
+    # c.g. positions at T/W 0.1, T/W 0.25; each case's global search in two batches
     "trajectories": {
         "baseline": {"thrust_to_weight": 0.1, "alpha_max_deg": 60.0, "final_speed": 0.3},
-        "point_mass": {
-            "start_speeds": [1.8, 2.4],
-            "alpha_max_deg": [60.0],
-            "thrust_to_weight": [0.1],
-            "final_speed": [0.3],
-        },
+        "point_mass": {"alpha_max_deg": [60.0], "thrust_to_weight": [0.1], "final_speed": [0.3]},
         "aircraft": {"configurations": ["conventional"], "cg": ["neutral", "stable"], "thrust_to_weight": [0.25]},
         "n_intervals": {"point_mass": 20, "climb": 12, "dive": 8},
+        "coarse_intervals": {"point_mass": 12, "climb": 8, "dive": 8},
+        "search": {
+            "point_mass": {"starts": 4, "batches": 2, "refine": 1, "hops": 1, "patience": 1},
+            "aircraft": {"starts": 2, "batches": 2, "refine": 1, "hops": 1, "patience": 1},
+        },
     },
 }
 
@@ -174,23 +174,22 @@ DOWNSTREAM = {
     "results/simulation/perch_initiation.parquet",
     "results/simulation/pitch_up.parquet",
 } | CH2_FIGS
-# the T/W 0.25 case is warm-started from the T/W 0.1 optimum (rule trajectory's nested input);
-# the two c.g. positions at T/W 0.1 have a first round (rule trajectory_round1)
+# every case is searched on its own: two batches (rule trajectory_search), then the gather
 TRAJECTORY_CASES = (
     "point_mass_T0p1_a60_vf0p3",
     "conventional_T0p1_a60_vf0p3_neutral",
     "conventional_T0p1_a60_vf0p3_stable",
     "conventional_T0p25_a60_vf0p3_neutral",
 )
-ROUND1_CASES = ("conventional_T0p1_a60_vf0p3_neutral", "conventional_T0p1_a60_vf0p3_stable")
+SEARCH_BATCHES = {f"results/trajectories/search/{c}/batch{b}.parquet" for c in TRAJECTORY_CASES for b in (0, 1)}
 DOWNSTREAM |= {f"results/trajectories/{c}.parquet" for c in TRAJECTORY_CASES} | {
     "results/trajectories/summary.parquet",
     "results/trajectories/orderings.parquet",
 }
-DOWNSTREAM |= {f"results/trajectories/round1/{c}.parquet" for c in ROUND1_CASES}
-# each trajectory job's computer times: a second output that no rule reads
+DOWNSTREAM |= {f"results/trajectories/search/{c}.parquet" for c in TRAJECTORY_CASES} | SEARCH_BATCHES
+# each trajectory job's computer times: a second output that no rule's artifact depends on
 DOWNSTREAM |= {f"results/timings/trajectories/{c}.json" for c in TRAJECTORY_CASES}
-DOWNSTREAM |= {f"results/timings/trajectories/round1/{c}.json" for c in ROUND1_CASES}
+DOWNSTREAM |= {f"results/timings/trajectories/search/{c}/batch{b}.json" for c in TRAJECTORY_CASES for b in (0, 1)}
 TRAJECTORY_FIGS = {
     f"results/figures/{f}.png" for f in __import__("perchpipe.report.figures.names", fromlist=["_"]).TRAJECTORY_FIGURES
 }
@@ -347,24 +346,24 @@ def test_outputs_exist_and_carry_their_config_slice(built: Path) -> None:
     assert leftovers == []
 
 
-def test_second_round_of_the_cg_cases_is_never_worse_than_the_first(built: Path) -> None:
-    """The c.g. cases' final artifacts are their second round: round 1's optimum, kept as it
-    is, or a better one from another c.g.'s optimum; the summary says which."""
-    summary = read_parquet(built / "results/trajectories/summary.parquet")[0].set_index("name")
-    for name in ROUND1_CASES:
-        first = read_parquet(built / f"results/trajectories/round1/{name}.parquet")[1]["extra"]["record"]
-        final, meta = read_parquet(built / f"results/trajectories/{name}.parquet")
-        record = meta["extra"]["record"]
-        assert first["round"] == 1 and record["round"] == 2, name
-        assert record["round2"] in ("round 1 kept", "improved"), name
-        assert record["round1_undershoot"] == first["undershoot"], name
-        if first["success"] and first["dive_success"]:
-            assert record["success"] and record["undershoot"] <= first["undershoot"] + 1e-4, name
-        if record["round2"] == "round 1 kept":
-            assert record["optimum_of"] == f"results/trajectories/round1/{name}.parquet", name
-            pd.testing.assert_frame_equal(final, read_parquet(built / f"results/trajectories/round1/{name}.parquet")[0])
-        assert summary.loc[name, "round"] == 2 and summary.loc[name, "round2"] == record["round2"], name
-    assert summary.loc["conventional_T0p25_a60_vf0p3_neutral", "round"] == 1
+def test_each_case_gathers_its_search_and_records_how_its_optimum_was_found(built: Path) -> None:
+    """Every case's local-optimum table holds its batches' rows and the hops; the record says how
+    many starts reached the best and which bounds are active, and the optimum is the table's best."""
+    for name in TRAJECTORY_CASES:
+        table, meta = read_parquet(built / f"results/trajectories/search/{name}.parquet")
+        record = read_parquet(built / f"results/trajectories/{name}.parquet")[1]["extra"]["record"]
+        batches = pd.concat(
+            [read_parquet(built / f"results/trajectories/search/{name}/batch{b}.parquet")[0] for b in (0, 1)]
+        )
+        assert set(batches["start"]) <= set(table["start"]), name
+        assert sorted(table.loc[table["stage"] == "coarse", "start"]) == list(range(record["search"]["starts"])), name
+        assert record["search"] == meta["extra"]["search"], name
+        fine = table[(table["stage"] == "fine") & table["success"]]
+        if len(fine):
+            assert record["search"]["best_found_by"] >= 1 or record["search"]["best_source"] == "hop", name
+            assert table["reaches_best"].any(), name
+        assert set(record["artificial_bounds_active"]) <= set(record["active_bounds"]), name
+        assert record["on_artificial_bound"] == bool(record["artificial_bounds_active"]), name
 
 
 def test_second_run_does_nothing(built: Path) -> None:
@@ -450,8 +449,8 @@ def test_tail_airfoil_edit_reruns_only_its_polar(built: Path) -> None:
         "figures_stability": 2,
         "simulate": 2,
         "figures_simulate": 3,
+        "trajectory_search": len(SEARCH_BATCHES),
         "trajectory": len(TRAJECTORY_CASES),
-        "trajectory_round1": len(ROUND1_CASES),
         "trajectory_summary": 1,
         "figures_trajectory": len(TRAJECTORY_FIGS),
         "stall_figures": 1,
@@ -556,7 +555,7 @@ def test_a_forced_rerun_writes_the_same_bytes_and_replans_nothing(built: Path) -
 
     forced = [
         f"results/trajectories/{TRAJECTORY_CASES[0]}.parquet",
-        f"results/trajectories/round1/{ROUND1_CASES[0]}.parquet",
+        f"results/trajectories/search/{TRAJECTORY_CASES[1]}/batch0.parquet",
         AERO_TABLES["tail"],
     ]
     before = _artifact_bytes(built)
@@ -571,7 +570,7 @@ def test_a_forced_rerun_writes_the_same_bytes_and_replans_nothing(built: Path) -
     for rel in forced[:2]:
         timing = built / rel.replace("results/trajectories/", TIMINGS + "trajectories/").replace(".parquet", ".json")
         record = json.loads(timing.read_text())
-        assert record["case"] == Path(rel).stem and record["case_wall_time_s"] > 0
+        assert record["case"] in rel and all(r["wall_time_s"] > 0 for r in record["rows"])
 
 
 def test_a_new_shard_count_gives_the_same_table_bytes(built: Path) -> None:

@@ -27,11 +27,11 @@ localrule airfoil_polars:
     resources: tmpdir=/tmp
 
 [Wed Dec 16 15:43:17 2026]
-rule trajectory_round1:
+rule trajectory_search:
     input: results/aero/wingbody.parquet, results/aero/tail.parquet
-    output: results/trajectories/round1/a.parquet, results/timings/trajectories/round1/a.json
+    output: results/trajectories/search/a/batch0.parquet, results/timings/trajectories/search/a/batch0.json
     jobid: 9
-    reason: Missing output files: results/trajectories/round1/a.parquet; \
+    reason: Missing output files: results/trajectories/search/a/batch0.parquet; \
 Input files updated by another job: results/aero/wingbody.parquet
     wildcards: case=a
 """
@@ -41,11 +41,14 @@ def test_parse_dry_run_and_the_first_round_of_a_recovery() -> None:
     jobs = ws.parse_dry_run(DRY_RUN)
     assert [(j.rule, j.outputs) for j in jobs] == [
         ("airfoil_polars", ("results/polars/wing_tip.parquet",)),
-        ("trajectory_round1", ("results/trajectories/round1/a.parquet", "results/timings/trajectories/round1/a.json")),
+        (
+            "trajectory_search",
+            ("results/trajectories/search/a/batch0.parquet", "results/timings/trajectories/search/a/batch0.json"),
+        ),
     ]
     assert [j.waits_for_another_job for j in jobs] == [False, True]
     targets = [
-        "results/trajectories/round1/a.parquet",
+        "results/trajectories/search/a/batch0.parquet",
         "results/polars/wing_tip.parquet",
         "results/not/planned.parquet",
     ]

@@ -674,13 +674,13 @@ properties:
             additionalProperties: false
             default: {}
             properties:
-              starts: {description: "Design starts per case [-].", type: integer, minimum: 1, maximum: 4096, default: 6}
+              starts: {description: "Design starts per case [-].", type: integer, minimum: 1, maximum: 4096, default: 4}
               batches: {description: "Jobs the design is split over (each also refines its best) [-].", type: integer, minimum: 1, maximum: 64, default: 2}
               refine: {description: "Best coarse optima of each batch solved again on the fine mesh [-].", type: integer, minimum: 1, maximum: 64, default: 1}
               hops: {description: "Basin hops at most [-].", type: integer, minimum: 0, maximum: 1000, default: 2}
-              patience: {description: "Basin hopping stops after this many hops in a row without improvement [-].", type: integer, minimum: 1, maximum: 1000, default: 2}
+              patience: {description: "Basin hopping stops after this many hops in a row without improvement [-].", type: integer, minimum: 1, maximum: 1000, default: 1}
               hop_scale: {description: "Relative size of a hop's perturbation [-].", type: number, exclusiveMinimum: 0, maximum: 2, default: 0.1}
-              coarse_max_iter: {description: "IPOPT iteration cap of a coarse solve [-].", type: integer, minimum: 1, maximum: 100000, default: 300}
+              coarse_max_iter: {description: "IPOPT iteration cap of a coarse solve [-].", type: integer, minimum: 1, maximum: 100000, default: 400}
       crosscheck:
         description: "The dissertation's method (simulated annealing, then SLSQP, on direct shooting) from its own random starts, beside the collocation search: every point-mass case and the aircraft cases listed."
         type: object
@@ -710,8 +710,8 @@ properties:
         default: {}
         properties:
           point_mass: {type: integer, minimum: 5, maximum: 1000, default: 30}
-          climb: {type: integer, minimum: 5, maximum: 1000, default: 12}
-          dive: {type: integer, minimum: 5, maximum: 1000, default: 12}
+          climb: {type: integer, minimum: 5, maximum: 1000, default: 20}
+          dive: {type: integer, minimum: 5, maximum: 1000, default: 20}
       control_smoothing:
         description: "epsilon of the control-smoothing penalty, per class [-]."
         type: object

@@ -9,7 +9,7 @@ linearly in the dive). IPOPT needs only the topology; the design spreads the sta
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.ocp import search
 from perchpipe.ocp.aircraft import AircraftProblem, AircraftTrajectory, CruiseState, PerchResult, rate_name
-from perchpipe.ocp.aircraft_phases import GAMMA, THETA, V, climb_guess, dive_guess
+from perchpipe.ocp.aircraft_phases import GAMMA, THETA, V, climb_guess, dive_guess, guess_from
 from perchpipe.ocp.perch import JointNLP
 from perchpipe.ocp.settings import SolverSettings, TranscriptionSettings
 
@@ -30,7 +30,7 @@ CLIMB_TIME_RANGE = (1.0, 5.0)  # √(l/g), log-uniform
 DIVE_TIME_RANGE = (1.0, 10.0)  # √(l/g), log-uniform (clipped to the dive's bound)
 GAMMA_PEAK_RANGE = (0.8, 1.6)  # rad
 #: largest excursion of a designed actuator level from its cruise value (rad)
-ACTUATOR_SPAN_RAD = float(np.radians(60.0))
+ACTUATOR_SPAN_RAD = float(np.radians(20.0))
 #: the climb's longest duration in :class:`perchpipe.ocp.aircraft_phases.Segment` and the speed ceiling
 CLIMB_TIME_MAX, SPEED_CEILING = 40.0, 5.0
 #: the NLP's bounds that are neither physics nor the dissertation's
@@ -136,9 +136,65 @@ def as_solve(problem: AircraftProblem, r: PerchResult) -> search.Solve:
     )
 
 
+@dataclass(frozen=True, eq=False)
+class Pilot:
+    """The conventional aircraft a morphing start is first flown with: its problem, lookups, cruise
+    and coarse NLP. From a designed guess IPOPT does not find the morphing NLP's feasible set within
+    its cap (measured: 6 of 6 starts capped at 300 iterations); the conventional one it does, and
+    its solution has the topology the morphing NLP needs (docs/decisions.md)."""
+
+    problem: AircraftProblem
+    nlp: JointNLP
+
+
+def conventional_pilot(
+    model: AircraftModel,
+    problem: AircraftProblem,
+    database: Any,
+    cruise_alpha_rad: float,
+    transcription: TranscriptionSettings,
+    solver: SolverSettings,
+) -> Pilot:
+    """The :class:`Pilot` of a morphing ``problem``: the same aircraft, bounds and cost with the
+    nominal configuration held and the elevator free."""
+    from perchpipe.ocp.aircraft import cruise_trim, interpolants_for
+
+    conv = replace(
+        problem,
+        configuration="conventional",
+        fixed=replace(problem.fixed, elevator_rad=float(np.radians(model.aircraft.nominal["elevator_deg"]))),
+    )
+    cruise = cruise_trim(model, conv, cruise_alpha_rad)
+    return Pilot(conv, JointNLP(model, conv, interpolants_for(database, conv), cruise, transcription, solver))
+
+
+def piloted_guess(pilot: Pilot, problem: AircraftProblem, cruise: CruiseState, u: FloatArray) -> PerchResult:
+    """A morphing guess: the conventional pilot's coarse solve from the design point's flight shape
+    (its elevator level at the design's middle), mapped onto the morphing aircraft
+    (:func:`perchpipe.ocp.aircraft_phases.guess_from`), then the morphing actuators offset from
+    their mapped histories to the design's levels."""
+    n_flight = len(FLIGHT_DIMENSIONS)
+    conv_u = np.concatenate([np.asarray(u[:n_flight]), [0.5]])
+    flown = pilot.nlp.solve(designed_guess(pilot.problem, pilot.nlp.cruise, conv_u))
+    S = problem.states
+    phases = []
+    for k, ph in enumerate((flown.dive, flown.climb)):
+        tau, states, controls, tf = guess_from(ph, problem, cruise)
+        for j, name in enumerate(problem.actuators):
+            offset = (float(u[n_flight + j]) - 0.5) * 2 * ACTUATOR_SPAN_RAD
+            ramp = offset * tau if k == 0 else np.full_like(tau, offset)  # the dive starts in its trim
+            states[:, S[name]] = np.clip(states[:, S[name]] + ramp, *problem.ranges[name])
+            controls[:, problem.controls[rate_name(name)]] = np.clip(
+                np.gradient(states[:, S[name]], tau * tf), -problem.rates[name], problem.rates[name]
+            )
+        phases.append(_phase(problem, ph.phase, (tau, states, controls, tf)))
+    return PerchResult(phases[0], phases[1], cruise)
+
+
 class AircraftSearch:
     """The aircraft perch as a :class:`perchpipe.ocp.search.Adapter`: the coarse and the fine joint
-    NLPs built once each (when first needed), designed starts and hops."""
+    NLPs built once each (when first needed), designed starts (for the morphing aircraft flown
+    first by a conventional :class:`Pilot`) and hops."""
 
     def __init__(
         self,
@@ -148,8 +204,10 @@ class AircraftSearch:
         cruise: CruiseState,
         transcriptions: dict[str, TranscriptionSettings],
         solvers: dict[str, SolverSettings],
+        pilot: Pilot | None = None,
     ):
         self.model, self.problem, self.interpolants, self.cruise = model, problem, interpolants, cruise
+        self.pilot = pilot
         self.transcriptions, self.solvers = transcriptions, solvers
         self.dimensions = FLIGHT_DIMENSIONS + tuple(f"{a.removesuffix('_rad')}_level" for a in problem.actuators)
         self._nlp: dict[str, JointNLP] = {}
@@ -167,6 +225,8 @@ class AircraftSearch:
         return self._nlp[stage]
 
     def guess(self, u: FloatArray) -> PerchResult:
+        if self.pilot is not None:
+            return piloted_guess(self.pilot, self.problem, self.cruise, u)
         return designed_guess(self.problem, self.cruise, u)
 
     def solve(self, guess: PerchResult, stage: str) -> search.Solve:

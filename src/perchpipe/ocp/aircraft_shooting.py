@@ -19,6 +19,7 @@ Global phase: ``dual_annealing`` on a penalty form from seeded random starts, th
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
@@ -28,7 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 from scipy.interpolate import PchipInterpolator
-from scipy.optimize import dual_annealing, minimize
+from scipy.optimize import OptimizeResult, dual_annealing, minimize
 
 from perchpipe.aero import stall
 from perchpipe.aircraft.loads import AircraftModel
@@ -39,6 +40,7 @@ from perchpipe.ocp.shooting import best_of, random_starts, search_rows
 from perchpipe.ocp.transcription import graded_mesh
 
 FloatArray = NDArray[np.float64]
+logger = logging.getLogger(__name__)
 V, GAMMA, Q, THETA, X, H = FLIGHT.rows("V", "gamma", "q", "theta", "x", "h")
 #: decision vector z = [t_f, θ0, q0, T/W nodes, δe nodes]
 TF, THETA0, Q0, NODES = 0, 1, 2, 3
@@ -294,9 +296,12 @@ def _solve(nlp: AircraftClimbShooting, z0: FloatArray, seed: int) -> AircraftTra
     lo_t, hi_t = s.search_final_time
     sa_bounds = [(lo_t, hi_t)] + nlp.bounds[1:]
     z0 = np.clip(z0, [b[0] for b in sa_bounds], [b[1] for b in sa_bounds])
-    sa = dual_annealing(
-        nlp.penalty_form, sa_bounds, x0=z0, seed=seed, maxiter=s.annealing_maxiter, no_local_search=True
-    )
+    if s.annealing_maxiter > 0:
+        sa = dual_annealing(
+            nlp.penalty_form, sa_bounds, x0=z0, seed=seed, maxiter=s.annealing_maxiter, no_local_search=True
+        )
+    else:  # SLSQP from the random start itself
+        sa = OptimizeResult(x=z0, nit=0, nfev=0, fun=nlp.penalty_form(z0))
     e = 1 + nlp.n_eq
     cache: dict[str, Any] = {}
 
@@ -386,7 +391,20 @@ def climb_shooting_search(
     time), one row per start (no times) and the NLP (for re-simulation)."""
     nlp = AircraftClimbShooting(model, problem, interpolants, V0, settings)
     starts, seeds = random_starts(nlp.bounds, settings.search_final_time, n_starts, seed)
-    results = [_solve(nlp, z0, sa_seed) for z0, sa_seed in zip(starts, seeds)]
+    results = []
+    for z0, sa_seed in zip(starts, seeds):
+        r = _solve(nlp, z0, sa_seed)
+        results.append(r)
+        logger.info(
+            "aircraft shooting start %d/%d: J = %.6f (%s, violation %.2g), %d iterations, %.1f s",
+            len(results),
+            n_starts,
+            r.cost,
+            r.status,
+            r.constraint_violation,
+            r.iterations,
+            r.wall_time_s,
+        )
     best = results[best_of(results)]
     best = replace(best, extra={**best.extra, "start_wall_times_s": [r.wall_time_s for r in results]})
     return best, search_rows(results, lambda r: r.cost), nlp

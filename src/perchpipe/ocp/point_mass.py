@@ -9,7 +9,7 @@ T = 0 energy bounds it: undershoot ≤ (V0² − V_f²)/2. A small control-smoot
 the climb's start with the least altitude change |h_f| (Fig. 3.13).
 
 Both phases are one :class:`perchpipe.ocp.transcription.CollocationPhase` each; the robust V0
-scan is :mod:`perchpipe.ocp.point_mass_scan`, direct shooting :mod:`perchpipe.ocp.shooting`.
+global search is :mod:`perchpipe.ocp.point_mass_search`, direct shooting :mod:`perchpipe.ocp.shooting`.
 Failures never raise: every result carries the solver status, iterations, wall time and violation.
 """
 

@@ -336,9 +336,7 @@ def run_search(adapter: search.Adapter, settings: search.SearchSettings, log=lam
         times += res.times_s
         if res.best is not None and res.best.better_than(best):
             best = res.best
-    if best is None:
-        raise RuntimeError("global search: no start converged")
-    parent = min((r for r in rows if r["stage"] == "fine" and r["success"]), key=lambda r: r["objective"])["start"]
+    parent = min((r for r in rows if r["stage"] == "fine"), key=lambda r: (not r["success"], r["objective"]))["start"]
     best, hop_rows, hop_times, improved = search.basin_hop(adapter, settings, best, settings.starts, parent, log)
     rows = search.mark_best(rows + hop_rows, best.objective, settings.tolerance)
     return SearchOutcome(best, rows, times + hop_times, search.summary(rows, settings, improved))

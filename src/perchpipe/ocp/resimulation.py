@@ -115,6 +115,9 @@ def point_mass_system(
         1e-4,
         rtol,
         method,
+        # a collocation optimum's mesh nodes (its samples alternate node, midpoint), for local_defects
+        mesh=result.t[0::2] if result.method == "collocation" else None,
+        nodes=result.states[0::2] if result.method == "collocation" else None,
     )
 
 

@@ -176,8 +176,8 @@ def run_batch(
     batch: int,
     log: Callable[[str], None] = lambda _: None,
 ) -> BatchResult:
-    """Solve batch ``batch`` of the design on the coarse mesh, then refine its ``refine`` best
-    (successful) coarse optima on the fine mesh; returns its rows and its best fine solve."""
+    """Solve batch ``batch`` of the design on the coarse mesh, then refine its ``refine`` best coarse
+    optima (converged ones first) on the fine mesh; returns its rows and its best fine solve."""
     points = design(settings, len(adapter.dimensions))
     rows, times, coarse = [], [], []
     nan_u = [float("nan")] * len(adapter.dimensions)
@@ -187,7 +187,9 @@ def run_batch(
         times.append(s.wall_time_s)
         coarse.append((i, s))
         log(f"start {i} coarse: {s.status}, undershoot {s.undershoot:.4f}, objective {s.objective:.4f}")
-    ranked = sorted((c for c in coarse if c[1].success), key=lambda c: c[1].objective)
+    # converged coarse optima first (by objective); a batch with none refines its capped ones, so
+    # a case always ends with a fine solve, failed or not, and says so
+    ranked = sorted(coarse, key=lambda c: (not c[1].success, c[1].objective))
     best: Solve | None = None
     for i, s in ranked[: settings.refine]:
         f = adapter.solve(s.solution, "fine")

@@ -66,13 +66,13 @@ class SolverSettings:
     ``ipopt_options`` go on top of the problem family's defaults (:mod:`perchpipe.ocp.solver`);
     ``joint_ipopt_options`` on top of those for the joint perch NLP only; ``dive_max_iter`` caps
     the sequential dive (the secondary objective). ``n_starts`` cold guesses per point-mass
-    solve; ``neighbours``: the point-mass V0 scan also starts from its neighbours' optima."""
+    solve (:func:`perchpipe.ocp.point_mass.climb_collocation`; the global search is
+    :mod:`perchpipe.ocp.point_mass_search`)."""
 
     ipopt_options: Mapping[str, Any] = field(default_factory=dict)
     joint_ipopt_options: Mapping[str, Any] = field(default_factory=dict)
     dive_max_iter: int = 300
     n_starts: int = 1
-    neighbours: bool = True
 
     def with_options(self, options: Mapping[str, Any]) -> SolverSettings:
         """These settings with ``options`` over the IPOPT overrides."""

@@ -8,6 +8,7 @@ dissertation's global method, annealing then SQP from its own seeded random star
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -23,6 +24,7 @@ from perchpipe.ocp.resimulation import simulate_point_mass
 from perchpipe.ocp.transcription import graded_mesh
 
 FloatArray = NDArray[np.float64]
+logger = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -252,6 +254,11 @@ def random_starts(
     return starts, seeds
 
 
+#: a start whose constraints hold within this is feasible, converged or not (SLSQP's iteration cap
+#: proves no stationarity, but a feasible point of lower cost is what a hole in a search needs)
+FEASIBLE = 1e-6
+
+
 def search_rows(results: list[Any], undershoot: Callable[[Any], float]) -> list[dict[str, Any]]:
     """The per-start rows of a search (no wall times: they go to the timing file)."""
     return [
@@ -260,6 +267,7 @@ def search_rows(results: list[Any], undershoot: Callable[[Any], float]) -> list[
             "undershoot": float(undershoot(r)),
             "objective": float(r.extra["objective"]),
             "success": bool(r.success),
+            "feasible": bool(r.constraint_violation < FEASIBLE),
             "status": str(r.status),
             "iterations": int(r.iterations),
             "annealing_iterations": int(r.extra["annealing_iterations"]),
@@ -272,8 +280,8 @@ def search_rows(results: list[Any], undershoot: Callable[[Any], float]) -> list[
 
 
 def best_of(results: list[Any]) -> int:
-    """Index of the best start: the least objective among the successful ones, else the least violation."""
-    ok = [i for i, r in enumerate(results) if r.success]
+    """Index of the best start: the least objective among the feasible ones, else the least violation."""
+    ok = [i for i, r in enumerate(results) if r.constraint_violation < FEASIBLE]
     if ok:
         return min(ok, key=lambda i: results[i].extra["objective"])
     return min(range(len(results)), key=lambda i: results[i].constraint_violation)
@@ -284,14 +292,26 @@ def climb_shooting_search(
 ) -> tuple[TrajectoryResult, list[dict[str, Any]]]:
     """The dissertation's global method on the point-mass climb at the fixed start speed
     ``problem.V0``: from each of ``n_starts`` random starts (:func:`random_starts`, seeded),
-    ``dual_annealing`` on the penalty form (its own seed), then SLSQP. Returns the best result
-    (its ``extra["start_wall_times_s"]`` the wall time of every start) and one row per start."""
+    ``dual_annealing`` on the penalty form (its own seed; none if ``annealing_maxiter`` is 0),
+    then SLSQP. Returns the best result (its ``extra["start_wall_times_s"]`` the wall time of
+    every start) and one row per start."""
     bounds = _Shooting(problem, settings).bounds
     starts, seeds = random_starts(bounds, settings.search_final_time, n_starts, seed)
     results = []
     for z0, sa_seed in zip(starts, seeds):
-        nlp = _Shooting(problem, replace(settings, annealing=True, seed=sa_seed))
+        nlp = _Shooting(problem, replace(settings, annealing=settings.annealing_maxiter > 0, seed=sa_seed))
         results.append(_solve(nlp, z0))
+        r = results[-1]
+        logger.info(
+            "shooting start %d/%d: J = %.6f (%s, violation %.2g), %d iterations, %.1f s",
+            len(results),
+            n_starts,
+            r.undershoot,
+            r.status,
+            r.constraint_violation,
+            r.iterations,
+            r.wall_time_s,
+        )
     best = results[best_of(results)]
     rows = search_rows(results, lambda r: r.undershoot)
     best = replace(best, extra={**best.extra, "start_wall_times_s": [r.wall_time_s for r in results]})

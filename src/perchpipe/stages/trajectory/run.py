@@ -330,7 +330,8 @@ def run_case(
     family: list[dict[str, Any]] = []
     hops_improved = 0
     if best is not None:
-        parent = min((r for r in rows if r["stage"] == "fine" and r["success"]), key=lambda r: r["objective"])
+        fine = [r for r in rows if r["stage"] == "fine"]
+        parent = min(fine, key=lambda r: (not r["success"], r["objective"]))
         best, hop_rows, hop_times, hops_improved = search.basin_hop(
             setup.adapter,
             setup.search,
@@ -343,7 +344,7 @@ def run_case(
         times += [{"start": r["start"], "stage": r["stage"], "wall_time_s": t} for r, t in zip(hop_rows, hop_times)]
     record: dict[str, Any] = {**asdict(c), "cruise_alpha_deg": float(np.degrees(j.cruise_alpha_rad))}
     if best is None:
-        raise RuntimeError(f"{c.name}: no start of the global search converged on the fine mesh; see {log}")
+        raise RuntimeError(f"{c.name}: the batches hold no fine solve (a batch of no starts?); see {log}")
     if c.kind == "point_mass":
         fields, frame, family = _finish_point_mass(setup, best)
         final = best

@@ -173,7 +173,12 @@ def case_setup(
         "coarse": SolverSettings(ipopt_options={"ipopt.max_iter": settings.search["aircraft"].coarse_max_iter}),
         "fine": SolverSettings(ipopt_options={"ipopt.max_iter": settings.joint_max_iter}),
     }
-    adapter = aircraft_search.AircraftSearch(model, problem, ip, cruise, transcriptions, solvers)
+    pilot = None
+    if c.kind == "morphing":
+        pilot = aircraft_search.conventional_pilot(
+            model, problem, database, cruise_alpha_rad, transcriptions["coarse"], solvers["coarse"]
+        )
+    adapter = aircraft_search.AircraftSearch(model, problem, ip, cruise, transcriptions, solvers, pilot)
     return CaseSetup(
         c,
         c.kind,
