@@ -40,6 +40,7 @@ ROW_COLUMNS = (
     "undershoot",
     "objective",
     "success",
+    "feasible",
     "status",
     "iterations",
     "evaluations",
@@ -73,7 +74,20 @@ def verdict(shooting_best: float | None, collocation_best: float | None, toleran
     return "collocation no worse"
 
 
-def _collocation_row(start: int, label: str, r: Any, undershoot: float, objective: float) -> dict[str, Any]:
+def smoothing_of(tcfg: Mapping[str, Any], kind: str) -> float:
+    """The case's ε of the control-smoothing penalty from its config slice: one number, or one
+    per family (``{point_mass: ..., aircraft: ...}``)."""
+    eps = tcfg["control_smoothing"]
+    if isinstance(eps, Mapping):
+        return float(eps["point_mass" if kind == "point_mass" else "aircraft"])
+    return float(eps)
+
+
+def _collocation_row(
+    start: int, label: str, r: Any, undershoot: float, objective: float, violation: float | None = None
+) -> dict[str, Any]:
+    """One collocation start's row; ``violation`` NaN for a cold start of a multistart, whose
+    violation and t_f the solver record does not keep (its status does say whether it converged)."""
     return {
         "method": "collocation",
         "start": start,
@@ -81,11 +95,12 @@ def _collocation_row(start: int, label: str, r: Any, undershoot: float, objectiv
         "undershoot": float(undershoot),
         "objective": float(objective),
         "success": bool(r.success),
+        "feasible": bool(r.success),
         "status": str(r.status),
         "iterations": int(r.iterations),
         "evaluations": -1,
-        "constraint_violation": float(r.constraint_violation),
-        "t_final": float(r.t_final),
+        "constraint_violation": float(r.constraint_violation) if violation is None else violation,
+        "t_final": float(r.t_final) if violation is None else float("nan"),
     }
 
 
@@ -93,7 +108,7 @@ def _best(rows: Sequence[Mapping[str, Any]], method: str, labels: tuple[str, ...
     ok = [
         r["undershoot"]
         for r in rows
-        if r["method"] == method and r["success"] and (labels is None or r["label"].startswith(labels))
+        if r["method"] == method and r["feasible"] and (labels is None or r["label"].startswith(labels))
     ]
     return float(min(ok)) if ok else None
 
@@ -109,7 +124,7 @@ def _point_mass(record: Mapping[str, Any], tcfg: Mapping[str, Any], size: Mappin
         thrust_max=float(record["thrust_to_weight"]),
         aero=aero,
     )
-    eps = float(tcfg["control_smoothing"])
+    eps = smoothing_of(tcfg, "point_mass")
     # RK45 at rtol 1e-8 with steps of 1e-5: the gradients' noise only stalls the SLSQP above an
     # optimum (decisions: 0.33 %), so it can hide a better basin, never invent one
     s = shooting.ShootingSettings(
@@ -136,9 +151,9 @@ def _point_mass(record: Mapping[str, Any], tcfg: Mapping[str, Any], size: Mappin
     for i, (label, st) in enumerate(zip(labels, cold.extra["starts"])):
         ok = st["status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
         r = replace(cold, success=ok, status=st["status"], iterations=st["iterations"])
-        rows.append(_collocation_row(i, f"cold:{label}", r, st["climb"], st["climb"] + st["penalty"]))
+        rows.append(_collocation_row(i, f"cold:{label}", r, st["climb"], st["climb"] + st["penalty"], float("nan")))
     from_best = None
-    if best.success:
+    if best.constraint_violation < shooting.FEASIBLE:
         t0 = time.perf_counter()
         from_best = point_mass.climb_collocation(problem, transcription, SolverSettings(), guess=best)
         times["collocation_from_shooting_wall_time_s"] = time.perf_counter() - t0
@@ -191,7 +206,7 @@ def _aircraft(
     )
     ip = interpolants_for(db, problem)
     cruise = cruise_trim(model, problem, float(np.radians(record["cruise_alpha_deg"])))
-    eps = float(tcfg["control_smoothing"])
+    eps = smoothing_of(tcfg, record["kind"])
     s = aircraft_shooting.AircraftShootingSettings(
         n_nodes=size["nodes"], control_smoothing=eps, annealing_maxiter=size["annealing_maxiter"]
     )
@@ -209,7 +224,7 @@ def _aircraft(
     cold = aircraft_phases.climb(model, problem, ip, cruise, transcription, SolverSettings())
     times["collocation_cold_wall_time_s"] = time.perf_counter() - t0
     rows.append(_collocation_row(0, "cold", cold, cold.cost, cold.cost + cold.extra["smoothing_penalty"]))
-    if best.success:
+    if best.constraint_violation < shooting.FEASIBLE:
         t0 = time.perf_counter()
         guess = aircraft_shooting.collocation_guess(best)
         warm = aircraft_phases.climb(model, problem, ip, cruise, transcription, SolverSettings(), guess=guess)
@@ -333,3 +348,24 @@ def run_summary(*, inputs: Sequence[str], cfg: Mapping[str, Any], output: str, l
     )
     logging.getLogger(__name__).info("cross-check summary: %d cases, %d holes", len(frame), holes)
     return frame
+
+
+def timing_table(paths: Sequence[str]) -> pd.DataFrame:
+    """The jobs' computer times (results/timings/crosscheck/*.json) as one row per case, for
+    bench-style code: total, shooting (and its mean per start) and collocation wall times in s."""
+    rows = []
+    for path in paths:
+        with open(path) as fh:
+            t = json.load(fh)
+        starts = t.get("shooting_start_wall_times_s") or []
+        rows.append(
+            {
+                "case": t["case"],
+                "total_wall_time_s": t.get("total_wall_time_s"),
+                "shooting_wall_time_s": t.get("shooting_wall_time_s"),
+                "shooting_mean_start_wall_time_s": float(np.mean(starts)) if starts else None,
+                "collocation_cold_wall_time_s": t.get("collocation_cold_wall_time_s"),
+                "collocation_from_shooting_wall_time_s": t.get("collocation_from_shooting_wall_time_s"),
+            }
+        )
+    return pd.DataFrame(rows)
