@@ -278,6 +278,7 @@ def run_crosscheck(
     shoot = _best(rows, "shooting")
     cold = _best(rows, "collocation", ("cold",))
     own = record.get("undershoot")
+    warm = _best(rows, "collocation", ("from shooting",))
     candidates = [u for u in (cold, own if record.get("success") else None) if u is not None]
     coll = min(candidates) if candidates else None
     summary = {
@@ -286,11 +287,13 @@ def run_crosscheck(
         **info,
         "shooting_best_undershoot": shoot,
         "collocation_cold_undershoot": cold,
-        "collocation_from_shooting_undershoot": _best(rows, "collocation", ("from shooting",)),
+        "collocation_from_shooting_undershoot": warm,
         "case_undershoot": own,
         "collocation_best_undershoot": coll,
         "difference": None if shoot is None or coll is None else shoot - coll,
         "verdict": verdict(shoot, coll),
+        # the collocation from the shooting's basin below the collocation's own best: its starts miss that basin
+        "from_shooting_better": bool(warm is not None and coll is not None and warm < coll - TOLERANCE),
         "tolerance": TOLERANCE,
         "search": size,
         "shooting_iterations": int(frame.loc[frame["method"] == "shooting", "iterations"].sum()),
@@ -323,6 +326,7 @@ SUMMARY_COLUMNS = (
     "case_undershoot",
     "difference",
     "verdict",
+    "from_shooting_better",
     "shooting_iterations",
     "shooting_evaluations",
     "collocation_iterations",
