@@ -36,7 +36,7 @@ from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.backend import CASADI
 from perchpipe.ocp.aircraft import FLIGHT, AircraftProblem, AircraftTrajectory, full_controls
 from perchpipe.ocp.aircraft_phases import casadi_rhs
-from perchpipe.ocp.shooting import best_of, random_starts, search_rows
+from perchpipe.ocp.shooting import best_of, pchip_at, random_starts, search_rows
 from perchpipe.ocp.transcription import graded_mesh
 
 FloatArray = NDArray[np.float64]
@@ -60,70 +60,12 @@ class AircraftShootingSettings:
     node_grading: float = 0.5
     control_smoothing: float = 1e-3
     n_steps: int = 240
-    n_path: int = 30
+    n_path: int = 120
     n_rate: int = 120
     maxiter: int = 200
     annealing_maxiter: int = 40
     search_final_time: tuple[float, float] = (0.5, 5.0)
     rk45_rtol: float = 1e-9
-
-
-def pchip_slopes(tau: FloatArray, y: Any) -> list[Any]:
-    """PCHIP node slopes (scipy's :class:`~scipy.interpolate.PchipInterpolator`: weighted harmonic
-    mean inside, the one-sided three-point formula at the ends, zero at extrema) of node values
-    ``y`` (a CasADi column) on the numeric nodes ``tau``, as CasADi expressions."""
-    import casadi as ca
-
-    h = np.diff(tau)
-    n = tau.size
-    m = [(y[k + 1] - y[k]) / h[k] for k in range(n - 1)]
-
-    def edge(h0, h1, m0, m1):
-        d = ((2 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
-        limited = ca.if_else(ca.logic_and(m0 * m1 <= 0, ca.fabs(d) > 3 * ca.fabs(m0)), 3 * m0, d)
-        return ca.if_else(d * m0 > 0, limited, 0)
-
-    d = [edge(h[0], h[1], m[0], m[1])]
-    for k in range(1, n - 1):
-        w1, w2 = 2 * h[k] + h[k - 1], h[k] + 2 * h[k - 1]
-        same = m[k - 1] * m[k] > 0
-        den = ca.if_else(same, w1 * m[k] + w2 * m[k - 1], 1)
-        d.append(ca.if_else(same, (w1 + w2) * m[k - 1] * m[k] / den, 0))
-    d.append(edge(h[-1], h[-2], m[-1], m[-2]))
-    return d
-
-
-def _hermite(tau: FloatArray, y: Any, d: list[Any], k: int, s: Any, h: float, derivative: int) -> Any:
-    """Interval ``k``'s cubic Hermite (or its τ-derivative of order 1 or 2) at local s ∈ [0, 1]."""
-    if derivative == 0:
-        basis = (2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2)
-        scale = 1.0
-    elif derivative == 1:
-        basis = (6 * s**2 - 6 * s, 3 * s**2 - 4 * s + 1, -6 * s**2 + 6 * s, 3 * s**2 - 2 * s)
-        scale = 1.0 / h
-    else:
-        basis = (12 * s - 6, 6 * s - 4, -12 * s + 6, 6 * s - 2)
-        scale = 1.0 / h**2
-    return scale * (basis[0] * y[k] + basis[1] * h * d[k] + basis[2] * y[k + 1] + basis[3] * h * d[k + 1])
-
-
-def pchip_at(tau: FloatArray, y: Any, at: Any, derivative: int = 0) -> Any:
-    """The PCHIP through (``tau``, ``y``) at ``at``: a numeric array (one expression per point,
-    the interval known) or a CasADi scalar (the intervals selected by masks)."""
-    import casadi as ca
-
-    d = pchip_slopes(tau, y)
-    h = np.diff(tau)
-    if isinstance(at, np.ndarray):
-        ks = np.clip(np.searchsorted(tau, at, side="right") - 1, 0, tau.size - 2)
-        return ca.vertcat(*[_hermite(tau, y, d, int(k), (a - tau[k]) / h[k], h[k], derivative) for k, a in zip(ks, at)])
-    out = 0
-    last = tau.size - 2
-    for k in range(last + 1):
-        lower = 1 if k == 0 else at >= tau[k]
-        inside = ca.logic_and(lower, 1 if k == last else at < tau[k + 1])
-        out += ca.if_else(inside, _hermite(tau, y, d, k, (at - tau[k]) / h[k], h[k], derivative), 0)
-    return out
 
 
 class AircraftClimbShooting:
@@ -334,6 +276,8 @@ def _solve(nlp: AircraftClimbShooting, z0: FloatArray, seed: int) -> AircraftTra
     z = res.x
     f = nlp.outputs(z)
     violation = nlp.violation(f)
+    if f is not None:  # h >= 0 at every RK4 step, not only at the path points
+        violation = max(violation, float(max(0.0, -np.min(np.array(nlp.roll(z))[H]))))
     finite = f is not None and np.all(np.isfinite(f))
     rk45 = {"rk45_undershoot": None, "rk45_final_speed_error": None}
     if finite:

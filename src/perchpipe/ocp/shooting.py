@@ -35,7 +35,10 @@ class ShootingSettings:
     ``maxiter``; ``annealing`` (seeded, ``annealing_maxiter``) before SLSQP, its RK45 at
     ``annealing_rtol`` (None: ``rtol``; the penalty form only ranks candidates). The random
     starts of :func:`climb_shooting_search` draw t_f, and the annealing searches it, in
-    ``search_final_time`` (the SLSQP keeps the collocation's bounds 0.05 to ``T_FINAL_MAX``)."""
+    ``search_final_time`` (the SLSQP keeps the collocation's bounds 0.05 to ``T_FINAL_MAX``).
+    ``integrator``: "rk45" (the dissertation's: scipy RK45, forward differences) or "rk4"
+    (``n_steps`` fixed RK4 steps in CasADi with exact Jacobians, :class:`_RK4Shooting`; the
+    result's trajectory and undershoot are still RK45's at ``rtol``)."""
 
     n_nodes: int = 16
     node_grading: float = 0.5
@@ -49,6 +52,8 @@ class ShootingSettings:
     annealing_maxiter: int = 50
     annealing_rtol: float | None = None
     search_final_time: tuple[float, float] = (0.5, 20.0)
+    integrator: str = "rk45"
+    n_steps: int = 1000
 
 
 def _pchip_controls(tau_nodes: FloatArray, tf: float, alpha: FloatArray, thrust: FloatArray):
@@ -137,6 +142,132 @@ class _Shooting:
         return np.clip(z, [b[0] for b in self.bounds], [b[1] for b in self.bounds])
 
 
+def pchip_slopes(tau: FloatArray, y: Any) -> list[Any]:
+    """PCHIP node slopes (scipy's :class:`~scipy.interpolate.PchipInterpolator`: weighted harmonic
+    mean inside, the one-sided three-point formula at the ends, zero at extrema) of node values
+    ``y`` (a CasADi column) on the numeric nodes ``tau``, as CasADi expressions."""
+    import casadi as ca
+
+    h = np.diff(tau)
+    n = tau.size
+    m = [(y[k + 1] - y[k]) / h[k] for k in range(n - 1)]
+
+    def edge(h0, h1, m0, m1):
+        d = ((2 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
+        limited = ca.if_else(ca.logic_and(m0 * m1 <= 0, ca.fabs(d) > 3 * ca.fabs(m0)), 3 * m0, d)
+        return ca.if_else(d * m0 > 0, limited, 0)
+
+    d = [edge(h[0], h[1], m[0], m[1])]
+    for k in range(1, n - 1):
+        w1, w2 = 2 * h[k] + h[k - 1], h[k] + 2 * h[k - 1]
+        same = m[k - 1] * m[k] > 0
+        den = ca.if_else(same, w1 * m[k] + w2 * m[k - 1], 1)
+        d.append(ca.if_else(same, (w1 + w2) * m[k - 1] * m[k] / den, 0))
+    d.append(edge(h[-1], h[-2], m[-1], m[-2]))
+    return d
+
+
+def _hermite(tau: FloatArray, y: Any, d: list[Any], k: int, s: Any, h: float, derivative: int) -> Any:
+    """Interval ``k``'s cubic Hermite (or its τ-derivative of order 1 or 2) at local s ∈ [0, 1]."""
+    if derivative == 0:
+        basis = (2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2)
+        scale = 1.0
+    elif derivative == 1:
+        basis = (6 * s**2 - 6 * s, 3 * s**2 - 4 * s + 1, -6 * s**2 + 6 * s, 3 * s**2 - 2 * s)
+        scale = 1.0 / h
+    else:
+        basis = (12 * s - 6, 6 * s - 4, -12 * s + 6, 6 * s - 2)
+        scale = 1.0 / h**2
+    return scale * (basis[0] * y[k] + basis[1] * h * d[k] + basis[2] * y[k + 1] + basis[3] * h * d[k + 1])
+
+
+def pchip_at(tau: FloatArray, y: Any, at: Any, derivative: int = 0) -> Any:
+    """The PCHIP through (``tau``, ``y``) at ``at``: a numeric array (one expression per point,
+    the interval known) or a CasADi scalar (the intervals selected by masks)."""
+    import casadi as ca
+
+    d = pchip_slopes(tau, y)
+    h = np.diff(tau)
+    if isinstance(at, np.ndarray):
+        ks = np.clip(np.searchsorted(tau, at, side="right") - 1, 0, tau.size - 2)
+        return ca.vertcat(*[_hermite(tau, y, d, int(k), (a - tau[k]) / h[k], h[k], derivative) for k, a in zip(ks, at)])
+    out = 0
+    last = tau.size - 2
+    for k in range(last + 1):
+        lower = 1 if k == 0 else at >= tau[k]
+        inside = ca.logic_and(lower, 1 if k == last else at < tau[k + 1])
+        out += ca.if_else(inside, _hermite(tau, y, d, k, (at - tau[k]) / h[k], h[k], derivative), 0)
+    return out
+
+
+class _RK4Shooting(_Shooting):
+    """:class:`_Shooting` with its outputs by ``n_steps`` fixed RK4 steps of τ written in CasADi
+    (the PCHIP too, :func:`pchip_at`), so the Jacobian is exact and costs about one RK45 run;
+    a run whose speed leaves the model (not finite) is penalised as an RK45 run that stops."""
+
+    def __init__(self, problem: ClimbProblem, settings: ShootingSettings):
+        import casadi as ca
+
+        from perchpipe.backend import CASADI
+        from perchpipe.flight.point_mass import point_mass_rhs
+
+        super().__init__(problem, settings)
+        n, N = settings.n_nodes, settings.n_steps
+        z = ca.SX.sym("z", len(self.bounds))
+        alpha = z[1 : 1 + n]
+        thrust = z[1 + n :] if self.with_thrust else ca.DM.zeros(n)
+        half = np.linspace(0.0, 1.0, 2 * N + 1)
+        U = ca.horzcat(pchip_at(self.tau, alpha, half), pchip_at(self.tau, thrust, half)).T
+        xs, ua, um, ub, tfs = (ca.SX.sym(k, d) for k, d in (("x", 4), ("ua", 2), ("um", 2), ("ub", 2), ("tf", 1)))
+
+        def f(x, w):
+            return ca.vertcat(*point_mass_rhs(x, (w[0], w[1]), problem.aero, CASADI))
+
+        dt = tfs / N
+        k1 = f(xs, ua)
+        k2 = f(xs + 0.5 * dt * k1, um)
+        k3 = f(xs + 0.5 * dt * k2, um)
+        k4 = f(xs + dt * k3, ub)
+        step = ca.Function("step", [xs, ua, um, ub, tfs], [xs + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+        zm = ca.MX.sym("z", z.shape[0])
+        U_m = ca.Function("U", [z], [U])(zm)
+        X_ = step.mapaccum("roll", N)(
+            ca.DM([problem.V0, 0.0, 0.0, 0.0]), U_m[:, 0 : 2 * N : 2], U_m[:, 1 : 2 * N : 2], U_m[:, 2::2], zm[0]
+        )
+        path = [int(round(t * N)) - 1 for t in self.tau_path]
+        d_alpha = pchip_at(self.tau, alpha, self.tau_quad, 1)
+        w = np.full(self.tau_quad.size, 1.0 / (self.tau_quad.size - 1))
+        w[[0, -1]] *= 0.5
+        penalty = ca.Function("penalty", [z], [settings.control_smoothing * ca.dot(ca.DM(w), d_alpha**2)])(zm)
+        lo, hi = problem.final_pitch_rad
+        theta = zm[n] + X_[GAMMA, -1]
+        out = ca.vertcat(X_[H, -1] + penalty, X_[V, -1] - problem.Vf, theta - lo, hi - theta, X_[H, path].T)
+        self._f = ca.Function("outputs", [zm], [out])
+        self._J = ca.Function("jacobian", [zm], [ca.jacobian(out, zm)])
+
+    def outputs(self, z: FloatArray, rtol: float | None = None) -> FloatArray:
+        self.evaluations += 1
+        f = np.array(self._f(z)).ravel()
+        if not np.all(np.isfinite(f)):
+            return np.concatenate([[10.0, -1.0, -1.0, -1.0], -np.ones(self.settings.n_path)])
+        return f
+
+    def jac(self, z: FloatArray) -> FloatArray:
+        c = self._cache
+        if c["zJ"] is None or not np.array_equal(z, c["zJ"]):
+            self.evaluations += 1
+            J = np.array(self._J(z))
+            c.update(zJ=z.copy(), J=J if np.all(np.isfinite(J)) else np.zeros_like(J))
+        return c["J"]
+
+
+def _nlp(problem: ClimbProblem, settings: ShootingSettings) -> _Shooting:
+    """The shooting NLP with the settings' integrator."""
+    if settings.integrator not in ("rk45", "rk4"):
+        raise ValueError(f"integrator must be 'rk45' or 'rk4', got {settings.integrator!r}")
+    return _RK4Shooting(problem, settings) if settings.integrator == "rk4" else _Shooting(problem, settings)
+
+
 def _solve(nlp: _Shooting, z0: FloatArray) -> TrajectoryResult:
     """[SA +] SLSQP from ``z0``; the result translated so the perch is at (0, 0)."""
     s, problem, tau = nlp.settings, nlp.problem, nlp.tau
@@ -173,7 +304,9 @@ def _solve(nlp: _Shooting, z0: FloatArray) -> TrajectoryResult:
     states[:, H] -= states[-1, H]
     controls = np.array([ctrl(ti) for ti in sol.t])
     f = nlp.outputs(res.x)
-    violation = float(max(abs(f[1]), np.max(np.maximum(-f[2:], 0.0))))
+    # h >= 0 is imposed at n_path points; the dense re-integration must not dip below the start between them
+    dip = float(max(0.0, -np.min(sol.y[H]))) if sol.status == 0 else float("inf")
+    violation = float(max(abs(f[1]), np.max(np.maximum(-f[2:], 0.0)), dip))
     return TrajectoryResult(
         method="shooting",
         success=bool(res.success) and violation < 1e-6,
@@ -204,6 +337,8 @@ def _solve(nlp: _Shooting, z0: FloatArray) -> TrajectoryResult:
             "sqp_iterations": int(res.nit),
             "evaluations": nlp.evaluations,
             "start_vector": z0.tolist(),
+            "integrator": s.integrator if s.integrator == "rk45" else f"rk4, {s.n_steps} steps (RK45 trajectory)",
+            "optimiser_objective": float(f[0]),  # the optimiser's own integration (rk4: its fixed steps)
         },
     )
 
@@ -219,7 +354,7 @@ def climb_shooting(
     h ≥ 0 on ``n_path`` points. Gradients: forward differences of one RK45 run per component.
     Without ``guess`` a constant-α guess is used.
     """
-    nlp = _Shooting(problem, settings)
+    nlp = _nlp(problem, settings)
     n_nodes, tau, tmax = settings.n_nodes, nlp.tau, problem.thrust_max
     if guess is not None:
         tg = guess.t / guess.t_final
@@ -295,11 +430,11 @@ def climb_shooting_search(
     ``dual_annealing`` on the penalty form (its own seed; none if ``annealing_maxiter`` is 0),
     then SLSQP. Returns the best result (its ``extra["start_wall_times_s"]`` the wall time of
     every start) and one row per start."""
-    bounds = _Shooting(problem, settings).bounds
+    bounds = _Shooting(problem, settings).bounds  # no CasADi build for the bounds alone
     starts, seeds = random_starts(bounds, settings.search_final_time, n_starts, seed)
     results = []
     for z0, sa_seed in zip(starts, seeds):
-        nlp = _Shooting(problem, replace(settings, annealing=settings.annealing_maxiter > 0, seed=sa_seed))
+        nlp = _nlp(problem, replace(settings, annealing=settings.annealing_maxiter > 0, seed=sa_seed))
         results.append(_solve(nlp, z0))
         r = results[-1]
         logger.info(

@@ -125,8 +125,9 @@ def _point_mass(record: Mapping[str, Any], tcfg: Mapping[str, Any], size: Mappin
         aero=aero,
     )
     eps = smoothing_of(tcfg, "point_mass")
-    # RK45 at rtol 1e-8 with steps of 1e-5: the gradients' noise only stalls the SLSQP above an
-    # optimum (decisions: 0.33 %), so it can hide a better basin, never invent one
+    # the annealing and SLSQP on 1000 fixed RK4 steps with exact Jacobians (RK45 with forward
+    # differences took 70-120 s per start at t_f 1.3, RK4 5 s; docs/methods/crosscheck.md); every
+    # result's trajectory and undershoot are RK45's at rtol 1e-8
     s = shooting.ShootingSettings(
         n_nodes=size["nodes"],
         control_smoothing=eps,
@@ -135,6 +136,9 @@ def _point_mass(record: Mapping[str, Any], tcfg: Mapping[str, Any], size: Mappin
         maxiter=100,
         annealing_maxiter=size["annealing_maxiter"],
         annealing_rtol=1e-6,
+        n_path=60,
+        integrator="rk4",
+        n_steps=1000,
         search_final_time=(0.5, point_mass.T_FINAL_MAX),  # the collocation's box (some optima hover near it)
     )
     t0 = time.perf_counter()
