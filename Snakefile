@@ -44,6 +44,7 @@ include: "workflow/rules/stability.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/trajectory.smk"
 include: "workflow/rules/search_figures.smk"
+include: "workflow/rules/crosscheck.smk"
 include: "workflow/rules/stall.smk"
 include: "workflow/rules/report.smk"
 
@@ -72,6 +73,8 @@ rule all:
         TRAJECTORY_OUTPUTS,
         TRAJECTORY_SEARCH_TABLES,
         SEARCH_FIGURE_OUTPUTS,
+        CROSSCHECK_OUTPUTS,
+        CROSSCHECK_SUMMARY,
         "results/trajectories/summary.parquet",
         "results/trajectories/orderings.parquet",
         TRAJECTORY_FIGURE_OUTPUTS,

@@ -223,13 +223,42 @@ def bench_study(keep: bool = False) -> float:
     return minutes
 
 
-def morphing_joint_solve() -> Callable[[], Any]:
-    """TODO(issue 19): return a zero-argument function that runs ONE morphing joint solve (dive and
-    climb, one start, the fine mesh) of the default study's baseline case, as the study does it.
-    The lead engineer names the function of the new search to call here; until then this raises."""
-    raise NotImplementedError(
-        "bench/search.py: morphing_joint_solve() is a TODO hook - wire in the new search's morphing joint solve"
-    )
+def morphing_joint_solve(results: Path = ROOT / "results") -> Callable[[], Any]:
+    """One morphing joint solve (dive and climb, the fine mesh) of the default study's baseline case
+    as its basin hopping does it: a hop from the best of the case's first search batch
+    (``results/trajectories/search/<case>/batch0.parquet``), with the inputs the study's jobs read.
+    Raises NotImplementedError (reported, not timed) when those artifacts are missing."""
+    sys.path.insert(0, str(ROOT / "src"))
+    import numpy as np
+    import yaml
+    from snakemake.utils import validate
+
+    from perchpipe.stages.trajectory import cases as tr_cases
+    from perchpipe.stages.trajectory import run as tr_run
+    from perchpipe.stages.trajectory import wiring
+    from perchpipe.tools.io import read_parquet
+
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    validate(cfg, str(ROOT / "workflow" / "schemas" / "config.schema.yaml"))
+    t = cfg["trajectories"]
+    base = t["baseline"]
+    n = tr_cases._num
+    name = f"morphing_T{n(base['thrust_to_weight'])}_a{n(base['alpha_max_deg'])}_vf{n(base['final_speed'])}_neutral"
+    case = tr_cases.cases(t)[name]
+    batch = results.parent / wiring.batch_output(name, 0)
+    if not batch.exists():
+        raise NotImplementedError(f"{batch} is missing: run the study first")
+    aircraft = yaml.safe_load((ROOT / cfg["aircraft"]).read_text())
+    paths = {k: str(results.parent / v) for k, v in wiring.COMMON_INPUTS.items()}
+    inputs = tr_run._inputs(
+        vars(case), tr_cases.case_settings(t, case), aircraft, paths["wingbody"], paths["tail"], paths["trim_sweep"],
+        paths["calibration"],
+    )  # fmt: skip
+    setup = tr_run._setup(inputs, __import__("logging").getLogger(__name__))
+    best = setup.decode(read_parquet(batch)[1]["extra"]["best"])
+    guess = setup.adapter.perturb(best, np.random.default_rng(0), setup.search.hop_scale)
+    setup.adapter.nlp("fine")  # built once, as in the study: the timing is the solve
+    return lambda: setup.adapter.solve(guess, "fine")
 
 
 def _point_mass_baseline() -> Callable[[], Any]:
@@ -254,11 +283,11 @@ def median_time(func: Callable[[], Any], repeat: int = 3) -> float:
     return statistics.median(times)
 
 
-def bench_morphing_solve(repeat: int = 3) -> float:
+def bench_morphing_solve(repeat: int = 3, results: Path = ROOT / "results") -> float:
     """One morphing joint solve's median wall time (s), with its ratio to the point-mass baseline."""
     print("\n== one morphing joint solve (one core) ==")
     try:
-        solve = morphing_joint_solve()
+        solve = morphing_joint_solve(results)
     except NotImplementedError as exc:
         print(f"not timed: {exc}")
         return float("nan")
@@ -283,7 +312,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.study:
         bench_study(keep=args.keep)
     if args.morphing_solve:
-        bench_morphing_solve()
+        bench_morphing_solve(results=args.results)
     return 0
 
 

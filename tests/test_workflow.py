@@ -112,6 +112,8 @@ TINY_CONFIG = {
             "point_mass": {"starts": 4, "batches": 2, "refine": 1, "hops": 1, "patience": 1},
             "aircraft": {"starts": 2, "batches": 2, "refine": 1, "hops": 1, "patience": 1},
         },
+        # the shooting cross-check on the point mass only, one start, no annealing
+        "crosscheck": {"starts": 1, "annealing_maxiter": 0, "aircraft_cases": []},
     },
 }
 
@@ -190,6 +192,12 @@ DOWNSTREAM |= {f"results/trajectories/search/{c}.parquet" for c in TRAJECTORY_CA
 # each trajectory job's computer times: a second output that no rule's artifact depends on
 DOWNSTREAM |= {f"results/timings/trajectories/{c}.json" for c in TRAJECTORY_CASES}
 DOWNSTREAM |= {f"results/timings/trajectories/search/{c}/batch{b}.json" for c in TRAJECTORY_CASES for b in (0, 1)}
+DOWNSTREAM |= {f"results/figures/search/{c}.png" for c in TRAJECTORY_CASES}
+DOWNSTREAM |= {
+    f"results/trajectories/crosscheck/{TRAJECTORY_CASES[0]}.parquet",
+    f"results/timings/crosscheck/{TRAJECTORY_CASES[0]}.json",
+    "results/trajectories/crosscheck/summary.parquet",
+}
 TRAJECTORY_FIGS = {
     f"results/figures/{f}.png" for f in __import__("perchpipe.report.figures.names", fromlist=["_"]).TRAJECTORY_FIGURES
 }
@@ -451,6 +459,9 @@ def test_tail_airfoil_edit_reruns_only_its_polar(built: Path) -> None:
         "figures_simulate": 3,
         "trajectory_search": len(SEARCH_BATCHES),
         "trajectory": len(TRAJECTORY_CASES),
+        "figures_search": len(TRAJECTORY_CASES),
+        "trajectory_crosscheck": 1,
+        "crosscheck_summary": 1,
         "trajectory_summary": 1,
         "figures_trajectory": len(TRAJECTORY_FIGS),
         "stall_figures": 1,

@@ -692,7 +692,7 @@ properties:
           seed: {description: "Seed of the random starts and of the annealing [-].", type: integer, minimum: 0, default: 7}
           nodes: {description: "PCHIP nodes per control [-].", type: integer, minimum: 3, maximum: 40, default: 8}
           annealing_maxiter: {description: "Iterations of dual_annealing per start [-].", type: integer, minimum: 0, maximum: 10000, default: 40}
-          aircraft_cases: {description: "Aircraft cases cross-checked (names of rule trajectory's cases).", type: array, items: {type: string}, default: [conventional_T0p1_a60_vf0p1_neutral]}
+          aircraft_cases: {description: "Conventional-aircraft cases cross-checked (names of rule trajectory's cases; the default config names its baseline).", type: array, items: {type: string}, default: []}
       V0_bounds: {description: "Bounds of the speed at the bottom of the dive; artificial: wide, and an optimum on them is flagged [sqrt(g l)].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 10}, minItems: 2, maxItems: 2, default: [0.3, 6.0]}
       n_intervals:
         description: Hermite-Simpson intervals of each phase.

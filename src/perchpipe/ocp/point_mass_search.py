@@ -69,7 +69,8 @@ class PerchSettings:
 
 
 class PerchNLP:
-    """The point-mass climb (from a fixed V0) or dive + climb (V0 free), built once, solved often."""
+    """The point-mass climb (from a fixed V0) or dive + climb (V0 free), built once, solved often
+    (IPOPT ``overrides`` over the family's and the iteration cap ``max_iter``)."""
 
     def __init__(
         self,
@@ -81,6 +82,7 @@ class PerchNLP:
         joint: bool,
         cruise_alpha_rad: float,
         max_iter: int,
+        overrides: dict[str, Any] | None = None,
     ):
         import casadi as ca
 
@@ -104,7 +106,7 @@ class PerchNLP:
             opti.subject_to(dv.Z[H, :] >= dv.Z[H, -1])  # the junction is the lowest point
             cost = cost + settings.dive_weight * self.drop + pen
         opti.minimize(cost)
-        opti.solver("ipopt", ipopt_options("point_mass_climb", {"ipopt.max_iter": max_iter}))
+        opti.solver("ipopt", ipopt_options("point_mass_climb", {"ipopt.max_iter": max_iter, **(overrides or {})}))
         self.opti = opti
 
     def solve(self, guess: dict[str, Any]) -> search.Solve:
