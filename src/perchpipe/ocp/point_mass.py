@@ -37,7 +37,7 @@ V, GAMMA, X, H = S.rows("V", "gamma", "x", "h")
 ALPHA, THRUST = U.rows("alpha", "thrust")
 
 #: upper bound of a point-mass phase's duration (√(l/g)); an optimum that reaches it (a
-#: near-stall "hover") depends on this bound, and the study flags it (``t_final_at_bound``)
+#: near-stall "hover") depends on this bound: an artificial bound, flagged when active (``point_mass_search.active_bounds``)
 T_FINAL_MAX = 50.0
 #: upper bound of the speed along a phase (√(g l)); far above any speed the study reaches
 V_MAX = 10.0

@@ -46,7 +46,6 @@ _SUMMARY_READ = (
     "climb_time",
     "dive_altitude",
     "success",
-    "climb_only_undershoot",
     "on_artificial_bound",
     "artificial_bounds_active",
 )
@@ -356,7 +355,6 @@ def _summary_table(inputs: ReportInputs) -> str:
             "V_f",
             f"undershoot ({units.get('undershoot', 'l')})",
             "undershoot (m)",
-            f"climb alone ({units.get('climb_only_undershoot', 'l')})",
             f"dive altitude ({units.get('dive_altitude', 'l')})",
             f"V0 ({units.get('start_speed', '')})".replace(" ()", ""),
             "status (climb / dive)",
@@ -377,7 +375,6 @@ def _summary_table(inputs: ReportInputs) -> str:
                 fmt(r.final_speed),
                 fmt(r.undershoot),
                 fmt(r.undershoot_m),
-                fmt(getattr(r, "climb_only_undershoot", None)),
                 fmt(r.dive_altitude, 3),
                 fmt(r.start_speed, 3),
                 f"{r.status} / {r.dive_status}",
