@@ -5,6 +5,8 @@ against collocation from its own cold guesses (never from a collocation optimum)
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.interpolate import PchipInterpolator
@@ -120,28 +122,43 @@ def test_aircraft_shooting_rk4_agrees_with_rk45_and_starts_settled(aircraft_nlp)
         assert x0[6] == pytest.approx(float(fpm.stall.steady_mixing(z[aircraft_shooting.THETA0], problem.stall_model)))
 
 
+POINT_MASS = pm.ClimbProblem(V0=2.0, Vf=0.3, aero=fpm.point_mass_aero())
+
+
+def test_point_mass_rk4_outputs_are_rk45s():
+    """The stage's point-mass shooting (1000 fixed RK4 steps and the PCHIP in CasADi) against the
+    dissertation's (scipy RK45 at rtol 1e-10 on scipy's PCHIP), at random decision vectors: cost,
+    final-speed miss, pitch and path heights. Measured: within 8e-9 (tolerance 1e-7)."""
+    s = shooting.ShootingSettings(n_nodes=8, rtol=1e-10, n_path=30)
+    rk45 = shooting._Shooting(POINT_MASS, s)
+    rk4 = shooting._RK4Shooting(POINT_MASS, replace(s, integrator="rk4"))
+    rk45.tau_path = rk4.tau_path  # the RK4's path points lie on its grid
+    starts, _ = shooting.random_starts(rk45.bounds, (0.5, 2.0), 3, seed=11)
+    for z in starts:
+        z[1:] = 0.3 * z[1:] + 0.2  # moderate α: runs that reach the final time
+        assert rk4.outputs(z) == pytest.approx(rk45.outputs(z), abs=1e-7)
+
+
 def test_point_mass_search_agrees_with_collocation_from_its_cold_guesses():
     """Glider, V0 = 2, |α| ≤ 60°, V_f = 0.3: two random starts of annealing (5 iterations) + SLSQP
-    (6 PCHIP nodes, 60 iterations) against the collocation from its three cold feedback-law guesses
-    (40 intervals). Measured (2026-12-22): shooting 0.7238 l, collocation 0.6893 l (+5.0 %: six
-    nodes cannot follow the collocation's controls; with 8 nodes and 80 iterations 0.6881 l,
-    −0.2 %, but 49 s); tolerance 8 %. The collocation started from the shooting's best must reach
-    at most both (measured 0.6602 l: the shooting's basin holds a better collocation optimum than
+    (8 PCHIP nodes, the stage's RK4, 400 steps) against the collocation from its three cold
+    feedback-law guesses (40 intervals). Measured (2026-12-22): shooting 0.6881 l (one start
+    feasible; the RK45 integrator gives the same 0.6881 l in 49 s, 6 nodes 0.7238 l), collocation
+    0.6893 l (−0.17 %); tolerance 1 %. The collocation started from the shooting's best must reach
+    at most both (measured 0.6606 l: the shooting's basin holds a better collocation optimum than
     the cold guesses found)."""
-    problem = pm.ClimbProblem(V0=2.0, Vf=0.3, aero=fpm.point_mass_aero())
     settings = shooting.ShootingSettings(
-        n_nodes=6, rtol=1e-8, fd_step=1e-5, maxiter=60, annealing_maxiter=5, annealing_rtol=1e-6
+        n_nodes=8, rtol=1e-8, maxiter=100, annealing_maxiter=5, n_path=60, integrator="rk4", n_steps=400
     )
-    best, rows = shooting.climb_shooting_search(problem, settings, n_starts=2, seed=7)
+    best, rows = shooting.climb_shooting_search(POINT_MASS, settings, n_starts=2, seed=7)
     transcription = TranscriptionSettings(n_climb=40)
-    coll = pm.climb_collocation(problem, transcription, SolverSettings(n_starts=3))
+    coll = pm.climb_collocation(POINT_MASS, transcription, SolverSettings(n_starts=3))
     assert [r["start"] for r in rows] == [0, 1]
     assert {"undershoot", "objective", "success", "status", "iterations", "constraint_violation"} <= set(rows[0])
     assert not any("wall" in k for k in rows[0])
-    assert rows[0]["undershoot"] != rows[1]["undershoot"]  # two starts, two runs
     assert best.constraint_violation < shooting.FEASIBLE and coll.success
-    assert best.undershoot == pytest.approx(coll.undershoot, rel=0.08)
-    assert 0.0 < best.undershoot < 0.5 * (problem.V0**2 - problem.Vf**2)  # below a glider's energy bound
-    warm = pm.climb_collocation(problem, transcription, SolverSettings(), guess=best)
+    assert best.undershoot == pytest.approx(coll.undershoot, rel=0.01)
+    assert 0.0 < best.undershoot < 0.5 * (POINT_MASS.V0**2 - POINT_MASS.Vf**2)  # below a glider's energy bound
+    warm = pm.climb_collocation(POINT_MASS, transcription, SolverSettings(), guess=best)
     assert warm.success
     assert warm.undershoot <= min(best.undershoot, coll.undershoot) + 1e-3

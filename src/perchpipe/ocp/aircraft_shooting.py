@@ -52,7 +52,8 @@ Q0_BOUNDS = (-3.0, 3.0)
 @dataclass(frozen=True)
 class AircraftShootingSettings:
     """``n_nodes`` PCHIP nodes per control (graded by ``node_grading``), ε of the smoothing
-    functional, ``n_steps`` fixed RK4 steps, ``n_path`` points of the path constraints, ``n_rate``
+    functional, ``n_steps`` fixed RK4 steps (h ≥ 0 at each), ``n_path`` points of the speed and α
+    constraints, ``n_rate``
     of the rate limit and the quadrature; SLSQP's ``maxiter``, the annealing's
     ``annealing_maxiter``; random t_f in ``search_final_time``; the RK45 check at ``rk45_rtol``."""
 
@@ -153,7 +154,7 @@ class AircraftClimbShooting:
             q0_m - gam0,  # settled pull-up: α̇(t0) = q0 − γ̇0 = 0
             xf[THETA] - lo,
             hi - xf[THETA],
-            Xp[H, :-1].T,
+            X_[H, :-1].T,  # h >= 0 at every RK4 step (between path points it dipped by 1e-4)
             (Xp[V, :] - vmin).T,
             (p.alpha_max_rad - alpha).T,
             (p.alpha_max_rad + alpha).T,

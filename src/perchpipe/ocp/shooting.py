@@ -235,6 +235,7 @@ class _RK4Shooting(_Shooting):
             ca.DM([problem.V0, 0.0, 0.0, 0.0]), U_m[:, 0 : 2 * N : 2], U_m[:, 1 : 2 * N : 2], U_m[:, 2::2], zm[0]
         )
         path = [int(round(t * N)) - 1 for t in self.tau_path]
+        self.tau_path = (np.array(path) + 1.0) / N  # the path points snapped to the RK4 grid
         d_alpha = pchip_at(self.tau, alpha, self.tau_quad, 1)
         w = np.full(self.tau_quad.size, 1.0 / (self.tau_quad.size - 1))
         w[[0, -1]] *= 0.5
