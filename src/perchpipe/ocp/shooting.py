@@ -304,7 +304,8 @@ def _solve(nlp: _Shooting, z0: FloatArray) -> TrajectoryResult:
     states[:, X] -= states[-1, X]
     states[:, H] -= states[-1, H]
     controls = np.array([ctrl(ti) for ti in sol.t])
-    f = nlp.outputs(res.x)
+    optimiser = nlp.outputs(res.x)
+    f = _Shooting.outputs(nlp, res.x)  # judged by RK45 at rtol, whichever integrator optimised
     # h >= 0 is imposed at n_path points; the dense re-integration must not dip below the start between them
     dip = float(max(0.0, -np.min(sol.y[H]))) if sol.status == 0 else float("inf")
     violation = float(max(abs(f[1]), np.max(np.maximum(-f[2:], 0.0)), dip))
@@ -339,7 +340,7 @@ def _solve(nlp: _Shooting, z0: FloatArray) -> TrajectoryResult:
             "evaluations": nlp.evaluations,
             "start_vector": z0.tolist(),
             "integrator": s.integrator if s.integrator == "rk45" else f"rk4, {s.n_steps} steps (RK45 trajectory)",
-            "optimiser_objective": float(f[0]),  # the optimiser's own integration (rk4: its fixed steps)
+            "optimiser_objective": float(optimiser[0]),  # the optimiser's own integration (rk4: its fixed steps)
         },
     )
 
