@@ -37,7 +37,8 @@ V, GAMMA, X, H = S.rows("V", "gamma", "x", "h")
 ALPHA, THRUST = U.rows("alpha", "thrust")
 
 #: upper bound of a point-mass phase's duration (√(l/g)); an optimum that reaches it (a
-#: near-stall "hover") depends on this bound: an artificial bound, flagged when active (``point_mass_search.active_bounds``)
+#: near-stall "hover") depends on this bound: an artificial bound, flagged when active
+#: (:func:`perchpipe.ocp.point_mass_search.active_bounds`)
 T_FINAL_MAX = 50.0
 #: upper bound of the speed along a phase (√(g l)); far above any speed the study reaches
 V_MAX = 10.0
@@ -379,7 +380,8 @@ def dive_constraints(
 ) -> tuple[Any, Any, float, float]:
     """The dive's bounds and boundary conditions on phase ``ph`` (uniform steps): from level cruise
     at ``cruise_alpha_rad`` (``start="cruise"``) or level, unaccelerated flight at any speed the
-    thrust holds (``"trim"``), to (V0, γ = 0) within ``problem.dive_max_time``. Returns the altitude
+    thrust holds (``"trim"``), to (V0, γ = 0) within ``problem.dive_max_time``, descending (γ ≤ 0)
+    all the way. Returns the altitude
     it takes |h_f| (a variable), its smoothing penalty and the cruise's speed and thrust."""
     import casadi as ca
 
@@ -400,6 +402,10 @@ def dive_constraints(
         opti.subject_to(F[[V, GAMMA], 0] == 0.0)
     opti.subject_to(Z[V, N] == V0)
     opti.subject_to(Z[GAMMA, N] == 0.0)
+    # a dive descends: without this, thrust above the least drag buys a loiter climb before the dive
+    # that cuts |h_f| for as long as the time bound allows (docs/decisions.md, "The dive descends")
+    opti.subject_to(Z[GAMMA, :] <= 0.0)
+    opti.subject_to(ph.Zm[GAMMA, :] <= 0.0)
     opti.subject_to(opti.bounded(0.05, ph.tf, problem.dive_max_time))
     drop = opti.variable()
     opti.subject_to(drop >= Z[H, N])

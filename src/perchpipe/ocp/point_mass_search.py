@@ -318,6 +318,31 @@ def to_result(problem: ClimbProblem, solve: search.Solve, phase: str = "climb") 
     )
 
 
+#: the dive durations (√(l/g)) the dive of a point-mass optimum is restarted from
+DIVE_RESTART_TIMES = (0.3, 1.0, 3.0, 10.0)
+
+
+def restart_dive(
+    adapter: PointMassSearch, best: search.Solve, first_index: int, parent: int, tolerance: float
+) -> tuple[search.Solve, list[dict[str, Any]], list[float]]:
+    """The point mass's dive shares only V0 with its climb, so the best optimum's dive must be the
+    least dive to its V0: the joint NLP is solved again from the optimum's climb and V0 with fresh
+    dive guesses of :data:`DIVE_RESTART_TIMES` durations (rows ``source="dive_restart"``), and a
+    result better by more than ``tolerance`` replaces it. Returns the best, the rows and times."""
+    rows, times = [], []
+    nan_u = [float("nan")] * len(adapter.dimensions)
+    for k, tf in enumerate(DIVE_RESTART_TIMES):
+        guess = {"climb": best.solution["climb"], "V0": best.start_speed, "dive": None, "dive_time": tf}
+        s = adapter.solve(guess, "fine")
+        rows.append(
+            search.row(s, start=first_index + k, source="dive_restart", batch=-1, stage="fine", parent=parent, u=nan_u)
+        )
+        times.append(s.wall_time_s)
+        if s.success and s.better_than(best, tolerance):
+            best = s
+    return best, rows, times
+
+
 @dataclass(frozen=True)
 class SearchOutcome:
     """The result of :func:`run_search`: the best solve, every row of its local-optimum table, the

@@ -342,6 +342,15 @@ def run_case(
         )
         rows += hop_rows
         times += [{"start": r["start"], "stage": r["stage"], "wall_time_s": t} for r, t in zip(hop_rows, hop_times)]
+        if c.kind == "point_mass":
+            best, restart_rows, restart_times = point_mass_search.restart_dive(
+                setup.adapter, best, setup.search.starts + len(hop_rows), int(parent["start"]), setup.search.tolerance
+            )
+            rows += restart_rows
+            times += [
+                {"start": r["start"], "stage": r["stage"], "wall_time_s": t}
+                for r, t in zip(restart_rows, restart_times)
+            ]
     record: dict[str, Any] = {**asdict(c), "cruise_alpha_deg": float(np.degrees(j.cruise_alpha_rad))}
     if best is None:
         raise RuntimeError(f"{c.name}: the batches hold no fine solve (a batch of no starts?); see {log}")
