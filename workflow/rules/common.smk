@@ -220,3 +220,17 @@ def check_simulation_config(cfg):
         raise ValueError(
             f"config simulation.output_step_s ({sim['output_step_s']}) exceeds t_final_s ({sim['t_final_s']})"
         )
+
+
+# --- trajectory cases (TRAJECTORY_CASES: workflow/rules/trajectory.smk)
+def trajectory_case_params(wildcards):
+    """A trajectory job's case (rule params)."""
+    return perchpipe.tools.canonical.canonical(vars(TRAJECTORY_CASES[wildcards.case]))
+
+
+def trajectory_case_cfg(wildcards):
+    """A trajectory job's settings: only what its solve depends on (rule params)."""
+    # only what this case's solve depends on: adding a case to a sweep runs that case alone
+    return perchpipe.tools.canonical.canonical(
+        perchpipe.stages.trajectory.cases.case_settings(config["trajectories"], TRAJECTORY_CASES[wildcards.case])
+    )

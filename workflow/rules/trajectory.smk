@@ -27,17 +27,6 @@ CONFIG_USES["trajectory_summary"] = [{"section": "trajectories"}]
 CONFIG_USES["figures_trajectory"] = []
 
 
-def trajectory_case_params(wildcards):
-    return perchpipe.tools.canonical.canonical(vars(TRAJECTORY_CASES[wildcards.case]))
-
-
-def trajectory_case_cfg(wildcards):
-    # only what this case's solve depends on: adding a case to a sweep runs that case alone
-    return perchpipe.tools.canonical.canonical(
-        perchpipe.stages.trajectory.cases.case_settings(config["trajectories"], TRAJECTORY_CASES[wildcards.case])
-    )
-
-
 rule trajectory_search:
     input:
         **perchpipe.stages.trajectory.wiring.COMMON_INPUTS,
