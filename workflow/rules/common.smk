@@ -234,3 +234,44 @@ def trajectory_case_cfg(wildcards):
     return perchpipe.tools.canonical.canonical(
         perchpipe.stages.trajectory.cases.case_settings(config["trajectories"], TRAJECTORY_CASES[wildcards.case])
     )
+
+
+# --- the shooting cross-check (workflow/rules/crosscheck.smk)
+def crosscheck_cases(cfg):
+    """The cross-checked cases: every point-mass case and the listed aircraft cases (none when
+    disabled); raises ValueError naming the key for an unknown or non-conventional case."""
+    cc = cfg["trajectories"].get("crosscheck", {"enabled": False})
+    if not cc.get("enabled", False):
+        return []
+    known = perchpipe.stages.trajectory.cases.cases(cfg["trajectories"])
+    bad = [n for n in cc.get("aircraft_cases", []) if n not in known or known[n].kind != "conventional"]
+    if bad:
+        raise ValueError(
+            f"config trajectories.crosscheck.aircraft_cases: {bad} are not conventional-aircraft cases of the study"
+        )
+    point_mass = [n for n, c in known.items() if c.kind == "point_mass"]
+    return point_mass + [n for n in cc.get("aircraft_cases", []) if n not in point_mass]
+
+
+def check_crosscheck(cfg):
+    """trajectories.crosscheck.aircraft_cases must name conventional-aircraft cases of the study."""
+    crosscheck_cases(cfg)
+
+
+def crosscheck_inputs(wildcards):
+    """The case's artifact; an aircraft case also the aero tables and the calibration (as rule trajectory)."""
+    inputs = {"case": f"results/trajectories/{wildcards.case}.parquet"}
+    if TRAJECTORY_CASES[wildcards.case].kind != "point_mass":
+        inputs.update(
+            wingbody="results/aero/wingbody.parquet",
+            tail="results/aero/tail.parquet",
+            calibration="results/calibration/parameters.parquet",
+        )
+    return inputs
+
+
+def crosscheck_aircraft(wildcards):
+    """The aircraft file's content for an aircraft case (a point-mass case does not read it)."""
+    if TRAJECTORY_CASES[wildcards.case].kind == "point_mass":
+        return {}
+    return aircraft_slice(wildcards)

@@ -144,7 +144,8 @@ def climb_constraints(
     opti.subject_to(Z[:, 0] == ca.vertcat(V0, 0.0, 0.0, 0.0))
     opti.subject_to(Z[V, N] == Vf)
     opti.subject_to(opti.bounded(problem.final_pitch_rad[0], A[0, N] + Z[GAMMA, N], problem.final_pitch_rad[1]))
-    opti.subject_to(Z[H, 1:] >= 0.0)  # the start is the lowest point
+    opti.subject_to(Z[H, 1:] >= 0.0)  # the start is the lowest point, at the nodes and midpoints
+    opti.subject_to(Zm[H, :] >= 0.0)
     opti.subject_to(opti.bounded(0.05, ph.tf, T_FINAL_MAX))
     dA = A[:, 1:] - A[:, :N]
     return smoothing * ca.sum2(dA**2 / ph.dtau)
