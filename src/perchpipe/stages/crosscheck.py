@@ -187,11 +187,7 @@ def _aircraft(
     from perchpipe.ocp.aircraft import AircraftProblem, cruise_trim, interpolants_for
     from perchpipe.stages.aero import read_database
     from perchpipe.stages.calibration import calibrated_aircraft
-
-    try:
-        from perchpipe.stages.trajectory.setup import model_for_cg
-    except ImportError:  # the trajectory stage before its rewrite
-        from perchpipe.stages.trajectory.run import model_for_cg  # type: ignore[attr-defined,no-redef]
+    from perchpipe.stages.trajectory.setup import model_for_cg
 
     V0 = float(record["start_speed"])
     ac = ac_mod.aircraft_from_mapping(calibrated_aircraft(aircraft, calibration))

@@ -14,7 +14,6 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from perchpipe.aero import stall
 from perchpipe.aircraft import airframe as ac_mod
 from perchpipe.ocp import aircraft_search, point_mass_search, search
 from perchpipe.ocp.perch import lexicographic_dive, refine_perch
@@ -26,15 +25,10 @@ from perchpipe.stages.aero import read_database
 from perchpipe.stages.calibration import calibrated_aircraft
 from perchpipe.stages.trajectory.cases import Case, validate_case
 from perchpipe.stages.trajectory.frames import UNITS, _frame_aircraft, _frame_point_mass, authority_both_fraction
-from perchpipe.stages.trajectory.settings import StallSettings, TrajectorySettings
+from perchpipe.stages.trajectory.settings import TrajectorySettings
 from perchpipe.stages.trajectory.setup import CaseSetup, aircraft_transcription, case_setup
 from perchpipe.stages.trajectory.solve import elevator_authority, start_speed_family
 from perchpipe.tools.io import atomic_path, configure_job_log, read_parquet, write_parquet
-
-
-def stall_model(s: StallSettings) -> stall.StallModel:
-    """The separated-flow model of (3.10)–(3.15) from the ``stall`` settings."""
-    return s.model()
 
 
 def is_timing(key: str) -> bool:
