@@ -144,8 +144,9 @@ def test_point_mass_search_agrees_with_collocation_from_its_cold_guesses():
     (8 PCHIP nodes, the stage's RK4, 400 steps) against the collocation from its three cold
     feedback-law guesses (40 intervals). Measured (2026-12-22): shooting 0.6881 l (one start
     feasible; the RK45 integrator gives the same 0.6881 l in 49 s, 6 nodes 0.7238 l), collocation
-    0.6893 l (−0.17 %); since the climb also holds h ≥ 0 at its midpoints (d171226) the cold
-    collocation lands in 0.6768 l (−1.6 %): the shooting must be no better than it and within 3 %. The collocation started from the shooting's best must reach
+    0.6893 l (−0.17 %). Since the climb also holds h ≥ 0 at its midpoints (d171226), the
+    cold collocation lands in 0.6768 l (−1.6 %): the shooting must be no better, within 3 %.
+    The collocation started from the shooting's best must reach
     at most both (measured 0.6606 l: the shooting's basin holds a better collocation optimum than
     the cold guesses found)."""
     settings = shooting.ShootingSettings(
