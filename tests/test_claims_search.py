@@ -475,6 +475,7 @@ def test_search_benchmark_study_copy_leaves_out_what_a_run_creates(tmp_path: Pat
     assert {"Snakefile", "workflow", "src", "config", "profiles"} <= top
     assert not top & {".git", ".venv", "results", ".snakemake"}
     assert not list((tmp_path / "repo").rglob("__pycache__"))
-    # the morphing solve is a hook until the new search names its function: reported, not timed
-    assert np.isnan(bench.bench_morphing_solve())
-    assert "not timed: bench/search.py: morphing_joint_solve() is a TODO hook" in capsys.readouterr().out
+    # with no study run, the morphing solve is reported as not timed, with what is missing
+    assert np.isnan(bench.bench_morphing_solve(results=tmp_path / "results"))
+    out = capsys.readouterr().out
+    assert "not timed:" in out and "batch0.parquet is missing: run the study first" in out

@@ -294,6 +294,7 @@ def test_consumers_follow_the_params() -> None:
         "simulate",
         "trajectory_search",
         "trajectory",
+        "trajectory_crosscheck",
         "stall_figures",
     ]
     assert configdoc.aircraft_consumers("tail", uses)[:2] == ["aero_table_shard", "aero_table_gather"]

@@ -172,7 +172,7 @@ def test_every_case_gathers_its_own_batches_and_no_other_case():
         inputs = tr_wiring.gather_inputs(name, c.kind, cfg)
         n = 3 if c.kind == "point_mass" else 2
         assert inputs["batches"] == [f"results/trajectories/search/{name}/batch{b}.parquet" for b in range(n)]
-        others = [v for k, v in inputs.items() if k not in ("batches", "batch_timings")]
+        others = [v for k, v in inputs.items() if k != "batches"]
         assert set(others) == set(tr_wiring.COMMON_INPUTS.values())
         assert not [p for p in inputs["batches"] if name not in p]
 

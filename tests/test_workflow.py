@@ -192,7 +192,8 @@ DOWNSTREAM |= {f"results/trajectories/search/{c}.parquet" for c in TRAJECTORY_CA
 # each trajectory job's computer times: a second output that no rule's artifact depends on
 DOWNSTREAM |= {f"results/timings/trajectories/{c}.json" for c in TRAJECTORY_CASES}
 DOWNSTREAM |= {f"results/timings/trajectories/search/{c}/batch{b}.json" for c in TRAJECTORY_CASES for b in (0, 1)}
-DOWNSTREAM |= {f"results/figures/search/{c}.png" for c in TRAJECTORY_CASES}
+SEARCH_FIGS = {f"results/figures/search/{c}.png" for c in TRAJECTORY_CASES}
+DOWNSTREAM |= SEARCH_FIGS
 DOWNSTREAM |= {
     f"results/trajectories/crosscheck/{TRAJECTORY_CASES[0]}.parquet",
     f"results/timings/crosscheck/{TRAJECTORY_CASES[0]}.json",
@@ -413,7 +414,7 @@ def test_code_edit_reruns_the_stages_that_run_it(built: Path) -> None:
     original = plots.read_bytes()
     try:
         plots.write_bytes(original + b"\n# an edit\n")
-        figures = set(PNGS.values()) | {POLAR_FIG} | set(AERO_FIGS.values()) | CH2_FIGS | TRAJECTORY_FIGS
+        figures = set(PNGS.values()) | {POLAR_FIG} | set(AERO_FIGS.values()) | CH2_FIGS | TRAJECTORY_FIGS | SEARCH_FIGS
         assert pending(built) == figures | STALL_OUTPUTS  # stall_figures: one job writes its curves and figures
     finally:
         plots.write_bytes(original)

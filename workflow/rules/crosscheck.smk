@@ -10,7 +10,8 @@
 # rule crosscheck_summary     results/trajectories/crosscheck/summary.parquet: one row per case
 #
 # Config: trajectories.crosscheck {enabled, starts, seed, nodes, annealing_maxiter, aircraft_cases};
-# each job gets only {starts, seed, nodes, annealing_maxiter}, so adding a case reruns that case alone.
+# each job gets only {crosscheck: {starts, seed, nodes, annealing_maxiter}}, so adding a case reruns that
+# case alone.
 
 import perchpipe.stages.trajectory.cases
 
@@ -45,7 +46,9 @@ rule trajectory_crosscheck:
         runtime=30,
         mem_mb=2000,
     params:
-        cfg=perchpipe.tools.canonical.canonical({k: CROSSCHECK[k] for k in CROSSCHECK_KEYS if k in CROSSCHECK}),
+        cfg=perchpipe.tools.canonical.canonical(
+            {"crosscheck": {k: CROSSCHECK[k] for k in CROSSCHECK_KEYS if k in CROSSCHECK}}
+        ),
         aircraft=crosscheck_aircraft,
         code=code_hash("crosscheck.py"),
     script:
@@ -63,7 +66,9 @@ rule crosscheck_summary:
         "../envs/perchpipe.yaml"
     threads: 1
     params:
-        cfg=perchpipe.tools.canonical.canonical({k: CROSSCHECK[k] for k in CROSSCHECK_KEYS if k in CROSSCHECK}),
+        cfg=perchpipe.tools.canonical.canonical(
+            {"crosscheck": {k: CROSSCHECK[k] for k in CROSSCHECK_KEYS if k in CROSSCHECK}}
+        ),
         code=code_hash("crosscheck.py"),
     script:
         "../scripts/crosscheck.py"

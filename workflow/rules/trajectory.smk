@@ -78,6 +78,11 @@ rule trajectory:
         case=trajectory_case_params,
         cfg=trajectory_case_cfg,
         aircraft=aircraft_slice,
+        # the batches' computer times, read when present but no input: a rerun batch's new times
+        # must not rerun the gather (its artifacts hold no time)
+        batch_timings=lambda wildcards: perchpipe.stages.trajectory.wiring.gather_timings(
+            wildcards.case, TRAJECTORY_CASES[wildcards.case].kind, config["trajectories"]
+        ),
         code=code_hash("trajectory.py"),
     script:
         "../scripts/trajectory.py"

@@ -8,12 +8,15 @@ snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 
 if snakemake.rule == "crosscheck_summary":
     run_summary(
-        inputs=list(snakemake.input), cfg=snakemake.params.cfg, output=snakemake.output[0], log=snakemake.log[0]
+        inputs=list(snakemake.input),
+        cfg=snakemake.params.cfg["crosscheck"],
+        output=snakemake.output[0],
+        log=snakemake.log[0],
     )
 else:
     run_crosscheck(
         case_artifact=snakemake.input.case,
-        cfg=snakemake.params.cfg,
+        cfg=snakemake.params.cfg["crosscheck"],
         output=snakemake.output[0],
         timings=snakemake.output.timings,
         log=snakemake.log[0],

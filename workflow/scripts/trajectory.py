@@ -15,7 +15,7 @@ run_case(
     calibration=snakemake.input.calibration,
     trim_sweep=snakemake.input.trim_sweep,
     batches=list(snakemake.input.batches),
-    batch_timings=list(snakemake.input.batch_timings),
+    batch_timings=list(snakemake.params.batch_timings),
     output=snakemake.output[0],
     table=snakemake.output.table,
     log=snakemake.log[0],

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.ocp import search
 from perchpipe.ocp.aircraft import AircraftProblem, AircraftTrajectory, CruiseState, PerchResult, rate_name
-from perchpipe.ocp.aircraft_phases import GAMMA, THETA, V, climb_guess, dive_guess, guess_from
+from perchpipe.ocp.aircraft_phases import FLIGHT, GAMMA, THETA, H, Q, V, X, climb_guess, dive_guess, guess_from
 from perchpipe.ocp.perch import JointNLP
 from perchpipe.ocp.settings import SolverSettings, TranscriptionSettings
 
@@ -60,6 +60,16 @@ def designed_guess(problem: AircraftProblem, cruise: CruiseState, u: FloatArray)
     gamma = _log_range(float(u[2]), GAMMA_PEAK_RANGE) * np.sin(0.5 * np.pi * tau)
     states[:, V] = V0 + (problem.Vf - V0) * tau
     states[:, GAMMA], states[:, THETA] = gamma, gamma + 0.1
+    # kinematically consistent: q = θ̇, (x, h) integrated from V and γ, from the lowest point (0, 0)
+    t = tau * tf_climb
+    states[:, Q] = np.gradient(states[:, THETA], t)
+    speed = states[:, V]
+    states[:, X] = np.concatenate(
+        [[0.0], np.cumsum(0.5 * np.diff(t) * (speed[1:] * np.cos(gamma[1:]) + speed[:-1] * np.cos(gamma[:-1])))]
+    )
+    states[:, H] = np.concatenate(
+        [[0.0], np.cumsum(0.5 * np.diff(t) * (speed[1:] * np.sin(gamma[1:]) + speed[:-1] * np.sin(gamma[:-1])))]
+    )
     S = problem.states
     levels = {}
     for k, name in enumerate(problem.actuators):
@@ -71,6 +81,9 @@ def designed_guess(problem: AircraftProblem, cruise: CruiseState, u: FloatArray)
     start = replace(cruise, V=start_speed, state=np.concatenate([[start_speed], cruise.state[1:]]))
     d_tau, d_states, d_controls, _ = dive_guess(problem, start, states[0])
     tf_dive = min(_log_range(float(u[3]), DIVE_TIME_RANGE), 0.9 * problem.dive_max_time)
+    # the dive ends where the climb starts: positions shifted to the lowest point, the junction node shared
+    d_states[:, [X, H]] -= d_states[-1, [X, H]] - states[0, [X, H]]
+    d_states[-1, : len(FLIGHT)] = states[0, : len(FLIGHT)]
     for name in problem.actuators:  # dive_guess already interpolates the angles; rates for its duration
         d_controls[:, problem.controls[rate_name(name)]] = np.clip(
             np.gradient(d_states[:, S[name]], d_tau * tf_dive), -problem.rates[name], problem.rates[name]

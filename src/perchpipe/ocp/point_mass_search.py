@@ -62,7 +62,7 @@ class PerchSettings:
     climb_intervals: tuple[int, int] = (30, 60)
     dive_intervals: tuple[int, int] = (20, 40)
     climb_grading: float = 0.5
-    control_smoothing: float = 1e-3
+    control_smoothing: float = 1e-4
     dive_weight: float = 1e-2
     V0_bounds: tuple[float, float] = (0.3, 9.0)
     max_iter: tuple[int, int] = (300, 1000)

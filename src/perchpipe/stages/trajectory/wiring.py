@@ -48,8 +48,10 @@ def batches_of(kind: str, cfg: Mapping[str, Any]) -> int:
 def gather_inputs(name: str, kind: str, cfg: Mapping[str, Any]) -> dict[str, Any]:
     """Inputs of rule ``trajectory`` for case ``name``: the common inputs and its batches."""
     n = batches_of(kind, cfg)
-    return {
-        **COMMON_INPUTS,
-        "batches": [batch_output(name, b) for b in range(n)],
-        "batch_timings": [batch_timings(name, b) for b in range(n)],
-    }
+    return {**COMMON_INPUTS, "batches": [batch_output(name, b) for b in range(n)]}
+
+
+def gather_timings(name: str, kind: str, cfg: Mapping[str, Any]) -> list[str]:
+    """The timing files of case ``name``'s batches: a params of rule ``trajectory``, not an input,
+    so that a batch rerun with new times but the same artifact bytes does not rerun the gather."""
+    return [batch_timings(name, b) for b in range(batches_of(kind, cfg))]
