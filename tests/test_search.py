@@ -160,3 +160,20 @@ def test_the_joint_optimum_is_its_own_climb_and_dive_solved_apart():
     assert dive.success
     assert dive.undershoot == pytest.approx(best.dive_altitude, abs=2e-3)
     assert "V0_max" not in best.active_bounds and "V0_min" not in best.active_bounds
+
+
+def test_the_default_climb_search_reaches_the_independent_optimum_of_the_glider_plate():
+    """Issue 19's plate (glider, V0 2.5, α_max 60°, V_f 0.1, the dissertation's flat plate): an
+    independent solver's optimum is 1.002 l, a trajectory an adaptive RK re-simulation confirms to
+    1e-7. ``climb_search`` with its defaults must come within 0.5 % of it (measured 1.0018 l), and
+    its optimum must exist: an RK45 re-simulation of its controls ends within 2.5e-3 l of the
+    perch's altitude (the undershoot) and within 1e-2 of every final state on the 60-interval mesh
+    (measured 2.0e-3 and 5.7e-3)."""
+    problem = pm.ClimbProblem(V0=2.5, Vf=0.1, alpha_max_rad=np.radians(60.0), aero=point_mass_aero())
+    best, outcome = point_mass_search.climb_search(problem)
+    assert best.success and best.undershoot <= 1.002 * 1.005
+    assert not set(best.extra["active_bounds"]) & set(point_mass_search.ARTIFICIAL_BOUNDS)
+    from perchpipe.ocp.resimulation import point_mass_system, resimulate
+
+    check = resimulate(point_mass_system(problem, best))
+    assert check.completed and check.defect[pm.H] < 2.5e-3 and check.defect_max < 1e-2
