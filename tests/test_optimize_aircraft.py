@@ -86,17 +86,19 @@ def test_conventional_climb_satisfies_its_constraints(conventional):
     assert c.success, c.status
     assert c.constraint_violation < 1e-6
     V, gamma, q, theta, x, h = c.states[:, :6].T
-    assert problem.V0_bounds[0] - 1e-9 <= V[0] <= problem.V0_bounds[1] + 1e-9
+    assert problem.V0_bounds[0] - 1e-7 <= V[0] <= problem.V0_bounds[1] + 1e-7
     assert V[-1] == pytest.approx(problem.Vf, abs=1e-7)
     assert gamma[0] == pytest.approx(0.0, abs=1e-8)
-    assert -1e-8 <= theta[-1] <= np.pi / 2 + 1e-8
+    # inequalities hold to IPOPT's tolerance (1e-8 on the scaled problem; a bound is met to ~1e-7)
+    ineq = 1e-7
+    assert -ineq <= theta[-1] <= np.pi / 2 + ineq
     assert (x[-1], h[-1]) == pytest.approx((0.0, 0.0), abs=1e-12)  # the perch is the origin
-    assert np.all(h >= h[0] - 1e-8)  # the start is the lowest point
+    assert np.all(h >= h[0] - ineq)  # the start is the lowest point
     assert c.cost == pytest.approx(-h[0], abs=1e-12)
     elevator = c.states[:, 9]
-    assert np.all(np.abs(elevator) <= np.radians(20.0) + 1e-8)
-    assert np.all(np.abs(c.controls[:, 1]) <= problem.rates["elevator_rad"] + 1e-8)
-    assert np.all((c.controls[:, 0] >= -1e-8) & (c.controls[:, 0] <= 0.1 + 1e-8))
+    assert np.all(np.abs(elevator) <= np.radians(20.0) + ineq)
+    assert np.all(np.abs(c.controls[:, 1]) <= problem.rates["elevator_rad"] + ineq)
+    assert np.all((c.controls[:, 0] >= -ineq) & (c.controls[:, 0] <= 0.1 + ineq))
 
 
 def test_joint_perch_starts_in_level_trim_and_joins_the_phases(conventional, model):
@@ -116,14 +118,14 @@ def test_joint_perch_starts_in_level_trim_and_joins_the_phases(conventional, mod
     # V̇, γ̇ within 5e-3; q̇ within 3e-2 (2.4e-2 measured: C_M of linear against B-spline tables)
     np.testing.assert_allclose(numpy_rate[[0, 1, 3]], 0.0, atol=5e-3)
     assert abs(numpy_rate[2]) < 3e-2
-    assert 0.0 <= d.controls[0, 0] <= problem.thrust_max + 1e-9
-    assert d.t_final <= 4.0 + 1e-9  # dive_max_time
+    assert 0.0 <= d.controls[0, 0] <= problem.thrust_max + 1e-7  # to IPOPT's tolerance
+    assert d.t_final <= 4.0 + 1e-7  # dive_max_time
     # the quasi-steady acceleration from cruise is along the trim curve: cruise is trimmed too
     assert cruise.converged
     np.testing.assert_allclose(d.states[-1], c.states[0], atol=1e-8)
     assert c.states[0, 1] == pytest.approx(0.0, abs=1e-9)  # the junction is the lowest point, γ = 0
     h = np.r_[d.states[:, 5], c.states[:, 5]]
-    assert h.min() >= c.states[0, 5] - 1e-8
+    assert h.min() >= c.states[0, 5] - 1e-7
     assert result.undershoot == pytest.approx(-c.states[0, 5], abs=1e-10)
     assert result.dive_altitude == pytest.approx(d.states[0, 5] - d.states[-1, 5], abs=1e-8)
     assert result.climb_only is not None and result.climb_only.success

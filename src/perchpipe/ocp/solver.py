@@ -19,7 +19,15 @@ _COMMON = {"expand": True, "print_time": False, "ipopt.print_level": 0, "ipopt.s
 IPOPT_DEFAULTS: dict[str, dict[str, Any]] = {
     "point_mass_climb": {**_COMMON, "ipopt.max_iter": 1000, "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-7},
     "point_mass_dive": {**_COMMON, "ipopt.max_iter": 2000, "ipopt.tol": 1e-9},
-    "aircraft": {**_COMMON, "ipopt.max_iter": 3000, "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6},
+    # adaptive μ (Nocedal, Wächter & Waltz 2009): on the aircraft's joint perch NLP it needs a
+    # third to a tenth of monotone μ's iterations and found better optima (docs/decisions.md)
+    "aircraft": {
+        **_COMMON,
+        "ipopt.max_iter": 3000,
+        "ipopt.tol": 1e-8,
+        "ipopt.acceptable_tol": 1e-6,
+        "ipopt.mu_strategy": "adaptive",
+    },
 }
 
 #: IPOPT options for a solve that starts from an optimum (a nested case's, or the same case's
