@@ -15,7 +15,8 @@ case class (point_mass, conventional, morphing), medians over the class's cases 
   how much of the budget the search needed).
 
 ``--study`` times ``snakemake -j2 --forceall`` of the whole default study in a clean copy of the
-working tree (no results/, .snakemake/, .venv/ or .git/) and prints the minutes (target <= 15).
+working tree (no results/, .snakemake/, .venv/ or .git/) and prints the minutes (target <= 15) and
+where they went, per rule (``bench/study_log.py``, which also reads any other run's log).
 ``--morphing-solve`` times one morphing joint solve against a point-mass climb collocation timed in
 the same process (target <= 20 s). Not a test: nothing here asserts a speed.
 """
@@ -218,6 +219,10 @@ def bench_study(keep: bool = False) -> float:
     print(f"whole study: {minutes:6.1f} min with -j2 (target <= {STUDY_TARGET_MIN:g} min); snakemake exit status {rc}")
     if rc != 0:
         print(f"the run failed: see {log}")
+    sys.path.insert(0, str(ROOT / "bench"))
+    import study_log  # bench/study_log.py: where the time went, per rule
+
+    print(study_log.report(study_log.parse(log.read_text().splitlines())))
     if not keep and rc == 0:
         shutil.rmtree(work / "repo")
     return minutes
