@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.integrate import cumulative_trapezoid
 
 from perchpipe.aircraft.loads import AircraftModel
 from perchpipe.ocp import search
@@ -63,13 +64,8 @@ def designed_guess(problem: AircraftProblem, cruise: CruiseState, u: FloatArray)
     # kinematically consistent: q = θ̇, (x, h) integrated from V and γ, from the lowest point (0, 0)
     t = tau * tf_climb
     states[:, Q] = np.gradient(states[:, THETA], t)
-    speed = states[:, V]
-    states[:, X] = np.concatenate(
-        [[0.0], np.cumsum(0.5 * np.diff(t) * (speed[1:] * np.cos(gamma[1:]) + speed[:-1] * np.cos(gamma[:-1])))]
-    )
-    states[:, H] = np.concatenate(
-        [[0.0], np.cumsum(0.5 * np.diff(t) * (speed[1:] * np.sin(gamma[1:]) + speed[:-1] * np.sin(gamma[:-1])))]
-    )
+    states[:, X] = cumulative_trapezoid(states[:, V] * np.cos(gamma), t, initial=0.0)
+    states[:, H] = cumulative_trapezoid(states[:, V] * np.sin(gamma), t, initial=0.0)
     S = problem.states
     levels = {}
     for k, name in enumerate(problem.actuators):
