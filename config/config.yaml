@@ -177,7 +177,7 @@ trajectories:
   dive_start: trim           # the dive starts in level trim at any speed (the quasi-steady acceleration from cruise is unmodelled, Section 3.4), or in the cruise trim itself
   dive_max_time: 30.0        # longest dive; wide, an optimum on it is flagged [sqrt(l/g)]
   dive_grading: 0.5          # aircraft: dive mesh refined toward the pull-up (0: uniform) [-]
-  mesh_refinement: {max_passes: 3, tolerance: [1.0e-2, 5.0e-2], max_intervals: 160}   # aircraft: split intervals whose RK45 defect exceeds the tolerance (flight states, mixing states), solve again
+  mesh_refinement: {max_passes: 6, tolerance: [1.0e-2, 5.0e-2], max_intervals: 160}   # per-interval RK45 defect tolerance (flight states, mixing states): the aircraft splits intervals above it, the point mass doubles its climb mesh; an optimum still above is flagged
   stall:
     flat_plate: dissertation # dissertation (1.1 sin 2a, 0.9(1 - cos 2a)) or classic (sin 2a, 2 sin^2 a)
     p0_form: smooth          # smooth logistic p0 for the optimiser (atan: eq. 14 as read)

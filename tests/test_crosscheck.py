@@ -164,3 +164,28 @@ def test_point_mass_search_agrees_with_collocation_from_its_cold_guesses():
     warm = pm.climb_collocation(POINT_MASS, transcription, SolverSettings(), guess=best)
     assert warm.success
     assert warm.undershoot <= min(best.undershoot, coll.undershoot) + 1e-3
+
+
+def test_a_collocation_optimum_its_mesh_does_not_resolve_is_no_result():
+    """The cross-check's collocation rows are judged like the trajectory stage's optima: a climb
+    whose per-interval RK defect exceeds the tolerance (1e-2) is ``mesh_unresolved`` and not
+    feasible. Glider, V0 = 2, V_f = 0.1, the three cold starts: on 6 intervals one start "finds"
+    0.979 l, below every resolved optimum (1.07 l on 60 intervals), and an independent RK45
+    re-simulation of its controls over the whole climb misses its final state by 0.55 (measured):
+    every 6-interval optimum is rejected, every 60-interval one kept, and each verdict agrees with
+    the whole-climb re-simulation's (miss above / below the tolerance)."""
+    from perchpipe.ocp.resimulation import point_mass_system, resimulate
+
+    glider = replace(POINT_MASS, Vf=0.1, alpha_max_rad=np.radians(60.0))
+    optima = {}
+    for n, kept in ((6, False), (60, True)):
+        optima[n] = runs = pm.climb_collocation_starts(
+            glider, TranscriptionSettings(n_climb=n), SolverSettings(n_starts=3)
+        )
+        assert len(runs) == 3 and all(r.success for r in runs)
+        for i, r in enumerate(runs):
+            row = crosscheck._checked_row(glider, i, "cold", r, 1e-2)
+            miss = resimulate(point_mass_system(glider, r)).defect_max
+            assert row["feasible"] is kept and (row["status"] == "mesh_unresolved") is not kept, (n, i)
+            assert (miss <= 1e-2) is kept, (n, i, miss)
+    assert min(r.undershoot for r in optima[6]) < 1.0 < min(r.undershoot for r in optima[60])

@@ -128,6 +128,12 @@ def test_joint_perch_starts_in_level_trim_and_joins_the_phases(conventional, mod
     assert h.min() >= c.states[0, 5] - 1e-7
     assert result.undershoot == pytest.approx(-c.states[0, 5], abs=1e-10)
     assert result.dive_altitude == pytest.approx(d.states[0, 5] - d.states[-1, 5], abs=1e-8)
+    # the dive descends (γ ≤ 0 at nodes and midpoints), so h never rises from node to node (the
+    # Hermite–Simpson quadrature of V sin γ ≤ 0), its start is its highest node and the dive altitude
+    # is the whole height it spends: no climb before the dive (decisions.md)
+    assert d.states[:, 1].max() <= 1e-7
+    nodes_h = d.states[0::2, 5]
+    assert np.all(np.diff(nodes_h) <= 1e-7) and nodes_h.max() <= nodes_h[0] + 1e-7
     assert result.climb_only is not None and result.climb_only.success
 
 

@@ -177,3 +177,31 @@ def test_the_default_climb_search_reaches_the_independent_optimum_of_the_glider_
 
     check = resimulate(point_mass_system(problem, best))
     assert check.completed and check.defect[pm.H] < 2.5e-3 and check.defect_max < 1e-2
+
+
+def test_a_fine_optimum_is_refined_until_every_interval_meets_the_defect_tolerance():
+    """A 10-interval climb does not resolve the glider's flare (per-interval RK defect 0.025 against
+    a tolerance of 1e-3): :meth:`PointMassSearch.resolve` doubles the climb mesh from the optimum
+    until it does (160 intervals), and an independent RK45 re-simulation of the whole climb under
+    the result's controls then ends within 2e-3 of its final state (measured 8.9e-4). Capped at 20
+    intervals the optimum stays unresolved and is no result."""
+    from perchpipe.ocp.resimulation import point_mass_system, resimulate
+
+    settings = point_mass_search.PerchSettings(
+        climb_intervals=(10, 10), dive_intervals=(8, 8), defect_tolerance=1e-3, max_climb_intervals=160
+    )
+    adapter = point_mass_search.PointMassSearch(GLIDER, settings, joint=False, cruise_alpha_rad=0.0)
+    raw = adapter.nlp["fine"].solve(adapter.guess(np.full(8, 0.5)))
+    assert raw.success and adapter.climb_defect(raw) > 1e-2
+    resolved = adapter.resolve(raw)
+    assert resolved.success and "mesh_resolution" not in resolved.active_bounds
+    assert resolved.solution["climb_intervals"] == 160 and resolved.solution["climb_defect"] <= 1e-3
+    climb = point_mass_search.to_result(GLIDER, resolved)
+    assert climb.t.size == 2 * 160 + 1
+    check = resimulate(point_mass_system(replace(GLIDER, V0=resolved.start_speed), climb))
+    assert check.completed and check.defect_max < 2e-3
+    capped = point_mass_search.PointMassSearch(
+        GLIDER, replace(settings, max_climb_intervals=20), joint=False, cruise_alpha_rad=0.0
+    ).resolve(raw)
+    assert not capped.success and capped.status == "mesh_unresolved"
+    assert "mesh_resolution" in capped.active_bounds and capped.solution["climb_defect"] > 1e-3

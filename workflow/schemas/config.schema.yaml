@@ -738,12 +738,12 @@ properties:
       dive_max_time: {description: "Upper bound of the dive's duration; artificial: wide, and an optimum on it is flagged [sqrt(l/g)].", type: number, exclusiveMinimum: 0.1, maximum: 1000, default: 30.0}
       dive_grading: {description: "Aircraft cases: grading of the dive mesh toward the pull-up (last interval (1-g)/(1+g) of the first; 0: uniform) [-].", type: number, minimum: 0, exclusiveMaximum: 1, default: 0.5}
       mesh_refinement:
-        description: "Aircraft cases: after the solve, RK45 runs from every mesh node to the next under the optimum's controls; intervals above half the tolerance are split and the joint NLP is solved again, until every interval is within it."
+        description: "After the solve, RK45 runs from every mesh node to the next under the optimum's controls. Aircraft cases: intervals above half the tolerance are split and the joint NLP is solved again, until every interval is within it. Point-mass cases: every fine solve's climb mesh is doubled until it is (flight tolerance, max_intervals). An optimum still above the tolerance is flagged (bound mesh_resolution) and not counted."
         type: object
         additionalProperties: false
         default: {}
         properties:
-          max_passes: {description: "Refinement passes at most (0: none) [-].", type: integer, minimum: 0, maximum: 20, default: 3}
+          max_passes: {description: "Aircraft refinement passes at most (0: none) [-].", type: integer, minimum: 0, maximum: 20, default: 6}
           tolerance: {description: "Per-interval defect tolerance: flight states (V, gamma, q, theta, x, h; their nondimensional units), mixing states [-].", type: array, items: {type: number, exclusiveMinimum: 0, maximum: 1}, minItems: 2, maxItems: 2, default: [1.0e-2, 5.0e-2]}
           max_intervals: {description: "Intervals per phase at most [-].", type: integer, minimum: 5, maximum: 2000, default: 160}
       stall:

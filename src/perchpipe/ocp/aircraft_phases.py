@@ -157,8 +157,11 @@ def dive_segment(
     cruise: CruiseState,
     transcription: TranscriptionSettings,
 ) -> Segment:
-    """The dive phase on ``transcription``'s dive mesh (its start: :func:`constrain_dive_start`)."""
-    return Segment(
+    """The dive phase on ``transcription``'s dive mesh (its start: :func:`constrain_dive_start`).
+    A dive descends, γ ≤ 0 at its nodes and midpoints, as the point mass's: without it thrust above
+    the least drag buys a climb before the dive that cuts its net altitude (docs/decisions.md,
+    "The aircraft's dive descends")."""
+    seg = Segment(
         opti,
         rhs,
         problem,
@@ -170,6 +173,9 @@ def dive_segment(
         cruise.thrust_to_weight,
         mixing_midpoint=True,
     )
+    opti.subject_to(seg.Z[GAMMA, :] <= 0.0)
+    opti.subject_to(seg.Zm[GAMMA, :] <= 0.0)
+    return seg
 
 
 def climb_segment(

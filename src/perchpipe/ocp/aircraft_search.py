@@ -35,7 +35,8 @@ ACTUATOR_SPAN_RAD = float(np.radians(20.0))
 #: the climb's longest duration in :class:`perchpipe.ocp.aircraft_phases.Segment` and the speed ceiling
 CLIMB_TIME_MAX, SPEED_CEILING = 40.0, 5.0
 #: the NLP's bounds that are neither physics nor the dissertation's
-ARTIFICIAL_BOUNDS = ("V0_min", "V0_max", "dive_time_max", "t_final_max", "speed_ceiling")
+#: (``mesh_resolution``: the mesh refinement left an interval above its defect tolerance)
+ARTIFICIAL_BOUNDS = ("V0_min", "V0_max", "dive_time_max", "t_final_max", "speed_ceiling", "mesh_resolution")
 
 
 def _log_range(u: float, lo_hi: tuple[float, float]) -> float:

@@ -291,6 +291,25 @@ def climb_collocation(
     feedback-law guesses of :func:`cold_guesses` (the problem is multimodal) and the best
     converged optimum is returned; iterations and wall time are summed over the starts."""
     start = time.perf_counter()
+    nlp, runs, build = _climb_runs(problem, transcription, solver, guess)
+    ok = [r for r in runs if r["ok"]]
+    s = min(ok, key=lambda r: r["X"][H, -1] + r["penalty"]) if ok else min(runs, key=lambda r: r["violation"])
+    return collocation_result(nlp, s, runs, wall=time.perf_counter() - start, build=build)
+
+
+def climb_collocation_starts(
+    problem: ClimbProblem, transcription: TranscriptionSettings, solver: SolverSettings
+) -> list[TrajectoryResult]:
+    """Every cold start's optimum of :func:`climb_collocation` (one NLP, the same starts), for a
+    check that judges each local optimum, not only the best (the cross-check's re-simulation)."""
+    nlp, runs, build = _climb_runs(problem, transcription, solver, None)
+    return [collocation_result(nlp, r, [r], wall=r["wall"], build=build) for r in runs]
+
+
+def _climb_runs(
+    problem: ClimbProblem, transcription: TranscriptionSettings, solver: SolverSettings, guess: TrajectoryResult | None
+) -> tuple[ClimbNLP, list[dict[str, Any]], float]:
+    start = time.perf_counter()
     nlp = ClimbNLP(problem, transcription, solver)
     build = time.perf_counter() - start
     inits = (
@@ -302,9 +321,7 @@ def climb_collocation(
     for init in inits:
         nlp.set_initial(*init)
         runs.append(nlp.solve(problem.Vf))
-    ok = [r for r in runs if r["ok"]]
-    s = min(ok, key=lambda r: r["X"][H, -1] + r["penalty"]) if ok else min(runs, key=lambda r: r["violation"])
-    return collocation_result(nlp, s, runs, wall=time.perf_counter() - start, build=build)
+    return nlp, runs, build
 
 
 def collocation_result(

@@ -39,6 +39,7 @@ from perchpipe.ocp.point_mass import (
     dive_start_of,
     speed_floor,
 )
+from perchpipe.ocp.resimulation import local_defects, point_mass_system
 from perchpipe.ocp.solver import ipopt_options, solve_opti
 from perchpipe.ocp.transcription import graded_mesh
 
@@ -57,7 +58,8 @@ GUESS_SAMPLES = 201
 @dataclass(frozen=True)
 class PerchSettings:
     """The NLP's meshes and weights: climb and dive intervals (coarse, fine), the climb mesh's
-    grading, ε, the dive weight, the start-speed bounds of the joint NLP, IPOPT's iteration caps."""
+    grading, ε, the dive weight, the start-speed bounds of the joint NLP, IPOPT's iteration caps,
+    and the per-interval defect a fine optimum must meet."""
 
     climb_intervals: tuple[int, int] = (30, 60)
     dive_intervals: tuple[int, int] = (20, 40)
@@ -66,6 +68,10 @@ class PerchSettings:
     dive_weight: float = 1e-2
     V0_bounds: tuple[float, float] = (0.3, 9.0)
     max_iter: tuple[int, int] = (300, 1000)
+    #: per-interval RK defect (V, γ, x, h) a fine climb must meet; the climb mesh is doubled, up to
+    #: ``max_climb_intervals``, until it does (:meth:`PointMassSearch.resolve`)
+    defect_tolerance: float = 1e-2
+    max_climb_intervals: int = 160
 
 
 class PerchNLP:
@@ -152,7 +158,15 @@ class PerchNLP:
 
 
 #: the bounds of the point-mass NLP that are neither physics nor the dissertation's
-ARTIFICIAL_BOUNDS = ("t_final_max", "V0_min", "V0_max", "dive_time_max", "speed_floor", "speed_ceiling")
+ARTIFICIAL_BOUNDS = (
+    "t_final_max",
+    "V0_min",
+    "V0_max",
+    "dive_time_max",
+    "speed_floor",
+    "speed_ceiling",
+    "mesh_resolution",
+)
 
 
 def active_bounds(problem: ClimbProblem, settings: PerchSettings, solution: dict[str, Any], *, joint: bool) -> tuple:
@@ -244,6 +258,8 @@ class PointMassSearch:
             for k, stage in enumerate(("coarse", "fine"))
         }
         self.alpha_range = (float(problem.aero.alpha_zero_lift_rad) - 0.1, float(problem.alpha_max_rad))
+        self.cruise_alpha_rad = float(cruise_alpha_rad)
+        self._finer: dict[int, PerchNLP] = {}
 
     def _V0(self, u: float) -> float:
         if not self.joint:
@@ -267,7 +283,60 @@ class PointMassSearch:
         return {"climb": climb, "dive": None, "V0": V0, "dive_time": dive_time}
 
     def solve(self, guess: dict[str, Any], stage: str) -> search.Solve:
-        return self.nlp[stage].solve(guess)
+        """A coarse solve, or a fine one made to meet the defect tolerance (:meth:`resolve`)."""
+        s = self.nlp[stage].solve(guess)
+        return self.resolve(s) if stage == "fine" else s
+
+    def climb_defect(self, s: search.Solve) -> float:
+        """The largest per-interval RK defect of the solve's climb (V, γ, x, h; their units)."""
+        climb = to_result(self.problem, s, "climb")
+        system = point_mass_system(replace(self.problem, V0=float(s.start_speed)), climb)
+        return float(local_defects(system).max())
+
+    def resolve(self, s: search.Solve) -> search.Solve:
+        """A fine optimum whose climb meets ``defect_tolerance`` on every interval: re-solved from
+        itself on a climb mesh of twice the intervals while it does not, up to
+        ``max_climb_intervals``. A long climb on a fixed mesh can otherwise "find" a trajectory that
+        does not exist (docs/decisions.md, "Long loops are mesh artefacts"). One that still misses
+        is no result: status ``mesh_unresolved``, bound ``mesh_resolution`` active. The solution
+        records its climb intervals and defect; wall time and iterations are summed."""
+        if not s.success:
+            return s
+        n, wall, iterations = self.settings.climb_intervals[1], s.wall_time_s, s.iterations
+        defect = self.climb_defect(s)
+        tol = self.settings.defect_tolerance
+        while defect > tol and 2 * n <= self.settings.max_climb_intervals:
+            finer = self._finer_nlp(2 * n).solve(
+                {"climb": s.solution["climb"], "dive": s.solution["dive"], "V0": s.start_speed}
+            )
+            wall, iterations = wall + finer.wall_time_s, iterations + finer.iterations
+            if not finer.success:
+                break  # the last mesh's optimum is kept, and judged
+            s, defect, n = finer, self.climb_defect(finer), 2 * n
+        s = replace(
+            s,
+            wall_time_s=wall,
+            iterations=iterations,
+            solution={**s.solution, "climb_intervals": n, "climb_defect": defect},
+        )
+        if defect > tol:
+            return replace(
+                s, success=False, status="mesh_unresolved", active_bounds=(*s.active_bounds, "mesh_resolution")
+            )
+        return s
+
+    def _finer_nlp(self, n_climb: int) -> PerchNLP:
+        if n_climb not in self._finer:
+            self._finer[n_climb] = PerchNLP(
+                self.problem,
+                n_climb,
+                self.settings.dive_intervals[1],
+                self.settings,
+                joint=self.joint,
+                cruise_alpha_rad=self.cruise_alpha_rad,
+                max_iter=self.settings.max_iter[1],
+            )
+        return self._finer[n_climb]
 
     def perturb(self, solve: search.Solve, rng: np.random.Generator, scale: float) -> dict[str, Any]:
         """A hop: the solution's α history plus a smooth random PCHIP offset (``scale`` of the α range),

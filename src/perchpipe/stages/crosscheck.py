@@ -17,7 +17,6 @@ import json
 import logging
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -26,6 +25,7 @@ import pandas as pd
 from perchpipe.aero.stall import StallModel
 from perchpipe.flight.point_mass import PointMassAero
 from perchpipe.ocp import aircraft_phases, aircraft_shooting, point_mass, shooting
+from perchpipe.ocp.resimulation import local_defects, point_mass_system
 from perchpipe.ocp.settings import SolverSettings, TranscriptionSettings
 from perchpipe.stages.trajectory.settings import StallSettings
 from perchpipe.tools.io import atomic_path, configure_job_log, read_parquet, write_parquet
@@ -46,11 +46,13 @@ ROW_COLUMNS = (
     "evaluations",
     "constraint_violation",
     "t_final",
+    "climb_defect",
 )
 UNITS = {
     "undershoot": "l = 2m/(rho S)",
     "objective": "l (undershoot + smoothing penalty)",
     "t_final": "sqrt(l/g)",
+    "climb_defect": "largest per-interval RK defect of V, gamma, x, h of a point-mass collocation climb (their units)",
     "constraint_violation": "nondimensional",
     "evaluations": "shooting: integrations (and Jacobians); collocation: -1",
 }
@@ -83,11 +85,8 @@ def smoothing_of(tcfg: Mapping[str, Any], kind: str) -> float:
     return float(eps)
 
 
-def _collocation_row(
-    start: int, label: str, r: Any, undershoot: float, objective: float, violation: float | None = None
-) -> dict[str, Any]:
-    """One collocation start's row; ``violation`` NaN for a cold start of a multistart, whose
-    violation and t_f the solver record does not keep (its status does say whether it converged)."""
+def _collocation_row(start: int, label: str, r: Any, undershoot: float, objective: float) -> dict[str, Any]:
+    """One collocation start's row."""
     return {
         "method": "collocation",
         "start": start,
@@ -99,9 +98,23 @@ def _collocation_row(
         "status": str(r.status),
         "iterations": int(r.iterations),
         "evaluations": -1,
-        "constraint_violation": float(r.constraint_violation) if violation is None else violation,
-        "t_final": float(r.t_final) if violation is None else float("nan"),
+        "constraint_violation": float(r.constraint_violation),
+        "t_final": float(r.t_final),
     }
+
+
+def _checked_row(problem: point_mass.ClimbProblem, start: int, label: str, r: Any, tolerance: float) -> dict[str, Any]:
+    """A point-mass collocation optimum's row, feasible only if its climb meets the trajectory
+    stage's per-interval defect ``tolerance`` (:func:`perchpipe.ocp.resimulation.local_defects`):
+    a long climb on a fixed mesh can "find" a trajectory that does not exist (status
+    ``mesh_unresolved``)."""
+    row = _collocation_row(start, label, r, r.undershoot, r.extra["objective"])
+    if r.success:
+        defect = float(local_defects(point_mass_system(problem, r)).max())
+        row["climb_defect"] = defect
+        if defect > tolerance:
+            row.update(feasible=False, status="mesh_unresolved")
+    return row
 
 
 def _best(rows: Sequence[Mapping[str, Any]], method: str, labels: tuple[str, ...] | None = None) -> float | None:
@@ -147,26 +160,25 @@ def _point_mass(record: Mapping[str, Any], tcfg: Mapping[str, Any], size: Mappin
     times["shooting_wall_time_s"] = time.perf_counter() - t0
     rows = [{"method": "shooting", "label": f"random {r['start']}", **r} for r in rows]
     transcription = TranscriptionSettings(n_climb=int(tcfg["n_intervals"]["point_mass"]), control_smoothing=eps)
+    tolerance = float(tcfg["mesh_refinement"]["tolerance"][0])
     t0 = time.perf_counter()
     n_cold = 3
-    cold = point_mass.climb_collocation(problem, transcription, SolverSettings(n_starts=n_cold))
+    cold = point_mass.climb_collocation_starts(problem, transcription, SolverSettings(n_starts=n_cold))
     times["collocation_cold_wall_time_s"] = time.perf_counter() - t0
     labels = [g[0] for g in point_mass.cold_guesses(problem, problem.Vf, n=3, n_laws=n_cold)]
-    for i, (label, st) in enumerate(zip(labels, cold.extra["starts"])):
-        ok = st["status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
-        r = replace(cold, success=ok, status=st["status"], iterations=st["iterations"])
-        rows.append(_collocation_row(i, f"cold:{label}", r, st["climb"], st["climb"] + st["penalty"], float("nan")))
-    from_best = None
+    for i, (label, r) in enumerate(zip(labels, cold)):
+        rows.append(_checked_row(problem, i, f"cold:{label}", r, tolerance))
     if best.constraint_violation < shooting.FEASIBLE:
         t0 = time.perf_counter()
         from_best = point_mass.climb_collocation(problem, transcription, SolverSettings(), guess=best)
         times["collocation_from_shooting_wall_time_s"] = time.perf_counter() - t0
-        rows.append(
-            _collocation_row(
-                n_cold, "from shooting best", from_best, from_best.undershoot, from_best.extra["objective"]
-            )
-        )
-    logger.info("point mass at V0 = %g: shooting %s, collocation cold %s", problem.V0, best.undershoot, cold.undershoot)
+        rows.append(_checked_row(problem, n_cold, "from shooting best", from_best, tolerance))
+    logger.info(
+        "point mass at V0 = %g: shooting %s, collocation cold %s",
+        problem.V0,
+        best.undershoot,
+        [r["undershoot"] for r in rows if r["label"].startswith("cold")],
+    )
     return rows, {"start_speed": problem.V0}
 
 

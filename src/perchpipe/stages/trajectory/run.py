@@ -179,6 +179,8 @@ def _finish_point_mass(setup: CaseSetup, best: search.Solve) -> tuple[dict[str, 
         point_mass_aero={k: v for k, v in asdict(setup.problem.aero).items() if k != "stall_model"},
         point_mass_stall_model=asdict(setup.problem.aero.stall_model),
         control_smoothing=setup.perch_settings.control_smoothing,
+        climb_intervals=int(best.solution.get("climb_intervals", setup.perch_settings.climb_intervals[1])),
+        mesh_tolerance_met=bool("mesh_resolution" not in best.active_bounds) if best.success else None,
     )
     return fields, frame, family
 
@@ -228,8 +230,11 @@ def _finish_aircraft(
             for ph, r in (("dive", res.dive), ("climb", res.climb))
             if r.t.size > 2
         }
+    unresolved = [ph for ph, w in worst.items() if w["flight"] > mr.tolerance[0] or w["mixing"] > mr.tolerance[1]]
+    if unresolved:  # the optimum is shaped by its mesh: an artificial bound like the NLP's own
+        final = replace(final, active_bounds=(*final.active_bounds, "mesh_resolution"))
     for ph, w in worst.items():
-        if w["flight"] > mr.tolerance[0] or w["mixing"] > mr.tolerance[1]:
+        if ph in unresolved:
             logger.warning(
                 "%s: the %s mesh does not resolve the %s: per-interval defect %.3g (flight), %.3g (mixing) against %s",
                 c.name,

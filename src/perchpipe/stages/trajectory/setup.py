@@ -76,6 +76,7 @@ class CaseSetup:
                 for k in ("climb", "dive")
             }
             sol.update(V0=float(s.solution["V0"]), violation=float(s.solution["violation"]))
+            sol.update({k: s.solution[k] for k in ("climb_intervals", "climb_defect") if k in s.solution})
         else:
             sol = aircraft_search.encode(s.solution)
         fields = {k: getattr(s, k) for k in ("success", "status", "undershoot", "dive_altitude", "objective")}
@@ -93,6 +94,7 @@ class CaseSetup:
                 for k in ("climb", "dive")
             }
             sol.update(V0=raw["V0"], violation=raw["violation"])
+            sol.update({k: raw[k] for k in ("climb_intervals", "climb_defect") if k in raw})
         else:
             sol = aircraft_search.decode(raw, self.problem, self.cruise)
         return search.Solve(
@@ -146,6 +148,8 @@ def case_setup(
             dive_weight=settings.dive_weight,
             V0_bounds=settings.V0_bounds,
             max_iter=(cap, settings.joint_max_iter),
+            defect_tolerance=settings.mesh_refinement.tolerance[0],
+            max_climb_intervals=settings.mesh_refinement.max_intervals,
         )
         adapter = point_mass_search.PointMassSearch(problem, perch, joint=True, cruise_alpha_rad=cruise_alpha_rad)
         sc = Scales.of(AircraftModel.build(aircraft, database))
