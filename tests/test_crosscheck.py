@@ -189,3 +189,8 @@ def test_a_collocation_optimum_its_mesh_does_not_resolve_is_no_result():
             assert row["feasible"] is kept and (row["status"] == "mesh_unresolved") is not kept, (n, i)
             assert (miss <= 1e-2) is kept, (n, i, miss)
     assert min(r.undershoot for r in optima[6]) < 1.0 < min(r.undershoot for r in optima[60])
+    # with the stage's refinement (the mesh doubled from the optimum, up to 96 intervals) the
+    # 6-interval artefact becomes a resolved optimum, and its 0.979 l rises above 1 l
+    artefact = min(optima[6], key=lambda r: r.undershoot)
+    row = crosscheck._checked_row(glider, 2, "cold", artefact, 1e-2, TranscriptionSettings(n_climb=6), 96)
+    assert row["feasible"] and row["climb_defect"] <= 1e-2 and row["undershoot"] > 1.0

@@ -17,6 +17,7 @@ import json
 import logging
 import time
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -103,17 +104,35 @@ def _collocation_row(start: int, label: str, r: Any, undershoot: float, objectiv
     }
 
 
-def _checked_row(problem: point_mass.ClimbProblem, start: int, label: str, r: Any, tolerance: float) -> dict[str, Any]:
-    """A point-mass collocation optimum's row, feasible only if its climb meets the trajectory
-    stage's per-interval defect ``tolerance`` (:func:`perchpipe.ocp.resimulation.local_defects`):
-    a long climb on a fixed mesh can "find" a trajectory that does not exist (status
-    ``mesh_unresolved``)."""
+def _checked_row(
+    problem: point_mass.ClimbProblem,
+    start: int,
+    label: str,
+    r: Any,
+    tolerance: float,
+    transcription: TranscriptionSettings | None = None,
+    max_intervals: int = 0,
+) -> dict[str, Any]:
+    """A point-mass collocation optimum's row, judged as the trajectory stage judges its optima: while
+    its climb's largest per-interval RK defect (:func:`perchpipe.ocp.resimulation.local_defects`)
+    exceeds ``tolerance`` it is solved again from itself on twice the intervals of ``transcription``,
+    up to ``max_intervals``; one still above is ``mesh_unresolved`` and not feasible (a long climb on
+    a fixed mesh can "find" a trajectory that does not exist). Iterations are summed."""
+    defect = float(local_defects(point_mass_system(problem, r)).max()) if r.success else float("nan")
+    iterations = r.iterations
+    while transcription is not None and r.success and defect > tolerance:
+        if 2 * transcription.n_climb > max_intervals:
+            break
+        transcription = replace(transcription, n_climb=2 * transcription.n_climb)
+        finer = point_mass.climb_collocation(problem, transcription, SolverSettings(), guess=r)
+        iterations += finer.iterations
+        if not finer.success:
+            break
+        r, defect = finer, float(local_defects(point_mass_system(problem, finer)).max())
     row = _collocation_row(start, label, r, r.undershoot, r.extra["objective"])
-    if r.success:
-        defect = float(local_defects(point_mass_system(problem, r)).max())
-        row["climb_defect"] = defect
-        if defect > tolerance:
-            row.update(feasible=False, status="mesh_unresolved")
+    row.update(iterations=int(iterations), climb_defect=defect)
+    if r.success and defect > tolerance:
+        row.update(feasible=False, status="mesh_unresolved")
     return row
 
 
@@ -161,18 +180,21 @@ def _point_mass(record: Mapping[str, Any], tcfg: Mapping[str, Any], size: Mappin
     rows = [{"method": "shooting", "label": f"random {r['start']}", **r} for r in rows]
     transcription = TranscriptionSettings(n_climb=int(tcfg["n_intervals"]["point_mass"]), control_smoothing=eps)
     tolerance = float(tcfg["mesh_refinement"]["tolerance"][0])
+    max_intervals = int(tcfg["mesh_refinement"]["max_intervals"])
     t0 = time.perf_counter()
     n_cold = 3
     cold = point_mass.climb_collocation_starts(problem, transcription, SolverSettings(n_starts=n_cold))
     times["collocation_cold_wall_time_s"] = time.perf_counter() - t0
     labels = [g[0] for g in point_mass.cold_guesses(problem, problem.Vf, n=3, n_laws=n_cold)]
     for i, (label, r) in enumerate(zip(labels, cold)):
-        rows.append(_checked_row(problem, i, f"cold:{label}", r, tolerance))
+        rows.append(_checked_row(problem, i, f"cold:{label}", r, tolerance, transcription, max_intervals))
     if best.constraint_violation < shooting.FEASIBLE:
         t0 = time.perf_counter()
         from_best = point_mass.climb_collocation(problem, transcription, SolverSettings(), guess=best)
         times["collocation_from_shooting_wall_time_s"] = time.perf_counter() - t0
-        rows.append(_checked_row(problem, n_cold, "from shooting best", from_best, tolerance))
+        rows.append(
+            _checked_row(problem, n_cold, "from shooting best", from_best, tolerance, transcription, max_intervals)
+        )
     logger.info(
         "point mass at V0 = %g: shooting %s, collocation cold %s",
         problem.V0,
