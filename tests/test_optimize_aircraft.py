@@ -263,6 +263,34 @@ def test_aircraft_search_round_trips_a_perch_and_names_its_active_bounds(convent
     assert solve.objective >= result.undershoot + problem.dive_weight * result.dive_altitude
 
 
+def test_the_dive_restarts_keep_the_best_and_every_restart_dives_down(conventional, model):
+    """The aircraft's dive restarts (two level dives, the climb kept) are two fine solves in the
+    local-optimum table (``dive_restart``, their parent named); the best returned is the input
+    unless a converged restart beats it by more than the tolerance, and its dive descends (γ ≤ 0)."""
+    from perchpipe.ocp import aircraft_search
+
+    problem, ip, cruise, result = conventional
+    adapter = aircraft_search.AircraftSearch(
+        model,
+        problem,
+        ip,
+        cruise,
+        {"coarse": SMALL, "fine": SMALL},
+        {"coarse": SolverSettings(), "fine": SolverSettings()},
+    )
+    incumbent = aircraft_search.as_solve(problem, result)
+    best, rows, times = aircraft_search.restart_dive(adapter, incumbent, 100, 7, 1e-3)
+    assert [r["source"] for r in rows] == ["dive_restart"] * 2 and [r["start"] for r in rows] == [100, 101]
+    assert all(r["parent"] == 7 and r["stage"] == "fine" for r in rows) and len(times) == 2
+    better = [r for r in rows if r["success"] and r["objective"] < incumbent.objective - 1e-3]
+    if better:
+        assert best.objective == pytest.approx(min(r["objective"] for r in better))
+    else:
+        assert best is incumbent
+    assert any(r["success"] for r in rows)
+    assert best.solution.dive.states[:, 1].max() <= 1e-7
+
+
 def test_designed_starts_span_the_design_and_respect_table_3_1(conventional):
     """Designed guesses start the climb at the designed V0 (within the V0 bounds), hold each actuator
     inside its range, and differ from one design point to the next."""

@@ -237,16 +237,25 @@ def climb_guess(problem: AircraftProblem, cruise: CruiseState, n: int = 101) -> 
     return tau, states, controls, 2.0
 
 
-def dive_guess(problem: AircraftProblem, cruise: CruiseState, bottom: FloatArray, n: int = 81) -> Guess:
-    """A kinematically consistent dive: push over to a descent γ(τ) = γ_d sin(πτ) that trades
-    the altitude for the speed gain (energy), α blending from cruise to the bottom's, θ = α + γ
-    and q = θ̇; mixing states and actuators interpolated, full thrust."""
+def dive_guess(
+    problem: AircraftProblem,
+    cruise: CruiseState,
+    bottom: FloatArray,
+    n: int = 81,
+    *,
+    drop: float | None = None,
+    tf: float = 6.0,
+) -> Guess:
+    """A kinematically consistent dive of ``tf``: push over to a descent γ(τ) = γ_d sin(πτ) that
+    spends ``drop`` (default: the speed gain's energy, plus 0.1; 0: a level acceleration), α
+    blending from cruise to the bottom's, θ = α + γ and q = θ̇; mixing states and actuators
+    interpolated, full thrust."""
     S, C = problem.states, problem.controls
     x0 = cruise.phase_state(problem)
     tau = np.linspace(0.0, 1.0, n)
     Vs = cruise.V + (bottom[V] - cruise.V) * tau
-    drop = 0.5 * max(bottom[V] ** 2 - cruise.V**2, 0.0) + 0.1
-    tf = 6.0
+    if drop is None:
+        drop = 0.5 * max(bottom[V] ** 2 - cruise.V**2, 0.0) + 0.1
     # ∫ V sin γ dt = −drop with γ = γ_d sin(πτ): mean of V sin(πτ) ≈ 2/π V̄
     gamma_d = -float(np.arcsin(min(0.9, drop / (tf * 2.0 / np.pi * Vs.mean()))))
     gamma = gamma_d * np.sin(np.pi * tau)

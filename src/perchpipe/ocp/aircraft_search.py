@@ -267,6 +267,37 @@ class AircraftSearch:
         return PerchResult(phases[0], phases[1], r.cruise)
 
 
+#: the aircraft dive restarts: (start speed, dive duration √(l/g)); the start in level trim at the
+#: cruise speed or at the optimum's V0, the guessed dive level (a level acceleration)
+DIVE_RESTARTS = (("cruise", 10.0), ("V0", 3.0))
+
+
+def restart_dive(
+    adapter: AircraftSearch, best: search.Solve, first_index: int, parent: int, tolerance: float
+) -> tuple[search.Solve, list[dict[str, Any]], list[float]]:
+    """The best optimum's dive replaced by level ones (:data:`DIVE_RESTARTS`) and the joint NLP
+    solved again from them with its climb kept, as the point mass's dive is restarted
+    (:func:`perchpipe.ocp.point_mass_search.restart_dive`): every designed dive descends by the
+    speed gain's energy, and where thrust exceeds drag a level acceleration may spend less. Rows
+    ``source="dive_restart"``; a result better by more than ``tolerance`` replaces the best."""
+    guesses = []
+    r: PerchResult = best.solution
+    p, S = adapter.problem, adapter.problem.states
+    bottom = r.climb.states[0]
+    for speed, tf in DIVE_RESTARTS:
+        v = adapter.cruise.V if speed == "cruise" else float(bottom[V])
+        start = replace(adapter.cruise, V=v, state=np.concatenate([[v], adapter.cruise.state[1:]]))
+        tau, states, controls, _ = dive_guess(p, start, bottom, drop=0.0, tf=tf)
+        states[:, [X, H]] += bottom[[X, H]] - states[-1, [X, H]]  # the dive ends where the climb starts
+        states[-1, : len(FLIGHT)] = bottom[: len(FLIGHT)]
+        for name in p.actuators:
+            controls[:, p.controls[rate_name(name)]] = np.clip(
+                np.gradient(states[:, S[name]], tau * tf), -p.rates[name], p.rates[name]
+            )
+        guesses.append(PerchResult(_phase(p, "dive", (tau, states, controls, tf)), r.climb, r.cruise))
+    return search.restart(adapter, best, guesses, first_index, parent, tolerance, "dive_restart")
+
+
 def encode(r: PerchResult) -> dict[str, Any]:
     """A perch as JSON-ready lists (no wall times: artifacts stay byte-identical)."""
     return {

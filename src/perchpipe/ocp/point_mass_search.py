@@ -398,18 +398,11 @@ def restart_dive(
     least dive to its V0: the joint NLP is solved again from the optimum's climb and V0 with fresh
     dive guesses of :data:`DIVE_RESTART_TIMES` durations (rows ``source="dive_restart"``), and a
     result better by more than ``tolerance`` replaces it. Returns the best, the rows and times."""
-    rows, times = [], []
-    nan_u = [float("nan")] * len(adapter.dimensions)
-    for k, tf in enumerate(DIVE_RESTART_TIMES):
-        guess = {"climb": best.solution["climb"], "V0": best.start_speed, "dive": None, "dive_time": tf}
-        s = adapter.solve(guess, "fine")
-        rows.append(
-            search.row(s, start=first_index + k, source="dive_restart", batch=-1, stage="fine", parent=parent, u=nan_u)
-        )
-        times.append(s.wall_time_s)
-        if s.success and s.better_than(best, tolerance):
-            best = s
-    return best, rows, times
+    guesses = [
+        {"climb": best.solution["climb"], "V0": best.start_speed, "dive": None, "dive_time": tf}
+        for tf in DIVE_RESTART_TIMES
+    ]
+    return search.restart(adapter, best, guesses, first_index, parent, tolerance, "dive_restart")
 
 
 @dataclass(frozen=True)

@@ -232,6 +232,29 @@ def basin_hop(
     return incumbent, rows, times, improved
 
 
+def restart(
+    adapter: Adapter,
+    incumbent: Solve,
+    guesses: Sequence[Any],
+    first_index: int,
+    parent: int,
+    tolerance: float,
+    source: str,
+) -> tuple[Solve, list[dict[str, Any]], list[float]]:
+    """Fine solves from ``guesses`` (rows numbered from ``first_index``, ``source``, ``parent``), each
+    kept if it converged and beats the incumbent by more than ``tolerance``: a case's finishing
+    restarts (the dive restarts of both classes). Returns the best, the rows and their times."""
+    rows, times = [], []
+    nan_u = [float("nan")] * len(adapter.dimensions)
+    for k, guess in enumerate(guesses):
+        s = adapter.solve(guess, "fine")
+        rows.append(row(s, start=first_index + k, source=source, batch=-1, stage="fine", parent=parent, u=nan_u))
+        times.append(s.wall_time_s)
+        if s.success and s.better_than(incumbent, tolerance):
+            incumbent = s
+    return incumbent, rows, times
+
+
 def mark_best(rows: list[dict[str, Any]], best_objective: float, tolerance: float) -> list[dict[str, Any]]:
     """``reaches_best`` on every row: a successful fine solve within ``tolerance`` of the optimum."""
     return [

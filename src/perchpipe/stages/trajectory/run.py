@@ -309,7 +309,9 @@ def run_case(
 ) -> dict[str, Any]:
     """Entry point of rule ``trajectory`` (the gather of rule ``trajectory_search``'s batches): the
     best of the batches' fine optima, monotonic basin hopping from it
-    (:func:`perchpipe.ocp.search.basin_hop`), then the case's finish (point mass: resimulation and
+    (:func:`perchpipe.ocp.search.basin_hop`), its dive restarted (``restart_dive`` of
+    :mod:`perchpipe.ocp.point_mass_search` or :mod:`perchpipe.ocp.aircraft_search`), then the
+    case's finish (point mass: resimulation and
     Fig. 3.8's family; aircraft: mesh refinement, the optional lexicographic dive, elevator authority);
     writes the case artifact ``output`` and its local-optimum table ``table``.
 
@@ -341,15 +343,14 @@ def run_case(
         )
         rows += hop_rows
         times += [{"start": r["start"], "stage": r["stage"], "wall_time_s": t} for r, t in zip(hop_rows, hop_times)]
-        if c.kind == "point_mass":
-            best, restart_rows, restart_times = point_mass_search.restart_dive(
-                setup.adapter, best, setup.search.starts + len(hop_rows), int(parent["start"]), setup.search.tolerance
-            )
-            rows += restart_rows
-            times += [
-                {"start": r["start"], "stage": r["stage"], "wall_time_s": t}
-                for r, t in zip(restart_rows, restart_times)
-            ]
+        restart = point_mass_search.restart_dive if c.kind == "point_mass" else aircraft_search.restart_dive
+        best, restart_rows, restart_times = restart(
+            setup.adapter, best, setup.search.starts + len(hop_rows), int(parent["start"]), setup.search.tolerance
+        )
+        rows += restart_rows
+        times += [
+            {"start": r["start"], "stage": r["stage"], "wall_time_s": t} for r, t in zip(restart_rows, restart_times)
+        ]
     record: dict[str, Any] = {**asdict(c), "cruise_alpha_deg": float(np.degrees(j.cruise_alpha_rad))}
     if best is None:
         raise RuntimeError(f"{c.name}: the batches hold no fine solve (a batch of no starts?); see {log}")
