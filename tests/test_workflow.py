@@ -369,7 +369,8 @@ def test_each_case_gathers_its_search_and_records_how_its_optimum_was_found(buil
         assert record["search"] == meta["extra"]["search"], name
         fine = table[(table["stage"] == "fine") & table["success"]]
         if len(fine):
-            assert record["search"]["best_found_by"] >= 1 or record["search"]["best_source"] == "hop", name
+            found_later = record["search"]["best_source"] in ("hop", "dive_restart")
+            assert record["search"]["best_found_by"] >= 1 or found_later, name
             assert table["reaches_best"].any(), name
         assert set(record["artificial_bounds_active"]) <= set(record["active_bounds"]), name
         assert record["on_artificial_bound"] == bool(record["artificial_bounds_active"]), name

@@ -1,7 +1,7 @@
 """Figure of one trajectory case's global search: the spread of its local optima (issue 19).
 
 Left: a rank plot of the undershoots, each stage's solved starts sorted (coarse and fine mesh),
-the design's starts and the basin hops drawn with different markers, the failed solves after
+the design's starts, the basin hops and the dive restarts drawn with different markers, the failed solves after
 them as crosses (clipped into the successful solves' range); the case's optimum (the successful
 fine solve of least objective, as the search picks it) and the band of the search tolerance
 above its undershoot marked. Right: the same solves, in the same ranks, as their objective's
@@ -26,7 +26,8 @@ __all__ = ["STAGES", "SearchRanks", "search_ranks", "search_spread_figure"]
 
 #: The stages of a search table, in drawing order, with their colours.
 STAGES = {"coarse": "tab:grey", "fine": "tab:blue"}
-_SOURCE_MARKERS = {"design": "o", "hop": "^"}
+_SOURCE_MARKERS = {"design": "o", "hop": "^", "dive_restart": "s"}
+_SOURCE_LABELS = {"design": "design starts", "hop": "hops", "dive_restart": "dive restarts"}
 #: Floor of the right panel, as a fraction of the tolerance: a solve at the optimum is drawn here.
 _FLOOR_OF_TOLERANCE = 1e-3
 
@@ -102,7 +103,7 @@ def search_spread_figure(table: pd.DataFrame, case: str, search: Mapping[str, An
             pick = ranks.solved[ranks.solved["source"] == source]
             if pick.empty:
                 continue
-            label = f"{stage} ({source}{'s' if source == 'hop' else ' starts'})"
+            label = f"{stage} ({_SOURCE_LABELS[source]})"
             filled = dict(color=color, marker=marker, ls="none", ms=5, mfc=color if stage == "fine" else "none")
             ax.plot(pick["rank"], pick["undershoot"], label=label, gid=f"{stage}:{source}", **filled)
             gap = np.maximum(pick["objective"].to_numpy(float) - best_objective, floor)
