@@ -39,6 +39,7 @@ from perchpipe.ocp.point_mass import (
     dive_start_of,
     speed_floor,
 )
+from perchpipe.ocp.refinement import double_until_resolved
 from perchpipe.ocp.resimulation import local_defects, point_mass_system
 from perchpipe.ocp.solver import ipopt_options, solve_opti
 from perchpipe.ocp.transcription import graded_mesh
@@ -302,21 +303,24 @@ class PointMassSearch:
         records its climb intervals and defect; wall time and iterations are summed."""
         if not s.success:
             return s
-        n, wall, iterations = self.settings.climb_intervals[1], s.wall_time_s, s.iterations
-        defect = self.climb_defect(s)
         tol = self.settings.defect_tolerance
-        while defect > tol and 2 * n <= self.settings.max_climb_intervals:
-            finer = self._finer_nlp(2 * n).solve(
+        first = s
+        s, n, defect, tried = double_until_resolved(
+            s,
+            self.settings.climb_intervals[1],
+            self.climb_defect(s),
+            lambda n, s: self._finer_nlp(n).solve(
                 {"climb": s.solution["climb"], "dive": s.solution["dive"], "V0": s.start_speed}
-            )
-            wall, iterations = wall + finer.wall_time_s, iterations + finer.iterations
-            if not finer.success:
-                break  # the last mesh's optimum is kept, and judged
-            s, defect, n = finer, self.climb_defect(finer), 2 * n
+            ),
+            self.climb_defect,
+            lambda f: f.success,
+            tol,
+            self.settings.max_climb_intervals,
+        )
         s = replace(
             s,
-            wall_time_s=wall,
-            iterations=iterations,
+            wall_time_s=first.wall_time_s + sum(f.wall_time_s for f in tried),
+            iterations=first.iterations + sum(f.iterations for f in tried),
             solution={**s.solution, "climb_intervals": n, "climb_defect": defect},
         )
         if defect > tol:

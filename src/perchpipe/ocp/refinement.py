@@ -6,7 +6,8 @@ rows (the aircraft: flight states V, γ, q, θ, x, h; mixing states) has its own
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -14,6 +15,7 @@ from numpy.typing import NDArray
 from perchpipe.ocp.aircraft import FLIGHT_ROWS, MIXING_ROWS
 
 FloatArray = NDArray[np.float64]
+Result = TypeVar("Result")
 #: the row groups judged, each against its own tolerance
 DEFECT_GROUPS: tuple[tuple[int, ...], ...] = (FLIGHT_ROWS, MIXING_ROWS)
 GROUP_NAMES = ("flight", "mixing")
@@ -51,3 +53,29 @@ def refine_mesh(
     if ratio.max() <= 1.0:
         return None
     return np.sort(np.concatenate([tau, 0.5 * (tau[:-1] + tau[1:])[ratio > target]]))
+
+
+def double_until_resolved(
+    result: Result,
+    intervals: int,
+    defect: float,
+    solve_on: Callable[[int, Result], Result],
+    defect_of: Callable[[Result], float],
+    converged: Callable[[Result], bool],
+    tolerance: float,
+    max_intervals: int,
+) -> tuple[Result, int, float, list[Result]]:
+    """Uniform refinement of an optimum on ``intervals`` whose largest per-interval defect exceeds
+    ``tolerance``: ``solve_on(2n, result)`` solves again from it on twice the intervals, while the
+    defect exceeds the tolerance and 2n ≤ ``max_intervals``; a solve that does not converge ends it,
+    the last converged optimum kept. Returns that optimum, its intervals and defect, and every solve
+    tried (for their costs). The point mass's fixed-grading meshes (the aircraft split intervals
+    one by one instead, :func:`refine_mesh`)."""
+    tried: list[Result] = []
+    while defect > tolerance and 2 * intervals <= max_intervals:
+        finer = solve_on(2 * intervals, result)
+        tried.append(finer)
+        if not converged(finer):
+            break
+        result, intervals, defect = finer, 2 * intervals, defect_of(finer)
+    return result, intervals, defect, tried

@@ -26,6 +26,7 @@ import pandas as pd
 from perchpipe.aero.stall import StallModel
 from perchpipe.flight.point_mass import PointMassAero
 from perchpipe.ocp import aircraft_phases, aircraft_shooting, point_mass, shooting
+from perchpipe.ocp.refinement import double_until_resolved
 from perchpipe.ocp.resimulation import local_defects, point_mass_system
 from perchpipe.ocp.settings import SolverSettings, TranscriptionSettings
 from perchpipe.stages.trajectory.settings import StallSettings
@@ -118,17 +119,26 @@ def _checked_row(
     exceeds ``tolerance`` it is solved again from itself on twice the intervals of ``transcription``,
     up to ``max_intervals``; one still above is ``mesh_unresolved`` and not feasible (a long climb on
     a fixed mesh can "find" a trajectory that does not exist). Iterations are summed."""
-    defect = float(local_defects(point_mass_system(problem, r)).max()) if r.success else float("nan")
+
+    def defect_of(x: Any) -> float:
+        return float(local_defects(point_mass_system(problem, x)).max())
+
+    defect = defect_of(r) if r.success else float("nan")
     iterations = r.iterations
-    while transcription is not None and r.success and defect > tolerance:
-        if 2 * transcription.n_climb > max_intervals:
-            break
-        transcription = replace(transcription, n_climb=2 * transcription.n_climb)
-        finer = point_mass.climb_collocation(problem, transcription, SolverSettings(), guess=r)
-        iterations += finer.iterations
-        if not finer.success:
-            break
-        r, defect = finer, float(local_defects(point_mass_system(problem, finer)).max())
+    if transcription is not None and r.success:
+        r, _, defect, tried = double_until_resolved(
+            r,
+            transcription.n_climb,
+            defect,
+            lambda n, x: point_mass.climb_collocation(
+                problem, replace(transcription, n_climb=n), SolverSettings(), guess=x
+            ),
+            defect_of,
+            lambda f: f.success,
+            tolerance,
+            max_intervals,
+        )
+        iterations += sum(f.iterations for f in tried)
     row = _collocation_row(start, label, r, r.undershoot, r.extra["objective"])
     row.update(iterations=int(iterations), climb_defect=defect)
     if r.success and defect > tolerance:
